@@ -1,0 +1,280 @@
+//! The hybrid plant: taut and slack cable modes with located switching times.
+//!
+//! Taut to slack when the tension falls below zero; slack to taut when the load-quadrotor
+//! distance reaches `l`, with an inelastic jerk. A rigid rod stays in the taut mode.
+
+use nalgebra::Vector2;
+
+use crate::integrator::{Dopri5, Event, IntegrateError, Settings, Stop};
+use crate::slack::{self, FreeState};
+use crate::taut::{self, Input, State};
+use crate::{Link, Params};
+
+/// Which equations hold.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    Taut,
+    Slack,
+}
+
+/// A mode switch located during [`HybridPlant::advance`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Switch {
+    pub time: f64,
+    pub to: Mode,
+    /// Impulse of the re-tautening jerk (N s); zero for taut-to-slack.
+    pub impulse: f64,
+}
+
+/// Most mode switches in one call of `advance` before the plant reports Zeno behaviour.
+const MAX_SWITCHES_PER_ADVANCE: usize = 1000;
+
+/// The nonlinear plant, integrated with Dormand-Prince 5(4).
+#[derive(Clone, Debug)]
+pub struct HybridPlant {
+    params: Params,
+    time: f64,
+    mode: Mode,
+    taut: State,
+    free: FreeState,
+    taut_solver: Dopri5<8>,
+    free_solver: Dopri5<10>,
+    switches: Vec<Switch>,
+}
+
+impl HybridPlant {
+    /// A plant at `time` in the taut state `x0`. With a cable, call [`Self::settle_mode`]
+    /// once the first input is known, or let [`Self::advance`] do it.
+    pub fn new(params: Params, x0: State, time: f64, settings: Settings) -> Self {
+        Self {
+            params,
+            time,
+            mode: Mode::Taut,
+            taut: x0,
+            free: slack::from_taut(&params, &x0),
+            taut_solver: Dopri5::new(settings),
+            free_solver: Dopri5::new(settings),
+            switches: Vec::new(),
+        }
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+
+    pub fn is_slack(&self) -> bool {
+        self.mode == Mode::Slack
+    }
+
+    /// Integrator settings (the same for both modes).
+    pub fn settings(&self) -> Settings {
+        self.taut_solver.settings
+    }
+
+    pub fn set_settings(&mut self, settings: Settings) {
+        self.taut_solver.settings = settings;
+        self.free_solver.settings = settings;
+    }
+
+    /// Accepted and rejected steps and evaluations so far, both modes together.
+    pub fn integrator_stats(&self) -> crate::integrator::Stats {
+        let (a, b) = (self.taut_solver.stats, self.free_solver.stats);
+        crate::integrator::Stats {
+            accepted: a.accepted + b.accepted,
+            rejected: a.rejected + b.rejected,
+            evaluations: a.evaluations + b.evaluations,
+        }
+    }
+
+    /// Mode switches located during the last call of [`Self::advance`].
+    pub fn last_switches(&self) -> &[Switch] {
+        &self.switches
+    }
+
+    /// The state in taut coordinates. While slack, `phi_L` is the angle of the
+    /// load-to-quadrotor line and `dphi_L` its rate.
+    pub fn state(&self) -> State {
+        match self.mode {
+            Mode::Taut => self.taut,
+            Mode::Slack => slack::as_taut_view(&self.free),
+        }
+    }
+
+    /// Positions and velocities of both bodies.
+    pub fn free_state(&self) -> FreeState {
+        match self.mode {
+            Mode::Taut => slack::from_taut(&self.params, &self.taut),
+            Mode::Slack => self.free,
+        }
+    }
+
+    pub fn quad_position(&self) -> Vector2<f64> {
+        let s = self.free_state();
+        Vector2::new(s[slack::fidx::Y_Q], s[slack::fidx::Z_Q])
+    }
+
+    pub fn quad_velocity(&self) -> Vector2<f64> {
+        let s = self.free_state();
+        Vector2::new(s[slack::fidx::DY_Q], s[slack::fidx::DZ_Q])
+    }
+
+    /// Link tension under input `u`; zero while the cable is slack.
+    pub fn tension(&self, u: &Input) -> f64 {
+        match self.mode {
+            Mode::Taut => taut::tension(&self.params, &self.taut, u),
+            Mode::Slack => 0.0,
+        }
+    }
+
+    /// Total linear momentum.
+    pub fn momentum(&self) -> Vector2<f64> {
+        slack::momentum(&self.params, &self.free_state())
+    }
+
+    /// Replaces the state (taut coordinates) and returns to the taut mode.
+    pub fn reset_state(&mut self, x: State, time: f64) {
+        self.taut = x;
+        self.free = slack::from_taut(&self.params, &x);
+        self.time = time;
+        self.mode = Mode::Taut;
+        self.taut_solver.restart();
+        self.free_solver.restart();
+        self.switches.clear();
+    }
+
+    /// Restores a complete saved condition (used by FMU state restore).
+    pub fn restore(&mut self, mode: Mode, taut: State, free: FreeState, time: f64) {
+        self.mode = mode;
+        self.taut = taut;
+        self.free = free;
+        self.time = time;
+        self.taut_solver.restart();
+        self.free_solver.restart();
+        self.switches.clear();
+    }
+
+    /// The raw taut and free coordinates (only the one of the current mode is live).
+    pub fn raw(&self) -> (State, FreeState) {
+        (self.taut, self.free)
+    }
+
+    fn tension_trigger(&self) -> f64 {
+        1e-12 * self.params.m_l * self.params.g.max(1.0)
+    }
+
+    fn distance_trigger(&self) -> f64 {
+        1e-12 * self.params.l
+    }
+
+    /// With a cable, goes slack at once if input `u` would put the cable in compression.
+    pub fn settle_mode(&mut self, u: &Input) {
+        if self.params.link == Link::Cable
+            && self.mode == Mode::Taut
+            && taut::tension(&self.params, &self.taut, u) < -self.tension_trigger()
+        {
+            self.go_slack();
+        }
+    }
+
+    fn go_slack(&mut self) {
+        self.free = slack::from_taut(&self.params, &self.taut);
+        self.mode = Mode::Slack;
+        self.free_solver.restart();
+        self.switches.push(Switch {
+            time: self.time,
+            to: Mode::Slack,
+            impulse: 0.0,
+        });
+    }
+
+    /// Advances by `h` with the input `u` held constant, locating every mode switch.
+    pub fn advance(&mut self, u: &Input, h: f64) -> Result<(), IntegrateError> {
+        self.switches.clear();
+        let p = self.params;
+        let t_end = self.time + h;
+        self.settle_mode(u);
+        loop {
+            if self.switches.len() > MAX_SWITCHES_PER_ADVANCE {
+                return Err(IntegrateError::Invalid(
+                    "more than 1000 cable switches in one step (Zeno behaviour)",
+                ));
+            }
+            let remaining = t_end - self.time;
+            if remaining <= 1e-13 * t_end.abs().max(1.0) {
+                self.time = t_end;
+                return Ok(());
+            }
+            match self.mode {
+                Mode::Taut => {
+                    let f = |_t: f64, x: &State| taut::derivative(&p, x, u);
+                    let stop = if p.link == Link::Cable {
+                        let mut g = |_t: f64, x: &State| taut::tension(&p, x, u);
+                        let trigger = self.tension_trigger();
+                        self.taut_solver.integrate(
+                            f,
+                            self.time,
+                            self.taut,
+                            t_end,
+                            Some(Event { g: &mut g, trigger }),
+                        )?
+                    } else {
+                        self.taut_solver
+                            .integrate(f, self.time, self.taut, t_end, None)?
+                    };
+                    match stop {
+                        Stop::Reached(x) => {
+                            self.taut = x;
+                            self.time = t_end;
+                            return Ok(());
+                        }
+                        Stop::Event { t, y } => {
+                            self.taut = y;
+                            self.time = t;
+                            self.go_slack();
+                        }
+                    }
+                }
+                Mode::Slack => {
+                    let f = |_t: f64, s: &FreeState| slack::derivative(&p, s, u);
+                    let mut g = |_t: f64, s: &FreeState| p.l - slack::separation(s).norm();
+                    let trigger = self.distance_trigger();
+                    let stop = self.free_solver.integrate(
+                        f,
+                        self.time,
+                        self.free,
+                        t_end,
+                        Some(Event { g: &mut g, trigger }),
+                    )?;
+                    match stop {
+                        Stop::Reached(s) => {
+                            self.free = s;
+                            self.time = t_end;
+                            return Ok(());
+                        }
+                        Stop::Event { t, y } => {
+                            let jerk = slack::retauten(&p, &y);
+                            self.taut = jerk.state;
+                            self.time = t;
+                            self.mode = Mode::Taut;
+                            self.taut_solver.restart();
+                            self.switches.push(Switch {
+                                time: t,
+                                to: Mode::Taut,
+                                impulse: jerk.impulse,
+                            });
+                            self.settle_mode(u);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

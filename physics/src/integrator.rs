@@ -1,0 +1,392 @@
+//! Adaptive Dormand-Prince 5(4) integrator with dense output and event location.
+//!
+//! The algorithm of MATLAB's `ode45` (Dormand & Prince 1980; step control and the order-4
+//! continuous extension as in Hairer, Norsett & Wanner, *Solving ODEs I*, code `DOPRI5`).
+//! Written here rather than taken from a crate because the hybrid plant needs event location
+//! on the dense output (switching times of the cable), which the available crates do not offer.
+
+use nalgebra::SVector;
+use thiserror::Error;
+
+/// Error-control and step-size settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance.
+    pub atol: f64,
+    /// Largest step (in units of the independent variable).
+    pub h_max: f64,
+    /// Most steps (accepted and rejected) in one call of [`Dopri5::integrate`].
+    pub max_steps: usize,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            rtol: 1e-6,
+            atol: 1e-6,
+            h_max: f64::INFINITY,
+            max_steps: 100_000,
+        }
+    }
+}
+
+/// Counters, accumulated over the life of the integrator.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Stats {
+    pub accepted: u64,
+    pub rejected: u64,
+    pub evaluations: u64,
+}
+
+/// Why an integration could not continue.
+#[derive(Clone, Debug, PartialEq, Error)]
+pub enum IntegrateError {
+    #[error("the solution became non-finite (NaN or infinite) at t = {t}")]
+    NonFinite { t: f64 },
+    #[error("step size {h:e} became too small at t = {t} (stiff or singular dynamics?)")]
+    StepTooSmall { t: f64, h: f64 },
+    #[error("more than {max_steps} steps between t = {t0} and t = {t1}")]
+    TooManySteps { t0: f64, t1: f64, max_steps: usize },
+    #[error("invalid tolerance or interval: {0}")]
+    Invalid(&'static str),
+}
+
+/// Where an integration stopped.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Stop<const N: usize> {
+    /// The end of the interval was reached.
+    Reached(SVector<f64, N>),
+    /// The event function crossed zero at `t`, before the end of the interval.
+    Event { t: f64, y: SVector<f64, N> },
+}
+
+/// An event function and its trigger level: the integration stops at the located zero of
+/// `g(t, y)` once `g` has fallen below `-trigger` at the end of a step. The small trigger
+/// level keeps round-off around an exact zero (free fall: tension exactly zero) from
+/// firing events; the location itself is of the zero crossing.
+pub struct Event<'a, const N: usize> {
+    pub g: &'a mut dyn FnMut(f64, &SVector<f64, N>) -> f64,
+    pub trigger: f64,
+}
+
+// Dormand-Prince 5(4) tableau.
+const C2: f64 = 1.0 / 5.0;
+const C3: f64 = 3.0 / 10.0;
+const C4: f64 = 4.0 / 5.0;
+const C5: f64 = 8.0 / 9.0;
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const A71: f64 = 35.0 / 384.0;
+const A73: f64 = 500.0 / 1113.0;
+const A74: f64 = 125.0 / 192.0;
+const A75: f64 = -2187.0 / 6784.0;
+const A76: f64 = 11.0 / 84.0;
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+const SAFETY: f64 = 0.9;
+const FAC_MIN: f64 = 0.2;
+const FAC_MAX: f64 = 10.0;
+
+/// The order-4 continuous extension over one accepted step.
+#[derive(Clone, Copy, Debug)]
+pub struct DenseStep<const N: usize> {
+    pub t0: f64,
+    pub h: f64,
+    r: [SVector<f64, N>; 5],
+}
+
+impl<const N: usize> DenseStep<N> {
+    /// The interpolated solution at `t` in `[t0, t0 + h]`.
+    pub fn eval(&self, t: f64) -> SVector<f64, N> {
+        let theta = (t - self.t0) / self.h;
+        let theta1 = 1.0 - theta;
+        let [r1, r2, r3, r4, r5] = &self.r;
+        r1 + (r2 + (r3 + (r4 + r5 * theta1) * theta) * theta1) * theta
+    }
+}
+
+/// One Dormand-Prince stepper. It remembers its last step size so that consecutive calls
+/// (one per communication step) start where the previous one left off.
+#[derive(Clone, Debug)]
+pub struct Dopri5<const N: usize> {
+    pub settings: Settings,
+    pub stats: Stats,
+    h_next: Option<f64>,
+}
+
+impl<const N: usize> Dopri5<N> {
+    pub fn new(settings: Settings) -> Self {
+        Self {
+            settings,
+            stats: Stats::default(),
+            h_next: None,
+        }
+    }
+
+    /// Forgets the remembered step size (after a discontinuity of the solution).
+    pub fn restart(&mut self) {
+        self.h_next = None;
+    }
+
+    /// The step size the next call will try first, if one is remembered.
+    pub fn next_step_size(&self) -> Option<f64> {
+        self.h_next
+    }
+
+    /// Sets the remembered step size (used when restoring a saved integrator).
+    pub fn set_next_step_size(&mut self, h: Option<f64>) {
+        self.h_next = h.filter(|h| h.is_finite() && *h > 0.0);
+    }
+
+    fn error_scale(&self, a: &SVector<f64, N>, b: &SVector<f64, N>) -> SVector<f64, N> {
+        a.zip_map(b, |x, y| {
+            self.settings.atol + self.settings.rtol * x.abs().max(y.abs())
+        })
+    }
+
+    /// Initial step size (Hairer's `HINIT`).
+    fn initial_step<F>(
+        &mut self,
+        f: &mut F,
+        t0: f64,
+        y0: &SVector<f64, N>,
+        k1: &SVector<f64, N>,
+        span: f64,
+    ) -> f64
+    where
+        F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+    {
+        let sc = self.error_scale(y0, y0);
+        let rms = |v: &SVector<f64, N>| (v.component_div(&sc).norm_squared() / N as f64).sqrt();
+        let d0 = rms(y0);
+        let d1 = rms(k1);
+        let mut h0 = if d0 < 1e-5 || d1 < 1e-5 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        };
+        h0 = h0.min(span).min(self.settings.h_max);
+        let y1 = y0 + k1 * h0;
+        let k2 = f(t0 + h0, &y1);
+        self.stats.evaluations += 1;
+        let d2 = rms(&(k2 - k1)) / h0;
+        let dmax = d1.max(d2);
+        let h1 = if dmax <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / dmax).powf(0.2)
+        };
+        (100.0 * h0).min(h1).min(span).min(self.settings.h_max)
+    }
+
+    /// Integrates `dy/dt = f(t, y)` from `(t0, y0)` to `t1 > t0`, stopping early at the first
+    /// zero crossing of the event function if one is given.
+    pub fn integrate<F>(
+        &mut self,
+        mut f: F,
+        t0: f64,
+        y0: SVector<f64, N>,
+        t1: f64,
+        mut event: Option<Event<'_, N>>,
+    ) -> Result<Stop<N>, IntegrateError>
+    where
+        F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+    {
+        let s = self.settings;
+        if !(s.rtol > 0.0 && s.atol > 0.0 && s.rtol.is_finite() && s.atol.is_finite()) {
+            return Err(IntegrateError::Invalid("tolerances must be finite and > 0"));
+        }
+        if !(t1 > t0 && t0.is_finite() && t1.is_finite()) {
+            return Err(IntegrateError::Invalid(
+                "the interval must be finite with t1 > t0",
+            ));
+        }
+        let mut t = t0;
+        let mut y = y0;
+        let mut k1 = f(t, &y);
+        self.stats.evaluations += 1;
+        if !k1.iter().all(|v| v.is_finite()) {
+            return Err(IntegrateError::NonFinite { t });
+        }
+        let mut h = match self.h_next {
+            Some(h) => h.min(s.h_max),
+            None => self.initial_step(&mut f, t0, &y0, &k1, t1 - t0),
+        };
+        let mut g_prev = event.as_mut().map(|e| (e.g)(t, &y));
+        let mut last_rejected = false;
+        let mut steps = 0usize;
+        loop {
+            steps += 1;
+            if steps > s.max_steps {
+                return Err(IntegrateError::TooManySteps {
+                    t0,
+                    t1,
+                    max_steps: s.max_steps,
+                });
+            }
+            // Land exactly on t1; a last step only slightly shorter than h is stretched to it.
+            let remaining = t1 - t;
+            let (h_try, last) = if h >= remaining * (1.0 - 1e-12) {
+                (remaining, true)
+            } else {
+                (h, false)
+            };
+            if h_try <= 1e-14 * t.abs().max(1.0) && !last {
+                return Err(IntegrateError::StepTooSmall { t, h: h_try });
+            }
+            let k2 = f(t + C2 * h_try, &(y + k1 * (A21 * h_try)));
+            let k3 = f(t + C3 * h_try, &(y + (k1 * A31 + k2 * A32) * h_try));
+            let k4 = f(
+                t + C4 * h_try,
+                &(y + (k1 * A41 + k2 * A42 + k3 * A43) * h_try),
+            );
+            let k5 = f(
+                t + C5 * h_try,
+                &(y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * h_try),
+            );
+            let k6 = f(
+                t + h_try,
+                &(y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * h_try),
+            );
+            let y_new = y + (k1 * A71 + k3 * A73 + k4 * A74 + k5 * A75 + k6 * A76) * h_try;
+            let k7 = f(t + h_try, &y_new);
+            self.stats.evaluations += 6;
+            let err_vec = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * h_try;
+            let sc = self.error_scale(&y, &y_new);
+            let err = (err_vec.component_div(&sc).norm_squared() / N as f64).sqrt();
+            if !err.is_finite() {
+                if !y_new.iter().all(|v| v.is_finite()) && h_try < 1e-10 {
+                    return Err(IntegrateError::NonFinite { t });
+                }
+                self.stats.rejected += 1;
+                h = h_try * FAC_MIN;
+                last_rejected = true;
+                continue;
+            }
+            let fac = (SAFETY * err.powf(-0.2)).clamp(FAC_MIN, FAC_MAX);
+            if err > 1.0 {
+                self.stats.rejected += 1;
+                h = h_try * fac.min(1.0);
+                last_rejected = true;
+                continue;
+            }
+            // Accepted.
+            self.stats.accepted += 1;
+            let mut h_proposed =
+                (h_try * if last_rejected { fac.min(1.0) } else { fac }).min(s.h_max);
+            if last && h_try < h {
+                // A step shortened to land on t1 says little about the natural step size.
+                h_proposed = h_proposed.max(h);
+            }
+            last_rejected = false;
+            let t_new = if last { t1 } else { t + h_try };
+
+            if let (Some(ev), Some(ga)) = (event.as_mut(), g_prev) {
+                let gb = (ev.g)(t_new, &y_new);
+                if gb < -ev.trigger {
+                    let ydiff = y_new - y;
+                    let bspl = k1 * h_try - ydiff;
+                    let dense = DenseStep {
+                        t0: t,
+                        h: h_try,
+                        r: [
+                            y,
+                            ydiff,
+                            bspl,
+                            ydiff - k7 * h_try - bspl,
+                            (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * h_try,
+                        ],
+                    };
+                    let (te, ye) = locate_zero(&mut *ev.g, &dense, t, ga, t_new, gb);
+                    self.h_next = Some(h_proposed);
+                    return Ok(Stop::Event { t: te, y: ye });
+                }
+                g_prev = Some(gb);
+            }
+
+            t = t_new;
+            y = y_new;
+            k1 = k7;
+            h = h_proposed;
+            if last {
+                self.h_next = Some(h);
+                return Ok(Stop::Reached(y));
+            }
+        }
+    }
+}
+
+/// Zero of the event function on the dense output of one step, by the Illinois variant of
+/// regula falsi, given `g(ta) >= -trigger` and `g(tb) < -trigger`.
+fn locate_zero<const N: usize>(
+    g: &mut dyn FnMut(f64, &SVector<f64, N>) -> f64,
+    dense: &DenseStep<N>,
+    mut ta: f64,
+    mut ga: f64,
+    mut tb: f64,
+    mut gb: f64,
+) -> (f64, SVector<f64, N>) {
+    if ga <= 0.0 {
+        return (ta, dense.eval(ta));
+    }
+    let tol = 4.0 * f64::EPSILON * tb.abs().max(1.0);
+    let mut side = 0i8;
+    for _ in 0..100 {
+        if (tb - ta).abs() <= tol {
+            break;
+        }
+        let tm = (ta * gb - tb * ga) / (gb - ga);
+        let tm = if tm > ta && tm < tb {
+            tm
+        } else {
+            0.5 * (ta + tb)
+        };
+        let gm = g(tm, &dense.eval(tm));
+        if gm == 0.0 {
+            return (tm, dense.eval(tm));
+        }
+        if gm > 0.0 {
+            ta = tm;
+            ga = gm;
+            if side == 1 {
+                gb *= 0.5;
+            }
+            side = 1;
+        } else {
+            tb = tm;
+            gb = gm;
+            if side == -1 {
+                ga *= 0.5;
+            }
+            side = -1;
+        }
+    }
+    // The point just past the crossing, so that the new mode starts where the old one ended.
+    (tb, dense.eval(tb))
+}

@@ -1,0 +1,22 @@
+//! # quadload-physics
+//!
+//! The one place where the physics of quadload lives: a planar quadrotor carrying a load on
+//! a cable (or a rigid rod). The plant FMU, the planner and the controllers all use it.
+//!
+//! - [`params`]: vehicle parameters and their validation;
+//! - [`taut`]: taut-link equations of motion, tension, exact Jacobians, energy and momentum;
+//! - [`slack`]: slack-cable free flight and the re-tautening jerk;
+//! - [`hybrid`]: the hybrid plant that switches between them at located event times;
+//! - [`integrator`]: adaptive Dormand-Prince 5(4) with dense output and event location.
+//!
+//! Equations: `shared/physics.md` (Sreenath et al. 2013, corrected).
+
+pub mod hybrid;
+pub mod integrator;
+pub mod params;
+pub mod slack;
+pub mod taut;
+
+pub use hybrid::{HybridPlant, Mode};
+pub use params::{Link, ParamError, Params};
+pub use taut::{Input, State};

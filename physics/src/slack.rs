@@ -1,0 +1,143 @@
+//! Slack-cable flight: the quadrotor flies freely and the load is ballistic, and the
+//! inelastic, momentum-conserving jerk that makes the cable taut again.
+//!
+//! Free state `s = [y_L, z_L, y_Q, z_Q, phi_Q, dy_L, dz_L, dy_Q, dz_Q, dphi_Q]`.
+
+use nalgebra::{SVector, Vector2};
+
+use crate::taut::{self, idx, Input, State};
+use crate::Params;
+
+/// The 10-dimensional state of two separately flying bodies.
+pub type FreeState = SVector<f64, 10>;
+
+/// Indices into [`FreeState`].
+pub mod fidx {
+    pub const Y_L: usize = 0;
+    pub const Z_L: usize = 1;
+    pub const Y_Q: usize = 2;
+    pub const Z_Q: usize = 3;
+    pub const PHI_Q: usize = 4;
+    pub const DY_L: usize = 5;
+    pub const DZ_L: usize = 6;
+    pub const DY_Q: usize = 7;
+    pub const DZ_Q: usize = 8;
+    pub const DPHI_Q: usize = 9;
+}
+
+/// `ds/dt` with a slack cable.
+pub fn derivative(p: &Params, s: &FreeState, u: &Input) -> FreeState {
+    let (f, m) = taut::thrust_and_moment(p, u);
+    let (sin_q, cos_q) = s[fidx::PHI_Q].sin_cos();
+    FreeState::from([
+        s[fidx::DY_L],
+        s[fidx::DZ_L],
+        s[fidx::DY_Q],
+        s[fidx::DZ_Q],
+        s[fidx::DPHI_Q],
+        0.0,
+        -p.g,
+        -sin_q * f / p.m_q,
+        cos_q * f / p.m_q - p.g,
+        m / p.j_q,
+    ])
+}
+
+/// Load and quadrotor positions and velocities, as two bodies.
+pub fn from_taut(p: &Params, x: &State) -> FreeState {
+    let rq = taut::quad_position(p, x);
+    let vq = taut::quad_velocity(p, x);
+    FreeState::from([
+        x[idx::Y_L],
+        x[idx::Z_L],
+        rq[0],
+        rq[1],
+        x[idx::PHI_Q],
+        x[idx::DY_L],
+        x[idx::DZ_L],
+        vq[0],
+        vq[1],
+        x[idx::DPHI_Q],
+    ])
+}
+
+/// Load-to-quadrotor vector.
+pub fn separation(s: &FreeState) -> Vector2<f64> {
+    Vector2::new(s[fidx::Y_Q] - s[fidx::Y_L], s[fidx::Z_Q] - s[fidx::Z_L])
+}
+
+/// Relative velocity of the quadrotor with respect to the load.
+pub fn relative_velocity(s: &FreeState) -> Vector2<f64> {
+    Vector2::new(s[fidx::DY_Q] - s[fidx::DY_L], s[fidx::DZ_Q] - s[fidx::DZ_L])
+}
+
+/// The taut-state view of a free state: `phi_L` is the angle of the load-to-quadrotor line
+/// from the vertical and `dphi_L` its rate, whatever the distance between the bodies.
+pub fn as_taut_view(s: &FreeState) -> State {
+    let r = separation(s);
+    let v = relative_velocity(s);
+    let d = r.norm();
+    let phi_l = (-r[0]).atan2(r[1]);
+    let perp = Vector2::new(-phi_l.cos(), -phi_l.sin());
+    let dphi_l = if d > 0.0 { v.dot(&perp) / d } else { 0.0 };
+    State::from([
+        s[fidx::Y_L],
+        s[fidx::Z_L],
+        phi_l,
+        s[fidx::PHI_Q],
+        s[fidx::DY_L],
+        s[fidx::DZ_L],
+        dphi_l,
+        s[fidx::DPHI_Q],
+    ])
+}
+
+/// The result of the cable becoming taut.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Jerk {
+    /// The taut state just after the jerk.
+    pub state: State,
+    /// Impulse transmitted by the cable (N s).
+    pub impulse: f64,
+}
+
+/// The cable becomes taut: the relative velocity along the cable is removed by an impulse
+/// `J q` on the load and `-J q` on the quadrotor (inelastic, conserves linear momentum).
+/// The bodies are taken to be at distance `l`; the angle comes from their actual positions.
+pub fn retauten(p: &Params, s: &FreeState) -> Jerk {
+    let r = separation(s);
+    let d = r.norm();
+    let q = if d > 0.0 {
+        r / d
+    } else {
+        Vector2::new(0.0, 1.0)
+    };
+    let v_rel = relative_velocity(s);
+    // Called when the distance reaches `l` while growing, so `closing >= 0` up to round-off.
+    let closing = v_rel.dot(&q);
+    let impulse = closing * p.m_q * p.m_l / p.total_mass();
+    let v_l = Vector2::new(s[fidx::DY_L], s[fidx::DZ_L]) + q * (impulse / p.m_l);
+    let phi_l = (-q[0]).atan2(q[1]);
+    let perp = Vector2::new(-phi_l.cos(), -phi_l.sin());
+    let v_q = Vector2::new(s[fidx::DY_Q], s[fidx::DZ_Q]) - q * (impulse / p.m_q);
+    let dphi_l = (v_q - v_l).dot(&perp) / p.l;
+    Jerk {
+        state: State::from([
+            s[fidx::Y_L],
+            s[fidx::Z_L],
+            phi_l,
+            s[fidx::PHI_Q],
+            v_l[0],
+            v_l[1],
+            dphi_l,
+            s[fidx::DPHI_Q],
+        ]),
+        impulse,
+    }
+}
+
+/// Total linear momentum of the two bodies.
+pub fn momentum(p: &Params, s: &FreeState) -> Vector2<f64> {
+    p.m_q * Vector2::new(s[fidx::DY_Q], s[fidx::DZ_Q])
+        + p.m_l * Vector2::new(s[fidx::DY_L], s[fidx::DZ_L])
+}

@@ -1,0 +1,176 @@
+//! Taut-link equations of motion (Sreenath et al. 2013, corrected; `shared/physics.md`),
+//! the link tension and the exact Jacobians used by the planner and the controllers.
+//!
+//! State `x = [y_L, z_L, phi_L, phi_Q, dy_L, dz_L, dphi_L, dphi_Q]`, input `u = [F1, F2]`.
+
+use nalgebra::{SMatrix, SVector, Vector2};
+
+use crate::Params;
+
+/// The 8-dimensional taut state.
+pub type State = SVector<f64, 8>;
+/// Rotor thrusts `[F1, F2]` (N).
+pub type Input = SVector<f64, 2>;
+/// `df/dx`.
+pub type StateJacobian = SMatrix<f64, 8, 8>;
+/// `df/du`.
+pub type InputJacobian = SMatrix<f64, 8, 2>;
+
+/// Indices into [`State`].
+pub mod idx {
+    pub const Y_L: usize = 0;
+    pub const Z_L: usize = 1;
+    pub const PHI_L: usize = 2;
+    pub const PHI_Q: usize = 3;
+    pub const DY_L: usize = 4;
+    pub const DZ_L: usize = 5;
+    pub const DPHI_L: usize = 6;
+    pub const DPHI_Q: usize = 7;
+}
+
+/// Names of the state components, in order (as in the FMUs and the reference tables).
+pub const STATE_NAMES: [&str; 8] = [
+    "y_L", "z_L", "phi_L", "phi_Q", "dy_L", "dz_L", "dphi_L", "dphi_Q",
+];
+
+/// Total thrust `F` and pitching moment `M` from the rotor thrusts (paper eq. 2).
+#[inline]
+pub fn thrust_and_moment(p: &Params, u: &Input) -> (f64, f64) {
+    (u[0] + u[1], p.l_q * (u[1] - u[0]))
+}
+
+/// Rotor thrusts `[F1, F2]` that produce total thrust `f` and moment `m`.
+#[inline]
+pub fn rotor_thrusts(p: &Params, f: f64, m: f64) -> Input {
+    Input::new(0.5 * (f - m / p.l_q), 0.5 * (f + m / p.l_q))
+}
+
+/// Input that holds the vehicle in hover, split evenly between the rotors.
+pub fn hover_input(p: &Params) -> Input {
+    let half = 0.5 * p.hover_thrust();
+    Input::new(half, half)
+}
+
+/// The common factor
+/// `a = (F cos(phi_Q - phi_L) + m_Q l dphi_L^2) / (m_Q + m_L)`, so that `T = m_L a`.
+#[inline]
+fn link_accel(p: &Params, x: &State, f: f64) -> f64 {
+    let s = x[idx::PHI_Q] - x[idx::PHI_L];
+    let w = x[idx::DPHI_L];
+    (f * s.cos() + p.m_q * p.l * w * w) / p.total_mass()
+}
+
+/// Link tension `T = m_L a` (N). Negative means compression (possible only for a rod).
+pub fn tension(p: &Params, x: &State, u: &Input) -> f64 {
+    let (f, _) = thrust_and_moment(p, u);
+    p.m_l * link_accel(p, x, f)
+}
+
+/// `dx/dt = f(x, u)` for a taut link.
+pub fn derivative(p: &Params, x: &State, u: &Input) -> State {
+    let (f, m) = thrust_and_moment(p, u);
+    let (sin_l, cos_l) = x[idx::PHI_L].sin_cos();
+    let (sin_s, cos_s) = (x[idx::PHI_Q] - x[idx::PHI_L]).sin_cos();
+    let w = x[idx::DPHI_L];
+    let a = (f * cos_s + p.m_q * p.l * w * w) / p.total_mass();
+    State::from([
+        x[idx::DY_L],
+        x[idx::DZ_L],
+        x[idx::DPHI_L],
+        x[idx::DPHI_Q],
+        -sin_l * a,
+        cos_l * a - p.g,
+        f * sin_s / (p.m_q * p.l),
+        m / p.j_q,
+    ])
+}
+
+/// Exact Jacobians `(df/dx, df/du)` of [`derivative`].
+pub fn jacobians(p: &Params, x: &State, u: &Input) -> (StateJacobian, InputJacobian) {
+    let (f, _) = thrust_and_moment(p, u);
+    let mt = p.total_mass();
+    let (sin_l, cos_l) = x[idx::PHI_L].sin_cos();
+    let (sin_s, cos_s) = (x[idx::PHI_Q] - x[idx::PHI_L]).sin_cos();
+    let w = x[idx::DPHI_L];
+    let a = (f * cos_s + p.m_q * p.l * w * w) / mt;
+    let da_dphi_l = f * sin_s / mt;
+    let da_dphi_q = -da_dphi_l;
+    let da_dw = 2.0 * p.m_q * p.l * w / mt;
+    let da_df = cos_s / mt;
+    let inv_mql = 1.0 / (p.m_q * p.l);
+
+    let mut jx = StateJacobian::zeros();
+    for i in 0..4 {
+        jx[(i, i + 4)] = 1.0;
+    }
+    jx[(idx::DY_L, idx::PHI_L)] = -cos_l * a - sin_l * da_dphi_l;
+    jx[(idx::DY_L, idx::PHI_Q)] = -sin_l * da_dphi_q;
+    jx[(idx::DY_L, idx::DPHI_L)] = -sin_l * da_dw;
+    jx[(idx::DZ_L, idx::PHI_L)] = -sin_l * a + cos_l * da_dphi_l;
+    jx[(idx::DZ_L, idx::PHI_Q)] = cos_l * da_dphi_q;
+    jx[(idx::DZ_L, idx::DPHI_L)] = cos_l * da_dw;
+    jx[(idx::DPHI_L, idx::PHI_L)] = -f * cos_s * inv_mql;
+    jx[(idx::DPHI_L, idx::PHI_Q)] = f * cos_s * inv_mql;
+
+    // Columns of df/d(F, M), then the chain rule through (F, M) = (F1 + F2, l_Q (F2 - F1)).
+    let df = [-sin_l * da_df, cos_l * da_df, sin_s * inv_mql];
+    let dm = 1.0 / p.j_q;
+    let mut ju = InputJacobian::zeros();
+    for (k, row) in [idx::DY_L, idx::DZ_L, idx::DPHI_L].into_iter().enumerate() {
+        ju[(row, 0)] = df[k];
+        ju[(row, 1)] = df[k];
+    }
+    ju[(idx::DPHI_Q, 0)] = -p.l_q * dm;
+    ju[(idx::DPHI_Q, 1)] = p.l_q * dm;
+    (jx, ju)
+}
+
+/// Unit vector along the link from the load to the quadrotor, `q = (-sin phi_L, cos phi_L)`.
+#[inline]
+pub fn link_direction(phi_l: f64) -> Vector2<f64> {
+    Vector2::new(-phi_l.sin(), phi_l.cos())
+}
+
+/// Quadrotor position `(y_Q, z_Q)`.
+pub fn quad_position(p: &Params, x: &State) -> Vector2<f64> {
+    Vector2::new(x[idx::Y_L], x[idx::Z_L]) + p.l * link_direction(x[idx::PHI_L])
+}
+
+/// Quadrotor velocity `(dy_Q, dz_Q)`.
+pub fn quad_velocity(p: &Params, x: &State) -> Vector2<f64> {
+    let (sin_l, cos_l) = x[idx::PHI_L].sin_cos();
+    let w = x[idx::DPHI_L];
+    Vector2::new(
+        x[idx::DY_L] - p.l * cos_l * w,
+        x[idx::DZ_L] - p.l * sin_l * w,
+    )
+}
+
+/// Total linear momentum `m_Q v_Q + m_L v_L`.
+pub fn momentum(p: &Params, x: &State) -> Vector2<f64> {
+    p.m_q * quad_velocity(p, x) + p.m_l * Vector2::new(x[idx::DY_L], x[idx::DZ_L])
+}
+
+/// Total mechanical energy (kinetic, including the quadrotor's rotation, plus potential).
+pub fn energy(p: &Params, x: &State) -> f64 {
+    let vq = quad_velocity(p, x);
+    let vl = Vector2::new(x[idx::DY_L], x[idx::DZ_L]);
+    let zq = quad_position(p, x)[1];
+    0.5 * p.m_q * vq.norm_squared()
+        + 0.5 * p.m_l * vl.norm_squared()
+        + 0.5 * p.j_q * x[idx::DPHI_Q] * x[idx::DPHI_Q]
+        + p.g * (p.m_q * zq + p.m_l * x[idx::Z_L])
+}
+
+/// Power delivered by the thrust and the moment: `F b . v_Q + M dphi_Q`.
+pub fn thrust_power(p: &Params, x: &State, u: &Input) -> f64 {
+    let (f, m) = thrust_and_moment(p, u);
+    let b = thrust_direction(x[idx::PHI_Q]);
+    f * b.dot(&quad_velocity(p, x)) + m * x[idx::DPHI_Q]
+}
+
+/// Thrust direction of the quadrotor, `b = (-sin phi_Q, cos phi_Q)`.
+#[inline]
+pub fn thrust_direction(phi_q: f64) -> Vector2<f64> {
+    Vector2::new(-phi_q.sin(), phi_q.cos())
+}

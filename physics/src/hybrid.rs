@@ -26,6 +26,18 @@ pub struct Switch {
     pub impulse: f64,
 }
 
+/// The complete dynamic condition of a [`HybridPlant`]. Only the coordinates of the current
+/// mode are live (`taut` while taut, `free` while slack).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Snapshot {
+    pub mode: Mode,
+    pub taut: State,
+    pub free: FreeState,
+    pub time: f64,
+    pub taut_step: Option<f64>,
+    pub free_step: Option<f64>,
+}
+
 /// Most mode switches in one call of `advance` before the plant reports Zeno behaviour.
 const MAX_SWITCHES_PER_ADVANCE: usize = 1000;
 
@@ -150,20 +162,28 @@ impl HybridPlant {
         self.switches.clear();
     }
 
-    /// Restores a complete saved condition (used by FMU state restore).
-    pub fn restore(&mut self, mode: Mode, taut: State, free: FreeState, time: f64) {
-        self.mode = mode;
-        self.taut = taut;
-        self.free = free;
-        self.time = time;
-        self.taut_solver.restart();
-        self.free_solver.restart();
-        self.switches.clear();
+    /// Everything that determines how the plant continues, including the integrators'
+    /// step-size memory, so that a restored plant continues bit for bit as the original.
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            mode: self.mode,
+            taut: self.taut,
+            free: self.free,
+            time: self.time,
+            taut_step: self.taut_solver.next_step_size(),
+            free_step: self.free_solver.next_step_size(),
+        }
     }
 
-    /// The raw taut and free coordinates (only the one of the current mode is live).
-    pub fn raw(&self) -> (State, FreeState) {
-        (self.taut, self.free)
+    /// Restores a [`Snapshot`].
+    pub fn restore(&mut self, s: &Snapshot) {
+        self.mode = s.mode;
+        self.taut = s.taut;
+        self.free = s.free;
+        self.time = s.time;
+        self.taut_solver.set_next_step_size(s.taut_step);
+        self.free_solver.set_next_step_size(s.free_step);
+        self.switches.clear();
     }
 
     fn tension_trigger(&self) -> f64 {

@@ -5,7 +5,7 @@ mod common;
 
 use common::Rng;
 use nalgebra::Vector2;
-use quadload_physics::hybrid::Mode;
+use quadload_physics::hybrid::{Mode, Snapshot};
 use quadload_physics::integrator::Settings;
 use quadload_physics::slack::{self, fidx, FreeState};
 use quadload_physics::taut::{self, idx};
@@ -54,7 +54,14 @@ fn slack_to_taut_time_and_impulse_match_the_analytic_solution() {
     free[fidx::DY_L] = 0.2;
     free[fidx::DZ_L] = -0.5;
     let mut plant = HybridPlant::new(p, State::zeros(), 0.0, tight());
-    plant.restore(Mode::Slack, State::zeros(), free, 0.0);
+    plant.restore(&Snapshot {
+        mode: Mode::Slack,
+        taut: State::zeros(),
+        free,
+        time: 0.0,
+        taut_step: None,
+        free_step: None,
+    });
     let momentum_before = plant.momentum();
     plant.advance(&Input::zeros(), 2.0).unwrap();
 

@@ -1,0 +1,189 @@
+//! Building `.fmu` archives: `modelDescription.xml` (byte for byte the hand-written file),
+//! `binaries/linux64/<id>.so`, `documentation/index.html` written from the description, and
+//! `resources/`.
+
+use std::fmt::Write as _;
+use std::fs::File;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use quadload_model_description::{parse, ModelInfo, Start};
+use zip::write::SimpleFileOptions;
+
+/// One FMU the project ships: its model description and the cdylib that implements it.
+pub struct FmuSpec {
+    pub xml: &'static str,
+    /// File name of the compiled library, e.g. `libquadload_plant.so`.
+    pub library: &'static str,
+}
+
+/// Every FMU of the project.
+pub fn all_fmus() -> Vec<FmuSpec> {
+    vec![FmuSpec {
+        xml: quadload_model_description::files::PLANT,
+        library: "libquadload_plant.so",
+    }]
+}
+
+/// Where to look for the compiled libraries: `--lib-dir`, `QUADLOAD_LIB_DIR`, then the folder
+/// of the running executable (cargo puts the workspace's cdylibs next to its binaries).
+pub fn library_search_dirs(explicit: Option<&Path>) -> Vec<PathBuf> {
+    let mut dirs = Vec::new();
+    if let Some(d) = explicit {
+        dirs.push(d.to_path_buf());
+        return dirs;
+    }
+    if let Some(d) = std::env::var_os("QUADLOAD_LIB_DIR") {
+        dirs.push(PathBuf::from(d));
+    }
+    if let Ok(exe) = std::env::current_exe() {
+        if let Some(dir) = exe.parent() {
+            dirs.push(dir.to_path_buf());
+            // Test binaries live in target/<profile>/deps.
+            if let Some(up) = dir.parent() {
+                dirs.push(up.to_path_buf());
+            }
+        }
+    }
+    dirs
+}
+
+fn find_library(name: &str, dirs: &[PathBuf]) -> Result<PathBuf, String> {
+    for d in dirs {
+        let p = d.join(name);
+        if p.is_file() {
+            return Ok(p);
+        }
+    }
+    let searched: Vec<String> = dirs.iter().map(|d| d.display().to_string()).collect();
+    Err(format!(
+        "cannot find {name} (searched: {}); build it with `cargo build --release --workspace`, or pass --lib-dir",
+        searched.join(", ")
+    ))
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// `documentation/index.html`: the variables with their units, causality and start values.
+pub fn documentation_html(md: &ModelInfo) -> String {
+    let mut h = String::new();
+    let title = html_escape(&md.model_name);
+    let _ = write!(
+        h,
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{title}</title>\
+         <style>body{{font-family:sans-serif;max-width:70em;margin:2em auto}}table{{border-collapse:collapse}}\
+         td,th{{border:1px solid #bbb;padding:.25em .6em;text-align:left}}th{{background:#eee}}</style></head><body>\n\
+         <h1>{title}</h1>\n<p>{}</p>\n<p>FMI 2.0 Co-Simulation, model identifier <code>{}</code>, GUID <code>{}</code>, version {}.</p>\n",
+        html_escape(&md.description),
+        html_escape(&md.model_identifier),
+        html_escape(&md.guid),
+        html_escape(&md.version),
+    );
+    if let (Some(stop), Some(step)) = (md.default_stop_time, md.default_step_size) {
+        let _ = writeln!(
+            h,
+            "<p>Default experiment: stop time {stop} s, communication step {step} s.</p>"
+        );
+    }
+    h.push_str(
+        "<h2>Variables</h2>\n<table><tr><th>name</th><th>causality</th><th>variability</th><th>type</th>\
+         <th>unit</th><th>start</th><th>min</th><th>max</th><th>description</th></tr>\n",
+    );
+    for v in md.variables.iter() {
+        let start = match &v.start {
+            Start::None => String::new(),
+            Start::Real(x) => x.to_string(),
+            Start::Integer(x) => x.to_string(),
+            Start::Boolean(x) => x.to_string(),
+            Start::String(s) => format!("\"{s}\""),
+        };
+        let opt = |x: Option<f64>| x.map(|x| x.to_string()).unwrap_or_default();
+        let _ = writeln!(
+            h,
+            "<tr><td><code>{}</code></td><td>{:?}</td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            html_escape(&v.name),
+            v.causality,
+            v.variability,
+            v.value_type,
+            html_escape(v.unit.as_deref().unwrap_or("")),
+            html_escape(&start),
+            opt(v.min),
+            opt(v.max),
+            html_escape(&v.description),
+        );
+    }
+    h.push_str("</table>\n<p>Outputs with initial=\"exact\" take their start values as the initial state.</p>\n</body></html>\n");
+    h
+}
+
+/// Writes `<out>/<modelIdentifier>.fmu`. `resources` are extra files placed under
+/// `resources/` (name inside the folder, content).
+pub fn write_fmu(
+    spec: &FmuSpec,
+    lib_dirs: &[PathBuf],
+    out: &Path,
+    resources: &[(String, Vec<u8>)],
+) -> Result<PathBuf, String> {
+    let md = parse(spec.xml).map_err(|e| format!("model description of {}: {e}", spec.library))?;
+    let lib = find_library(spec.library, lib_dirs)?;
+    let binary = std::fs::read(&lib).map_err(|e| format!("{}: {e}", lib.display()))?;
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let target = out.join(format!("{}.fmu", md.model_identifier));
+    // Write to a temporary name first, so that a failure never leaves a valid-looking FMU.
+    let partial = out.join(format!(".{}.fmu.partial", md.model_identifier));
+    let result = (|| -> Result<(), String> {
+        let file = File::create(&partial).map_err(|e| format!("{}: {e}", partial.display()))?;
+        let mut zip = zip::ZipWriter::new(file);
+        let opts =
+            SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+        let err = |e: zip::result::ZipError| format!("{}: {e}", partial.display());
+        let ioerr = |e: std::io::Error| format!("{}: {e}", partial.display());
+        zip.start_file("modelDescription.xml", opts).map_err(err)?;
+        zip.write_all(spec.xml.as_bytes()).map_err(ioerr)?;
+        zip.add_directory("binaries/", opts).map_err(err)?;
+        zip.add_directory("binaries/linux64/", opts).map_err(err)?;
+        zip.start_file(
+            format!("binaries/linux64/{}.so", md.model_identifier),
+            opts.unix_permissions(0o755),
+        )
+        .map_err(err)?;
+        zip.write_all(&binary).map_err(ioerr)?;
+        zip.add_directory("documentation/", opts).map_err(err)?;
+        zip.start_file("documentation/index.html", opts)
+            .map_err(err)?;
+        zip.write_all(documentation_html(&md).as_bytes())
+            .map_err(ioerr)?;
+        zip.add_directory("resources/", opts).map_err(err)?;
+        for (name, content) in resources {
+            zip.start_file(format!("resources/{name}"), opts)
+                .map_err(err)?;
+            zip.write_all(content).map_err(ioerr)?;
+        }
+        zip.finish().map_err(err)?;
+        Ok(())
+    })();
+    match result {
+        Ok(()) => {
+            std::fs::rename(&partial, &target).map_err(|e| format!("{}: {e}", target.display()))?;
+            Ok(target)
+        }
+        Err(e) => {
+            let _ = std::fs::remove_file(&partial);
+            Err(e)
+        }
+    }
+}
+
+/// `quadload fmu --out DIR`: every FMU of the project.
+pub fn write_all(lib_dir: Option<&Path>, out: &Path) -> Result<Vec<PathBuf>, String> {
+    let dirs = library_search_dirs(lib_dir);
+    all_fmus()
+        .iter()
+        .map(|spec| write_fmu(spec, &dirs, out, &[]))
+        .collect()
+}

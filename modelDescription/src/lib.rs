@@ -1,0 +1,151 @@
+//! # quadload-model-description
+//!
+//! The interfaces of the FMUs are written by hand, in FMI 2.0 schema order, in the
+//! `modelDescription.xml` files next to this crate (`QuadLoadPlant.xml`, ...). They are the
+//! single source of truth:
+//!
+//! - each FMU crate's build script parses its XML with [`parse`] and turns it into Rust
+//!   constants and a variable table with [`codegen::rust_module`], so the value references
+//!   compiled into the library are those of the XML;
+//! - the packaging command ships the same XML file, byte for byte, and writes the FMU's
+//!   `documentation/index.html` from it.
+//!
+//! The types here ([`Variable`], [`ModelInfo`], ...) are usable both from the generated
+//! `static` tables (borrowed strings) and from descriptions parsed at run time (owned).
+
+pub mod codegen;
+mod parse;
+
+use std::borrow::Cow;
+
+pub use parse::{parse, ParseError};
+
+/// Directory holding the hand-written model descriptions.
+pub const XML_DIR: &str = env!("CARGO_MANIFEST_DIR");
+
+/// Type of a scalar variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ValueType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+    Independent,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Initial {
+    Exact,
+    Approx,
+    Calculated,
+    /// No `initial` attribute is allowed (inputs, independent variables).
+    Unset,
+}
+
+/// Start value of a variable.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Start {
+    None,
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    String(Cow<'static, str>),
+}
+
+/// One `ScalarVariable`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Variable {
+    pub name: Cow<'static, str>,
+    pub value_reference: u32,
+    pub value_type: ValueType,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Initial,
+    pub start: Start,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    pub unit: Option<Cow<'static, str>>,
+    pub description: Cow<'static, str>,
+}
+
+impl Variable {
+    /// May `fmi2Set*` be called on this variable before `fmi2EnterInitializationMode`?
+    pub fn settable_when_instantiated(&self) -> bool {
+        self.causality == Causality::Input
+            || (self.variability != Variability::Constant
+                && matches!(self.initial, Initial::Exact | Initial::Approx))
+    }
+
+    /// May `fmi2Set*` be called in initialization mode?
+    pub fn settable_in_initialization(&self) -> bool {
+        self.causality == Causality::Input
+            || (self.variability != Variability::Constant && self.initial == Initial::Exact)
+    }
+
+    /// May `fmi2Set*` be called between communication steps?
+    pub fn settable_when_stepping(&self) -> bool {
+        self.causality == Causality::Input
+            || (self.causality == Causality::Parameter && self.variability == Variability::Tunable)
+    }
+}
+
+/// A unit declared in `UnitDefinitions`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Unit {
+    pub name: Cow<'static, str>,
+}
+
+/// What an FMU implementation needs to know of its model description.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelInfo {
+    pub model_name: Cow<'static, str>,
+    pub model_identifier: Cow<'static, str>,
+    pub guid: Cow<'static, str>,
+    pub description: Cow<'static, str>,
+    pub version: Cow<'static, str>,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+    pub default_step_size: Option<f64>,
+    pub default_stop_time: Option<f64>,
+    pub default_tolerance: Option<f64>,
+    pub log_categories: Cow<'static, [Cow<'static, str>]>,
+    pub units: Cow<'static, [Cow<'static, str>]>,
+    pub variables: Cow<'static, [Variable]>,
+}
+
+impl ModelInfo {
+    /// The variable of a type with a value reference.
+    pub fn variable(&self, value_type: ValueType, vr: u32) -> Option<&Variable> {
+        self.variables
+            .iter()
+            .find(|v| v.value_type == value_type && v.value_reference == vr)
+    }
+
+    pub fn variable_by_name(&self, name: &str) -> Option<&Variable> {
+        self.variables.iter().find(|v| v.name == name)
+    }
+}
+
+/// The hand-written model descriptions, as shipped in the FMUs.
+pub mod files {
+    /// `QuadLoadPlant.xml`.
+    pub const PLANT: &str = include_str!("../QuadLoadPlant.xml");
+}

@@ -1,0 +1,57 @@
+use quadload_model_description::{parse, Causality, Initial, Start, ValueType};
+
+fn plant_xml() -> String {
+    std::fs::read_to_string(format!(
+        "{}/QuadLoadPlant.xml",
+        quadload_model_description::XML_DIR
+    ))
+    .unwrap()
+}
+
+#[test]
+fn the_plant_description_parses_with_every_variable() {
+    let md = parse(&plant_xml()).unwrap();
+    assert_eq!(md.model_identifier, "QuadLoadPlant");
+    assert_eq!(md.variables.len(), 24);
+    let phi_l = md.variable_by_name("phi_L").unwrap();
+    assert_eq!(phi_l.causality, Causality::Output);
+    assert_eq!(phi_l.initial, Initial::Exact);
+    assert_eq!(phi_l.unit.as_deref(), Some("rad"));
+    let f1 = md.variable_by_name("F1").unwrap();
+    assert_eq!(f1.initial, Initial::Unset);
+    assert_eq!(
+        md.variable(ValueType::Boolean, 14).unwrap().name,
+        "rigid_rod"
+    );
+    assert_eq!(md.variable_by_name("m_Q").unwrap().start, Start::Real(0.5));
+    assert!(md.units.iter().any(|u| u == "N"));
+    assert_eq!(md.default_step_size, Some(0.01));
+}
+
+#[test]
+fn broken_descriptions_are_refused_with_the_reason() {
+    let xml = plant_xml();
+    let dup = xml.replace(
+        "name=\"z_L\" valueReference=\"1\"",
+        "name=\"z_L\" valueReference=\"0\"",
+    );
+    let err = parse(&dup).unwrap_err().to_string();
+    assert!(err.contains("value reference 0 is used twice"), "{err}");
+    let v1 = xml.replace("fmiVersion=\"2.0\"", "fmiVersion=\"1.0\"");
+    assert!(parse(&v1)
+        .unwrap_err()
+        .to_string()
+        .contains("expected \"2.0\""));
+    let bad_start = xml.replace("start=\"0.5\"", "start=\"half\"");
+    assert!(parse(&bad_start).unwrap_err().to_string().contains("m_Q"));
+    assert!(parse("<notxml").is_err());
+}
+
+#[test]
+fn generated_code_names_every_value_reference() {
+    let md = parse(&plant_xml()).unwrap();
+    let code =
+        quadload_model_description::codegen::rust_module(&md, "/x/QuadLoadPlant.xml").unwrap();
+    assert!(code.contains("pub const PHI_L: u32 = 2;"));
+    assert!(code.contains("pub const RIGID_ROD: u32 = 14;"));
+}

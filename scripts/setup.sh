@@ -22,8 +22,12 @@ if [ ! -x "$venv/bin/python" ]; then
   echo "setup: creating Python venv in .venv"
   python3 -m venv "$venv"
 fi
-if ! "$venv/bin/python" -c "import fmpy, scipy, numpy, fmu_manipulation_toolbox" 2>/dev/null; then
-  echo "setup: installing Python checkers (fmpy, fmu-manipulation-toolbox, scipy)"
+# Reinstall whenever scripts/requirements.txt changes.
+stamp="$venv/.requirements.sha256"
+want="$(sha256sum "$root/scripts/requirements.txt" | cut -d' ' -f1)"
+if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
+  echo "setup: installing Python packages from scripts/requirements.txt (fmpy, fmu-manipulation-toolbox, scipy, ...)"
   "$venv/bin/pip" install -q --disable-pip-version-check -r "$root/scripts/requirements.txt"
+  echo "$want" > "$stamp"
 fi
 echo "setup: done"

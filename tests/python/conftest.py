@@ -28,7 +28,7 @@ def plant_fmu() -> Path:
     if not path.is_file():
         pytest.fail(
             f"{path} does not exist. Build the FMUs first: run `scripts/test.sh`, or "
-            f"`cargo run --release -p quadload-cli -- fmu --out target/fmus` "
+            f"`cargo build --release --workspace && target/release/quadload fmu --out target/fmus` "
             f"(or point QUADLOAD_FMU_DIR at the folder holding {PLANT_FMU_NAME}).",
             pytrace=False,
         )

@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# All of quadload's tests, from a fresh clone: set-up, formatting and lint gates, the Rust
+# test suites (unit, integration through the real FMU libraries, the fmi crate) and the
+# Python conformance suites (fmpy validate, fmutool -check, physics against scipy).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+started=$(date +%s)
+stage() { printf '\n== %s\n' "$*"; }
+
+stage "set-up"
+bash scripts/setup.sh
+
+stage "cargo fmt --check"
+cargo fmt --all -- --check
+
+stage "cargo clippy --all-targets -D warnings"
+cargo clippy --workspace --all-targets --quiet -- -D warnings
+
+stage "build (release) and package the FMUs"
+cargo build --release --workspace --quiet
+fmu_dir="$root/target/fmus"
+target/release/quadload fmu --out "$fmu_dir"
+export QUADLOAD_FMU_DIR="$fmu_dir"
+
+log="$(mktemp)"
+trap 'rm -f "$log"' EXIT
+
+stage "Rust tests"
+set +e
+cargo test --release --workspace 2>&1 | tee "$log"
+rust_status=${PIPESTATUS[0]}
+set -e
+
+stage "Python tests (fmpy, fmutool, scipy)"
+set +e
+.venv/bin/python -m pytest -p no:cacheprovider -q tests/python 2>&1 | tee -a "$log"
+py_status=${PIPESTATUS[0]}
+set -e
+
+passed=$(awk '/^test result:/ { for (i = 1; i < NF; i++) if ($(i+1) ~ /^passed/) s += $i } END { print s + 0 }' "$log")
+failed=$(awk '/^test result:/ { for (i = 1; i < NF; i++) if ($(i+1) ~ /^failed/) s += $i } END { print s + 0 }' "$log")
+py_passed=$(grep -Eo '[0-9]+ passed' "$log" | tail -n 1 | grep -Eo '[0-9]+' || echo 0)
+py_failed=$(grep -Eo '[0-9]+ failed' "$log" | tail -n 1 | grep -Eo '[0-9]+' || echo 0)
+[ "$py_status" -ne 0 ] || py_failed=0
+echo
+echo "Rust: ${passed:-0} passed, ${failed:-0} failed; Python: ${py_passed} passed, ${py_failed} failed ($(( $(date +%s) - started )) s)"
+echo "tests: $(( ${passed:-0} + py_passed )) passed, $(( ${failed:-0} + py_failed )) failed"
+[ "$rust_status" -eq 0 ] && [ "$py_status" -eq 0 ]

@@ -1,0 +1,59 @@
+//! # quadload-tests
+//!
+//! Support for the cross-crate tests: finding (or building) the packaged FMUs, and [`raw`],
+//! a minimal FMI 2.0 host over `libloading` that can also make the calls a conforming host
+//! never would (NULL instances, wrong states, bad values), to test the FMUs' defences.
+
+pub mod raw;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+
+/// Repository root.
+pub fn repo_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_default()
+}
+
+/// The folder with the packaged FMUs: `QUADLOAD_FMU_DIR` when set (the test script sets
+/// it), else `target/test-fmus`, built once per test binary with the release profile.
+pub fn fmu_dir() -> PathBuf {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        if let Some(d) = std::env::var_os("QUADLOAD_FMU_DIR") {
+            return PathBuf::from(d);
+        }
+        let root = repo_root();
+        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+        let status = Command::new(&cargo)
+            .current_dir(&root)
+            .args(["build", "--release", "--workspace", "--quiet"])
+            .status()
+            .expect("cannot run cargo to build the FMU libraries");
+        assert!(status.success(), "building the FMU libraries failed");
+        let out = root.join("target/test-fmus");
+        let status = Command::new(root.join("target/release/quadload"))
+            .args(["fmu", "--out"])
+            .arg(&out)
+            .status()
+            .expect("cannot run target/release/quadload");
+        assert!(status.success(), "quadload fmu failed");
+        out
+    })
+    .clone()
+}
+
+/// Path of one packaged FMU, e.g. `fmu_path("QuadLoadPlant")`.
+pub fn fmu_path(model_identifier: &str) -> PathBuf {
+    let p = fmu_dir().join(format!("{model_identifier}.fmu"));
+    assert!(
+        p.is_file(),
+        "{} is missing: run scripts/test.sh or `quadload fmu --out {}`",
+        p.display(),
+        fmu_dir().display()
+    );
+    p
+}

@@ -19,7 +19,7 @@ fn bench(c: &mut Criterion) {
         let mut plant = HybridPlant::new(p, State::zeros(), 0.0, Settings::default());
         let mut k = 0u32;
         b.iter(|| {
-            if k % 200 == 0 {
+            if k.is_multiple_of(200) {
                 plant.reset_state(State::zeros(), 0.0);
             }
             let d = 0.05 * (0.0314 * k as f64).cos();

@@ -57,3 +57,16 @@ pub fn fmu_path(model_identifier: &str) -> PathBuf {
     );
     p
 }
+
+/// Rotor thrusts at 10 ms step `k` of a flip: a strong moment pitches the quadrotor past 90
+/// degrees from the cable (its thrust then pushes it toward the load, so the cable goes
+/// slack), the opposite moment stops the rotation, then equal thrusts.
+pub fn flip_thrusts(k: usize) -> [f64; 2] {
+    if k < 12 {
+        [0.0, 4.0]
+    } else if k < 24 {
+        [4.0, 0.0]
+    } else {
+        [2.0, 2.0]
+    }
+}

@@ -78,13 +78,7 @@ fn the_fmi_crate_reads_the_description_and_flies_hover_and_a_flip() {
     inst.exit_initialization_mode().unwrap();
     let (mut t, mut slack_steps) = (0.0, 0);
     for k in 0..100 {
-        let u = if k < 12 {
-            [0.0, 4.0]
-        } else if k < 24 {
-            [4.0, 0.0]
-        } else {
-            [2.0, 2.0]
-        };
+        let u = quadload_tests::flip_thrusts(k);
         inst.set_real(&[f1, f2], &u).unwrap();
         inst.do_step(t, 0.01, true).unwrap();
         t += 0.01;

@@ -427,13 +427,7 @@ fn switches_are_logged_when_events_are_enabled() {
     let mut t = 0.0;
     let mut seen_slack = false;
     for k in 0..100 {
-        let u = if k < 12 {
-            [0.0, 4.0]
-        } else if k < 24 {
-            [4.0, 0.0]
-        } else {
-            [2.0, 2.0]
-        };
+        let u = quadload_tests::flip_thrusts(k);
         assert_eq!(inst.set_real(&[f1, f2], &u), OK);
         assert_eq!(inst.do_step(t, 0.01), OK);
         seen_slack |= inst.get_boolean(&[slack]).unwrap()[0];

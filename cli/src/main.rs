@@ -27,11 +27,56 @@ enum Command {
         #[arg(long)]
         lib_dir: Option<PathBuf>,
     },
+    /// Plan a minimum-time, collision-free trajectory (OBCA + IPOPT) and write reference.csv.
+    Plan {
+        /// Scenario file (TOML), e.g. scenarios/window.toml.
+        scenario: PathBuf,
+        /// Folder for reference.csv, reference.txt (CombiTimeTable) and plan.json.
+        #[arg(long, default_value = "out/plan")]
+        out: PathBuf,
+        /// When the plan is not accepted, still write the trajectory as reference.partial.csv.
+        #[arg(long)]
+        keep_partial: bool,
+        /// No progress lines.
+        #[arg(long, short)]
+        quiet: bool,
+        /// Write IPOPT's full log (print level 5) to this file.
+        #[arg(long)]
+        ipopt_log: Option<PathBuf>,
+        /// IPOPT's console print level (0 quiet .. 12).
+        #[arg(long)]
+        print_level: Option<i32>,
+        /// Impose collision constraints at knots only (not also at interval midpoints).
+        #[arg(long)]
+        no_midpoints: bool,
+        /// Extra IPOPT option NAME=VALUE (repeatable).
+        #[arg(long = "ipopt", value_name = "NAME=VALUE")]
+        ipopt_options: Vec<String>,
+    },
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Plan {
+            scenario,
+            out,
+            keep_partial,
+            quiet,
+            ipopt_log,
+            print_level,
+            no_midpoints,
+            ipopt_options,
+        } => quadload_cli::plan_cmd::run(&quadload_cli::plan_cmd::PlanArgs {
+            scenario: &scenario,
+            out: &out,
+            keep_partial,
+            quiet,
+            ipopt_log: ipopt_log.as_deref(),
+            print_level,
+            no_midpoints,
+            ipopt_options: &ipopt_options,
+        }),
         Command::Fmu { out, lib_dir } => quadload_cli::package::write_all(lib_dir.as_deref(), &out)
             .map(|written| {
                 for p in written {

@@ -4,6 +4,7 @@
 //! State `x = [y_L, z_L, phi_L, phi_Q, dy_L, dz_L, dphi_L, dphi_Q]`, input `u = [F1, F2]`.
 
 use nalgebra::{SMatrix, SVector, Vector2};
+use num_dual::DualNum;
 
 use crate::Params;
 
@@ -51,38 +52,52 @@ pub fn hover_input(p: &Params) -> Input {
     Input::new(half, half)
 }
 
-/// The common factor
-/// `a = (F cos(phi_Q - phi_L) + m_Q l dphi_L^2) / (m_Q + m_L)`, so that `T = m_L a`.
-#[inline]
-fn link_accel(p: &Params, x: &State, f: f64) -> f64 {
-    let s = x[idx::PHI_Q] - x[idx::PHI_L];
-    let w = x[idx::DPHI_L];
-    (f * s.cos() + p.m_q * p.l * w * w) / p.total_mass()
-}
-
 /// Link tension `T = m_L a` (N). Negative means compression (possible only for a rod).
+#[inline]
 pub fn tension(p: &Params, x: &State, u: &Input) -> f64 {
-    let (f, _) = thrust_and_moment(p, u);
-    p.m_l * link_accel(p, x, f)
+    tension_generic(p, &(*x).into(), &(*u).into())
 }
 
-/// `dx/dt = f(x, u)` for a taut link.
-pub fn derivative(p: &Params, x: &State, u: &Input) -> State {
-    let (f, m) = thrust_and_moment(p, u);
+/// `dx/dt = f(x, u)` for a taut link, generic over the number type so that automatic
+/// differentiation (dual numbers) sees the same equations as the simulation.
+pub fn derivative_generic<D: DualNum<Primitive = f64> + Copy>(
+    p: &Params,
+    x: &[D; 8],
+    u: &[D; 2],
+) -> [D; 8] {
+    let f = u[0] + u[1];
+    let m = (u[1] - u[0]) * p.l_q;
     let (sin_l, cos_l) = x[idx::PHI_L].sin_cos();
     let (sin_s, cos_s) = (x[idx::PHI_Q] - x[idx::PHI_L]).sin_cos();
     let w = x[idx::DPHI_L];
-    let a = (f * cos_s + p.m_q * p.l * w * w) / p.total_mass();
-    State::from([
+    let a = (f * cos_s + w * w * (p.m_q * p.l)) / p.total_mass();
+    [
         x[idx::DY_L],
         x[idx::DZ_L],
         x[idx::DPHI_L],
         x[idx::DPHI_Q],
-        -sin_l * a,
+        -(sin_l * a),
         cos_l * a - p.g,
         f * sin_s / (p.m_q * p.l),
         m / p.j_q,
-    ])
+    ]
+}
+
+/// Link tension, generic over the number type (see [`derivative_generic`]).
+pub fn tension_generic<D: DualNum<Primitive = f64> + Copy>(
+    p: &Params,
+    x: &[D; 8],
+    u: &[D; 2],
+) -> D {
+    let f = u[0] + u[1];
+    let w = x[idx::DPHI_L];
+    (f * (x[idx::PHI_Q] - x[idx::PHI_L]).cos() + w * w * (p.m_q * p.l)) * (p.m_l / p.total_mass())
+}
+
+/// `dx/dt = f(x, u)` for a taut link.
+#[inline]
+pub fn derivative(p: &Params, x: &State, u: &Input) -> State {
+    State::from(derivative_generic(p, &(*x).into(), &(*u).into()))
 }
 
 /// Exact Jacobians `(df/dx, df/du)` of [`derivative`].

@@ -1,5 +1,20 @@
 //! # quadload-planner
 //!
-//! Will own the OBCA trajectory planner (scenario files, the NLP, IPOPT through `ipopt-sys`,
-//! warm start, verification, `reference.csv`). Not built yet: see issue 3. It will take its
-//! dynamics and Jacobians from `quadload-physics`.
+//! Plans a minimum-time, collision-free trajectory for the quadrotor and its load with the
+//! optimization-based collision avoidance (OBCA) reformulation, solved by IPOPT.
+//!
+//! - [`scenario`]: scenario files (TOML) and their validation;
+//! - [`geometry`]: convex polygons, H-representations, exact distances (verification);
+//! - [`ipopt`]: a small safe wrapper over `ipopt-sys`;
+//! - [`nlp`]: the OBCA nonlinear program and its exact derivatives.
+
+pub mod geometry;
+pub mod ipopt;
+pub mod nlp;
+pub mod output;
+pub mod plan;
+pub mod scenario;
+pub mod search;
+pub mod trajectory;
+pub mod verify;
+pub mod warm;

@@ -1,0 +1,178 @@
+//! From a scenario to a verified plan: warm start, the NLP, IPOPT, verification.
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+use quadload_physics::Link;
+
+use crate::ipopt::{self, IterationInfo, Options, SolveStatus};
+use crate::nlp::{BodyKind, BodySpec, NlpSpec, ObcaNlp, ObstacleSpec};
+use crate::scenario::Scenario;
+use crate::search;
+use crate::trajectory::Trajectory;
+use crate::verify::{verify, Verification};
+use crate::warm::{self, Waypoint};
+
+/// How to plan.
+#[derive(Clone, Debug)]
+pub struct PlanOptions {
+    /// Also impose the collision constraints at interval midpoints (default true).
+    pub midpoints: bool,
+    /// IPOPT options (the scenario's `[solver]` table is applied on top).
+    pub ipopt: Options,
+    /// Print one progress line every this many iterations to stderr (0: none).
+    pub progress_every: usize,
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        Self {
+            midpoints: true,
+            ipopt: Options::default(),
+            progress_every: 0,
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    #[error("warm start: {0}")]
+    Search(#[from] search::SearchError),
+    #[error("IPOPT: {0}")]
+    Ipopt(#[from] ipopt::IpoptError),
+}
+
+/// A solved (or failed) plan with everything the report needs.
+#[derive(Clone, Debug, Serialize)]
+pub struct PlanSummary {
+    pub scenario: String,
+    pub scenario_hash: String,
+    pub status: String,
+    pub optimal: bool,
+    pub iterations: usize,
+    pub solve_seconds: f64,
+    pub warm_start_seconds: f64,
+    pub objective: f64,
+    pub final_time: f64,
+    pub knots: usize,
+    pub variables: usize,
+    pub constraints: usize,
+    /// Integration scheme of the dynamics constraints.
+    pub scheme: String,
+    pub verification: Verification,
+}
+
+pub struct Plan {
+    pub summary: PlanSummary,
+    pub trajectory: Trajectory,
+    pub status: SolveStatus,
+}
+
+/// The NLP data of a scenario.
+pub fn nlp_spec(sc: &Scenario, midpoints: bool) -> NlpSpec {
+    let body = |kind, b: &crate::geometry::BoxBody| {
+        let (g_matrix, g_vector) = b.g_h_representation();
+        BodySpec {
+            kind,
+            g_matrix,
+            g_vector,
+        }
+    };
+    NlpSpec {
+        params: sc.params,
+        n: sc.problem.n,
+        q1: sc.problem.q1,
+        q2: sc.problem.q2,
+        r: sc.problem.r,
+        d_min: sc.problem.d_min,
+        h_min: sc.problem.h_min,
+        h_max: sc.problem.h_max,
+        f_min: sc.bounds.f_min,
+        f_max: sc.bounds.f_max,
+        phi_q_max: sc.bounds.phi_q_max,
+        dphi_q_max: sc.bounds.dphi_q_max,
+        phi_l_max: sc.bounds.phi_l_max,
+        t_min: (sc.params.link == Link::Cable).then_some(sc.bounds.t_min),
+        world_y: sc.bounds.world_y,
+        world_z: sc.bounds.world_z,
+        start: sc.start,
+        goal: sc.goal,
+        bodies: vec![
+            body(BodyKind::Quadrotor, &sc.quad_body),
+            body(BodyKind::Load, &sc.load_body),
+        ],
+        obstacles: sc
+            .obstacles
+            .iter()
+            .map(|o| {
+                let h = o.polygon.h_representation();
+                ObstacleSpec { a: h.a, b: h.b }
+            })
+            .collect(),
+        midpoints,
+    }
+}
+
+/// Plans a scenario. IPOPT failures are not errors: they come back with their status, and
+/// the caller decides what to write.
+pub fn plan(sc: &Scenario, options: &PlanOptions) -> Result<Plan, PlanError> {
+    let started = Instant::now();
+    let waypoints: Vec<Waypoint> = match &sc.waypoints {
+        Some(w) => w
+            .iter()
+            .map(|p| Waypoint {
+                y: p[0],
+                z: p[1],
+                phi_l: None,
+            })
+            .collect(),
+        None => search::search(sc)?,
+    };
+    let spec = nlp_spec(sc, options.midpoints);
+    let initial = warm::initial_trajectory(&spec, &waypoints);
+    let mut nlp = ObcaNlp::new(spec);
+    let z0 = warm::initial_point(&nlp, &initial);
+    nlp.set_initial_point(z0);
+    let warm_start_seconds = started.elapsed().as_secs_f64();
+
+    let mut ipopt_options = options.ipopt.clone();
+    ipopt_options.max_iter = sc.solver.max_iter.max(1) as usize;
+    ipopt_options.tol = sc.solver.tol;
+    ipopt_options.print_level = ipopt_options.print_level.max(sc.solver.print_level);
+    let every = options.progress_every;
+    let name = sc.name.clone();
+    let mut progress = |it: &IterationInfo| {
+        if every > 0 && it.iteration.is_multiple_of(every) {
+            eprintln!(
+                "  plan {name}: iteration {:4}  objective {:.6e}  infeasibility {:.2e}  dual {:.2e}",
+                it.iteration, it.objective, it.inf_pr, it.inf_du
+            );
+        }
+        true
+    };
+    let solution = ipopt::solve(&nlp, &ipopt_options, Some(&mut progress))?;
+    let trajectory = Trajectory::from_variables(&nlp, &solution.x);
+    let verification = verify(sc, &trajectory);
+    let optimal = solution.status == SolveStatus::SolveSucceeded;
+    Ok(Plan {
+        summary: PlanSummary {
+            scenario: sc.name.clone(),
+            scenario_hash: sc.hash.clone(),
+            status: format!("{:?}", solution.status),
+            optimal,
+            iterations: solution.iterations,
+            solve_seconds: solution.solve_seconds,
+            warm_start_seconds,
+            objective: solution.objective,
+            final_time: trajectory.final_time(),
+            knots: sc.problem.n + 1,
+            variables: nlp.layout.n_vars,
+            constraints: nlp.rows.m,
+            scheme: "classic 4th-order Runge-Kutta, inputs held over each interval".into(),
+            verification,
+        },
+        trajectory,
+        status: solution.status,
+    })
+}

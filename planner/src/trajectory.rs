@@ -1,0 +1,50 @@
+//! A planned trajectory: knot states, inputs held over each interval, and the time step.
+
+use quadload_physics::{Input, State};
+
+use crate::nlp::{Layout, ObcaNlp, NU, NX};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trajectory {
+    /// Uniform time step `h = T / N`.
+    pub h: f64,
+    /// `x_0 .. x_N`.
+    pub states: Vec<State>,
+    /// `u_0 .. u_{N-1}`, `u_k` held over `[t_k, t_{k+1})`.
+    pub inputs: Vec<Input>,
+}
+
+impl Trajectory {
+    pub fn n(&self) -> usize {
+        self.inputs.len()
+    }
+
+    pub fn final_time(&self) -> f64 {
+        self.h * self.n() as f64
+    }
+
+    pub fn time(&self, k: usize) -> f64 {
+        self.h * k as f64
+    }
+
+    /// The primal part of the NLP variable vector.
+    pub fn write_into(&self, layout: &Layout, z: &mut [f64]) {
+        z[Layout::H] = self.h;
+        for (k, x) in self.states.iter().enumerate() {
+            z[layout.x(k, 0)..layout.x(k, 0) + NX].copy_from_slice(x.as_slice());
+        }
+        for (k, u) in self.inputs.iter().enumerate() {
+            z[layout.u(k, 0)..layout.u(k, 0) + NU].copy_from_slice(u.as_slice());
+        }
+    }
+
+    /// The trajectory held in an NLP variable vector.
+    pub fn from_variables(nlp: &ObcaNlp, z: &[f64]) -> Self {
+        let l = &nlp.layout;
+        Self {
+            h: z[Layout::H],
+            states: (0..=l.n).map(|k| l.state(z, k)).collect(),
+            inputs: (0..l.n).map(|k| l.input(z, k)).collect(),
+        }
+    }
+}

@@ -1,0 +1,225 @@
+//! Every constraint block's Jacobian and the Hessian of the Lagrangian against central finite
+//! differences, and the sparsity patterns against the dense finite-difference matrices.
+
+use quadload_physics::{Link, Params, State};
+use quadload_planner::ipopt::Problem;
+use quadload_planner::nlp::{BodyKind, BodySpec, Layout, NlpSpec, ObcaNlp, ObstacleSpec};
+
+fn box_body(kind: BodyKind, w: f64, h: f64) -> BodySpec {
+    BodySpec {
+        kind,
+        g_matrix: [[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]],
+        g_vector: [w / 2.0, h / 2.0, w / 2.0, h / 2.0],
+    }
+}
+
+fn spec(link: Link) -> NlpSpec {
+    let s2 = std::f64::consts::FRAC_1_SQRT_2;
+    NlpSpec {
+        params: Params {
+            link,
+            ..Params::default()
+        },
+        n: 4,
+        q1: 1.0,
+        q2: 0.3,
+        r: [[0.02, 0.005], [0.005, 0.03]],
+        d_min: 0.05,
+        h_min: 0.01,
+        h_max: 0.5,
+        f_min: 0.0,
+        f_max: 8.0,
+        phi_q_max: 1.2,
+        dphi_q_max: 10.0,
+        phi_l_max: None,
+        t_min: (link == Link::Cable).then_some(0.05),
+        world_y: [-5.0, 5.0],
+        world_z: [-5.0, 5.0],
+        start: State::zeros(),
+        goal: State::from([2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+        bodies: vec![
+            box_body(BodyKind::Quadrotor, 0.5, 0.12),
+            box_body(BodyKind::Load, 0.2, 0.2),
+        ],
+        obstacles: vec![
+            // A square and a triangle with unit outward normals.
+            ObstacleSpec {
+                a: vec![[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]],
+                b: vec![1.5, -1.0, -0.5, 2.0],
+            },
+            ObstacleSpec {
+                a: vec![[0.0, -1.0], [s2, s2], [-s2, s2]],
+                b: vec![-2.0, 3.0 * s2, s2],
+            },
+        ],
+        midpoints: true,
+    }
+}
+
+/// A deterministic, generic point: every variable away from special values.
+fn point(nlp: &ObcaNlp) -> Vec<f64> {
+    let n = nlp.num_variables();
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    let mut z: Vec<f64> = (0..n)
+        .map(|_| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        })
+        .collect();
+    z[Layout::H] = 0.12;
+    let l = nlp.layout;
+    for k in 0..l.n {
+        z[l.u(k, 0)] = 2.5 + 0.5 * z[l.u(k, 0)];
+        z[l.u(k, 1)] = 3.0 + 0.5 * z[l.u(k, 1)];
+    }
+    for v in z.iter_mut().skip(l.duals0) {
+        *v = v.abs();
+    }
+    z
+}
+
+fn dense_jacobian(nlp: &ObcaNlp, z: &[f64]) -> Vec<Vec<f64>> {
+    let (m, n) = (nlp.num_constraints(), nlp.num_variables());
+    let pattern = nlp.jacobian_structure();
+    let mut values = vec![0.0; pattern.len()];
+    nlp.jacobian_values(z, &mut values);
+    let mut j = vec![vec![0.0; n]; m];
+    for (&(r, c), v) in pattern.iter().zip(&values) {
+        j[r][c] += v;
+    }
+    j
+}
+
+fn check(link: Link) {
+    let nlp = ObcaNlp::new(spec(link));
+    let z = point(&nlp);
+    let (m, n) = (nlp.num_constraints(), nlp.num_variables());
+    let jac = dense_jacobian(&nlp, &z);
+    let eps = 1e-6;
+    let mut g_plus = vec![0.0; m];
+    let mut g_minus = vec![0.0; m];
+    for c in 0..n {
+        let mut zp = z.clone();
+        let mut zm = z.clone();
+        zp[c] += eps;
+        zm[c] -= eps;
+        nlp.constraints(&zp, &mut g_plus);
+        nlp.constraints(&zm, &mut g_minus);
+        for r in 0..m {
+            let fd = (g_plus[r] - g_minus[r]) / (2.0 * eps);
+            let tol = 1e-6 * (1.0 + fd.abs());
+            assert!(
+                (jac[r][c] - fd).abs() < tol,
+                "{link:?} Jacobian row {r} col {c}: {} vs fd {fd}",
+                jac[r][c]
+            );
+        }
+    }
+    // Objective gradient.
+    let mut grad = vec![0.0; n];
+    nlp.gradient(&z, &mut grad);
+    for c in 0..n {
+        let mut zp = z.clone();
+        let mut zm = z.clone();
+        zp[c] += eps;
+        zm[c] -= eps;
+        let fd = (nlp.objective(&zp) - nlp.objective(&zm)) / (2.0 * eps);
+        assert!(
+            (grad[c] - fd).abs() < 1e-6 * (1.0 + fd.abs()),
+            "gradient {c}"
+        );
+    }
+    // Hessian of the Lagrangian: finite differences of its gradient.
+    let obj_factor = 0.7;
+    let lambda: Vec<f64> = (0..m)
+        .map(|i| ((i * 7919) % 13) as f64 / 6.5 - 1.0)
+        .collect();
+    let lagrangian_gradient = |z: &[f64]| -> Vec<f64> {
+        let mut g = vec![0.0; n];
+        nlp.gradient(z, &mut g);
+        let j = dense_jacobian(&nlp, z);
+        (0..n)
+            .map(|c| obj_factor * g[c] + (0..m).map(|r| lambda[r] * j[r][c]).sum::<f64>())
+            .collect()
+    };
+    let pattern = nlp.hessian_structure();
+    let mut values = vec![0.0; pattern.len()];
+    nlp.hessian_values(&z, obj_factor, &lambda, &mut values);
+    let mut h = vec![vec![0.0; n]; n];
+    for (&(r, c), v) in pattern.iter().zip(&values) {
+        assert!(
+            r >= c,
+            "Hessian entry ({r}, {c}) is not in the lower triangle"
+        );
+        h[r][c] += v;
+        if r != c {
+            h[c][r] += v;
+        }
+    }
+    for c in 0..n {
+        let mut zp = z.clone();
+        let mut zm = z.clone();
+        zp[c] += eps;
+        zm[c] -= eps;
+        let (gp, gm) = (lagrangian_gradient(&zp), lagrangian_gradient(&zm));
+        for r in 0..n {
+            let fd = (gp[r] - gm[r]) / (2.0 * eps);
+            let tol = 2e-5 * (1.0 + fd.abs());
+            assert!(
+                (h[r][c] - fd).abs() < tol,
+                "{link:?} Hessian ({r}, {c}): {} vs fd {fd}",
+                h[r][c]
+            );
+        }
+    }
+}
+
+#[test]
+fn derivatives_match_finite_differences_with_a_cable() {
+    check(Link::Cable);
+}
+
+#[test]
+fn derivatives_match_finite_differences_with_a_rod() {
+    check(Link::RigidRod);
+}
+
+#[test]
+fn rk4_step_is_fourth_order_against_a_tight_reference() {
+    use quadload_physics::integrator::{Dopri5, Settings, Stop};
+    use quadload_physics::{taut, Input};
+    let p = Params::default();
+    let x0 = State::from([0.0, 0.0, 0.3, -0.2, 0.5, 0.1, 1.0, -0.8]);
+    let u = Input::new(2.6, 3.2);
+    let exact = |h: f64| {
+        let mut s = Dopri5::<8>::new(Settings {
+            rtol: 1e-13,
+            atol: 1e-13,
+            ..Settings::default()
+        });
+        match s
+            .integrate(|_t, x| taut::derivative(&p, x, &u), 0.0, x0, h, None)
+            .unwrap()
+        {
+            Stop::Reached(x) => x,
+            Stop::Event { .. } => unreachable!(),
+        }
+    };
+    let rk4 = |h: f64| {
+        State::from(quadload_planner::nlp::rk4_step(
+            &p,
+            &x0.into(),
+            &u.into(),
+            h,
+        ))
+    };
+    let e1 = (rk4(0.1) - exact(0.1)).norm();
+    let e2 = (rk4(0.05) - exact(0.05)).norm();
+    let order = (e1 / e2).log2();
+    assert!(
+        (4.6..5.4).contains(&order),
+        "local error order {order} (expected 5 for a 4th-order scheme)"
+    );
+}

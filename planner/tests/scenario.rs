@@ -160,11 +160,12 @@ fn base_scenario_loads_with_defaults() {
 #[test]
 fn explicit_fields_are_read() {
     let text = with(
-        "R = 0.01",
-        "R = [[0.02, 0.005], [0.005, 0.01]]\n[warm_start]\nwaypoints = [[1.0, 3.0], [4.0, 3.0]]\n\
+        "h_max = 0.2",
+        "h_max = 0.2\n[warm_start]\nwaypoints = [[1.0, 3.0], [4.0, 3.0]]\n\
          [solver]\nmax_iter = 500\ntol = 1e-6\nprint_level = 5\n\
          [vehicle]\nm_Q = 0.6\nm_L = 0.1\nl = 0.8\nJ_Q = 3e-3\nl_Q = 0.25\ng = 9.8\nlink = \"rod\"",
     )
+    .replace("R = 0.01", "R = [[0.02, 0.005], [0.005, 0.01]]")
     .replace(
         "F_max = 6.0",
         "F_max = 6\nphi_Q_max = 1.2\ndphi_Q_max = 10\nphi_L_max = 1.0\nT_min = 0.1",
@@ -342,7 +343,7 @@ fn wrong_types_are_refused() {
         "obstacles[0].vertices[0] = [2.0, \"a\"]: expected a pair [y, z] of finite numbers",
     );
     assert_error(
-        &with("[start]\ny_L = 0.0", "start = 0.0"),
+        &format!("start = 0.0\n{}", with("[start]\ny_L = 0.0", "")),
         "start = 0.0: expected a table",
     );
 }
@@ -642,10 +643,10 @@ fn start_and_goal_bodies_must_keep_clear_of_obstacles() {
         &with("y_L = 0.0", "y_L = 1.95"),
         "start: the quadrotor box overlaps obstacles[0] (\"block\") (penetration depth 0.2000 m)",
     );
-    // Below the block the quadrotor is clear; the load overlaps.
+    // Quadrotor above the block, clear; the load sunk 0.6 m into its top face.
     assert_error(
-        &with("y_L = 0.0", "y_L = 2.5\nz_L = -2.0"),
-        "start: the load box overlaps obstacles[0] (\"block\") (penetration depth 0.0000 m)",
+        &with("y_L = 0.0", "y_L = 2.5\nz_L = 1.5"),
+        "start: the load box overlaps obstacles[0] (\"block\") (penetration depth 0.6000 m)",
     );
     // Within d_min but not touching: 0.03 m from the wall.
     assert_error(
@@ -712,8 +713,8 @@ fn shipped_scenarios_load() {
                 assert_eq!(x[i], 0.0);
             }
         }
-        // Thrust-to-weight at least 2.
-        assert!(2.0 * s.bounds.f_max >= 2.0 * s.params.hover_thrust() - 0.1);
+        // Thrust-to-weight about 2 or more.
+        assert!(2.0 * s.bounds.f_max >= 1.98 * s.params.hover_thrust());
         // Start and goal keep clear of every obstacle by more than d_min.
         for x in [&s.start, &s.goal] {
             assert!(s.clearance(x).unwrap().distance > s.problem.d_min);

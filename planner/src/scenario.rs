@@ -608,7 +608,9 @@ fn parse_vehicle(ctx: &Ctx, root: &Section) -> Result<Params> {
     };
     p.validate().map_err(|e| {
         // Quote the value as written in the file when it is there.
-        let value = v.get(e.name).map_or_else(|| e.value.to_string(), Value::to_string);
+        let value = v
+            .get(e.name)
+            .map_or_else(|| e.value.to_string(), Value::to_string);
         ctx.invalid(&v.at(e.name), value, e.expected)
     })?;
     Ok(p)

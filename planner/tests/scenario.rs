@@ -370,10 +370,7 @@ fn sizes_and_masses_must_be_positive() {
         let text = format!("{BASE}\n[vehicle]\n{key} = {value}\n");
         assert_error(
             &text,
-            &format!(
-                "vehicle.{key} = {}: expected a finite number > 0",
-                value.replace("-0.5", "-0.5")
-            ),
+            &format!("vehicle.{key} = {value}: expected a finite number > 0"),
         );
     }
     assert_error(

@@ -5,7 +5,11 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn scenario_text(name: &str) -> String {
-    std::fs::read_to_string(format!("{}/../scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"))).unwrap()
+    std::fs::read_to_string(format!(
+        "{}/../scenarios/{name}.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
 }
 
 fn plan(file: &Path, out: &Path, extra: &[&str]) -> Output {
@@ -34,8 +38,14 @@ fn refused(text: &str, extra: &[&str]) -> String {
     let result = plan(&file, &out, extra);
     let err = String::from_utf8_lossy(&result.stderr).into_owned();
     assert!(!result.status.success(), "accepted: {err}");
-    assert!(!out.join("reference.csv").exists(), "a refused plan left reference.csv");
-    assert!(err.contains("bad.toml"), "the message does not name the file: {err}");
+    assert!(
+        !out.join("reference.csv").exists(),
+        "a refused plan left reference.csv"
+    );
+    assert!(
+        err.contains("bad.toml"),
+        "the message does not name the file: {err}"
+    );
     err
 }
 
@@ -45,14 +55,32 @@ fn the_triangles_scenario_plans_into_a_reference_table() {
     let file = write(dir.path(), "triangles.toml", &scenario_text("triangles"));
     let out = dir.path().join("out");
     let result = plan(&file, &out, &[]);
-    assert!(result.status.success(), "{}", String::from_utf8_lossy(&result.stderr));
+    assert!(
+        result.status.success(),
+        "{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
     let csv = std::fs::read_to_string(out.join("reference.csv")).unwrap();
     let mut lines = csv.lines();
-    assert_eq!(lines.next(), Some("time,y_L,z_L,phi_L,phi_Q,dy_L,dz_L,dphi_L,dphi_Q,F1,F2,T"));
-    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|c| c.parse().unwrap()).collect()).collect();
-    assert!(rows.len() > 10 && rows.iter().all(|r| r.len() == 12 && r.iter().all(|v| v.is_finite())));
-    assert!(rows.windows(2).all(|w| w[1][0] > w[0][0]), "time must increase");
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
+    assert_eq!(
+        lines.next(),
+        Some("time,y_L,z_L,phi_L,phi_Q,dy_L,dz_L,dphi_L,dphi_Q,F1,F2,T")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    assert!(
+        rows.len() > 10
+            && rows
+                .iter()
+                .all(|r| r.len() == 12 && r.iter().all(|v| v.is_finite()))
+    );
+    assert!(
+        rows.windows(2).all(|w| w[1][0] > w[0][0]),
+        "time must increase"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
     assert_eq!(json["status"], "SolveSucceeded");
     assert!(json["scenario_hash"].as_str().unwrap().len() == 16);
     let table = std::fs::read_to_string(out.join("reference.txt")).unwrap();
@@ -79,7 +107,10 @@ fn a_missing_field_is_named() {
 fn a_negative_size_is_named_with_what_was_expected() {
     let text = scenario_text("triangles").replacen("width = 0.5", "width = -0.5", 1);
     let err = refused(&text, &[]);
-    assert!(err.contains("bodies.quadrotor.width") && err.contains("> 0"), "{err}");
+    assert!(
+        err.contains("bodies.quadrotor.width") && err.contains("> 0"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -87,7 +118,10 @@ fn a_non_convex_obstacle_is_refused() {
     let mut text = scenario_text("triangles");
     text.push_str("\n[[obstacles]]\nname = \"dart\"\nvertices = [[10.0, 0.0], [11.0, 0.5], [10.2, 0.5], [11.0, 1.0]]\n");
     let err = refused(&text, &[]);
-    assert!(err.contains("dart") && (err.contains("convex") || err.contains("intersect")), "{err}");
+    assert!(
+        err.contains("dart") && (err.contains("convex") || err.contains("intersect")),
+        "{err}"
+    );
 }
 
 #[test]
@@ -109,7 +143,10 @@ fn a_start_inside_an_obstacle_is_refused() {
 fn the_inverted_pendulum_with_a_cable_is_refused_with_the_reason() {
     let text = scenario_text("inverted_pendulum").replace("link = \"rod\"", "link = \"cable\"");
     let err = refused(&text, &[]);
-    assert!(err.contains("cable cannot hold the load above the quadrotor"), "{err}");
+    assert!(
+        err.contains("cable cannot hold the load above the quadrotor"),
+        "{err}"
+    );
     assert!(err.contains("rod"), "{err}");
 }
 

@@ -8,8 +8,8 @@
 //! Constraints, in this order:
 //! - dynamics `x_{k+1} - Phi(x_k, u_k, h) = 0`, where `Phi` is one classic 4th-order
 //!   Runge-Kutta step of the taut model (local error `O(h^5)`);
-//! - for a cable, the tension at both ends of each interval, `T(x_k, u_k) >= T_min` and
-//!   `T(x_{k+1}, u_k) >= T_min`, so that the taut model stays valid;
+//! - for a cable, the tension at the start, the middle (mean state) and the end of each
+//!   interval under its input, `T >= T_min`, so that the taut model stays valid;
 //! - the quadrotor position inside the world box at every interior knot;
 //! - OBCA, for every site, body and obstacle: `-g'mu + (A t - b)'lambda >= d_min`,
 //!   `G'mu + R' A' lambda = 0` (two rows) and `||A' lambda||^2 <= 1`.
@@ -39,6 +39,9 @@ pub const NX: usize = 8;
 pub const NU: usize = 2;
 /// Local variables of one interval: `x_k`, `u_k`, `h`.
 const NW: usize = NX + NU + 1;
+/// Where in each interval the tension is bounded: the start, the mean of the two knot states
+/// (the tension can dip between knots), and the end; as weights of `(x_k, x_{k+1})`.
+const TENSION_POINTS: [(f64, f64); 3] = [(1.0, 0.0), (0.5, 0.5), (0.0, 1.0)];
 
 /// Which body a collision box is attached to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -212,6 +215,15 @@ impl ObcaNlp {
     /// Builds the NLP; `initial` is the warm start (length [`ObcaNlp::num_variables`], or
     /// shorter to be padded with zeros for the duals).
     pub fn new(spec: NlpSpec) -> Self {
+        Self::with_blocks(spec, |_, _, _| true)
+    }
+
+    /// Like [`ObcaNlp::new`], with collision constraints only for the (site, body, obstacle)
+    /// triples that `keep` accepts; a site is given as its knot weights.
+    pub fn with_blocks(
+        spec: NlpSpec,
+        keep: impl Fn([(usize, f64); 2], usize, usize) -> bool,
+    ) -> Self {
         let n = spec.n;
         let x0 = 1;
         let u0 = x0 + NX * (n + 1);
@@ -227,7 +239,11 @@ impl ObcaNlp {
             }));
         }
         let n_dyn = NX * n;
-        let n_tension = if spec.t_min.is_some() { 2 * n } else { 0 };
+        let n_tension = if spec.t_min.is_some() {
+            TENSION_POINTS.len() * n
+        } else {
+            0
+        };
         let n_world = 2 * (n - 1);
         let mut blocks = Vec::new();
         let mut var = duals0;
@@ -235,6 +251,9 @@ impl ObcaNlp {
         for site in 0..sites.len() {
             for body in 0..spec.bodies.len() {
                 for obstacle in 0..spec.obstacles.len() {
+                    if !keep(sites[site].knots, body, obstacle) {
+                        continue;
+                    }
                     let n_lambda = spec.obstacles[obstacle].b.len();
                     blocks.push(ObcaBlock {
                         site,
@@ -349,14 +368,18 @@ impl ObcaNlp {
                 }
             }
         }
-        // Tension at both ends of each interval.
+        // Tension at the start, middle and end of each interval.
         if self.spec.t_min.is_some() {
             for k in 0..n {
-                for (end, knot) in [k, k + 1].into_iter().enumerate() {
-                    let row = self.rows.tension + 2 * k + end;
-                    let (_, grad) = self.tension_gradient(z, knot, k);
-                    for i in 0..NX {
-                        sink(row, l.x(knot, i), grad[i]);
+                for (point, &(wa, wb)) in TENSION_POINTS.iter().enumerate() {
+                    let row = self.rows.tension + TENSION_POINTS.len() * k + point;
+                    let (_, grad) = self.tension_gradient(z, k, (wa, wb));
+                    for (knot, w) in [(k, wa), (k + 1, wb)] {
+                        if w != 0.0 {
+                            for i in 0..NX {
+                                sink(row, l.x(knot, i), w * grad[i]);
+                            }
+                        }
                     }
                     for j in 0..NU {
                         sink(row, l.u(k, j), grad[NX + j]);
@@ -445,17 +468,25 @@ impl ObcaNlp {
                 }
             }
         }
-        // Tension.
+        // Tension: the local Hessian over (x, u) with x = wa x_k + wb x_{k+1}.
         if sp.t_min.is_some() {
             for k in 0..n {
-                for (end, knot) in [k, k + 1].into_iter().enumerate() {
-                    let weight = lambda[self.rows.tension + 2 * k + end];
-                    let hess = self.tension_hessian(z, knot, k);
-                    let cols: [usize; NX + NU] =
-                        std::array::from_fn(|i| if i < NX { l.x(knot, i) } else { l.u(k, i - NX) });
-                    for a in 0..NX + NU {
-                        for c in 0..=a {
-                            sink(cols[a], cols[c], weight * hess[(a, c)]);
+                for (point, &(wa, wb)) in TENSION_POINTS.iter().enumerate() {
+                    let weight = lambda[self.rows.tension + TENSION_POINTS.len() * k + point];
+                    let hess = self.tension_hessian(z, k, (wa, wb));
+                    // Each local variable as (global column, weight).
+                    let mut locals: Vec<(usize, usize, f64)> = Vec::with_capacity(2 * NX + NU);
+                    for (knot, w) in [(k, wa), (k + 1, wb)] {
+                        if w != 0.0 {
+                            locals.extend((0..NX).map(|i| (i, l.x(knot, i), w)));
+                        }
+                    }
+                    locals.extend((0..NU).map(|j| (NX + j, l.u(k, j), 1.0)));
+                    for &(a, ca, wa2) in &locals {
+                        for &(c, cc, wc) in &locals {
+                            if ca >= cc {
+                                sink(ca, cc, weight * wa2 * wc * hess[(a, c)]);
+                            }
                         }
                     }
                 }
@@ -530,11 +561,12 @@ impl ObcaNlp {
         })
     }
 
-    fn tension_vars(&self, z: &[f64], knot: usize, k: usize) -> SVector<f64, { NX + NU }> {
+    /// `(wa x_k + wb x_{k+1}, u_k)`.
+    fn tension_vars(&self, z: &[f64], k: usize, (wa, wb): (f64, f64)) -> SVector<f64, { NX + NU }> {
         let l = &self.layout;
         SVector::from_fn(|i, _| {
             if i < NX {
-                z[l.x(knot, i)]
+                wa * z[l.x(k, i)] + wb * z[l.x(k + 1, i)]
             } else {
                 z[l.u(k, i - NX)]
             }
@@ -544,8 +576,8 @@ impl ObcaNlp {
     fn tension_gradient(
         &self,
         z: &[f64],
-        knot: usize,
         k: usize,
+        weights: (f64, f64),
     ) -> (f64, SVector<f64, { NX + NU }>) {
         let p = &self.spec.params;
         num_dual::gradient(
@@ -553,15 +585,15 @@ impl ObcaNlp {
                 let x: [_; NX] = std::array::from_fn(|i| v[i]);
                 taut::tension_generic(p, &x, &[v[NX], v[NX + 1]])
             },
-            &self.tension_vars(z, knot, k),
+            &self.tension_vars(z, k, weights),
         )
     }
 
     fn tension_hessian(
         &self,
         z: &[f64],
-        knot: usize,
         k: usize,
+        weights: (f64, f64),
     ) -> nalgebra::SMatrix<f64, { NX + NU }, { NX + NU }> {
         let p = &self.spec.params;
         let (_, _, h) = num_dual::hessian(
@@ -569,7 +601,7 @@ impl ObcaNlp {
                 let x: [_; NX] = std::array::from_fn(|i| v[i]);
                 taut::tension_generic(p, &x, &[v[NX], v[NX + 1]])
             },
-            &self.tension_vars(z, knot, k),
+            &self.tension_vars(z, k, weights),
         );
         h
     }
@@ -813,8 +845,11 @@ impl Problem for ObcaNlp {
         if self.spec.t_min.is_some() {
             for k in 0..l.n {
                 let u = l.input(z, k);
-                g[self.rows.tension + 2 * k] = taut::tension(p, &l.state(z, k), &u);
-                g[self.rows.tension + 2 * k + 1] = taut::tension(p, &l.state(z, k + 1), &u);
+                let (xa, xb) = (l.state(z, k), l.state(z, k + 1));
+                for (point, &(wa, wb)) in TENSION_POINTS.iter().enumerate() {
+                    g[self.rows.tension + TENSION_POINTS.len() * k + point] =
+                        taut::tension(p, &(xa * wa + xb * wb), &u);
+                }
             }
         }
         for k in 1..l.n {

@@ -23,6 +23,10 @@ pub struct PlanOptions {
     pub ipopt: Options,
     /// Print one progress line every this many iterations to stderr (0: none).
     pub progress_every: usize,
+    /// Impose collision constraints only where a body is within this distance (m) of an
+    /// obstacle on the warm start; if the verified plan then comes closer than `d_min`
+    /// anywhere, it is solved again with every constraint. `None`: every constraint at once.
+    pub prune_distance: Option<f64>,
 }
 
 impl Default for PlanOptions {
@@ -31,6 +35,7 @@ impl Default for PlanOptions {
             midpoints: true,
             ipopt: Options::default(),
             progress_every: 0,
+            prune_distance: Some(1.0),
         }
     }
 }
@@ -60,6 +65,8 @@ pub struct PlanSummary {
     pub constraints: usize,
     /// Integration scheme of the dynamics constraints.
     pub scheme: String,
+    /// IPOPT solves: 1, or 2 when the pruned problem had to be solved again in full.
+    pub solves: usize,
     pub verification: Verification,
 }
 
@@ -131,8 +138,51 @@ pub fn plan(sc: &Scenario, options: &PlanOptions) -> Result<Plan, PlanError> {
     };
     let spec = nlp_spec(sc, options.midpoints);
     let initial = warm::initial_trajectory(&spec, &waypoints);
-    let mut nlp = ObcaNlp::new(spec);
-    let z0 = warm::initial_point(&nlp, &initial);
+    let warm_start_seconds = started.elapsed().as_secs_f64();
+    let first = solve_once(sc, &spec, &initial, options, options.prune_distance)?;
+    let needs_all = options.prune_distance.is_some()
+        && !first.summary.verification.keeps_distance(sc.problem.d_min);
+    let mut result = if needs_all {
+        let again = solve_once(sc, &spec, &first.trajectory, options, None)?;
+        let mut r = again;
+        r.summary.iterations += first.summary.iterations;
+        r.summary.solve_seconds += first.summary.solve_seconds;
+        r.summary.solves = 2;
+        r
+    } else {
+        first
+    };
+    result.summary.warm_start_seconds += warm_start_seconds;
+    Ok(result)
+}
+
+/// One IPOPT solve from `initial`, with collision constraints pruned to `prune` (m) around
+/// the initial trajectory.
+fn solve_once(
+    sc: &Scenario,
+    spec: &NlpSpec,
+    initial: &Trajectory,
+    options: &PlanOptions,
+    prune: Option<f64>,
+) -> Result<Plan, PlanError> {
+    let started = Instant::now();
+    let mut nlp = match prune {
+        None => ObcaNlp::new(spec.clone()),
+        Some(reach) => ObcaNlp::with_blocks(spec.clone(), |knots, body, obstacle| {
+            let mut x = quadload_physics::State::zeros();
+            for (k, w) in knots {
+                x += initial.states[k] * w;
+            }
+            let b = &spec.bodies[body];
+            let (center, angle) = crate::nlp::body_pose(b.kind, &spec.params, &x);
+            let poly = match b.kind {
+                BodyKind::Quadrotor => sc.quad_body.placed(center, angle),
+                BodyKind::Load => sc.load_body.placed(center, angle),
+            };
+            crate::geometry::distance(&poly, &sc.obstacles[obstacle].polygon) < reach
+        }),
+    };
+    let z0 = warm::initial_point(&nlp, initial);
     nlp.set_initial_point(z0);
     let warm_start_seconds = started.elapsed().as_secs_f64();
 
@@ -170,6 +220,7 @@ pub fn plan(sc: &Scenario, options: &PlanOptions) -> Result<Plan, PlanError> {
             variables: nlp.layout.n_vars,
             constraints: nlp.rows.m,
             scheme: "classic 4th-order Runge-Kutta, inputs held over each interval".into(),
+            solves: 1,
             verification,
         },
         trajectory,

@@ -49,6 +49,17 @@ pub struct Verification {
 }
 
 impl Verification {
+    /// Do the knots keep `d_min` (to 1e-6) and the trajectory between them stay clear?
+    pub fn keeps_distance(&self, d_min: f64) -> bool {
+        self.clearance_at_knots
+            .as_ref()
+            .is_none_or(|c| c.distance >= d_min - 1e-6)
+            && self
+                .clearance_between_knots
+                .as_ref()
+                .is_none_or(|c| c.distance > 0.0)
+    }
+
     /// Does every clearance stay positive?
     pub fn collision_free(&self) -> bool {
         [&self.clearance_at_knots, &self.clearance_between_knots]

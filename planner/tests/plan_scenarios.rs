@@ -21,14 +21,26 @@ fn check(name: &str) {
     assert!(s.optimal, "{name}: IPOPT status {}", s.status);
     let at = v.clearance_at_knots.as_ref().unwrap();
     let between = v.clearance_between_knots.as_ref().unwrap();
-    assert!(at.distance >= sc.problem.d_min - 1e-6, "{name}: clearance at knots {at:?}");
-    assert!(between.distance > 0.0, "{name}: clearance between knots {between:?}");
+    assert!(
+        at.distance >= sc.problem.d_min - 1e-6,
+        "{name}: clearance at knots {at:?}"
+    );
+    assert!(
+        between.distance > 0.0,
+        "{name}: clearance between knots {between:?}"
+    );
     assert!(v.goal_error < 1e-6, "{name}: goal error {}", v.goal_error);
     if sc.params.link == Link::Cable {
-        assert!(v.min_tension_at_knots >= sc.bounds.t_min - 1e-6, "{name}: tension {}", v.min_tension_at_knots);
+        assert!(
+            v.min_tension_at_knots >= sc.bounds.t_min - 1e-6,
+            "{name}: tension {}",
+            v.min_tension_at_knots
+        );
         assert!(v.min_tension_between_knots > 0.0 && !v.slack_between_knots);
     }
-    assert!(v.thrust_range[0] >= sc.bounds.f_min - 1e-6 && v.thrust_range[1] <= sc.bounds.f_max + 1e-6);
+    assert!(
+        v.thrust_range[0] >= sc.bounds.f_min - 1e-6 && v.thrust_range[1] <= sc.bounds.f_max + 1e-6
+    );
 
     // The scheme's order along the plan: from each knot, one RK4 step of h against two of
     // h/2, both measured against a tight integration of the nonlinear model. A 4th-order
@@ -39,8 +51,15 @@ fn check(name: &str) {
     let mut ratios = Vec::new();
     for k in 0..traj.n() {
         let (x, u) = (traj.states[k], traj.inputs[k]);
-        let mut tight = Dopri5::<8>::new(Settings { rtol: 1e-13, atol: 1e-13, ..Settings::default() });
-        let Stop::Reached(exact) = tight.integrate(|_t, x| taut::derivative(&p, x, &u), 0.0, x, h, None).unwrap() else {
+        let mut tight = Dopri5::<8>::new(Settings {
+            rtol: 1e-13,
+            atol: 1e-13,
+            ..Settings::default()
+        });
+        let Stop::Reached(exact) = tight
+            .integrate(|_t, x| taut::derivative(&p, x, &u), 0.0, x, h, None)
+            .unwrap()
+        else {
             unreachable!()
         };
         let full = State::from(rk4_step(&p, &x.into(), &u.into(), h));
@@ -48,16 +67,29 @@ fn check(name: &str) {
         let two_halves = State::from(rk4_step(&p, &half, &u.into(), h / 2.0));
         let (e_full, e_half) = ((full - exact).amax(), (two_halves - exact).amax());
         // The plan's next knot is the RK4 step, up to IPOPT's tolerance.
-        assert!((traj.states[k + 1] - full).amax() < 1e-6, "{name}: knot {k} is not the RK4 step");
+        assert!(
+            (traj.states[k + 1] - full).amax() < 1e-6,
+            "{name}: knot {k} is not the RK4 step"
+        );
         if e_full > 1e-9 {
             ratios.push(e_full / e_half);
         }
     }
-    assert!(!ratios.is_empty(), "{name}: every interval is below the noise floor");
+    assert!(
+        !ratios.is_empty(),
+        "{name}: every interval is below the noise floor"
+    );
     ratios.sort_by(f64::total_cmp);
     let median = ratios[ratios.len() / 2];
-    assert!((10.0..26.0).contains(&median), "{name}: median error ratio {median} (16 for 4th order)");
-    assert!(v.max_defect < 1e-2, "{name}: one-interval defect {}", v.max_defect);
+    assert!(
+        (10.0..26.0).contains(&median),
+        "{name}: median error ratio {median} (16 for 4th order)"
+    );
+    assert!(
+        v.max_defect < 1e-2,
+        "{name}: one-interval defect {}",
+        v.max_defect
+    );
 }
 
 #[test]

@@ -52,6 +52,9 @@ enum Command {
         /// Extra IPOPT option NAME=VALUE (repeatable).
         #[arg(long = "ipopt", value_name = "NAME=VALUE")]
         ipopt_options: Vec<String>,
+        /// Also write the NLP (layout, bounds, warm start) as JSON (used by bench/casadi_window.py).
+        #[arg(long)]
+        export_nlp: Option<PathBuf>,
     },
 }
 
@@ -67,6 +70,7 @@ fn main() -> ExitCode {
             print_level,
             no_midpoints,
             ipopt_options,
+            export_nlp,
         } => quadload_cli::plan_cmd::run(&quadload_cli::plan_cmd::PlanArgs {
             scenario: &scenario,
             out: &out,
@@ -76,6 +80,7 @@ fn main() -> ExitCode {
             print_level,
             no_midpoints,
             ipopt_options: &ipopt_options,
+            export_nlp: export_nlp.as_deref(),
         }),
         Command::Fmu { out, lib_dir } => quadload_cli::package::write_all(lib_dir.as_deref(), &out)
             .map(|written| {

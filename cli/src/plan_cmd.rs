@@ -19,6 +19,8 @@ pub struct PlanArgs<'a> {
     pub no_midpoints: bool,
     /// Extra IPOPT options, `NAME=VALUE`.
     pub ipopt_options: &'a [String],
+    /// Also write the NLP (layout, bounds, warm start) as JSON, for other tools.
+    pub export_nlp: Option<&'a Path>,
 }
 
 /// Why a solved plan is not accepted as a reference, if it is not.
@@ -98,6 +100,11 @@ pub fn run(args: &PlanArgs) -> Result<(), String> {
             sc.problem.n + 1,
             sc.obstacles.len()
         );
+    }
+    if let Some(path) = args.export_nlp {
+        let nlp = quadload_planner::plan::export_nlp(&sc, &options)
+            .map_err(|e| format!("{}: {e}", args.scenario.display()))?;
+        std::fs::write(path, nlp.to_string()).map_err(|e| format!("{}: {e}", path.display()))?;
     }
     let result = plan(&sc, &options).map_err(|e| format!("{}: {e}", args.scenario.display()))?;
     let s = &result.summary;

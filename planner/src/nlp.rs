@@ -39,9 +39,21 @@ pub const NX: usize = 8;
 pub const NU: usize = 2;
 /// Local variables of one interval: `x_k`, `u_k`, `h`.
 const NW: usize = NX + NU + 1;
+/// Interval variables (indices into `(x_k, u_k, h)`) on which the RK4 step depends
+/// nonlinearly: `phi_L, phi_Q, dphi_L, dphi_Q, F1, F2, h`.
+const NONLINEAR: [usize; 7] = [
+    idx::PHI_L,
+    idx::PHI_Q,
+    idx::DPHI_L,
+    idx::DPHI_Q,
+    NX,
+    NX + 1,
+    NW - 1,
+];
+const NR: usize = NONLINEAR.len();
 /// Where in each interval the tension is bounded: the start, the mean of the two knot states
 /// (the tension can dip between knots), and the end; as weights of `(x_k, x_{k+1})`.
-const TENSION_POINTS: [(f64, f64); 3] = [(1.0, 0.0), (0.5, 0.5), (0.0, 1.0)];
+pub const TENSION_POINTS: [(f64, f64); 3] = [(1.0, 0.0), (0.5, 0.5), (0.0, 1.0)];
 
 /// Which body a collision box is attached to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -444,29 +456,40 @@ impl ObcaNlp {
                 }
             }
         }
-        // Dynamics: -sum lambda_i Hess Phi_i.
+        // Dynamics: -sum lambda_i Hess Phi_i. Positions enter Phi linearly and the
+        // velocities dy_L, dz_L only through h dy_L and h dz_L, so the automatic
+        // differentiation runs over the other seven variables and those two cross terms are
+        // added by hand.
         for k in 0..n {
             let w = self.interval_vars(z, k);
             let cols = self.interval_cols(k);
             let weights: [f64; NX] =
                 std::array::from_fn(|i| lambda[self.rows.dynamics + NX * k + i]);
+            let reduced: [f64; NR] = std::array::from_fn(|i| w[NONLINEAR[i]]);
             let (_, _, hess) = num_dual::hessian(
-                |v: SVector<Dual2Vec<f64, Const<NW>>, NW>| {
-                    let arr: [Dual2Vec<f64, Const<NW>>; NW] = std::array::from_fn(|i| v[i]);
-                    let phi = rk4_packed(p, &arr);
+                |v: SVector<Dual2Vec<f64, Const<NR>>, NR>| {
+                    let full: [Dual2Vec<f64, Const<NR>>; NW] =
+                        std::array::from_fn(|i| match NONLINEAR.iter().position(|&j| j == i) {
+                            Some(r) => v[r],
+                            None => Dual2Vec::from_re(w[i]),
+                        });
+                    let phi = rk4_packed(p, &full);
                     let mut s = Dual2Vec::from_re(0.0);
                     for i in 0..NX {
                         s -= phi[i] * weights[i];
                     }
                     s
                 },
-                &SVector::from(w),
+                &SVector::from(reduced),
             );
-            for a in 0..NW {
+            for a in 0..NR {
                 for c in 0..=a {
-                    sink(cols[a], cols[c], hess[(a, c)]);
+                    sink(cols[NONLINEAR[a]], cols[NONLINEAR[c]], hess[(a, c)]);
                 }
             }
+            // d2 Phi_0 / dh d(dy_L) = 1 and d2 Phi_1 / dh d(dz_L) = 1.
+            sink(cols[idx::DY_L], cols[NW - 1], -weights[idx::Y_L]);
+            sink(cols[idx::DZ_L], cols[NW - 1], -weights[idx::Z_L]);
         }
         // Tension: the local Hessian over (x, u) with x = wa x_k + wb x_{k+1}.
         if sp.t_min.is_some() {

@@ -125,19 +125,8 @@ pub fn nlp_spec(sc: &Scenario, midpoints: bool) -> NlpSpec {
 /// the caller decides what to write.
 pub fn plan(sc: &Scenario, options: &PlanOptions) -> Result<Plan, PlanError> {
     let started = Instant::now();
-    let waypoints: Vec<Waypoint> = match &sc.waypoints {
-        Some(w) => w
-            .iter()
-            .map(|p| Waypoint {
-                y: p[0],
-                z: p[1],
-                phi_l: None,
-            })
-            .collect(),
-        None => search::search(sc)?,
-    };
     let spec = nlp_spec(sc, options.midpoints);
-    let initial = warm::initial_trajectory(&spec, &waypoints);
+    let initial = initial_trajectory(sc, &spec)?;
     let warm_start_seconds = started.elapsed().as_secs_f64();
     let first = solve_once(sc, &spec, &initial, options, options.prune_distance)?;
     let needs_all = options.prune_distance.is_some()
@@ -166,24 +155,7 @@ fn solve_once(
     prune: Option<f64>,
 ) -> Result<Plan, PlanError> {
     let started = Instant::now();
-    let mut nlp = match prune {
-        None => ObcaNlp::new(spec.clone()),
-        Some(reach) => ObcaNlp::with_blocks(spec.clone(), |knots, body, obstacle| {
-            let mut x = quadload_physics::State::zeros();
-            for (k, w) in knots {
-                x += initial.states[k] * w;
-            }
-            let b = &spec.bodies[body];
-            let (center, angle) = crate::nlp::body_pose(b.kind, &spec.params, &x);
-            let poly = match b.kind {
-                BodyKind::Quadrotor => sc.quad_body.placed(center, angle),
-                BodyKind::Load => sc.load_body.placed(center, angle),
-            };
-            crate::geometry::distance(&poly, &sc.obstacles[obstacle].polygon) < reach
-        }),
-    };
-    let z0 = warm::initial_point(&nlp, initial);
-    nlp.set_initial_point(z0);
+    let nlp = build_nlp(sc, spec, initial, prune);
     let warm_start_seconds = started.elapsed().as_secs_f64();
 
     let mut ipopt_options = options.ipopt.clone();
@@ -226,4 +198,97 @@ fn solve_once(
         trajectory,
         status: solution.status,
     })
+}
+
+/// The NLP warm-started from `initial`, with collision constraints only where a body comes
+/// within `prune` (m) of an obstacle along `initial` (all of them for `None`).
+pub fn build_nlp(
+    sc: &Scenario,
+    spec: &NlpSpec,
+    initial: &Trajectory,
+    prune: Option<f64>,
+) -> ObcaNlp {
+    let mut nlp = match prune {
+        None => ObcaNlp::new(spec.clone()),
+        Some(reach) => ObcaNlp::with_blocks(spec.clone(), |knots, body, obstacle| {
+            let mut x = quadload_physics::State::zeros();
+            for (k, w) in knots {
+                x += initial.states[k] * w;
+            }
+            let b = &spec.bodies[body];
+            let (center, angle) = crate::nlp::body_pose(b.kind, &spec.params, &x);
+            let poly = match b.kind {
+                BodyKind::Quadrotor => sc.quad_body.placed(center, angle),
+                BodyKind::Load => sc.load_body.placed(center, angle),
+            };
+            crate::geometry::distance(&poly, &sc.obstacles[obstacle].polygon) < reach
+        }),
+    };
+    let z0 = warm::initial_point(&nlp, initial);
+    nlp.set_initial_point(z0);
+    nlp
+}
+
+/// The initial trajectory of a scenario: along its waypoints, or along a grid search.
+pub fn initial_trajectory(sc: &Scenario, spec: &NlpSpec) -> Result<Trajectory, PlanError> {
+    let waypoints: Vec<Waypoint> = match &sc.waypoints {
+        Some(w) => w
+            .iter()
+            .map(|p| Waypoint {
+                y: p[0],
+                z: p[1],
+                phi_l: None,
+            })
+            .collect(),
+        None => search::search(sc)?,
+    };
+    Ok(warm::initial_trajectory(spec, &waypoints))
+}
+
+/// Everything needed to rebuild the first NLP `plan` solves in another tool (the CasADi
+/// comparison under `bench/`): layout, data, bounds and the warm start.
+pub fn export_nlp(sc: &Scenario, options: &PlanOptions) -> Result<serde_json::Value, PlanError> {
+    use crate::ipopt::Problem;
+    let spec = nlp_spec(sc, options.midpoints);
+    let initial = initial_trajectory(sc, &spec)?;
+    let nlp = build_nlp(sc, &spec, &initial, options.prune_distance);
+    let (n, m) = (nlp.num_variables(), nlp.num_constraints());
+    let (mut xl, mut xu, mut gl, mut gu) = (
+        vec![f64::NEG_INFINITY; n],
+        vec![f64::INFINITY; n],
+        vec![0.0; m],
+        vec![0.0; m],
+    );
+    nlp.bounds(&mut xl, &mut xu, &mut gl, &mut gu);
+    let finite =
+        |v: Vec<f64>| -> Vec<f64> { v.into_iter().map(|x| x.clamp(-1e20, 1e20)).collect() };
+    let p = &spec.params;
+    let blocks: Vec<serde_json::Value> = nlp
+        .dual_blocks()
+        .map(|(knots, body, obstacle, lambda, mu)| {
+            let b = &spec.bodies[body];
+            let o = &spec.obstacles[obstacle];
+            serde_json::json!({
+                "knots": knots,
+                "body": match b.kind { BodyKind::Quadrotor => "quadrotor", BodyKind::Load => "load" },
+                "G": b.g_matrix, "g": b.g_vector, "A": o.a, "b": o.b,
+                "lambda": lambda, "mu": mu,
+            })
+        })
+        .collect();
+    Ok(serde_json::json!({
+        "scenario": sc.name,
+        "n": spec.n,
+        "layout": { "x0": nlp.layout.x0, "u0": nlp.layout.u0, "duals0": nlp.layout.duals0, "n_vars": n },
+        "rows": { "dynamics": nlp.rows.dynamics, "tension": nlp.rows.tension, "n_tension": nlp.rows.n_tension,
+                  "world": nlp.rows.world, "n_world": nlp.rows.n_world, "obca": nlp.rows.obca, "m": m },
+        "params": { "m_Q": p.m_q, "m_L": p.m_l, "l": p.l, "J_Q": p.j_q, "l_Q": p.l_q, "g": p.g },
+        "q1": spec.q1, "q2": spec.q2, "R": spec.r,
+        "hover": quadload_physics::taut::hover_input(p).as_slice(),
+        "tension_points": crate::nlp::TENSION_POINTS,
+        "blocks": blocks,
+        "z0": nlp.initial(),
+        "xl": finite(xl), "xu": finite(xu), "gl": finite(gl), "gu": finite(gu),
+        "ipopt": { "tol": sc.solver.tol, "max_iter": sc.solver.max_iter, "mu_strategy": "adaptive", "linear_solver": "mumps" },
+    }))
 }

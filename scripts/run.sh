@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The main job, from a fresh clone: set-up, build, package the FMUs, and fly them.
-# (Until the planner and the controllers land, the flight is an open-loop hover-and-tilt
-# run of the plant FMU under fmpy.)
+# The main job, from a fresh clone: set-up, build, package the FMUs, plan the paper's three
+# scenarios (OBCA + IPOPT) and draw them, and fly the plant FMU under fmpy. (Until the
+# controllers land, the flight is an open-loop hover-and-tilt run.)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -17,6 +17,14 @@ cargo build --release --workspace --quiet
 
 stage "package the FMUs"
 target/release/quadload fmu --out "$out/fmus"
+
+for scenario in window inverted_pendulum triangles; do
+  stage "plan scenarios/$scenario.toml"
+  t0=$(date +%s.%N)
+  target/release/quadload plan "scenarios/$scenario.toml" --out "$out/plans/$scenario"
+  .venv/bin/python scripts/plot_plan.py "scenarios/$scenario.toml" "$out/plans/$scenario/reference.csv" "$out/plans/$scenario/plan.png"
+  printf 'stage time %.2f s\n' "$(echo "$(date +%s.%N) - $t0" | awk '{print $1 - $3}')"
+done
 
 stage "fly QuadLoadPlant.fmu under fmpy (open-loop hover and tilt)"
 .venv/bin/python scripts/hover_and_tilt.py "$out/fmus/QuadLoadPlant.fmu" "$out"

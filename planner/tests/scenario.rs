@@ -703,7 +703,9 @@ fn shipped_scenarios_load() {
         assert!(!s.description.is_empty());
         let bytes = std::fs::read(scenarios_dir().join(format!("{name}.toml"))).unwrap();
         assert_eq!(s.hash, fnv1a64(&bytes));
-        assert!(s.waypoints.is_some(), "{name} has a warm start");
+        // The window leaves its warm start to the planner's grid search (the path has to
+        // swing the load); the other two give waypoints.
+        assert_eq!(s.waypoints.is_some(), name != "window", "{name}: waypoints");
         // At rest, hovering.
         for x in [&s.start, &s.goal] {
             for i in [idx::PHI_Q, idx::DY_L, idx::DZ_L, idx::DPHI_L, idx::DPHI_Q] {
@@ -750,7 +752,7 @@ fn inverted_pendulum_is_refused_with_a_cable() {
 
 #[test]
 fn warm_start_paths_keep_the_load_clear() {
-    for name in ["window", "inverted_pendulum", "triangles"] {
+    for name in ["inverted_pendulum", "triangles"] {
         let s = shipped(name);
         // Whatever the load's rotation, its box is inside the circle of its half diagonal.
         let need = s.load_body.half_diagonal() + s.problem.d_min;

@@ -1,0 +1,262 @@
+//! Model predictive tracking (paper eq. 10) as a condensed QP: the decision variables are the
+//! input deviations `du_0 .. du_{N-1}` from the reference, the error dynamics
+//! `e_{i+1} = A_i e_i + B_i du_i + r_i` are the linearization along the reference (with the
+//! residual `r_i` of the controller's model), the cost is `sum e' Q e + du' R du` with the
+//! infinite-horizon Riccati matrix as terminal weight, and the constraints are the rotor
+//! limits and, optionally, `|phi_Q| <= phi_Q_max`.
+//!
+//! Condensing keeps the QP at `2N` variables (issue 4 measured 0.34 ms condensed against
+//! 0.84 ms sparse, states as variables, for N = 20; `benches/trackers.rs` measures ours). The Hessian is built in
+//! `O(N^2)` with the backward recursion `M_i = Q + A_i' M_{i+1} A_i`. Clarabel keeps its
+//! symbolic factorization between samples: the sparsity patterns are fixed at the first
+//! sample (every upper-triangle entry of the Hessian, every lower-block-triangular entry of
+//! the state-bound rows) and only values are updated afterwards.
+
+use std::time::Instant;
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+use nalgebra::SMatrix;
+use quadload_physics::taut::idx;
+use quadload_physics::{Input, State};
+
+use crate::schedule::Schedule;
+
+/// What one MPC sample did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MpcOutcome {
+    pub u: Input,
+    /// Clarabel iterations (0 when the QP was not solved).
+    pub iterations: u32,
+    /// Time to build and solve the QP (s).
+    pub solve_seconds: f64,
+    /// The QP failed and the clipped LQR input was applied.
+    pub fallback: bool,
+}
+
+type Block = SMatrix<f64, 8, 2>;
+
+pub struct Mpc {
+    n: usize,
+    solver: Option<DefaultSolver<f64>>,
+    settings: DefaultSettings<f64>,
+    /// Count of samples where the QP failed.
+    pub fallbacks: u64,
+    gamma: Vec<Block>,
+    p_values: Vec<f64>,
+    a_values: Vec<f64>,
+    q: Vec<f64>,
+    b: Vec<f64>,
+}
+
+impl Mpc {
+    pub fn new(horizon: usize) -> Self {
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .presolve_enable(false)
+            .max_iter(100)
+            .build()
+            .unwrap_or_default();
+        Self {
+            n: horizon,
+            solver: None,
+            settings,
+            fallbacks: 0,
+            gamma: vec![Block::zeros(); horizon * horizon],
+            p_values: Vec::new(),
+            a_values: Vec::new(),
+            q: Vec::new(),
+            b: Vec::new(),
+        }
+    }
+
+    /// `Gamma_{i,l}` (effect of `du_l` on `e_i`, `1 <= i <= N`, `l < i`), row-major by `i`.
+    fn gamma_index(&self, i: usize, l: usize) -> usize {
+        (i - 1) * self.n + l
+    }
+
+    /// Builds the QP data at sample `j` for measured state `x`.
+    fn build(&mut self, s: &Schedule, j: usize, x: &State) {
+        let n = self.n;
+        let last = s.len() - 1;
+        let at = |i: usize| (j + i).min(last);
+        // Gamma blocks.
+        for l in 0..n {
+            let mut g = s.b[at(l)];
+            for i in l + 1..=n {
+                let gi = self.gamma_index(i, l);
+                self.gamma[gi] = g;
+                if i < n {
+                    g = s.a[at(i)] * g;
+                }
+            }
+        }
+        // Free response e_free_i (no input deviation), i = 0..N.
+        let mut e_free = Vec::with_capacity(n + 1);
+        e_free.push(x - s.x[at(0)]);
+        for i in 0..n {
+            let next = s.a[at(i)] * e_free[i] + s.residual[at(i)];
+            e_free.push(next);
+        }
+        // Backward recursions: M_i (cost-to-go of e_i) and lambda_i = M-weighted free response.
+        let p_term = s.p[at(n)];
+        let mut m = vec![SMatrix::<f64, 8, 8>::zeros(); n + 1];
+        let mut lambda = vec![State::zeros(); n + 1];
+        m[n] = p_term;
+        lambda[n] = p_term * e_free[n];
+        for i in (1..n).rev() {
+            m[i] = s.q + s.a[at(i)].transpose() * m[i + 1] * s.a[at(i)];
+            lambda[i] = s.q * e_free[i] + s.a[at(i)].transpose() * lambda[i + 1];
+        }
+        // Hessian (upper triangle, column-major) and gradient of 0.5 du' P du + q' du.
+        let nv = 2 * n;
+        self.p_values.clear();
+        let mb: Vec<Block> = (0..n).map(|mm| m[mm + 1] * s.b[at(mm)]).collect();
+        for col in 0..nv {
+            let (mcol, ccol) = (col / 2, col % 2);
+            for row in 0..=col {
+                let (l, crow) = (row / 2, row % 2);
+                // H_{l, mcol} with l <= mcol: Gamma_{mcol+1, l}' M_{mcol+1} B_mcol.
+                let g = &self.gamma[self.gamma_index(mcol + 1, l)];
+                let mut v = 0.0;
+                for k in 0..8 {
+                    v += g[(k, crow)] * mb[mcol][(k, ccol)];
+                }
+                if l == mcol && crow == ccol {
+                    v += s.r[(crow, crow)];
+                }
+                self.p_values.push(2.0 * v);
+            }
+        }
+        self.q.clear();
+        for l in 0..n {
+            let g = s.b[at(l)].transpose() * lambda[l + 1];
+            self.q.push(2.0 * g[0]);
+            self.q.push(2.0 * g[1]);
+        }
+        // Constraints: input bounds, then the optional pitch bounds.
+        let set = &s.settings;
+        self.b.clear();
+        for i in 0..n {
+            for c in 0..2 {
+                self.b.push(set.f_max - s.u[at(i)][c]);
+            }
+        }
+        for i in 0..n {
+            for c in 0..2 {
+                self.b.push(s.u[at(i)][c] - set.f_min);
+            }
+        }
+        self.a_values.clear();
+        if let Some(phi_max) = set.phi_q_max {
+            for i in 1..=n {
+                let phi_ref = s.x[at(i)][idx::PHI_Q] + e_free[i][idx::PHI_Q];
+                self.b.push(phi_max - phi_ref);
+                self.b.push(phi_max + phi_ref);
+            }
+        }
+        // A in CSC order: column v has its +1 and -1 bound rows, then pitch rows i > l.
+        for col in 0..nv {
+            let (l, c) = (col / 2, col % 2);
+            self.a_values.push(1.0);
+            self.a_values.push(-1.0);
+            if set.phi_q_max.is_some() {
+                for i in l + 1..=n {
+                    let g = self.gamma[self.gamma_index(i, l)][(idx::PHI_Q, c)];
+                    self.a_values.push(g);
+                    self.a_values.push(-g);
+                }
+            }
+        }
+    }
+
+    fn structure(
+        &self,
+        s: &Schedule,
+    ) -> (CscMatrix<f64>, CscMatrix<f64>, Vec<SupportedConeT<f64>>) {
+        let n = self.n;
+        let nv = 2 * n;
+        let mut colptr = vec![0];
+        let mut rowval = Vec::new();
+        for col in 0..nv {
+            rowval.extend(0..=col);
+            colptr.push(rowval.len());
+        }
+        let p = CscMatrix::new(nv, nv, colptr, rowval, self.p_values.clone());
+        let pitch = s.settings.phi_q_max.is_some();
+        let m = 2 * nv + if pitch { 2 * n } else { 0 };
+        let mut colptr = vec![0];
+        let mut rowval = Vec::new();
+        for col in 0..nv {
+            let l = col / 2;
+            rowval.push(col);
+            rowval.push(nv + col);
+            if pitch {
+                for i in l + 1..=n {
+                    rowval.push(2 * nv + 2 * (i - 1));
+                    rowval.push(2 * nv + 2 * (i - 1) + 1);
+                }
+            }
+            colptr.push(rowval.len());
+        }
+        let a = CscMatrix::new(m, nv, colptr, rowval, self.a_values.clone());
+        (p, a, vec![SupportedConeT::NonnegativeConeT(m)])
+    }
+
+    /// The MPC command at sample `j` for measured state `x`.
+    pub fn command(&mut self, s: &Schedule, j: usize, x: &State) -> MpcOutcome {
+        let started = Instant::now();
+        let j = j.min(s.len() - 1);
+        self.build(s, j, x);
+        let solved = match &mut self.solver {
+            Some(solver) => {
+                let ok = solver.update_P(&self.p_values).is_ok()
+                    && solver.update_q(&self.q).is_ok()
+                    && solver.update_b(&self.b).is_ok()
+                    && (self.a_values.is_empty() || solver.update_A(&self.a_values).is_ok());
+                if ok {
+                    solver.solve();
+                }
+                ok
+            }
+            None => {
+                let (p, a, cones) = self.structure(s);
+                match DefaultSolver::new(&p, &self.q, &a, &self.b, &cones, self.settings.clone()) {
+                    Ok(mut solver) => {
+                        solver.solve();
+                        self.solver = Some(solver);
+                        true
+                    }
+                    Err(_) => false,
+                }
+            }
+        };
+        let mut outcome = MpcOutcome {
+            u: s.lqr(j, x),
+            iterations: 0,
+            solve_seconds: 0.0,
+            fallback: true,
+        };
+        if let (true, Some(solver)) = (solved, &self.solver) {
+            outcome.iterations = solver.info.iterations;
+            if matches!(
+                solver.solution.status,
+                SolverStatus::Solved | SolverStatus::AlmostSolved
+            ) && solver.solution.x.iter().all(|v| v.is_finite())
+            {
+                let du = Input::new(solver.solution.x[0], solver.solution.x[1]);
+                outcome.u = s.settings.clip(s.u[j] + du);
+                outcome.fallback = false;
+            }
+        }
+        if outcome.fallback {
+            self.fallbacks += 1;
+            // A failed solver may hold a bad state: start the next sample afresh.
+            self.solver = None;
+        }
+        outcome.solve_seconds = started.elapsed().as_secs_f64();
+        outcome
+    }
+}

@@ -1,0 +1,229 @@
+//! Everything the trackers need at each controller sample, computed once at initialization:
+//! reference state and input, the discretized model, the model residual, LQR gains and
+//! Riccati matrices.
+
+use nalgebra::SMatrix;
+use quadload_physics::taut::{InputJacobian, StateJacobian};
+use quadload_physics::{Input, Params, State};
+
+use crate::linearize::discretize;
+use crate::lqr::{self, diag2, diag8, Gain, Mat2, Mat8, RiccatiError};
+use crate::reference::{rk4, Reference};
+
+/// Which LQR gains to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LqrMode {
+    /// The paper's choice: at each reference point, the infinite-horizon gain of the local
+    /// linearization.
+    PerPoint,
+    /// The finite-horizon time-varying LQR: one backward Riccati recursion along the whole
+    /// reference, ending in the infinite-horizon solution at the goal.
+    TimeVarying,
+}
+
+/// Controller settings (SI units), with the controller's own model parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrackerSettings {
+    /// Nominal model of the controller (may differ from the plant).
+    pub params: Params,
+    /// Sample period (s).
+    pub dt: f64,
+    /// State weights (diagonal of `Q`).
+    pub q: [f64; 8],
+    /// Input weights (diagonal of `R`).
+    pub r: [f64; 2],
+    pub f_min: f64,
+    pub f_max: f64,
+    /// MPC horizon (samples).
+    pub horizon: usize,
+    pub lqr_mode: LqrMode,
+    /// MPC bound `|phi_Q| <= phi_q_max` (`None`: no state bound).
+    pub phi_q_max: Option<f64>,
+}
+
+impl Default for TrackerSettings {
+    fn default() -> Self {
+        Self {
+            params: Params::default(),
+            dt: 0.01,
+            q: [10.0, 10.0, 2.0, 1.0, 1.0, 1.0, 0.5, 0.1],
+            r: [0.1, 0.1],
+            f_min: 0.0,
+            f_max: 5.7,
+            horizon: 20,
+            lqr_mode: LqrMode::PerPoint,
+            phi_q_max: None,
+        }
+    }
+}
+
+impl TrackerSettings {
+    /// Checks the settings; the message names the setting and the allowed range.
+    pub fn validate(&self) -> Result<(), String> {
+        self.params.validate().map_err(|e| e.to_string())?;
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return Err(format!(
+                "sample_period = {}: expected a number > 0",
+                self.dt
+            ));
+        }
+        for (i, w) in self.q.iter().enumerate() {
+            if !(w.is_finite() && *w >= 0.0) {
+                return Err(format!(
+                    "Q weight {} = {w}: expected a number >= 0",
+                    quadload_physics::taut::STATE_NAMES[i]
+                ));
+            }
+        }
+        for (i, w) in self.r.iter().enumerate() {
+            if !(w.is_finite() && *w > 0.0) {
+                return Err(format!(
+                    "R weight for F{} = {w}: expected a number > 0",
+                    i + 1
+                ));
+            }
+        }
+        if !(self.f_min.is_finite() && self.f_max.is_finite() && self.f_min <= self.f_max) {
+            return Err(format!(
+                "F_min = {} and F_max = {}: expected finite numbers with F_min <= F_max",
+                self.f_min, self.f_max
+            ));
+        }
+        if self.horizon == 0 {
+            return Err("N = 0: expected a horizon of at least 1 sample".into());
+        }
+        if let Some(m) = self.phi_q_max {
+            if !(m > 0.0) {
+                return Err(format!("phi_Q_max = {m}: expected a number > 0"));
+            }
+        }
+        Ok(())
+    }
+
+    pub fn clip(&self, u: Input) -> Input {
+        u.map(|v| v.clamp(self.f_min, self.f_max))
+    }
+}
+
+/// The per-sample data.
+pub struct Schedule {
+    pub settings: TrackerSettings,
+    pub t0: f64,
+    pub x: Vec<State>,
+    pub u: Vec<Input>,
+    pub a: Vec<StateJacobian>,
+    pub b: Vec<InputJacobian>,
+    /// `Phi_dt(x_j, u_j) - x_{j+1}`: what the controller's model says the reference misses.
+    pub residual: Vec<State>,
+    pub k: Vec<Gain>,
+    /// Infinite-horizon Riccati solution at each sample (MPC terminal cost).
+    pub p: Vec<Mat8>,
+    pub q: Mat8,
+    pub r: Mat2,
+}
+
+impl Schedule {
+    /// Samples from the reference's start to its end plus one horizon (and a margin).
+    pub fn new(reference: &Reference, settings: TrackerSettings) -> Result<Self, String> {
+        settings.validate()?;
+        let dt = settings.dt;
+        let p = settings.params;
+        let t0 = reference.start_time();
+        let n_ref = ((reference.end_time() - t0) / dt).ceil() as usize;
+        let m = n_ref + settings.horizon + 2;
+        let (mut xs, mut us) = (Vec::with_capacity(m + 1), Vec::with_capacity(m + 1));
+        for j in 0..=m {
+            let (x, u) = reference.at(&p, t0 + j as f64 * dt);
+            xs.push(x);
+            us.push(u);
+        }
+        let q = diag8(&settings.q);
+        let r = diag2(&settings.r);
+        let (mut a_all, mut b_all, mut res, mut p_all, mut k_all) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut last: Option<(State, Input, Mat8)> = None;
+        for j in 0..=m {
+            let (a, b) = discretize(&p, &xs[j], &us[j], dt);
+            let next = if j < m { xs[j + 1] } else { xs[j] };
+            res.push(rk4(&p, &xs[j], &us[j], dt) - next);
+            // Points after the end repeat: reuse their Riccati solution.
+            let pj = match &last {
+                Some((x, u, pj)) if *x == xs[j] && *u == us[j] => *pj,
+                _ => match lqr::dare(&a, &b, &q, &r) {
+                    Ok(pj) => pj,
+                    Err(RiccatiError::NoConvergence | RiccatiError::Singular) => match &last {
+                        Some((_, _, prev)) => *prev,
+                        None => {
+                            return Err(format!(
+                                "no stabilizing LQR solution at t = {}",
+                                t0 + j as f64 * dt
+                            ))
+                        }
+                    },
+                },
+            };
+            last = Some((xs[j], us[j], pj));
+            p_all.push(pj);
+            k_all.push(lqr::gain(&a, &b, &pj, &r).map_err(|e| e.to_string())?);
+            a_all.push(a);
+            b_all.push(b);
+        }
+        if settings.lqr_mode == LqrMode::TimeVarying {
+            let mut p_next = p_all[m];
+            for j in (0..m).rev() {
+                let (kj, pj) = lqr::riccati_step(&a_all[j], &b_all[j], &q, &r, &p_next)
+                    .map_err(|e| e.to_string())?;
+                k_all[j] = kj;
+                p_next = pj;
+            }
+        }
+        Ok(Self {
+            settings,
+            t0,
+            x: xs,
+            u: us,
+            a: a_all,
+            b: b_all,
+            residual: res,
+            k: k_all,
+            p: p_all,
+            q,
+            r,
+        })
+    }
+
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// The sample at or just before `t` (communication times drift: rounded within 1e-6 of a sample).
+    pub fn index(&self, t: f64) -> usize {
+        let s = (t - self.t0) / self.settings.dt;
+        let j = if (s - s.round()).abs() < 1e-6 {
+            s.round()
+        } else {
+            s.floor()
+        };
+        (j.max(0.0) as usize).min(self.len() - 1)
+    }
+
+    /// The LQR command at sample `j` for measured state `x`, clipped to the input limits.
+    pub fn lqr(&self, j: usize, x: &State) -> Input {
+        let j = j.min(self.len() - 1);
+        self.settings.clip(self.u[j] - self.k[j] * (x - self.x[j]))
+    }
+
+    /// Tracking error `|x - x_ref|_2` at sample `j`.
+    pub fn error(&self, j: usize, x: &State) -> f64 {
+        (x - self.x[j.min(self.len() - 1)]).norm()
+    }
+}
+
+/// `2 x 8` zero gain, handy for tests.
+pub fn zero_gain() -> Gain {
+    SMatrix::zeros()
+}

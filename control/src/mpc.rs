@@ -151,8 +151,8 @@ impl Mpc {
         }
         self.a_values.clear();
         if let Some(phi_max) = set.phi_q_max {
-            for i in 1..=n {
-                let phi_ref = s.x[at(i)][idx::PHI_Q] + e_free[i][idx::PHI_Q];
+            for (i, e) in e_free.iter().enumerate().skip(1) {
+                let phi_ref = s.x[at(i)][idx::PHI_Q] + e[idx::PHI_Q];
                 self.b.push(phi_max - phi_ref);
                 self.b.push(phi_max + phi_ref);
             }

@@ -93,7 +93,7 @@ impl TrackerSettings {
             return Err("N = 0: expected a horizon of at least 1 sample".into());
         }
         if let Some(m) = self.phi_q_max {
-            if !(m > 0.0) {
+            if m.is_nan() || m <= 0.0 {
                 return Err(format!("phi_Q_max = {m}: expected a number > 0"));
             }
         }

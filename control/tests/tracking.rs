@@ -30,7 +30,7 @@ fn window_reference() -> (Reference, Scenario) {
 
 enum Controller {
     Lqr,
-    Mpc(Mpc),
+    Mpc(Box<Mpc>),
 }
 
 struct Run {
@@ -123,7 +123,7 @@ fn both_controllers_converge_to_the_reference_from_a_perturbed_start() {
     let x0 = perturbed(&reference);
     for (name, c) in [
         ("LQR", Controller::Lqr),
-        ("MPC", Controller::Mpc(Mpc::new(20))),
+        ("MPC", Controller::Mpc(Box::new(Mpc::new(20)))),
     ] {
         let run = fly(&reference, settings(&sc), sc.params, x0, c, 3.0);
         assert!(
@@ -185,7 +185,7 @@ fn with_tighter_input_limits_mpc_tracks_the_load_better_than_lqr() {
         s.clone(),
         sc.params,
         reference.states[0],
-        Controller::Mpc(Mpc::new(20)),
+        Controller::Mpc(Box::new(Mpc::new(20))),
         2.0,
     );
     println!(

@@ -26,6 +26,9 @@ enum Command {
         /// Folder holding the compiled FMU libraries (default: next to this executable).
         #[arg(long)]
         lib_dir: Option<PathBuf>,
+        /// Reference table (reference.csv of `quadload plan`) to embed in the controller FMUs.
+        #[arg(long)]
+        reference: Option<PathBuf>,
     },
     /// Plan a minimum-time, collision-free trajectory (OBCA + IPOPT) and write reference.csv.
     Plan {
@@ -82,12 +85,17 @@ fn main() -> ExitCode {
             ipopt_options: &ipopt_options,
             export_nlp: export_nlp.as_deref(),
         }),
-        Command::Fmu { out, lib_dir } => quadload_cli::package::write_all(lib_dir.as_deref(), &out)
-            .map(|written| {
+        Command::Fmu {
+            out,
+            lib_dir,
+            reference,
+        } => quadload_cli::package::write_all(lib_dir.as_deref(), &out, reference.as_deref()).map(
+            |written| {
                 for p in written {
                     println!("wrote {}", p.display());
                 }
-            }),
+            },
+        ),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

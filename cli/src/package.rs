@@ -15,14 +15,30 @@ pub struct FmuSpec {
     pub xml: &'static str,
     /// File name of the compiled library, e.g. `libquadload_plant.so`.
     pub library: &'static str,
+    /// Does it read a reference table (embedded as `resources/reference.csv`)?
+    pub takes_reference: bool,
 }
 
 /// Every FMU of the project.
 pub fn all_fmus() -> Vec<FmuSpec> {
-    vec![FmuSpec {
-        xml: quadload_model_description::files::PLANT,
-        library: "libquadload_plant.so",
-    }]
+    use quadload_model_description::files;
+    vec![
+        FmuSpec {
+            xml: files::PLANT,
+            library: "libquadload_plant.so",
+            takes_reference: false,
+        },
+        FmuSpec {
+            xml: files::LQR,
+            library: "libquadload_lqr.so",
+            takes_reference: true,
+        },
+        FmuSpec {
+            xml: files::MPC,
+            library: "libquadload_mpc.so",
+            takes_reference: true,
+        },
+    ]
 }
 
 /// Where to look for the compiled libraries: `--lib-dir`, `QUADLOAD_LIB_DIR`, then the folder
@@ -179,11 +195,31 @@ pub fn write_fmu(
     }
 }
 
-/// `quadload fmu --out DIR`: every FMU of the project.
-pub fn write_all(lib_dir: Option<&Path>, out: &Path) -> Result<Vec<PathBuf>, String> {
+/// `quadload fmu --out DIR [--reference FILE]`: every FMU of the project; the controllers get
+/// the reference table (checked first) as `resources/reference.csv`.
+pub fn write_all(
+    lib_dir: Option<&Path>,
+    out: &Path,
+    reference: Option<&Path>,
+) -> Result<Vec<PathBuf>, String> {
     let dirs = library_search_dirs(lib_dir);
+    let embedded = match reference {
+        Some(path) => {
+            quadload_control::reference::Reference::load(path).map_err(|e| e.to_string())?;
+            let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            vec![("reference.csv".to_string(), bytes)]
+        }
+        None => Vec::new(),
+    };
     all_fmus()
         .iter()
-        .map(|spec| write_fmu(spec, &dirs, out, &[]))
+        .map(|spec| {
+            write_fmu(
+                spec,
+                &dirs,
+                out,
+                if spec.takes_reference { &embedded } else { &[] },
+            )
+        })
         .collect()
 }

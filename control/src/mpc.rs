@@ -57,6 +57,7 @@ impl Mpc {
             .verbose(false)
             .presolve_enable(false)
             .max_iter(100)
+            .equilibrate_enable(false)
             .build()
             .unwrap_or_default();
         Self {

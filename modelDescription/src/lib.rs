@@ -148,4 +148,8 @@ impl ModelInfo {
 pub mod files {
     /// `QuadLoadPlant.xml`.
     pub const PLANT: &str = include_str!("../QuadLoadPlant.xml");
+    /// `LqrTracker.xml`.
+    pub const LQR: &str = include_str!("../LqrTracker.xml");
+    /// `MpcTracker.xml`.
+    pub const MPC: &str = include_str!("../MpcTracker.xml");
 }

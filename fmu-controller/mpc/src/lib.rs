@@ -1,0 +1,4 @@
+//! `MpcTracker.fmu`: the shared tracker model with the MPC law.
+quadload_fmi_export::export_fmi2_cs!(
+    quadload_fmu_controller::TrackerModel<quadload_fmu_controller::MpcLaw>
+);

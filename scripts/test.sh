@@ -20,7 +20,9 @@ cargo clippy --workspace --all-targets --quiet -- -D warnings
 stage "build (release) and package the FMUs"
 cargo build --release --workspace --quiet
 fmu_dir="$root/target/fmus"
-target/release/quadload fmu --out "$fmu_dir"
+# The controller FMUs embed the window scenario's plan as their default reference.
+target/release/quadload plan scenarios/window.toml --out target/plan-window --quiet
+target/release/quadload fmu --out "$fmu_dir" --reference target/plan-window/reference.csv
 export QUADLOAD_FMU_DIR="$fmu_dir"
 
 log="$(mktemp)"

@@ -200,7 +200,9 @@ impl Schedule {
         self.x.is_empty()
     }
 
-    /// The sample at or just before `t` (communication times drift: rounded within 1e-6 of a sample).
+    /// The number of the sample at or just before `t`, counting on past the end of the
+    /// schedule (communication times drift: rounded within 1e-6 of a sample). Every accessor
+    /// takes such numbers; past the end they all give the final sample.
     pub fn index(&self, t: f64) -> usize {
         let s = (t - self.t0) / self.settings.dt;
         let j = if (s - s.round()).abs() < 1e-6 {
@@ -208,7 +210,7 @@ impl Schedule {
         } else {
             s.floor()
         };
-        (j.max(0.0) as usize).min(self.len() - 1)
+        j.max(0.0) as usize
     }
 
     /// The LQR command at sample `j` for measured state `x`, clipped to the input limits.

@@ -112,6 +112,10 @@ pub struct TrackerModel<L: Law> {
     qp_seconds: f64,
     qp_iterations: i32,
     warned_multi_sample: bool,
+    /// Inputs set since the last step (a new measurement at this instant).
+    fresh_inputs: bool,
+    /// The measurement the current command was computed from.
+    computed_with: State,
 }
 
 fn start_real(info: &ModelInfo, name: &str) -> f64 {
@@ -173,6 +177,8 @@ impl<L: Law> TrackerModel<L> {
             qp_seconds: 0.0,
             qp_iterations: 0,
             warned_multi_sample: false,
+            fresh_inputs: false,
+            computed_with: State::zeros(),
         }
     }
 
@@ -194,8 +200,11 @@ impl<L: Law> TrackerModel<L> {
         s.t0 + j as f64 * s.settings.dt
     }
 
-    /// Computes the command of the sample at `t`, if `t` is a sample instant not yet served.
-    fn sample_if_due(&mut self) {
+    /// Computes the command of the sample at the current time, if it is a sample instant and
+    /// the command has not yet been computed from the current measurement. A read of the
+    /// outputs (`from_read`) computes only when inputs were set at this instant; otherwise it
+    /// returns the held command.
+    fn sample_if_due(&mut self, from_read: bool) {
         let Some(s) = self.schedule.clone() else {
             return;
         };
@@ -203,7 +212,10 @@ impl<L: Law> TrackerModel<L> {
         let j = s.index(t);
         let tol = 1e-9 * t.abs().max(1.0) + 1e-6 * s.settings.dt;
         let at_sample = (t - self.sample_time(&s, j)).abs() <= tol || t < s.t0;
-        if !at_sample || self.last_sample == Some(j) {
+        if !at_sample
+            || (from_read && !self.fresh_inputs)
+            || (self.last_sample == Some(j) && self.computed_with == self.x)
+        {
             return;
         }
         self.command = match &mut self.mpc {
@@ -219,6 +231,7 @@ impl<L: Law> TrackerModel<L> {
         let xr = s.x[j.min(s.len() - 1)];
         self.reference_position = [xr[0], xr[1]];
         self.last_sample = Some(j);
+        self.computed_with = self.x;
     }
 
     fn fallbacks(&self) -> i32 {
@@ -262,7 +275,7 @@ impl<L: Law> Model for TrackerModel<L> {
             r,
             vr::F1 | vr::F2 | vr::TRACKING_ERROR | vr::Y_L_REF | vr::Z_L_REF
         ) {
-            self.sample_if_due();
+            self.sample_if_due(true);
         }
         let p = &self.settings.params;
         Ok(match r {
@@ -291,6 +304,7 @@ impl<L: Law> Model for TrackerModel<L> {
     fn set_real(&mut self, r: u32, value: f64) -> Result<(), String> {
         if let Some(i) = STATE_VRS.iter().position(|&v| v == r) {
             self.x[i] = value;
+            self.fresh_inputs = true;
             return Ok(());
         }
         if let Some(i) = Q_VRS.iter().position(|&v| v == r) {
@@ -320,11 +334,11 @@ impl<L: Law> Model for TrackerModel<L> {
         if L::is_mpc() {
             match r {
                 mpc_description::vr::QP_ITERATIONS => {
-                    self.sample_if_due();
+                    self.sample_if_due(true);
                     Ok(self.qp_iterations)
                 }
                 mpc_description::vr::FALLBACK_COUNT => {
-                    self.sample_if_due();
+                    self.sample_if_due(true);
                     Ok(self.fallbacks())
                 }
                 mpc_description::vr::N => Ok(self.horizon),
@@ -413,7 +427,7 @@ impl<L: Law> Model for TrackerModel<L> {
             L::is_mpc().then(|| MpcCell(Mpc::new(self.settings.horizon), self.settings.horizon));
         self.time = self.start_time;
         self.last_sample = None;
-        self.sample_if_due();
+        self.sample_if_due(false);
         Ok(())
     }
 
@@ -448,9 +462,10 @@ impl<L: Law> Model for TrackerModel<L> {
                 self.warned_multi_sample = true;
             }
         }
-        self.sample_if_due();
         let fallbacks_before = self.fallbacks();
+        self.sample_if_due(false);
         self.time = t + h;
+        self.fresh_inputs = false;
         if self.fallbacks() > fallbacks_before {
             log.event(&format!(
                 "t = {t}: the QP failed; the clipped LQR input was applied"
@@ -510,6 +525,8 @@ impl<L: Law> Model for TrackerModel<L> {
         out.push(u8::from(self.schedule.is_some()));
         out.extend_from_slice(&(self.last_sample.map_or(u32::MAX, |j| j as u32)).to_le_bytes());
         out.push(u8::from(self.warned_multi_sample));
+        out.push(u8::from(self.fresh_inputs));
+        put(out, self.computed_with.as_slice());
     }
 
     fn deserialize(&mut self, bytes: &[u8]) -> Result<(), String> {
@@ -553,6 +570,11 @@ impl<L: Law> Model for TrackerModel<L> {
         let initialized = r.u8()? == 1;
         let last = r.u32()?;
         m.warned_multi_sample = r.u8()? == 1;
+        let fresh = r.u8()? == 1;
+        let mut computed_with = State::zeros();
+        for i in 0..8 {
+            computed_with[i] = r.f64()?;
+        }
         if !r.is_empty() {
             return Err("serialized controller state has trailing bytes".into());
         }
@@ -569,6 +591,8 @@ impl<L: Law> Model for TrackerModel<L> {
         m.reference_position = [g[5], g[6]];
         m.qp_seconds = g[7];
         m.last_sample = (last != u32::MAX).then_some(last as usize);
+        m.fresh_inputs = fresh;
+        m.computed_with = computed_with;
         *self = m;
         Ok(())
     }

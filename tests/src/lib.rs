@@ -19,7 +19,8 @@ pub fn repo_root() -> PathBuf {
 }
 
 /// The folder with the packaged FMUs: `QUADLOAD_FMU_DIR` when set (the test script sets
-/// it), else `target/test-fmus`, built once per test binary with the release profile.
+/// it), else `target/test-fmus`, built once per test binary with the release profile. The
+/// controller FMUs embed the window scenario's plan as their reference.
 pub fn fmu_dir() -> PathBuf {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
@@ -35,9 +36,21 @@ pub fn fmu_dir() -> PathBuf {
             .expect("cannot run cargo to build the FMU libraries");
         assert!(status.success(), "building the FMU libraries failed");
         let out = root.join("target/test-fmus");
-        let status = Command::new(root.join("target/release/quadload"))
+        let plan = root.join("target/test-plan-window");
+        let quadload = root.join("target/release/quadload");
+        let status = Command::new(&quadload)
+            .args(["plan", "--quiet", "--out"])
+            .arg(&plan)
+            .arg(root.join("scenarios/window.toml"))
+            .stdout(std::process::Stdio::null())
+            .status()
+            .expect("cannot run target/release/quadload");
+        assert!(status.success(), "quadload plan failed");
+        let status = Command::new(&quadload)
             .args(["fmu", "--out"])
             .arg(&out)
+            .arg("--reference")
+            .arg(plan.join("reference.csv"))
             .status()
             .expect("cannot run target/release/quadload");
         assert!(status.success(), "quadload fmu failed");

@@ -402,6 +402,44 @@ impl Instance<'_> {
             )(self.c, vr.as_ptr(), vr.len(), v.as_mut_ptr())
         }
     }
+    pub fn set_integer(&self, vr: &[u32], v: &[i32]) -> Status {
+        unsafe {
+            sym!(
+                self.fmu,
+                "fmi2SetInteger",
+                unsafe extern "C" fn(Component, *const u32, usize, *const c_int) -> Status
+            )(self.c, vr.as_ptr(), vr.len(), v.as_ptr())
+        }
+    }
+    pub fn get_integers(&self, vr: &[u32]) -> Result<Vec<i32>, Status> {
+        let mut v = vec![0 as c_int; vr.len()];
+        let s = unsafe {
+            sym!(
+                self.fmu,
+                "fmi2GetInteger",
+                unsafe extern "C" fn(Component, *const u32, usize, *mut c_int) -> Status
+            )(self.c, vr.as_ptr(), vr.len(), v.as_mut_ptr())
+        };
+        if s == OK {
+            Ok(v)
+        } else {
+            Err(s)
+        }
+    }
+    pub fn set_string(&self, vr: &[u32], v: &[&str]) -> Status {
+        let cs: Vec<CString> = v
+            .iter()
+            .map(|s| CString::new(*s).unwrap_or_default())
+            .collect();
+        let ptrs: Vec<*const c_char> = cs.iter().map(|c| c.as_ptr()).collect();
+        unsafe {
+            sym!(
+                self.fmu,
+                "fmi2SetString",
+                unsafe extern "C" fn(Component, *const u32, usize, *const *const c_char) -> Status
+            )(self.c, vr.as_ptr(), vr.len(), ptrs.as_ptr())
+        }
+    }
     pub fn set_debug_logging(&self, on: bool, categories: &[&str]) -> Status {
         let cs: Vec<CString> = categories
             .iter()

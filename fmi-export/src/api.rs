@@ -479,9 +479,12 @@ pub unsafe fn set_integer<M: Model>(
         v,
         |inst, var, x| {
             if var.min.is_some_and(|m| (x as f64) < m) || var.max.is_some_and(|m| (x as f64) > m) {
+                let bound = |b: Option<f64>| b.map_or("unbounded".to_string(), |v| v.to_string());
                 return Err(format!(
-                    "{} = {x} is outside [{:?}, {:?}]",
-                    var.name, var.min, var.max
+                    "{} = {x} is outside its range [{}, {}]",
+                    var.name,
+                    bound(var.min),
+                    bound(var.max)
                 ));
             }
             inst.model.set_integer(var.value_reference, x)

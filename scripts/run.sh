@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job, from a fresh clone: set-up, build, package the FMUs, plan the paper's three
-# scenarios (OBCA + IPOPT) and draw them, and fly the plant FMU under fmpy. (Until the
-# controllers land, the flight is an open-loop hover-and-tilt run.)
+# scenarios (OBCA + IPOPT) and draw them, fly each plan in closed loop under fmpy with the LQR
+# and the MPC tracker FMUs (at the plan's input limits and at tighter ones), and an open-loop
+# hover-and-tilt run of the plant FMU.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -23,6 +24,7 @@ for scenario in window inverted_pendulum triangles; do
   t0=$(date +%s.%N)
   target/release/quadload plan "scenarios/$scenario.toml" --out "$out/plans/$scenario"
   .venv/bin/python scripts/plot_plan.py "scenarios/$scenario.toml" "$out/plans/$scenario/reference.csv" "$out/plans/$scenario/plan.png"
+  .venv/bin/python scripts/closed_loop.py "scenarios/$scenario.toml" "$out/plans/$scenario" "$out/fmus" "$out/flights/$scenario"
   printf 'stage time %.2f s\n' "$(echo "$(date +%s.%N) - $t0" | awk '{print $1 - $3}')"
 done
 

@@ -1,4 +1,5 @@
-"""Fixtures for the QuadLoadPlant FMU conformance and physics tests.
+"""Fixtures for the QuadLoadPlant FMU conformance and physics tests, and for the controller FMUs
+(LqrTracker.fmu, MpcTracker.fmu) tests.
 
 The FMU is taken from the folder in the environment variable QUADLOAD_FMU_DIR, by default
 ``<repo>/target/fmus/``.  A missing FMU is a test failure (not a skip): build it first.
@@ -69,6 +70,49 @@ def fmutool_exe(venv_bin) -> str:
     exe = venv_bin / "fmutool"
     assert os.access(exe, os.X_OK), f"{exe} is not executable"
     return str(exe)
+
+
+
+# --------------------------------------------------------------------------------------------
+# Controller FMUs (LqrTracker.fmu, MpcTracker.fmu): same folder, same "missing = failure" rule
+# --------------------------------------------------------------------------------------------
+CONTROLLER_NAMES = ("LqrTracker", "MpcTracker")
+
+
+def _built_controller_fmu(name: str) -> Path:
+    path = fmu_dir() / f"{name}.fmu"
+    if not path.is_file():
+        pytest.fail(
+            f"{path} does not exist. Build the FMUs first: run `scripts/test.sh`, or "
+            f"`cargo build --release --workspace && target/release/quadload plan scenarios/window.toml "
+            f"--out target/plan-window --quiet && target/release/quadload fmu --out target/fmus "
+            f"--reference target/plan-window/reference.csv` (or point QUADLOAD_FMU_DIR at the folder "
+            f"holding {name}.fmu).",
+            pytrace=False,
+        )
+    return path
+
+
+@pytest.fixture(scope="session")
+def controller_fmus() -> dict:
+    """{"LqrTracker": path, "MpcTracker": path} (fails the test if one has not been built)."""
+    return {name: _built_controller_fmu(name) for name in CONTROLLER_NAMES}
+
+
+@pytest.fixture(scope="session")
+def controller_model_descriptions(controller_fmus) -> dict:
+    from fmpy import read_model_description
+
+    return {name: read_model_description(str(path), validate=False) for name, path in controller_fmus.items()}
+
+
+@pytest.fixture(scope="session")
+def controller_unzipdirs(controller_fmus, tmp_path_factory) -> dict:
+    """Each controller FMU extracted once (outside the repository) for the whole session."""
+    from fmpy import extract
+
+    return {name: extract(str(path), unzipdir=str(tmp_path_factory.mktemp(f"{name}_unzipped")))
+            for name, path in controller_fmus.items()}
 
 
 def pytest_report_header(config):

@@ -565,7 +565,7 @@ impl<L: Law> Model for TrackerModel<L> {
         for v in g.iter_mut() {
             *v = r.f64()?;
         }
-        m.qp_iterations = r.u32()? as i32;
+        let qp_iterations = r.u32()? as i32;
         let fallbacks = r.u32()? as u64;
         let initialized = r.u8()? == 1;
         let last = r.u32()?;
@@ -590,6 +590,8 @@ impl<L: Law> Model for TrackerModel<L> {
         m.error = g[4];
         m.reference_position = [g[5], g[6]];
         m.qp_seconds = g[7];
+        // After exit_initialization, which solved a QP of its own.
+        m.qp_iterations = qp_iterations;
         m.last_sample = (last != u32::MAX).then_some(last as usize);
         m.fresh_inputs = fresh;
         m.computed_with = computed_with;

@@ -72,7 +72,6 @@ def fmutool_exe(venv_bin) -> str:
     return str(exe)
 
 
-
 # --------------------------------------------------------------------------------------------
 # Controller FMUs (LqrTracker.fmu, MpcTracker.fmu): same folder, same "missing = failure" rule
 # --------------------------------------------------------------------------------------------

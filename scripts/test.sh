@@ -30,7 +30,7 @@ trap 'rm -f "$log"' EXIT
 
 stage "Rust tests"
 set +e
-cargo test --release --workspace 2>&1 | tee "$log"
+cargo test --release --workspace --no-fail-fast 2>&1 | tee "$log"
 rust_status=${PIPESTATUS[0]}
 set -e
 

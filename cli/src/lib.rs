@@ -4,7 +4,10 @@
 //!
 //! - [`package`]: `quadload fmu` builds the `.fmu` archives from the compiled shared
 //!   libraries and the hand-written model descriptions;
-//! - [`plan_cmd`]: `quadload plan` plans a scenario and writes the reference table.
+//! - [`plan_cmd`]: `quadload plan` plans a scenario and writes the reference table;
+//! - [`simulate_cmd`]: `quadload simulate` runs one FMU with the project's master, as fmpy's
+//!   `simulate_fmu` does.
 
 pub mod package;
 pub mod plan_cmd;
+pub mod simulate_cmd;

@@ -30,6 +30,8 @@ enum Command {
         #[arg(long)]
         reference: Option<PathBuf>,
     },
+    /// Simulate one FMI 2.0 Co-Simulation FMU with the project's own master (as fmpy's simulate).
+    Simulate(quadload_cli::simulate_cmd::SimulateArgs),
     /// Plan a minimum-time, collision-free trajectory (OBCA + IPOPT) and write reference.csv.
     Plan {
         /// Scenario file (TOML), e.g. scenarios/window.toml.
@@ -64,6 +66,7 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Simulate(args) => quadload_cli::simulate_cmd::run(&args),
         Command::Plan {
             scenario,
             out,

@@ -8,18 +8,32 @@ fn quadload() -> Command {
 }
 
 #[test]
-fn fmu_packaging_writes_a_complete_archive_from_the_given_library() {
+fn fmu_packaging_writes_complete_archives_and_embeds_the_reference() {
     let dir = tempfile::tempdir().unwrap();
     let libs = dir.path().join("libs");
     std::fs::create_dir_all(&libs).unwrap();
-    // Any bytes stand in for the library: packaging copies it, it does not load it.
-    std::fs::write(libs.join("libquadload_plant.so"), b"\x7fELF stand-in").unwrap();
+    // Any bytes stand in for the libraries: packaging copies them, it does not load them.
+    for lib in [
+        "libquadload_plant.so",
+        "libquadload_lqr.so",
+        "libquadload_mpc.so",
+    ] {
+        std::fs::write(libs.join(lib), format!("\x7fELF stand-in for {lib}")).unwrap();
+    }
+    let reference = dir.path().join("reference.csv");
+    std::fs::write(
+        &reference,
+        "time,y_L,z_L,phi_L,phi_Q,dy_L,dz_L,dphi_L,dphi_Q,F1,F2,T\n0,0,0,0,0,0,0,0,0,2.8449,2.8449,0.78\n1,0,0,0,0,0,0,0,0,2.8449,2.8449,0.78\n",
+    )
+    .unwrap();
     let out = dir.path().join("fmus");
     let status = quadload()
         .args(["fmu", "--out"])
         .arg(&out)
         .arg("--lib-dir")
         .arg(&libs)
+        .arg("--reference")
+        .arg(&reference)
         .output()
         .unwrap();
     assert!(
@@ -27,20 +41,57 @@ fn fmu_packaging_writes_a_complete_archive_from_the_given_library() {
         "{}",
         String::from_utf8_lossy(&status.stderr)
     );
+    for (id, lib, xml, embeds) in [
+        (
+            "QuadLoadPlant",
+            "libquadload_plant.so",
+            quadload_model_description::files::PLANT,
+            false,
+        ),
+        (
+            "LqrTracker",
+            "libquadload_lqr.so",
+            quadload_model_description::files::LQR,
+            true,
+        ),
+        (
+            "MpcTracker",
+            "libquadload_mpc.so",
+            quadload_model_description::files::MPC,
+            true,
+        ),
+    ] {
+        let file = std::fs::File::open(out.join(format!("{id}.fmu"))).unwrap();
+        let mut zip = zip::ZipArchive::new(file).unwrap();
+        let mut text = String::new();
+        zip.by_name("modelDescription.xml")
+            .unwrap()
+            .read_to_string(&mut text)
+            .unwrap();
+        assert_eq!(text, xml, "{id}");
+        let mut so = Vec::new();
+        zip.by_name(&format!("binaries/linux64/{id}.so"))
+            .unwrap()
+            .read_to_end(&mut so)
+            .unwrap();
+        assert_eq!(so, format!("\x7fELF stand-in for {lib}").into_bytes());
+        let mut doc = String::new();
+        zip.by_name("documentation/index.html")
+            .unwrap()
+            .read_to_string(&mut doc)
+            .unwrap();
+        assert!(
+            doc.contains(id) && doc.contains("<table>"),
+            "{id} documentation"
+        );
+        assert_eq!(
+            zip.by_name("resources/reference.csv").is_ok(),
+            embeds,
+            "{id} reference"
+        );
+    }
     let file = std::fs::File::open(out.join("QuadLoadPlant.fmu")).unwrap();
     let mut zip = zip::ZipArchive::new(file).unwrap();
-    let mut xml = String::new();
-    zip.by_name("modelDescription.xml")
-        .unwrap()
-        .read_to_string(&mut xml)
-        .unwrap();
-    assert_eq!(xml, quadload_model_description::files::PLANT);
-    let mut so = Vec::new();
-    zip.by_name("binaries/linux64/QuadLoadPlant.so")
-        .unwrap()
-        .read_to_end(&mut so)
-        .unwrap();
-    assert_eq!(so, b"\x7fELF stand-in");
     let mut doc = String::new();
     zip.by_name("documentation/index.html")
         .unwrap()
@@ -49,7 +100,21 @@ fn fmu_packaging_writes_a_complete_archive_from_the_given_library() {
     for name in ["phi_L", "cable_slack", "rigid_rod", "kg.m2"] {
         assert!(doc.contains(name), "documentation lacks {name}");
     }
-    assert!(zip.by_name("resources/").is_ok());
+    // A malformed reference is refused before anything is written.
+    std::fs::write(&reference, "time,y_L\n0,0\n").unwrap();
+    let again = dir.path().join("again");
+    let result = quadload()
+        .args(["fmu", "--out"])
+        .arg(&again)
+        .arg("--lib-dir")
+        .arg(&libs)
+        .arg("--reference")
+        .arg(&reference)
+        .output()
+        .unwrap();
+    assert!(!result.status.success());
+    assert!(String::from_utf8_lossy(&result.stderr).contains("reference.csv"));
+    assert!(!again.join("LqrTracker.fmu").exists());
 }
 
 #[test]

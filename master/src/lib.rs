@@ -1,5 +1,27 @@
 //! # quadload-master
 //!
-//! Will own the co-simulation master: any FMI 2.0 Co-Simulation FMU or SSP system, imported
-//! with the `fmi` crate, stepped Jacobi or Gauss-Seidel, results as CSV. Not built yet: see
-//! issue 5. `tests/tests/fmi_crate.rs` already flies the plant FMU through the `fmi` crate.
+//! The project's co-simulation master for FMI 2.0 Co-Simulation FMUs, built on the `fmi`
+//! crate. It runs any conformant FMU (not only this project's) and is meant to give the same
+//! trajectories as fmpy.
+//!
+//! - [`single`]: one FMU, as `fmpy.simulate_fmu` runs it (start values, input tables, default
+//!   experiment, recorded outputs); `quadload simulate X.fmu` in the CLI.
+//! - [`fmu`]: opening an FMU with clear errors before anything is instantiated.
+//! - [`input`]: input tables and fmpy's interpolation and input events.
+//! - [`result`]: the recorded rows and their CSV form.
+//! - [`logger`]: FMU log messages on stderr, prefixed with the instance name.
+//!
+//! SSP systems (several connected FMUs, Jacobi and Gauss-Seidel stepping) are the rest of
+//! issue 5.
+
+pub mod error;
+pub mod fmu;
+pub mod input;
+pub mod logger;
+pub mod result;
+pub mod single;
+
+pub use error::MasterError;
+pub use input::InputTable;
+pub use result::{SimulationResult, StopReason};
+pub use single::{simulate, simulate_with_progress, SimulateOptions};

@@ -1,0 +1,161 @@
+//! `quadload simulate X.fmu`: one FMI 2.0 Co-Simulation FMU run by the project's own master
+//! (`quadload-master`), with options named and behaving like fmpy's `simulate`.
+//!
+//! Bad input (missing FMU, corrupt archive, not FMI 2.0 Co-Simulation, unknown start or output
+//! variable, input table with unknown columns or unsorted time) is reported before the FMU is
+//! instantiated. An FMU returning fmi2Discard ends the run at its last successful time (exit
+//! 0); fmi2Error ends it with an error naming the call and the time, and the rows recorded so
+//! far are still written to `--output`.
+
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+
+use quadload_master::single::{parse_start_value, simulate_with_progress, SimulateOptions};
+use quadload_master::{InputTable, MasterError, StopReason};
+
+/// Arguments of `quadload simulate`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct SimulateArgs {
+    /// The FMU (FMI 2.0 Co-Simulation) to simulate.
+    pub fmu: PathBuf,
+    /// Start time (default: the FMU's DefaultExperiment, else 0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub start_time: Option<f64>,
+    /// Stop time (default: the FMU's DefaultExperiment, else start + 1).
+    #[arg(long, allow_negative_numbers = true)]
+    pub stop_time: Option<f64>,
+    /// Communication step = output interval (default: DefaultExperiment stepSize, else chosen
+    /// as fmpy does).
+    #[arg(long, alias = "output-interval")]
+    pub step: Option<f64>,
+    /// Relative tolerance given to fmi2SetupExperiment (default: DefaultExperiment).
+    #[arg(long)]
+    pub relative_tolerance: Option<f64>,
+    /// Start value NAME=VALUE (repeatable), converted to the variable's type.
+    #[arg(long = "start", value_name = "NAME=VALUE")]
+    pub start_values: Vec<String>,
+    /// Input table (CSV: time, then one column per input; a repeated time is a step).
+    #[arg(long)]
+    pub input: Option<PathBuf>,
+    /// Result file (CSV with a header `time,<names>`).
+    #[arg(long, default_value = "result.csv")]
+    pub output: PathBuf,
+    /// Variables to record, comma-separated (default: all outputs).
+    #[arg(long, value_delimiter = ',')]
+    pub output_variables: Option<Vec<String>>,
+    /// Switch on the FMU's debug logging (loggingOn of fmi2Instantiate).
+    #[arg(long)]
+    pub debug_logging: bool,
+    /// No progress bar even on a terminal.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Runs `quadload simulate`.
+pub fn run(args: &SimulateArgs) -> Result<(), String> {
+    let start_values = args
+        .start_values
+        .iter()
+        .map(|s| parse_start_value(s))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| e.to_string())?;
+    let input = match &args.input {
+        Some(p) => Some(InputTable::read_csv(p).map_err(|e| e.to_string())?),
+        None => None,
+    };
+    let options = SimulateOptions {
+        start_time: args.start_time,
+        stop_time: args.stop_time,
+        output_interval: args.step,
+        relative_tolerance: args.relative_tolerance,
+        start_values,
+        input,
+        output_variables: args.output_variables.clone(),
+        debug_logging: args.debug_logging,
+        instance_name: None,
+    };
+    let show_progress = !args.quiet && std::io::stderr().is_terminal();
+    let mut bar = ProgressBar::default();
+    let mut progress = |t: f64, stop: f64| {
+        if show_progress {
+            bar.update(t, stop);
+        }
+    };
+    let outcome = simulate_with_progress(&args.fmu, &options, &mut progress);
+    if show_progress {
+        bar.finish();
+    }
+    match outcome {
+        Ok(result) => {
+            for w in &result.warnings {
+                eprintln!("quadload: warning: {w}");
+            }
+            result.write_csv(&args.output).map_err(|e| e.to_string())?;
+            if let StopReason::Discarded {
+                last_successful_time,
+            } = result.stop_reason
+            {
+                eprintln!(
+                    "quadload: the FMU returned fmi2Discard: the run ended at its last \
+                     successful time t = {last_successful_time}"
+                );
+            }
+            Ok(())
+        }
+        Err(e) => Err(with_partial(e, &args.output)),
+    }
+}
+
+/// The message of a failed run; the rows recorded before the failure go to `output`.
+fn with_partial(e: MasterError, output: &std::path::Path) -> String {
+    match e.partial_result() {
+        Some(partial) => match partial.write_csv(output) {
+            Ok(()) => format!(
+                "{e} (the {} rows recorded before are in {})",
+                partial.len(),
+                output.display()
+            ),
+            Err(w) => format!("{e} (and the partial results could not be written: {w})"),
+        },
+        None => e.to_string(),
+    }
+}
+
+/// A one-line progress bar on stderr (used only when stderr is a terminal).
+#[derive(Default)]
+struct ProgressBar {
+    shown: Option<usize>,
+}
+
+impl ProgressBar {
+    const WIDTH: usize = 40;
+
+    fn update(&mut self, t: f64, stop: f64) {
+        let frac = if stop > 0.0 {
+            (t / stop).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        let permille = (frac * 1000.0) as usize;
+        if self.shown == Some(permille) {
+            return;
+        }
+        self.shown = Some(permille);
+        let filled = (frac * Self::WIDTH as f64) as usize;
+        let mut err = std::io::stderr().lock();
+        let _ = write!(
+            err,
+            "\r[{}{}] {:5.1}%  t = {t:.6}",
+            "#".repeat(filled),
+            " ".repeat(Self::WIDTH - filled),
+            frac * 100.0
+        );
+        let _ = err.flush();
+    }
+
+    fn finish(&mut self) {
+        if self.shown.is_some() {
+            eprintln!();
+        }
+    }
+}

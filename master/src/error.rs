@@ -1,0 +1,104 @@
+//! Errors of the master: each names the file, variable, call or time concerned.
+
+use std::path::PathBuf;
+
+use crate::result::SimulationResult;
+
+/// Everything that can go wrong when preparing or running a simulation.
+#[derive(Debug, thiserror::Error)]
+pub enum MasterError {
+    #[error("FMU {0} does not exist")]
+    FmuNotFound(PathBuf),
+
+    #[error("cannot read {path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+
+    #[error("{path} is not a valid FMU: it is not a readable zip archive ({message})")]
+    CorruptArchive { path: PathBuf, message: String },
+
+    #[error("{path} is not a valid FMU: {message}")]
+    BadModelDescription { path: PathBuf, message: String },
+
+    #[error("{path} is an FMI {version} FMU; only FMI 2.0 is supported")]
+    NotFmi2 { path: PathBuf, version: String },
+
+    #[error(
+        "{path} does not support Co-Simulation (no <CoSimulation> element in modelDescription.xml)"
+    )]
+    NoCoSimulation { path: PathBuf },
+
+    #[error("{path}: the binary {library} cannot be used: {message}")]
+    Binary {
+        path: PathBuf,
+        library: PathBuf,
+        message: String,
+    },
+
+    #[error("{model}: unknown {role} variable \"{name}\"")]
+    UnknownVariable {
+        model: String,
+        role: &'static str,
+        name: String,
+    },
+
+    #[error("{model}: a start value cannot be set for \"{name}\" ({reason})")]
+    NotSettable {
+        model: String,
+        name: String,
+        reason: String,
+    },
+
+    #[error("bad value \"{value}\" for {type_name} variable \"{name}\"{detail}")]
+    BadValue {
+        name: String,
+        value: String,
+        type_name: &'static str,
+        detail: String,
+    },
+
+    #[error("bad start value \"{0}\": expected NAME=VALUE")]
+    BadStartSyntax(String),
+
+    #[error("input table {path}: {message}")]
+    Input { path: String, message: String },
+
+    #[error("bad experiment: {0}")]
+    Experiment(String),
+
+    #[error("{component}: {call} failed to instantiate the FMU")]
+    Instantiate {
+        component: String,
+        call: &'static str,
+    },
+
+    #[error("{component}: {call} returned {status} at t = {time}")]
+    Fmi {
+        component: String,
+        call: &'static str,
+        status: String,
+        time: f64,
+        /// The results recorded before the failing call (write them to disk).
+        partial: Option<Box<SimulationResult>>,
+    },
+
+    #[error("cannot write {path}: {source}")]
+    Write {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+impl MasterError {
+    /// The results recorded before an FMU call failed, if any.
+    pub fn partial_result(&self) -> Option<&SimulationResult> {
+        match self {
+            MasterError::Fmi { partial, .. } => partial.as_deref(),
+            _ => None,
+        }
+    }
+}

@@ -6,8 +6,10 @@
 //!   libraries and the hand-written model descriptions;
 //! - [`plan_cmd`]: `quadload plan` plans a scenario and writes the reference table;
 //! - [`simulate_cmd`]: `quadload simulate` runs one FMU with the project's master, as fmpy's
-//!   `simulate_fmu` does.
+//!   `simulate_fmu` does, or an SSP system of FMUs;
+//! - [`ssp_cmd`]: `quadload ssp` writes the closed loop plant + controller as an SSP package.
 
 pub mod package;
 pub mod plan_cmd;
 pub mod simulate_cmd;
+pub mod ssp_cmd;

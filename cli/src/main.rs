@@ -30,8 +30,11 @@ enum Command {
         #[arg(long)]
         reference: Option<PathBuf>,
     },
-    /// Simulate one FMI 2.0 Co-Simulation FMU with the project's own master (as fmpy's simulate).
+    /// Simulate one FMI 2.0 Co-Simulation FMU (as fmpy's simulate) or an SSP system of FMUs
+    /// (.ssp, .ssd) with the project's own master.
     Simulate(quadload_cli::simulate_cmd::SimulateArgs),
+    /// Write the closed loop plant + controller (LQR or MPC) as an SSP 1.0 package.
+    Ssp(quadload_cli::ssp_cmd::SspArgs),
     /// Plan a minimum-time, collision-free trajectory (OBCA + IPOPT) and write reference.csv.
     Plan {
         /// Scenario file (TOML), e.g. scenarios/window.toml.
@@ -67,6 +70,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Simulate(args) => quadload_cli::simulate_cmd::run(&args),
+        Command::Ssp(args) => {
+            quadload_cli::ssp_cmd::run(&args).map(|p| println!("wrote {}", p.display()))
+        }
         Command::Plan {
             scenario,
             out,

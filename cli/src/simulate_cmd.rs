@@ -1,5 +1,8 @@
 //! `quadload simulate X.fmu`: one FMI 2.0 Co-Simulation FMU run by the project's own master
-//! (`quadload-master`), with options named and behaving like fmpy's `simulate`.
+//! (`quadload-master`), with options named and behaving like fmpy's `simulate`; and
+//! `quadload simulate X.ssp` (or an extracted `X.ssd`): a system of FMUs described by SSP 1.0,
+//! stepped with a fixed communication step, Jacobi as fmpy's `simulate_ssp` (default) or
+//! Gauss-Seidel (`--gauss-seidel`), results named `component.connector`.
 //!
 //! Bad input (missing FMU, corrupt archive, not FMI 2.0 Co-Simulation, unknown start or output
 //! variable, input table with unknown columns or unsorted time) is reported before the FMU is
@@ -11,12 +14,14 @@ use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 
 use quadload_master::single::{parse_start_value, simulate_with_progress, SimulateOptions};
-use quadload_master::{InputTable, MasterError, StopReason};
+use quadload_master::system::{Stepping, System, SystemOptions};
+use quadload_master::{InputTable, MasterError, SimulationResult, StopReason};
 
 /// Arguments of `quadload simulate`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct SimulateArgs {
-    /// The FMU (FMI 2.0 Co-Simulation) to simulate.
+    /// The FMU (FMI 2.0 Co-Simulation) to simulate, or an SSP system (.ssp, or .ssd next to
+    /// its files).
     pub fmu: PathBuf,
     /// Start time (default: the FMU's DefaultExperiment, else 0).
     #[arg(long, allow_negative_numbers = true)]
@@ -46,13 +51,29 @@ pub struct SimulateArgs {
     /// Switch on the FMU's debug logging (loggingOn of fmi2Instantiate).
     #[arg(long)]
     pub debug_logging: bool,
+    /// Systems only: step the components one after the other in connection order
+    /// (Gauss-Seidel) instead of all from the same inputs (Jacobi, as fmpy's simulate_ssp).
+    #[arg(long)]
+    pub gauss_seidel: bool,
     /// No progress bar even on a terminal.
     #[arg(long, short)]
     pub quiet: bool,
 }
 
+fn is_system(path: &std::path::Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("ssp") || e.eq_ignore_ascii_case("ssd"))
+}
+
 /// Runs `quadload simulate`.
 pub fn run(args: &SimulateArgs) -> Result<(), String> {
+    if is_system(&args.fmu) {
+        return run_system(args);
+    }
+    if args.gauss_seidel {
+        return Err("--gauss-seidel applies to systems (.ssp, .ssd) only".into());
+    }
     let start_values = args
         .start_values
         .iter()
@@ -85,12 +106,60 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
     if show_progress {
         bar.finish();
     }
+    finish(outcome, &args.output)
+}
+
+/// `quadload simulate X.ssp`: a system of FMUs.
+fn run_system(args: &SimulateArgs) -> Result<(), String> {
+    for (given, option) in [
+        (!args.start_values.is_empty(), "--start"),
+        (args.input.is_some(), "--input"),
+        (args.output_variables.is_some(), "--output-variables"),
+        (args.relative_tolerance.is_some(), "--relative-tolerance"),
+    ] {
+        if given {
+            return Err(format!(
+                "{option} is not supported for systems (.ssp, .ssd): set parameter values in \
+                 the SSD's ParameterBindings; every connector is recorded"
+            ));
+        }
+    }
+    let system = System::open(&args.fmu).map_err(|e| e.to_string())?;
+    let options = SystemOptions {
+        start_time: args.start_time,
+        stop_time: args.stop_time,
+        step: args.step,
+        stepping: if args.gauss_seidel {
+            Stepping::GaussSeidel
+        } else {
+            Stepping::Jacobi
+        },
+        debug_logging: args.debug_logging,
+    };
+    let show_progress = !args.quiet && std::io::stderr().is_terminal();
+    let mut bar = ProgressBar::default();
+    let mut progress = |t: f64, stop: f64| {
+        if show_progress {
+            bar.update(t, stop);
+        }
+    };
+    let outcome = system.simulate(&options, &mut progress);
+    if show_progress {
+        bar.finish();
+    }
+    finish(outcome, &args.output)
+}
+
+fn finish(
+    outcome: Result<SimulationResult, MasterError>,
+    output: &std::path::Path,
+) -> Result<(), String> {
     match outcome {
         Ok(result) => {
             for w in &result.warnings {
                 eprintln!("quadload: warning: {w}");
             }
-            result.write_csv(&args.output).map_err(|e| e.to_string())?;
+            result.write_csv(output).map_err(|e| e.to_string())?;
             if let StopReason::Discarded {
                 last_successful_time,
             } = result.stop_reason
@@ -102,7 +171,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
             }
             Ok(())
         }
-        Err(e) => Err(with_partial(e, &args.output)),
+        Err(e) => Err(with_partial(e, output)),
     }
 }
 

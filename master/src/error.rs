@@ -85,6 +85,16 @@ pub enum MasterError {
         partial: Option<Box<SimulationResult>>,
     },
 
+    #[error("{path}: {message}")]
+    Ssd { path: PathBuf, message: String },
+
+    #[error("{path}: connection {connection}: {message}")]
+    BadConnection {
+        path: PathBuf,
+        connection: String,
+        message: String,
+    },
+
     #[error("cannot write {path}: {source}")]
     Write {
         path: PathBuf,

@@ -11,8 +11,9 @@
 //! - [`result`]: the recorded rows and their CSV form.
 //! - [`logger`]: FMU log messages on stderr, prefixed with the instance name.
 //!
-//! SSP systems (several connected FMUs, Jacobi and Gauss-Seidel stepping) are the rest of
-//! issue 5.
+//! - [`system`]: systems of FMUs described by SSP 1.0 (`.ssp` / `.ssd`, read by [`ssd`]),
+//!   stepped with a fixed communication step, Jacobi (as fmpy's `simulate_ssp`) or
+//!   Gauss-Seidel; `quadload simulate X.ssp` in the CLI.
 
 pub mod error;
 pub mod fmu;
@@ -20,8 +21,11 @@ pub mod input;
 pub mod logger;
 pub mod result;
 pub mod single;
+pub mod ssd;
+pub mod system;
 
 pub use error::MasterError;
 pub use input::InputTable;
 pub use result::{SimulationResult, StopReason};
 pub use single::{simulate, simulate_with_progress, SimulateOptions};
+pub use system::{simulate_system, Stepping, System, SystemOptions, Timing};

@@ -1,0 +1,332 @@
+//! Reading SSP 1.0 system structure descriptions (`SystemStructure.ssd`) with `serde-xml-rs`.
+//!
+//! serde-xml-rs 0.8 reports element and attribute names with their namespace prefix as written
+//! in the document (`ssd:System`, not the namespace URI), so the element fields below are named
+//! with the conventional SSP prefixes (`ssd:`, `ssc:`, `ssv:`) and aliased to the bare names
+//! (documents using a default namespace). Other prefixes are not recognized. Elements of one
+//! name that are not contiguous (e.g. `Component`, `System`, `Component` inside `Elements`)
+//! are read through an enum over the `#content` children, since 0.8 rejects a repeated field.
+//!
+//! What is read: the system's connectors and parameter bindings, its components (name,
+//! source, connectors with their optional type, parameter bindings with inline
+//! `ssd:ParameterValues/ssv:ParameterSet` or an `.ssv` file as `source`), connections,
+//! `DefaultExperiment` and the `FixedStepMaster` step size. Nested systems, parameter
+//! mappings and connection transformations are refused with a clear message (see
+//! [`crate::system`]).
+
+use serde::de::IgnoredAny;
+use serde::Deserialize;
+
+use crate::fmu::VarType;
+
+#[derive(Debug, Deserialize)]
+pub struct SsdDocument {
+    #[serde(rename = "@name")]
+    pub name: String,
+    #[serde(rename = "@version")]
+    pub version: String,
+    #[serde(rename = "ssd:System", alias = "System")]
+    pub system: SystemElement,
+    #[serde(rename = "ssd:DefaultExperiment", alias = "DefaultExperiment", default)]
+    pub default_experiment: Option<DefaultExperimentElement>,
+}
+
+#[derive(Debug, Deserialize)]
+pub struct DefaultExperimentElement {
+    #[serde(rename = "@startTime", default)]
+    pub start_time: Option<f64>,
+    #[serde(rename = "@stopTime", default)]
+    pub stop_time: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+pub struct SystemElement {
+    #[serde(rename = "@name")]
+    pub name: String,
+    #[serde(rename = "ssd:Connectors", alias = "Connectors", default)]
+    pub connectors: Option<ConnectorsElement>,
+    #[serde(rename = "ssd:ParameterBindings", alias = "ParameterBindings", default)]
+    pub parameter_bindings: Option<ParameterBindingsElement>,
+    #[serde(rename = "ssd:Elements", alias = "Elements", default)]
+    pub elements: Option<ElementsElement>,
+    #[serde(rename = "ssd:Connections", alias = "Connections", default)]
+    pub connections: Option<ConnectionsElement>,
+    #[serde(
+        rename = "ssd:SimulationInformation",
+        alias = "SimulationInformation",
+        default
+    )]
+    pub simulation_information: Option<SimulationInformationElement>,
+}
+
+#[derive(Debug, Deserialize)]
+pub struct SimulationInformationElement {
+    #[serde(rename = "ssd:FixedStepMaster", alias = "FixedStepMaster", default)]
+    pub fixed_step_master: Option<FixedStepMasterElement>,
+}
+
+#[derive(Debug, Deserialize)]
+pub struct FixedStepMasterElement {
+    #[serde(rename = "@stepSize")]
+    pub step_size: f64,
+}
+
+#[derive(Debug, Deserialize)]
+pub struct ElementsElement {
+    #[serde(rename = "#content", default)]
+    pub items: Vec<ElementItem>,
+}
+
+#[derive(Debug, Deserialize)]
+pub enum ElementItem {
+    #[serde(rename = "ssd:Component", alias = "Component")]
+    Component(ComponentElement),
+    #[serde(rename = "ssd:System", alias = "System")]
+    System(IgnoredAny),
+    #[serde(
+        rename = "ssd:SignalDictionaryReference",
+        alias = "SignalDictionaryReference"
+    )]
+    SignalDictionaryReference(IgnoredAny),
+    #[serde(other)]
+    Other,
+}
+
+#[derive(Debug, Deserialize)]
+pub struct ComponentElement {
+    #[serde(rename = "@name")]
+    pub name: String,
+    #[serde(rename = "@source")]
+    pub source: String,
+    #[serde(rename = "@type", default)]
+    pub component_type: Option<String>,
+    #[serde(rename = "ssd:Connectors", alias = "Connectors", default)]
+    pub connectors: Option<ConnectorsElement>,
+    #[serde(rename = "ssd:ParameterBindings", alias = "ParameterBindings", default)]
+    pub parameter_bindings: Option<ParameterBindingsElement>,
+}
+
+#[derive(Debug, Deserialize)]
+pub struct ConnectorsElement {
+    #[serde(rename = "ssd:Connector", alias = "Connector", default)]
+    pub connectors: Vec<ConnectorElement>,
+}
+
+#[derive(Debug, Deserialize)]
+pub struct ConnectorElement {
+    #[serde(rename = "@name")]
+    pub name: String,
+    #[serde(rename = "@kind")]
+    pub kind: String,
+    #[serde(rename = "ssc:Real", alias = "Real", default)]
+    pub real: Option<IgnoredAny>,
+    #[serde(rename = "ssc:Integer", alias = "Integer", default)]
+    pub integer: Option<IgnoredAny>,
+    #[serde(rename = "ssc:Boolean", alias = "Boolean", default)]
+    pub boolean: Option<IgnoredAny>,
+    #[serde(rename = "ssc:String", alias = "String", default)]
+    pub string: Option<IgnoredAny>,
+    #[serde(rename = "ssc:Enumeration", alias = "Enumeration", default)]
+    pub enumeration: Option<IgnoredAny>,
+    #[serde(rename = "ssc:Binary", alias = "Binary", default)]
+    pub binary: Option<IgnoredAny>,
+}
+
+impl ConnectorElement {
+    /// The declared type, if any (`Binary` is reported as an unsupported type name).
+    pub fn declared_type(&self) -> Result<Option<VarType>, &'static str> {
+        Ok(if self.real.is_some() {
+            Some(VarType::Real)
+        } else if self.integer.is_some() {
+            Some(VarType::Integer)
+        } else if self.boolean.is_some() {
+            Some(VarType::Boolean)
+        } else if self.string.is_some() {
+            Some(VarType::String)
+        } else if self.enumeration.is_some() {
+            Some(VarType::Enumeration)
+        } else if self.binary.is_some() {
+            return Err("Binary");
+        } else {
+            None
+        })
+    }
+}
+
+#[derive(Debug, Deserialize)]
+pub struct ConnectionsElement {
+    #[serde(rename = "ssd:Connection", alias = "Connection", default)]
+    pub connections: Vec<ConnectionElement>,
+}
+
+#[derive(Debug, Deserialize)]
+pub struct ConnectionElement {
+    #[serde(rename = "@startElement", default)]
+    pub start_element: Option<String>,
+    #[serde(rename = "@startConnector")]
+    pub start_connector: String,
+    #[serde(rename = "@endElement", default)]
+    pub end_element: Option<String>,
+    #[serde(rename = "@endConnector")]
+    pub end_connector: String,
+    #[serde(
+        rename = "ssc:LinearTransformation",
+        alias = "LinearTransformation",
+        default
+    )]
+    pub linear_transformation: Option<IgnoredAny>,
+    #[serde(
+        rename = "ssc:BooleanMappingTransformation",
+        alias = "BooleanMappingTransformation",
+        default
+    )]
+    pub boolean_mapping: Option<IgnoredAny>,
+    #[serde(
+        rename = "ssc:IntegerMappingTransformation",
+        alias = "IntegerMappingTransformation",
+        default
+    )]
+    pub integer_mapping: Option<IgnoredAny>,
+    #[serde(
+        rename = "ssc:EnumerationMappingTransformation",
+        alias = "EnumerationMappingTransformation",
+        default
+    )]
+    pub enumeration_mapping: Option<IgnoredAny>,
+}
+
+impl ConnectionElement {
+    pub fn has_transformation(&self) -> bool {
+        self.linear_transformation.is_some()
+            || self.boolean_mapping.is_some()
+            || self.integer_mapping.is_some()
+            || self.enumeration_mapping.is_some()
+    }
+
+    /// `start.connector -> end.connector` as written (a missing element is the system).
+    pub fn describe(&self) -> String {
+        let side = |e: &Option<String>, c: &str| match e {
+            Some(e) => format!("{e}.{c}"),
+            None => c.to_string(),
+        };
+        format!(
+            "{} -> {}",
+            side(&self.start_element, &self.start_connector),
+            side(&self.end_element, &self.end_connector)
+        )
+    }
+}
+
+#[derive(Debug, Deserialize)]
+pub struct ParameterBindingsElement {
+    #[serde(rename = "ssd:ParameterBinding", alias = "ParameterBinding", default)]
+    pub bindings: Vec<ParameterBindingElement>,
+}
+
+#[derive(Debug, Deserialize)]
+pub struct ParameterBindingElement {
+    #[serde(rename = "@source", default)]
+    pub source: Option<String>,
+    #[serde(rename = "@prefix", default)]
+    pub prefix: Option<String>,
+    #[serde(rename = "@type", default)]
+    pub binding_type: Option<String>,
+    #[serde(rename = "ssd:ParameterValues", alias = "ParameterValues", default)]
+    pub values: Option<ParameterValuesElement>,
+    #[serde(rename = "ssd:ParameterMapping", alias = "ParameterMapping", default)]
+    pub mapping: Option<IgnoredAny>,
+}
+
+#[derive(Debug, Deserialize)]
+pub struct ParameterValuesElement {
+    #[serde(rename = "ssv:ParameterSet", alias = "ParameterSet", default)]
+    pub parameter_set: Option<ParameterSetElement>,
+}
+
+#[derive(Debug, Deserialize)]
+pub struct ParameterSetElement {
+    #[serde(rename = "@name", default)]
+    pub name: Option<String>,
+    #[serde(rename = "ssv:Parameters", alias = "Parameters", default)]
+    pub parameters: Option<ParametersElement>,
+}
+
+#[derive(Debug, Deserialize)]
+pub struct ParametersElement {
+    #[serde(rename = "ssv:Parameter", alias = "Parameter", default)]
+    pub parameters: Vec<ParameterElement>,
+}
+
+#[derive(Debug, Deserialize)]
+pub struct ParameterElement {
+    #[serde(rename = "@name")]
+    pub name: String,
+    #[serde(rename = "ssv:Real", alias = "Real", default)]
+    pub real: Option<ValueElement>,
+    #[serde(rename = "ssv:Integer", alias = "Integer", default)]
+    pub integer: Option<ValueElement>,
+    #[serde(rename = "ssv:Boolean", alias = "Boolean", default)]
+    pub boolean: Option<ValueElement>,
+    #[serde(rename = "ssv:String", alias = "String", default)]
+    pub string: Option<ValueElement>,
+    #[serde(rename = "ssv:Enumeration", alias = "Enumeration", default)]
+    pub enumeration: Option<ValueElement>,
+}
+
+#[derive(Debug, Deserialize)]
+pub struct ValueElement {
+    #[serde(rename = "@value")]
+    pub value: String,
+}
+
+/// One parameter value: its name as written, declared type and value text.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParameterValue {
+    pub name: String,
+    pub ty: VarType,
+    pub value: String,
+}
+
+impl ParameterElement {
+    pub fn value(&self) -> Option<ParameterValue> {
+        let (ty, v) = if let Some(v) = &self.real {
+            (VarType::Real, v)
+        } else if let Some(v) = &self.integer {
+            (VarType::Integer, v)
+        } else if let Some(v) = &self.boolean {
+            (VarType::Boolean, v)
+        } else if let Some(v) = &self.string {
+            (VarType::String, v)
+        } else if let Some(v) = &self.enumeration {
+            (VarType::Enumeration, v)
+        } else {
+            return None;
+        };
+        Some(ParameterValue {
+            name: self.name.clone(),
+            ty,
+            value: v.value.clone(),
+        })
+    }
+}
+
+impl ParameterSetElement {
+    /// The values, or the name of the first parameter without a value element.
+    pub fn values(&self) -> Result<Vec<ParameterValue>, String> {
+        let mut out = Vec::new();
+        for p in self.parameters.iter().flat_map(|p| &p.parameters) {
+            out.push(p.value().ok_or_else(|| p.name.clone())?);
+        }
+        Ok(out)
+    }
+}
+
+/// Parses the text of a `SystemStructure.ssd`.
+pub fn parse_ssd(xml: &str) -> Result<SsdDocument, String> {
+    serde_xml_rs::from_str(xml).map_err(|e| e.to_string())
+}
+
+/// Parses the text of an `.ssv` parameter-values file (root `ssv:ParameterSet`).
+pub fn parse_ssv(xml: &str) -> Result<ParameterSetElement, String> {
+    serde_xml_rs::from_str(xml).map_err(|e| e.to_string())
+}

@@ -1,0 +1,453 @@
+//! SSP systems: SSD parsing (prefixed and default-namespace documents, parameter values,
+//! default experiment), the checks before instantiation (components, connectors, causality,
+//! types, parameters) with their messages, and Jacobi / Gauss-Seidel stepping, Discard and
+//! Error on systems of the independent C FMU "counter" (tests/data/counter.c).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use quadload_master::ssd::parse_ssd;
+use quadload_master::system::{Stepping, System, SystemOptions};
+use quadload_master::{MasterError, StopReason};
+
+const HEAD: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="pair">"#;
+
+fn counter_component(name: &str, params: &str) -> String {
+    format!(
+        r#"<ssd:Component name="{name}" type="application/x-fmu-sharedlibrary" source="resources/counter.fmu">
+  <ssd:Connectors>
+    <ssd:Connector name="x" kind="output"><ssc:Real/></ssd:Connector>
+    <ssd:Connector name="n" kind="output"><ssc:Integer/></ssd:Connector>
+    <ssd:Connector name="u" kind="input"><ssc:Real/></ssd:Connector>
+  </ssd:Connectors>
+  {params}
+</ssd:Component>"#
+    )
+}
+
+fn binding(values: &str) -> String {
+    format!(
+        r#"<ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues><ssv:ParameterSet version="1.0" name="p"><ssv:Parameters>{values}</ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>"#
+    )
+}
+
+fn connection(a: &str, ac: &str, b: &str, bc: &str) -> String {
+    format!(
+        r#"<ssd:Connection startElement="{a}" startConnector="{ac}" endElement="{b}" endConnector="{bc}"/>"#
+    )
+}
+
+/// Two counters `a` and `b`, a.x -> b.u and b.x -> a.u; `b` starts at x = 2.
+fn pair_ssd(extra_a: &str, connections: &[String]) -> String {
+    format!(
+        "{HEAD}<ssd:System name=\"root\"><ssd:Elements>{}{}</ssd:Elements><ssd:Connections>{}</ssd:Connections></ssd:System>\
+         <ssd:DefaultExperiment startTime=\"0\" stopTime=\"0.3\"/></ssd:SystemStructureDescription>",
+        counter_component("a", extra_a),
+        counter_component("b", &binding(r#"<ssv:Parameter name="x"><ssv:Real value="2"/></ssv:Parameter>"#)),
+        connections.concat()
+    )
+}
+
+fn default_connections() -> Vec<String> {
+    vec![
+        connection("a", "x", "b", "u"),
+        connection("b", "x", "a", "u"),
+    ]
+}
+
+/// `SystemStructure.ssd` with resources/counter.fmu in a fresh folder.
+fn extracted(ssd: &str) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("resources")).unwrap();
+    common::counter_fmu(&dir.path().join("resources"), false);
+    let path = dir.path().join("SystemStructure.ssd");
+    std::fs::write(&path, ssd).unwrap();
+    (dir, path)
+}
+
+fn open_err(ssd: &str) -> String {
+    let (_dir, path) = extracted(ssd);
+    match System::open(&path) {
+        Ok(_) => panic!("the system opened"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn parses_prefixed_and_default_namespace_documents() {
+    let doc = parse_ssd(&pair_ssd("", &default_connections())).unwrap();
+    assert_eq!(doc.name, "pair");
+    assert_eq!(doc.version, "1.0");
+    let comps: Vec<_> = doc
+        .system
+        .elements
+        .as_ref()
+        .unwrap()
+        .items
+        .iter()
+        .filter_map(|i| match i {
+            quadload_master::ssd::ElementItem::Component(c) => Some(c),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(comps.len(), 2);
+    assert_eq!(comps[0].source, "resources/counter.fmu");
+    let kinds: Vec<_> = comps[0]
+        .connectors
+        .as_ref()
+        .unwrap()
+        .connectors
+        .iter()
+        .map(|c| (c.name.as_str(), c.kind.as_str(), c.declared_type().unwrap()))
+        .collect();
+    use quadload_master::fmu::VarType;
+    assert_eq!(
+        kinds,
+        [
+            ("x", "output", Some(VarType::Real)),
+            ("n", "output", Some(VarType::Integer)),
+            ("u", "input", Some(VarType::Real))
+        ]
+    );
+    let set = comps[1].parameter_bindings.as_ref().unwrap().bindings[0]
+        .values
+        .as_ref()
+        .unwrap()
+        .parameter_set
+        .as_ref()
+        .unwrap();
+    let values = set.values().unwrap();
+    assert_eq!(values.len(), 1);
+    assert_eq!(
+        (
+            values[0].name.as_str(),
+            values[0].ty,
+            values[0].value.as_str()
+        ),
+        ("x", VarType::Real, "2")
+    );
+    let conns = &doc.system.connections.as_ref().unwrap().connections;
+    assert_eq!(conns[1].describe(), "b.x -> a.u");
+    let de = doc.default_experiment.as_ref().unwrap();
+    assert_eq!((de.start_time, de.stop_time), (Some(0.0), Some(0.3)));
+
+    // A default namespace (no prefixes), and components not contiguous with another element
+    // between them.
+    let plain = r#"<SystemStructureDescription xmlns="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="n">
+      <System name="s"><Elements><Component name="a" source="a.fmu"/><SignalDictionaryReference name="d" dictionary="x"/><Component name="b" source="b.fmu"/></Elements></System></SystemStructureDescription>"#;
+    let doc = parse_ssd(plain).unwrap();
+    assert_eq!(doc.system.elements.as_ref().unwrap().items.len(), 3);
+    assert!(doc.default_experiment.is_none());
+
+    assert!(parse_ssd("<ssd:SystemStructureDescription").is_err());
+}
+
+#[test]
+fn opens_a_checked_system() {
+    let (_dir, path) = extracted(&pair_ssd("", &default_connections()));
+    let sys = System::open(&path).unwrap();
+    assert_eq!(sys.components.len(), 2);
+    assert_eq!(sys.connections.len(), 2);
+    assert_eq!(
+        sys.column_names(),
+        ["a.x", "a.n", "a.u", "b.x", "b.n", "b.u"]
+    );
+    assert_eq!(sys.default_stop, Some(0.3));
+    assert!(sys.warnings.is_empty());
+    let table = quadload_master::system::parameter_table(&sys);
+    assert_eq!(table.get("b.x").map(String::as_str), Some("2.0"));
+}
+
+#[test]
+fn connection_errors_name_the_element_the_connector_and_what_was_expected() {
+    let cases: Vec<(Vec<String>, &[&str])> = vec![
+        (
+            vec![connection("c", "x", "b", "u")],
+            &[
+                "connection c.x -> b.u",
+                "startElement \"c\" is not a component",
+                "a, b",
+            ],
+        ),
+        (
+            vec![connection("a", "x", "zz", "u")],
+            &["endElement \"zz\" is not a component"],
+        ),
+        (
+            vec![connection("a", "y", "b", "u")],
+            &[
+                "startConnector \"y\" is not a connector of component \"a\"",
+                "no variable \"y\"",
+            ],
+        ),
+        (
+            vec![connection("a", "enable", "b", "u")],
+            &[
+                "not a connector of component \"a\"",
+                "has a variable \"enable\"",
+                "<Connectors>",
+            ],
+        ),
+        (
+            vec![connection("a", "u", "b", "u")],
+            &[
+                "connection a.u -> b.u",
+                "startConnector a.u is an input",
+                "expected an output",
+            ],
+        ),
+        (
+            vec![connection("a", "x", "b", "x")],
+            &["endConnector b.x is an output", "expected an input"],
+        ),
+        (
+            vec![connection("a", "n", "b", "u")],
+            &["a.n is Integer but b.u is Real", "expected the same type"],
+        ),
+        (
+            vec![
+                connection("a", "x", "b", "u"),
+                connection("b", "x", "b", "u"),
+            ],
+            &["connection b.x -> b.u", "already connected to a.x"],
+        ),
+    ];
+    for (conns, wanted) in cases {
+        let msg = open_err(&pair_ssd("", &conns));
+        for w in wanted {
+            assert!(msg.contains(w), "{w:?} not in {msg:?}");
+        }
+    }
+    // Connections to the system's own connectors are refused.
+    let msg = open_err(&pair_ssd(
+        "",
+        &[r#"<ssd:Connection startConnector="in" endElement="b" endConnector="u"/>"#.to_string()],
+    ));
+    assert!(msg.contains("no startElement"), "{msg}");
+}
+
+#[test]
+fn connector_and_parameter_errors() {
+    let bad_connector = pair_ssd("", &[]).replace(
+        r#"<ssd:Connector name="n" kind="output"><ssc:Integer/></ssd:Connector>"#,
+        r#"<ssd:Connector name="nn" kind="output"><ssc:Integer/></ssd:Connector>"#,
+    );
+    let msg = open_err(&bad_connector);
+    assert!(
+        msg.contains("component \"a\", connector \"nn\"") && msg.contains("no variable \"nn\""),
+        "{msg}"
+    );
+    let wrong_kind = pair_ssd("", &[]).replacen(
+        r#"<ssd:Connector name="u" kind="input">"#,
+        r#"<ssd:Connector name="u" kind="output">"#,
+        1,
+    );
+    let msg = open_err(&wrong_kind);
+    assert!(
+        msg.contains("kind \"output\"") && msg.contains("causality \"input\""),
+        "{msg}"
+    );
+    let wrong_type = pair_ssd("", &[]).replacen(
+        r#"<ssd:Connector name="x" kind="output"><ssc:Real/>"#,
+        r#"<ssd:Connector name="x" kind="output"><ssc:Boolean/>"#,
+        1,
+    );
+    let msg = open_err(&wrong_type);
+    assert!(
+        msg.contains("declared Boolean") && msg.contains("is Real"),
+        "{msg}"
+    );
+
+    let unknown_param = pair_ssd(
+        &binding(r#"<ssv:Parameter name="nope"><ssv:Real value="1"/></ssv:Parameter>"#),
+        &default_connections(),
+    );
+    let msg = open_err(&unknown_param);
+    assert!(
+        msg.contains("component \"a\"") && msg.contains("\"nope\""),
+        "{msg}"
+    );
+    let bad_value = pair_ssd(
+        &binding(r#"<ssv:Parameter name="error_at"><ssv:Real value="soon"/></ssv:Parameter>"#),
+        &default_connections(),
+    );
+    let msg = open_err(&bad_value);
+    assert!(
+        msg.contains("\"soon\"") && msg.contains("error_at"),
+        "{msg}"
+    );
+    let wrong_param_type = pair_ssd(
+        &binding(r#"<ssv:Parameter name="error_at"><ssv:Integer value="1"/></ssv:Parameter>"#),
+        &default_connections(),
+    );
+    let msg = open_err(&wrong_param_type);
+    assert!(
+        msg.contains("given as Integer but the variable is Real"),
+        "{msg}"
+    );
+
+    let missing_fmu = pair_ssd("", &[]).replacen("resources/counter.fmu", "resources/gone.fmu", 1);
+    let msg = open_err(&missing_fmu);
+    assert!(
+        msg.contains("component \"a\": source \"resources/gone.fmu\" does not exist"),
+        "{msg}"
+    );
+
+    let nested = pair_ssd("", &[]).replace(
+        "</ssd:Elements>",
+        "<ssd:System name=\"inner\"/></ssd:Elements>",
+    );
+    assert!(open_err(&nested).contains("nested systems are not supported"));
+}
+
+/// The pair of counters stepped by hand: x += u h, where u is the other's x as the mode sees it.
+fn expected(steps: usize, h: f64, gauss_seidel: bool) -> Vec<[f64; 7]> {
+    let (mut xa, mut xb, mut ua, mut ub) = (1.0f64, 2.0f64, 0.0f64, 0.0f64);
+    let mut t = 0.0f64;
+    let mut rows = Vec::new();
+    for k in 0..steps {
+        if gauss_seidel {
+            xa += ua * h;
+            ub = xa;
+            xb += ub * h;
+            ua = xb;
+        } else {
+            xa += ua * h;
+            xb += ub * h;
+            ub = xa;
+            ua = xb;
+        }
+        let n = (k + 1) as f64;
+        rows.push([t, xa, n, ua, xb, n, ub]);
+        t += h;
+    }
+    rows
+}
+
+#[test]
+fn jacobi_and_gauss_seidel_stepping() {
+    let (_dir, path) = extracted(&pair_ssd("", &default_connections()));
+    let sys = System::open(&path).unwrap();
+    for (stepping, gs) in [(Stepping::Jacobi, false), (Stepping::GaussSeidel, true)] {
+        let r = sys
+            .simulate(
+                &SystemOptions {
+                    step: Some(0.1),
+                    stepping,
+                    ..Default::default()
+                },
+                &mut |_, _| {},
+            )
+            .unwrap();
+        assert_eq!(r.stop_reason, StopReason::Completed);
+        // fmpy's loop: while time < 0.3 with time accumulated: 0, 0.1, 0.2 and
+        // 0.30000000000000004 is not < 0.3.
+        let want = expected(3, 0.1, gs);
+        assert_eq!(r.len(), want.len(), "{stepping:?}");
+        for (i, w) in want.iter().enumerate() {
+            assert_eq!(r.row(i), &w[..], "{stepping:?} row {i}");
+        }
+    }
+    // The CSV header names component.connector.
+    let r = sys
+        .simulate(&SystemOptions::default(), &mut |_, _| {})
+        .unwrap();
+    let mut csv = Vec::new();
+    r.write_csv_to(&mut csv).unwrap();
+    let text = String::from_utf8(csv).unwrap();
+    assert!(
+        text.starts_with("time,a.x,a.n,a.u,b.x,b.n,b.u\n0.0,1.0,1,2.0,2.0,1,1.0\n"),
+        "{text}"
+    );
+    // Default step: stop / 100 (fmpy's default), 100 steps to 0.3.
+    assert_eq!(r.len(), 100);
+}
+
+#[test]
+fn an_ssp_archive_runs_like_its_extracted_folder() {
+    let (dir, ssd_path) = extracted(&pair_ssd("", &default_connections()));
+    let ssp = dir.path().join("pair.ssp");
+    common::write_zip(
+        &ssp,
+        &[
+            ("SystemStructure.ssd", std::fs::read(&ssd_path).unwrap()),
+            (
+                "resources/counter.fmu",
+                std::fs::read(dir.path().join("resources/counter.fmu")).unwrap(),
+            ),
+        ],
+    );
+    let opts = SystemOptions {
+        step: Some(0.05),
+        ..Default::default()
+    };
+    let a = System::open(&ssp)
+        .unwrap()
+        .simulate(&opts, &mut |_, _| {})
+        .unwrap();
+    let b = System::open(&ssd_path)
+        .unwrap()
+        .simulate(&opts, &mut |_, _| {})
+        .unwrap();
+    assert_eq!(a.data, b.data);
+    assert_eq!(a.len(), 6);
+
+    std::fs::write(dir.path().join("broken.ssp"), b"not a zip").unwrap();
+    let e = System::open(&dir.path().join("broken.ssp")).err().unwrap();
+    assert!(e.to_string().contains("not a readable zip archive"), "{e}");
+    let e = System::open(Path::new("/nonexistent/x.ssp")).err().unwrap();
+    assert!(e.to_string().contains("does not exist"), "{e}");
+}
+
+#[test]
+fn discard_ends_the_run_and_error_keeps_the_rows() {
+    let discard = pair_ssd(
+        &binding(r#"<ssv:Parameter name="discard_at"><ssv:Real value="0.25"/></ssv:Parameter>"#),
+        &default_connections(),
+    );
+    let (_dir, path) = extracted(&discard);
+    let r = System::open(&path)
+        .unwrap()
+        .simulate(
+            &SystemOptions {
+                step: Some(0.1),
+                ..Default::default()
+            },
+            &mut |_, _| {},
+        )
+        .unwrap();
+    assert_eq!(r.len(), 2);
+    match r.stop_reason {
+        StopReason::Discarded {
+            last_successful_time,
+        } => assert!((last_successful_time - 0.2).abs() < 1e-12),
+        other => panic!("{other:?}"),
+    }
+
+    let error = pair_ssd(
+        &binding(r#"<ssv:Parameter name="error_at"><ssv:Real value="0.15"/></ssv:Parameter>"#),
+        &default_connections(),
+    );
+    let (_dir, path) = extracted(&error);
+    let e = System::open(&path)
+        .unwrap()
+        .simulate(
+            &SystemOptions {
+                step: Some(0.1),
+                stepping: Stepping::GaussSeidel,
+                ..Default::default()
+            },
+            &mut |_, _| {},
+        )
+        .err()
+        .unwrap();
+    let msg = e.to_string();
+    assert!(
+        msg.contains("a: fmi2DoStep returned fmi2Error at t = 0.1"),
+        "{msg}"
+    );
+    assert!(matches!(e, MasterError::Fmi { .. }));
+    assert_eq!(e.partial_result().unwrap().len(), 1);
+}

@@ -6,7 +6,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 
 need_pkgs=()
-for pkg in cmake g++ pkg-config libclang-dev coinor-libipopt-dev zip unzip; do
+for pkg in cmake g++ pkg-config libclang-dev coinor-libipopt-dev zip unzip fonts-dejavu-core; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || need_pkgs+=("$pkg")
 done
 if [ ${#need_pkgs[@]} -gt 0 ]; then

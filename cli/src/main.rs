@@ -35,6 +35,8 @@ enum Command {
     Simulate(quadload_cli::simulate_cmd::SimulateArgs),
     /// Write the closed loop plant + controller (LQR or MPC) as an SSP 1.0 package.
     Ssp(quadload_cli::ssp_cmd::SspArgs),
+    /// The paper's experiments end to end: plan, package, fly with LQR and MPC, figures, report.
+    Demo(quadload_cli::demo_cmd::DemoArgs),
     /// Plan a minimum-time, collision-free trajectory (OBCA + IPOPT) and write reference.csv.
     Plan {
         /// Scenario file (TOML), e.g. scenarios/window.toml.
@@ -69,6 +71,11 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Demo(args) => quadload_cli::demo_cmd::run(&args).map(|r| {
+            println!("wrote {}", r.report_md.display());
+            println!("wrote {}", r.report_html.display());
+            eprintln!("demo: wall time {:.2} s", r.wall_seconds);
+        }),
         Command::Simulate(args) => quadload_cli::simulate_cmd::run(&args),
         Command::Ssp(args) => {
             quadload_cli::ssp_cmd::run(&args).map(|p| println!("wrote {}", p.display()))

@@ -1,7 +1,7 @@
 //! `quadload ssp`: the closed loop plant + controller as an SSP 1.0 package.
 //!
 //! `quadload ssp --controller lqr|mpc --reference reference.csv --out DIR [--plant-m-L M]
-//! [--f-max F]` writes `DIR/QuadLoadLqr.ssp` (or `QuadLoadMpc.ssp`): `SystemStructure.ssd`
+//! [--f-max F] [--rigid-rod] [--record-qp-time]` writes `DIR/QuadLoadLqr.ssp` (or `QuadLoadMpc.ssp`): `SystemStructure.ssd`
 //! and, under `resources/`, `QuadLoadPlant.fmu` and the controller FMU with the reference
 //! embedded in its resources. Components `plant` and `controller`; connections controller
 //! `F1`, `F2` -> plant inputs (first, so that Gauss-Seidel steps the controller first: no
@@ -11,6 +11,9 @@
 //! reference's first row), the controller's `F_min` and `F_max`. DefaultExperiment: start at
 //! the reference's start, stop 2 s after its end. The SSD validates against the SSP 1.0 schema
 //! that fmpy ships, and `fmpy.ssp.simulation.simulate_ssp` runs the package unchanged.
+//! `--rigid-rod` adds the plant's Boolean `rigid_rod = true` to its binding (rod scenarios),
+//! `--record-qp-time` the MPC's `qp_solve_time` output connector; without them the SSD is
+//! unchanged.
 
 use std::fmt::Write as _;
 use std::io::Write;
@@ -50,6 +53,14 @@ pub struct SspArgs {
     /// Folder holding the compiled FMU libraries (default: next to this executable).
     #[arg(long)]
     pub lib_dir: Option<PathBuf>,
+    /// Set the plant's `rigid_rod = true` (a rod instead of a cable; default: the plant's own,
+    /// a cable, and no binding is written).
+    #[arg(long)]
+    pub rigid_rod: bool,
+    /// Also record the MPC's `qp_solve_time` (an extra unconnected output connector; ignored
+    /// for the LQR).
+    #[arg(long)]
+    pub record_qp_time: bool,
 }
 
 fn real_start(xml: &str, name: &str) -> Result<f64, String> {
@@ -68,8 +79,9 @@ fn real_start(xml: &str, name: &str) -> Result<f64, String> {
     }
 }
 
-/// One `ssd:ParameterBinding` with inline values (name, value) of Real parameters.
-fn binding(set_name: &str, values: &[(&str, f64)]) -> String {
+/// One `ssd:ParameterBinding` with inline values (name, value) of Real parameters and
+/// (name, value) of Boolean ones.
+fn binding(set_name: &str, values: &[(&str, f64)], booleans: &[(&str, bool)]) -> String {
     let mut s = String::new();
     s.push_str("      <ssd:ParameterBindings>\n        <ssd:ParameterBinding>\n          <ssd:ParameterValues>\n");
     let _ = writeln!(
@@ -80,6 +92,12 @@ fn binding(set_name: &str, values: &[(&str, f64)]) -> String {
         let _ = writeln!(
             s,
             "                <ssv:Parameter name=\"{name}\"><ssv:Real value=\"{value:?}\"/></ssv:Parameter>"
+        );
+    }
+    for (name, value) in booleans {
+        let _ = writeln!(
+            s,
+            "                <ssv:Parameter name=\"{name}\"><ssv:Boolean value=\"{value}\"/></ssv:Parameter>"
         );
     }
     s.push_str("              </ssv:Parameters>\n            </ssv:ParameterSet>\n          </ssd:ParameterValues>\n        </ssd:ParameterBinding>\n      </ssd:ParameterBindings>\n");
@@ -98,6 +116,15 @@ fn connectors(list: &[(&str, &str, &str)]) -> String {
     s
 }
 
+/// Options of the closed loop beyond those of [`system_structure`].
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SystemExtras {
+    /// Bind the plant's `rigid_rod = true` (false: no binding, the plant's own cable).
+    pub rigid_rod: bool,
+    /// Add the MPC's `qp_solve_time` as an unconnected output connector (MPC only).
+    pub record_qp_time: bool,
+}
+
 /// The text of `SystemStructure.ssd` for the closed loop.
 #[allow(clippy::too_many_arguments)]
 pub fn system_structure(
@@ -108,6 +135,30 @@ pub fn system_structure(
     f_max: f64,
     start: f64,
     stop: f64,
+) -> String {
+    system_structure_with(
+        controller_id,
+        initial_state,
+        plant_m_l,
+        f_min,
+        f_max,
+        start,
+        stop,
+        SystemExtras::default(),
+    )
+}
+
+/// As [`system_structure`], with [`SystemExtras`].
+#[allow(clippy::too_many_arguments)]
+pub fn system_structure_with(
+    controller_id: &str,
+    initial_state: &[f64; 8],
+    plant_m_l: f64,
+    f_min: f64,
+    f_max: f64,
+    start: f64,
+    stop: f64,
+    extras: SystemExtras,
 ) -> String {
     let mut plant_conns: Vec<(&str, &str, &str)> =
         STATES.iter().map(|s| (*s, "output", "Real")).collect();
@@ -128,6 +179,9 @@ pub fn system_structure(
         ("z_L_ref", "output", "Real"),
         ("tracking_error", "output", "Real"),
     ]);
+    if extras.record_qp_time && controller_id == "MpcTracker" {
+        ctrl_conns.push(("qp_solve_time", "output", "Real"));
+    }
     let mut plant_params: Vec<(&str, f64)> = vec![("m_L", plant_m_l)];
     plant_params.extend(STATES.iter().copied().zip(initial_state.iter().copied()));
     let mut s = String::new();
@@ -145,7 +199,12 @@ pub fn system_structure(
     s.push_str("\">\n    <ssd:Elements>\n");
     s.push_str("    <ssd:Component name=\"plant\" type=\"application/x-fmu-sharedlibrary\" source=\"resources/QuadLoadPlant.fmu\">\n");
     s.push_str(&connectors(&plant_conns));
-    s.push_str(&binding("plant", &plant_params));
+    let plant_bools: &[(&str, bool)] = if extras.rigid_rod {
+        &[("rigid_rod", true)]
+    } else {
+        &[]
+    };
+    s.push_str(&binding("plant", &plant_params, plant_bools));
     s.push_str("    </ssd:Component>\n");
     let _ = writeln!(
         s,
@@ -155,6 +214,7 @@ pub fn system_structure(
     s.push_str(&binding(
         "controller",
         &[("F_min", f_min), ("F_max", f_max)],
+        &[],
     ));
     s.push_str("    </ssd:Component>\n    </ssd:Elements>\n    <ssd:Connections>\n");
     // The controller's connections first: in Gauss-Seidel (connection order) the controller
@@ -220,7 +280,7 @@ pub fn run(args: &SspArgs) -> Result<PathBuf, String> {
     for (k, x) in x0.iter_mut().enumerate() {
         *x = reference.states[0][k];
     }
-    let ssd = system_structure(
+    let ssd = system_structure_with(
         controller_id,
         &x0,
         plant_m_l,
@@ -228,6 +288,10 @@ pub fn run(args: &SspArgs) -> Result<PathBuf, String> {
         f_max,
         reference.start_time(),
         reference.end_time() + 2.0,
+        SystemExtras {
+            rigid_rod: args.rigid_rod,
+            record_qp_time: args.record_qp_time,
+        },
     );
 
     // The FMUs, built into a scratch folder with the project's own packaging.
@@ -291,4 +355,38 @@ fn write_ssp(path: &Path, ssd: &str, fmus: &[&Path]) -> Result<(), String> {
     }
     zip.finish().map_err(err)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn extras_are_opt_in() {
+        let x0 = [0.0; 8];
+        let plain = system_structure("MpcTracker", &x0, 0.08, 0.0, 5.7, 0.0, 5.0);
+        let default = system_structure_with(
+            "MpcTracker",
+            &x0,
+            0.08,
+            0.0,
+            5.7,
+            0.0,
+            5.0,
+            SystemExtras::default(),
+        );
+        assert_eq!(plain, default);
+        assert!(!plain.contains("rigid_rod") && !plain.contains("qp_solve_time"));
+        let extras = SystemExtras {
+            rigid_rod: true,
+            record_qp_time: true,
+        };
+        let mpc = system_structure_with("MpcTracker", &x0, 0.08, 0.0, 5.7, 0.0, 5.0, extras);
+        assert!(mpc.contains(
+            "<ssv:Parameter name=\"rigid_rod\"><ssv:Boolean value=\"true\"/></ssv:Parameter>"
+        ));
+        assert!(mpc.contains("<ssd:Connector name=\"qp_solve_time\" kind=\"output\">"));
+        let lqr = system_structure_with("LqrTracker", &x0, 0.08, 0.0, 5.7, 0.0, 5.0, extras);
+        assert!(lqr.contains("rigid_rod") && !lqr.contains("qp_solve_time"));
+    }
 }

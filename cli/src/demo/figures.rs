@@ -1,0 +1,529 @@
+//! The demo's figures (PNG, plotters' bitmap backend) and flight animations (GIF).
+//!
+//! Text is drawn with plotters' `ab_glyph` renderer from DejaVu Sans (Debian's
+//! `fonts-dejavu-core`), registered at run time as "sans-serif"; without the font file the
+//! figures are still drawn, without text, and a warning says so.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+use quadload_control::reference::Reference;
+use quadload_master::SimulationResult;
+use quadload_planner::scenario::Scenario;
+use quadload_planner::trajectory::Trajectory;
+
+use super::column;
+
+type Res = Result<(), Box<dyn std::error::Error>>;
+
+const FONT: &str = "sans-serif";
+const FONT_FILES: [&str; 2] = [
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+];
+const LQR_COLOR: RGBColor = RGBColor(214, 39, 40);
+const MPC_COLOR: RGBColor = RGBColor(31, 119, 180);
+const OBSTACLE: RGBColor = RGBColor(150, 150, 150);
+
+/// Registers DejaVu Sans as "sans-serif" (once); warns when no font file is found.
+pub fn init_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        for f in FONT_FILES {
+            if let Ok(bytes) = std::fs::read(f) {
+                let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+                if plotters::style::register_font(FONT, FontStyle::Normal, bytes).is_ok() {
+                    return;
+                }
+            }
+        }
+        eprintln!(
+            "demo: warning: no DejaVuSans.ttf found (apt install fonts-dejavu-core): figures without text"
+        );
+    });
+}
+
+fn controller_color(c: &str) -> RGBColor {
+    if c == "lqr" {
+        LQR_COLOR
+    } else {
+        MPC_COLOR
+    }
+}
+
+fn label(c: &str) -> String {
+    c.to_uppercase()
+}
+
+fn s<E: std::fmt::Display>(e: E) -> String {
+    e.to_string()
+}
+
+/// Pixel size with equal axis scales for the world box.
+fn world_size(sc: &Scenario, width: u32) -> (u32, u32) {
+    let [y0, y1] = sc.bounds.world_y;
+    let [z0, z1] = sc.bounds.world_z;
+    let plot_w = width as f64 - 90.0;
+    let h = (plot_w * (z1 - z0) / (y1 - y0) + 110.0).clamp(300.0, 1100.0);
+    (width, h as u32)
+}
+
+fn draw_obstacles<DB: DrawingBackend>(
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    sc: &Scenario,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    for (i, o) in sc.obstacles.iter().enumerate() {
+        let v: Vec<(f64, f64)> = o.polygon.vertices().iter().map(|p| (p[0], p[1])).collect();
+        let mut closed = v.clone();
+        closed.push(v[0]);
+        let a = chart
+            .draw_series(std::iter::once(Polygon::new(v, OBSTACLE.mix(0.7).filled())))
+            .map_err(s)?;
+        if i == 0 {
+            a.label("obstacle").legend(|(x, y)| {
+                Rectangle::new([(x, y - 6), (x + 18, y + 6)], OBSTACLE.mix(0.7).filled())
+            });
+        }
+        chart
+            .draw_series(std::iter::once(PathElement::new(closed, BLACK)))
+            .map_err(s)?;
+    }
+    Ok(())
+}
+
+fn closed(poly: &quadload_planner::geometry::ConvexPolygon) -> Vec<(f64, f64)> {
+    let mut v: Vec<(f64, f64)> = poly.vertices().iter().map(|p| (p[0], p[1])).collect();
+    v.push(v[0]);
+    v
+}
+
+/// Fig. 2: the planned trajectory in the y-z plane.
+pub fn plan_figure(path: &Path, sc: &Scenario, traj: &Trajectory) -> Result<(), String> {
+    plan_figure_inner(path, sc, traj).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn plan_figure_inner(path: &Path, sc: &Scenario, traj: &Trajectory) -> Res {
+    let root = BitMapBackend::new(path, world_size(sc, 1000)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let [y0, y1] = sc.bounds.world_y;
+    let [z0, z1] = sc.bounds.world_z;
+    let t_final = traj.h * traj.n() as f64;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!(
+                "{}: planned trajectory (T = {t_final:.2} s, {} link)",
+                sc.name,
+                if sc.params.link == quadload_physics::Link::RigidRod {
+                    "rod"
+                } else {
+                    "cable"
+                }
+            ),
+            (FONT, 24),
+        )
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(55)
+        .build_cartesian_2d(y0..y1, z0..z1)?;
+    chart
+        .configure_mesh()
+        .x_desc("y (m)")
+        .y_desc("z (m)")
+        .label_style((FONT, 16))
+        .draw()?;
+    draw_obstacles(&mut chart, sc)?;
+    let every = (traj.states.len() / 12).max(1);
+    for (i, k) in (0..traj.states.len()).step_by(every).enumerate() {
+        let x = &traj.states[k];
+        let (a, b) = sc.link_segment(x);
+        let c = chart.draw_series(std::iter::once(PathElement::new(
+            vec![(a[0], a[1]), (b[0], b[1])],
+            RGBColor(90, 90, 90).stroke_width(1),
+        )))?;
+        if i == 0 {
+            c.label("cable / rod")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RGBColor(90, 90, 90)));
+        }
+        let q = chart.draw_series(std::iter::once(PathElement::new(
+            closed(&sc.quad_polygon(x)),
+            MPC_COLOR.stroke_width(2),
+        )))?;
+        if i == 0 {
+            q.label("quadrotor box").legend(|(x, y)| {
+                Rectangle::new([(x, y - 4), (x + 18, y + 4)], MPC_COLOR.stroke_width(2))
+            });
+        }
+        let l = chart.draw_series(std::iter::once(PathElement::new(
+            closed(&sc.load_polygon(x)),
+            LQR_COLOR.stroke_width(2),
+        )))?;
+        if i == 0 {
+            l.label("load box").legend(|(x, y)| {
+                Rectangle::new([(x, y - 6), (x + 12, y + 6)], LQR_COLOR.stroke_width(2))
+            });
+        }
+    }
+    chart
+        .draw_series(LineSeries::new(
+            traj.states.iter().map(|x| (x[0], x[1])),
+            BLACK.stroke_width(2),
+        ))?
+        .label("load path")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
+    chart
+        .draw_series(LineSeries::new(
+            traj.states.iter().map(|x| {
+                let (_, q) = sc.link_segment(x);
+                (q[0], q[1])
+            }),
+            MPC_COLOR.mix(0.6),
+        ))?
+        .label("quadrotor path")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], MPC_COLOR.mix(0.6)));
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// Fig. 3: load path, reference vs LQR vs MPC.
+pub fn load_paths(
+    path: &Path,
+    sc: &Scenario,
+    reference: &Reference,
+    runs: &[(SimulationResult, String)],
+    f_max: f64,
+) -> Result<(), String> {
+    load_paths_inner(path, sc, reference, runs, f_max)
+        .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn load_paths_inner(
+    path: &Path,
+    sc: &Scenario,
+    reference: &Reference,
+    runs: &[(SimulationResult, String)],
+    f_max: f64,
+) -> Res {
+    let root = BitMapBackend::new(path, world_size(sc, 1000)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let [y0, y1] = sc.bounds.world_y;
+    let [z0, z1] = sc.bounds.world_z;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!(
+                "{}: load path under tight limits (F_max = {f_max:.2} N)",
+                sc.name
+            ),
+            (FONT, 24),
+        )
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(55)
+        .build_cartesian_2d(y0..y1, z0..z1)?;
+    chart
+        .configure_mesh()
+        .x_desc("y_L (m)")
+        .y_desc("z_L (m)")
+        .label_style((FONT, 16))
+        .draw()?;
+    draw_obstacles(&mut chart, sc)?;
+    chart
+        .draw_series(DashedLineSeries::new(
+            reference.states.iter().map(|x| (x[0], x[1])),
+            8,
+            5,
+            BLACK.stroke_width(2),
+        ))?
+        .label("reference")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
+    for (r, c) in runs {
+        let y = column(r, "plant.y_L")?;
+        let z = column(r, "plant.z_L")?;
+        let color = controller_color(c);
+        chart
+            .draw_series(LineSeries::new(y.into_iter().zip(z), color.stroke_width(2)))?
+            .label(label(c))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 16))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// Fig. 4: rotor thrusts over time, one panel per controller, with the limits.
+pub fn thrusts(
+    path: &Path,
+    name: &str,
+    runs: &[(SimulationResult, String)],
+    f_min: f64,
+    f_max: f64,
+) -> Result<(), String> {
+    thrusts_inner(path, name, runs, f_min, f_max).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn thrusts_inner(
+    path: &Path,
+    name: &str,
+    runs: &[(SimulationResult, String)],
+    f_min: f64,
+    f_max: f64,
+) -> Res {
+    let root = BitMapBackend::new(path, (1000, 700)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let root = root.titled(
+        &format!("{name}: rotor thrusts under tight limits [{f_min:.2}, {f_max:.2}] N"),
+        (FONT, 24),
+    )?;
+    let panels = root.split_evenly((runs.len().max(1), 1));
+    for ((r, c), area) in runs.iter().zip(panels.iter()) {
+        let t = r.time();
+        let f1 = column(r, "controller.F1")?;
+        let f2 = column(r, "controller.F2")?;
+        let t1 = t.last().copied().unwrap_or(1.0) + super::STEP;
+        let top = f_max * 1.1 + 0.2;
+        let mut chart = ChartBuilder::on(area)
+            .caption(label(c), (FONT, 18))
+            .margin(8)
+            .x_label_area_size(40)
+            .y_label_area_size(55)
+            .build_cartesian_2d(t[0]..t1, (f_min - 0.3)..top)?;
+        chart
+            .configure_mesh()
+            .x_desc("time (s)")
+            .y_desc("thrust (N)")
+            .label_style((FONT, 15))
+            .draw()?;
+        // Held inputs: draw as steps.
+        let step = |f: &[f64]| -> Vec<(f64, f64)> {
+            let mut v = Vec::with_capacity(2 * f.len());
+            for (k, x) in f.iter().enumerate() {
+                v.push((t[k], *x));
+                v.push((t[k] + super::STEP, *x));
+            }
+            v
+        };
+        chart
+            .draw_series(LineSeries::new(step(&f1), LQR_COLOR.stroke_width(2)))?
+            .label("F1")
+            .legend(|(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], LQR_COLOR.stroke_width(2))
+            });
+        chart
+            .draw_series(LineSeries::new(step(&f2), MPC_COLOR.stroke_width(2)))?
+            .label("F2")
+            .legend(|(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], MPC_COLOR.stroke_width(2))
+            });
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(t[0], f_max), (t1, f_max)],
+                8,
+                5,
+                BLACK.stroke_width(2),
+            ))?
+            .label("F_min, F_max")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
+        chart.draw_series(DashedLineSeries::new(
+            vec![(t[0], f_min), (t1, f_min)],
+            8,
+            5,
+            BLACK.stroke_width(2),
+        ))?;
+        chart
+            .configure_series_labels()
+            .label_font((FONT, 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+/// Fig. 5: load tracking error over time, both controllers.
+pub fn errors(
+    path: &Path,
+    name: &str,
+    runs: &[(SimulationResult, String)],
+    plant_m_l: f64,
+    model_m_l: f64,
+) -> Result<(), String> {
+    errors_inner(path, name, runs, plant_m_l, model_m_l)
+        .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn errors_inner(
+    path: &Path,
+    name: &str,
+    runs: &[(SimulationResult, String)],
+    plant_m_l: f64,
+    model_m_l: f64,
+) -> Res {
+    let root = BitMapBackend::new(path, (1000, 500)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut series = Vec::new();
+    for (r, c) in runs {
+        let e = super::load_errors(
+            &r.time(),
+            &column(r, "plant.y_L")?,
+            &column(r, "plant.z_L")?,
+            &column(r, "controller.y_L_ref")?,
+            &column(r, "controller.z_L_ref")?,
+        );
+        series.push((e, c.clone()));
+    }
+    let t0 = series
+        .iter()
+        .flat_map(|(e, _)| e.first().map(|p| p.0))
+        .fold(f64::MAX, f64::min)
+        .min(0.0);
+    let t1 = series
+        .iter()
+        .flat_map(|(e, _)| e.last().map(|p| p.0))
+        .fold(0.0, f64::max)
+        .max(t0 + 0.1);
+    let top = series
+        .iter()
+        .flat_map(|(e, _)| e.iter().map(|p| p.1))
+        .fold(0.0, f64::max)
+        * 1.1
+        + 1e-3;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!(
+                "{name}: load position error, plant m_L = {plant_m_l:.3} kg, model m_L = {model_m_l:.3} kg"
+            ),
+            (FONT, 22),
+        )
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(65)
+        .build_cartesian_2d(t0..t1, 0.0..top)?;
+    chart
+        .configure_mesh()
+        .x_desc("time (s)")
+        .y_desc("|p_L - p_L,ref| (m)")
+        .label_style((FONT, 16))
+        .draw()?;
+    for (e, c) in &series {
+        let color = controller_color(c);
+        let rms = super::rms(&e.iter().map(|p| p.1).collect::<Vec<_>>());
+        chart
+            .draw_series(LineSeries::new(e.iter().copied(), color.stroke_width(2)))?
+            .label(format!("{} (RMS {rms:.4} m)", label(c)))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 16))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// An animated GIF of one closed-loop flight (10 frames per second of flight).
+pub fn animation(
+    path: &Path,
+    sc: &Scenario,
+    reference: &Reference,
+    r: &SimulationResult,
+    controller: &str,
+    experiment: &str,
+) -> Result<(), String> {
+    animation_inner(path, sc, reference, r, controller, experiment)
+        .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn animation_inner(
+    path: &Path,
+    sc: &Scenario,
+    reference: &Reference,
+    r: &SimulationResult,
+    controller: &str,
+    experiment: &str,
+) -> Res {
+    let (w, h) = world_size(sc, 480);
+    let root = BitMapBackend::gif(path, (w, h), 100)?.into_drawing_area();
+    let states = super::flown_states(r)?;
+    let time = r.time();
+    let every = ((0.1 / super::STEP).round() as usize).max(1);
+    let [y0, y1] = sc.bounds.world_y;
+    let [z0, z1] = sc.bounds.world_z;
+    let color = controller_color(controller);
+    for k in (0..states.len()).step_by(every) {
+        root.fill(&WHITE)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!(
+                    "{} {experiment} {}: t = {:.1} s",
+                    sc.name,
+                    label(controller),
+                    time[k] + super::STEP
+                ),
+                (FONT, 16),
+            )
+            .margin(6)
+            .x_label_area_size(28)
+            .y_label_area_size(36)
+            .build_cartesian_2d(y0..y1, z0..z1)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("y (m)")
+            .y_desc("z (m)")
+            .label_style((FONT, 11))
+            .draw()?;
+        draw_obstacles(&mut chart, sc)?;
+        chart.draw_series(LineSeries::new(
+            reference.states.iter().map(|x| (x[0], x[1])),
+            BLACK.mix(0.5),
+        ))?;
+        chart.draw_series(LineSeries::new(
+            states[..=k].iter().map(|x| (x[0], x[1])),
+            color,
+        ))?;
+        let x = &states[k];
+        let (a, b) = sc.link_segment(x);
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(a[0], a[1]), (b[0], b[1])],
+            BLACK,
+        )))?;
+        chart.draw_series(std::iter::once(Polygon::new(
+            closed(&sc.quad_polygon(x)),
+            MPC_COLOR.filled(),
+        )))?;
+        chart.draw_series(std::iter::once(Polygon::new(
+            closed(&sc.load_polygon(x)),
+            LQR_COLOR.filled(),
+        )))?;
+        root.present()?;
+    }
+    Ok(())
+}

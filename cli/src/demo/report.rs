@@ -1,0 +1,189 @@
+//! `report.md` and `report.html` (figures embedded as base64 data URIs).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use base64::Engine as _;
+
+use super::{RunResult, ScenarioResult};
+
+/// Format of a length in the report (the test compares against this).
+pub fn fmt_m(x: f64) -> String {
+    format!("{x:.4}")
+}
+
+fn opt(x: Option<f64>, scale: f64, digits: usize) -> String {
+    x.map(|v| format!("{:.*}", digits, v * scale))
+        .unwrap_or_else(|| "-".into())
+}
+
+fn touches(r: &RunResult) -> bool {
+    r.metrics.min_clearance.is_some_and(|c| c <= 0.0)
+}
+
+fn clearance_text(r: &RunResult) -> String {
+    match (&r.metrics.min_clearance, &r.metrics.min_clearance_body) {
+        (Some(c), Some(b)) => format!(
+            "{} ({b} / {}, t = {:.2} s)",
+            fmt_m(*c),
+            r.metrics.min_clearance_obstacle.as_deref().unwrap_or("?"),
+            r.metrics.min_clearance_time.unwrap_or(0.0)
+        ),
+        _ => "- (no obstacles)".into(),
+    }
+}
+
+const HEADER: [&str; 8] = [
+    "controller",
+    "RMS load error (m)",
+    "max load error (m)",
+    "time at input limit (s)",
+    "min clearance flown (m)",
+    "slack-cable time (s)",
+    "MPC QP median (ms)",
+    "MPC QP max (ms)",
+];
+
+fn cells(r: &RunResult) -> Vec<String> {
+    let m = &r.metrics;
+    vec![
+        format!(
+            "{}{}",
+            r.controller.to_uppercase(),
+            if m.completed { "" } else { " (ended early)" }
+        ),
+        fmt_m(m.rms_load_error),
+        fmt_m(m.max_load_error),
+        format!("{:.2}", m.time_at_limit),
+        clearance_text(r),
+        format!("{:.2}", m.slack_time),
+        opt(m.qp_solve_median, 1e3, 3),
+        opt(m.qp_solve_max, 1e3, 3),
+    ]
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// Writes `out/report.md` and `out/report.html`.
+pub fn write(out: &Path, scenarios: &[ScenarioResult]) -> Result<(PathBuf, PathBuf), String> {
+    let mut md = String::from("# quadload demo: the paper's experiments\n\n");
+    let mut html = String::from(
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>quadload demo</title>\n<style>\
+         body{font-family:sans-serif;max-width:1100px;margin:auto}\
+         table{border-collapse:collapse;margin:8px 0}td,th{border:1px solid #999;padding:3px 8px;text-align:right}\
+         th{background:#eee}td:first-child{text-align:left}.touch{color:#fff;background:#c00;font-weight:bold}\
+         img{max-width:100%;border:1px solid #ccc}</style></head><body>\n<h1>quadload demo: the paper's experiments</h1>\n",
+    );
+    let intro = "Closed loop under the project's master: Gauss-Seidel (controller first), 10 ms \
+                 communication step, from the reference's start to its final time + 2 s. Load error: \
+                 the plant's load position against the controller's y_L_ref, z_L_ref at the same \
+                 instant. Time at an input limit: either rotor within 1e-6 N of F_min or F_max. \
+                 Clearance: the smallest signed distance between the quadrotor or load box and an \
+                 obstacle along the flown states (Scenario::clearance; the quadrotor is placed at \
+                 the link's length from the load).";
+    let _ = writeln!(md, "{intro}\n");
+    let _ = writeln!(html, "<p>{}</p>", esc(intro));
+    for sc in scenarios {
+        let p = &sc.plan;
+        let _ = writeln!(
+            md,
+            "## {} ({})\n\nPlanner: status **{}**, {} iterations, IPOPT solve {:.3} s, final time {:.3} s, objective {:.6}.{}\n",
+            sc.name,
+            if sc.rigid_rod { "rigid rod" } else { "cable" },
+            p.status,
+            p.iterations,
+            p.solve_seconds,
+            p.final_time,
+            p.objective,
+            sc.rejected
+                .as_deref()
+                .map(|w| format!(" **Plan rejected: {w}; no flights.**"))
+                .unwrap_or_default()
+        );
+        let _ = writeln!(
+            html,
+            "<h2>{} ({})</h2>\n<p>Planner: status <b>{}</b>, {} iterations, IPOPT solve {:.3} s, final time {:.3} s, objective {:.6}.{}</p>",
+            esc(&sc.name),
+            if sc.rigid_rod { "rigid rod" } else { "cable" },
+            esc(&p.status),
+            p.iterations,
+            p.solve_seconds,
+            p.final_time,
+            p.objective,
+            sc.rejected
+                .as_deref()
+                .map(|w| format!(" <span class=\"touch\">Plan rejected: {}; no flights.</span>", esc(w)))
+                .unwrap_or_default()
+        );
+        for e in &sc.experiments {
+            let _ = writeln!(
+                md,
+                "### {}: {}\n\nF in [{:.2}, {:.2}] N; plant m_L = {:.3} kg, controllers' model m_L = {:.3} kg.\n",
+                e.name, e.title, e.f_min, e.f_max, e.plant_m_l, e.model_m_l
+            );
+            let _ = writeln!(md, "| {} |", HEADER.join(" | "));
+            let _ = writeln!(md, "|{}", "---|".repeat(HEADER.len()));
+            let _ = writeln!(
+                html,
+                "<h3>{}: {}</h3>\n<p>F in [{:.2}, {:.2}] N; plant m_L = {:.3} kg, controllers' model m_L = {:.3} kg.</p>\n<table><tr>{}</tr>",
+                esc(&e.name),
+                esc(&e.title),
+                e.f_min,
+                e.f_max,
+                e.plant_m_l,
+                e.model_m_l,
+                HEADER.iter().map(|h| format!("<th>{}</th>", esc(h))).collect::<String>()
+            );
+            for r in &e.runs {
+                let mut c = cells(r);
+                let t = touches(r);
+                let mut hc: Vec<String> =
+                    c.iter().map(|x| format!("<td>{}</td>", esc(x))).collect();
+                if t {
+                    c[4] = format!("**TOUCHES OBSTACLE** {}", c[4]);
+                    hc[4] = format!(
+                        "<td class=\"touch\">TOUCHES OBSTACLE {}</td>",
+                        esc(&clearance_text(r))
+                    );
+                }
+                let _ = writeln!(md, "| {} |", c.join(" | "));
+                let _ = writeln!(html, "<tr>{}</tr>", hc.concat());
+            }
+            let _ = writeln!(md);
+            let _ = writeln!(html, "</table>");
+        }
+        for (title, rel) in &sc.figures {
+            let rel_s = rel.display().to_string();
+            let _ = writeln!(md, "![{title}]({rel_s})\n");
+            let path = out.join(rel);
+            let mime = if rel_s.ends_with(".gif") {
+                "image/gif"
+            } else {
+                "image/png"
+            };
+            let src = match std::fs::read(&path) {
+                Ok(bytes) => format!(
+                    "data:{mime};base64,{}",
+                    base64::engine::general_purpose::STANDARD.encode(bytes)
+                ),
+                Err(_) => rel_s.clone(),
+            };
+            let _ = writeln!(
+                html,
+                "<figure><img src=\"{src}\" alt=\"{}\"><figcaption>{}</figcaption></figure>",
+                esc(title),
+                esc(title)
+            );
+        }
+    }
+    let _ = writeln!(html, "</body></html>");
+    let md_path = out.join("report.md");
+    let html_path = out.join("report.html");
+    std::fs::write(&md_path, md).map_err(|e| format!("{}: {e}", md_path.display()))?;
+    std::fs::write(&html_path, html).map_err(|e| format!("{}: {e}", html_path.display()))?;
+    Ok((md_path, html_path))
+}

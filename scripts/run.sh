@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# The main job, from a fresh clone: set-up, build, package the FMUs, plan the paper's three
-# scenarios (OBCA + IPOPT) and draw them, an open-loop hover-and-tilt run of the plant FMU
-# under fmpy, and last `quadload demo`: the paper's experiments (plans, FMUs, SSP packages,
-# closed-loop flights with LQR and MPC under our master, figures, report.md / report.html).
+# The main job, from a fresh clone: set-up, build, package the FMUs, an open-loop
+# hover-and-tilt run of the plant FMU under fmpy, and `quadload demo`: the paper's experiments
+# (plans, FMUs, SSP packages, closed-loop flights with LQR and MPC under our master, figures,
+# report.md / report.html).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -18,14 +18,6 @@ cargo build --release --workspace --quiet
 
 stage "package the FMUs"
 target/release/quadload fmu --out "$out/fmus"
-
-for scenario in window inverted_pendulum triangles; do
-  stage "plan scenarios/$scenario.toml"
-  t0=$(date +%s.%N)
-  target/release/quadload plan "scenarios/$scenario.toml" --out "$out/plans/$scenario"
-  .venv/bin/python scripts/plot_plan.py "scenarios/$scenario.toml" "$out/plans/$scenario/reference.csv" "$out/plans/$scenario/plan.png"
-  printf 'stage time %.2f s\n' "$(echo "$(date +%s.%N) - $t0" | awk '{print $1 - $3}')"
-done
 
 stage "fly QuadLoadPlant.fmu under fmpy (open-loop hover and tilt)"
 .venv/bin/python scripts/hover_and_tilt.py "$out/fmus/QuadLoadPlant.fmu" "$out"

@@ -491,6 +491,51 @@ fn remove_element(xml: &str, name: &str) -> String {
     out
 }
 
+/// A failed FMI call: its name and the status it returned.
+pub(crate) type CallError = (&'static str, fmi::fmi2::Fmi2Error);
+
+/// Sets one variable of any type.
+pub(crate) fn set_value(
+    inst: &mut fmi::fmi2::instance::InstanceCS,
+    vr: u32,
+    value: &crate::single::Value,
+) -> Result<(), CallError> {
+    use crate::single::Value;
+    use fmi::fmi2::instance::Common;
+    use fmi::fmi2::Fmi2Error;
+    let vr = [vr];
+    match value {
+        Value::Real(x) => inst
+            .set_real(&vr, &[*x])
+            .map(|_| ())
+            .map_err(|e| ("fmi2SetReal", e)),
+        Value::Integer(i) => inst
+            .set_integer(&vr, &[*i])
+            .map(|_| ())
+            .map_err(|e| ("fmi2SetInteger", e)),
+        Value::Boolean(b) => inst
+            .set_boolean(&vr, &[*b as i32])
+            .map(|_| ())
+            .map_err(|e| ("fmi2SetBoolean", e)),
+        Value::String(s) => {
+            let c = std::ffi::CString::new(s.as_str())
+                .map_err(|_| ("fmi2SetString", Fmi2Error::Error))?;
+            inst.set_string(&vr, &[c]).map_err(|e| ("fmi2SetString", e))
+        }
+    }
+}
+
+/// The FMI name of a failure status.
+pub(crate) fn status_name(e: &fmi::fmi2::Fmi2Error) -> String {
+    use fmi::fmi2::Fmi2Error;
+    match e {
+        Fmi2Error::Discard => "fmi2Discard".into(),
+        Fmi2Error::Error => "fmi2Error".into(),
+        Fmi2Error::Fatal => "fmi2Fatal".into(),
+        other => other.to_string(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -18,6 +18,7 @@ use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::fmi2::{Fmi2Error, Fmi2Res};
 
 use crate::error::MasterError;
+use crate::fmu::{set_value, status_name, CallError};
 use crate::fmu::{Fmu, VarType, Variable};
 use crate::input::{isclose, Input, InputTable};
 use crate::result::{SimulationResult, StopReason};
@@ -180,8 +181,6 @@ struct Prepared {
     recorded: Vec<usize>,
     warnings: Vec<String>,
 }
-
-type CallError = (&'static str, Fmi2Error);
 
 impl Prepared {
     fn new(fmu: &Fmu, options: &SimulateOptions) -> Result<Prepared, MasterError> {
@@ -401,7 +400,7 @@ impl Prepared {
         for (k, value) in &self.start_values {
             let v = &fmu.variables[*k];
             if v.settable_in_instantiated() {
-                set_value(inst, v, value)?;
+                set_value(inst, v.vr, value)?;
             } else {
                 later.push((v, value));
             }
@@ -409,7 +408,7 @@ impl Prepared {
         inst.enter_initialization_mode()
             .map_err(|e| ("fmi2EnterInitializationMode", e))?;
         for (v, value) in later {
-            set_value(inst, v, value)?;
+            set_value(inst, v.vr, value)?;
         }
         if let Some(input) = &mut self.input {
             input.apply(inst, start, false)?;
@@ -475,38 +474,6 @@ impl Prepared {
             }
         }
         Ok(StopReason::Completed)
-    }
-}
-
-fn set_value(inst: &mut InstanceCS, v: &Variable, value: &Value) -> Result<(), CallError> {
-    let vr = [v.vr];
-    match value {
-        Value::Real(x) => inst
-            .set_real(&vr, &[*x])
-            .map(|_| ())
-            .map_err(|e| ("fmi2SetReal", e)),
-        Value::Integer(i) => inst
-            .set_integer(&vr, &[*i])
-            .map(|_| ())
-            .map_err(|e| ("fmi2SetInteger", e)),
-        Value::Boolean(b) => inst
-            .set_boolean(&vr, &[*b as i32])
-            .map(|_| ())
-            .map_err(|e| ("fmi2SetBoolean", e)),
-        Value::String(s) => {
-            let c = std::ffi::CString::new(s.as_str())
-                .map_err(|_| ("fmi2SetString", Fmi2Error::Error))?;
-            inst.set_string(&vr, &[c]).map_err(|e| ("fmi2SetString", e))
-        }
-    }
-}
-
-fn status_name(e: &Fmi2Error) -> String {
-    match e {
-        Fmi2Error::Discard => "fmi2Discard".into(),
-        Fmi2Error::Error => "fmi2Error".into(),
-        Fmi2Error::Fatal => "fmi2Fatal".into(),
-        other => other.to_string(),
     }
 }
 

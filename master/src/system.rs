@@ -38,6 +38,7 @@ use fmi::fmi2::schema::Causality;
 use fmi::fmi2::{Fmi2Error, Fmi2Res};
 
 use crate::error::MasterError;
+use crate::fmu::{set_value, status_name, CallError};
 use crate::fmu::{Fmu, VarType};
 use crate::result::{SimulationResult, StopReason};
 use crate::single::{convert_value, Value};
@@ -1003,8 +1004,6 @@ fn binding_values(
     Ok(values)
 }
 
-type CallError = (&'static str, Fmi2Error);
-
 /// One instantiated component with its value-reference tables.
 struct Run {
     inst: InstanceCS,
@@ -1154,38 +1153,6 @@ impl Run {
             }
         }
         Ok(())
-    }
-}
-
-fn set_value(inst: &mut InstanceCS, vr: u32, value: &Value) -> Result<(), CallError> {
-    let vr = [vr];
-    match value {
-        Value::Real(x) => inst
-            .set_real(&vr, &[*x])
-            .map(|_| ())
-            .map_err(|e| ("fmi2SetReal", e)),
-        Value::Integer(i) => inst
-            .set_integer(&vr, &[*i])
-            .map(|_| ())
-            .map_err(|e| ("fmi2SetInteger", e)),
-        Value::Boolean(b) => inst
-            .set_boolean(&vr, &[*b as i32])
-            .map(|_| ())
-            .map_err(|e| ("fmi2SetBoolean", e)),
-        Value::String(s) => {
-            let c = std::ffi::CString::new(s.as_str())
-                .map_err(|_| ("fmi2SetString", Fmi2Error::Error))?;
-            inst.set_string(&vr, &[c]).map_err(|e| ("fmi2SetString", e))
-        }
-    }
-}
-
-fn status_name(e: &Fmi2Error) -> String {
-    match e {
-        Fmi2Error::Discard => "fmi2Discard".into(),
-        Fmi2Error::Error => "fmi2Error".into(),
-        Fmi2Error::Fatal => "fmi2Fatal".into(),
-        other => other.to_string(),
     }
 }
 

@@ -104,6 +104,38 @@ fn closed(poly: &quadload_planner::geometry::ConvexPolygon) -> Vec<(f64, f64)> {
     v
 }
 
+/// A chart of the scenario's world box in the y-z plane with its obstacles drawn.
+fn world_chart<'a, 'b>(
+    root: &'a DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>,
+    sc: &Scenario,
+    caption: String,
+    (x_desc, y_desc): (&str, &str),
+) -> Result<
+    ChartContext<
+        'a,
+        BitMapBackend<'b>,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    Box<dyn std::error::Error>,
+> {
+    let [y0, y1] = sc.bounds.world_y;
+    let [z0, z1] = sc.bounds.world_z;
+    let mut chart = ChartBuilder::on(root)
+        .caption(caption, (FONT, 24))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(55)
+        .build_cartesian_2d(y0..y1, z0..z1)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style((FONT, 16))
+        .draw()?;
+    draw_obstacles(&mut chart, sc)?;
+    Ok(chart)
+}
+
 /// Fig. 2: the planned trajectory in the y-z plane.
 pub fn plan_figure(path: &Path, sc: &Scenario, traj: &Trajectory) -> Result<(), String> {
     plan_figure_inner(path, sc, traj).map_err(|e| format!("{}: {e}", path.display()))
@@ -112,33 +144,17 @@ pub fn plan_figure(path: &Path, sc: &Scenario, traj: &Trajectory) -> Result<(), 
 fn plan_figure_inner(path: &Path, sc: &Scenario, traj: &Trajectory) -> Res {
     let root = BitMapBackend::new(path, world_size(sc, 1000)).into_drawing_area();
     root.fill(&WHITE)?;
-    let [y0, y1] = sc.bounds.world_y;
-    let [z0, z1] = sc.bounds.world_z;
     let t_final = traj.h * traj.n() as f64;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            format!(
-                "{}: planned trajectory (T = {t_final:.2} s, {} link)",
-                sc.name,
-                if sc.params.link == quadload_physics::Link::RigidRod {
-                    "rod"
-                } else {
-                    "cable"
-                }
-            ),
-            (FONT, 24),
-        )
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(55)
-        .build_cartesian_2d(y0..y1, z0..z1)?;
-    chart
-        .configure_mesh()
-        .x_desc("y (m)")
-        .y_desc("z (m)")
-        .label_style((FONT, 16))
-        .draw()?;
-    draw_obstacles(&mut chart, sc)?;
+    let link = if sc.params.link == quadload_physics::Link::RigidRod {
+        "rod"
+    } else {
+        "cable"
+    };
+    let caption = format!(
+        "{}: planned trajectory (T = {t_final:.2} s, {link} link)",
+        sc.name
+    );
+    let mut chart = world_chart(&root, sc, caption, ("y (m)", "z (m)"))?;
     let every = (traj.states.len() / 12).max(1);
     for (i, k) in (0..traj.states.len()).step_by(every).enumerate() {
         let x = &traj.states[k];
@@ -219,27 +235,11 @@ fn load_paths_inner(
 ) -> Res {
     let root = BitMapBackend::new(path, world_size(sc, 1000)).into_drawing_area();
     root.fill(&WHITE)?;
-    let [y0, y1] = sc.bounds.world_y;
-    let [z0, z1] = sc.bounds.world_z;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            format!(
-                "{}: load path under tight limits (F_max = {f_max:.2} N)",
-                sc.name
-            ),
-            (FONT, 24),
-        )
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(55)
-        .build_cartesian_2d(y0..y1, z0..z1)?;
-    chart
-        .configure_mesh()
-        .x_desc("y_L (m)")
-        .y_desc("z_L (m)")
-        .label_style((FONT, 16))
-        .draw()?;
-    draw_obstacles(&mut chart, sc)?;
+    let caption = format!(
+        "{}: load path under tight limits (F_max = {f_max:.2} N)",
+        sc.name
+    );
+    let mut chart = world_chart(&root, sc, caption, ("y_L (m)", "z_L (m)"))?;
     chart
         .draw_series(DashedLineSeries::new(
             reference.states.iter().map(|x| (x[0], x[1])),

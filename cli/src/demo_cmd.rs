@@ -326,7 +326,7 @@ fn run_scenario(args: &DemoArgs, name: &str) -> Result<ScenarioResult, String> {
         &plan_dir,
         &sc.params,
         &planned.summary,
-        &planned.trajectory,
+        &planned.reference(),
         why.is_none(),
         true,
     )?;
@@ -370,7 +370,7 @@ fn run_scenario(args: &DemoArgs, name: &str) -> Result<ScenarioResult, String> {
         }
     };
     let reference =
-        quadload_control::reference::Reference::load(&reference_path).map_err(|e| e.to_string())?;
+        quadload_reference::Reference::load(&reference_path).map_err(|e| e.to_string())?;
     let peak = reference
         .inputs
         .iter()

@@ -205,7 +205,7 @@ pub fn write_all(
     let dirs = library_search_dirs(lib_dir);
     let embedded = match reference {
         Some(path) => {
-            quadload_control::reference::Reference::load(path).map_err(|e| e.to_string())?;
+            quadload_reference::Reference::load(path).map_err(|e| e.to_string())?;
             let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
             vec![("reference.csv".to_string(), bytes)]
         }

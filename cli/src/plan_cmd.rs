@@ -113,7 +113,7 @@ pub fn run(args: &PlanArgs) -> Result<(), String> {
         args.out,
         &sc.params,
         s,
-        &result.trajectory,
+        &result.reference(),
         why.is_none(),
         args.keep_partial,
     )?;

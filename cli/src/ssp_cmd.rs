@@ -243,7 +243,7 @@ pub fn system_structure_with(
 /// Runs `quadload ssp`; returns the path written.
 pub fn run(args: &SspArgs) -> Result<PathBuf, String> {
     let reference =
-        quadload_control::reference::Reference::load(&args.reference).map_err(|e| e.to_string())?;
+        quadload_reference::Reference::load(&args.reference).map_err(|e| e.to_string())?;
     let (controller_id, controller_xml) = match args.controller.as_str() {
         "lqr" => ("LqrTracker", files::LQR),
         "mpc" => ("MpcTracker", files::MPC),

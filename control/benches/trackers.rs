@@ -4,21 +4,17 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use quadload_control::mpc::Mpc;
-use quadload_control::reference::Reference;
 use quadload_control::schedule::{Schedule, TrackerSettings};
-use quadload_planner::output::reference_csv;
 use quadload_planner::plan::{plan, PlanOptions};
 use quadload_planner::scenario::Scenario;
+use quadload_reference::Reference;
 use std::hint::black_box;
 
 fn window() -> (Reference, Scenario) {
     let path = format!("{}/../scenarios/window.toml", env!("CARGO_MANIFEST_DIR"));
     let sc = Scenario::load(&path).unwrap();
     let p = plan(&sc, &PlanOptions::default()).unwrap();
-    (
-        Reference::parse(&reference_csv(&sc.params, &p.trajectory), "window").unwrap(),
-        sc,
-    )
+    (p.reference(), sc)
 }
 
 fn bench(c: &mut Criterion) {

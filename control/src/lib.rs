@@ -3,9 +3,8 @@
 //! The tracking controllers of the paper (section IV), without any FMI: the controller FMUs
 //! in `fmu-controller/` map their variables onto these types.
 //!
-//! - [`reference`]: reading and checking `reference.csv`, and the reference at any time
-//!   (inputs held between knots as the planner held them, states from the planner's own RK4
-//!   step from the last knot; after the last row the final state with hover input);
+//! The reference they track is `quadload-reference`'s [`Reference`] (the planner's table).
+//!
 //! - [`linearize`]: exact discretization of the Jacobians of `quadload-physics` along the
 //!   reference, sampled at the controller's period;
 //! - [`lqr`]: the discrete Riccati equation (doubling algorithm), per-point infinite-horizon
@@ -17,7 +16,7 @@
 pub mod linearize;
 pub mod lqr;
 pub mod mpc;
-pub mod reference;
 pub mod schedule;
 
+pub use quadload_reference::Reference;
 pub use schedule::{Schedule, TrackerSettings};

@@ -8,7 +8,8 @@ use quadload_physics::{Input, Params, State};
 
 use crate::linearize::discretize;
 use crate::lqr::{self, diag2, diag8, Gain, Mat2, Mat8, RiccatiError};
-use crate::reference::{rk4, Reference};
+use quadload_physics::rk4::step as rk4;
+use quadload_reference::Reference;
 
 /// Which LQR gains to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

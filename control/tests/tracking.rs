@@ -2,14 +2,13 @@
 //! start, input bounds, and the paper's comparison under tighter input limits.
 
 use quadload_control::mpc::Mpc;
-use quadload_control::reference::Reference;
 use quadload_control::schedule::{LqrMode, Schedule, TrackerSettings};
 use quadload_physics::integrator::Settings;
 use quadload_physics::taut::idx;
 use quadload_physics::{HybridPlant, Input, State};
-use quadload_planner::output::reference_csv;
 use quadload_planner::plan::{plan, PlanOptions};
 use quadload_planner::scenario::Scenario;
+use quadload_reference::Reference;
 
 /// The window scenario's plan as a reference table (planned once per test binary).
 fn window_reference() -> (Reference, Scenario) {
@@ -20,7 +19,7 @@ fn window_reference() -> (Reference, Scenario) {
         let sc = Scenario::load(&path).unwrap();
         let p = plan(&sc, &PlanOptions::default()).unwrap();
         assert!(p.summary.optimal);
-        (reference_csv(&sc.params, &p.trajectory), sc)
+        (p.reference().to_csv(&sc.params), sc)
     });
     (
         Reference::parse(csv, "window/reference.csv").unwrap(),

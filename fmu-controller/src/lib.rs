@@ -10,12 +10,12 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use quadload_control::mpc::Mpc;
-use quadload_control::reference::Reference;
 use quadload_control::schedule::{LqrMode, Schedule, TrackerSettings};
 use quadload_fmi_export::uri::file_uri_to_path;
 use quadload_fmi_export::{Environment, Logger, Model, Reader, StepError};
 use quadload_model_description::{ModelInfo, Start};
 use quadload_physics::{Input, Params, State};
+use quadload_reference::Reference;
 
 pub mod lqr_description {
     include!(concat!(env!("OUT_DIR"), "/lqr_description.rs"));

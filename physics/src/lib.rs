@@ -7,13 +7,16 @@
 //! - [`taut`]: taut-link equations of motion, tension, exact Jacobians, energy and momentum;
 //! - [`slack`]: slack-cable free flight and the re-tautening jerk;
 //! - [`hybrid`]: the hybrid plant that switches between them at located event times;
-//! - [`integrator`]: adaptive Dormand-Prince 5(4) with dense output and event location.
+//! - [`integrator`]: adaptive Dormand-Prince 5(4) with dense output and event location;
+//! - [`rk4`]: the classic RK4 step of the taut model, generic over dual numbers (the planner's
+//!   discretization, the controllers' reference between knots).
 //!
 //! Equations: `shared/physics.md` (Sreenath et al. 2013, corrected).
 
 pub mod hybrid;
 pub mod integrator;
 pub mod params;
+pub mod rk4;
 pub mod slack;
 pub mod taut;
 

@@ -7,6 +7,7 @@ use common::Rng;
 use nalgebra::Vector2;
 use quadload_physics::hybrid::{Mode, Snapshot};
 use quadload_physics::integrator::Settings;
+use quadload_physics::rk4;
 use quadload_physics::slack::{self, fidx, FreeState};
 use quadload_physics::taut::{self, idx};
 use quadload_physics::{HybridPlant, Input, Link, Params, State};
@@ -195,21 +196,6 @@ fn a_rigid_rod_never_goes_slack_and_carries_compression() {
     );
 }
 
-/// Classic fixed-step RK4 on the taut model, as an independent integrator.
-fn rk4(p: &Params, x: State, u: &Input, h: f64, steps: usize) -> State {
-    let f = |x: &State| taut::derivative(p, x, u);
-    let mut x = x;
-    let dt = h / steps as f64;
-    for _ in 0..steps {
-        let k1 = f(&x);
-        let k2 = f(&(x + k1 * (dt / 2.0)));
-        let k3 = f(&(x + k2 * (dt / 2.0)));
-        let k4 = f(&(x + k3 * dt));
-        x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
-    }
-    x
-}
-
 #[test]
 fn taut_flight_matches_a_fixed_step_rk4() {
     let p = Params::default();
@@ -221,7 +207,8 @@ fn taut_flight_matches_a_fixed_step_rk4() {
         let d = 0.02 * (3.0 * t).cos();
         let u = Input::new(2.9 - d, 2.9 + d);
         plant.advance(&u, h).unwrap();
-        x_rk4 = rk4(&p, x_rk4, &u, h, 200);
+        // Fixed-step RK4 as a second, independent integrator of the DP5(4) plant.
+        x_rk4 = rk4::integrate(&p, &x_rk4, &u, h, 200);
         assert!(
             !plant.is_slack(),
             "slack at t={t}: {:?} T={}",

@@ -31,7 +31,7 @@ use std::collections::HashMap;
 use nalgebra::{Const, SVector};
 use num_dual::{Dual2Vec, DualNum, DualVec};
 use quadload_physics::taut::{self, idx};
-use quadload_physics::{Input, Params, State};
+use quadload_physics::{rk4, Input, Params, State};
 
 use crate::ipopt::Problem;
 
@@ -150,31 +150,11 @@ impl Layout {
     }
 }
 
-/// One classic Runge-Kutta step of the taut model with the input held, generic over the
-/// number type for automatic differentiation.
-pub fn rk4_step<D: DualNum<Primitive = f64> + Copy>(
-    p: &Params,
-    x: &[D; NX],
-    u: &[D; NU],
-    h: D,
-) -> [D; NX] {
-    let f = |x: &[D; NX]| taut::derivative_generic(p, x, u);
-    let add =
-        |x: &[D; NX], k: &[D; NX], c: D| -> [D; NX] { std::array::from_fn(|i| x[i] + k[i] * c) };
-    let half = h * 0.5;
-    let k1 = f(x);
-    let k2 = f(&add(x, &k1, half));
-    let k3 = f(&add(x, &k2, half));
-    let k4 = f(&add(x, &k3, h));
-    let sixth = h / 6.0;
-    std::array::from_fn(|i| x[i] + (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * sixth)
-}
-
 /// `Phi(w)` with `w = (x, u, h)` packed as one vector.
 fn rk4_packed<D: DualNum<Primitive = f64> + Copy>(p: &Params, w: &[D; NW]) -> [D; NX] {
     let x: [D; NX] = std::array::from_fn(|i| w[i]);
     let u = [w[NX], w[NX + 1]];
-    rk4_step(p, &x, &u, w[NW - 1])
+    rk4::step_generic(p, &x, &u, w[NW - 1])
 }
 
 /// Accumulates sparse entries into a fixed pattern, merging duplicates.

@@ -76,6 +76,13 @@ pub struct Plan {
     pub status: SolveStatus,
 }
 
+impl Plan {
+    /// The planned reference, as the controllers take it.
+    pub fn reference(&self) -> quadload_reference::Reference {
+        self.trajectory.reference()
+    }
+}
+
 /// The NLP data of a scenario.
 pub fn nlp_spec(sc: &Scenario, midpoints: bool) -> NlpSpec {
     let body = |kind, b: &crate::geometry::BoxBody| {

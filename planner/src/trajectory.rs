@@ -1,6 +1,7 @@
 //! A planned trajectory: knot states, inputs held over each interval, and the time step.
 
 use quadload_physics::{Input, State};
+use quadload_reference::Reference;
 
 use crate::nlp::{Layout, ObcaNlp, NU, NX};
 
@@ -25,6 +26,11 @@ impl Trajectory {
 
     pub fn time(&self, k: usize) -> f64 {
         self.h * k as f64
+    }
+
+    /// The reference table of this trajectory (what the controllers track).
+    pub fn reference(&self) -> Reference {
+        Reference::from_uniform_knots(self.h, &self.states, &self.inputs)
     }
 
     /// The primal part of the NLP variable vector.

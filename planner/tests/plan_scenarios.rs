@@ -3,8 +3,8 @@
 //! tension, and the order of the integration scheme along the plan.
 
 use quadload_physics::integrator::{Dopri5, Settings, Stop};
+use quadload_physics::rk4::step_generic as rk4_step;
 use quadload_physics::{taut, Link, State};
-use quadload_planner::nlp::rk4_step;
 use quadload_planner::plan::{plan, PlanOptions};
 use quadload_planner::scenario::Scenario;
 

@@ -7,10 +7,10 @@
 use std::path::Path;
 
 use plotters::prelude::*;
-use quadload_control::reference::Reference;
 use quadload_master::SimulationResult;
 use quadload_planner::scenario::Scenario;
 use quadload_planner::trajectory::Trajectory;
+use quadload_reference::Reference;
 
 use super::column;
 

@@ -1,10 +1,28 @@
-//! The planner's reference table: `time,y_L,z_L,phi_L,phi_Q,dy_L,dz_L,dphi_L,dphi_Q,F1,F2,T`.
+//! # quadload-reference
+//!
+//! The reference trajectory: the one type that the planner returns and the controllers
+//! track, and the one place that reads and writes its table,
+//! `reference.csv` = `time,y_L,z_L,phi_L,phi_Q,dy_L,dz_L,dphi_L,dphi_Q,F1,F2,T`.
+//!
+//! What must hold:
+//! - each row is a knot: its time, its state, the input held from it to the next knot (the
+//!   last row repeats the last input) and the tension under that input (`T`, written for
+//!   people and plots; reading ignores it);
+//! - numbers are written with 17 significant digits, so a table read back is the same
+//!   reference to the last bit, and passing a reference in memory or through a file are one;
+//! - between knots the state is one RK4 step of the planner's model from the last knot
+//!   ([`quadload_physics::rk4`], the planner's own discretization), after the last knot it is
+//!   the final state with hover input.
 
+use std::fmt::Write as _;
 use std::path::Path;
 
 use quadload_physics::taut::{self, STATE_NAMES};
-use quadload_physics::{Input, Params, State};
+use quadload_physics::{rk4, Input, Params, State};
 use thiserror::Error;
+
+/// Header of `reference.csv`.
+pub const HEADER: &str = "time,y_L,z_L,phi_L,phi_Q,dy_L,dz_L,dphi_L,dphi_Q,F1,F2,T";
 
 /// A problem with a reference table; the message names the file, the line and the column.
 #[derive(Clone, Debug, PartialEq, Error)]
@@ -50,7 +68,23 @@ pub struct Reference {
     pub inputs: Vec<Input>,
 }
 
+/// Columns of one written row: time, the 8 states, F1, F2, T.
+const ROW_LEN: usize = 12;
+
 impl Reference {
+    /// The reference of a plan with uniform step `h`: knots `states[0..=n]` at `k h`, inputs
+    /// `inputs[0..n]` (the last knot repeats the last input).
+    pub fn from_uniform_knots(h: f64, states: &[State], inputs: &[Input]) -> Self {
+        let n = inputs.len();
+        Self {
+            times: (0..states.len()).map(|k| h * k as f64).collect(),
+            states: states.to_vec(),
+            inputs: (0..states.len())
+                .map(|k| inputs[k.min(n.saturating_sub(1))])
+                .collect(),
+        }
+    }
+
     pub fn load(path: &Path) -> Result<Self, ReferenceError> {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| ReferenceError::Io {
@@ -144,6 +178,71 @@ impl Reference {
         Ok(r)
     }
 
+    /// Writes `reference.csv`; `params` (the planner's model) gives the tension column.
+    pub fn save(&self, path: &Path, params: &Params) -> Result<(), ReferenceError> {
+        std::fs::write(path, self.to_csv(params)).map_err(|e| ReferenceError::Io {
+            file: path.display().to_string(),
+            message: e.to_string(),
+        })
+    }
+
+    /// Writes the Modelica `CombiTimeTable` text file (see [`Reference::to_combi_time_table`]).
+    pub fn save_combi_time_table(
+        &self,
+        path: &Path,
+        params: &Params,
+    ) -> Result<(), ReferenceError> {
+        std::fs::write(path, self.to_combi_time_table(params)).map_err(|e| ReferenceError::Io {
+            file: path.display().to_string(),
+            message: e.to_string(),
+        })
+    }
+
+    /// The rows of the table: time, state, held input, tension.
+    pub fn rows(&self, params: &Params) -> Vec<[f64; ROW_LEN]> {
+        self.times
+            .iter()
+            .zip(&self.states)
+            .zip(&self.inputs)
+            .map(|((&t, x), u)| {
+                let mut row = [0.0; ROW_LEN];
+                row[0] = t;
+                row[1..9].copy_from_slice(x.as_slice());
+                row[9] = u[0];
+                row[10] = u[1];
+                row[11] = taut::tension(params, x, u);
+                row
+            })
+            .collect()
+    }
+
+    /// `reference.csv` text; numbers with 17 significant digits so the table is exact.
+    pub fn to_csv(&self, params: &Params) -> String {
+        let mut s = String::from(HEADER);
+        s.push('\n');
+        for row in self.rows(params) {
+            let cells: Vec<String> = row.iter().map(|v| format!("{v:.17e}")).collect();
+            s.push_str(&cells.join(","));
+            s.push('\n');
+        }
+        s
+    }
+
+    /// The same table in the Modelica Standard Library's text format for `CombiTimeTable`
+    /// (`tableName = "reference"`, columns as in `reference.csv`). Use `smoothness =
+    /// Modelica.Blocks.Types.Smoothness.ConstantSegments` for the inputs, which are held.
+    pub fn to_combi_time_table(&self, params: &Params) -> String {
+        let rows = self.rows(params);
+        let mut s = String::from("#1\n");
+        let _ = writeln!(s, "# quadload reference trajectory; columns: {HEADER}");
+        let _ = writeln!(s, "double reference({}, {ROW_LEN})", rows.len());
+        for row in rows {
+            let cells: Vec<String> = row.iter().map(|v| format!("{v:.17e}")).collect();
+            let _ = writeln!(s, "{}", cells.join(" "));
+        }
+        s
+    }
+
     pub fn start_time(&self) -> f64 {
         self.times[0]
     }
@@ -166,16 +265,6 @@ impl Reference {
         let k = self.times.partition_point(|&tk| tk <= t) - 1;
         let tau = t - self.times[k];
         let u = self.inputs[k];
-        (rk4(params, &self.states[k], &u, tau), u)
+        (rk4::step(params, &self.states[k], &u, tau), u)
     }
-}
-
-/// One classic RK4 step (the planner's scheme).
-pub fn rk4(p: &Params, x: &State, u: &Input, h: f64) -> State {
-    let f = |x: &State| taut::derivative(p, x, u);
-    let k1 = f(x);
-    let k2 = f(&(x + k1 * (h / 2.0)));
-    let k3 = f(&(x + k2 * (h / 2.0)));
-    let k4 = f(&(x + k3 * h));
-    x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
 }

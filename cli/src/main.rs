@@ -19,24 +19,14 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Build the FMI 2.0 Co-Simulation archives (QuadLoadPlant.fmu, ...) into a folder.
-    Fmu {
-        /// Folder to write the .fmu files into (created if missing).
-        #[arg(long, default_value = "out/fmus")]
-        out: PathBuf,
-        /// Folder holding the compiled FMU libraries (default: next to this executable).
-        #[arg(long)]
-        lib_dir: Option<PathBuf>,
-        /// Reference table (reference.csv of `quadload plan`) to embed in the controller FMUs.
-        #[arg(long)]
-        reference: Option<PathBuf>,
-    },
+    Fmu(quadload_cli::fmu_cmd::FmuArgs),
     /// Simulate one FMI 2.0 Co-Simulation FMU (as fmpy's simulate) or an SSP system of FMUs
     /// (.ssp, .ssd) with the project's own master.
     Simulate(quadload_cli::simulate_cmd::SimulateArgs),
     /// Write the closed loop plant + controller (LQR or MPC) as an SSP 1.0 package.
     Ssp(quadload_cli::ssp_cmd::SspArgs),
     /// The paper's experiments end to end: plan, package, fly with LQR and MPC, figures, report.
-    Demo(quadload_cli::demo_cmd::DemoArgs),
+    Demo(quadload_cli::demo::DemoArgs),
     /// Plan a minimum-time, collision-free trajectory (OBCA + IPOPT) and write reference.csv.
     Plan {
         /// Scenario file (TOML), e.g. scenarios/window.toml.
@@ -71,15 +61,17 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Demo(args) => quadload_cli::demo_cmd::run(&args).map(|r| {
-            println!("wrote {}", r.report_md.display());
-            println!("wrote {}", r.report_html.display());
-            eprintln!("demo: wall time {:.2} s", r.wall_seconds);
-        }),
+        Command::Demo(args) => quadload_cli::demo::run(&args)
+            .map(|r| {
+                println!("wrote {}", r.report_md.display());
+                println!("wrote {}", r.report_html.display());
+                eprintln!("demo: wall time {:.2} s", r.wall_seconds);
+            })
+            .map_err(|e| e.to_string()),
         Command::Simulate(args) => quadload_cli::simulate_cmd::run(&args),
-        Command::Ssp(args) => {
-            quadload_cli::ssp_cmd::run(&args).map(|p| println!("wrote {}", p.display()))
-        }
+        Command::Ssp(args) => quadload_cli::ssp_cmd::run(&args)
+            .map(|p| println!("wrote {}", p.display()))
+            .map_err(|e| e.to_string()),
         Command::Plan {
             scenario,
             out,
@@ -101,17 +93,13 @@ fn main() -> ExitCode {
             ipopt_options: &ipopt_options,
             export_nlp: export_nlp.as_deref(),
         }),
-        Command::Fmu {
-            out,
-            lib_dir,
-            reference,
-        } => quadload_cli::package::write_all(lib_dir.as_deref(), &out, reference.as_deref()).map(
-            |written| {
-                for p in written {
-                    println!("wrote {}", p.display());
+        Command::Fmu(args) => quadload_cli::fmu_cmd::run(&args)
+            .map(|written| {
+                for path in written {
+                    println!("wrote {}", path.display());
                 }
-            },
-        ),
+            })
+            .map_err(|e| e.to_string()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

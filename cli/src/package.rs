@@ -7,10 +7,14 @@ use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use quadload_model_description::{parse, ModelInfo, Start};
+use quadload_model_description::{files, parse, ModelInfo, Start};
 use zip::write::SimpleFileOptions;
 
+use crate::closed_loop::ReferenceTable;
+use crate::error::CliError;
+
 /// One FMU the project ships: its model description and the cdylib that implements it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct FmuSpec {
     pub xml: &'static str,
     /// File name of the compiled library, e.g. `libquadload_plant.so`.
@@ -19,27 +23,27 @@ pub struct FmuSpec {
     pub takes_reference: bool,
 }
 
+/// `QuadLoadPlant.fmu`.
+pub const PLANT: FmuSpec = FmuSpec {
+    xml: files::PLANT,
+    library: "libquadload_plant.so",
+    takes_reference: false,
+};
+/// `LqrTracker.fmu`.
+pub const LQR: FmuSpec = FmuSpec {
+    xml: files::LQR,
+    library: "libquadload_lqr.so",
+    takes_reference: true,
+};
+/// `MpcTracker.fmu`.
+pub const MPC: FmuSpec = FmuSpec {
+    xml: files::MPC,
+    library: "libquadload_mpc.so",
+    takes_reference: true,
+};
+
 /// Every FMU of the project.
-pub fn all_fmus() -> Vec<FmuSpec> {
-    use quadload_model_description::files;
-    vec![
-        FmuSpec {
-            xml: files::PLANT,
-            library: "libquadload_plant.so",
-            takes_reference: false,
-        },
-        FmuSpec {
-            xml: files::LQR,
-            library: "libquadload_lqr.so",
-            takes_reference: true,
-        },
-        FmuSpec {
-            xml: files::MPC,
-            library: "libquadload_mpc.so",
-            takes_reference: true,
-        },
-    ]
-}
+pub const ALL: [FmuSpec; 3] = [PLANT, LQR, MPC];
 
 /// Where to look for the compiled libraries: `--lib-dir`, `QUADLOAD_LIB_DIR`, then the folder
 /// of the running executable (cargo puts the workspace's cdylibs next to its binaries).
@@ -64,18 +68,18 @@ pub fn library_search_dirs(explicit: Option<&Path>) -> Vec<PathBuf> {
     dirs
 }
 
-fn find_library(name: &str, dirs: &[PathBuf]) -> Result<PathBuf, String> {
-    for d in dirs {
-        let p = d.join(name);
-        if p.is_file() {
-            return Ok(p);
+fn find_library(name: &str, dirs: &[PathBuf]) -> Result<PathBuf, CliError> {
+    for dir in dirs {
+        let path = dir.join(name);
+        if path.is_file() {
+            return Ok(path);
         }
     }
     let searched: Vec<String> = dirs.iter().map(|d| d.display().to_string()).collect();
-    Err(format!(
-        "cannot find {name} (searched: {}); build it with `cargo build --release --workspace`, or pass --lib-dir",
-        searched.join(", ")
-    ))
+    Err(CliError::MissingLibrary {
+        library: name.to_string(),
+        searched: searched.join(", "),
+    })
 }
 
 fn html_escape(s: &str) -> String {
@@ -144,21 +148,24 @@ pub fn write_fmu(
     lib_dirs: &[PathBuf],
     out: &Path,
     resources: &[(String, Vec<u8>)],
-) -> Result<PathBuf, String> {
-    let md = parse(spec.xml).map_err(|e| format!("model description of {}: {e}", spec.library))?;
+) -> Result<PathBuf, CliError> {
+    let md = parse(spec.xml).map_err(|e| CliError::ModelDescription {
+        model: spec.library.to_string(),
+        message: e.to_string(),
+    })?;
     let lib = find_library(spec.library, lib_dirs)?;
-    let binary = std::fs::read(&lib).map_err(|e| format!("{}: {e}", lib.display()))?;
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let binary = std::fs::read(&lib).map_err(|e| CliError::io(&lib, e))?;
+    std::fs::create_dir_all(out).map_err(|e| CliError::io(out, e))?;
     let target = out.join(format!("{}.fmu", md.model_identifier));
     // Write to a temporary name first, so that a failure never leaves a valid-looking FMU.
     let partial = out.join(format!(".{}.fmu.partial", md.model_identifier));
-    let result = (|| -> Result<(), String> {
-        let file = File::create(&partial).map_err(|e| format!("{}: {e}", partial.display()))?;
+    let result = (|| -> Result<(), CliError> {
+        let file = File::create(&partial).map_err(|e| CliError::io(&partial, e))?;
         let mut zip = zip::ZipWriter::new(file);
         let opts =
             SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-        let err = |e: zip::result::ZipError| format!("{}: {e}", partial.display());
-        let ioerr = |e: std::io::Error| format!("{}: {e}", partial.display());
+        let err = |e: zip::result::ZipError| CliError::io(&partial, e);
+        let ioerr = |e: std::io::Error| CliError::io(&partial, e);
         zip.start_file("modelDescription.xml", opts).map_err(err)?;
         zip.write_all(spec.xml.as_bytes()).map_err(ioerr)?;
         zip.add_directory("binaries/", opts).map_err(err)?;
@@ -185,7 +192,7 @@ pub fn write_fmu(
     })();
     match result {
         Ok(()) => {
-            std::fs::rename(&partial, &target).map_err(|e| format!("{}: {e}", target.display()))?;
+            std::fs::rename(&partial, &target).map_err(|e| CliError::io(&target, e))?;
             Ok(target)
         }
         Err(e) => {
@@ -195,31 +202,22 @@ pub fn write_fmu(
     }
 }
 
-/// `quadload fmu --out DIR [--reference FILE]`: every FMU of the project; the controllers get
-/// the reference table (checked first) as `resources/reference.csv`.
+/// Every FMU of the project into `out`; the controllers embed `reference` (if any) as
+/// `resources/reference.csv`.
 pub fn write_all(
-    lib_dir: Option<&Path>,
+    lib_dirs: &[PathBuf],
     out: &Path,
-    reference: Option<&Path>,
-) -> Result<Vec<PathBuf>, String> {
-    let dirs = library_search_dirs(lib_dir);
-    let embedded = match reference {
-        Some(path) => {
-            quadload_reference::Reference::load(path).map_err(|e| e.to_string())?;
-            let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-            vec![("reference.csv".to_string(), bytes)]
-        }
-        None => Vec::new(),
-    };
-    all_fmus()
-        .iter()
+    reference: Option<&ReferenceTable>,
+) -> Result<Vec<PathBuf>, CliError> {
+    let embedded: Vec<(String, Vec<u8>)> = reference
+        .map(|table| ("reference.csv".to_string(), table.csv.as_bytes().to_vec()))
+        .into_iter()
+        .collect();
+    ALL.iter()
         .map(|spec| {
-            write_fmu(
-                spec,
-                &dirs,
-                out,
-                if spec.takes_reference { &embedded } else { &[] },
-            )
+            let resources: &[(String, Vec<u8>)] =
+                if spec.takes_reference { &embedded } else { &[] };
+            write_fmu(spec, lib_dirs, out, resources)
         })
         .collect()
 }

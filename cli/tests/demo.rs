@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use quadload_cli::demo_cmd::{run, DemoArgs};
+use quadload_cli::demo::{run, DemoArgs};
 
 /// Reads a CSV written by the master: header and rows of f64.
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
@@ -24,7 +24,7 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
 }
 
 /// RMS of the load-position error: row k's plant state against row k+1's reference (the
-/// convention documented in `demo_cmd`), computed here independently of the library.
+/// convention documented in `demo`), computed here independently of the library.
 fn rms_from_csv(path: &Path) -> f64 {
     let (h, rows) = read_csv(path);
     let col = |n: &str| h.iter().position(|x| x == n).unwrap();
@@ -103,12 +103,12 @@ fn window_demo_report_matches_csvs_and_paper_conclusions() {
                 r.controller
             );
             assert!(
-                md.contains(&quadload_cli::demo_cmd::report::fmt_m(recomputed)),
+                md.contains(&quadload_cli::demo::report::fmt_m(recomputed)),
                 "report.md lacks {} {} RMS {recomputed:.4}",
                 e.name,
                 r.controller
             );
-            rms.insert((e.name.clone(), r.controller.clone()), recomputed);
+            rms.insert((e.name.clone(), r.controller.to_string()), recomputed);
         }
     }
     let get = |e: &str, c: &str| rms[&(e.to_string(), c.to_string())];

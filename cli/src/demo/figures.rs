@@ -12,7 +12,9 @@ use quadload_planner::scenario::Scenario;
 use quadload_planner::trajectory::Trajectory;
 use quadload_reference::Reference;
 
-use super::column;
+use super::{column, Flight};
+use crate::closed_loop::Controller;
+use crate::error::CliError;
 
 type Res = Result<(), Box<dyn std::error::Error>>;
 
@@ -43,16 +45,23 @@ pub fn init_font() {
     });
 }
 
-fn controller_color(c: &str) -> RGBColor {
-    if c == "lqr" {
-        LQR_COLOR
-    } else {
-        MPC_COLOR
+fn controller_color(controller: Controller) -> RGBColor {
+    match controller {
+        Controller::Lqr => LQR_COLOR,
+        Controller::Mpc => MPC_COLOR,
     }
 }
 
-fn label(c: &str) -> String {
-    c.to_uppercase()
+fn label(controller: Controller) -> String {
+    controller.name().to_uppercase()
+}
+
+/// A figure's failure, naming its file.
+fn figure_error(path: &Path, e: impl std::fmt::Display) -> CliError {
+    CliError::Figure {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
 }
 
 fn s<E: std::fmt::Display>(e: E) -> String {
@@ -137,8 +146,8 @@ fn world_chart<'a, 'b>(
 }
 
 /// Fig. 2: the planned trajectory in the y-z plane.
-pub fn plan_figure(path: &Path, sc: &Scenario, traj: &Trajectory) -> Result<(), String> {
-    plan_figure_inner(path, sc, traj).map_err(|e| format!("{}: {e}", path.display()))
+pub fn plan_figure(path: &Path, sc: &Scenario, traj: &Trajectory) -> Result<(), CliError> {
+    plan_figure_inner(path, sc, traj).map_err(|e| figure_error(path, e))
 }
 
 fn plan_figure_inner(path: &Path, sc: &Scenario, traj: &Trajectory) -> Res {
@@ -219,18 +228,17 @@ pub fn load_paths(
     path: &Path,
     sc: &Scenario,
     reference: &Reference,
-    runs: &[(SimulationResult, String)],
+    flights: &[Flight],
     f_max: f64,
-) -> Result<(), String> {
-    load_paths_inner(path, sc, reference, runs, f_max)
-        .map_err(|e| format!("{}: {e}", path.display()))
+) -> Result<(), CliError> {
+    load_paths_inner(path, sc, reference, flights, f_max).map_err(|e| figure_error(path, e))
 }
 
 fn load_paths_inner(
     path: &Path,
     sc: &Scenario,
     reference: &Reference,
-    runs: &[(SimulationResult, String)],
+    flights: &[Flight],
     f_max: f64,
 ) -> Res {
     let root = BitMapBackend::new(path, world_size(sc, 1000)).into_drawing_area();
@@ -249,7 +257,8 @@ fn load_paths_inner(
         ))?
         .label("reference")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
-    for (r, c) in runs {
+    for flight in flights {
+        let (r, c) = (&flight.result, flight.controller);
         let y = column(r, "plant.y_L")?;
         let z = column(r, "plant.z_L")?;
         let color = controller_color(c);
@@ -275,28 +284,23 @@ fn load_paths_inner(
 pub fn thrusts(
     path: &Path,
     name: &str,
-    runs: &[(SimulationResult, String)],
+    flights: &[Flight],
     f_min: f64,
     f_max: f64,
-) -> Result<(), String> {
-    thrusts_inner(path, name, runs, f_min, f_max).map_err(|e| format!("{}: {e}", path.display()))
+) -> Result<(), CliError> {
+    thrusts_inner(path, name, flights, f_min, f_max).map_err(|e| figure_error(path, e))
 }
 
-fn thrusts_inner(
-    path: &Path,
-    name: &str,
-    runs: &[(SimulationResult, String)],
-    f_min: f64,
-    f_max: f64,
-) -> Res {
+fn thrusts_inner(path: &Path, name: &str, flights: &[Flight], f_min: f64, f_max: f64) -> Res {
     let root = BitMapBackend::new(path, (1000, 700)).into_drawing_area();
     root.fill(&WHITE)?;
     let root = root.titled(
         &format!("{name}: rotor thrusts under tight limits [{f_min:.2}, {f_max:.2}] N"),
         (FONT, 24),
     )?;
-    let panels = root.split_evenly((runs.len().max(1), 1));
-    for ((r, c), area) in runs.iter().zip(panels.iter()) {
+    let panels = root.split_evenly((flights.len().max(1), 1));
+    for (flight, area) in flights.iter().zip(panels.iter()) {
+        let (r, c) = (&flight.result, flight.controller);
         let t = r.time();
         let f1 = column(r, "controller.F1")?;
         let f2 = column(r, "controller.F2")?;
@@ -366,25 +370,25 @@ fn thrusts_inner(
 pub fn errors(
     path: &Path,
     name: &str,
-    runs: &[(SimulationResult, String)],
+    flights: &[Flight],
     plant_m_l: f64,
     model_m_l: f64,
-) -> Result<(), String> {
-    errors_inner(path, name, runs, plant_m_l, model_m_l)
-        .map_err(|e| format!("{}: {e}", path.display()))
+) -> Result<(), CliError> {
+    errors_inner(path, name, flights, plant_m_l, model_m_l).map_err(|e| figure_error(path, e))
 }
 
 fn errors_inner(
     path: &Path,
     name: &str,
-    runs: &[(SimulationResult, String)],
+    flights: &[Flight],
     plant_m_l: f64,
     model_m_l: f64,
 ) -> Res {
     let root = BitMapBackend::new(path, (1000, 500)).into_drawing_area();
     root.fill(&WHITE)?;
     let mut series = Vec::new();
-    for (r, c) in runs {
+    for flight in flights {
+        let (r, c) = (&flight.result, flight.controller);
         let e = super::load_errors(
             &r.time(),
             &column(r, "plant.y_L")?,
@@ -392,7 +396,7 @@ fn errors_inner(
             &column(r, "controller.y_L_ref")?,
             &column(r, "controller.z_L_ref")?,
         );
-        series.push((e, c.clone()));
+        series.push((e, c));
     }
     let t0 = series
         .iter()
@@ -428,11 +432,11 @@ fn errors_inner(
         .label_style((FONT, 16))
         .draw()?;
     for (e, c) in &series {
-        let color = controller_color(c);
+        let color = controller_color(*c);
         let rms = super::rms(&e.iter().map(|p| p.1).collect::<Vec<_>>());
         chart
             .draw_series(LineSeries::new(e.iter().copied(), color.stroke_width(2)))?
-            .label(format!("{} (RMS {rms:.4} m)", label(c)))
+            .label(format!("{} (RMS {rms:.4} m)", label(*c)))
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
             });
@@ -454,11 +458,11 @@ pub fn animation(
     sc: &Scenario,
     reference: &Reference,
     r: &SimulationResult,
-    controller: &str,
+    controller: Controller,
     experiment: &str,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     animation_inner(path, sc, reference, r, controller, experiment)
-        .map_err(|e| format!("{}: {e}", path.display()))
+        .map_err(|e| figure_error(path, e))
 }
 
 fn animation_inner(
@@ -466,7 +470,7 @@ fn animation_inner(
     sc: &Scenario,
     reference: &Reference,
     r: &SimulationResult,
-    controller: &str,
+    controller: Controller,
     experiment: &str,
 ) -> Res {
     let (w, h) = world_size(sc, 480);

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use base64::Engine as _;
 
 use super::{RunResult, ScenarioResult};
+use crate::error::CliError;
 
 /// Format of a length in the report (the test compares against this).
 pub fn fmt_m(x: f64) -> String {
@@ -49,7 +50,7 @@ fn cells(r: &RunResult) -> Vec<String> {
     vec![
         format!(
             "{}{}",
-            r.controller.to_uppercase(),
+            r.controller.name().to_uppercase(),
             if m.completed { "" } else { " (ended early)" }
         ),
         fmt_m(m.rms_load_error),
@@ -69,7 +70,7 @@ fn esc(s: &str) -> String {
 }
 
 /// Writes `out/report.md` and `out/report.html`.
-pub fn write(out: &Path, scenarios: &[ScenarioResult]) -> Result<(PathBuf, PathBuf), String> {
+pub fn write(out: &Path, scenarios: &[ScenarioResult]) -> Result<(PathBuf, PathBuf), CliError> {
     let mut md = String::from("# quadload demo: the paper's experiments\n\n");
     let mut html = String::from(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>quadload demo</title>\n<style>\
@@ -183,7 +184,7 @@ pub fn write(out: &Path, scenarios: &[ScenarioResult]) -> Result<(PathBuf, PathB
     let _ = writeln!(html, "</body></html>");
     let md_path = out.join("report.md");
     let html_path = out.join("report.html");
-    std::fs::write(&md_path, md).map_err(|e| format!("{}: {e}", md_path.display()))?;
-    std::fs::write(&html_path, html).map_err(|e| format!("{}: {e}", html_path.display()))?;
+    std::fs::write(&md_path, md).map_err(|e| CliError::io(&md_path, e))?;
+    std::fs::write(&html_path, html).map_err(|e| CliError::io(&html_path, e))?;
     Ok((md_path, html_path))
 }

@@ -1,0 +1,492 @@
+//! A closed loop, plant + tracking controller, as a value: which controller, the reference it
+//! tracks, the plant's and the controller's parameters, the link, and what is recorded. It
+//! writes the SSP 1.0 package that `quadload ssp` ships and `quadload demo` flies.
+//!
+//! What must hold:
+//! - the connectors, their kinds and types come from the model descriptions: every controller
+//!   input is connected from the plant output of the same name, every plant input from the
+//!   controller output of the same name; a name that is not in a description is an error
+//!   here, never a connector the master would refuse later;
+//! - the controller's connections come first, so that Gauss-Seidel (connection order) steps
+//!   the controller first and its command reaches the plant without delay;
+//! - the reference is parsed once ([`ReferenceTable`]) and written once, into the controller
+//!   FMU's resources, as the same text;
+//! - the SSD validates against the SSP 1.0 schema that fmpy ships, and
+//!   `fmpy.ssp.simulation.simulate_ssp` runs the package unchanged.
+
+use std::fmt::Write as _;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use quadload_model_description::{files, parse, Causality, ModelInfo, Start, ValueType};
+use quadload_physics::taut::STATE_NAMES;
+use quadload_physics::{Link, Params};
+use quadload_reference::Reference;
+use zip::write::SimpleFileOptions;
+
+use crate::error::CliError;
+use crate::package::{self, FmuSpec};
+
+/// The tracking controllers the project ships.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Controller {
+    /// LqrTracker.fmu (paper eqs. 7-9).
+    Lqr,
+    /// MpcTracker.fmu (paper eq. 10).
+    Mpc,
+}
+
+impl Controller {
+    pub const ALL: [Controller; 2] = [Controller::Lqr, Controller::Mpc];
+
+    /// The name used on the command line and in file names (`lqr`, `mpc`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Controller::Lqr => "lqr",
+            Controller::Mpc => "mpc",
+        }
+    }
+
+    /// Its FMU.
+    pub fn fmu(self) -> FmuSpec {
+        match self {
+            Controller::Lqr => package::LQR,
+            Controller::Mpc => package::MPC,
+        }
+    }
+
+    /// The closed loop's system name, also the `.ssp` file's stem (`QuadLoadLqr`).
+    pub fn system_name(self) -> &'static str {
+        match self {
+            Controller::Lqr => "QuadLoadLqr",
+            Controller::Mpc => "QuadLoadMpc",
+        }
+    }
+}
+
+impl std::fmt::Display for Controller {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A reference parsed once, with the table text that the controller FMU embeds.
+#[derive(Clone, Debug)]
+pub struct ReferenceTable {
+    pub reference: Reference,
+    pub csv: String,
+}
+
+impl ReferenceTable {
+    /// A `reference.csv` file: parsed (and so checked) once; its text is embedded unchanged.
+    pub fn load(path: &Path) -> Result<Self, CliError> {
+        let csv = std::fs::read_to_string(path).map_err(|e| CliError::io(path, e))?;
+        let reference = Reference::parse(&csv, &path.display().to_string())?;
+        Ok(Self { reference, csv })
+    }
+
+    /// A reference held in memory (a plan just solved); `params` is the planner's model,
+    /// which gives the table's tension column.
+    pub fn from_reference(reference: Reference, params: &Params) -> Self {
+        let csv = reference.to_csv(params);
+        Self { reference, csv }
+    }
+}
+
+/// Plant outputs recorded beyond the connected state (unconnected output connectors).
+pub const PLANT_RECORDED: [&str; 4] = ["y_Q", "z_Q", "T", "cable_slack"];
+/// Controller outputs recorded beyond the connected commands.
+pub const CONTROLLER_RECORDED: [&str; 3] = ["y_L_ref", "z_L_ref", "tracking_error"];
+
+/// A closed loop to package.
+#[derive(Clone, Debug)]
+pub struct ClosedLoop {
+    pub controller: Controller,
+    pub reference: ReferenceTable,
+    /// The plant's load mass (kg); the controllers' model keeps its own.
+    pub plant_m_l: f64,
+    /// The controller's rotor thrust limits (N).
+    pub f_min: f64,
+    pub f_max: f64,
+    /// The plant's link; a rigid rod binds `rigid_rod = true`, a cable binds nothing.
+    pub link: Link,
+    /// Further controller outputs to record (e.g. the MPC's `qp_solve_time`); each must be an
+    /// output of the controller's model description.
+    pub extra_outputs: Vec<String>,
+}
+
+/// Start time of the closed loop's DefaultExperiment, and the time flown past the
+/// reference's end.
+pub const AFTER_REFERENCE: f64 = 2.0;
+
+/// The declared start value of a Real variable.
+fn real_start(md: &ModelInfo, name: &str) -> Result<f64, CliError> {
+    match md.variable_by_name(name).map(|v| &v.start) {
+        Some(Start::Real(x)) => Ok(*x),
+        _ => Err(CliError::ModelDescription {
+            model: md.model_identifier.to_string(),
+            message: format!("no Real start value for {name}"),
+        }),
+    }
+}
+
+fn description(xml: &str) -> Result<ModelInfo, CliError> {
+    parse(xml).map_err(|e| CliError::ModelDescription {
+        model: "a shipped FMU".into(),
+        message: e.to_string(),
+    })
+}
+
+/// One `ssd:Connector`: name, kind, type.
+struct Connector {
+    name: String,
+    kind: &'static str,
+    value_type: ValueType,
+}
+
+fn connector(md: &ModelInfo, name: &str) -> Result<Connector, CliError> {
+    let v = md
+        .variable_by_name(name)
+        .ok_or_else(|| CliError::ModelDescription {
+            model: md.model_identifier.to_string(),
+            message: format!("no variable {name}"),
+        })?;
+    let kind = match v.causality {
+        Causality::Input => "input",
+        Causality::Output => "output",
+        other => {
+            return Err(CliError::ModelDescription {
+                model: md.model_identifier.to_string(),
+                message: format!("{name} is a {other:?}, not an input or output"),
+            })
+        }
+    };
+    Ok(Connector {
+        name: name.to_string(),
+        kind,
+        value_type: v.value_type,
+    })
+}
+
+fn names_with(md: &ModelInfo, causality: Causality) -> Vec<String> {
+    md.variables
+        .iter()
+        .filter(|v| v.causality == causality)
+        .map(|v| v.name.to_string())
+        .collect()
+}
+
+fn connectors_xml(list: &[Connector]) -> String {
+    let mut s = String::from("      <ssd:Connectors>\n");
+    for c in list {
+        let _ = writeln!(
+            s,
+            "        <ssd:Connector name=\"{}\" kind=\"{}\"><ssc:{:?}/></ssd:Connector>",
+            c.name, c.kind, c.value_type
+        );
+    }
+    s.push_str("      </ssd:Connectors>\n");
+    s
+}
+
+/// One `ssd:ParameterBinding` with inline values of Real and Boolean parameters.
+fn binding_xml(set_name: &str, reals: &[(String, f64)], booleans: &[(&str, bool)]) -> String {
+    let mut s = String::new();
+    s.push_str("      <ssd:ParameterBindings>\n        <ssd:ParameterBinding>\n          <ssd:ParameterValues>\n");
+    let _ = writeln!(
+        s,
+        "            <ssv:ParameterSet version=\"1.0\" name=\"{set_name}\">\n              <ssv:Parameters>"
+    );
+    for (name, value) in reals {
+        let _ = writeln!(
+            s,
+            "                <ssv:Parameter name=\"{name}\"><ssv:Real value=\"{value:?}\"/></ssv:Parameter>"
+        );
+    }
+    for (name, value) in booleans {
+        let _ = writeln!(
+            s,
+            "                <ssv:Parameter name=\"{name}\"><ssv:Boolean value=\"{value}\"/></ssv:Parameter>"
+        );
+    }
+    s.push_str("              </ssv:Parameters>\n            </ssv:ParameterSet>\n          </ssd:ParameterValues>\n        </ssd:ParameterBinding>\n      </ssd:ParameterBindings>\n");
+    s
+}
+
+impl ClosedLoop {
+    /// The closed loop with the plant's and the controller's own defaults (load mass, thrust
+    /// limits, a cable) and nothing extra recorded.
+    pub fn new(controller: Controller, reference: ReferenceTable) -> Result<Self, CliError> {
+        let plant = description(files::PLANT)?;
+        let tracker = description(controller.fmu().xml)?;
+        Ok(Self {
+            controller,
+            reference,
+            plant_m_l: real_start(&plant, "m_L")?,
+            f_min: real_start(&tracker, "F_min")?,
+            f_max: real_start(&tracker, "F_max")?,
+            link: Link::Cable,
+            extra_outputs: Vec::new(),
+        })
+    }
+
+    /// Checks the values a user gave; the message names the option.
+    pub fn validate(&self) -> Result<(), CliError> {
+        let bad = |option, value: f64, expected: &str| CliError::BadOption {
+            option,
+            value: value.to_string(),
+            expected: expected.to_string(),
+        };
+        for (option, value) in [
+            ("--plant-m-L", self.plant_m_l),
+            ("--f-max", self.f_max),
+            ("--f-min", self.f_min),
+        ] {
+            if !value.is_finite() {
+                return Err(bad(option, value, "must be finite"));
+            }
+        }
+        if self.plant_m_l <= 0.0 {
+            return Err(bad("--plant-m-L", self.plant_m_l, "must be positive"));
+        }
+        if self.f_max <= self.f_min {
+            return Err(bad(
+                "--f-max",
+                self.f_max,
+                &format!("must exceed --f-min {}", self.f_min),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The system's name (`QuadLoadLqr`), the stem of the `.ssp` file.
+    pub fn system_name(&self) -> &'static str {
+        self.controller.system_name()
+    }
+
+    /// The text of `SystemStructure.ssd`.
+    pub fn system_structure(&self) -> Result<String, CliError> {
+        let plant = description(files::PLANT)?;
+        let tracker = description(self.controller.fmu().xml)?;
+        let measured = names_with(&tracker, Causality::Input);
+        let commands = names_with(&plant, Causality::Input);
+
+        let mut plant_connectors = Vec::new();
+        for name in measured.iter().map(String::as_str).chain(PLANT_RECORDED) {
+            plant_connectors.push(connector(&plant, name)?);
+        }
+        for name in &commands {
+            plant_connectors.push(connector(&plant, name)?);
+        }
+        let mut tracker_connectors = Vec::new();
+        for name in measured.iter().chain(&commands) {
+            tracker_connectors.push(connector(&tracker, name)?);
+        }
+        for name in CONTROLLER_RECORDED
+            .iter()
+            .copied()
+            .chain(self.extra_outputs.iter().map(String::as_str))
+        {
+            tracker_connectors.push(connector(&tracker, name)?);
+        }
+
+        let x0 = &self.reference.reference.states[0];
+        let mut plant_reals = vec![("m_L".to_string(), self.plant_m_l)];
+        // The plant's state outputs that the controller measures start at the reference's
+        // first knot.
+        for name in &measured {
+            let k = STATE_NAMES.iter().position(|s| s == name).ok_or_else(|| {
+                CliError::ModelDescription {
+                    model: tracker.model_identifier.to_string(),
+                    message: format!("input {name} is not a state of the plant"),
+                }
+            })?;
+            plant_reals.push((name.clone(), x0[k]));
+        }
+        let plant_booleans: &[(&str, bool)] = match self.link {
+            Link::RigidRod => &[("rigid_rod", true)],
+            Link::Cable => &[],
+        };
+        let tracker_id = &tracker.model_identifier;
+        let start = self.reference.reference.start_time();
+        let stop = self.reference.reference.end_time() + AFTER_REFERENCE;
+
+        let mut s = String::new();
+        s.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+        let _ = writeln!(
+            s,
+            "<ssd:SystemStructureDescription xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" \
+             xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\" \
+             xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" \
+             version=\"1.0\" name=\"{}\" generationTool=\"quadload ssp\">",
+            self.system_name()
+        );
+        let _ = writeln!(
+            s,
+            "  <ssd:System name=\"closed_loop\" description=\"{} tracked by {tracker_id}\">\n    <ssd:Elements>",
+            plant.model_identifier
+        );
+        let _ = writeln!(
+            s,
+            "    <ssd:Component name=\"plant\" type=\"application/x-fmu-sharedlibrary\" source=\"resources/{}.fmu\">",
+            plant.model_identifier
+        );
+        s.push_str(&connectors_xml(&plant_connectors));
+        s.push_str(&binding_xml("plant", &plant_reals, plant_booleans));
+        s.push_str("    </ssd:Component>\n");
+        let _ = writeln!(
+            s,
+            "    <ssd:Component name=\"controller\" type=\"application/x-fmu-sharedlibrary\" source=\"resources/{tracker_id}.fmu\">"
+        );
+        s.push_str(&connectors_xml(&tracker_connectors));
+        s.push_str(&binding_xml(
+            "controller",
+            &[
+                ("F_min".to_string(), self.f_min),
+                ("F_max".to_string(), self.f_max),
+            ],
+            &[],
+        ));
+        s.push_str("    </ssd:Component>\n    </ssd:Elements>\n    <ssd:Connections>\n");
+        // The controller's connections first (see the module documentation).
+        for name in &commands {
+            let _ = writeln!(
+                s,
+                "      <ssd:Connection startElement=\"controller\" startConnector=\"{name}\" endElement=\"plant\" endConnector=\"{name}\"/>"
+            );
+        }
+        for name in &measured {
+            let _ = writeln!(
+                s,
+                "      <ssd:Connection startElement=\"plant\" startConnector=\"{name}\" endElement=\"controller\" endConnector=\"{name}\"/>"
+            );
+        }
+        s.push_str("    </ssd:Connections>\n  </ssd:System>\n");
+        let _ = writeln!(
+            s,
+            "  <ssd:DefaultExperiment startTime=\"{start:?}\" stopTime=\"{stop:?}\"/>"
+        );
+        s.push_str("</ssd:SystemStructureDescription>\n");
+        Ok(s)
+    }
+
+    /// Writes `out/<system name>.ssp`: the SSD and, under `resources/`, the plant FMU and the
+    /// controller FMU with the reference embedded. Returns the path written; on failure
+    /// nothing valid-looking is left behind.
+    pub fn write_ssp(&self, out: &Path, lib_dirs: &[PathBuf]) -> Result<PathBuf, CliError> {
+        self.validate()?;
+        let ssd = self.system_structure()?;
+        // The FMUs, built into a scratch folder with the project's own packaging.
+        let scratch = tempfile::Builder::new()
+            .prefix("quadload-ssp")
+            .tempdir()
+            .map_err(|e| CliError::io(&std::env::temp_dir(), e))?;
+        let embedded = [(
+            "reference.csv".to_string(),
+            self.reference.csv.as_bytes().to_vec(),
+        )];
+        let plant_fmu = package::write_fmu(&package::PLANT, lib_dirs, scratch.path(), &[])?;
+        let tracker_fmu =
+            package::write_fmu(&self.controller.fmu(), lib_dirs, scratch.path(), &embedded)?;
+
+        std::fs::create_dir_all(out).map_err(|e| CliError::io(out, e))?;
+        let name = format!("{}.ssp", self.system_name());
+        let target = out.join(&name);
+        let partial = out.join(format!(".{name}.partial"));
+        match write_archive(&partial, &ssd, &[&plant_fmu, &tracker_fmu]) {
+            Ok(()) => {
+                std::fs::rename(&partial, &target).map_err(|e| CliError::io(&target, e))?;
+                Ok(target)
+            }
+            Err(e) => {
+                let _ = std::fs::remove_file(&partial);
+                Err(e)
+            }
+        }
+    }
+}
+
+fn write_archive(path: &Path, ssd: &str, fmus: &[&Path]) -> Result<(), CliError> {
+    let file = std::fs::File::create(path).map_err(|e| CliError::io(path, e))?;
+    let mut zip = zip::ZipWriter::new(file);
+    let opts = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    let err = |e: zip::result::ZipError| CliError::io(path, e);
+    let ioerr = |e: std::io::Error| CliError::io(path, e);
+    zip.start_file("SystemStructure.ssd", opts).map_err(err)?;
+    zip.write_all(ssd.as_bytes()).map_err(ioerr)?;
+    zip.add_directory("resources/", opts).map_err(err)?;
+    for fmu in fmus {
+        let bytes = std::fs::read(fmu).map_err(|e| CliError::io(fmu, e))?;
+        let name = fmu.file_name().and_then(|n| n.to_str()).unwrap_or("x.fmu");
+        // FMUs are zip archives already: stored, not deflated again.
+        zip.start_file(
+            format!("resources/{name}"),
+            SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored),
+        )
+        .map_err(err)?;
+        zip.write_all(&bytes).map_err(ioerr)?;
+    }
+    zip.finish().map_err(err)?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use quadload_physics::State;
+
+    fn loop_of(controller: Controller) -> ClosedLoop {
+        let reference = Reference {
+            times: vec![0.0, 3.0],
+            states: vec![State::zeros(), State::zeros()],
+            inputs: vec![Default::default(), Default::default()],
+        };
+        let table = ReferenceTable::from_reference(reference, &Params::default());
+        ClosedLoop::new(controller, table).unwrap()
+    }
+
+    #[test]
+    fn extras_are_opt_in() {
+        let plain = loop_of(Controller::Mpc).system_structure().unwrap();
+        assert!(!plain.contains("rigid_rod") && !plain.contains("qp_solve_time"));
+        let mut mpc = loop_of(Controller::Mpc);
+        mpc.link = Link::RigidRod;
+        mpc.extra_outputs.push("qp_solve_time".into());
+        let mpc = mpc.system_structure().unwrap();
+        assert!(mpc.contains(
+            "<ssv:Parameter name=\"rigid_rod\"><ssv:Boolean value=\"true\"/></ssv:Parameter>"
+        ));
+        assert!(mpc.contains("<ssd:Connector name=\"qp_solve_time\" kind=\"output\">"));
+        let mut lqr = loop_of(Controller::Lqr);
+        lqr.link = Link::RigidRod;
+        let lqr = lqr.system_structure().unwrap();
+        assert!(lqr.contains("rigid_rod") && !lqr.contains("qp_solve_time"));
+    }
+
+    #[test]
+    fn an_output_the_controller_lacks_is_refused_by_name() {
+        let mut lqr = loop_of(Controller::Lqr);
+        lqr.extra_outputs.push("qp_solve_time".into());
+        let e = lqr.system_structure().unwrap_err().to_string();
+        assert!(
+            e.contains("LqrTracker") && e.contains("qp_solve_time"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn every_measurement_and_command_is_connected_by_name() {
+        let ssd = loop_of(Controller::Lqr).system_structure().unwrap();
+        for state in quadload_physics::taut::STATE_NAMES {
+            assert!(ssd.contains(&format!(
+                "startElement=\"plant\" startConnector=\"{state}\" endElement=\"controller\" endConnector=\"{state}\""
+            )));
+        }
+        let first_connection = ssd.find("<ssd:Connection ").unwrap();
+        assert!(ssd[first_connection..]
+            .starts_with("<ssd:Connection startElement=\"controller\" startConnector=\"F1\""));
+        assert!(ssd.contains("<ssd:Connector name=\"cable_slack\" kind=\"output\"><ssc:Boolean/>"));
+        assert!(ssd.contains("stopTime=\"5.0\""));
+    }
+}

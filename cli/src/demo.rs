@@ -1,0 +1,705 @@
+//! `quadload demo [--out DIR] [--scenario NAME]`: the paper's experiments end to end.
+//!
+//! Per scenario (window, inverted_pendulum, triangles): plan (OBCA + IPOPT), write the
+//! reference into `DIR/NAME/plan`; package the FMUs once into `DIR/fmus` and the closed-loop
+//! `.ssp` packages per scenario and experiment into `DIR/NAME/ssp/EXPERIMENT`; fly each with
+//! the project's master (Gauss-Seidel, controller first, 10 ms, until 2 s after the plan's
+//! final time) with LQR and with MPC, for three experiments: `nominal` (the plan's input limits),
+//! `tight` (`F_max` = 0.85 x the reference's peak rotor thrust, rounded to 0.01 N) and `heavy`
+//! (the plant's load 10% heavier than the controllers' model). Every run is written as CSV
+//! (`DIR/NAME/runs/EXPERIMENT_CONTROLLER.csv`, the master's columns) next to a JSON of its
+//! inputs; metrics, figures (`DIR/NAME/figures/*.png`) and `DIR/report.md`,
+//! `DIR/report.html`, `DIR/report.json` follow.
+//!
+//! Error convention: a CSV row at time `t` holds the controller's outputs computed at `t`
+//! (`y_L_ref(t)`, the command held over `[t, t + h)`) and the plant's state at the end of the
+//! step, `t + h`. The load-position error at `t_{k+1}` pairs row `k`'s plant state with row
+//! `k + 1`'s reference ([`load_errors`]).
+
+pub mod figures;
+pub mod report;
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use quadload_master::{SimulationResult, Stepping, System, SystemOptions};
+use quadload_physics::taut::STATE_NAMES;
+use quadload_physics::Link;
+use quadload_planner::output::write_plan;
+use quadload_planner::plan::{plan, PlanOptions, PlanSummary};
+use quadload_planner::scenario::Scenario;
+use serde_json::json;
+
+use crate::closed_loop::{ClosedLoop, Controller, ReferenceTable};
+use crate::error::CliError;
+use crate::package;
+use crate::ssp_cmd::QP_SOLVE_TIME;
+
+/// The scenarios of the paper, in order.
+pub const SCENARIOS: [&str; 3] = ["window", "inverted_pendulum", "triangles"];
+/// Communication step of every run (s).
+pub const STEP: f64 = 0.01;
+/// How far from a limit a thrust still counts as "at the limit" (N).
+pub const LIMIT_TOL: f64 = 1e-6;
+
+/// Arguments of `quadload demo`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct DemoArgs {
+    /// Folder for everything the demo writes (created if missing).
+    #[arg(long, default_value = "out/demo")]
+    pub out: PathBuf,
+    /// Only this scenario (window, inverted_pendulum or triangles; default: all three).
+    #[arg(long)]
+    pub scenario: Option<String>,
+    /// Folder holding the scenario files NAME.toml.
+    #[arg(long, default_value = "scenarios")]
+    pub scenarios_dir: PathBuf,
+    /// Folder holding the compiled FMU libraries (default: next to this executable).
+    #[arg(long)]
+    pub lib_dir: Option<PathBuf>,
+    /// Do not draw the animated GIFs of the flights.
+    #[arg(long)]
+    pub no_gif: bool,
+}
+
+/// Metrics of one closed-loop run.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Metrics {
+    pub rms_load_error: f64,
+    pub max_load_error: f64,
+    pub time_at_limit: f64,
+    /// Minimum signed distance body-obstacle along the flown trajectory (None: no obstacles).
+    pub min_clearance: Option<f64>,
+    pub min_clearance_time: Option<f64>,
+    pub min_clearance_body: Option<String>,
+    pub min_clearance_obstacle: Option<String>,
+    pub slack_time: f64,
+    pub qp_solve_median: Option<f64>,
+    pub qp_solve_max: Option<f64>,
+    /// False when the run ended early (fmi2Discard).
+    pub completed: bool,
+    pub final_time: f64,
+}
+
+/// One closed-loop run.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct RunResult {
+    pub controller: Controller,
+    pub csv: PathBuf,
+    pub inputs: PathBuf,
+    pub metrics: Metrics,
+    pub wall_seconds: f64,
+}
+
+/// The paper's stress tests, and the nominal case they are measured against.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ExperimentKind {
+    /// The plan's input limits.
+    Nominal,
+    /// `F_max` = 0.85 x the reference's peak rotor thrust, rounded to 0.01 N.
+    Tight,
+    /// The plant's load 10% heavier than the controllers' model.
+    Heavy,
+}
+
+impl ExperimentKind {
+    pub const ALL: [ExperimentKind; 3] = [
+        ExperimentKind::Nominal,
+        ExperimentKind::Tight,
+        ExperimentKind::Heavy,
+    ];
+
+    /// The name in file names and the report (`nominal`, `tight`, `heavy`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ExperimentKind::Nominal => "nominal",
+            ExperimentKind::Tight => "tight",
+            ExperimentKind::Heavy => "heavy",
+        }
+    }
+}
+
+/// Share of the reference's peak rotor thrust left in the tight experiment.
+pub const TIGHT_SHARE: f64 = 0.85;
+/// The heavy experiment's plant load mass over the controllers' model's.
+pub const HEAVY_FACTOR: f64 = 1.1;
+
+/// What one experiment changes: the limits and the plant's load mass.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExperimentSpec {
+    pub kind: ExperimentKind,
+    pub title: String,
+    pub f_min: f64,
+    pub f_max: f64,
+    pub plant_m_l: f64,
+    pub model_m_l: f64,
+}
+
+/// The experiments of a scenario whose reference peaks at `peak_thrust` (N).
+pub fn experiments(scenario: &Scenario, peak_thrust: f64) -> Vec<ExperimentSpec> {
+    let bounds = &scenario.bounds;
+    let m_l = scenario.params.m_l;
+    let f_tight = tight_limit(peak_thrust);
+    ExperimentKind::ALL
+        .iter()
+        .map(|&kind| {
+            let (title, f_max, plant_m_l) = match kind {
+                ExperimentKind::Nominal => (
+                    format!(
+                        "the plan's input limits F in [{}, {}] N",
+                        bounds.f_min, bounds.f_max
+                    ),
+                    bounds.f_max,
+                    m_l,
+                ),
+                ExperimentKind::Tight => (
+                    format!("tighter input limits: F_max = 0.85 x the reference's peak thrust {peak_thrust:.3} N = {f_tight:.2} N"),
+                    f_tight,
+                    m_l,
+                ),
+                ExperimentKind::Heavy => (
+                    format!(
+                        "heavier load: plant m_L = 1.1 x {m_l} = {:.3} kg, controllers' model {m_l} kg",
+                        HEAVY_FACTOR * m_l
+                    ),
+                    bounds.f_max,
+                    HEAVY_FACTOR * m_l,
+                ),
+            };
+            ExperimentSpec {
+                kind,
+                title,
+                f_min: bounds.f_min,
+                f_max,
+                plant_m_l,
+                model_m_l: m_l,
+            }
+        })
+        .collect()
+}
+
+/// The tight experiment's upper thrust limit: [`TIGHT_SHARE`] of the peak, to 0.01 N.
+pub fn tight_limit(peak_thrust: f64) -> f64 {
+    (TIGHT_SHARE * peak_thrust * 100.0).round() / 100.0
+}
+
+/// One experiment (limits and masses), flown with both controllers.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Experiment {
+    pub name: String,
+    pub title: String,
+    pub f_min: f64,
+    pub f_max: f64,
+    pub plant_m_l: f64,
+    pub model_m_l: f64,
+    pub runs: Vec<RunResult>,
+}
+
+/// One scenario: its plan and its experiments.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct ScenarioResult {
+    pub name: String,
+    pub rigid_rod: bool,
+    pub plan: PlanSummary,
+    /// Why the plan was not accepted as a reference (no experiments then).
+    pub rejected: Option<String>,
+    pub peak_thrust: f64,
+    pub experiments: Vec<Experiment>,
+    /// Figures, relative to the demo's folder.
+    pub figures: Vec<(String, PathBuf)>,
+}
+
+/// Everything the demo did.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct DemoReport {
+    pub out: PathBuf,
+    pub scenarios: Vec<ScenarioResult>,
+    pub report_md: PathBuf,
+    pub report_html: PathBuf,
+    pub wall_seconds: f64,
+}
+
+fn stage(what: &str, t0: Instant) {
+    eprintln!("demo: {what} ({:.2} s)", t0.elapsed().as_secs_f64());
+}
+
+/// A flight as the master recorded it.
+pub struct Flight {
+    pub controller: Controller,
+    pub result: SimulationResult,
+}
+
+/// A recorded column, with the component prefix (`plant.y_L`).
+pub fn column(r: &SimulationResult, name: &str) -> Result<Vec<f64>, CliError> {
+    r.column(name).ok_or_else(|| CliError::MissingColumn {
+        column: name.to_string(),
+    })
+}
+
+/// Load-position errors `(t, |p_L - p_L_ref|)` from columns as recorded (see the module
+/// documentation: row `k`'s plant state with row `k + 1`'s reference, at time `t_{k+1}`).
+pub fn load_errors(
+    time: &[f64],
+    y_l: &[f64],
+    z_l: &[f64],
+    y_ref: &[f64],
+    z_ref: &[f64],
+) -> Vec<(f64, f64)> {
+    (0..time.len().saturating_sub(1))
+        .map(|k| {
+            (
+                time[k + 1],
+                (y_l[k] - y_ref[k + 1]).hypot(z_l[k] - z_ref[k + 1]),
+            )
+        })
+        .collect()
+}
+
+/// Root mean square of `e`.
+pub fn rms(e: &[f64]) -> f64 {
+    if e.is_empty() {
+        return 0.0;
+    }
+    (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt()
+}
+
+fn median(v: &[f64]) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    let mut sorted = v.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let n = sorted.len();
+    Some(if n % 2 == 1 {
+        sorted[n / 2]
+    } else {
+        0.5 * (sorted[n / 2 - 1] + sorted[n / 2])
+    })
+}
+
+/// The flown states (plant columns) of each row.
+pub fn flown_states(r: &SimulationResult) -> Result<Vec<quadload_physics::State>, CliError> {
+    let columns: Vec<Vec<f64>> = STATE_NAMES
+        .iter()
+        .map(|name| column(r, &format!("plant.{name}")))
+        .collect::<Result<_, _>>()?;
+    Ok((0..r.len())
+        .map(|k| quadload_physics::State::from_fn(|i, _| columns[i][k]))
+        .collect())
+}
+
+/// The metrics of one run.
+pub fn metrics(
+    scenario: &Scenario,
+    r: &SimulationResult,
+    f_min: f64,
+    f_max: f64,
+) -> Result<Metrics, CliError> {
+    let time = r.time();
+    let errors = load_errors(
+        &time,
+        &column(r, "plant.y_L")?,
+        &column(r, "plant.z_L")?,
+        &column(r, "controller.y_L_ref")?,
+        &column(r, "controller.z_L_ref")?,
+    );
+    let e: Vec<f64> = errors.iter().map(|p| p.1).collect();
+    let f1 = column(r, "controller.F1")?;
+    let f2 = column(r, "controller.F2")?;
+    let at = |f: f64| (f - f_min).abs() <= LIMIT_TOL || (f - f_max).abs() <= LIMIT_TOL;
+    let limit_rows = f1
+        .iter()
+        .zip(&f2)
+        .filter(|(a, b)| at(**a) || at(**b))
+        .count();
+    let slack_rows = column(r, "plant.cable_slack")?
+        .iter()
+        .filter(|s| **s != 0.0)
+        .count();
+    let mut best: Option<(f64, f64, String, String)> = None;
+    for (k, x) in flown_states(r)?.iter().enumerate() {
+        if let Some(c) = scenario.clearance(x) {
+            if best.as_ref().is_none_or(|b| c.distance < b.0) {
+                // Row k holds the state at the end of the step that starts at time[k].
+                best = Some((
+                    c.distance,
+                    time[k] + STEP,
+                    c.body.name().to_string(),
+                    scenario.obstacles[c.obstacle].name.clone(),
+                ));
+            }
+        }
+    }
+    let qp = r.column(&format!("controller.{QP_SOLVE_TIME}"));
+    Ok(Metrics {
+        rms_load_error: rms(&e),
+        max_load_error: e.iter().copied().fold(0.0, f64::max),
+        time_at_limit: limit_rows as f64 * STEP,
+        min_clearance: best.as_ref().map(|b| b.0),
+        min_clearance_time: best.as_ref().map(|b| b.1),
+        min_clearance_body: best.as_ref().map(|b| b.2.clone()),
+        min_clearance_obstacle: best.as_ref().map(|b| b.3.clone()),
+        slack_time: slack_rows as f64 * STEP,
+        qp_solve_median: qp.as_deref().and_then(median),
+        qp_solve_max: qp
+            .as_deref()
+            .filter(|v| !v.is_empty())
+            .map(|v| v.iter().copied().fold(f64::MIN, f64::max)),
+        completed: r.stop_reason == quadload_master::StopReason::Completed,
+        final_time: time.last().copied().unwrap_or(0.0) + STEP,
+    })
+}
+
+fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), CliError> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| CliError::io(path, e))?;
+    std::fs::write(path, text).map_err(|e| CliError::io(path, e))
+}
+
+fn mkdir(path: &Path) -> Result<(), CliError> {
+    std::fs::create_dir_all(path).map_err(|e| CliError::io(path, e))
+}
+
+/// Runs the demo (see the module documentation).
+pub fn run(args: &DemoArgs) -> Result<DemoReport, CliError> {
+    let t_all = Instant::now();
+    let names: Vec<String> = match &args.scenario {
+        Some(name) => {
+            if !SCENARIOS.contains(&name.as_str()) {
+                return Err(CliError::Unknown {
+                    what: "scenario",
+                    name: name.clone(),
+                    expected: format!("one of {}", SCENARIOS.join(", ")),
+                });
+            }
+            vec![name.clone()]
+        }
+        None => SCENARIOS.iter().map(|s| s.to_string()).collect(),
+    };
+    mkdir(&args.out)?;
+    figures::init_font();
+
+    let t0 = Instant::now();
+    let lib_dirs = package::library_search_dirs(args.lib_dir.as_deref());
+    let fmu_dir = args.out.join("fmus");
+    let fmus = package::write_all(&lib_dirs, &fmu_dir, None)?;
+    stage(
+        &format!("packaged {} FMUs into {}", fmus.len(), fmu_dir.display()),
+        t0,
+    );
+
+    let mut scenarios = Vec::new();
+    for name in &names {
+        scenarios.push(run_scenario(args, &lib_dirs, name)?);
+    }
+
+    let t0 = Instant::now();
+    let (report_md, report_html) = report::write(&args.out, &scenarios)?;
+    let mut out = DemoReport {
+        out: args.out.clone(),
+        scenarios,
+        report_md,
+        report_html,
+        wall_seconds: 0.0,
+    };
+    out.wall_seconds = t_all.elapsed().as_secs_f64();
+    let report_json = args.out.join("report.json");
+    let value = serde_json::to_value(&out).map_err(|e| CliError::io(&report_json, e))?;
+    write_json(&report_json, &value)?;
+    stage("wrote report.md, report.html, report.json", t0);
+    out.wall_seconds = t_all.elapsed().as_secs_f64();
+    Ok(out)
+}
+
+/// Flies one closed loop under the project's master and writes its CSV and inputs JSON.
+fn fly(
+    scenario: &Scenario,
+    closed_loop: &ClosedLoop,
+    experiment: &ExperimentSpec,
+    dirs: &ScenarioDirs,
+    lib_dirs: &[PathBuf],
+) -> Result<(RunResult, Flight), CliError> {
+    let t0 = Instant::now();
+    let reference = &closed_loop.reference.reference;
+    let stop = reference.end_time() + crate::closed_loop::AFTER_REFERENCE;
+    let exp = experiment.kind.name();
+    let controller = closed_loop.controller;
+    let ssp = closed_loop.write_ssp(&dirs.root.join("ssp").join(exp), lib_dirs)?;
+    let simulation_error = |e: quadload_master::MasterError| CliError::Simulation {
+        path: ssp.clone(),
+        message: e.to_string(),
+    };
+    let system = System::open(&ssp).map_err(simulation_error)?;
+    let result = system
+        .simulate(
+            &SystemOptions {
+                start_time: Some(reference.start_time()),
+                stop_time: Some(stop),
+                step: Some(STEP),
+                stepping: Stepping::GaussSeidel,
+                debug_logging: false,
+            },
+            &mut |_, _| {},
+        )
+        .map_err(simulation_error)?;
+    let csv = dirs.runs.join(format!("{exp}_{controller}.csv"));
+    let file = std::fs::File::create(&csv).map_err(|e| CliError::io(&csv, e))?;
+    result
+        .write_csv_to(std::io::BufWriter::new(file))
+        .map_err(|e| CliError::io(&csv, e))?;
+    let inputs = dirs.runs.join(format!("{exp}_{controller}.json"));
+    write_json(
+        &inputs,
+        &json!({
+            "scenario": scenario.name,
+            "experiment": exp,
+            "controller": controller,
+            "F_min": closed_loop.f_min,
+            "F_max": closed_loop.f_max,
+            "plant_m_L": closed_loop.plant_m_l,
+            "controller_m_L": experiment.model_m_l,
+            "rigid_rod": closed_loop.link == Link::RigidRod,
+            "step": STEP,
+            "stepping": "gauss-seidel (controller first)",
+            "start_time": reference.start_time(),
+            "stop_time": stop,
+            "reference": dirs.reference,
+            "ssp": ssp,
+            "csv": csv,
+        }),
+    )?;
+    let m = metrics(scenario, &result, closed_loop.f_min, closed_loop.f_max)?;
+    let wall = t0.elapsed().as_secs_f64();
+    stage(
+        &format!(
+            "{}: {exp} {controller}: RMS load error {:.4} m, max {:.4} m, at limit {:.2} s, min clearance {}",
+            scenario.name,
+            m.rms_load_error,
+            m.max_load_error,
+            m.time_at_limit,
+            m.min_clearance
+                .map(|c| format!("{c:.4} m"))
+                .unwrap_or_else(|| "-".into())
+        ),
+        t0,
+    );
+    Ok((
+        RunResult {
+            controller,
+            csv,
+            inputs,
+            metrics: m,
+            wall_seconds: wall,
+        },
+        Flight { controller, result },
+    ))
+}
+
+/// Where a scenario's files go.
+struct ScenarioDirs {
+    root: PathBuf,
+    runs: PathBuf,
+    /// The plan's `reference.csv` (recorded in each run's inputs).
+    reference: PathBuf,
+}
+
+fn run_scenario(
+    args: &DemoArgs,
+    lib_dirs: &[PathBuf],
+    name: &str,
+) -> Result<ScenarioResult, CliError> {
+    let scenario_path = args.scenarios_dir.join(format!("{name}.toml"));
+    let scenario = Scenario::load(&scenario_path)?;
+    let root = args.out.join(name);
+    let link = scenario.params.link;
+
+    // 1. Plan.
+    let t0 = Instant::now();
+    let planned = plan(&scenario, &PlanOptions::default()).map_err(|e| CliError::Plan {
+        scenario: name.to_string(),
+        message: e.to_string(),
+    })?;
+    let why = crate::plan_cmd::rejection(&scenario, &planned.summary);
+    let plan_dir = root.join("plan");
+    let reference = planned.reference();
+    let written = write_plan(
+        &plan_dir,
+        &scenario.params,
+        &planned.summary,
+        &reference,
+        why.is_none(),
+        true,
+    )
+    .map_err(|e| CliError::Io {
+        path: plan_dir.clone(),
+        message: e.to_string(),
+    })?;
+    stage(
+        &format!(
+            "{name}: planned: {} after {} iterations, IPOPT {:.3} s, final time {:.3} s{}",
+            planned.summary.status,
+            planned.summary.iterations,
+            planned.summary.solve_seconds,
+            planned.summary.final_time,
+            why.as_deref()
+                .map(|w| format!(" - REJECTED: {w}"))
+                .unwrap_or_default()
+        ),
+        t0,
+    );
+    let fig_dir = root.join("figures");
+    mkdir(&fig_dir)?;
+    let mut figs = Vec::new();
+    let t0 = Instant::now();
+    let fig2 = fig_dir.join("fig2_plan.png");
+    figures::plan_figure(&fig2, &scenario, &planned.trajectory)?;
+    figs.push((
+        "Fig. 2: planned trajectory".to_string(),
+        PathBuf::from(name).join("figures/fig2_plan.png"),
+    ));
+    stage(&format!("{name}: drew {}", fig2.display()), t0);
+
+    let reference_path = match (&why, &written.reference) {
+        (None, Some(path)) => path.clone(),
+        _ => {
+            return Ok(ScenarioResult {
+                name: name.to_string(),
+                rigid_rod: link == Link::RigidRod,
+                plan: planned.summary,
+                rejected: why.or(Some("no reference written".into())),
+                peak_thrust: f64::NAN,
+                experiments: Vec::new(),
+                figures: figs,
+            })
+        }
+    };
+    // The reference goes to the controller FMUs from memory, as the same text as the file.
+    let table = ReferenceTable::from_reference(reference, &scenario.params);
+    let peak = table
+        .reference
+        .inputs
+        .iter()
+        .flat_map(|u| [u[0], u[1]])
+        .fold(f64::MIN, f64::max);
+    let dirs = ScenarioDirs {
+        runs: root.join("runs"),
+        root,
+        reference: reference_path,
+    };
+    mkdir(&dirs.runs)?;
+    let mut experiment_results = Vec::new();
+    let mut flights: Vec<(ExperimentKind, Vec<Flight>)> = Vec::new();
+    for spec in experiments(&scenario, peak) {
+        let mut runs = Vec::new();
+        let mut flown = Vec::new();
+        for controller in Controller::ALL {
+            let closed_loop = ClosedLoop {
+                plant_m_l: spec.plant_m_l,
+                f_min: spec.f_min,
+                f_max: spec.f_max,
+                link,
+                extra_outputs: match controller {
+                    Controller::Mpc => vec![QP_SOLVE_TIME.to_string()],
+                    Controller::Lqr => Vec::new(),
+                },
+                ..ClosedLoop::new(controller, table.clone())?
+            };
+            let (run, flight) = fly(&scenario, &closed_loop, &spec, &dirs, lib_dirs)?;
+            runs.push(run);
+            flown.push(flight);
+        }
+        experiment_results.push(Experiment {
+            name: spec.kind.name().to_string(),
+            title: spec.title.clone(),
+            f_min: spec.f_min,
+            f_max: spec.f_max,
+            plant_m_l: spec.plant_m_l,
+            model_m_l: spec.model_m_l,
+            runs,
+        });
+        flights.push((spec.kind, flown));
+    }
+    let flights_of = |kind: ExperimentKind| -> &[Flight] {
+        flights
+            .iter()
+            .find(|(k, _)| *k == kind)
+            .map(|(_, f)| f.as_slice())
+            .unwrap_or(&[])
+    };
+
+    // Figures of the flights.
+    let t0 = Instant::now();
+    let reference = &table.reference;
+    let f_tight = tight_limit(peak);
+    let bounds = &scenario.bounds;
+    let m_l = scenario.params.m_l;
+    let rel = |f: &str| PathBuf::from(name).join("figures").join(f);
+    figures::load_paths(
+        &fig_dir.join("fig3_load_tight.png"),
+        &scenario,
+        reference,
+        flights_of(ExperimentKind::Tight),
+        f_tight,
+    )?;
+    figs.push((
+        format!("Fig. 3: load path under tight limits (F_max = {f_tight:.2} N)"),
+        rel("fig3_load_tight.png"),
+    ));
+    figures::thrusts(
+        &fig_dir.join("fig4_thrust_tight.png"),
+        name,
+        flights_of(ExperimentKind::Tight),
+        bounds.f_min,
+        f_tight,
+    )?;
+    figs.push((
+        format!("Fig. 4: rotor thrusts under tight limits (F_max = {f_tight:.2} N)"),
+        rel("fig4_thrust_tight.png"),
+    ));
+    figures::errors(
+        &fig_dir.join("fig5_error_heavy.png"),
+        name,
+        flights_of(ExperimentKind::Heavy),
+        HEAVY_FACTOR * m_l,
+        m_l,
+    )?;
+    figs.push((
+        "Fig. 5: load tracking error with the heavier load".to_string(),
+        rel("fig5_error_heavy.png"),
+    ));
+    stage(
+        &format!("{name}: drew Fig. 3-5 into {}", fig_dir.display()),
+        t0,
+    );
+    if !args.no_gif {
+        let t0 = Instant::now();
+        for (kind, flown) in &flights {
+            for flight in flown {
+                let exp = kind.name();
+                let file = format!("flight_{exp}_{}.gif", flight.controller);
+                figures::animation(
+                    &fig_dir.join(&file),
+                    &scenario,
+                    reference,
+                    &flight.result,
+                    flight.controller,
+                    exp,
+                )?;
+                figs.push((
+                    format!("Animation: {exp}, {}", flight.controller),
+                    rel(&file),
+                ));
+            }
+        }
+        stage(&format!("{name}: drew the flight GIFs"), t0);
+    }
+    Ok(ScenarioResult {
+        name: name.to_string(),
+        rigid_rod: link == Link::RigidRod,
+        plan: planned.summary,
+        rejected: None,
+        peak_thrust: peak,
+        experiments: experiment_results,
+        figures: figs,
+    })
+}

@@ -64,14 +64,14 @@ fn figure_error(path: &Path, e: impl std::fmt::Display) -> CliError {
     }
 }
 
-fn s<E: std::fmt::Display>(e: E) -> String {
+fn to_message<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
 }
 
 /// Pixel size with equal axis scales for the world box.
-fn world_size(sc: &Scenario, width: u32) -> (u32, u32) {
-    let [y0, y1] = sc.bounds.world_y;
-    let [z0, z1] = sc.bounds.world_z;
+fn world_size(scenario: &Scenario, width: u32) -> (u32, u32) {
+    let [y0, y1] = scenario.bounds.world_y;
+    let [z0, z1] = scenario.bounds.world_z;
     let plot_w = width as f64 - 90.0;
     let h = (plot_w * (z1 - z0) / (y1 - y0) + 110.0).clamp(300.0, 1100.0);
     (width, h as u32)
@@ -83,18 +83,23 @@ fn draw_obstacles<DB: DrawingBackend>(
         DB,
         Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
     >,
-    sc: &Scenario,
+    scenario: &Scenario,
 ) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
-    for (i, o) in sc.obstacles.iter().enumerate() {
-        let v: Vec<(f64, f64)> = o.polygon.vertices().iter().map(|p| (p[0], p[1])).collect();
+    for (i, obstacle) in scenario.obstacles.iter().enumerate() {
+        let v: Vec<(f64, f64)> = obstacle
+            .polygon
+            .vertices()
+            .iter()
+            .map(|p| (p[0], p[1]))
+            .collect();
         let mut closed = v.clone();
         closed.push(v[0]);
         let a = chart
             .draw_series(std::iter::once(Polygon::new(v, OBSTACLE.mix(0.7).filled())))
-            .map_err(s)?;
+            .map_err(to_message)?;
         if i == 0 {
             a.label("obstacle").legend(|(x, y)| {
                 Rectangle::new([(x, y - 6), (x + 18, y + 6)], OBSTACLE.mix(0.7).filled())
@@ -102,7 +107,7 @@ where
         }
         chart
             .draw_series(std::iter::once(PathElement::new(closed, BLACK)))
-            .map_err(s)?;
+            .map_err(to_message)?;
     }
     Ok(())
 }
@@ -116,7 +121,7 @@ fn closed(poly: &quadload_planner::geometry::ConvexPolygon) -> Vec<(f64, f64)> {
 /// A chart of the scenario's world box in the y-z plane with its obstacles drawn.
 fn world_chart<'a, 'b>(
     root: &'a DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>,
-    sc: &Scenario,
+    scenario: &Scenario,
     caption: String,
     (x_desc, y_desc): (&str, &str),
 ) -> Result<
@@ -127,8 +132,8 @@ fn world_chart<'a, 'b>(
     >,
     Box<dyn std::error::Error>,
 > {
-    let [y0, y1] = sc.bounds.world_y;
-    let [z0, z1] = sc.bounds.world_z;
+    let [y0, y1] = scenario.bounds.world_y;
+    let [z0, z1] = scenario.bounds.world_z;
     let mut chart = ChartBuilder::on(root)
         .caption(caption, (FONT, 24))
         .margin(12)
@@ -141,33 +146,33 @@ fn world_chart<'a, 'b>(
         .y_desc(y_desc)
         .label_style((FONT, 16))
         .draw()?;
-    draw_obstacles(&mut chart, sc)?;
+    draw_obstacles(&mut chart, scenario)?;
     Ok(chart)
 }
 
 /// Fig. 2: the planned trajectory in the y-z plane.
-pub fn plan_figure(path: &Path, sc: &Scenario, traj: &Trajectory) -> Result<(), CliError> {
-    plan_figure_inner(path, sc, traj).map_err(|e| figure_error(path, e))
+pub fn plan_figure(path: &Path, scenario: &Scenario, traj: &Trajectory) -> Result<(), CliError> {
+    plan_figure_inner(path, scenario, traj).map_err(|e| figure_error(path, e))
 }
 
-fn plan_figure_inner(path: &Path, sc: &Scenario, traj: &Trajectory) -> Res {
-    let root = BitMapBackend::new(path, world_size(sc, 1000)).into_drawing_area();
+fn plan_figure_inner(path: &Path, scenario: &Scenario, traj: &Trajectory) -> Res {
+    let root = BitMapBackend::new(path, world_size(scenario, 1000)).into_drawing_area();
     root.fill(&WHITE)?;
     let t_final = traj.h * traj.n() as f64;
-    let link = if sc.params.link == quadload_physics::Link::RigidRod {
+    let link = if scenario.params.link == quadload_physics::Link::RigidRod {
         "rod"
     } else {
         "cable"
     };
     let caption = format!(
         "{}: planned trajectory (T = {t_final:.2} s, {link} link)",
-        sc.name
+        scenario.name
     );
-    let mut chart = world_chart(&root, sc, caption, ("y (m)", "z (m)"))?;
+    let mut chart = world_chart(&root, scenario, caption, ("y (m)", "z (m)"))?;
     let every = (traj.states.len() / 12).max(1);
     for (i, k) in (0..traj.states.len()).step_by(every).enumerate() {
         let x = &traj.states[k];
-        let (a, b) = sc.link_segment(x);
+        let (a, b) = scenario.link_segment(x);
         let c = chart.draw_series(std::iter::once(PathElement::new(
             vec![(a[0], a[1]), (b[0], b[1])],
             RGBColor(90, 90, 90).stroke_width(1),
@@ -177,7 +182,7 @@ fn plan_figure_inner(path: &Path, sc: &Scenario, traj: &Trajectory) -> Res {
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RGBColor(90, 90, 90)));
         }
         let q = chart.draw_series(std::iter::once(PathElement::new(
-            closed(&sc.quad_polygon(x)),
+            closed(&scenario.quad_polygon(x)),
             MPC_COLOR.stroke_width(2),
         )))?;
         if i == 0 {
@@ -186,7 +191,7 @@ fn plan_figure_inner(path: &Path, sc: &Scenario, traj: &Trajectory) -> Res {
             });
         }
         let l = chart.draw_series(std::iter::once(PathElement::new(
-            closed(&sc.load_polygon(x)),
+            closed(&scenario.load_polygon(x)),
             LQR_COLOR.stroke_width(2),
         )))?;
         if i == 0 {
@@ -205,7 +210,7 @@ fn plan_figure_inner(path: &Path, sc: &Scenario, traj: &Trajectory) -> Res {
     chart
         .draw_series(LineSeries::new(
             traj.states.iter().map(|x| {
-                let (_, q) = sc.link_segment(x);
+                let (_, q) = scenario.link_segment(x);
                 (q[0], q[1])
             }),
             MPC_COLOR.mix(0.6),
@@ -226,28 +231,28 @@ fn plan_figure_inner(path: &Path, sc: &Scenario, traj: &Trajectory) -> Res {
 /// Fig. 3: load path, reference vs LQR vs MPC.
 pub fn load_paths(
     path: &Path,
-    sc: &Scenario,
+    scenario: &Scenario,
     reference: &Reference,
     flights: &[Flight],
     f_max: f64,
 ) -> Result<(), CliError> {
-    load_paths_inner(path, sc, reference, flights, f_max).map_err(|e| figure_error(path, e))
+    load_paths_inner(path, scenario, reference, flights, f_max).map_err(|e| figure_error(path, e))
 }
 
 fn load_paths_inner(
     path: &Path,
-    sc: &Scenario,
+    scenario: &Scenario,
     reference: &Reference,
     flights: &[Flight],
     f_max: f64,
 ) -> Res {
-    let root = BitMapBackend::new(path, world_size(sc, 1000)).into_drawing_area();
+    let root = BitMapBackend::new(path, world_size(scenario, 1000)).into_drawing_area();
     root.fill(&WHITE)?;
     let caption = format!(
         "{}: load path under tight limits (F_max = {f_max:.2} N)",
-        sc.name
+        scenario.name
     );
-    let mut chart = world_chart(&root, sc, caption, ("y_L (m)", "z_L (m)"))?;
+    let mut chart = world_chart(&root, scenario, caption, ("y_L (m)", "z_L (m)"))?;
     chart
         .draw_series(DashedLineSeries::new(
             reference.states.iter().map(|x| (x[0], x[1])),
@@ -455,31 +460,31 @@ fn errors_inner(
 /// An animated GIF of one closed-loop flight (10 frames per second of flight).
 pub fn animation(
     path: &Path,
-    sc: &Scenario,
+    scenario: &Scenario,
     reference: &Reference,
     r: &SimulationResult,
     controller: Controller,
     experiment: &str,
 ) -> Result<(), CliError> {
-    animation_inner(path, sc, reference, r, controller, experiment)
+    animation_inner(path, scenario, reference, r, controller, experiment)
         .map_err(|e| figure_error(path, e))
 }
 
 fn animation_inner(
     path: &Path,
-    sc: &Scenario,
+    scenario: &Scenario,
     reference: &Reference,
     r: &SimulationResult,
     controller: Controller,
     experiment: &str,
 ) -> Res {
-    let (w, h) = world_size(sc, 480);
+    let (w, h) = world_size(scenario, 480);
     let root = BitMapBackend::gif(path, (w, h), 100)?.into_drawing_area();
     let states = super::flown_states(r)?;
     let time = r.time();
     let every = ((0.1 / super::STEP).round() as usize).max(1);
-    let [y0, y1] = sc.bounds.world_y;
-    let [z0, z1] = sc.bounds.world_z;
+    let [y0, y1] = scenario.bounds.world_y;
+    let [z0, z1] = scenario.bounds.world_z;
     let color = controller_color(controller);
     for k in (0..states.len()).step_by(every) {
         root.fill(&WHITE)?;
@@ -487,7 +492,7 @@ fn animation_inner(
             .caption(
                 format!(
                     "{} {experiment} {}: t = {:.1} s",
-                    sc.name,
+                    scenario.name,
                     label(controller),
                     time[k] + super::STEP
                 ),
@@ -504,7 +509,7 @@ fn animation_inner(
             .y_desc("z (m)")
             .label_style((FONT, 11))
             .draw()?;
-        draw_obstacles(&mut chart, sc)?;
+        draw_obstacles(&mut chart, scenario)?;
         chart.draw_series(LineSeries::new(
             reference.states.iter().map(|x| (x[0], x[1])),
             BLACK.mix(0.5),
@@ -514,17 +519,17 @@ fn animation_inner(
             color,
         ))?;
         let x = &states[k];
-        let (a, b) = sc.link_segment(x);
+        let (a, b) = scenario.link_segment(x);
         chart.draw_series(std::iter::once(PathElement::new(
             vec![(a[0], a[1]), (b[0], b[1])],
             BLACK,
         )))?;
         chart.draw_series(std::iter::once(Polygon::new(
-            closed(&sc.quad_polygon(x)),
+            closed(&scenario.quad_polygon(x)),
             MPC_COLOR.filled(),
         )))?;
         chart.draw_series(std::iter::once(Polygon::new(
-            closed(&sc.load_polygon(x)),
+            closed(&scenario.load_polygon(x)),
             LQR_COLOR.filled(),
         )))?;
         root.present()?;

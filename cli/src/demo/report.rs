@@ -88,19 +88,19 @@ pub fn write(out: &Path, scenarios: &[ScenarioResult]) -> Result<(PathBuf, PathB
                  the link's length from the load).";
     let _ = writeln!(md, "{intro}\n");
     let _ = writeln!(html, "<p>{}</p>", esc(intro));
-    for sc in scenarios {
-        let p = &sc.plan;
+    for scenario in scenarios {
+        let summary = &scenario.plan;
         let _ = writeln!(
             md,
             "## {} ({})\n\nPlanner: status **{}**, {} iterations, IPOPT solve {:.3} s, final time {:.3} s, objective {:.6}.{}\n",
-            sc.name,
-            if sc.rigid_rod { "rigid rod" } else { "cable" },
-            p.status,
-            p.iterations,
-            p.solve_seconds,
-            p.final_time,
-            p.objective,
-            sc.rejected
+            scenario.name,
+            if scenario.rigid_rod { "rigid rod" } else { "cable" },
+            summary.status,
+            summary.iterations,
+            summary.solve_seconds,
+            summary.final_time,
+            summary.objective,
+            scenario.rejected
                 .as_deref()
                 .map(|w| format!(" **Plan rejected: {w}; no flights.**"))
                 .unwrap_or_default()
@@ -108,56 +108,57 @@ pub fn write(out: &Path, scenarios: &[ScenarioResult]) -> Result<(PathBuf, PathB
         let _ = writeln!(
             html,
             "<h2>{} ({})</h2>\n<p>Planner: status <b>{}</b>, {} iterations, IPOPT solve {:.3} s, final time {:.3} s, objective {:.6}.{}</p>",
-            esc(&sc.name),
-            if sc.rigid_rod { "rigid rod" } else { "cable" },
-            esc(&p.status),
-            p.iterations,
-            p.solve_seconds,
-            p.final_time,
-            p.objective,
-            sc.rejected
+            esc(&scenario.name),
+            if scenario.rigid_rod { "rigid rod" } else { "cable" },
+            esc(&summary.status),
+            summary.iterations,
+            summary.solve_seconds,
+            summary.final_time,
+            summary.objective,
+            scenario.rejected
                 .as_deref()
                 .map(|w| format!(" <span class=\"touch\">Plan rejected: {}; no flights.</span>", esc(w)))
                 .unwrap_or_default()
         );
-        for e in &sc.experiments {
+        for experiment in &scenario.experiments {
             let _ = writeln!(
                 md,
                 "### {}: {}\n\nF in [{:.2}, {:.2}] N; plant m_L = {:.3} kg, controllers' model m_L = {:.3} kg.\n",
-                e.name, e.title, e.f_min, e.f_max, e.plant_m_l, e.model_m_l
+                experiment.name, experiment.title, experiment.f_min, experiment.f_max, experiment.plant_m_l, experiment.model_m_l
             );
             let _ = writeln!(md, "| {} |", HEADER.join(" | "));
             let _ = writeln!(md, "|{}", "---|".repeat(HEADER.len()));
             let _ = writeln!(
                 html,
                 "<h3>{}: {}</h3>\n<p>F in [{:.2}, {:.2}] N; plant m_L = {:.3} kg, controllers' model m_L = {:.3} kg.</p>\n<table><tr>{}</tr>",
-                esc(&e.name),
-                esc(&e.title),
-                e.f_min,
-                e.f_max,
-                e.plant_m_l,
-                e.model_m_l,
+                esc(&experiment.name),
+                esc(&experiment.title),
+                experiment.f_min,
+                experiment.f_max,
+                experiment.plant_m_l,
+                experiment.model_m_l,
                 HEADER.iter().map(|h| format!("<th>{}</th>", esc(h))).collect::<String>()
             );
-            for r in &e.runs {
-                let mut c = cells(r);
-                let t = touches(r);
-                let mut hc: Vec<String> =
-                    c.iter().map(|x| format!("<td>{}</td>", esc(x))).collect();
-                if t {
-                    c[4] = format!("**TOUCHES OBSTACLE** {}", c[4]);
-                    hc[4] = format!(
+            for run in &experiment.runs {
+                let mut md_cells = cells(run);
+                let mut html_cells: Vec<String> = md_cells
+                    .iter()
+                    .map(|x| format!("<td>{}</td>", esc(x)))
+                    .collect();
+                if touches(run) {
+                    md_cells[4] = format!("**TOUCHES OBSTACLE** {}", md_cells[4]);
+                    html_cells[4] = format!(
                         "<td class=\"touch\">TOUCHES OBSTACLE {}</td>",
-                        esc(&clearance_text(r))
+                        esc(&clearance_text(run))
                     );
                 }
-                let _ = writeln!(md, "| {} |", c.join(" | "));
-                let _ = writeln!(html, "<tr>{}</tr>", hc.concat());
+                let _ = writeln!(md, "| {} |", md_cells.join(" | "));
+                let _ = writeln!(html, "<tr>{}</tr>", html_cells.concat());
             }
             let _ = writeln!(md);
             let _ = writeln!(html, "</table>");
         }
-        for (title, rel) in &sc.figures {
+        for (title, rel) in &scenario.figures {
             let rel_s = rel.display().to_string();
             let _ = writeln!(md, "![{title}]({rel_s})\n");
             let path = out.join(rel);

@@ -394,16 +394,8 @@ impl ClosedLoop {
         let name = format!("{}.ssp", self.system_name());
         let target = out.join(&name);
         let partial = out.join(format!(".{name}.partial"));
-        match write_archive(&partial, &ssd, &[&plant_fmu, &tracker_fmu]) {
-            Ok(()) => {
-                std::fs::rename(&partial, &target).map_err(|e| CliError::io(&target, e))?;
-                Ok(target)
-            }
-            Err(e) => {
-                let _ = std::fs::remove_file(&partial);
-                Err(e)
-            }
-        }
+        let written = write_archive(&partial, &ssd, &[&plant_fmu, &tracker_fmu]);
+        package::commit_partial(written, &partial, target)
     }
 }
 

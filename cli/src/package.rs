@@ -190,13 +190,23 @@ pub fn write_fmu(
         zip.finish().map_err(err)?;
         Ok(())
     })();
-    match result {
+    commit_partial(result, &partial, target)
+}
+
+/// Renames a file written under a temporary name into place when writing it succeeded, and
+/// removes it otherwise: a failure never leaves a valid-looking archive behind.
+pub(crate) fn commit_partial(
+    written: Result<(), CliError>,
+    partial: &Path,
+    target: PathBuf,
+) -> Result<PathBuf, CliError> {
+    match written {
         Ok(()) => {
-            std::fs::rename(&partial, &target).map_err(|e| CliError::io(&target, e))?;
+            std::fs::rename(partial, &target).map_err(|e| CliError::io(&target, e))?;
             Ok(target)
         }
         Err(e) => {
-            let _ = std::fs::remove_file(&partial);
+            let _ = std::fs::remove_file(partial);
             Err(e)
         }
     }

@@ -56,6 +56,33 @@ fn label(controller: Controller) -> String {
     controller.name().to_uppercase()
 }
 
+/// A legend entry for a line series of `color`.
+fn line_legend(x: i32, y: i32, color: RGBColor) -> PathElement<(i32, i32)> {
+    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+}
+
+/// The charts' legend box at `position`.
+fn draw_legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<
+        'a,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    position: SeriesLabelPosition,
+) -> Res
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 16))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(position)
+        .draw()?;
+    Ok(())
+}
+
 /// A figure's failure, naming its file.
 fn figure_error(path: &Path, e: impl std::fmt::Display) -> CliError {
     CliError::Figure {
@@ -270,17 +297,9 @@ fn load_paths_inner(
         chart
             .draw_series(LineSeries::new(y.into_iter().zip(z), color.stroke_width(2)))?
             .label(label(c))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-            });
+            .legend(move |(x, y)| line_legend(x, y, color));
     }
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 16))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     root.present()?;
     Ok(())
 }
@@ -442,17 +461,9 @@ fn errors_inner(
         chart
             .draw_series(LineSeries::new(e.iter().copied(), color.stroke_width(2)))?
             .label(format!("{} (RMS {rms:.4} m)", label(*c)))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-            });
+            .legend(move |(x, y)| line_legend(x, y, color));
     }
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 16))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     root.present()?;
     Ok(())
 }

@@ -13,10 +13,12 @@
 //!   solver's symbolic factorization between samples;
 //! - [`schedule`]: the reference, models and gains precomputed at every controller sample.
 
+pub mod error;
 pub mod linearize;
 pub mod lqr;
 pub mod mpc;
 pub mod schedule;
 
+pub use error::{ScheduleError, SettingsError};
 pub use quadload_reference::Reference;
 pub use schedule::{Schedule, TrackerSettings};

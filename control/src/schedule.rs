@@ -6,6 +6,7 @@ use nalgebra::SMatrix;
 use quadload_physics::taut::{InputJacobian, StateJacobian};
 use quadload_physics::{Input, Params, State};
 
+use crate::error::{ScheduleError, SettingsError};
 use crate::linearize::discretize;
 use crate::lqr::{self, diag2, diag8, Gain, Mat2, Mat8, RiccatiError};
 use quadload_physics::rk4::step as rk4;
@@ -59,43 +60,40 @@ impl Default for TrackerSettings {
 }
 
 impl TrackerSettings {
-    /// Checks the settings; the message names the setting and the allowed range.
-    pub fn validate(&self) -> Result<(), String> {
-        self.params.validate().map_err(|e| e.to_string())?;
+    /// Checks the settings; the error names the setting and the allowed range.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        self.params.validate()?;
         if !(self.dt.is_finite() && self.dt > 0.0) {
-            return Err(format!(
-                "sample_period = {}: expected a number > 0",
-                self.dt
-            ));
+            return Err(SettingsError::SamplePeriod(self.dt));
         }
-        for (i, w) in self.q.iter().enumerate() {
-            if !(w.is_finite() && *w >= 0.0) {
-                return Err(format!(
-                    "Q weight {} = {w}: expected a number >= 0",
-                    quadload_physics::taut::STATE_NAMES[i]
-                ));
+        for (i, &value) in self.q.iter().enumerate() {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(SettingsError::StateWeight {
+                    state: quadload_physics::taut::STATE_NAMES[i],
+                    value,
+                });
             }
         }
-        for (i, w) in self.r.iter().enumerate() {
-            if !(w.is_finite() && *w > 0.0) {
-                return Err(format!(
-                    "R weight for F{} = {w}: expected a number > 0",
-                    i + 1
-                ));
+        for (i, &value) in self.r.iter().enumerate() {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(SettingsError::InputWeight {
+                    rotor: i + 1,
+                    value,
+                });
             }
         }
         if !(self.f_min.is_finite() && self.f_max.is_finite() && self.f_min <= self.f_max) {
-            return Err(format!(
-                "F_min = {} and F_max = {}: expected finite numbers with F_min <= F_max",
-                self.f_min, self.f_max
-            ));
+            return Err(SettingsError::Limits {
+                f_min: self.f_min,
+                f_max: self.f_max,
+            });
         }
         if self.horizon == 0 {
-            return Err("N = 0: expected a horizon of at least 1 sample".into());
+            return Err(SettingsError::Horizon);
         }
-        if let Some(m) = self.phi_q_max {
-            if m.is_nan() || m <= 0.0 {
-                return Err(format!("phi_Q_max = {m}: expected a number > 0"));
+        if let Some(bound) = self.phi_q_max {
+            if bound.is_nan() || bound <= 0.0 {
+                return Err(SettingsError::PitchBound(bound));
             }
         }
         Ok(())
@@ -125,7 +123,7 @@ pub struct Schedule {
 
 impl Schedule {
     /// Samples from the reference's start to its end plus one horizon (and a margin).
-    pub fn new(reference: &Reference, settings: TrackerSettings) -> Result<Self, String> {
+    pub fn new(reference: &Reference, settings: TrackerSettings) -> Result<Self, ScheduleError> {
         settings.validate()?;
         let dt = settings.dt;
         let p = settings.params;
@@ -155,25 +153,23 @@ impl Schedule {
                     Err(RiccatiError::NoConvergence | RiccatiError::Singular) => match &last {
                         Some((_, _, prev)) => *prev,
                         None => {
-                            return Err(format!(
-                                "no stabilizing LQR solution at t = {}",
-                                t0 + j as f64 * dt
-                            ))
+                            return Err(ScheduleError::NoStabilizingGain {
+                                time: t0 + j as f64 * dt,
+                            })
                         }
                     },
                 },
             };
             last = Some((xs[j], us[j], pj));
             p_all.push(pj);
-            k_all.push(lqr::gain(&a, &b, &pj, &r).map_err(|e| e.to_string())?);
+            k_all.push(lqr::gain(&a, &b, &pj, &r)?);
             a_all.push(a);
             b_all.push(b);
         }
         if settings.lqr_mode == LqrMode::TimeVarying {
             let mut p_next = p_all[m];
             for j in (0..m).rev() {
-                let (kj, pj) = lqr::riccati_step(&a_all[j], &b_all[j], &q, &r, &p_next)
-                    .map_err(|e| e.to_string())?;
+                let (kj, pj) = lqr::riccati_step(&a_all[j], &b_all[j], &q, &r, &p_next)?;
                 k_all[j] = kj;
                 p_next = pj;
             }

@@ -409,10 +409,11 @@ impl<L: Law> Model for TrackerModel<L> {
             self.settings.horizon = self.horizon as usize;
         }
         self.settings.phi_q_max = (L::is_mpc() && self.phi_q_max > 0.0).then_some(self.phi_q_max);
-        self.settings.validate()?;
+        self.settings.validate().map_err(|e| e.to_string())?;
         let path = self.reference_path()?;
         let reference = Reference::load(&path).map_err(|e| e.to_string())?;
-        let schedule = Schedule::new(&reference, self.settings.clone())?;
+        let schedule =
+            Schedule::new(&reference, self.settings.clone()).map_err(|e| e.to_string())?;
         log.event(&format!(
             "reference {} loaded: {} knots, {:.3} s to {:.3} s; {} samples of {} s",
             path.display(),

@@ -29,5 +29,5 @@ pub fn run(args: &FmuArgs) -> Result<Vec<PathBuf>, CliError> {
         .map(ReferenceTable::load)
         .transpose()?;
     let dirs = package::library_search_dirs(args.lib_dir.as_deref());
-    package::write_all(&dirs, &args.out, reference.as_ref())
+    package::write_all(&dirs, &args.out, reference.as_ref().map(|t| t.csv.as_str()))
 }

@@ -10,7 +10,6 @@ use std::path::{Path, PathBuf};
 use quadload_model_description::{files, parse, ModelInfo, Start};
 use zip::write::SimpleFileOptions;
 
-use crate::closed_loop::ReferenceTable;
 use crate::error::CliError;
 
 /// One FMU the project ships: its model description and the cdylib that implements it.
@@ -212,15 +211,15 @@ pub(crate) fn commit_partial(
     }
 }
 
-/// Every FMU of the project into `out`; the controllers embed `reference` (if any) as
-/// `resources/reference.csv`.
+/// Every FMU of the project into `out`; the controllers embed `reference_csv` (the text of
+/// a checked reference table, if any) as `resources/reference.csv`.
 pub fn write_all(
     lib_dirs: &[PathBuf],
     out: &Path,
-    reference: Option<&ReferenceTable>,
+    reference_csv: Option<&str>,
 ) -> Result<Vec<PathBuf>, CliError> {
-    let embedded: Vec<(String, Vec<u8>)> = reference
-        .map(|table| ("reference.csv".to_string(), table.csv.as_bytes().to_vec()))
+    let embedded: Vec<(String, Vec<u8>)> = reference_csv
+        .map(|csv| ("reference.csv".to_string(), csv.as_bytes().to_vec()))
         .into_iter()
         .collect();
     ALL.iter()

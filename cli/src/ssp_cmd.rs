@@ -19,7 +19,7 @@ use std::fmt::Write as _;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use quadload_model_description::{files, parse, Start};
+use quadload_model_description::files;
 use zip::write::SimpleFileOptions;
 
 use crate::package::{all_fmus, library_search_dirs, write_fmu};
@@ -61,22 +61,6 @@ pub struct SspArgs {
     /// for the LQR).
     #[arg(long)]
     pub record_qp_time: bool,
-}
-
-fn real_start(xml: &str, name: &str) -> Result<f64, String> {
-    let md = parse(xml).map_err(|e| e.to_string())?;
-    match md
-        .variables
-        .iter()
-        .find(|v| v.name == name)
-        .map(|v| &v.start)
-    {
-        Some(Start::Real(x)) => Ok(*x),
-        _ => Err(format!(
-            "{}: no Real start value for {name}",
-            md.model_identifier
-        )),
-    }
 }
 
 /// One `ssd:ParameterBinding` with inline values (name, value) of Real parameters and
@@ -244,22 +228,30 @@ pub fn system_structure_with(
 pub fn run(args: &SspArgs) -> Result<PathBuf, String> {
     let reference =
         quadload_reference::Reference::load(&args.reference).map_err(|e| e.to_string())?;
-    let (controller_id, controller_xml) = match args.controller.as_str() {
-        "lqr" => ("LqrTracker", files::LQR),
-        "mpc" => ("MpcTracker", files::MPC),
+    // The controllers' declared thrust limits: (F_min, F_max).
+    let (controller_id, controller_xml, (start_f_min, start_f_max)) = match args.controller.as_str()
+    {
+        "lqr" => {
+            let start = quadload_fmu_controller::lqr_description::START;
+            ("LqrTracker", files::LQR, (start.F_min, start.F_max))
+        }
+        "mpc" => {
+            let start = quadload_fmu_controller::mpc_description::START;
+            ("MpcTracker", files::MPC, (start.F_min, start.F_max))
+        }
         other => return Err(format!("unknown controller \"{other}\" (lqr or mpc)")),
     };
     let plant_m_l = match args.plant_m_l {
         Some(m) => m,
-        None => real_start(files::PLANT, "m_L")?,
+        None => quadload_plant::model_description::START.m_L,
     };
     let f_max = match args.f_max {
         Some(f) => f,
-        None => real_start(controller_xml, "F_max")?,
+        None => start_f_max,
     };
     let f_min = match args.f_min {
         Some(f) => f,
-        None => real_start(controller_xml, "F_min")?,
+        None => start_f_min,
     };
     for (name, v) in [
         ("--plant-m-L", plant_m_l),

@@ -11,6 +11,7 @@ use std::ptr;
 
 use quadload_model_description::ValueType;
 
+use crate::error::CallError;
 use crate::ffi::*;
 use crate::instance::{Instance, Phase, SavedState, INSTANCE_MAGIC, STATE_MAGIC};
 use crate::logger::Logger;
@@ -37,7 +38,7 @@ fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
 unsafe fn with_instance<M: Model>(
     c: fmi2Component,
     function: &str,
-    body: impl FnOnce(&mut Instance<M>) -> Result<fmi2Status, String>,
+    body: impl FnOnce(&mut Instance<M>) -> Result<fmi2Status, CallError>,
 ) -> fmi2Status {
     if c.is_null() {
         return fmi2Status::fmi2Error;
@@ -63,21 +64,21 @@ unsafe fn with_instance<M: Model>(
     }
 }
 
-unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], String> {
+unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], CallError> {
     if n == 0 {
         Ok(&[])
     } else if p.is_null() {
-        Err(format!("{what} is NULL but nvr = {n}"))
+        Err(format!("{what} is NULL but nvr = {n}").into())
     } else {
         Ok(std::slice::from_raw_parts(p, n))
     }
 }
 
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], String> {
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], CallError> {
     if n == 0 {
         Ok(&mut [])
     } else if p.is_null() {
-        Err(format!("{what} is NULL but nvr = {n}"))
+        Err(format!("{what} is NULL but nvr = {n}").into())
     } else {
         Ok(std::slice::from_raw_parts_mut(p, n))
     }
@@ -135,51 +136,55 @@ pub unsafe fn instantiate<M: Model>(
         &info.log_categories,
         logging_on != FMI2_FALSE,
     );
-    let result = catch_unwind(AssertUnwindSafe(|| -> Result<Box<Instance<M>>, String> {
-        let name = name
-            .clone()
-            .filter(|n| !n.is_empty())
-            .ok_or("instanceName is NULL or empty")?;
-        if fmu_type != FMI2_CO_SIMULATION {
-            return Err(format!(
-                "{} supports Co-Simulation only (fmuType = {fmu_type} requested)",
-                info.model_identifier
-            ));
-        }
-        let given_guid = c_str(guid).ok_or("fmuGUID is NULL")?;
-        if given_guid != info.guid {
-            return Err(format!(
-                "wrong GUID {given_guid}: this binary implements {} with GUID {}",
-                info.model_identifier, info.guid
-            ));
-        }
-        let resource_dir = match c_str(resource_location) {
-            Some(uri) if !uri.is_empty() => Some(file_uri_to_path(&uri)?),
-            _ => None,
-        };
-        let env = Environment {
-            instance_name: name,
-            resource_dir,
-        };
-        let model = M::instantiate(&env, &logger)?;
-        Ok(Box::new(Instance {
-            magic: INSTANCE_MAGIC,
-            logger: Logger::new(
-                callbacks.logger,
-                callbacks.component_environment,
-                &env.instance_name,
-                &info.log_categories,
-                logging_on != FMI2_FALSE,
-            ),
-            env,
-            phase: Phase::Instantiated,
-            model,
-            time: 0.0,
-            start_time: 0.0,
-            stop_time: None,
-            strings: Vec::new(),
-        }))
-    }));
+    let result = catch_unwind(AssertUnwindSafe(
+        || -> Result<Box<Instance<M>>, CallError> {
+            let name = name
+                .clone()
+                .filter(|n| !n.is_empty())
+                .ok_or("instanceName is NULL or empty")?;
+            if fmu_type != FMI2_CO_SIMULATION {
+                return Err(format!(
+                    "{} supports Co-Simulation only (fmuType = {fmu_type} requested)",
+                    info.model_identifier
+                )
+                .into());
+            }
+            let given_guid = c_str(guid).ok_or("fmuGUID is NULL")?;
+            if given_guid != info.guid {
+                return Err(format!(
+                    "wrong GUID {given_guid}: this binary implements {} with GUID {}",
+                    info.model_identifier, info.guid
+                )
+                .into());
+            }
+            let resource_dir = match c_str(resource_location) {
+                Some(uri) if !uri.is_empty() => Some(file_uri_to_path(&uri)?),
+                _ => None,
+            };
+            let env = Environment {
+                instance_name: name,
+                resource_dir,
+            };
+            let model = M::instantiate(&env, &logger)?;
+            Ok(Box::new(Instance {
+                magic: INSTANCE_MAGIC,
+                logger: Logger::new(
+                    callbacks.logger,
+                    callbacks.component_environment,
+                    &env.instance_name,
+                    &info.log_categories,
+                    logging_on != FMI2_FALSE,
+                ),
+                env,
+                phase: Phase::Instantiated,
+                model,
+                time: 0.0,
+                start_time: 0.0,
+                stop_time: None,
+                strings: Vec::new(),
+            }))
+        },
+    ));
     match result {
         Ok(Ok(inst)) => Box::into_raw(inst) as fmi2Component,
         Ok(Err(message)) => {
@@ -219,11 +224,11 @@ pub unsafe fn setup_experiment<M: Model>(
     with_instance::<M>(c, "fmi2SetupExperiment", |inst| {
         inst.require("fmi2SetupExperiment", &[Phase::Instantiated])?;
         if !start_time.is_finite() {
-            return Err(format!("startTime {start_time} is not finite"));
+            return Err(format!("startTime {start_time} is not finite").into());
         }
         let tol = if tolerance_defined != FMI2_FALSE {
             if !(tolerance.is_finite() && tolerance > 0.0) {
-                return Err(format!("tolerance {tolerance} must be a finite number > 0"));
+                return Err(format!("tolerance {tolerance} must be a finite number > 0").into());
             }
             Some(tolerance)
         } else {
@@ -233,7 +238,8 @@ pub unsafe fn setup_experiment<M: Model>(
             if !(stop_time.is_finite() && stop_time >= start_time) {
                 return Err(format!(
                     "stopTime {stop_time} must be finite and >= startTime {start_time}"
-                ));
+                )
+                .into());
             }
             Some(stop_time)
         } else {
@@ -307,7 +313,7 @@ unsafe fn get_values<M: Model, T>(
     vr: *const fmi2ValueReference,
     n: usize,
     values: *mut T,
-    mut read: impl FnMut(&mut Instance<M>, u32) -> Result<T, String>,
+    mut read: impl FnMut(&mut Instance<M>, u32) -> Result<T, CallError>,
 ) -> fmi2Status {
     with_instance::<M>(c, function, |inst| {
         inst.require(function, READABLE)?;
@@ -333,7 +339,7 @@ unsafe fn set_values<M: Model, T: Copy>(
         &mut Instance<M>,
         &quadload_model_description::Variable,
         T,
-    ) -> Result<(), String>,
+    ) -> Result<(), CallError>,
 ) -> fmi2Status {
     with_instance::<M>(c, function, |inst| {
         inst.require(function, WRITABLE)?;
@@ -355,7 +361,7 @@ pub unsafe fn get_real<M: Model>(
     v: *mut fmi2Real,
 ) -> fmi2Status {
     get_values::<M, f64>(c, "fmi2GetReal", ValueType::Real, vr, n, v, |inst, r| {
-        inst.model.get_real(r)
+        Ok(inst.model.get_real(r)?)
     })
 }
 
@@ -372,7 +378,7 @@ pub unsafe fn get_integer<M: Model>(
         vr,
         n,
         v,
-        |inst, r| inst.model.get_integer(r),
+        |inst, r| Ok(inst.model.get_integer(r)?),
     )
 }
 
@@ -427,18 +433,18 @@ pub unsafe fn get_string<M: Model>(
     )
 }
 
-fn check_real(var: &quadload_model_description::Variable, value: f64) -> Result<(), String> {
+fn check_real(var: &quadload_model_description::Variable, value: f64) -> Result<(), CallError> {
     if !value.is_finite() {
-        return Err(format!("{} = {value} is not a finite number", var.name));
+        return Err(format!("{} = {value} is not a finite number", var.name).into());
     }
     if let Some(min) = var.min {
         if value < min {
-            return Err(format!("{} = {value} is below its minimum {min}", var.name));
+            return Err(format!("{} = {value} is below its minimum {min}", var.name).into());
         }
     }
     if let Some(max) = var.max {
         if value > max {
-            return Err(format!("{} = {value} is above its maximum {max}", var.name));
+            return Err(format!("{} = {value} is above its maximum {max}", var.name).into());
         }
     }
     Ok(())
@@ -459,7 +465,7 @@ pub unsafe fn set_real<M: Model>(
         v,
         |inst, var, x| {
             check_real(var, x)?;
-            inst.model.set_real(var.value_reference, x)
+            Ok(inst.model.set_real(var.value_reference, x)?)
         },
     )
 }
@@ -485,9 +491,10 @@ pub unsafe fn set_integer<M: Model>(
                     var.name,
                     bound(var.min),
                     bound(var.max)
-                ));
+                )
+                .into());
             }
-            inst.model.set_integer(var.value_reference, x)
+            Ok(inst.model.set_integer(var.value_reference, x)?)
         },
     )
 }
@@ -505,7 +512,11 @@ pub unsafe fn set_boolean<M: Model>(
         vr,
         n,
         v,
-        |inst, var, x| inst.model.set_boolean(var.value_reference, x != FMI2_FALSE),
+        |inst, var, x| {
+            Ok(inst
+                .model
+                .set_boolean(var.value_reference, x != FMI2_FALSE)?)
+        },
     )
 }
 
@@ -524,7 +535,7 @@ pub unsafe fn set_string<M: Model>(
         v,
         |inst, var, p| {
             let s = c_str(p).ok_or_else(|| format!("{}: the string is NULL", var.name))?;
-            inst.model.set_string(var.value_reference, &s)
+            Ok(inst.model.set_string(var.value_reference, &s)?)
         },
     )
 }
@@ -537,7 +548,7 @@ const STATE_PHASES: &[Phase] = &[
     Phase::Terminated,
 ];
 
-unsafe fn saved<'a, M: Model>(s: fmi2FMUstate) -> Result<&'a mut SavedState<M>, String> {
+unsafe fn saved<'a, M: Model>(s: fmi2FMUstate) -> Result<&'a mut SavedState<M>, CallError> {
     let p = s as *mut SavedState<M>;
     match p.as_mut() {
         Some(st) if st.magic == STATE_MAGIC => Ok(st),
@@ -610,10 +621,9 @@ pub unsafe fn serialize_fmu_state<M: Model>(
         let s = saved::<M>(state)?;
         let data = s.to_bytes();
         if data.len() > size {
-            return Err(format!(
-                "buffer of {size} bytes is too small: {} needed",
-                data.len()
-            ));
+            return Err(
+                format!("buffer of {size} bytes is too small: {} needed", data.len()).into(),
+            );
         }
         let out = slice_mut(bytes as *mut u8, data.len(), "serializedState")?;
         out.copy_from_slice(&data);
@@ -643,7 +653,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 }
 
 pub unsafe fn unsupported<M: Model>(c: fmi2Component, function: &str, why: &str) -> fmi2Status {
-    with_instance::<M>(c, function, |_| Err(format!("not supported: {why}")))
+    with_instance::<M>(c, function, |_| Err(format!("not supported: {why}").into()))
 }
 
 pub unsafe fn do_step<M: Model>(
@@ -656,22 +666,18 @@ pub unsafe fn do_step<M: Model>(
         inst.require("fmi2DoStep", &[Phase::StepComplete])?;
         let (t, h) = (current_communication_point, communication_step_size);
         if !(h.is_finite() && h > 0.0) {
-            return Err(format!(
-                "communicationStepSize {h} must be a finite number > 0"
-            ));
+            return Err(format!("communicationStepSize {h} must be a finite number > 0").into());
         }
         if !t.is_finite() || (t - inst.time).abs() > time_tolerance(inst.time, h) {
             return Err(format!(
                 "currentCommunicationPoint {t} does not match the FMU's time {}",
                 inst.time
-            ));
+            )
+            .into());
         }
         if let Some(stop) = inst.stop_time {
             if t + h > stop + time_tolerance(stop, h) {
-                return Err(format!(
-                    "the step to {} goes past the stop time {stop}",
-                    t + h
-                ));
+                return Err(format!("the step to {} goes past the stop time {stop}", t + h).into());
             }
         }
         match inst.model.do_step(t, h, &inst.logger) {
@@ -686,7 +692,7 @@ pub unsafe fn do_step<M: Model>(
             }
             Err(StepError::Error(message)) => {
                 inst.phase = Phase::Error;
-                Err(message)
+                Err(CallError::StepFailed(message))
             }
         }
     })
@@ -706,9 +712,7 @@ pub unsafe fn get_status<M: Model>(
                 *value = fmi2Status::fmi2OK;
                 Ok(fmi2Status::fmi2OK)
             }
-            _ => Err(format!(
-                "status kind {kind} is not provided by fmi2GetStatus"
-            )),
+            _ => Err(format!("status kind {kind} is not provided by fmi2GetStatus").into()),
         }
     })
 }
@@ -727,7 +731,7 @@ pub unsafe fn get_real_status<M: Model>(
                 *value = inst.time;
                 Ok(fmi2Status::fmi2OK)
             }
-            _ => Err(format!("status kind {kind} is not a Real status")),
+            _ => Err(format!("status kind {kind} is not a Real status").into()),
         }
     })
 }
@@ -738,7 +742,7 @@ pub unsafe fn get_integer_status<M: Model>(
     _value: *mut fmi2Integer,
 ) -> fmi2Status {
     with_instance::<M>(c, "fmi2GetIntegerStatus", |_| {
-        Err(format!("status kind {kind} is not an Integer status"))
+        Err(format!("status kind {kind} is not an Integer status").into())
     })
 }
 
@@ -760,7 +764,7 @@ pub unsafe fn get_boolean_status<M: Model>(
                 };
                 Ok(fmi2Status::fmi2OK)
             }
-            _ => Err(format!("status kind {kind} is not a Boolean status")),
+            _ => Err(format!("status kind {kind} is not a Boolean status").into()),
         }
     })
 }
@@ -773,7 +777,8 @@ pub unsafe fn get_string_status<M: Model>(
     with_instance::<M>(c, "fmi2GetStringStatus", |_| {
         Err(format!(
             "status kind {kind}: steps are never asynchronous, so there is no pending status"
-        ))
+        )
+        .into())
     })
 }
 

@@ -4,8 +4,10 @@ use std::ffi::CString;
 
 use quadload_model_description::{ModelInfo, ValueType, Variable};
 
+use crate::error::{CallError, ModelError, StateError};
 use crate::logger::Logger;
 use crate::model::Model;
+use crate::state::Reader;
 
 /// States of the FMI 2.0 co-simulation state machine.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -82,31 +84,32 @@ impl<M: Model> Instance<M> {
     }
 
     /// Logs and returns the error for a call made in a state that does not allow it.
-    pub fn require(&self, function: &str, allowed: &[Phase]) -> Result<(), String> {
+    pub fn require(&self, function: &str, allowed: &[Phase]) -> Result<(), CallError> {
         if allowed.contains(&self.phase) {
             Ok(())
         } else {
             let names: Vec<&str> = allowed.iter().map(|p| p.name()).collect();
-            Err(format!(
-                "{function} is not allowed in state \"{}\" (allowed in: {})",
-                self.phase.name(),
-                names.join(", ")
-            ))
+            Err(CallError::NotAllowedInState {
+                function: function.to_string(),
+                state: self.phase.name(),
+                allowed: names.join(", "),
+            })
         }
     }
 
     /// The variable of `value_type` with reference `vr`, or an error naming both.
-    pub fn variable(value_type: ValueType, vr: u32) -> Result<&'static Variable, String> {
-        M::info().variable(value_type, vr).ok_or_else(|| {
-            format!(
-                "unknown value reference {vr} for type {value_type:?} in {}",
-                M::info().model_identifier
-            )
-        })
+    pub fn variable(value_type: ValueType, vr: u32) -> Result<&'static Variable, CallError> {
+        M::info()
+            .variable(value_type, vr)
+            .ok_or_else(|| CallError::UnknownValueReference {
+                value_type,
+                value_reference: vr,
+                model_identifier: M::info().model_identifier.to_string(),
+            })
     }
 
     /// Checks that `fmi2Set*` may write `var` now.
-    pub fn check_settable(&self, function: &str, var: &Variable) -> Result<(), String> {
+    pub fn check_settable(&self, function: &str, var: &Variable) -> Result<(), CallError> {
         let ok = match self.phase {
             Phase::Instantiated => var.settable_when_instantiated(),
             Phase::InitializationMode => var.settable_in_initialization(),
@@ -116,13 +119,13 @@ impl<M: Model> Instance<M> {
         if ok {
             Ok(())
         } else {
-            Err(format!(
-                "{function}: variable \"{}\" ({:?} {:?}) cannot be set in state \"{}\"",
-                var.name,
-                var.causality,
-                var.variability,
-                self.phase.name()
-            ))
+            Err(CallError::NotSettable {
+                function: function.to_string(),
+                name: var.name.to_string(),
+                causality: var.causality,
+                variability: var.variability,
+                state: self.phase.name(),
+            })
         }
     }
 
@@ -165,20 +168,17 @@ impl<M: Model> SavedState<M> {
         out
     }
 
-    pub fn from_bytes(bytes: &[u8], template: &M) -> Result<Self, String> {
+    pub fn from_bytes(bytes: &[u8], template: &M) -> Result<Self, ModelError> {
         let guid = M::info().guid.as_bytes();
         let mut r = Reader::new(bytes);
         if r.take(8)? != SERIAL_HEADER {
-            return Err("not a serialized quadload FMU state".into());
+            return Err(StateError::NotAState.into());
         }
         let n = r.u32()? as usize;
         if r.take(n)? != guid {
-            return Err(format!(
-                "the serialized state belongs to another FMU (GUID differs from {})",
-                M::info().guid
-            ));
+            return Err(StateError::OtherFmu(M::info().guid.to_string()).into());
         }
-        let phase = Phase::from_byte(r.u8()?).ok_or("serialized state has an unknown phase")?;
+        let phase = Phase::from_byte(r.u8()?).ok_or(StateError::UnknownPhase)?;
         let time = r.f64()?;
         let start_time = r.f64()?;
         let stop = r.f64()?;
@@ -192,49 +192,5 @@ impl<M: Model> SavedState<M> {
             start_time,
             stop_time: (!stop.is_nan()).then_some(stop),
         })
-    }
-}
-
-/// Little-endian reader over serialized bytes, for the models' own `deserialize` too.
-pub struct Reader<'a> {
-    bytes: &'a [u8],
-}
-
-impl<'a> Reader<'a> {
-    pub fn new(bytes: &'a [u8]) -> Self {
-        Self { bytes }
-    }
-
-    pub fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
-        if self.bytes.len() < n {
-            return Err("serialized FMU state is truncated".into());
-        }
-        let (head, tail) = self.bytes.split_at(n);
-        self.bytes = tail;
-        Ok(head)
-    }
-
-    pub fn u8(&mut self) -> Result<u8, String> {
-        Ok(self.take(1)?[0])
-    }
-
-    pub fn u32(&mut self) -> Result<u32, String> {
-        let b = self.take(4)?;
-        Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-    }
-
-    pub fn f64(&mut self) -> Result<f64, String> {
-        let b = self.take(8)?;
-        let mut a = [0u8; 8];
-        a.copy_from_slice(b);
-        Ok(f64::from_le_bytes(a))
-    }
-
-    pub fn rest(&mut self) -> &'a [u8] {
-        std::mem::take(&mut self.bytes)
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.bytes.is_empty()
     }
 }

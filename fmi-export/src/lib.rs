@@ -9,17 +9,23 @@
 //! value references and of when a variable may be set (from the model description), finite
 //! and `min`/`max` checks of Real values, communication-point checks, FMU-state copies and
 //! serialization, the host's logger, and `catch_unwind` around every call.
+//!
+//! Errors are typed ([`error`]): a model returns [`ModelError`], the layer's own checks
+//! [`CallError`]; their messages are what the host's logger receives.
 
 pub mod api;
+pub mod error;
 pub mod ffi;
 pub mod instance;
 pub mod logger;
 pub mod model;
+pub mod state;
 pub mod uri;
 
-pub use instance::Reader;
+pub use error::{CallError, LogCategoryError, ModelError, StateError, UriError};
 pub use logger::Logger;
 pub use model::{Environment, Model, StepError};
+pub use state::{Reader, StateFields, StateWriter};
 
 /// The number of FMI 2.0 Co-Simulation functions [`export_fmi2_cs!`] exports.
 pub const FMI2_CS_FUNCTION_COUNT: usize = 34;

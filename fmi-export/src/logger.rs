@@ -4,6 +4,8 @@ use std::ffi::CString;
 
 use crate::ffi::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
 
+use crate::error::LogCategoryError;
+
 /// Categories the FMUs declare in their `LogCategories`.
 pub const CATEGORY_EVENTS: &str = "logEvents";
 pub const CATEGORY_WARNING: &str = "logStatusWarning";
@@ -92,7 +94,11 @@ impl Logger {
     }
 
     /// `fmi2SetDebugLogging`: an empty list sets every category.
-    pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Result<(), String> {
+    pub fn set_debug_logging(
+        &mut self,
+        on: bool,
+        categories: &[String],
+    ) -> Result<(), LogCategoryError> {
         if categories.is_empty() {
             self.enabled.iter_mut().for_each(|(_, e)| *e = on);
             return Ok(());
@@ -102,10 +108,10 @@ impl Logger {
                 Some((_, e)) => *e = on,
                 None => {
                     let known: Vec<&str> = self.enabled.iter().map(|(n, _)| n.as_str()).collect();
-                    return Err(format!(
-                        "unknown log category \"{c}\"; known: {}",
-                        known.join(", ")
-                    ));
+                    return Err(LogCategoryError {
+                        category: c.clone(),
+                        known: known.join(", "),
+                    });
                 }
             }
         }

@@ -2,8 +2,9 @@
 
 use std::path::PathBuf;
 
-use quadload_model_description::ModelInfo;
+use quadload_model_description::{ModelInfo, UnknownValueReference, ValueType};
 
+use crate::error::ModelError;
 use crate::logger::Logger;
 
 /// What the host gave `fmi2Instantiate`, copied.
@@ -23,6 +24,13 @@ pub enum StepError {
     Error(String),
 }
 
+fn unknown(value_type: ValueType, value_reference: u32) -> ModelError {
+    ModelError::UnknownVariable(UnknownValueReference {
+        value_type,
+        value_reference,
+    })
+}
+
 /// The model behind one FMU. The export layer has already checked, against the model
 /// description, that each value reference exists, has the right type and may be set in
 /// the current state, and that Real values are finite and within `min`/`max`; the model
@@ -32,28 +40,28 @@ pub trait Model: Sized + Clone + 'static {
     fn info() -> &'static ModelInfo;
 
     /// A new instance with start values.
-    fn instantiate(env: &Environment, log: &Logger) -> Result<Self, String>;
+    fn instantiate(env: &Environment, log: &Logger) -> Result<Self, ModelError>;
 
-    fn get_real(&mut self, vr: u32) -> Result<f64, String>;
-    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String>;
+    fn get_real(&mut self, vr: u32) -> Result<f64, ModelError>;
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), ModelError>;
 
-    fn get_integer(&mut self, vr: u32) -> Result<i32, String> {
-        Err(format!("no Integer variable with value reference {vr}"))
+    fn get_integer(&mut self, vr: u32) -> Result<i32, ModelError> {
+        Err(unknown(ValueType::Integer, vr))
     }
-    fn set_integer(&mut self, vr: u32, _value: i32) -> Result<(), String> {
-        Err(format!("no Integer variable with value reference {vr}"))
+    fn set_integer(&mut self, vr: u32, _value: i32) -> Result<(), ModelError> {
+        Err(unknown(ValueType::Integer, vr))
     }
-    fn get_boolean(&mut self, vr: u32) -> Result<bool, String> {
-        Err(format!("no Boolean variable with value reference {vr}"))
+    fn get_boolean(&mut self, vr: u32) -> Result<bool, ModelError> {
+        Err(unknown(ValueType::Boolean, vr))
     }
-    fn set_boolean(&mut self, vr: u32, _value: bool) -> Result<(), String> {
-        Err(format!("no Boolean variable with value reference {vr}"))
+    fn set_boolean(&mut self, vr: u32, _value: bool) -> Result<(), ModelError> {
+        Err(unknown(ValueType::Boolean, vr))
     }
-    fn get_string(&mut self, vr: u32) -> Result<String, String> {
-        Err(format!("no String variable with value reference {vr}"))
+    fn get_string(&mut self, vr: u32) -> Result<String, ModelError> {
+        Err(unknown(ValueType::String, vr))
     }
-    fn set_string(&mut self, vr: u32, _value: &str) -> Result<(), String> {
-        Err(format!("no String variable with value reference {vr}"))
+    fn set_string(&mut self, vr: u32, _value: &str) -> Result<(), ModelError> {
+        Err(unknown(ValueType::String, vr))
     }
 
     /// `fmi2SetupExperiment`: the tolerance is `None` when the host defined none.
@@ -61,19 +69,21 @@ pub trait Model: Sized + Clone + 'static {
         &mut self,
         _tolerance: Option<f64>,
         _start_time: f64,
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         Ok(())
     }
 
     /// `fmi2ExitInitializationMode`: check the parameters together and compute the outputs.
-    fn exit_initialization(&mut self, log: &Logger) -> Result<(), String>;
+    fn exit_initialization(&mut self, log: &Logger) -> Result<(), ModelError>;
 
     /// Advance from `t` by `h > 0` with the current inputs held.
     fn do_step(&mut self, t: f64, h: f64, log: &Logger) -> Result<(), StepError>;
 
-    /// Appends the complete instance state (for FMU-state serialization).
+    /// Appends the complete instance state (for FMU-state serialization); a model lists
+    /// its fields once, over [`StateFields`](crate::StateFields), for this and
+    /// [`Model::deserialize`].
     fn serialize(&self, out: &mut Vec<u8>);
 
     /// Restores what [`Model::serialize`] wrote.
-    fn deserialize(&mut self, bytes: &[u8]) -> Result<(), String>;
+    fn deserialize(&mut self, bytes: &[u8]) -> Result<(), ModelError>;
 }

@@ -2,21 +2,23 @@
 
 use std::path::PathBuf;
 
+use crate::error::UriError;
+
 /// The local path of a `file:` URI as hosts send it: `file:///a/b`, `file:/a/b`,
 /// `file:////a/b` or `file://localhost/a/b`, with percent-escapes decoded. A plain absolute
 /// path is accepted as it is.
-pub fn file_uri_to_path(uri: &str) -> Result<PathBuf, String> {
+pub fn file_uri_to_path(uri: &str) -> Result<PathBuf, UriError> {
     let rest = if let Some(r) = uri.strip_prefix("file:") {
         r
     } else if uri.starts_with('/') {
         return Ok(PathBuf::from(uri));
     } else {
-        return Err(format!("resource location \"{uri}\" is not a file: URI"));
+        return Err(UriError::NotFileUri(uri.to_string()));
     };
     let rest = rest.strip_prefix("//localhost").unwrap_or(rest);
     let trimmed = rest.trim_start_matches('/');
     if trimmed.len() == rest.len() {
-        return Err(format!("resource location \"{uri}\" has no absolute path"));
+        return Err(UriError::NoAbsolutePath(uri.to_string()));
     }
     let path = format!("/{trimmed}");
     let bytes = path.as_bytes();
@@ -28,7 +30,7 @@ pub fn file_uri_to_path(uri: &str) -> Result<PathBuf, String> {
                 .get(i + 1..i + 3)
                 .and_then(|h| std::str::from_utf8(h).ok())
                 .and_then(|h| u8::from_str_radix(h, 16).ok())
-                .ok_or_else(|| format!("resource location \"{uri}\" has a bad percent-escape"))?;
+                .ok_or_else(|| UriError::BadPercentEscape(uri.to_string()))?;
             decoded.push(hex);
             i += 3;
         } else {
@@ -36,8 +38,7 @@ pub fn file_uri_to_path(uri: &str) -> Result<PathBuf, String> {
             i += 1;
         }
     }
-    let s = String::from_utf8(decoded)
-        .map_err(|_| format!("resource location \"{uri}\" is not UTF-8"))?;
+    let s = String::from_utf8(decoded).map_err(|_| UriError::NotUtf8(uri.to_string()))?;
     Ok(PathBuf::from(s))
 }
 

@@ -1,31 +1,29 @@
 //! Mapping between the FMI variables of `QuadLoadPlant.xml` and the hybrid plant.
+//!
+//! What must hold: every `fmi2Get*`/`fmi2Set*` goes through the generated variable enums
+//! (`RealVariable`, `BooleanVariable`, ...) with an exhaustive `match` and no catch-all, so a
+//! variable added to the XML and not handled here is a compile error; start values come from
+//! the generated `START`; the FMU state's fields are listed once, in
+//! [`PlantModel::state_fields`], for writing and reading.
 
-use quadload_fmi_export::{Environment, Logger, Model, Reader, StepError};
-use quadload_model_description::ModelInfo;
+use quadload_fmi_export::{
+    Environment, Logger, Model, ModelError, Reader, StateError, StateFields, StateWriter, StepError,
+};
+use quadload_model_description::{ModelInfo, ValueType};
 use quadload_physics::hybrid::{Mode, Snapshot};
 use quadload_physics::integrator::Settings;
 use quadload_physics::slack::{self, FreeState};
-use quadload_physics::taut;
+use quadload_physics::taut::{self, idx};
 use quadload_physics::{HybridPlant, Input, Link, Params, State};
 
-use crate::model_description::{vr, MODEL};
+use crate::model_description::{
+    BooleanVariable, IntegerVariable, RealVariable, StringVariable, MODEL, START,
+};
 
-/// Value references of the eight states, in state order.
-const STATE_VRS: [u32; 8] = [
-    vr::Y_L,
-    vr::Z_L,
-    vr::PHI_L,
-    vr::PHI_Q,
-    vr::DY_L,
-    vr::DZ_L,
-    vr::DPHI_L,
-    vr::DPHI_Q,
-];
-
-fn start_real(name: &str) -> f64 {
-    match MODEL.variable_by_name(name).map(|v| &v.start) {
-        Some(quadload_model_description::Start::Real(x)) => *x,
-        _ => 0.0,
+fn not_settable(value_type: ValueType, value_reference: u32) -> ModelError {
+    ModelError::NotSettable {
+        value_type,
+        value_reference,
     }
 }
 
@@ -45,25 +43,34 @@ pub struct PlantModel {
 impl PlantModel {
     /// A plant with the start values of the model description.
     pub fn with_start_values() -> Self {
-        let mut x0 = State::zeros();
-        for (i, name) in taut::STATE_NAMES.iter().enumerate() {
-            x0[i] = start_real(name);
-        }
         Self {
             params: Params {
-                m_q: start_real("m_Q"),
-                m_l: start_real("m_L"),
-                l: start_real("l"),
-                j_q: start_real("J_Q"),
-                l_q: start_real("l_Q"),
-                g: start_real("g"),
-                link: Link::Cable,
+                m_q: START.m_Q,
+                m_l: START.m_L,
+                l: START.l,
+                j_q: START.J_Q,
+                l_q: START.l_Q,
+                g: START.g,
+                link: if START.rigid_rod {
+                    Link::RigidRod
+                } else {
+                    Link::Cable
+                },
             },
-            rtol_parameter: start_real("rtol"),
+            rtol_parameter: START.rtol,
             experiment_tolerance: None,
             start_time: 0.0,
-            x0,
-            u: Input::new(start_real("F1"), start_real("F2")),
+            x0: State::from([
+                START.y_L,
+                START.z_L,
+                START.phi_L,
+                START.phi_Q,
+                START.dy_L,
+                START.dz_L,
+                START.dphi_L,
+                START.dphi_Q,
+            ]),
+            u: Input::new(START.F1, START.F2),
             plant: None,
         }
     }
@@ -108,19 +115,73 @@ impl PlantModel {
     }
 }
 
-fn put_f64s(out: &mut Vec<u8>, values: &[f64]) {
-    for v in values {
-        out.extend_from_slice(&v.to_le_bytes());
+impl PlantModel {
+    /// The FMU state's layout, listed once for writing and reading: the parameters, the
+    /// experiment, the initial state and inputs, then the integrator's `snapshot` when the
+    /// plant is initialized (after a mode byte: 0 none, 1 taut, 2 slack).
+    fn state_fields(
+        &mut self,
+        snapshot: &mut Option<Snapshot>,
+        fields: &mut impl StateFields,
+    ) -> Result<(), StateError> {
+        let p = &mut self.params;
+        for value in [
+            &mut p.m_q,
+            &mut p.m_l,
+            &mut p.l,
+            &mut p.j_q,
+            &mut p.l_q,
+            &mut p.g,
+            &mut self.rtol_parameter,
+            &mut self.start_time,
+        ] {
+            fields.f64(value)?;
+        }
+        let mut rigid_rod = p.link == Link::RigidRod;
+        fields.bool(&mut rigid_rod)?;
+        p.link = if rigid_rod {
+            Link::RigidRod
+        } else {
+            Link::Cable
+        };
+        fields.optional_f64(&mut self.experiment_tolerance)?;
+        fields.f64s(self.x0.as_mut_slice())?;
+        fields.f64s(self.u.as_mut_slice())?;
+        let mut mode_byte = match snapshot {
+            None => 0,
+            Some(s) if s.mode == Mode::Taut => 1,
+            Some(_) => 2,
+        };
+        fields.u8(&mut mode_byte)?;
+        let mode = match mode_byte {
+            0 => None,
+            1 => Some(Mode::Taut),
+            2 => Some(Mode::Slack),
+            other => {
+                return Err(StateError::Invalid(format!(
+                    "serialized plant has unknown mode {other}"
+                )))
+            }
+        };
+        let Some(mode) = mode else {
+            *snapshot = None;
+            return Ok(());
+        };
+        let s = snapshot.get_or_insert(Snapshot {
+            mode,
+            taut: State::zeros(),
+            free: FreeState::zeros(),
+            time: 0.0,
+            taut_step: None,
+            free_step: None,
+        });
+        s.mode = mode;
+        fields.f64s(s.taut.as_mut_slice())?;
+        fields.f64s(s.free.as_mut_slice())?;
+        fields.f64(&mut s.time)?;
+        fields.optional_f64(&mut s.taut_step)?;
+        fields.optional_f64(&mut s.free_step)
     }
-}
-
-fn put_opt(out: &mut Vec<u8>, v: Option<f64>) {
-    out.extend_from_slice(&v.unwrap_or(f64::NAN).to_le_bytes());
-}
-
-fn get_opt(r: &mut Reader) -> Result<Option<f64>, String> {
-    let v = r.f64()?;
-    Ok((!v.is_nan()).then_some(v))
 }
 
 impl Model for PlantModel {
@@ -128,92 +189,129 @@ impl Model for PlantModel {
         &MODEL
     }
 
-    fn instantiate(_env: &Environment, _log: &Logger) -> Result<Self, String> {
+    fn instantiate(_env: &Environment, _log: &Logger) -> Result<Self, ModelError> {
         Ok(Self::with_start_values())
     }
 
-    fn get_real(&mut self, r: u32) -> Result<f64, String> {
-        if let Some(i) = STATE_VRS.iter().position(|&s| s == r) {
-            return Ok(self.state()[i]);
-        }
-        let s = self.free_state();
-        Ok(match r {
-            vr::Y_Q => s[slack::fidx::Y_Q],
-            vr::Z_Q => s[slack::fidx::Z_Q],
-            vr::DY_Q => s[slack::fidx::DY_Q],
-            vr::DZ_Q => s[slack::fidx::DZ_Q],
-            vr::T => self.tension(),
-            vr::F1 => self.u[0],
-            vr::F2 => self.u[1],
-            vr::M_Q => self.params.m_q,
-            vr::M_L => self.params.m_l,
-            vr::L => self.params.l,
-            vr::J_Q => self.params.j_q,
-            vr::L_Q => self.params.l_q,
-            vr::G => self.params.g,
-            vr::RTOL => self.rtol_parameter,
-            _ => return Err(format!("no Real variable with value reference {r}")),
+    fn get_real(&mut self, vr: u32) -> Result<f64, ModelError> {
+        use RealVariable as V;
+        Ok(match V::try_from(vr)? {
+            V::Y_L => self.state()[idx::Y_L],
+            V::Z_L => self.state()[idx::Z_L],
+            V::PHI_L => self.state()[idx::PHI_L],
+            V::PHI_Q => self.state()[idx::PHI_Q],
+            V::DY_L => self.state()[idx::DY_L],
+            V::DZ_L => self.state()[idx::DZ_L],
+            V::DPHI_L => self.state()[idx::DPHI_L],
+            V::DPHI_Q => self.state()[idx::DPHI_Q],
+            V::Y_Q => self.free_state()[slack::fidx::Y_Q],
+            V::Z_Q => self.free_state()[slack::fidx::Z_Q],
+            V::DY_Q => self.free_state()[slack::fidx::DY_Q],
+            V::DZ_Q => self.free_state()[slack::fidx::DZ_Q],
+            V::T => self.tension(),
+            V::F1 => self.u[0],
+            V::F2 => self.u[1],
+            V::M_Q => self.params.m_q,
+            V::M_L => self.params.m_l,
+            V::L => self.params.l,
+            V::J_Q => self.params.j_q,
+            V::L_Q => self.params.l_q,
+            V::G => self.params.g,
+            V::RTOL => self.rtol_parameter,
         })
     }
 
-    fn set_real(&mut self, r: u32, value: f64) -> Result<(), String> {
-        if let Some(i) = STATE_VRS.iter().position(|&s| s == r) {
-            self.x0[i] = value;
-            return Ok(());
-        }
-        let positive = |name: &str| {
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), ModelError> {
+        use RealVariable as V;
+        let variable = V::try_from(vr)?;
+        let positive = || {
             if value > 0.0 {
                 Ok(value)
             } else {
-                Err(format!("{name} = {value} must be > 0"))
+                Err(ModelError::Invalid(format!(
+                    "{} = {value} must be > 0",
+                    variable.name()
+                )))
             }
         };
-        match r {
-            vr::F1 => self.set_input(0, value),
-            vr::F2 => self.set_input(1, value),
-            vr::M_Q => self.params.m_q = positive("m_Q")?,
-            vr::M_L => self.params.m_l = positive("m_L")?,
-            vr::L => self.params.l = positive("l")?,
-            vr::J_Q => self.params.j_q = positive("J_Q")?,
-            vr::L_Q => self.params.l_q = positive("l_Q")?,
-            vr::G => self.params.g = value,
-            vr::RTOL => self.rtol_parameter = value,
-            _ => return Err(format!("variable with value reference {r} cannot be set")),
+        match variable {
+            // The initial state: outputs with initial="exact".
+            V::Y_L => self.x0[idx::Y_L] = value,
+            V::Z_L => self.x0[idx::Z_L] = value,
+            V::PHI_L => self.x0[idx::PHI_L] = value,
+            V::PHI_Q => self.x0[idx::PHI_Q] = value,
+            V::DY_L => self.x0[idx::DY_L] = value,
+            V::DZ_L => self.x0[idx::DZ_L] = value,
+            V::DPHI_L => self.x0[idx::DPHI_L] = value,
+            V::DPHI_Q => self.x0[idx::DPHI_Q] = value,
+            V::F1 => self.set_input(0, value),
+            V::F2 => self.set_input(1, value),
+            V::M_Q => self.params.m_q = positive()?,
+            V::M_L => self.params.m_l = positive()?,
+            V::L => self.params.l = positive()?,
+            V::J_Q => self.params.j_q = positive()?,
+            V::L_Q => self.params.l_q = positive()?,
+            V::G => self.params.g = value,
+            V::RTOL => self.rtol_parameter = value,
+            V::Y_Q | V::Z_Q | V::DY_Q | V::DZ_Q | V::T => {
+                return Err(not_settable(ValueType::Real, vr))
+            }
         }
         Ok(())
     }
 
-    fn get_boolean(&mut self, r: u32) -> Result<bool, String> {
-        match r {
-            vr::CABLE_SLACK => Ok(self.plant.as_ref().is_some_and(|p| p.is_slack())),
-            vr::RIGID_ROD => Ok(self.params.link == Link::RigidRod),
-            _ => Err(format!("no Boolean variable with value reference {r}")),
-        }
+    fn get_integer(&mut self, vr: u32) -> Result<i32, ModelError> {
+        match IntegerVariable::try_from(vr)? {}
     }
 
-    fn set_boolean(&mut self, r: u32, value: bool) -> Result<(), String> {
-        match r {
-            vr::RIGID_ROD => {
+    fn set_integer(&mut self, vr: u32, _value: i32) -> Result<(), ModelError> {
+        match IntegerVariable::try_from(vr)? {}
+    }
+
+    fn get_boolean(&mut self, vr: u32) -> Result<bool, ModelError> {
+        Ok(match BooleanVariable::try_from(vr)? {
+            BooleanVariable::CABLE_SLACK => self.plant.as_ref().is_some_and(|p| p.is_slack()),
+            BooleanVariable::RIGID_ROD => self.params.link == Link::RigidRod,
+        })
+    }
+
+    fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), ModelError> {
+        match BooleanVariable::try_from(vr)? {
+            BooleanVariable::RIGID_ROD => {
                 self.params.link = if value { Link::RigidRod } else { Link::Cable };
                 Ok(())
             }
-            _ => Err(format!(
-                "Boolean variable with value reference {r} cannot be set"
-            )),
+            BooleanVariable::CABLE_SLACK => Err(not_settable(ValueType::Boolean, vr)),
         }
     }
 
-    fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64) -> Result<(), String> {
+    fn get_string(&mut self, vr: u32) -> Result<String, ModelError> {
+        match StringVariable::try_from(vr)? {}
+    }
+
+    fn set_string(&mut self, vr: u32, _value: &str) -> Result<(), ModelError> {
+        match StringVariable::try_from(vr)? {}
+    }
+
+    fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+    ) -> Result<(), ModelError> {
         self.experiment_tolerance = tolerance;
         self.start_time = start_time;
         Ok(())
     }
 
-    fn exit_initialization(&mut self, log: &Logger) -> Result<(), String> {
-        self.params.validate().map_err(|e| e.to_string())?;
+    fn exit_initialization(&mut self, log: &Logger) -> Result<(), ModelError> {
+        self.params
+            .validate()
+            .map_err(|e| ModelError::Invalid(e.to_string()))?;
         let tol = self.tolerance();
         if !(tol.is_finite() && tol > 0.0 && tol < 1.0) {
-            return Err(format!("integrator tolerance {tol} must be in (0, 1)"));
+            return Err(ModelError::Invalid(format!(
+                "integrator tolerance {tol} must be in (0, 1)"
+            )));
         }
         let settings = Settings {
             rtol: tol,
@@ -253,98 +351,30 @@ impl Model for PlantModel {
     }
 
     fn serialize(&self, out: &mut Vec<u8>) {
-        let p = &self.params;
-        put_f64s(
-            out,
-            &[
-                p.m_q,
-                p.m_l,
-                p.l,
-                p.j_q,
-                p.l_q,
-                p.g,
-                self.rtol_parameter,
-                self.start_time,
-            ],
-        );
-        out.push(u8::from(p.link == Link::RigidRod));
-        put_opt(out, self.experiment_tolerance);
-        put_f64s(out, self.x0.as_slice());
-        put_f64s(out, self.u.as_slice());
-        match &self.plant {
-            None => out.push(0),
-            Some(plant) => {
-                let s = plant.snapshot();
-                out.push(if s.mode == Mode::Taut { 1 } else { 2 });
-                put_f64s(out, s.taut.as_slice());
-                put_f64s(out, s.free.as_slice());
-                put_f64s(out, &[s.time]);
-                put_opt(out, s.taut_step);
-                put_opt(out, s.free_step);
-            }
-        }
+        let mut snapshot = self.plant.as_ref().map(HybridPlant::snapshot);
+        // Writing never fails; the copy only lends its fields to the one field list.
+        let _ = self
+            .clone()
+            .state_fields(&mut snapshot, &mut StateWriter::new(out));
     }
 
-    fn deserialize(&mut self, bytes: &[u8]) -> Result<(), String> {
-        let mut r = Reader::new(bytes);
+    fn deserialize(&mut self, bytes: &[u8]) -> Result<(), ModelError> {
+        let mut reader = Reader::new(bytes);
         let mut m = Self::with_start_values();
-        let mut f = || r.f64();
-        m.params.m_q = f()?;
-        m.params.m_l = f()?;
-        m.params.l = f()?;
-        m.params.j_q = f()?;
-        m.params.l_q = f()?;
-        m.params.g = f()?;
-        m.rtol_parameter = f()?;
-        m.start_time = f()?;
-        m.params.link = if r.u8()? == 1 {
-            Link::RigidRod
-        } else {
-            Link::Cable
-        };
-        m.experiment_tolerance = get_opt(&mut r)?;
-        for i in 0..8 {
-            m.x0[i] = r.f64()?;
-        }
-        for i in 0..2 {
-            m.u[i] = r.f64()?;
-        }
-        let mode = match r.u8()? {
-            0 => None,
-            1 => Some(Mode::Taut),
-            2 => Some(Mode::Slack),
-            other => return Err(format!("serialized plant has unknown mode {other}")),
-        };
-        if let Some(mode) = mode {
-            let mut taut_x = State::zeros();
-            for i in 0..8 {
-                taut_x[i] = r.f64()?;
-            }
-            let mut free = FreeState::zeros();
-            for i in 0..10 {
-                free[i] = r.f64()?;
-            }
-            let time = r.f64()?;
-            let taut_step = get_opt(&mut r)?;
-            let free_step = get_opt(&mut r)?;
+        let mut snapshot = None;
+        m.state_fields(&mut snapshot, &mut reader)?;
+        if let Some(snapshot) = snapshot {
             let settings = Settings {
                 rtol: m.tolerance(),
                 atol: m.tolerance(),
                 ..Settings::default()
             };
-            let mut plant = HybridPlant::new(m.params, taut_x, time, settings);
-            plant.restore(&Snapshot {
-                mode,
-                taut: taut_x,
-                free,
-                time,
-                taut_step,
-                free_step,
-            });
+            let mut plant = HybridPlant::new(m.params, snapshot.taut, snapshot.time, settings);
+            plant.restore(&snapshot);
             m.plant = Some(plant);
         }
-        if !r.is_empty() {
-            return Err("serialized plant state has trailing bytes".into());
+        if !reader.is_empty() {
+            return Err(StateError::TrailingBytes("plant").into());
         }
         *self = m;
         Ok(())

@@ -4,9 +4,12 @@
 //! `modelDescription.xml` files next to this crate (`QuadLoadPlant.xml`, ...). They are the
 //! single source of truth:
 //!
-//! - each FMU crate's build script parses its XML with [`parse`] and turns it into Rust
-//!   constants and a variable table with [`codegen::rust_module`], so the value references
-//!   compiled into the library are those of the XML;
+//! - each FMU crate's build script parses its XML with [`parse`] and turns it into Rust with
+//!   [`codegen::rust_module`]: value-reference constants, the variable table `MODEL`, one
+//!   variable enum per type (`RealVariable`, `IntegerVariable`, `BooleanVariable`,
+//!   `StringVariable`, with `TryFrom<u32>`) and the typed start values `START`. The value
+//!   references compiled into the library are those of the XML, and an FMU that matches on the
+//!   enums without a catch-all stops compiling when a variable is added and not handled;
 //! - the packaging command ships the same XML file, byte for byte, and writes the FMU's
 //!   `documentation/index.html` from it.
 //!
@@ -18,6 +21,7 @@ mod parse;
 
 use std::borrow::Cow;
 
+pub use codegen::CodegenError;
 pub use parse::{parse, ParseError};
 
 /// Directory holding the hand-written model descriptions.
@@ -30,6 +34,15 @@ pub enum ValueType {
     Integer,
     Boolean,
     String,
+}
+
+/// A value reference that names no variable of a type: the error of the generated
+/// `TryFrom<u32>` of the variable enums.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("no {value_type:?} variable with value reference {value_reference}")]
+pub struct UnknownValueReference {
+    pub value_type: ValueType,
+    pub value_reference: u32,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -55,3 +55,18 @@ fn generated_code_names_every_value_reference() {
     assert!(code.contains("pub const PHI_L: u32 = 2;"));
     assert!(code.contains("pub const RIGID_ROD: u32 = 14;"));
 }
+
+#[test]
+fn generated_code_has_typed_enums_and_start_values() {
+    let md = parse(&plant_xml()).unwrap();
+    let code =
+        quadload_model_description::codegen::rust_module(&md, "/x/QuadLoadPlant.xml").unwrap();
+    assert!(code.contains("pub enum RealVariable {"));
+    assert!(code.contains("Self::M_Q => 30,"));
+    assert!(code.contains("30 => Ok(Self::M_Q),"));
+    assert!(code.contains("pub enum BooleanVariable {"));
+    // No Integer variable: an empty enum, still matchable exhaustively.
+    assert!(code.contains("pub enum IntegerVariable {\n}"));
+    assert!(code.contains("pub m_Q: f64,"));
+    assert!(code.contains("rigid_rod: false,"));
+}

@@ -1,0 +1,471 @@
+//! The tracker model shared by both FMUs: parameters, the measured state, sampling and
+//! holding of commands, the reference table, and the FMU state.
+//!
+//! What must hold: every variable is reached through the law's roles ([`Law`]), never by a
+//! value reference of either description; the FMU state's fields are listed once, in
+//! `state_fields`, for writing and reading.
+
+use std::marker::PhantomData;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use quadload_control::schedule::{LqrMode, Schedule, TrackerSettings};
+use quadload_fmi_export::uri::file_uri_to_path;
+use quadload_fmi_export::{
+    Environment, Logger, Model, ModelError, Reader, StateError, StateFields, StateWriter, StepError,
+};
+use quadload_model_description::{ModelInfo, ValueType};
+use quadload_physics::{Input, State};
+use quadload_reference::Reference;
+
+use crate::law::{IntegerRole, Law, QpSolver, RealRole, StringRole};
+
+fn not_settable(value_type: ValueType, value_reference: u32) -> ModelError {
+    ModelError::NotSettable {
+        value_type,
+        value_reference,
+    }
+}
+
+/// One controller instance.
+#[derive(Clone)]
+pub struct TrackerModel<L: Law> {
+    law: PhantomData<L>,
+    settings: TrackerSettings,
+    lqr_mode: i32,
+    horizon: i32,
+    phi_q_max: f64,
+    reference: String,
+    resource_dir: Option<PathBuf>,
+    x: State,
+    schedule: Option<Arc<Schedule>>,
+    mpc: Option<QpSolver>,
+    time: f64,
+    start_time: f64,
+    command: Input,
+    last_sample: Option<usize>,
+    error: f64,
+    reference_position: [f64; 2],
+    qp_seconds: f64,
+    qp_iterations: i32,
+    warned_multi_sample: bool,
+    /// Inputs set since the last step (a new measurement at this instant).
+    fresh_inputs: bool,
+    /// The measurement the current command was computed from.
+    computed_with: State,
+}
+
+impl<L: Law> TrackerModel<L> {
+    pub fn with_start_values(resource_dir: Option<PathBuf>) -> Self {
+        let start = L::start();
+        Self {
+            law: PhantomData,
+            settings: start.settings,
+            lqr_mode: start.lqr_mode,
+            horizon: start.horizon,
+            phi_q_max: start.phi_q_max,
+            reference: start.reference.to_string(),
+            resource_dir,
+            x: State::zeros(),
+            schedule: None,
+            mpc: None,
+            time: 0.0,
+            start_time: 0.0,
+            command: Input::zeros(),
+            last_sample: None,
+            error: 0.0,
+            reference_position: [0.0, 0.0],
+            qp_seconds: 0.0,
+            qp_iterations: 0,
+            warned_multi_sample: false,
+            fresh_inputs: false,
+            computed_with: State::zeros(),
+        }
+    }
+
+    fn reference_path(&self) -> Result<PathBuf, ModelError> {
+        if self.reference.is_empty() {
+            return match &self.resource_dir {
+                Some(d) => Ok(d.join("reference.csv")),
+                None => Err(ModelError::Invalid("no reference: set the parameter \"reference\" (path or file: URI), or package the FMU with `quadload fmu --reference FILE`".into())),
+            };
+        }
+        if self.reference.starts_with("file:") {
+            Ok(file_uri_to_path(&self.reference)?)
+        } else {
+            Ok(PathBuf::from(&self.reference))
+        }
+    }
+
+    fn sample_time(&self, s: &Schedule, j: usize) -> f64 {
+        s.t0 + j as f64 * s.settings.dt
+    }
+
+    /// Computes the command of the sample at the current time, if it is a sample instant and
+    /// the command has not yet been computed from the current measurement. A read of the
+    /// outputs (`from_read`) computes only when inputs were set at this instant; otherwise it
+    /// returns the held command.
+    fn sample_if_due(&mut self, from_read: bool) {
+        let Some(s) = self.schedule.clone() else {
+            return;
+        };
+        let t = self.time;
+        let j = s.index(t);
+        let tol = 1e-9 * t.abs().max(1.0) + 1e-6 * s.settings.dt;
+        let at_sample = (t - self.sample_time(&s, j)).abs() <= tol || t < s.t0;
+        if !at_sample
+            || (from_read && !self.fresh_inputs)
+            || (self.last_sample == Some(j) && self.computed_with == self.x)
+        {
+            return;
+        }
+        self.command = match &mut self.mpc {
+            Some(solver) => {
+                let out = solver.mpc.command(&s, j, &self.x);
+                self.qp_seconds = out.solve_seconds;
+                self.qp_iterations = out.iterations as i32;
+                out.u
+            }
+            None => s.lqr(j, &self.x),
+        };
+        self.error = s.error(j, &self.x);
+        let xr = s.x[j.min(s.len() - 1)];
+        self.reference_position = [xr[0], xr[1]];
+        self.last_sample = Some(j);
+        self.computed_with = self.x;
+    }
+
+    fn fallbacks(&self) -> i32 {
+        self.mpc.as_ref().map_or(0, |c| c.mpc.fallbacks as i32)
+    }
+}
+
+/// What `fmi2ExitInitializationMode` recomputes: an FMU state carries it, and
+/// [`TrackerModel::resume`] puts it back after the restored instance is initialized again.
+#[derive(Clone, Default)]
+struct Progress {
+    initialized: bool,
+    time: f64,
+    start_time: f64,
+    command: [f64; 2],
+    error: f64,
+    reference_position: [f64; 2],
+    qp_seconds: f64,
+    qp_iterations: i32,
+    fallbacks: u32,
+    /// `u32::MAX`: no sample yet.
+    last_sample: u32,
+    fresh_inputs: bool,
+    computed_with: State,
+}
+
+impl<L: Law> TrackerModel<L> {
+    fn progress(&self) -> Progress {
+        Progress {
+            initialized: self.schedule.is_some(),
+            time: self.time,
+            start_time: self.start_time,
+            command: [self.command[0], self.command[1]],
+            error: self.error,
+            reference_position: self.reference_position,
+            qp_seconds: self.qp_seconds,
+            qp_iterations: self.qp_iterations,
+            fallbacks: self.fallbacks() as u32,
+            last_sample: self.last_sample.map_or(u32::MAX, |j| j as u32),
+            fresh_inputs: self.fresh_inputs,
+            computed_with: self.computed_with,
+        }
+    }
+
+    fn resume(&mut self, progress: Progress) {
+        self.time = progress.time;
+        self.start_time = progress.start_time;
+        self.command = Input::new(progress.command[0], progress.command[1]);
+        self.error = progress.error;
+        self.reference_position = progress.reference_position;
+        self.qp_seconds = progress.qp_seconds;
+        self.qp_iterations = progress.qp_iterations;
+        self.last_sample =
+            (progress.last_sample != u32::MAX).then_some(progress.last_sample as usize);
+        self.fresh_inputs = progress.fresh_inputs;
+        self.computed_with = progress.computed_with;
+    }
+
+    /// The FMU state's layout, listed once for writing and reading: the parameters, the
+    /// reference and resource folder, the measurement, then the `progress`.
+    fn state_fields(
+        &mut self,
+        progress: &mut Progress,
+        fields: &mut impl StateFields,
+    ) -> Result<(), StateError> {
+        let settings = &mut self.settings;
+        let p = &mut settings.params;
+        let [r_f1, r_f2] = &mut settings.r;
+        for value in [
+            &mut p.m_q,
+            &mut p.m_l,
+            &mut p.l,
+            &mut p.j_q,
+            &mut p.l_q,
+            &mut p.g,
+            &mut settings.dt,
+            &mut settings.f_min,
+            &mut settings.f_max,
+            r_f1,
+            r_f2,
+            &mut self.phi_q_max,
+        ] {
+            fields.f64(value)?;
+        }
+        fields.f64s(&mut settings.q)?;
+        fields.i32(&mut self.lqr_mode)?;
+        fields.i32(&mut self.horizon)?;
+        fields.string(&mut self.reference)?;
+        let mut resource_dir = self
+            .resource_dir
+            .as_ref()
+            .map(|d| d.display().to_string())
+            .unwrap_or_default();
+        fields.string(&mut resource_dir)?;
+        self.resource_dir = (!resource_dir.is_empty()).then(|| PathBuf::from(resource_dir));
+        fields.f64s(self.x.as_mut_slice())?;
+        let Progress {
+            time,
+            start_time,
+            command: [f1, f2],
+            error,
+            reference_position: [y_l_ref, z_l_ref],
+            qp_seconds,
+            ..
+        } = progress;
+        for value in [
+            time, start_time, f1, f2, error, y_l_ref, z_l_ref, qp_seconds,
+        ] {
+            fields.f64(value)?;
+        }
+        fields.i32(&mut progress.qp_iterations)?;
+        fields.u32(&mut progress.fallbacks)?;
+        fields.bool(&mut progress.initialized)?;
+        fields.u32(&mut progress.last_sample)?;
+        fields.bool(&mut self.warned_multi_sample)?;
+        fields.bool(&mut progress.fresh_inputs)?;
+        fields.f64s(progress.computed_with.as_mut_slice())
+    }
+}
+impl<L: Law> Model for TrackerModel<L> {
+    fn info() -> &'static ModelInfo {
+        L::info()
+    }
+
+    fn instantiate(env: &Environment, _log: &Logger) -> Result<Self, ModelError> {
+        Ok(Self::with_start_values(env.resource_dir.clone()))
+    }
+
+    fn get_real(&mut self, vr: u32) -> Result<f64, ModelError> {
+        let role = L::real_role(vr)?;
+        if matches!(
+            role,
+            RealRole::Command(_) | RealRole::TrackingError | RealRole::ReferencePosition(_)
+        ) {
+            self.sample_if_due(true);
+        }
+        let settings = &mut self.settings;
+        Ok(match role {
+            RealRole::Measured(i) => self.x[i],
+            RealRole::StateWeight(i) => settings.q[i],
+            RealRole::InputWeight(i) => settings.r[i],
+            RealRole::Command(i) => self.command[i],
+            RealRole::TrackingError => self.error,
+            RealRole::ReferencePosition(i) => self.reference_position[i],
+            RealRole::QpSolveTime => self.qp_seconds,
+            RealRole::FMin => settings.f_min,
+            RealRole::FMax => settings.f_max,
+            RealRole::SamplePeriod => settings.dt,
+            RealRole::Model(parameter) => *parameter.of(&mut settings.params),
+            RealRole::PhiQMax => self.phi_q_max,
+        })
+    }
+
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), ModelError> {
+        let settings = &mut self.settings;
+        match L::real_role(vr)? {
+            RealRole::Measured(i) => {
+                self.x[i] = value;
+                self.fresh_inputs = true;
+            }
+            RealRole::StateWeight(i) => settings.q[i] = value,
+            RealRole::InputWeight(i) => settings.r[i] = value,
+            RealRole::FMin => settings.f_min = value,
+            RealRole::FMax => settings.f_max = value,
+            RealRole::SamplePeriod => settings.dt = value,
+            RealRole::Model(parameter) => *parameter.of(&mut settings.params) = value,
+            RealRole::PhiQMax => self.phi_q_max = value,
+            RealRole::Command(_)
+            | RealRole::TrackingError
+            | RealRole::ReferencePosition(_)
+            | RealRole::QpSolveTime => return Err(not_settable(ValueType::Real, vr)),
+        }
+        Ok(())
+    }
+
+    fn get_integer(&mut self, vr: u32) -> Result<i32, ModelError> {
+        Ok(match L::integer_role(vr)? {
+            IntegerRole::LqrMode => self.lqr_mode,
+            IntegerRole::Horizon => self.horizon,
+            IntegerRole::QpIterations => {
+                self.sample_if_due(true);
+                self.qp_iterations
+            }
+            IntegerRole::FallbackCount => {
+                self.sample_if_due(true);
+                self.fallbacks()
+            }
+        })
+    }
+
+    fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), ModelError> {
+        match L::integer_role(vr)? {
+            IntegerRole::LqrMode => self.lqr_mode = value,
+            IntegerRole::Horizon => self.horizon = value,
+            IntegerRole::QpIterations | IntegerRole::FallbackCount => {
+                return Err(not_settable(ValueType::Integer, vr))
+            }
+        }
+        Ok(())
+    }
+
+    fn get_boolean(&mut self, vr: u32) -> Result<bool, ModelError> {
+        match L::boolean_role(vr)? {}
+    }
+
+    fn set_boolean(&mut self, vr: u32, _value: bool) -> Result<(), ModelError> {
+        match L::boolean_role(vr)? {}
+    }
+
+    fn get_string(&mut self, vr: u32) -> Result<String, ModelError> {
+        Ok(match L::string_role(vr)? {
+            StringRole::Reference => self.reference.clone(),
+        })
+    }
+
+    fn set_string(&mut self, vr: u32, value: &str) -> Result<(), ModelError> {
+        match L::string_role(vr)? {
+            StringRole::Reference => self.reference = value.to_string(),
+        }
+        Ok(())
+    }
+
+    fn setup_experiment(
+        &mut self,
+        _tolerance: Option<f64>,
+        start_time: f64,
+    ) -> Result<(), ModelError> {
+        self.start_time = start_time;
+        self.time = start_time;
+        Ok(())
+    }
+
+    fn exit_initialization(&mut self, log: &Logger) -> Result<(), ModelError> {
+        self.settings.lqr_mode = match self.lqr_mode {
+            1 => LqrMode::PerPoint,
+            2 => LqrMode::TimeVarying,
+            m => {
+                return Err(ModelError::Invalid(format!(
+                    "lqr_mode = {m}: expected 1 (per point) or 2 (time-varying)"
+                )))
+            }
+        };
+        L::configure(&mut self.settings, self.horizon, self.phi_q_max)?;
+        self.settings.validate().map_err(ModelError::Invalid)?;
+        let path = self.reference_path()?;
+        let reference = Reference::load(&path).map_err(|e| ModelError::Invalid(e.to_string()))?;
+        let schedule =
+            Schedule::new(&reference, self.settings.clone()).map_err(ModelError::Invalid)?;
+        log.event(&format!(
+            "reference {} loaded: {} knots, {:.3} s to {:.3} s; {} samples of {} s",
+            path.display(),
+            reference.times.len(),
+            reference.start_time(),
+            reference.end_time(),
+            schedule.len(),
+            self.settings.dt
+        ));
+        self.schedule = Some(Arc::new(schedule));
+        self.mpc = L::solver(&self.settings);
+        self.time = self.start_time;
+        self.last_sample = None;
+        self.sample_if_due(false);
+        Ok(())
+    }
+
+    fn do_step(&mut self, t: f64, h: f64, log: &Logger) -> Result<(), StepError> {
+        let Some(s) = self.schedule.clone() else {
+            return Err(StepError::Error("the controller is not initialized".into()));
+        };
+        self.time = t;
+        let dt = s.settings.dt;
+        let tol = 1e-9 * t.abs().max(1.0) + 1e-6 * dt;
+        if h < dt - tol {
+            let j = s.index(t);
+            let next = self.sample_time(&s, j + 1).max(s.t0);
+            if t + h > next + tol && t >= s.t0 - tol {
+                return Err(StepError::Error(format!(
+                    "the step from t = {t} to {} crosses the sample instant {next}: use a communication step that divides sample_period = {dt}",
+                    t + h
+                )));
+            }
+        } else {
+            let m = h / dt;
+            if (m - m.round()).abs() > 1e-6 * m.max(1.0) {
+                return Err(StepError::Error(format!(
+                    "communication step {h} is not a whole number of sample periods ({dt} s): the command could not be held exactly"
+                )));
+            }
+            if m.round() > 1.0 && !self.warned_multi_sample {
+                log.warning(&format!(
+                    "communication step {h} spans {} samples: the command is computed once per step from the inputs at its start",
+                    m.round()
+                ));
+                self.warned_multi_sample = true;
+            }
+        }
+        let fallbacks_before = self.fallbacks();
+        self.sample_if_due(false);
+        self.time = t + h;
+        self.fresh_inputs = false;
+        if self.fallbacks() > fallbacks_before {
+            log.event(&format!(
+                "t = {t}: the QP failed; the clipped LQR input was applied"
+            ));
+        }
+        Ok(())
+    }
+
+    fn serialize(&self, out: &mut Vec<u8>) {
+        let mut progress = self.progress();
+        // Writing never fails; the copy only lends its fields to the one field list.
+        let _ = self
+            .clone()
+            .state_fields(&mut progress, &mut StateWriter::new(out));
+    }
+
+    fn deserialize(&mut self, bytes: &[u8]) -> Result<(), ModelError> {
+        let mut reader = Reader::new(bytes);
+        let mut m = Self::with_start_values(None);
+        let mut progress = Progress::default();
+        m.state_fields(&mut progress, &mut reader)?;
+        if !reader.is_empty() {
+            return Err(StateError::TrailingBytes("controller").into());
+        }
+        if progress.initialized {
+            m.exit_initialization(&Logger::silent())?;
+            if let Some(solver) = &mut m.mpc {
+                solver.mpc.fallbacks = progress.fallbacks as u64;
+            }
+        }
+        // After exit_initialization, which computed a sample (and solved a QP) of its own.
+        m.resume(progress);
+        *self = m;
+        Ok(())
+    }
+}

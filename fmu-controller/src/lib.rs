@@ -27,3 +27,38 @@ pub use law::{
     TrackerStart,
 };
 pub use tracker::TrackerModel;
+
+#[cfg(test)]
+mod tests {
+    use quadload_model_description::{ModelInfo, ValueType};
+
+    use crate::{Law, Lqr, MpcLaw};
+
+    /// Every variable of a law's own description has a role, and nothing else does.
+    fn every_variable_has_a_role<L: Law>() {
+        let info: &ModelInfo = L::info();
+        for v in info.variables.iter() {
+            let vr = v.value_reference;
+            let known = match v.value_type {
+                ValueType::Real => L::real_role(vr).is_ok(),
+                ValueType::Integer => L::integer_role(vr).is_ok(),
+                ValueType::Boolean => L::boolean_role(vr).is_ok(),
+                ValueType::String => L::string_role(vr).is_ok(),
+            };
+            assert!(known, "{}: {} has no role", info.model_identifier, v.name);
+        }
+        let unused = 9999;
+        assert!(L::real_role(unused).is_err());
+        assert!(L::integer_role(unused).is_err());
+    }
+
+    #[test]
+    fn each_law_covers_its_own_description() {
+        every_variable_has_a_role::<Lqr>();
+        every_variable_has_a_role::<MpcLaw>();
+        // The MPC's own outputs are not the LQR's.
+        let qp_time = crate::mpc_description::RealVariable::QP_SOLVE_TIME.value_reference();
+        assert!(Lqr::real_role(qp_time).is_err());
+        assert!(MpcLaw::real_role(qp_time).is_ok());
+    }
+}

@@ -13,6 +13,11 @@
 //! - the packaging command ships the same XML file, byte for byte, and writes the FMU's
 //!   `documentation/index.html` from it.
 //!
+//! The generated modules are reachable from the FMU crates' libraries, for other crates that
+//! need a model's variables (an SSP writer's connectors, typed start values):
+//! `quadload_plant::model_description` (fmu-plant) and
+//! `quadload_fmu_controller::{lqr_description, mpc_description}` (fmu-controller).
+//!
 //! The types here ([`Variable`], [`ModelInfo`], ...) are usable both from the generated
 //! `static` tables (borrowed strings) and from descriptions parsed at run time (owned).
 

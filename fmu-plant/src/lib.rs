@@ -44,6 +44,9 @@ mod tests {
     fn typed_start_values_are_the_declared_ones() {
         assert_eq!(RealVariable::M_Q.variable().start, Start::Real(START.m_Q));
         assert_eq!(START.F1, 2.8449);
-        assert!(!START.rigid_rod);
+        assert_eq!(
+            BooleanVariable::RIGID_ROD.variable().start,
+            Start::Boolean(START.rigid_rod)
+        );
     }
 }

@@ -39,7 +39,7 @@ pub struct TrackerModel<L: Law> {
     resource_dir: Option<PathBuf>,
     x: State,
     schedule: Option<Arc<Schedule>>,
-    mpc: Option<QpSolver>,
+    qp_solver: Option<QpSolver>,
     time: f64,
     start_time: f64,
     command: Input,
@@ -68,7 +68,7 @@ impl<L: Law> TrackerModel<L> {
             resource_dir,
             x: State::zeros(),
             schedule: None,
-            mpc: None,
+            qp_solver: None,
             time: 0.0,
             start_time: 0.0,
             command: Input::zeros(),
@@ -119,7 +119,7 @@ impl<L: Law> TrackerModel<L> {
         {
             return;
         }
-        self.command = match &mut self.mpc {
+        self.command = match &mut self.qp_solver {
             Some(solver) => {
                 let out = solver.mpc.command(&s, j, &self.x);
                 self.qp_seconds = out.solve_seconds;
@@ -136,7 +136,9 @@ impl<L: Law> TrackerModel<L> {
     }
 
     fn fallbacks(&self) -> i32 {
-        self.mpc.as_ref().map_or(0, |c| c.mpc.fallbacks as i32)
+        self.qp_solver
+            .as_ref()
+            .map_or(0, |c| c.mpc.fallbacks as i32)
     }
 }
 
@@ -391,7 +393,7 @@ impl<L: Law> Model for TrackerModel<L> {
             self.settings.dt
         ));
         self.schedule = Some(Arc::new(schedule));
-        self.mpc = L::solver(&self.settings);
+        self.qp_solver = L::solver(&self.settings);
         self.time = self.start_time;
         self.last_sample = None;
         self.sample_if_due(false);
@@ -459,7 +461,7 @@ impl<L: Law> Model for TrackerModel<L> {
         }
         if progress.initialized {
             m.exit_initialization(&Logger::silent())?;
-            if let Some(solver) = &mut m.mpc {
+            if let Some(solver) = &mut m.qp_solver {
                 solver.mpc.fallbacks = progress.fallbacks as u64;
             }
         }

@@ -18,9 +18,11 @@ use std::fmt::Write as _;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use quadload_model_description::{files, parse, Causality, ModelInfo, Start, ValueType};
+use quadload_fmu_controller::{lqr_description, mpc_description};
+use quadload_model_description::{Causality, ModelInfo, ValueType};
 use quadload_physics::taut::STATE_NAMES;
 use quadload_physics::{Link, Params};
+use quadload_plant::model_description as plant_description;
 use quadload_reference::Reference;
 use zip::write::SimpleFileOptions;
 
@@ -53,6 +55,59 @@ impl Controller {
         match self {
             Controller::Lqr => package::LQR,
             Controller::Mpc => package::MPC,
+        }
+    }
+
+    /// Its model description's generated table.
+    pub fn model(self) -> &'static ModelInfo {
+        match self {
+            Controller::Lqr => &lqr_description::MODEL,
+            Controller::Mpc => &mpc_description::MODEL,
+        }
+    }
+
+    /// Its declared thrust limits `(F_min, F_max)`.
+    pub fn default_limits(self) -> (f64, f64) {
+        match self {
+            Controller::Lqr => (lqr_description::START.F_min, lqr_description::START.F_max),
+            Controller::Mpc => (mpc_description::START.F_min, mpc_description::START.F_max),
+        }
+    }
+
+    /// Its parameters holding the thrust limits, `(F_min, F_max)`.
+    fn limit_names(self) -> (&'static str, &'static str) {
+        match self {
+            Controller::Lqr => (
+                lqr_description::RealVariable::F_MIN.name(),
+                lqr_description::RealVariable::F_MAX.name(),
+            ),
+            Controller::Mpc => (
+                mpc_description::RealVariable::F_MIN.name(),
+                mpc_description::RealVariable::F_MAX.name(),
+            ),
+        }
+    }
+
+    /// Outputs recorded beyond the connected commands: the reference's load position and
+    /// the tracking error.
+    pub fn recorded(self) -> [&'static str; 3] {
+        match self {
+            Controller::Lqr => {
+                use lqr_description::RealVariable as V;
+                [
+                    V::Y_L_REF.name(),
+                    V::Z_L_REF.name(),
+                    V::TRACKING_ERROR.name(),
+                ]
+            }
+            Controller::Mpc => {
+                use mpc_description::RealVariable as V;
+                [
+                    V::Y_L_REF.name(),
+                    V::Z_L_REF.name(),
+                    V::TRACKING_ERROR.name(),
+                ]
+            }
         }
     }
 
@@ -95,9 +150,14 @@ impl ReferenceTable {
 }
 
 /// Plant outputs recorded beyond the connected state (unconnected output connectors).
-pub const PLANT_RECORDED: [&str; 4] = ["y_Q", "z_Q", "T", "cable_slack"];
-/// Controller outputs recorded beyond the connected commands.
-pub const CONTROLLER_RECORDED: [&str; 3] = ["y_L_ref", "z_L_ref", "tracking_error"];
+pub const PLANT_RECORDED: [&str; 4] = [
+    plant_description::RealVariable::Y_Q.name(),
+    plant_description::RealVariable::Z_Q.name(),
+    plant_description::RealVariable::T.name(),
+    plant_description::BooleanVariable::CABLE_SLACK.name(),
+];
+/// The MPC's solve-time output, recorded on request.
+pub const QP_SOLVE_TIME: &str = mpc_description::RealVariable::QP_SOLVE_TIME.name();
 
 /// A closed loop to package.
 #[derive(Clone, Debug)]
@@ -119,24 +179,6 @@ pub struct ClosedLoop {
 /// Start time of the closed loop's DefaultExperiment, and the time flown past the
 /// reference's end.
 pub const AFTER_REFERENCE: f64 = 2.0;
-
-/// The declared start value of a Real variable.
-fn real_start(md: &ModelInfo, name: &str) -> Result<f64, CliError> {
-    match md.variable_by_name(name).map(|v| &v.start) {
-        Some(Start::Real(x)) => Ok(*x),
-        _ => Err(CliError::ModelDescription {
-            model: md.model_identifier.to_string(),
-            message: format!("no Real start value for {name}"),
-        }),
-    }
-}
-
-fn description(xml: &str) -> Result<ModelInfo, CliError> {
-    parse(xml).map_err(|e| CliError::ModelDescription {
-        model: "a shipped FMU".into(),
-        message: e.to_string(),
-    })
-}
 
 /// One `ssd:Connector`: name, kind, type.
 struct Connector {
@@ -217,18 +259,17 @@ fn binding_xml(set_name: &str, reals: &[(String, f64)], booleans: &[(&str, bool)
 impl ClosedLoop {
     /// The closed loop with the plant's and the controller's own defaults (load mass, thrust
     /// limits, a cable) and nothing extra recorded.
-    pub fn new(controller: Controller, reference: ReferenceTable) -> Result<Self, CliError> {
-        let plant = description(files::PLANT)?;
-        let tracker = description(controller.fmu().xml)?;
-        Ok(Self {
+    pub fn new(controller: Controller, reference: ReferenceTable) -> Self {
+        let (f_min, f_max) = controller.default_limits();
+        Self {
             controller,
             reference,
-            plant_m_l: real_start(&plant, "m_L")?,
-            f_min: real_start(&tracker, "F_min")?,
-            f_max: real_start(&tracker, "F_max")?,
+            plant_m_l: plant_description::START.m_L,
+            f_min,
+            f_max,
             link: Link::Cable,
             extra_outputs: Vec::new(),
-        })
+        }
     }
 
     /// Checks the values a user gave; the message names the option.
@@ -267,32 +308,36 @@ impl ClosedLoop {
 
     /// The text of `SystemStructure.ssd`.
     pub fn system_structure(&self) -> Result<String, CliError> {
-        let plant = description(files::PLANT)?;
-        let tracker = description(self.controller.fmu().xml)?;
-        let measured = names_with(&tracker, Causality::Input);
-        let commands = names_with(&plant, Causality::Input);
+        let plant = &plant_description::MODEL;
+        let tracker = self.controller.model();
+        let measured = names_with(tracker, Causality::Input);
+        let commands = names_with(plant, Causality::Input);
 
         let mut plant_connectors = Vec::new();
         for name in measured.iter().map(String::as_str).chain(PLANT_RECORDED) {
-            plant_connectors.push(connector(&plant, name)?);
+            plant_connectors.push(connector(plant, name)?);
         }
         for name in &commands {
-            plant_connectors.push(connector(&plant, name)?);
+            plant_connectors.push(connector(plant, name)?);
         }
         let mut tracker_connectors = Vec::new();
         for name in measured.iter().chain(&commands) {
-            tracker_connectors.push(connector(&tracker, name)?);
+            tracker_connectors.push(connector(tracker, name)?);
         }
-        for name in CONTROLLER_RECORDED
-            .iter()
-            .copied()
+        for name in self
+            .controller
+            .recorded()
+            .into_iter()
             .chain(self.extra_outputs.iter().map(String::as_str))
         {
-            tracker_connectors.push(connector(&tracker, name)?);
+            tracker_connectors.push(connector(tracker, name)?);
         }
 
         let x0 = &self.reference.reference.states[0];
-        let mut plant_reals = vec![("m_L".to_string(), self.plant_m_l)];
+        let mut plant_reals = vec![(
+            plant_description::RealVariable::M_L.name().to_string(),
+            self.plant_m_l,
+        )];
         // The plant's state outputs that the controller measures start at the reference's
         // first knot.
         for name in &measured {
@@ -305,10 +350,11 @@ impl ClosedLoop {
             plant_reals.push((name.clone(), x0[k]));
         }
         let plant_booleans: &[(&str, bool)] = match self.link {
-            Link::RigidRod => &[("rigid_rod", true)],
+            Link::RigidRod => &[(plant_description::BooleanVariable::RIGID_ROD.name(), true)],
             Link::Cable => &[],
         };
         let tracker_id = &tracker.model_identifier;
+        let (f_min_name, f_max_name) = self.controller.limit_names();
         let start = self.reference.reference.start_time();
         let stop = self.reference.reference.end_time() + AFTER_REFERENCE;
 
@@ -343,8 +389,8 @@ impl ClosedLoop {
         s.push_str(&binding_xml(
             "controller",
             &[
-                ("F_min".to_string(), self.f_min),
-                ("F_max".to_string(), self.f_max),
+                (f_min_name.to_string(), self.f_min),
+                (f_max_name.to_string(), self.f_max),
             ],
             &[],
         ));
@@ -435,7 +481,7 @@ mod tests {
             inputs: vec![Default::default(), Default::default()],
         };
         let table = ReferenceTable::from_reference(reference, &Params::default());
-        ClosedLoop::new(controller, table).unwrap()
+        ClosedLoop::new(controller, table)
     }
 
     #[test]

@@ -30,10 +30,9 @@ use quadload_planner::plan::{plan, PlanOptions, PlanSummary};
 use quadload_planner::scenario::Scenario;
 use serde_json::json;
 
-use crate::closed_loop::{ClosedLoop, Controller, ReferenceTable};
+use crate::closed_loop::{ClosedLoop, Controller, ReferenceTable, QP_SOLVE_TIME};
 use crate::error::CliError;
 use crate::package;
-use crate::ssp_cmd::QP_SOLVE_TIME;
 
 /// The scenarios of the paper, in order.
 pub const SCENARIOS: [&str; 3] = ["window", "inverted_pendulum", "triangles"];
@@ -602,7 +601,7 @@ fn run_scenario(
                     Controller::Mpc => vec![QP_SOLVE_TIME.to_string()],
                     Controller::Lqr => Vec::new(),
                 },
-                ..ClosedLoop::new(controller, table.clone())?
+                ..ClosedLoop::new(controller, table.clone())
             };
             let (run, flight) = fly(&scenario, &closed_loop, &spec, &dirs, lib_dirs)?;
             runs.push(run);

@@ -19,7 +19,7 @@ use std::path::PathBuf;
 
 use quadload_physics::Link;
 
-use crate::closed_loop::{ClosedLoop, Controller, ReferenceTable};
+use crate::closed_loop::{ClosedLoop, Controller, ReferenceTable, QP_SOLVE_TIME};
 use crate::error::CliError;
 use crate::package::library_search_dirs;
 
@@ -57,13 +57,10 @@ pub struct SspArgs {
     pub record_qp_time: bool,
 }
 
-/// The MPC's solve-time output, recorded on request.
-pub const QP_SOLVE_TIME: &str = "qp_solve_time";
-
 /// The closed loop the arguments describe.
 pub fn closed_loop(args: &SspArgs) -> Result<ClosedLoop, CliError> {
     let reference = ReferenceTable::load(&args.reference)?;
-    let mut closed_loop = ClosedLoop::new(args.controller, reference)?;
+    let mut closed_loop = ClosedLoop::new(args.controller, reference);
     if let Some(m) = args.plant_m_l {
         closed_loop.plant_m_l = m;
     }

@@ -4,11 +4,19 @@
 //! `modelDescription.xml` files next to this crate (`QuadLoadPlant.xml`, ...). They are the
 //! single source of truth:
 //!
-//! - each FMU crate's build script parses its XML with [`parse`] and turns it into Rust
-//!   constants and a variable table with [`codegen::rust_module`], so the value references
-//!   compiled into the library are those of the XML;
+//! - each FMU crate's build script parses its XML with [`parse`] and turns it into Rust with
+//!   [`codegen::rust_module`]: value-reference constants, the variable table `MODEL`, one
+//!   variable enum per type (`RealVariable`, `IntegerVariable`, `BooleanVariable`,
+//!   `StringVariable`, with `TryFrom<u32>`) and the typed start values `START`. The value
+//!   references compiled into the library are those of the XML, and an FMU that matches on the
+//!   enums without a catch-all stops compiling when a variable is added and not handled;
 //! - the packaging command ships the same XML file, byte for byte, and writes the FMU's
 //!   `documentation/index.html` from it.
+//!
+//! The generated modules are reachable from the FMU crates' libraries, for other crates that
+//! need a model's variables (an SSP writer's connectors, typed start values):
+//! `quadload_plant::model_description` (fmu-plant) and
+//! `quadload_fmu_controller::{lqr_description, mpc_description}` (fmu-controller).
 //!
 //! The types here ([`Variable`], [`ModelInfo`], ...) are usable both from the generated
 //! `static` tables (borrowed strings) and from descriptions parsed at run time (owned).
@@ -18,6 +26,7 @@ mod parse;
 
 use std::borrow::Cow;
 
+pub use codegen::CodegenError;
 pub use parse::{parse, ParseError};
 
 /// Directory holding the hand-written model descriptions.
@@ -30,6 +39,15 @@ pub enum ValueType {
     Integer,
     Boolean,
     String,
+}
+
+/// A value reference that names no variable of a type: the error of the generated
+/// `TryFrom<u32>` of the variable enums.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("no {value_type:?} variable with value reference {value_reference}")]
+pub struct UnknownValueReference {
+    pub value_type: ValueType,
+    pub value_reference: u32,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

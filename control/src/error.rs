@@ -1,0 +1,37 @@
+//! Why tracker settings or a schedule are refused. Each message names the setting (as the
+//! controller FMUs' variables are named) and what was expected; the FMUs log it as it is.
+
+use quadload_physics::ParamError;
+use thiserror::Error;
+
+use crate::lqr::RiccatiError;
+
+/// A tracker setting out of its range.
+#[derive(Clone, Debug, PartialEq, Error)]
+pub enum SettingsError {
+    #[error(transparent)]
+    Params(#[from] ParamError),
+    #[error("sample_period = {0}: expected a number > 0")]
+    SamplePeriod(f64),
+    #[error("Q weight {state} = {value}: expected a number >= 0")]
+    StateWeight { state: &'static str, value: f64 },
+    #[error("R weight for F{rotor} = {value}: expected a number > 0")]
+    InputWeight { rotor: usize, value: f64 },
+    #[error("F_min = {f_min} and F_max = {f_max}: expected finite numbers with F_min <= F_max")]
+    Limits { f_min: f64, f_max: f64 },
+    #[error("N = 0: expected a horizon of at least 1 sample")]
+    Horizon,
+    #[error("phi_Q_max = {0}: expected a number > 0")]
+    PitchBound(f64),
+}
+
+/// Why the per-sample schedule cannot be built.
+#[derive(Clone, Debug, PartialEq, Error)]
+pub enum ScheduleError {
+    #[error(transparent)]
+    Settings(#[from] SettingsError),
+    #[error("no stabilizing LQR solution at t = {time}")]
+    NoStabilizingGain { time: f64 },
+    #[error(transparent)]
+    Riccati(#[from] RiccatiError),
+}

@@ -1,4 +1,7 @@
 //! Errors of the master: each names the file, variable, call or time concerned.
+//!
+//! Depends only on [`crate::result`] (an FMU call that fails mid-run carries the rows
+//! recorded so far); every other module may return a [`MasterError`].
 
 use std::path::PathBuf;
 
@@ -94,6 +97,21 @@ pub enum MasterError {
         connection: String,
         message: String,
     },
+
+    /// An SSD or SSV document that is not well-formed or does not have the expected shape;
+    /// the system names the file around it.
+    #[error("{0}")]
+    Xml(serde_xml_rs::Error),
+
+    /// An SSV parameter without a Real/Integer/Boolean/String/Enumeration element; the system
+    /// names the binding around it.
+    #[error("parameter \"{name}\" has no Real/Integer/Boolean/String value")]
+    ParameterWithoutValue { name: String },
+
+    /// An SSD connector declared with a type the master cannot exchange (ssc:Binary); the
+    /// system names the component and connector around it.
+    #[error("connector type {type_name} is not supported")]
+    UnsupportedConnectorType { type_name: &'static str },
 
     #[error("cannot write {path}: {source}")]
     Write {

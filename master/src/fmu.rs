@@ -1,103 +1,16 @@
 //! Opening an FMI 2.0 Co-Simulation FMU: archive checks, a tolerant model-description parse,
-//! a digest of the variables with fmpy's defaults, and the binary's exported symbols.
+//! a digest of the variables with fmpy's defaults ([`crate::variable`]), and the binary's
+//! exported symbols. Nothing is instantiated here; [`crate::instance`] does that.
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
 use fmi::fmi2::import::Fmi2Import;
-use fmi::fmi2::schema::{Causality, Initial, ScalarVariableElement, Variability};
+use fmi::fmi2::schema::{Causality, ScalarVariableElement, Variability};
 use fmi::traits::FmiImport;
 
 use crate::error::MasterError;
-
-/// The FMI 2.0 type of a variable.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum VarType {
-    Real,
-    Integer,
-    Boolean,
-    String,
-    /// Set and read through `fmi2SetInteger` / `fmi2GetInteger`.
-    Enumeration,
-}
-
-impl VarType {
-    pub fn name(self) -> &'static str {
-        match self {
-            VarType::Real => "Real",
-            VarType::Integer => "Integer",
-            VarType::Boolean => "Boolean",
-            VarType::String => "String",
-            VarType::Enumeration => "Enumeration",
-        }
-    }
-}
-
-/// One scalar variable, with the defaults of the standard (as fmpy fills them in).
-#[derive(Clone, Debug)]
-pub struct Variable {
-    pub name: String,
-    pub vr: u32,
-    pub ty: VarType,
-    pub causality: Causality,
-    pub variability: Variability,
-    /// `None` only for the independent variable.
-    pub initial: Option<Initial>,
-    /// For a Real state derivative: the 1-based index of its state.
-    pub derivative_of: Option<u32>,
-}
-
-impl Variable {
-    /// fmpy's `settable_in_instantiated`.
-    pub fn settable_in_instantiated(&self) -> bool {
-        self.causality == Causality::Input
-            || (self.variability != Variability::Constant
-                && matches!(self.initial, Some(Initial::Approx) | Some(Initial::Exact)))
-    }
-
-    /// fmpy's `settable_in_initialization_mode`.
-    pub fn settable_in_initialization_mode(&self) -> bool {
-        self.causality == Causality::Input
-            || (self.causality != Causality::Parameter && self.variability == Variability::Tunable)
-            || (self.variability != Variability::Constant
-                && matches!(self.initial, Some(Initial::Exact)))
-    }
-
-    /// Continuous Real inputs are interpolated; everything else from a table is held.
-    pub fn is_continuous_real(&self) -> bool {
-        self.ty == VarType::Real
-            && !matches!(
-                self.variability,
-                Variability::Discrete | Variability::Tunable
-            )
-    }
-}
-
-/// The default `initial` for a causality/variability pair (FMI 2.0 table, as fmpy uses it).
-fn default_initial(
-    name: &str,
-    causality: &Causality,
-    variability: Variability,
-) -> Result<Option<Initial>, String> {
-    use Causality as C;
-    use Variability as V;
-    let exact = Some(Initial::Exact);
-    let calculated = Some(Initial::Calculated);
-    Ok(match (variability, causality) {
-        (V::Constant, C::Output | C::Local) => exact,
-        (V::Fixed | V::Tunable, C::Parameter) => exact,
-        (V::Fixed | V::Tunable, C::CalculatedParameter | C::Local) => calculated,
-        (V::Discrete | V::Continuous, C::Input) => exact,
-        (V::Discrete | V::Continuous, C::Output | C::Local) => calculated,
-        (V::Continuous, C::Independent) => None,
-        _ => {
-            return Err(format!(
-                "variable \"{name}\" has an illegal combination of causality=\"{causality}\" \
-                 and variability=\"{variability}\""
-            ))
-        }
-    })
-}
+use crate::variable::{default_initial, VarType, Variable};
 
 /// An opened FMU: extracted into a temporary folder (removed on drop), description parsed.
 pub struct Fmu {
@@ -236,7 +149,8 @@ impl Fmu {
             let variability = sv.variability.unwrap_or(Variability::Continuous);
             let initial = match &sv.initial {
                 Some(i) => Some(i.clone()),
-                None => default_initial(&sv.name, &sv.causality, variability).map_err(bad)?,
+                None => default_initial(&sv.name, &sv.causality, variability)
+                    .map_err(|e| bad(e.to_string()))?,
             };
             let derivative_of = match &sv.elem {
                 ScalarVariableElement::Real(r) => r.derivative,
@@ -489,51 +403,6 @@ fn remove_element(xml: &str, name: &str) -> String {
     }
     out.push_str(rest);
     out
-}
-
-/// A failed FMI call: its name and the status it returned.
-pub(crate) type CallError = (&'static str, fmi::fmi2::Fmi2Error);
-
-/// Sets one variable of any type.
-pub(crate) fn set_value(
-    inst: &mut fmi::fmi2::instance::InstanceCS,
-    vr: u32,
-    value: &crate::single::Value,
-) -> Result<(), CallError> {
-    use crate::single::Value;
-    use fmi::fmi2::instance::Common;
-    use fmi::fmi2::Fmi2Error;
-    let vr = [vr];
-    match value {
-        Value::Real(x) => inst
-            .set_real(&vr, &[*x])
-            .map(|_| ())
-            .map_err(|e| ("fmi2SetReal", e)),
-        Value::Integer(i) => inst
-            .set_integer(&vr, &[*i])
-            .map(|_| ())
-            .map_err(|e| ("fmi2SetInteger", e)),
-        Value::Boolean(b) => inst
-            .set_boolean(&vr, &[*b as i32])
-            .map(|_| ())
-            .map_err(|e| ("fmi2SetBoolean", e)),
-        Value::String(s) => {
-            let c = std::ffi::CString::new(s.as_str())
-                .map_err(|_| ("fmi2SetString", Fmi2Error::Error))?;
-            inst.set_string(&vr, &[c]).map_err(|e| ("fmi2SetString", e))
-        }
-    }
-}
-
-/// The FMI name of a failure status.
-pub(crate) fn status_name(e: &fmi::fmi2::Fmi2Error) -> String {
-    use fmi::fmi2::Fmi2Error;
-    match e {
-        Fmi2Error::Discard => "fmi2Discard".into(),
-        Fmi2Error::Error => "fmi2Error".into(),
-        Fmi2Error::Fatal => "fmi2Fatal".into(),
-        other => other.to_string(),
-    }
 }
 
 #[cfg(test)]

@@ -8,10 +8,11 @@ use std::path::Path;
 
 use fmi::fmi2::instance::{Common, InstanceCS};
 use fmi::fmi2::schema::{Causality, Variability};
-use fmi::fmi2::Fmi2Error;
 
+use crate::calls::CallError;
 use crate::error::MasterError;
-use crate::fmu::{Fmu, VarType};
+use crate::fmu::Fmu;
+use crate::variable::VarType;
 
 /// `math.isclose(a, b)` with Python's defaults (rel_tol = 1e-9, abs_tol = 0).
 pub fn isclose(a: f64, b: f64) -> bool {
@@ -381,7 +382,7 @@ impl Input {
         inst: &mut InstanceCS,
         time: f64,
         after_event: bool,
-    ) -> Result<(), (&'static str, Fmi2Error)> {
+    ) -> Result<(), CallError> {
         if let Some(g) = &mut self.continuous {
             let p = pick(&self.t, time, false, after_event);
             g.fill(p);

@@ -4,25 +4,45 @@
 //! crate. It runs any conformant FMU (not only this project's) and is meant to give the same
 //! trajectories as fmpy.
 //!
+//! Runs:
 //! - [`single`]: one FMU, as `fmpy.simulate_fmu` runs it (start values, input tables, default
 //!   experiment, recorded outputs); `quadload simulate X.fmu` in the CLI.
-//! - [`fmu`]: opening an FMU with clear errors before anything is instantiated.
-//! - [`input`]: input tables and fmpy's interpolation and input events.
-//! - [`result`]: the recorded rows and their CSV form.
-//! - [`logger`]: FMU log messages on stderr, prefixed with the instance name.
-//!
 //! - [`system`]: systems of FMUs described by SSP 1.0 (`.ssp` / `.ssd`, read by [`ssd`]),
 //!   stepped with a fixed communication step, Jacobi (as fmpy's `simulate_ssp`) or
-//!   Gauss-Seidel; `quadload simulate X.ssp` in the CLI.
+//!   Gauss-Seidel; `quadload simulate X.ssp` in the CLI. A folder: the checked structure, one
+//!   module per check of `System::open` (components, connections, parameters), the run.
+//!
+//! Both run FMUs through one instance layer, `instance` (crate-private): instantiation and its
+//! errors, start values before and after `fmi2EnterInitializationMode`, typed value-reference
+//! buffers, termination, the fatal-error path; over `calls` (crate-private: one typed
+//! `fmi2Set*`, status and function names, a failed call as (name, status)).
+//!
+//! Leaves, each depending on none of the modules above:
+//! - [`variable`]: an FMU's model variables and their types, with the standard's defaults;
+//! - [`value`]: typed values and their conversion from and to text;
+//! - [`result`]: the recorded rows and why a run ended; [`csv`]: their CSV form;
+//! - [`error`]: [`MasterError`], naming the file, variable, call or time;
+//! - [`fmu`]: opening an FMU with clear errors before anything is instantiated;
+//! - [`input`]: input tables and fmpy's interpolation and input events;
+//! - [`logger`]: FMU log messages on stderr, prefixed with the instance name.
+//!
+//! The `use crate::...` graph is acyclic: variable <- result <- error <- {value, fmu, ssd,
+//! csv}; value <- calls <- {input, instance}; fmu <- {input, instance} <- single; instance,
+//! ssd, value <- system.
 
+mod calls;
+pub mod csv;
 pub mod error;
 pub mod fmu;
 pub mod input;
+mod instance;
 pub mod logger;
 pub mod result;
 pub mod single;
 pub mod ssd;
 pub mod system;
+pub mod value;
+pub mod variable;
 
 pub use error::MasterError;
 pub use input::InputTable;

@@ -1,10 +1,7 @@
-//! Recorded trajectories and their CSV form.
+//! Recorded trajectories: rows of the time and the recorded variables, and why the run ended.
+//! Their CSV form is in [`crate::csv`]; this module depends only on [`crate::variable`].
 
-use std::io::Write;
-use std::path::Path;
-
-use crate::error::MasterError;
-use crate::fmu::VarType;
+use crate::variable::VarType;
 
 /// Why a run ended.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -65,45 +62,5 @@ impl SimulationResult {
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
         let j = 1 + self.names.iter().position(|n| n == name)?;
         Some(self.data.chunks_exact(self.width()).map(|r| r[j]).collect())
-    }
-
-    /// The CSV text: a header `time,<names>`, then one line per row; Reals in the shortest
-    /// form that reads back to the same f64, Integers and Booleans (0/1) as integers.
-    pub fn write_csv_to(&self, mut w: impl Write) -> std::io::Result<()> {
-        write!(w, "time")?;
-        for n in &self.names {
-            if n.contains([',', '"', '\n']) {
-                write!(w, ",\"{}\"", n.replace('"', "\"\""))?;
-            } else {
-                write!(w, ",{n}")?;
-            }
-        }
-        writeln!(w)?;
-        for row in self.data.chunks_exact(self.width()) {
-            write!(w, "{:?}", row[0])?;
-            for (v, ty) in row[1..].iter().zip(&self.types) {
-                match ty {
-                    VarType::Real => write!(w, ",{v:?}")?,
-                    _ => write!(w, ",{}", *v as i64)?,
-                }
-            }
-            writeln!(w)?;
-        }
-        Ok(())
-    }
-
-    /// Writes the CSV file (see [`SimulationResult::write_csv_to`]).
-    pub fn write_csv(&self, path: &Path) -> Result<(), MasterError> {
-        let werr = |source| MasterError::Write {
-            path: path.to_path_buf(),
-            source,
-        };
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(werr)?;
-        }
-        let file = std::fs::File::create(path).map_err(werr)?;
-        let mut w = std::io::BufWriter::new(file);
-        self.write_csv_to(&mut w).map_err(werr)?;
-        w.flush().map_err(werr)
     }
 }

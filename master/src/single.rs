@@ -10,18 +10,27 @@
 //! Communication points are `start + k * output_interval`, plus the input events (repeated
 //! time stamps, changes of discrete inputs) when the FMU can handle a variable step size; the
 //! last step is shortened to the stop time if it can, else the run ends at the last full step.
+//!
+//! The calls themselves (instantiation, initialization, typed reads, the fatal-error path) are
+//! those of [`crate::instance`], shared with [`crate::system`].
 
 use std::collections::HashMap;
 use std::path::Path;
 
-use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
-use fmi::fmi2::{Fmi2Error, Fmi2Res};
+use fmi::fmi2::instance::CoSimulation;
+use fmi::fmi2::Fmi2Error;
 
+use crate::calls::{accessor_name, CallError};
 use crate::error::MasterError;
-use crate::fmu::{set_value, status_name, CallError};
-use crate::fmu::{Fmu, VarType, Variable};
+use crate::fmu::Fmu;
 use crate::input::{isclose, Input, InputTable};
+use crate::instance::{Instance, TypedRefs};
 use crate::result::{SimulationResult, StopReason};
+use crate::value::{convert_value, Value};
+use crate::variable::{VarType, Variable};
+
+// Where the `quadload simulate` command finds them; they live with the typed values.
+pub use crate::value::parse_start_value;
 
 /// What to simulate; `None` fields take fmpy's defaults.
 #[derive(Clone, Debug, Default)]
@@ -44,47 +53,6 @@ pub struct SimulateOptions {
     pub debug_logging: bool,
     /// Instance name. Default: the model identifier (as fmpy).
     pub instance_name: Option<String>,
-}
-
-/// Splits `NAME=VALUE` (the value may contain `=`).
-pub fn parse_start_value(s: &str) -> Result<(String, String), MasterError> {
-    match s.split_once('=') {
-        Some((n, v)) if !n.trim().is_empty() => Ok((n.trim().to_string(), v.trim().to_string())),
-        _ => Err(MasterError::BadStartSyntax(s.to_string())),
-    }
-}
-
-/// A start value converted to its variable's type.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Value {
-    Real(f64),
-    Integer(i32),
-    Boolean(bool),
-    String(String),
-}
-
-/// Converts `text` to `var`'s type: Real, Integer (and Enumeration), Boolean (`true`,
-/// `false`, `1`, `0`, any case), String.
-pub fn convert_value(var: &Variable, text: &str) -> Result<Value, MasterError> {
-    let bad = |detail: &str| MasterError::BadValue {
-        name: var.name.clone(),
-        value: text.to_string(),
-        type_name: var.ty.name(),
-        detail: detail.to_string(),
-    };
-    let s = text.trim();
-    Ok(match var.ty {
-        VarType::Real => Value::Real(s.parse().map_err(|_| bad(""))?),
-        VarType::Integer | VarType::Enumeration => {
-            Value::Integer(s.parse().map_err(|_| bad(" (expected a 32-bit integer)"))?)
-        }
-        VarType::Boolean => match s.to_ascii_lowercase().as_str() {
-            "true" | "1" => Value::Boolean(true),
-            "false" | "0" => Value::Boolean(false),
-            _ => return Err(bad(" (expected true, false, 1 or 0)")),
-        },
-        VarType::String => Value::String(text.to_string()),
-    })
 }
 
 /// fmpy's `auto_interval`: a round interval dividing `t` into 500 - 1000 steps.
@@ -117,9 +85,12 @@ pub struct Experiment {
 }
 
 /// Start, stop, communication step and tolerance as fmpy chooses them.
-pub fn resolve_experiment(fmu: &Fmu, o: &SimulateOptions) -> Result<Experiment, MasterError> {
-    let start = o.start_time.or(fmu.default_start).unwrap_or(0.0);
-    let stop = o.stop_time.or(fmu.default_stop).unwrap_or(start + 1.0);
+pub fn resolve_experiment(fmu: &Fmu, options: &SimulateOptions) -> Result<Experiment, MasterError> {
+    let start = options.start_time.or(fmu.default_start).unwrap_or(0.0);
+    let stop = options
+        .stop_time
+        .or(fmu.default_stop)
+        .unwrap_or(start + 1.0);
     if !start.is_finite() || !stop.is_finite() {
         return Err(MasterError::Experiment(format!(
             "start time {start} and stop time {stop} must be finite"
@@ -130,8 +101,8 @@ pub fn resolve_experiment(fmu: &Fmu, o: &SimulateOptions) -> Result<Experiment, 
             "stop time {stop} is before start time {start}"
         )));
     }
-    let tolerance = o.relative_tolerance.or(fmu.default_tolerance);
-    let output_interval = match o.output_interval {
+    let tolerance = options.relative_tolerance.or(fmu.default_tolerance);
+    let output_interval = match options.output_interval {
         Some(h) => h,
         None => match fmu.default_step {
             Some(mut h) if h > 0.0 => {
@@ -288,18 +259,7 @@ impl Prepared {
 
         // The binary must export what this run calls.
         let mut needed = vec!["fmi2Terminate"];
-        let mut need_type = |ty: VarType, set: bool| {
-            needed.push(match (ty, set) {
-                (VarType::Real, false) => "fmi2GetReal",
-                (VarType::Integer | VarType::Enumeration, false) => "fmi2GetInteger",
-                (VarType::Boolean, false) => "fmi2GetBoolean",
-                (VarType::String, false) => "fmi2GetString",
-                (VarType::Real, true) => "fmi2SetReal",
-                (VarType::Integer | VarType::Enumeration, true) => "fmi2SetInteger",
-                (VarType::Boolean, true) => "fmi2SetBoolean",
-                (VarType::String, true) => "fmi2SetString",
-            })
-        };
+        let mut need_type = |ty: VarType, set: bool| needed.push(accessor_name(ty, set));
         for &k in &recorded {
             need_type(fmu.variables[k].ty, false);
         }
@@ -334,57 +294,25 @@ impl Prepared {
             .instance_name
             .clone()
             .unwrap_or_else(|| fmu.model_identifier.clone());
-        let mut inst = fmu
-            .import
-            .instantiate_cs(&name, false, options.debug_logging)
-            .map_err(|e| match e {
-                fmi::Error::LibLoading { source } => MasterError::Binary {
-                    path: fmu.path.clone(),
-                    library: fmu.library.clone(),
-                    message: source.to_string(),
-                },
-                _ => MasterError::Instantiate {
-                    component: name.clone(),
-                    call: "fmi2Instantiate",
-                },
-            })?;
+        let mut instance = Instance::new(fmu, &name, options.debug_logging)?;
         let mut recorder = Recorder::new(fmu, &self.recorded);
         recorder.result.warnings = std::mem::take(&mut self.warnings);
         let mut time = self.experiment.start;
-        let outcome = self.steps(fmu, &mut inst, &mut recorder, &mut time, progress);
-        match outcome {
+        match self.steps(fmu, &mut instance, &mut recorder, &mut time, progress) {
             Ok(reason) => {
                 recorder.result.stop_reason = reason;
-                inst.terminate().map_err(|e| MasterError::Fmi {
-                    component: name.clone(),
-                    call: "fmi2Terminate",
-                    status: status_name(&e),
-                    time,
-                    partial: Some(Box::new(recorder.result.clone())),
-                })?;
+                instance.terminate(time, &recorder.result)?;
                 Ok(recorder.result)
             }
-            Err((call, e)) => {
-                if matches!(e, Fmi2Error::Fatal) {
-                    // After fmi2Fatal no function may be called, not even fmi2FreeInstance.
-                    std::mem::forget(inst);
-                }
-                Err(MasterError::Fmi {
-                    component: name,
-                    call,
-                    status: status_name(&e),
-                    time,
-                    partial: Some(Box::new(recorder.result)),
-                })
-            }
+            Err(failed) => Err(instance.fail(failed, time, recorder.result)),
         }
     }
 
     fn steps(
         &mut self,
         fmu: &Fmu,
-        inst: &mut InstanceCS,
-        rec: &mut Recorder,
+        instance: &mut Instance,
+        recorder: &mut Recorder,
         time: &mut f64,
         progress: &mut dyn FnMut(f64, f64),
     ) -> Result<StopReason, CallError> {
@@ -394,28 +322,18 @@ impl Prepared {
             output_interval,
             tolerance,
         } = self.experiment;
-        inst.setup_experiment(tolerance, start, Some(stop))
-            .map_err(|e| ("fmi2SetupExperiment", e))?;
-        let mut later = Vec::new();
-        for (k, value) in &self.start_values {
-            let v = &fmu.variables[*k];
-            if v.settable_in_instantiated() {
-                set_value(inst, v.vr, value)?;
-            } else {
-                later.push((v, value));
-            }
-        }
-        inst.enter_initialization_mode()
-            .map_err(|e| ("fmi2EnterInitializationMode", e))?;
-        for (v, value) in later {
-            set_value(inst, v.vr, value)?;
-        }
+        instance.enter_initialization(
+            &fmu.variables,
+            tolerance,
+            start,
+            Some(stop),
+            &self.start_values,
+        )?;
         if let Some(input) = &mut self.input {
-            input.apply(inst, start, false)?;
+            input.apply(instance.fmi(), start, false)?;
         }
-        inst.exit_initialization_mode()
-            .map_err(|e| ("fmi2ExitInitializationMode", e))?;
-        rec.sample(inst, start)?;
+        instance.exit_initialization()?;
+        recorder.sample(instance, start)?;
 
         let variable_step = fmu.can_handle_variable_step;
         let mut n_steps: u64 = 0;
@@ -441,23 +359,20 @@ impl Prepared {
             }
             let h = next - *time;
             if let Some(input) = &mut self.input {
-                input.apply(inst, *time, true)?;
+                input.apply(instance.fmi(), *time, true)?;
             }
-            match inst.do_step(*time, h, true) {
-                Ok(Fmi2Res::OK) | Ok(Fmi2Res::Warning) => *time = next,
-                Ok(Fmi2Res::Pending) => {
-                    return Err(("fmi2DoStep (asynchronous)", Fmi2Error::Error))
-                }
-                Err(Fmi2Error::Discard) => {
+            match instance.do_step(*time, h) {
+                Ok(()) => *time = next,
+                Err((_, Fmi2Error::Discard)) => {
                     let last = if fmu.exports("fmi2GetRealStatus") {
-                        inst.last_successful_time().unwrap_or(*time)
+                        instance.fmi().last_successful_time().unwrap_or(*time)
                     } else {
                         *time
                     };
                     // fmpy records a row at the last successful time even when it is
                     // the current one; a repeated row is left out here.
                     if !isclose(last, *time) {
-                        rec.sample(inst, last)?;
+                        recorder.sample(instance, last)?;
                     }
                     *time = last;
                     progress(last, stop);
@@ -465,9 +380,9 @@ impl Prepared {
                         last_successful_time: last,
                     });
                 }
-                Err(e) => return Err(("fmi2DoStep", e)),
+                Err(failed) => return Err(failed),
             }
-            rec.sample(inst, *time)?;
+            recorder.sample(instance, *time)?;
             progress(*time, stop);
             if isclose(*time, next_regular) {
                 n_steps += 1;
@@ -477,35 +392,17 @@ impl Prepared {
     }
 }
 
+/// The recorded variables' value references and the rows read through them.
 struct Recorder {
-    real_vrs: Vec<u32>,
-    int_vrs: Vec<u32>,
-    bool_vrs: Vec<u32>,
-    real: Vec<f64>,
-    int: Vec<i32>,
-    boolean: Vec<i32>,
+    refs: TypedRefs,
     result: SimulationResult,
 }
 
 impl Recorder {
     fn new(fmu: &Fmu, recorded: &[usize]) -> Recorder {
         let vars: Vec<&Variable> = recorded.iter().map(|&k| &fmu.variables[k]).collect();
-        let pick = |tys: &[VarType]| -> Vec<u32> {
-            vars.iter()
-                .filter(|v| tys.contains(&v.ty))
-                .map(|v| v.vr)
-                .collect()
-        };
-        let real_vrs = pick(&[VarType::Real]);
-        let int_vrs = pick(&[VarType::Integer, VarType::Enumeration]);
-        let bool_vrs = pick(&[VarType::Boolean]);
         Recorder {
-            real: vec![0.0; real_vrs.len()],
-            int: vec![0; int_vrs.len()],
-            boolean: vec![0; bool_vrs.len()],
-            real_vrs,
-            int_vrs,
-            bool_vrs,
+            refs: TypedRefs::new(vars.iter().map(|v| (v.vr, v.ty))),
             result: SimulationResult::new(
                 vars.iter().map(|v| v.name.clone()).collect(),
                 vars.iter().map(|v| v.ty).collect(),
@@ -513,24 +410,19 @@ impl Recorder {
         }
     }
 
-    fn sample(&mut self, inst: &mut InstanceCS, time: f64) -> Result<(), CallError> {
-        if !self.real_vrs.is_empty() {
-            inst.get_real(&self.real_vrs, &mut self.real)
-                .map_err(|e| ("fmi2GetReal", e))?;
-        }
-        if !self.int_vrs.is_empty() {
-            inst.get_integer(&self.int_vrs, &mut self.int)
-                .map_err(|e| ("fmi2GetInteger", e))?;
-        }
-        if !self.bool_vrs.is_empty() {
-            inst.get_boolean(&self.bool_vrs, &mut self.boolean)
-                .map_err(|e| ("fmi2GetBoolean", e))?;
-        }
-        let d = &mut self.result.data;
-        d.push(time);
-        d.extend_from_slice(&self.real);
-        d.extend(self.int.iter().map(|&i| i as f64));
-        d.extend(self.boolean.iter().map(|&b| if b != 0 { 1.0 } else { 0.0 }));
+    fn sample(&mut self, instance: &mut Instance, time: f64) -> Result<(), CallError> {
+        self.refs.get(instance)?;
+        let row = &mut self.result.data;
+        row.push(time);
+        row.extend_from_slice(&self.refs.real.values);
+        row.extend(self.refs.integer.values.iter().map(|&i| i as f64));
+        row.extend(
+            self.refs
+                .boolean
+                .values
+                .iter()
+                .map(|&b| if b != 0 { 1.0 } else { 0.0 }),
+        );
         Ok(())
     }
 }

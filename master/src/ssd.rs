@@ -17,7 +17,8 @@
 use serde::de::IgnoredAny;
 use serde::Deserialize;
 
-use crate::fmu::VarType;
+use crate::error::MasterError;
+use crate::variable::VarType;
 
 #[derive(Debug, Deserialize)]
 pub struct SsdDocument {
@@ -133,8 +134,8 @@ pub struct ConnectorElement {
 }
 
 impl ConnectorElement {
-    /// The declared type, if any (`Binary` is reported as an unsupported type name).
-    pub fn declared_type(&self) -> Result<Option<VarType>, &'static str> {
+    /// The declared type, if any (`Binary` is refused as an unsupported type).
+    pub fn declared_type(&self) -> Result<Option<VarType>, MasterError> {
         Ok(if self.real.is_some() {
             Some(VarType::Real)
         } else if self.integer.is_some() {
@@ -146,7 +147,9 @@ impl ConnectorElement {
         } else if self.enumeration.is_some() {
             Some(VarType::Enumeration)
         } else if self.binary.is_some() {
-            return Err("Binary");
+            return Err(MasterError::UnsupportedConnectorType {
+                type_name: "Binary",
+            });
         } else {
             None
         })
@@ -311,22 +314,27 @@ impl ParameterElement {
 }
 
 impl ParameterSetElement {
-    /// The values, or the name of the first parameter without a value element.
-    pub fn values(&self) -> Result<Vec<ParameterValue>, String> {
+    /// The values; the first parameter without a value element is an error naming it.
+    pub fn values(&self) -> Result<Vec<ParameterValue>, MasterError> {
         let mut out = Vec::new();
         for p in self.parameters.iter().flat_map(|p| &p.parameters) {
-            out.push(p.value().ok_or_else(|| p.name.clone())?);
+            out.push(
+                p.value()
+                    .ok_or_else(|| MasterError::ParameterWithoutValue {
+                        name: p.name.clone(),
+                    })?,
+            );
         }
         Ok(out)
     }
 }
 
 /// Parses the text of a `SystemStructure.ssd`.
-pub fn parse_ssd(xml: &str) -> Result<SsdDocument, String> {
-    serde_xml_rs::from_str(xml).map_err(|e| e.to_string())
+pub fn parse_ssd(xml: &str) -> Result<SsdDocument, MasterError> {
+    serde_xml_rs::from_str(xml).map_err(MasterError::Xml)
 }
 
 /// Parses the text of an `.ssv` parameter-values file (root `ssv:ParameterSet`).
-pub fn parse_ssv(xml: &str) -> Result<ParameterSetElement, String> {
-    serde_xml_rs::from_str(xml).map_err(|e| e.to_string())
+pub fn parse_ssv(xml: &str) -> Result<ParameterSetElement, MasterError> {
+    serde_xml_rs::from_str(xml).map_err(MasterError::Xml)
 }

@@ -5,8 +5,6 @@
 
 mod common;
 
-use std::process::Command;
-
 use quadload_master::single::{simulate, SimulateOptions};
 use quadload_master::{InputTable, MasterError, StopReason};
 
@@ -115,60 +113,4 @@ fn error_names_the_call_and_time_and_keeps_the_rows_so_far() {
     assert!(e
         .to_string()
         .contains("counter: fmi2DoStep returned fmi2Error at t = 0.3"));
-}
-
-#[test]
-fn the_cli_module_writes_partial_results_and_forwards_fmu_messages() {
-    let dir = tempfile::tempdir().unwrap();
-    let fmu = common::counter_fmu(dir.path(), true);
-    let out = dir.path().join("out/result.csv");
-    let run = Command::new(common::simulate_exe())
-        .arg(&fmu)
-        .args([
-            "--stop-time",
-            "1",
-            "--step",
-            "0.1",
-            "--start",
-            "error_at=0.35",
-        ])
-        .arg("--output")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(!run.status.success());
-    assert!(
-        stderr.contains("counter: fmi2DoStep returned fmi2Error at t = 0.3"),
-        "{stderr}"
-    );
-    // the FMU's own message, prefixed with the instance name
-    assert!(
-        stderr.contains("[counter] error: step to t = 0.4 goes past error_at"),
-        "{stderr}"
-    );
-    let (header, rows) = common::read_csv(&out);
-    assert_eq!(header, ["time", "x", "n", "label_len"]);
-    assert_eq!(rows.len(), 4);
-
-    // a clean run with debug logging and chosen outputs; not a terminal: no progress bar
-    let run = Command::new(common::simulate_exe())
-        .arg(&fmu)
-        .args(["--debug-logging", "--output-variables", "n,x"])
-        .arg("--output")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(run.status.success(), "{stderr}");
-    assert!(stderr.contains("[counter] info: instantiated"), "{stderr}");
-    assert!(
-        stderr.contains("[counter] info: doStep t=0.9 h=0.1"),
-        "{stderr}"
-    );
-    assert!(!stderr.contains('\r'), "progress bar on a pipe: {stderr}");
-    let (header, rows) = common::read_csv(&out);
-    assert_eq!(header, ["time", "x", "n"]);
-    assert_eq!(rows.len(), 11);
-    assert_eq!(rows[10][2], 10.0);
 }

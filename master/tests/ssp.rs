@@ -102,7 +102,7 @@ fn parses_prefixed_and_default_namespace_documents() {
         .iter()
         .map(|c| (c.name.as_str(), c.kind.as_str(), c.declared_type().unwrap()))
         .collect();
-    use quadload_master::fmu::VarType;
+    use quadload_master::variable::VarType;
     assert_eq!(
         kinds,
         [

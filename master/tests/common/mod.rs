@@ -1,5 +1,6 @@
 //! Test support: the independent C FMU "counter" (tests/data/counter.c, compiled here with
-//! `cc`), FMU archives written on the fly, and the `simulate` example (the CLI module).
+//! `cc`), FMU archives written on the fly. The CLI's tests of `quadload simulate`
+//! (cli/tests/simulate_cli.rs) build the same FMU from the same data.
 #![allow(dead_code)]
 
 use std::io::Write;
@@ -70,34 +71,4 @@ pub fn counter_fmu_with(dir: &Path, file_name: &str, description: &str) -> PathB
 
 pub fn counter_fmu(dir: &Path, variable_step: bool) -> PathBuf {
     counter_fmu_with(dir, "counter.fmu", &counter_description(variable_step))
-}
-
-/// The `simulate` example of this crate (cli/src/simulate_cmd.rs behind clap); cargo builds
-/// examples before it runs the tests.
-pub fn simulate_exe() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    let profile_dir = exe.parent().unwrap().parent().unwrap();
-    let path = profile_dir.join("examples").join("simulate");
-    assert!(
-        path.is_file(),
-        "{} is missing: build it with `cargo build -p quadload-master --example simulate`",
-        path.display()
-    );
-    path
-}
-
-/// Reads a result CSV: header names and rows.
-pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
-        .collect();
-    (header, rows)
 }

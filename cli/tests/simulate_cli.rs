@@ -1,0 +1,212 @@
+//! `quadload simulate` on FMUs this project did not produce (the C "counter", see
+//! tests/common): bad input gives a clear error naming the file or variable before any FMU is
+//! instantiated (checked with debug logging on: the counter then logs "instantiated" as soon
+//! as fmi2Instantiate runs), nothing is written; a failing FMU still gets its rows so far
+//! written and its own messages forwarded.
+
+mod common;
+
+use std::path::Path;
+
+fn cli_fails(fmu: &Path, args: &[&str], expected: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r.csv");
+    let run = common::quadload_simulate()
+        .arg(fmu)
+        .arg("--debug-logging")
+        .args(args)
+        .arg("--output")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success(), "{args:?} succeeded");
+    assert!(
+        stderr.contains(expected),
+        "expected {expected:?} in:\n{stderr}"
+    );
+    assert!(
+        !stderr.contains("instantiated"),
+        "instantiated first:\n{stderr}"
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn missing_corrupt_and_unsupported_fmus() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let missing = d.join("nope.fmu");
+    cli_fails(&missing, &[], "nope.fmu does not exist");
+
+    let corrupt = d.join("corrupt.fmu");
+    std::fs::write(&corrupt, b"this is not a zip archive").unwrap();
+    cli_fails(
+        &corrupt,
+        &[],
+        "corrupt.fmu is not a valid FMU: it is not a readable zip",
+    );
+
+    let empty = d.join("empty.fmu");
+    common::write_zip(&empty, &[("readme.txt", b"hi".to_vec())]);
+    cli_fails(&empty, &[], "has no modelDescription.xml");
+
+    let fmi3 =
+        common::counter_description(true).replace(r#"fmiVersion="2.0""#, r#"fmiVersion="3.0""#);
+    let fmi3 = common::counter_fmu_with(d, "fmi3.fmu", &fmi3);
+    cli_fails(
+        &fmi3,
+        &[],
+        "fmi3.fmu is an FMI 3.0 FMU; only FMI 2.0 is supported",
+    );
+
+    let me = common::counter_description(true).replace("<CoSimulation ", "<ModelExchange ");
+    let me = common::counter_fmu_with(d, "me.fmu", &me);
+    cli_fails(&me, &[], "me.fmu does not support Co-Simulation");
+
+    let broken =
+        common::counter_description(true).replace("<ModelVariables>", "<ModelVariables><Bogus/>");
+    let broken = common::counter_fmu_with(d, "broken.fmu", &broken);
+    cli_fails(
+        &broken,
+        &[],
+        "modelDescription.xml cannot be parsed as FMI 2.0",
+    );
+
+    let no_binary = d.join("nobinary.fmu");
+    common::write_zip(
+        &no_binary,
+        &[(
+            "modelDescription.xml",
+            common::counter_description(true).into_bytes(),
+        )],
+    );
+    cli_fails(&no_binary, &[], "has no binary for this platform");
+}
+
+#[test]
+fn bad_start_and_output_variables() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = common::counter_fmu(dir.path(), true);
+    cli_fails(
+        &fmu,
+        &["--start", "speed=3"],
+        "counter: unknown start value variable \"speed\"",
+    );
+    cli_fails(
+        &fmu,
+        &["--start", "n=3"],
+        "a start value cannot be set for \"n\"",
+    );
+    cli_fails(
+        &fmu,
+        &["--start", "enable=maybe"],
+        "bad value \"maybe\" for Boolean variable \"enable\"",
+    );
+    cli_fails(
+        &fmu,
+        &["--start", "gain=1.5"],
+        "for Integer variable \"gain\"",
+    );
+    cli_fails(&fmu, &["--start", "x"], "expected NAME=VALUE");
+    cli_fails(
+        &fmu,
+        &["--output-variables", "x,y"],
+        "unknown output variable \"y\"",
+    );
+    cli_fails(
+        &fmu,
+        &["--stop-time", "-1"],
+        "stop time -1 is before start time 0",
+    );
+}
+
+#[test]
+fn bad_input_tables() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = common::counter_fmu(dir.path(), true);
+    let write = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let unknown = write("unknown.csv", "time,u,speed,accel\n0,1,2,3\n");
+    cli_fails(
+        &fmu,
+        &["--input", unknown.to_str().unwrap()],
+        "unknown.csv: unknown columns \"speed\", \"accel\"",
+    );
+    let unsorted = write("unsorted.csv", "time,u\n0,1\n0.5,2\n0.4,3\n");
+    cli_fails(
+        &fmu,
+        &["--input", unsorted.to_str().unwrap()],
+        "unsorted.csv: time is not sorted: 0.4 (row 3) comes after 0.5 (row 2)",
+    );
+    let output = write("output.csv", "time,x\n0,1\n");
+    cli_fails(
+        &fmu,
+        &["--input", output.to_str().unwrap()],
+        "column \"x\": the variable is not an input",
+    );
+    cli_fails(
+        &fmu,
+        &["--input", "/nonexistent/in.csv"],
+        "/nonexistent/in.csv: cannot read it",
+    );
+}
+
+#[test]
+fn simulate_writes_partial_results_and_forwards_fmu_messages() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = common::counter_fmu(dir.path(), true);
+    let out = dir.path().join("out/result.csv");
+    let run = common::quadload_simulate()
+        .arg(&fmu)
+        .args([
+            "--stop-time",
+            "1",
+            "--step",
+            "0.1",
+            "--start",
+            "error_at=0.35",
+        ])
+        .arg("--output")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success());
+    assert!(
+        stderr.contains("counter: fmi2DoStep returned fmi2Error at t = 0.3"),
+        "{stderr}"
+    );
+    // the FMU's own message, prefixed with the instance name
+    assert!(
+        stderr.contains("[counter] error: step to t = 0.4 goes past error_at"),
+        "{stderr}"
+    );
+    let (header, rows) = common::read_csv(&out);
+    assert_eq!(header, ["time", "x", "n", "label_len"]);
+    assert_eq!(rows.len(), 4);
+
+    // a clean run with debug logging and chosen outputs; not a terminal: no progress bar
+    let run = common::quadload_simulate()
+        .arg(&fmu)
+        .args(["--debug-logging", "--output-variables", "n,x"])
+        .arg("--output")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    assert!(stderr.contains("[counter] info: instantiated"), "{stderr}");
+    assert!(
+        stderr.contains("[counter] info: doStep t=0.9 h=0.1"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains('\r'), "progress bar on a pipe: {stderr}");
+    let (header, rows) = common::read_csv(&out);
+    assert_eq!(header, ["time", "x", "n"]);
+    assert_eq!(rows.len(), 11);
+    assert_eq!(rows[10][2], 10.0);
+}

@@ -1,0 +1,311 @@
+//! Running a checked system with a fixed communication step, as
+//! `fmpy.ssp.simulation.simulate_ssp` does (see [`crate::system`] for the sequence). Every
+//! FMU call goes through [`crate::instance`]; the loop itself only copies connector values.
+//!
+//! What must hold: the time is accumulated as fmpy accumulates it (`time += h`), every
+//! connector value starts at 0.0, a row holds the step's *start* time, and the timed variant
+//! differs from the plain one only by the clock reads (a const parameter, so the plain loop
+//! has none).
+
+use std::time::{Duration, Instant};
+
+use fmi::fmi2::Fmi2Error;
+
+use crate::calls::CallError;
+use crate::error::MasterError;
+use crate::instance::{Boolean, FmiType, Instance, Integer, Real, ValueRefs};
+use crate::result::{SimulationResult, StopReason};
+use crate::system::options::{Stepping, SystemOptions, Timing};
+use crate::system::structure::{Component, ConnectorKind, System};
+use crate::variable::VarType;
+
+impl System {
+    /// Start, stop and step: the options, else the SSD, else fmpy's defaults (0, 1, stop/100).
+    pub fn experiment(&self, options: &SystemOptions) -> Result<(f64, f64, f64), MasterError> {
+        let start = options.start_time.or(self.default_start).unwrap_or(0.0);
+        let stop = options.stop_time.or(self.default_stop).unwrap_or(1.0);
+        let step = options.step.or(self.default_step).unwrap_or(stop * 1e-2);
+        if !start.is_finite() || !stop.is_finite() || stop < start {
+            return Err(MasterError::Experiment(format!(
+                "start time {start} and stop time {stop} must be finite, stop >= start"
+            )));
+        }
+        if !(step > 0.0 && step.is_finite()) {
+            return Err(MasterError::Experiment(format!(
+                "the step {step} must be positive and finite"
+            )));
+        }
+        Ok((start, stop, step))
+    }
+
+    /// Runs the system (see the module documentation of [`crate::system`]).
+    pub fn simulate(
+        &self,
+        options: &SystemOptions,
+        progress: &mut dyn FnMut(f64, f64),
+    ) -> Result<SimulationResult, MasterError> {
+        self.run::<false>(options, progress).map(|(r, _)| r)
+    }
+
+    /// As [`System::simulate`], also timing the loop and the FMU calls in it.
+    pub fn simulate_timed(
+        &self,
+        options: &SystemOptions,
+    ) -> Result<(SimulationResult, Timing), MasterError> {
+        self.run::<true>(options, &mut |_, _| {})
+    }
+
+    fn run<const TIMED: bool>(
+        &self,
+        options: &SystemOptions,
+        progress: &mut dyn FnMut(f64, f64),
+    ) -> Result<(SimulationResult, Timing), MasterError> {
+        let (start, stop, h) = self.experiment(options)?;
+        crate::logger::install();
+        let mut timing = Timing::default();
+        let names = self.column_names();
+        let mut types = vec![VarType::Real; self.system_connectors.len()];
+        for c in &self.components {
+            types.extend(c.connectors.iter().map(|k| k.ty));
+        }
+        let mut result = SimulationResult::new(names, types);
+        result.warnings = self.warnings.clone();
+        let width = result.width();
+        let expected_rows = ((stop - start) / h).ceil().max(0.0) as usize + 2;
+        result.data.reserve(expected_rows.min(10_000_000) * width);
+
+        // Global connector indices (into `values`).
+        let mut offset = self.system_connectors.len();
+        let mut base = Vec::with_capacity(self.components.len());
+        for c in &self.components {
+            base.push(offset);
+            offset += c.connectors.len();
+        }
+        let mut values = vec![0.0f64; offset];
+        let global = |(ci, ki): (usize, usize)| base[ci] + ki;
+        let links: Vec<(usize, usize)> = self
+            .connections
+            .iter()
+            .map(|c| (global(c.from), global(c.to)))
+            .collect();
+
+        // Instantiate and initialize each component in turn (as fmpy).
+        let t_init = Instant::now();
+        let mut runs: Vec<Run> = Vec::with_capacity(self.components.len());
+        for (ci, comp) in self.components.iter().enumerate() {
+            let instance = Instance::new(&comp.fmu, &comp.name, options.debug_logging)?;
+            let mut run = Run::new(comp, instance, base[ci]);
+            if let Err(failed) = run.initialize(comp, start) {
+                return Err(run.instance.fail(failed, start, result));
+            }
+            runs.push(run);
+        }
+        timing.init_time = t_init.elapsed();
+
+        // Step order and, for Gauss-Seidel, the connections leaving each component.
+        let order: Vec<usize> = match options.stepping {
+            Stepping::Jacobi => (0..runs.len()).collect(),
+            Stepping::GaussSeidel => {
+                let mut order = Vec::new();
+                for c in &self.connections {
+                    for ci in [c.from.0, c.to.0] {
+                        if !order.contains(&ci) {
+                            order.push(ci);
+                        }
+                    }
+                }
+                for ci in 0..runs.len() {
+                    if !order.contains(&ci) {
+                        order.push(ci);
+                    }
+                }
+                order
+            }
+        };
+        let outgoing: Vec<Vec<(usize, usize)>> = (0..runs.len())
+            .map(|ci| {
+                self.connections
+                    .iter()
+                    .zip(&links)
+                    .filter(|(c, _)| c.from.0 == ci)
+                    .map(|(_, l)| *l)
+                    .collect()
+            })
+            .collect();
+        let gauss_seidel = options.stepping == Stepping::GaussSeidel;
+
+        let t_loop = Instant::now();
+        let mut time = start;
+        let mut failure: Option<(usize, CallError)> = None;
+        'steps: while time < stop {
+            for &ci in &order {
+                let run = &mut runs[ci];
+                if let Err(failed) = run.step::<TIMED>(&mut values, time, h, &mut timing.fmu_time) {
+                    failure = Some((ci, failed));
+                    break 'steps;
+                }
+                if gauss_seidel {
+                    for &(a, b) in &outgoing[ci] {
+                        values[b] = values[a];
+                    }
+                }
+            }
+            if !gauss_seidel {
+                for &(a, b) in &links {
+                    values[b] = values[a];
+                }
+            }
+            result.data.push(time);
+            result.data.extend_from_slice(&values);
+            timing.steps += 1;
+            progress(time + h, stop);
+            time += h;
+        }
+        timing.loop_time = t_loop.elapsed();
+
+        if let Some((ci, failed)) = failure {
+            if matches!(failed.1, Fmi2Error::Discard) {
+                result.stop_reason = StopReason::Discarded {
+                    last_successful_time: time,
+                };
+            } else {
+                return Err(runs[ci].instance.fail(failed, time, result));
+            }
+        }
+        for run in &mut runs {
+            run.instance.terminate(time, &result)?;
+        }
+        Ok((result, timing))
+    }
+}
+
+/// One instantiated component with the value references of its input and output connectors.
+struct Run {
+    instance: Instance,
+    real_in: Io<Real>,
+    int_in: Io<Integer>,
+    bool_in: Io<Boolean>,
+    real_out: Io<Real>,
+    int_out: Io<Integer>,
+    bool_out: Io<Boolean>,
+}
+
+/// Value references of one type with the global connector index (into the connector values)
+/// of each.
+struct Io<T: FmiType> {
+    refs: ValueRefs<T>,
+    slots: Vec<usize>,
+}
+
+impl<T: FmiType> Io<T> {
+    fn new(comp: &Component, base: usize, kind: ConnectorKind, types: &[VarType]) -> Io<T> {
+        let mut vrs = Vec::new();
+        let mut slots = Vec::new();
+        for (ki, k) in comp.connectors.iter().enumerate() {
+            if k.kind == kind && types.contains(&k.ty) {
+                vrs.push(comp.fmu.variables[k.variable].vr);
+                slots.push(base + ki);
+            }
+        }
+        Io {
+            refs: ValueRefs::new(vrs),
+            slots,
+        }
+    }
+}
+
+#[inline(always)]
+fn timed<const TIMED: bool, R>(acc: &mut Duration, f: impl FnOnce() -> R) -> R {
+    if TIMED {
+        let t0 = Instant::now();
+        let r = f();
+        *acc += t0.elapsed();
+        r
+    } else {
+        f()
+    }
+}
+
+impl Run {
+    fn new(comp: &Component, instance: Instance, base: usize) -> Run {
+        use ConnectorKind::{Input, Output};
+        let ints = [VarType::Integer, VarType::Enumeration];
+        Run {
+            instance,
+            real_in: Io::new(comp, base, Input, &[VarType::Real]),
+            int_in: Io::new(comp, base, Input, &ints),
+            bool_in: Io::new(comp, base, Input, &[VarType::Boolean]),
+            real_out: Io::new(comp, base, Output, &[VarType::Real]),
+            int_out: Io::new(comp, base, Output, &ints),
+            bool_out: Io::new(comp, base, Output, &[VarType::Boolean]),
+        }
+    }
+
+    /// As fmpy: no tolerance and no stop time in fmi2SetupExperiment; the parameter values
+    /// are the start values.
+    fn initialize(&mut self, comp: &Component, start: f64) -> Result<(), CallError> {
+        self.instance.enter_initialization(
+            &comp.fmu.variables,
+            None,
+            start,
+            None,
+            &comp.parameters,
+        )?;
+        self.instance.exit_initialization()
+    }
+
+    #[inline]
+    fn step<const TIMED: bool>(
+        &mut self,
+        values: &mut [f64],
+        time: f64,
+        h: f64,
+        fmu_time: &mut Duration,
+    ) -> Result<(), CallError> {
+        let instance = &mut self.instance;
+        if !self.real_in.refs.is_empty() {
+            let io = &mut self.real_in;
+            for (b, &s) in io.refs.values.iter_mut().zip(&io.slots) {
+                *b = values[s];
+            }
+            timed::<TIMED, _>(fmu_time, || io.refs.set(instance))?;
+        }
+        if !self.int_in.refs.is_empty() {
+            let io = &mut self.int_in;
+            for (b, &s) in io.refs.values.iter_mut().zip(&io.slots) {
+                *b = values[s] as i32;
+            }
+            timed::<TIMED, _>(fmu_time, || io.refs.set(instance))?;
+        }
+        if !self.bool_in.refs.is_empty() {
+            let io = &mut self.bool_in;
+            for (b, &s) in io.refs.values.iter_mut().zip(&io.slots) {
+                *b = (values[s] != 0.0) as i32;
+            }
+            timed::<TIMED, _>(fmu_time, || io.refs.set(instance))?;
+        }
+        timed::<TIMED, _>(fmu_time, || instance.do_step(time, h))?;
+        if !self.real_out.refs.is_empty() {
+            let io = &mut self.real_out;
+            timed::<TIMED, _>(fmu_time, || io.refs.get(instance))?;
+            for (b, &s) in io.refs.values.iter().zip(&io.slots) {
+                values[s] = *b;
+            }
+        }
+        if !self.int_out.refs.is_empty() {
+            let io = &mut self.int_out;
+            timed::<TIMED, _>(fmu_time, || io.refs.get(instance))?;
+            for (b, &s) in io.refs.values.iter().zip(&io.slots) {
+                values[s] = *b as f64;
+            }
+        }
+        if !self.bool_out.refs.is_empty() {
+            let io = &mut self.bool_out;
+            timed::<TIMED, _>(fmu_time, || io.refs.get(instance))?;
+            for (b, &s) in io.refs.values.iter().zip(&io.slots) {
+                values[s] = if *b != 0 { 1.0 } else { 0.0 };
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,6 +1,6 @@
 //! Opening an FMI 2.0 Co-Simulation FMU: archive checks, a tolerant model-description parse,
 //! a digest of the variables with fmpy's defaults ([`crate::variable`]), and the binary's
-//! exported symbols. Nothing is instantiated here; [`crate::instance`] does that.
+//! exported symbols. Nothing is instantiated here; `instance` does that.
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};

@@ -9,26 +9,28 @@
 //!   experiment, recorded outputs); `quadload simulate X.fmu` in the CLI.
 //! - [`system`]: systems of FMUs described by SSP 1.0 (`.ssp` / `.ssd`, read by [`ssd`]),
 //!   stepped with a fixed communication step, Jacobi (as fmpy's `simulate_ssp`) or
-//!   Gauss-Seidel; `quadload simulate X.ssp` in the CLI. A folder: the checked structure, one
-//!   module per check of `System::open` (components, connections, parameters), the run.
+//!   Gauss-Seidel; `quadload simulate X.ssp` in the CLI. A folder: the checked
+//!   [`system::structure`], one module per check of `System::open` (components, connections,
+//!   parameters), the run.
 //!
 //! Both run FMUs through one instance layer, `instance` (crate-private): instantiation and its
 //! errors, start values before and after `fmi2EnterInitializationMode`, typed value-reference
-//! buffers, termination, the fatal-error path; over `calls` (crate-private: one typed
-//! `fmi2Set*`, status and function names, a failed call as (name, status)).
-//!
-//! Leaves, each depending on none of the modules above:
+//! buffers, termination, the fatal-error path. Below it:
 //! - [`variable`]: an FMU's model variables and their types, with the standard's defaults;
 //! - [`value`]: typed values and their conversion from and to text;
+//! - `calls` (crate-private): the thin FMI call wrappers (one typed `fmi2Set*`, status and
+//!   function names, a failed call as its name and status);
 //! - [`result`]: the recorded rows and why a run ended; [`csv`]: their CSV form;
 //! - [`error`]: [`MasterError`], naming the file, variable, call or time;
 //! - [`fmu`]: opening an FMU with clear errors before anything is instantiated;
 //! - [`input`]: input tables and fmpy's interpolation and input events;
 //! - [`logger`]: FMU log messages on stderr, prefixed with the instance name.
 //!
-//! The `use crate::...` graph is acyclic: variable <- result <- error <- {value, fmu, ssd,
-//! csv}; value <- calls <- {input, instance}; fmu <- {input, instance} <- single; instance,
-//! ssd, value <- system.
+//! What must hold: the modules' `use crate::...` imports form no circle. From the bottom, each
+//! layer importing only from those below it: `variable`, `logger`; `result`; `error`;
+//! `value`, `fmu`, `ssd`, `csv`; `calls`; `input`, `instance`; `single`, `system`. Inside
+//! `system`: `options`, `structure` and `error` at the bottom, then the checks, then the
+//! folder's root and `run`.
 
 mod calls;
 pub mod csv;

@@ -12,7 +12,7 @@
 //! last step is shortened to the stop time if it can, else the run ends at the last full step.
 //!
 //! The calls themselves (instantiation, initialization, typed reads, the fatal-error path) are
-//! those of [`crate::instance`], shared with [`crate::system`].
+//! those of the crate-private `instance` layer, shared with [`crate::system`].
 
 use std::collections::HashMap;
 use std::path::Path;

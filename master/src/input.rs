@@ -6,12 +6,12 @@
 
 use std::path::Path;
 
-use fmi::fmi2::instance::{Common, InstanceCS};
 use fmi::fmi2::schema::{Causality, Variability};
 
 use crate::calls::CallError;
 use crate::error::MasterError;
 use crate::fmu::Fmu;
+use crate::instance::{Boolean, Instance, Integer, Real, ValueRefs};
 use crate::variable::VarType;
 
 /// `math.isclose(a, b)` with Python's defaults (rel_tol = 1e-9, abs_tol = 0).
@@ -226,15 +226,22 @@ fn pick(t: &[f64], time: f64, discrete: bool, after_event: bool) -> Pick {
     }
 }
 
+/// The inputs of one type (and, for Reals, of one interpolation) with their table columns.
 struct Group {
     ty: VarType,
-    vrs: Vec<u32>,
-    /// Real values (continuous and discrete Real groups).
+    /// Real columns (continuous and discrete Real groups).
     real: Vec<Vec<f64>>,
-    /// Integer, Enumeration and Boolean values, converted as numpy converts to C int.
+    /// Integer, Enumeration and Boolean columns, converted as numpy converts to C int.
     int: Vec<Vec<i32>>,
-    real_buf: Vec<f64>,
-    int_buf: Vec<i32>,
+    /// The inputs' value references and the values to set.
+    refs: Refs,
+}
+
+/// Value references of a group by the FMI type they are set through.
+enum Refs {
+    Real(ValueRefs<Real>),
+    Integer(ValueRefs<Integer>),
+    Boolean(ValueRefs<Boolean>),
 }
 
 /// An input table bound to an FMU's variables.
@@ -306,7 +313,7 @@ impl Input {
                     }
                 }
             };
-            group.vrs.push(v.vr);
+            group.refs.push(v.vr);
             if group.ty == VarType::Real {
                 group.real.push(column.clone());
             } else {
@@ -320,10 +327,6 @@ impl Input {
                  variability=\"{}\")",
                 v.name, v.causality, v.variability
             )));
-        }
-        for g in continuous.iter_mut().chain(discrete.iter_mut()) {
-            g.real_buf = vec![0.0; g.real.len()];
-            g.int_buf = vec![0; g.int.len()];
         }
 
         // fmpy's Input.findEvents
@@ -376,67 +379,84 @@ impl Input {
             .unwrap_or(f64::INFINITY)
     }
 
-    /// fmpy's `Input.apply(time, after_event=...)`. Returns the failing setter's name.
+    /// fmpy's `Input.apply(time, after_event=...)`: the continuous Reals, then each discrete
+    /// group in the order of its first variable. Returns the failing setter's name.
     pub fn apply(
         &mut self,
-        inst: &mut InstanceCS,
+        instance: &mut Instance,
         time: f64,
         after_event: bool,
     ) -> Result<(), CallError> {
         if let Some(g) = &mut self.continuous {
             let p = pick(&self.t, time, false, after_event);
             g.fill(p);
-            inst.set_real(&g.vrs, &g.real_buf)
-                .map_err(|e| ("fmi2SetReal", e))?;
+            g.refs.set(instance)?;
         }
         for g in &mut self.discrete {
             let p = pick(&self.t, time, true, after_event);
             g.fill(p);
-            match g.ty {
-                VarType::Real => inst
-                    .set_real(&g.vrs, &g.real_buf)
-                    .map_err(|e| ("fmi2SetReal", e))?,
-                VarType::Integer | VarType::Enumeration => inst
-                    .set_integer(&g.vrs, &g.int_buf)
-                    .map_err(|e| ("fmi2SetInteger", e))?,
-                VarType::Boolean => inst
-                    .set_boolean(&g.vrs, &g.int_buf)
-                    .map_err(|e| ("fmi2SetBoolean", e))?,
-                VarType::String => unreachable!("String inputs are refused by bind"),
-            };
+            g.refs.set(instance)?;
         }
         Ok(())
     }
 }
 
 impl Group {
+    /// String inputs are refused by [`Input::bind`] before a group is made.
     fn new(ty: VarType) -> Group {
+        let refs = match ty {
+            VarType::Real => Refs::Real(ValueRefs::new(Vec::new())),
+            VarType::Integer | VarType::Enumeration => Refs::Integer(ValueRefs::new(Vec::new())),
+            VarType::Boolean => Refs::Boolean(ValueRefs::new(Vec::new())),
+            VarType::String => unreachable!("String inputs are refused by bind"),
+        };
         Group {
             ty,
-            vrs: Vec::new(),
             real: Vec::new(),
             int: Vec::new(),
-            real_buf: Vec::new(),
-            int_buf: Vec::new(),
+            refs,
         }
     }
 
     fn fill(&mut self, p: Pick) {
+        let (real_values, int_values): (&mut [f64], &mut [i32]) = match &mut self.refs {
+            Refs::Real(refs) => (&mut refs.values, &mut []),
+            Refs::Integer(refs) => (&mut [], &mut refs.values),
+            Refs::Boolean(refs) => (&mut [], &mut refs.values),
+        };
         match p {
             Pick::At(i) => {
-                for (b, col) in self.real_buf.iter_mut().zip(&self.real) {
+                for (b, col) in real_values.iter_mut().zip(&self.real) {
                     *b = col[i];
                 }
-                for (b, col) in self.int_buf.iter_mut().zip(&self.int) {
+                for (b, col) in int_values.iter_mut().zip(&self.int) {
                     *b = col[i];
                 }
             }
             Pick::Lerp { i0, i1, w0, w1 } => {
                 // Only continuous Real groups interpolate.
-                for (b, col) in self.real_buf.iter_mut().zip(&self.real) {
+                for (b, col) in real_values.iter_mut().zip(&self.real) {
                     *b = w0 * col[i0] + w1 * col[i1];
                 }
             }
+        }
+    }
+}
+
+impl Refs {
+    fn push(&mut self, vr: u32) {
+        match self {
+            Refs::Real(refs) => refs.push(vr),
+            Refs::Integer(refs) => refs.push(vr),
+            Refs::Boolean(refs) => refs.push(vr),
+        }
+    }
+
+    fn set(&self, instance: &mut Instance) -> Result<(), CallError> {
+        match self {
+            Refs::Real(refs) => refs.set(instance),
+            Refs::Integer(refs) => refs.set(instance),
+            Refs::Boolean(refs) => refs.set(instance),
         }
     }
 }

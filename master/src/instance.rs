@@ -243,6 +243,12 @@ impl<T: FmiType> ValueRefs<T> {
         }
     }
 
+    /// One more value reference, its value the type's default until set.
+    pub(crate) fn push(&mut self, vr: u32) {
+        self.vrs.push(vr);
+        self.values.push(T::Element::default());
+    }
+
     #[inline(always)]
     pub(crate) fn is_empty(&self) -> bool {
         self.vrs.is_empty()

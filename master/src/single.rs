@@ -330,7 +330,7 @@ impl Prepared {
             &self.start_values,
         )?;
         if let Some(input) = &mut self.input {
-            input.apply(instance.fmi(), start, false)?;
+            input.apply(instance, start, false)?;
         }
         instance.exit_initialization()?;
         recorder.sample(instance, start)?;
@@ -359,7 +359,7 @@ impl Prepared {
             }
             let h = next - *time;
             if let Some(input) = &mut self.input {
-                input.apply(instance.fmi(), *time, true)?;
+                input.apply(instance, *time, true)?;
             }
             match instance.do_step(*time, h) {
                 Ok(()) => *time = next,

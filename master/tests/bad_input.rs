@@ -8,7 +8,7 @@ use quadload_master::single::{simulate, SimulateOptions};
 use quadload_master::{InputTable, MasterError};
 
 #[test]
-fn missing_corrupt_and_unsupported_fmus() {
+fn a_missing_fmu_is_a_typed_error() {
     let dir = tempfile::tempdir().unwrap();
     let missing = dir.path().join("nope.fmu");
     let e = simulate(&missing, &SimulateOptions::default()).unwrap_err();
@@ -16,7 +16,7 @@ fn missing_corrupt_and_unsupported_fmus() {
 }
 
 #[test]
-fn bad_start_and_output_variables() {
+fn start_values_convert_to_each_type() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = common::counter_fmu(dir.path(), true);
     // Booleans as 1/0, Integers, Strings
@@ -33,7 +33,7 @@ fn bad_start_and_output_variables() {
 }
 
 #[test]
-fn bad_input_tables() {
+fn an_input_table_without_rows_is_refused() {
     let t = InputTable::parse_csv("time,u\n", "x.csv").unwrap_err();
     assert!(
         t.to_string().contains("x.csv: the table has no rows"),

@@ -15,7 +15,8 @@
 //!
 //! Both run FMUs through one instance layer, `instance` (crate-private): instantiation and its
 //! errors, start values before and after `fmi2EnterInitializationMode`, typed value-reference
-//! buffers, termination, the fatal-error path. Below it:
+//! buffers, termination, the fatal-error path; [`input`] (input tables, fmpy's interpolation
+//! and input events) sets its values through it. Below it:
 //! - [`variable`]: an FMU's model variables and their types, with the standard's defaults;
 //! - [`value`]: typed values and their conversion from and to text;
 //! - `calls` (crate-private): the thin FMI call wrappers (one typed `fmi2Set*`, status and
@@ -23,12 +24,11 @@
 //! - [`result`]: the recorded rows and why a run ended; [`csv`]: their CSV form;
 //! - [`error`]: [`MasterError`], naming the file, variable, call or time;
 //! - [`fmu`]: opening an FMU with clear errors before anything is instantiated;
-//! - [`input`]: input tables and fmpy's interpolation and input events;
 //! - [`logger`]: FMU log messages on stderr, prefixed with the instance name.
 //!
 //! What must hold: the modules' `use crate::...` imports form no circle. From the bottom, each
 //! layer importing only from those below it: `variable`, `logger`; `result`; `error`;
-//! `value`, `fmu`, `ssd`, `csv`; `calls`; `input`, `instance`; `single`, `system`. Inside
+//! `value`, `fmu`, `ssd`, `csv`; `calls`; `instance`; `input`; `single`, `system`. Inside
 //! `system`: `options`, `structure` and `error` at the bottom, then the checks, then the
 //! folder's root and `run`.
 

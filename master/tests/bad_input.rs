@@ -1,81 +1,64 @@
-//! Bad input gives a clear error naming the file or variable, before any FMU is instantiated
-//! (checked through the CLI module with debug logging on: the counter FMU then logs
-//! "instantiated" as soon as fmi2Instantiate runs).
+//! Bad input through the library: each kind gives a typed error whose message names the file
+//! or variable, before anything is instantiated (the counter FMU is run with debug logging
+//! off here; that it does not log "instantiated" first, and what the command line prints, is
+//! checked on the real `quadload simulate` binary in cli/tests/simulate_cli.rs).
 
 mod common;
 
 use std::path::Path;
-use std::process::Command;
 
-use quadload_master::single::{simulate, SimulateOptions};
+use quadload_master::single::{parse_start_value, simulate, SimulateOptions};
 use quadload_master::{InputTable, MasterError};
 
-fn cli_fails(fmu: &Path, args: &[&str], expected: &str) {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("r.csv");
-    let run = Command::new(common::simulate_exe())
-        .arg(fmu)
-        .arg("--debug-logging")
-        .args(args)
-        .arg("--output")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(!run.status.success(), "{args:?} succeeded");
+fn fails(fmu: &Path, options: &SimulateOptions, expected: &str) -> MasterError {
+    let e = simulate(fmu, options).unwrap_err();
     assert!(
-        stderr.contains(expected),
-        "expected {expected:?} in:\n{stderr}"
+        e.to_string().contains(expected),
+        "expected {expected:?} in: {e}"
     );
-    assert!(
-        !stderr.contains("instantiated"),
-        "instantiated first:\n{stderr}"
-    );
-    assert!(!out.exists());
+    assert!(e.partial_result().is_none(), "{e}: rows before the error");
+    e
+}
+
+fn with_start(name: &str, value: &str) -> SimulateOptions {
+    SimulateOptions {
+        start_values: vec![(name.into(), value.into())],
+        ..Default::default()
+    }
 }
 
 #[test]
 fn missing_corrupt_and_unsupported_fmus() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
+    let none = SimulateOptions::default();
     let missing = d.join("nope.fmu");
-    let e = simulate(&missing, &SimulateOptions::default()).unwrap_err();
+    let e = fails(&missing, &none, "nope.fmu does not exist");
     assert!(matches!(e, MasterError::FmuNotFound(_)));
-    cli_fails(&missing, &[], "nope.fmu does not exist");
 
     let corrupt = d.join("corrupt.fmu");
     std::fs::write(&corrupt, b"this is not a zip archive").unwrap();
-    cli_fails(
+    let e = fails(
         &corrupt,
-        &[],
+        &none,
         "corrupt.fmu is not a valid FMU: it is not a readable zip",
     );
-
-    let empty = d.join("empty.fmu");
-    common::write_zip(&empty, &[("readme.txt", b"hi".to_vec())]);
-    cli_fails(&empty, &[], "has no modelDescription.xml");
+    assert!(matches!(e, MasterError::CorruptArchive { .. }));
 
     let fmi3 =
         common::counter_description(true).replace(r#"fmiVersion="2.0""#, r#"fmiVersion="3.0""#);
     let fmi3 = common::counter_fmu_with(d, "fmi3.fmu", &fmi3);
-    cli_fails(
+    let e = fails(
         &fmi3,
-        &[],
+        &none,
         "fmi3.fmu is an FMI 3.0 FMU; only FMI 2.0 is supported",
     );
+    assert!(matches!(e, MasterError::NotFmi2 { .. }));
 
     let me = common::counter_description(true).replace("<CoSimulation ", "<ModelExchange ");
     let me = common::counter_fmu_with(d, "me.fmu", &me);
-    cli_fails(&me, &[], "me.fmu does not support Co-Simulation");
-
-    let broken =
-        common::counter_description(true).replace("<ModelVariables>", "<ModelVariables><Bogus/>");
-    let broken = common::counter_fmu_with(d, "broken.fmu", &broken);
-    cli_fails(
-        &broken,
-        &[],
-        "modelDescription.xml cannot be parsed as FMI 2.0",
-    );
+    let e = fails(&me, &none, "me.fmu does not support Co-Simulation");
+    assert!(matches!(e, MasterError::NoCoSimulation { .. }));
 
     let no_binary = d.join("nobinary.fmu");
     common::write_zip(
@@ -85,44 +68,58 @@ fn missing_corrupt_and_unsupported_fmus() {
             common::counter_description(true).into_bytes(),
         )],
     );
-    cli_fails(&no_binary, &[], "has no binary for this platform");
+    let e = fails(&no_binary, &none, "has no binary for this platform");
+    assert!(matches!(e, MasterError::Binary { .. }));
 }
 
 #[test]
 fn bad_start_and_output_variables() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = common::counter_fmu(dir.path(), true);
-    cli_fails(
+    let e = fails(
         &fmu,
-        &["--start", "speed=3"],
+        &with_start("speed", "3"),
         "counter: unknown start value variable \"speed\"",
     );
-    cli_fails(
+    assert!(matches!(e, MasterError::UnknownVariable { .. }));
+    let e = fails(
         &fmu,
-        &["--start", "n=3"],
+        &with_start("n", "3"),
         "a start value cannot be set for \"n\"",
     );
-    cli_fails(
+    assert!(matches!(e, MasterError::NotSettable { .. }));
+    let e = fails(
         &fmu,
-        &["--start", "enable=maybe"],
+        &with_start("enable", "maybe"),
         "bad value \"maybe\" for Boolean variable \"enable\"",
     );
-    cli_fails(
+    assert!(matches!(e, MasterError::BadValue { .. }));
+    fails(
         &fmu,
-        &["--start", "gain=1.5"],
+        &with_start("gain", "1.5"),
         "for Integer variable \"gain\"",
     );
-    cli_fails(&fmu, &["--start", "x"], "expected NAME=VALUE");
-    cli_fails(
+    let e = parse_start_value("x").unwrap_err();
+    assert!(matches!(e, MasterError::BadStartSyntax(_)));
+    assert!(e.to_string().contains("expected NAME=VALUE"), "{e}");
+    fails(
         &fmu,
-        &["--output-variables", "x,y"],
+        &SimulateOptions {
+            output_variables: Some(vec!["x".into(), "y".into()]),
+            ..Default::default()
+        },
         "unknown output variable \"y\"",
     );
-    cli_fails(
+    let e = fails(
         &fmu,
-        &["--stop-time", "-1"],
+        &SimulateOptions {
+            stop_time: Some(-1.0),
+            ..Default::default()
+        },
         "stop time -1 is before start time 0",
     );
+    assert!(matches!(e, MasterError::Experiment(_)));
+
     // Booleans as 1/0, Integers, Strings
     let o = SimulateOptions {
         start_values: vec![
@@ -140,33 +137,36 @@ fn bad_start_and_output_variables() {
 fn bad_input_tables() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = common::counter_fmu(dir.path(), true);
-    let write = |name: &str, text: &str| {
-        let p = dir.path().join(name);
-        std::fs::write(&p, text).unwrap();
-        p
+    let with_table = |name: &str, text: &str| {
+        let path = dir.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        SimulateOptions {
+            input: Some(InputTable::read_csv(&path).unwrap()),
+            ..Default::default()
+        }
     };
-    let unknown = write("unknown.csv", "time,u,speed,accel\n0,1,2,3\n");
-    cli_fails(
+    let e = fails(
         &fmu,
-        &["--input", unknown.to_str().unwrap()],
+        &with_table("unknown.csv", "time,u,speed,accel\n0,1,2,3\n"),
         "unknown.csv: unknown columns \"speed\", \"accel\"",
     );
-    let unsorted = write("unsorted.csv", "time,u\n0,1\n0.5,2\n0.4,3\n");
-    cli_fails(
+    assert!(matches!(e, MasterError::Input { .. }));
+    fails(
         &fmu,
-        &["--input", unsorted.to_str().unwrap()],
-        "unsorted.csv: time is not sorted: 0.4 (row 3) comes after 0.5 (row 2)",
-    );
-    let output = write("output.csv", "time,x\n0,1\n");
-    cli_fails(
-        &fmu,
-        &["--input", output.to_str().unwrap()],
+        &with_table("output.csv", "time,x\n0,1\n"),
         "column \"x\": the variable is not an input",
     );
-    cli_fails(
-        &fmu,
-        &["--input", "/nonexistent/in.csv"],
-        "/nonexistent/in.csv: cannot read it",
+    let e = InputTable::read_csv(Path::new("/nonexistent/in.csv")).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("/nonexistent/in.csv: cannot read it"),
+        "{e}"
+    );
+    let e = InputTable::parse_csv("time,u\n0,1\n0.5,2\n0.4,3\n", "unsorted.csv").unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("unsorted.csv: time is not sorted: 0.4 (row 3) comes after 0.5 (row 2)"),
+        "{e}"
     );
     let t = InputTable::parse_csv("time,u\n", "x.csv").unwrap_err();
     assert!(

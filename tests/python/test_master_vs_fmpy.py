@@ -7,8 +7,7 @@ values (a parameter, a Boolean parameter, an initial state); every recorded colu
 time must agree to 1e-9.
 
 The master is run as ``target/release/quadload simulate``; set QUADLOAD_SIMULATE to another
-command (e.g. the master crate's example ``target/release/examples/simulate``) to run that
-instead.
+command (e.g. a `quadload` binary of another build) to run that instead.
 """
 import os
 import shlex
@@ -46,9 +45,8 @@ def master_command():
     probe = subprocess.run([str(exe), "simulate", "--help"], capture_output=True, text=True)
     if probe.returncode != 0:
         pytest.fail(
-            f"`{exe} simulate` is not available ({probe.stderr.strip()}); rebuild, or set "
-            "QUADLOAD_SIMULATE=target/release/examples/simulate "
-            "(`cargo build --release -p quadload-master --example simulate`)",
+            f"`{exe} simulate` is not available ({probe.stderr.strip()}); rebuild with "
+            "`cargo build --release --workspace`, or set QUADLOAD_SIMULATE to a quadload binary",
             pytrace=False,
         )
     return [str(exe), "simulate"]

@@ -1,9 +1,11 @@
 //! # quadload-tests
 //!
-//! Support for the cross-crate tests: finding (or building) the packaged FMUs, and [`raw`],
+//! Support for the cross-crate tests: finding (or building) the packaged FMUs; [`raw`],
 //! a minimal FMI 2.0 host over `libloading` that can also make the calls a conforming host
-//! never would (NULL instances, wrong states, bad values), to test the FMUs' defences.
+//! never would (NULL instances, wrong states, bad values), to test the FMUs' defences; and
+//! [`counter`], an independent C FMU for the master's tests.
 
+pub mod counter;
 pub mod raw;
 
 use std::path::{Path, PathBuf};

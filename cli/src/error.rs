@@ -48,6 +48,20 @@ pub enum CliError {
     /// The master refused or failed a run.
     #[error("{}: {message}", path.display())]
     Simulation { path: PathBuf, message: String },
+    #[error(transparent)]
+    Master(#[from] quadload_master::MasterError),
+    /// An option of `quadload simulate` that applies to single FMUs or systems only.
+    #[error("{option} {reason}")]
+    NotApplicable {
+        option: &'static str,
+        reason: &'static str,
+    },
+    /// A run that failed after recording rows; `partial` says where they went.
+    #[error("{error} ({partial})")]
+    RunFailed {
+        error: quadload_master::MasterError,
+        partial: String,
+    },
     /// A run's result lacks a column the command needs.
     #[error("the run did not record {column}")]
     MissingColumn { column: String },

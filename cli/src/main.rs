@@ -68,7 +68,9 @@ fn main() -> ExitCode {
                 eprintln!("demo: wall time {:.2} s", r.wall_seconds);
             })
             .map_err(|e| e.to_string()),
-        Command::Simulate(args) => quadload_cli::simulate_cmd::run(&args),
+        Command::Simulate(args) => {
+            quadload_cli::simulate_cmd::run(&args).map_err(|e| e.to_string())
+        }
         Command::Ssp(args) => quadload_cli::ssp_cmd::run(&args)
             .map(|p| println!("wrote {}", p.display()))
             .map_err(|e| e.to_string()),

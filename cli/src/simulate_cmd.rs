@@ -17,6 +17,8 @@ use quadload_master::single::{parse_start_value, simulate_with_progress, Simulat
 use quadload_master::system::{Stepping, System, SystemOptions};
 use quadload_master::{InputTable, MasterError, SimulationResult, StopReason};
 
+use crate::error::CliError;
+
 /// Arguments of `quadload simulate`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct SimulateArgs {
@@ -67,21 +69,23 @@ fn is_system(path: &std::path::Path) -> bool {
 }
 
 /// Runs `quadload simulate`.
-pub fn run(args: &SimulateArgs) -> Result<(), String> {
+pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     if is_system(&args.fmu) {
         return run_system(args);
     }
     if args.gauss_seidel {
-        return Err("--gauss-seidel applies to systems (.ssp, .ssd) only".into());
+        return Err(CliError::NotApplicable {
+            option: "--gauss-seidel",
+            reason: "applies to systems (.ssp, .ssd) only",
+        });
     }
     let start_values = args
         .start_values
         .iter()
         .map(|s| parse_start_value(s))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| e.to_string())?;
+        .collect::<Result<Vec<_>, _>>()?;
     let input = match &args.input {
-        Some(p) => Some(InputTable::read_csv(p).map_err(|e| e.to_string())?),
+        Some(path) => Some(InputTable::read_csv(path)?),
         None => None,
     };
     let options = SimulateOptions {
@@ -110,7 +114,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
 }
 
 /// `quadload simulate X.ssp`: a system of FMUs.
-fn run_system(args: &SimulateArgs) -> Result<(), String> {
+fn run_system(args: &SimulateArgs) -> Result<(), CliError> {
     for (given, option) in [
         (!args.start_values.is_empty(), "--start"),
         (args.input.is_some(), "--input"),
@@ -118,13 +122,14 @@ fn run_system(args: &SimulateArgs) -> Result<(), String> {
         (args.relative_tolerance.is_some(), "--relative-tolerance"),
     ] {
         if given {
-            return Err(format!(
-                "{option} is not supported for systems (.ssp, .ssd): set parameter values in \
-                 the SSD's ParameterBindings; every connector is recorded"
-            ));
+            return Err(CliError::NotApplicable {
+                option,
+                reason: "is not supported for systems (.ssp, .ssd): set parameter values in \
+                         the SSD's ParameterBindings; every connector is recorded",
+            });
         }
     }
-    let system = System::open(&args.fmu).map_err(|e| e.to_string())?;
+    let system = System::open(&args.fmu)?;
     let options = SystemOptions {
         start_time: args.start_time,
         stop_time: args.stop_time,
@@ -153,13 +158,13 @@ fn run_system(args: &SimulateArgs) -> Result<(), String> {
 fn finish(
     outcome: Result<SimulationResult, MasterError>,
     output: &std::path::Path,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     match outcome {
         Ok(result) => {
             for w in &result.warnings {
                 eprintln!("quadload: warning: {w}");
             }
-            result.write_csv(output).map_err(|e| e.to_string())?;
+            result.write_csv(output)?;
             if let StopReason::Discarded {
                 last_successful_time,
             } = result.stop_reason
@@ -175,19 +180,20 @@ fn finish(
     }
 }
 
-/// The message of a failed run; the rows recorded before the failure go to `output`.
-fn with_partial(e: MasterError, output: &std::path::Path) -> String {
-    match e.partial_result() {
+/// The error of a failed run; the rows recorded before the failure go to `output`.
+fn with_partial(error: MasterError, output: &std::path::Path) -> CliError {
+    let partial = match error.partial_result() {
         Some(partial) => match partial.write_csv(output) {
             Ok(()) => format!(
-                "{e} (the {} rows recorded before are in {})",
+                "the {} rows recorded before are in {}",
                 partial.len(),
                 output.display()
             ),
-            Err(w) => format!("{e} (and the partial results could not be written: {w})"),
+            Err(w) => format!("and the partial results could not be written: {w}"),
         },
-        None => e.to_string(),
-    }
+        None => return CliError::Master(error),
+    };
+    CliError::RunFailed { error, partial }
 }
 
 /// A one-line progress bar on stderr (used only when stderr is a terminal).

@@ -5,11 +5,11 @@
 //!
 //! - [`scenario`]: scenario files (TOML) and their validation;
 //! - [`geometry`]: convex polygons, H-representations, exact distances (verification);
-//! - [`ipopt`]: a small safe wrapper over `ipopt-sys`;
+//! - [`ipopt`]: the IPOPT wrapper (crate `quadload-ipopt`), re-exported because
+//!   [`plan::PlanOptions`] and [`plan::PlanError`] carry its types;
 //! - [`nlp`]: the OBCA nonlinear program and its exact derivatives.
 
 pub mod geometry;
-pub mod ipopt;
 pub mod nlp;
 pub mod output;
 pub mod plan;
@@ -18,3 +18,6 @@ pub mod search;
 pub mod trajectory;
 pub mod verify;
 pub mod warm;
+
+/// The IPOPT wrapper the planner solves with; its types appear in the planner's API.
+pub use quadload_ipopt as ipopt;

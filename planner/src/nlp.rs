@@ -33,7 +33,7 @@ use num_dual::{Dual2Vec, DualNum, DualVec};
 use quadload_physics::taut::{self, idx};
 use quadload_physics::{rk4, Input, Params, State};
 
-use crate::ipopt::Problem;
+use quadload_ipopt::Problem;
 
 pub const NX: usize = 8;
 pub const NU: usize = 2;

@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use quadload_physics::Link;
 
-use crate::ipopt::{self, IterationInfo, Options, SolveStatus};
+use quadload_ipopt::{self as ipopt, IterationInfo, Options, SolveStatus};
 use crate::nlp::{BodyKind, BodySpec, NlpSpec, ObcaNlp, ObstacleSpec};
 use crate::scenario::Scenario;
 use crate::search;
@@ -255,7 +255,7 @@ pub fn initial_trajectory(sc: &Scenario, spec: &NlpSpec) -> Result<Trajectory, P
 /// Everything needed to rebuild the first NLP `plan` solves in another tool (the CasADi
 /// comparison under `bench/`): layout, data, bounds and the warm start.
 pub fn export_nlp(sc: &Scenario, options: &PlanOptions) -> Result<serde_json::Value, PlanError> {
-    use crate::ipopt::Problem;
+    use quadload_ipopt::Problem;
     let spec = nlp_spec(sc, options.midpoints);
     let initial = initial_trajectory(sc, &spec)?;
     let nlp = build_nlp(sc, &spec, &initial, options.prune_distance);

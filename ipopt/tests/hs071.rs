@@ -1,4 +1,4 @@
-//! Tests of the safe IPOPT wrapper (`quadload_planner::ipopt`) against the system IPOPT.
+//! Tests of the safe IPOPT wrapper (`quadload_ipopt`) against the system IPOPT.
 //!
 //! The tests of this file run in parallel threads (libtest's default); the wrapper serializes
 //! the solves with its global lock, which is what makes that safe.
@@ -8,7 +8,7 @@ use std::process::Command;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
-use quadload_planner::ipopt::{
+use quadload_ipopt::{
     solve, IpoptError, IterationInfo, Options, Problem, Solution, SolveStatus,
 };
 

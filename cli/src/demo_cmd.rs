@@ -217,7 +217,7 @@ pub fn metrics(
         .count();
     let mut best: Option<(f64, f64, String, String)> = None;
     for (k, x) in flown_states(r)?.iter().enumerate() {
-        if let Some(c) = sc.clearance(x) {
+        if let Some(c) = sc.world().clearance(x) {
             if best.as_ref().is_none_or(|b| c.distance < b.0) {
                 // Row k holds the state at the end of the step that starts at time[k].
                 best = Some((

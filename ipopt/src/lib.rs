@@ -76,7 +76,6 @@
 //!   [`Options::extra`] the overriding values are used). Finite bounds beyond ±1e19 are also
 //!   treated as absent by IPOPT.
 
-
 mod error;
 mod options;
 mod problem;

@@ -1,7 +1,6 @@
 //! The nonlinear program the caller implements: sizes, bounds, starting point, values and
 //! sparse derivatives (fixed `(row, col)` patterns, 0-based; the Hessian in the lower triangle).
 
-
 /// The value the wrapper gives IPOPT for an infinite bound (`nlp_upper_bound_inf`; its negative
 /// is `nlp_lower_bound_inf`), unless overridden in [`Options::extra`].
 pub const BOUND_INFINITY: f64 = 1e19;

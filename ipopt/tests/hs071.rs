@@ -8,9 +8,7 @@ use std::process::Command;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
-use quadload_ipopt::{
-    solve, IpoptError, IterationInfo, Options, Problem, Solution, SolveStatus,
-};
+use quadload_ipopt::{solve, IpoptError, IterationInfo, Options, Problem, Solution, SolveStatus};
 
 /// Hock & Schittkowski problem 71, the IPOPT tutorial example:
 /// min x0 x3 (x0 + x1 + x2) + x2  s.t.  x0 x1 x2 x3 >= 25,  x0² + x1² + x2² + x3² = 40,

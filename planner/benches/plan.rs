@@ -18,12 +18,13 @@ fn main() {
     );
     for name in ["window", "inverted_pendulum", "triangles"] {
         let path = format!("{}/../scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
-        let sc = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let scenario = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let mut solve = Vec::new();
         let mut warm = Vec::new();
         let mut last = None;
         for _ in 0..runs {
-            let p = plan(&sc, &PlanOptions::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
+            let p =
+                plan(&scenario, &PlanOptions::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
             solve.push(p.summary.solve_seconds);
             warm.push(p.summary.warm_start_seconds);
             last = Some(p.summary);
@@ -32,7 +33,7 @@ fn main() {
         println!(
             "{:<20} {:>6} {:>8} {:>6} {:>11.3} {:>11.3} {:>9.3}   {}",
             name,
-            sc.problem.n,
+            scenario.problem.n,
             s.variables,
             s.iterations,
             median(solve),

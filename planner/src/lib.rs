@@ -5,6 +5,7 @@
 //!
 //! - [`scenario`]: scenario files (TOML) and their validation;
 //! - [`geometry`]: convex polygons, H-representations, exact distances (verification);
+//! - [`world`]: where the bodies and obstacles are (placed boxes, link, clearance);
 //! - [`ipopt`]: the IPOPT wrapper (crate `quadload-ipopt`), re-exported because
 //!   [`plan::PlanOptions`] and [`plan::PlanError`] carry its types;
 //! - [`nlp`]: the OBCA nonlinear program and its exact derivatives.
@@ -18,6 +19,7 @@ pub mod search;
 pub mod trajectory;
 pub mod verify;
 pub mod warm;
+pub mod world;
 
 /// The IPOPT wrapper the planner solves with; its types appear in the planner's API.
 pub use quadload_ipopt as ipopt;

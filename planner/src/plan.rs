@@ -6,13 +6,13 @@ use serde::Serialize;
 
 use quadload_physics::Link;
 
-use quadload_ipopt::{self as ipopt, IterationInfo, Options, SolveStatus};
 use crate::nlp::{BodyKind, BodySpec, NlpSpec, ObcaNlp, ObstacleSpec};
 use crate::scenario::Scenario;
 use crate::search;
 use crate::trajectory::Trajectory;
 use crate::verify::{verify, Verification};
 use crate::warm::{self, Waypoint};
+use quadload_ipopt::{self as ipopt, IterationInfo, Options, SolveStatus};
 
 /// How to plan.
 #[derive(Clone, Debug)]
@@ -84,7 +84,7 @@ impl Plan {
 }
 
 /// The NLP data of a scenario.
-pub fn nlp_spec(sc: &Scenario, midpoints: bool) -> NlpSpec {
+pub fn nlp_spec(scenario: &Scenario, midpoints: bool) -> NlpSpec {
     let body = |kind, b: &crate::geometry::BoxBody| {
         let (g_matrix, g_vector) = b.g_h_representation();
         BodySpec {
@@ -94,29 +94,29 @@ pub fn nlp_spec(sc: &Scenario, midpoints: bool) -> NlpSpec {
         }
     };
     NlpSpec {
-        params: sc.params,
-        n: sc.problem.n,
-        q1: sc.problem.q1,
-        q2: sc.problem.q2,
-        r: sc.problem.r,
-        d_min: sc.problem.d_min,
-        h_min: sc.problem.h_min,
-        h_max: sc.problem.h_max,
-        f_min: sc.bounds.f_min,
-        f_max: sc.bounds.f_max,
-        phi_q_max: sc.bounds.phi_q_max,
-        dphi_q_max: sc.bounds.dphi_q_max,
-        phi_l_max: sc.bounds.phi_l_max,
-        t_min: (sc.params.link == Link::Cable).then_some(sc.bounds.t_min),
-        world_y: sc.bounds.world_y,
-        world_z: sc.bounds.world_z,
-        start: sc.start,
-        goal: sc.goal,
+        params: scenario.params,
+        n: scenario.problem.n,
+        q1: scenario.problem.q1,
+        q2: scenario.problem.q2,
+        r: scenario.problem.r,
+        d_min: scenario.problem.d_min,
+        h_min: scenario.problem.h_min,
+        h_max: scenario.problem.h_max,
+        f_min: scenario.bounds.f_min,
+        f_max: scenario.bounds.f_max,
+        phi_q_max: scenario.bounds.phi_q_max,
+        dphi_q_max: scenario.bounds.dphi_q_max,
+        phi_l_max: scenario.bounds.phi_l_max,
+        t_min: (scenario.params.link == Link::Cable).then_some(scenario.bounds.t_min),
+        world_y: scenario.bounds.world_y,
+        world_z: scenario.bounds.world_z,
+        start: scenario.start,
+        goal: scenario.goal,
         bodies: vec![
-            body(BodyKind::Quadrotor, &sc.quad_body),
-            body(BodyKind::Load, &sc.load_body),
+            body(BodyKind::Quadrotor, &scenario.quad_body),
+            body(BodyKind::Load, &scenario.load_body),
         ],
-        obstacles: sc
+        obstacles: scenario
             .obstacles
             .iter()
             .map(|o| {
@@ -130,16 +130,19 @@ pub fn nlp_spec(sc: &Scenario, midpoints: bool) -> NlpSpec {
 
 /// Plans a scenario. IPOPT failures are not errors: they come back with their status, and
 /// the caller decides what to write.
-pub fn plan(sc: &Scenario, options: &PlanOptions) -> Result<Plan, PlanError> {
+pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Plan, PlanError> {
     let started = Instant::now();
-    let spec = nlp_spec(sc, options.midpoints);
-    let initial = initial_trajectory(sc, &spec)?;
+    let spec = nlp_spec(scenario, options.midpoints);
+    let initial = initial_trajectory(scenario, &spec)?;
     let warm_start_seconds = started.elapsed().as_secs_f64();
-    let first = solve_once(sc, &spec, &initial, options, options.prune_distance)?;
+    let first = solve_once(scenario, &spec, &initial, options, options.prune_distance)?;
     let needs_all = options.prune_distance.is_some()
-        && !first.summary.verification.keeps_distance(sc.problem.d_min);
+        && !first
+            .summary
+            .verification
+            .keeps_distance(scenario.problem.d_min);
     let mut result = if needs_all {
-        let again = solve_once(sc, &spec, &first.trajectory, options, None)?;
+        let again = solve_once(scenario, &spec, &first.trajectory, options, None)?;
         let mut r = again;
         r.summary.iterations += first.summary.iterations;
         r.summary.solve_seconds += first.summary.solve_seconds;
@@ -155,22 +158,22 @@ pub fn plan(sc: &Scenario, options: &PlanOptions) -> Result<Plan, PlanError> {
 /// One IPOPT solve from `initial`, with collision constraints pruned to `prune` (m) around
 /// the initial trajectory.
 fn solve_once(
-    sc: &Scenario,
+    scenario: &Scenario,
     spec: &NlpSpec,
     initial: &Trajectory,
     options: &PlanOptions,
     prune: Option<f64>,
 ) -> Result<Plan, PlanError> {
     let started = Instant::now();
-    let nlp = build_nlp(sc, spec, initial, prune);
+    let nlp = build_nlp(scenario, spec, initial, prune);
     let warm_start_seconds = started.elapsed().as_secs_f64();
 
     let mut ipopt_options = options.ipopt.clone();
-    ipopt_options.max_iter = sc.solver.max_iter.max(1) as usize;
-    ipopt_options.tol = sc.solver.tol;
-    ipopt_options.print_level = ipopt_options.print_level.max(sc.solver.print_level);
+    ipopt_options.max_iter = scenario.solver.max_iter.max(1) as usize;
+    ipopt_options.tol = scenario.solver.tol;
+    ipopt_options.print_level = ipopt_options.print_level.max(scenario.solver.print_level);
     let every = options.progress_every;
-    let name = sc.name.clone();
+    let name = scenario.name.clone();
     let mut progress = |it: &IterationInfo| {
         if every > 0 && it.iteration.is_multiple_of(every) {
             eprintln!(
@@ -182,12 +185,12 @@ fn solve_once(
     };
     let solution = ipopt::solve(&nlp, &ipopt_options, Some(&mut progress))?;
     let trajectory = Trajectory::from_variables(&nlp, &solution.x);
-    let verification = verify(sc, &trajectory);
+    let verification = verify(scenario, &trajectory);
     let optimal = solution.status == SolveStatus::SolveSucceeded;
     Ok(Plan {
         summary: PlanSummary {
-            scenario: sc.name.clone(),
-            scenario_hash: sc.hash.clone(),
+            scenario: scenario.name.clone(),
+            scenario_hash: scenario.hash.clone(),
             status: format!("{:?}", solution.status),
             optimal,
             iterations: solution.iterations,
@@ -195,7 +198,7 @@ fn solve_once(
             warm_start_seconds,
             objective: solution.objective,
             final_time: trajectory.final_time(),
-            knots: sc.problem.n + 1,
+            knots: scenario.problem.n + 1,
             variables: nlp.layout.n_vars,
             constraints: nlp.rows.m,
             scheme: "classic 4th-order Runge-Kutta, inputs held over each interval".into(),
@@ -210,7 +213,7 @@ fn solve_once(
 /// The NLP warm-started from `initial`, with collision constraints only where a body comes
 /// within `prune` (m) of an obstacle along `initial` (all of them for `None`).
 pub fn build_nlp(
-    sc: &Scenario,
+    scenario: &Scenario,
     spec: &NlpSpec,
     initial: &Trajectory,
     prune: Option<f64>,
@@ -225,10 +228,10 @@ pub fn build_nlp(
             let b = &spec.bodies[body];
             let (center, angle) = crate::nlp::body_pose(b.kind, &spec.params, &x);
             let poly = match b.kind {
-                BodyKind::Quadrotor => sc.quad_body.placed(center, angle),
-                BodyKind::Load => sc.load_body.placed(center, angle),
+                BodyKind::Quadrotor => scenario.quad_body.placed(center, angle),
+                BodyKind::Load => scenario.load_body.placed(center, angle),
             };
-            crate::geometry::distance(&poly, &sc.obstacles[obstacle].polygon) < reach
+            crate::geometry::distance(&poly, &scenario.obstacles[obstacle].polygon) < reach
         }),
     };
     let z0 = warm::initial_point(&nlp, initial);
@@ -237,8 +240,8 @@ pub fn build_nlp(
 }
 
 /// The initial trajectory of a scenario: along its waypoints, or along a grid search.
-pub fn initial_trajectory(sc: &Scenario, spec: &NlpSpec) -> Result<Trajectory, PlanError> {
-    let waypoints: Vec<Waypoint> = match &sc.waypoints {
+pub fn initial_trajectory(scenario: &Scenario, spec: &NlpSpec) -> Result<Trajectory, PlanError> {
+    let waypoints: Vec<Waypoint> = match &scenario.waypoints {
         Some(w) => w
             .iter()
             .map(|p| Waypoint {
@@ -247,18 +250,21 @@ pub fn initial_trajectory(sc: &Scenario, spec: &NlpSpec) -> Result<Trajectory, P
                 phi_l: None,
             })
             .collect(),
-        None => search::search(sc)?,
+        None => search::search(scenario)?,
     };
     Ok(warm::initial_trajectory(spec, &waypoints))
 }
 
 /// Everything needed to rebuild the first NLP `plan` solves in another tool (the CasADi
 /// comparison under `bench/`): layout, data, bounds and the warm start.
-pub fn export_nlp(sc: &Scenario, options: &PlanOptions) -> Result<serde_json::Value, PlanError> {
+pub fn export_nlp(
+    scenario: &Scenario,
+    options: &PlanOptions,
+) -> Result<serde_json::Value, PlanError> {
     use quadload_ipopt::Problem;
-    let spec = nlp_spec(sc, options.midpoints);
-    let initial = initial_trajectory(sc, &spec)?;
-    let nlp = build_nlp(sc, &spec, &initial, options.prune_distance);
+    let spec = nlp_spec(scenario, options.midpoints);
+    let initial = initial_trajectory(scenario, &spec)?;
+    let nlp = build_nlp(scenario, &spec, &initial, options.prune_distance);
     let (n, m) = (nlp.num_variables(), nlp.num_constraints());
     let (mut xl, mut xu, mut gl, mut gu) = (
         vec![f64::NEG_INFINITY; n],
@@ -284,7 +290,7 @@ pub fn export_nlp(sc: &Scenario, options: &PlanOptions) -> Result<serde_json::Va
         })
         .collect();
     Ok(serde_json::json!({
-        "scenario": sc.name,
+        "scenario": scenario.name,
         "n": spec.n,
         "layout": { "x0": nlp.layout.x0, "u0": nlp.layout.u0, "duals0": nlp.layout.duals0, "n_vars": n },
         "rows": { "dynamics": nlp.rows.dynamics, "tension": nlp.rows.tension, "n_tension": nlp.rows.n_tension,
@@ -296,6 +302,6 @@ pub fn export_nlp(sc: &Scenario, options: &PlanOptions) -> Result<serde_json::Va
         "blocks": blocks,
         "z0": nlp.initial(),
         "xl": finite(xl), "xu": finite(xu), "gl": finite(gl), "gu": finite(gu),
-        "ipopt": { "tol": sc.solver.tol, "max_iter": sc.solver.max_iter, "mu_strategy": "adaptive", "linear_solver": "mumps" },
+        "ipopt": { "tol": scenario.solver.tol, "max_iter": scenario.solver.max_iter, "mu_strategy": "adaptive", "linear_solver": "mumps" },
     }))
 }

@@ -92,30 +92,36 @@ fn shape_state(q: [f64; 3]) -> State {
     x
 }
 
-fn free(sc: &Scenario, q: [f64; 3]) -> bool {
+fn free(scenario: &Scenario, q: [f64; 3]) -> bool {
     let x = shape_state(q);
-    let margin = sc.problem.d_min + SEARCH_MARGIN;
-    let quad = sc.quad_polygon(&x);
-    let load = sc.load_polygon(&x);
-    let inside = |poly: &crate::geometry::ConvexPolygon| {
-        poly.vertices().iter().all(|v| sc.bounds.world_contains(*v))
+    let margin = scenario.problem.d_min + SEARCH_MARGIN;
+    let world = scenario.world();
+    let inside = |polygon: &crate::geometry::ConvexPolygon| {
+        polygon
+            .vertices()
+            .iter()
+            .all(|vertex| scenario.bounds.world_contains(*vertex))
     };
-    inside(&quad) && inside(&load) && sc.clearance(&x).is_none_or(|c| c.distance >= margin)
+    inside(&world.quad_polygon(&x))
+        && inside(&world.load_polygon(&x))
+        && world.clearance(&x).is_none_or(|c| c.distance >= margin)
 }
 
 /// Metric of the configuration space: the quadrotor moves `l` per radian of `phi_L`.
-fn cost(sc: &Scenario, a: [f64; 3], b: [f64; 3]) -> f64 {
-    let dphi = (b[2] - a[2]) * sc.params.l;
+fn cost(scenario: &Scenario, a: [f64; 3], b: [f64; 3]) -> f64 {
+    let dphi = (b[2] - a[2]) * scenario.params.l;
     ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + dphi * dphi).sqrt()
 }
 
 /// Is the straight segment between two configurations collision-free (checked densely)?
-fn segment_free(sc: &Scenario, a: [f64; 3], b: [f64; 3]) -> bool {
-    let steps = (cost(sc, a, b) / (0.25 * POSITION_STEP)).ceil().max(1.0) as usize;
+fn segment_free(scenario: &Scenario, a: [f64; 3], b: [f64; 3]) -> bool {
+    let steps = (cost(scenario, a, b) / (0.25 * POSITION_STEP))
+        .ceil()
+        .max(1.0) as usize;
     (0..=steps).all(|i| {
         let t = i as f64 / steps as f64;
         free(
-            sc,
+            scenario,
             [
                 a[0] + t * (b[0] - a[0]),
                 a[1] + t * (b[1] - a[1]),
@@ -126,8 +132,8 @@ fn segment_free(sc: &Scenario, a: [f64; 3], b: [f64; 3]) -> bool {
 }
 
 /// Waypoints (without the start and goal) from the start configuration to the goal one.
-pub fn search(sc: &Scenario) -> Result<Vec<Waypoint>, SearchError> {
-    let (b, s, g) = (&sc.bounds, &sc.start, &sc.goal);
+pub fn search(scenario: &Scenario) -> Result<Vec<Waypoint>, SearchError> {
+    let (b, s, g) = (&scenario.bounds, &scenario.start, &scenario.goal);
     let (lo, hi) = (
         s[idx::PHI_L].min(g[idx::PHI_L]) - ANGLE_SLACK,
         s[idx::PHI_L].max(g[idx::PHI_L]) + ANGLE_SLACK,
@@ -154,7 +160,7 @@ pub fn search(sc: &Scenario) -> Result<Vec<Waypoint>, SearchError> {
     let mut state = vec![0u8; total];
     let is_free = |i: usize, state: &mut Vec<u8>| {
         if state[i] == 0 {
-            state[i] = if free(sc, grid.config(grid.coords(i))) {
+            state[i] = if free(scenario, grid.config(grid.coords(i))) {
                 1
             } else {
                 2
@@ -168,7 +174,7 @@ pub fn search(sc: &Scenario) -> Result<Vec<Waypoint>, SearchError> {
     g_cost[start] = 0.0;
     let goal_q = grid.config(grid.coords(goal));
     heap.push(Entry {
-        f: cost(sc, grid.config(grid.coords(start)), goal_q),
+        f: cost(scenario, grid.config(grid.coords(start)), goal_q),
         node: start,
     });
     let mut found = false;
@@ -198,12 +204,12 @@ pub fn search(sc: &Scenario) -> Result<Vec<Waypoint>, SearchError> {
                         continue;
                     }
                     let qn = grid.config(nc);
-                    let tentative = g_cost[node] + cost(sc, qc, qn);
+                    let tentative = g_cost[node] + cost(scenario, qc, qn);
                     if tentative < g_cost[ni] {
                         g_cost[ni] = tentative;
                         parent[ni] = node;
                         heap.push(Entry {
-                            f: tentative + cost(sc, qn, goal_q),
+                            f: tentative + cost(scenario, qn, goal_q),
                             node: ni,
                         });
                     }
@@ -232,7 +238,7 @@ pub fn search(sc: &Scenario) -> Result<Vec<Waypoint>, SearchError> {
     let mut i = 0;
     while i + 1 < configs.len() {
         let mut j = configs.len() - 1;
-        while j > i + 1 && !segment_free(sc, configs[i], configs[j]) {
+        while j > i + 1 && !segment_free(scenario, configs[i], configs[j]) {
             j -= 1;
         }
         kept.push(configs[j]);

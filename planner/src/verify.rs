@@ -68,12 +68,12 @@ impl Verification {
     }
 }
 
-fn closest(sc: &Scenario, x: &quadload_physics::State, time: f64) -> Option<Closest> {
-    sc.clearance(x).map(|c| Closest {
+fn closest(scenario: &Scenario, x: &quadload_physics::State, time: f64) -> Option<Closest> {
+    scenario.world().clearance(x).map(|c| Closest {
         distance: c.distance,
         time,
         body: c.body.name().to_string(),
-        obstacle: sc.obstacles[c.obstacle].name.clone(),
+        obstacle: scenario.obstacles[c.obstacle].name.clone(),
     })
 }
 
@@ -85,12 +85,12 @@ fn keep_min(best: &mut Option<Closest>, c: Option<Closest>) {
     }
 }
 
-pub fn verify(sc: &Scenario, traj: &Trajectory) -> Verification {
-    let p = &sc.params;
+pub fn verify(scenario: &Scenario, traj: &Trajectory) -> Verification {
+    let p = &scenario.params;
     let n = traj.n();
     let mut at_knots = None;
     for (k, x) in traj.states.iter().enumerate() {
-        keep_min(&mut at_knots, closest(sc, x, traj.time(k)));
+        keep_min(&mut at_knots, closest(scenario, x, traj.time(k)));
     }
     let settings = Settings {
         rtol: 1e-11,
@@ -117,28 +117,32 @@ pub fn verify(sc: &Scenario, traj: &Trajectory) -> Verification {
             }
             let x = plant.state();
             let t = traj.time(k) + j as f64 * dt;
-            keep_min(&mut between, closest(sc, &x, t));
+            keep_min(&mut between, closest(scenario, &x, t));
             slack |= plant.is_slack();
             min_t_dense = min_t_dense.min(plant.tension(&u));
             let q = plant.quad_position();
-            for o in &sc.obstacles {
-                link = link.min(segment_distance([x[0], x[1]], [q[0], q[1]], &o.polygon));
+            for obstacle in &scenario.obstacles {
+                link = link.min(segment_distance(
+                    [x[0], x[1]],
+                    [q[0], q[1]],
+                    &obstacle.polygon,
+                ));
             }
         }
         max_defect = max_defect.max((plant.state() - traj.states[k + 1]).amax());
     }
-    if sc.params.link == Link::RigidRod {
+    if scenario.params.link == Link::RigidRod {
         slack = false;
     }
     Verification {
         clearance_at_knots: at_knots,
         clearance_between_knots: between,
-        link_clearance: (!sc.obstacles.is_empty()).then_some(link),
+        link_clearance: (!scenario.obstacles.is_empty()).then_some(link),
         min_tension_at_knots: min_t_knots,
         min_tension_between_knots: min_t_dense,
         slack_between_knots: slack,
         max_defect,
-        goal_error: (traj.states[n] - sc.goal).amax(),
+        goal_error: (traj.states[n] - scenario.goal).amax(),
         thrust_range: thrust,
     }
 }

@@ -8,21 +8,21 @@ use quadload_physics::{taut, Link, State};
 use quadload_planner::plan::{plan, PlanOptions};
 use quadload_planner::scenario::Scenario;
 
-fn scenario(name: &str) -> Scenario {
+fn shipped(name: &str) -> Scenario {
     let path = format!("{}/../scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
     Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn check(name: &str) {
-    let sc = scenario(name);
-    let result = plan(&sc, &PlanOptions::default()).unwrap();
+    let scenario = shipped(name);
+    let result = plan(&scenario, &PlanOptions::default()).unwrap();
     let s = &result.summary;
     let v = &s.verification;
     assert!(s.optimal, "{name}: IPOPT status {}", s.status);
     let at = v.clearance_at_knots.as_ref().unwrap();
     let between = v.clearance_between_knots.as_ref().unwrap();
     assert!(
-        at.distance >= sc.problem.d_min - 1e-6,
+        at.distance >= scenario.problem.d_min - 1e-6,
         "{name}: clearance at knots {at:?}"
     );
     assert!(
@@ -30,23 +30,24 @@ fn check(name: &str) {
         "{name}: clearance between knots {between:?}"
     );
     assert!(v.goal_error < 1e-6, "{name}: goal error {}", v.goal_error);
-    if sc.params.link == Link::Cable {
+    if scenario.params.link == Link::Cable {
         assert!(
-            v.min_tension_at_knots >= sc.bounds.t_min - 1e-6,
+            v.min_tension_at_knots >= scenario.bounds.t_min - 1e-6,
             "{name}: tension {}",
             v.min_tension_at_knots
         );
         assert!(v.min_tension_between_knots > 0.0 && !v.slack_between_knots);
     }
     assert!(
-        v.thrust_range[0] >= sc.bounds.f_min - 1e-6 && v.thrust_range[1] <= sc.bounds.f_max + 1e-6
+        v.thrust_range[0] >= scenario.bounds.f_min - 1e-6
+            && v.thrust_range[1] <= scenario.bounds.f_max + 1e-6
     );
 
     // The scheme's order along the plan: from each knot, one RK4 step of h against two of
     // h/2, both measured against a tight integration of the nonlinear model. A 4th-order
     // scheme's error over the interval shrinks by about 2^4 = 16.
     let traj = &result.trajectory;
-    let p = sc.params;
+    let p = scenario.params;
     let h = traj.h;
     let mut ratios = Vec::new();
     for k in 0..traj.n() {

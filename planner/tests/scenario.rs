@@ -8,7 +8,8 @@ use std::path::PathBuf;
 use quadload_physics::taut::{self, idx};
 use quadload_physics::{Link, Params, State};
 use quadload_planner::geometry::{point_distance, segment_distance, Point};
-use quadload_planner::scenario::{fnv1a64, Body, Scenario, ScenarioError};
+use quadload_planner::scenario::{fnv1a64, Scenario, ScenarioError};
+use quadload_planner::world::Body;
 
 const BASE: &str = r#"
 name = "t"
@@ -102,7 +103,7 @@ fn state(y_l: f64, z_l: f64, phi_l: f64) -> State {
 
 /// Smallest distance between the link segment and any obstacle.
 fn link_clearance(s: &Scenario, x: &State) -> f64 {
-    let (a, b) = s.link_segment(x);
+    let (a, b) = s.world().link_segment(x);
     s.obstacles
         .iter()
         .map(|o| segment_distance(a, b, &o.polygon))
@@ -235,14 +236,14 @@ fn clearance_and_bodies_at_a_state() {
     let s = parse(BASE).unwrap();
     let x = state(1.5, 0.0, 0.0);
     // Load box right edge at 1.6, block at 2.0; quadrotor box right edge at 1.75.
-    let c = s.clearance(&x).unwrap();
+    let c = s.world().clearance(&x).unwrap();
     assert_eq!(c.body, Body::Quadrotor);
     assert_eq!(c.obstacle, 0);
     assert!((c.distance - 0.25).abs() < 1e-12);
-    let (load, quad) = s.link_segment(&x);
+    let (load, quad) = s.world().link_segment(&x);
     assert_eq!(load, [1.5, 0.0]);
     assert!((quad[1] - 1.0).abs() < 1e-15);
-    let tilted = s.quad_polygon(&{
+    let tilted = s.world().quad_polygon(&{
         let mut x = x;
         x[idx::PHI_Q] = PI / 2.0;
         x
@@ -716,7 +717,7 @@ fn shipped_scenarios_load() {
         assert!(2.0 * s.bounds.f_max >= 1.98 * s.params.hover_thrust());
         // Start and goal keep clear of every obstacle by more than d_min.
         for x in [&s.start, &s.goal] {
-            assert!(s.clearance(x).unwrap().distance > s.problem.d_min);
+            assert!(s.world().clearance(x).unwrap().distance > s.problem.d_min);
         }
     }
 }
@@ -774,10 +775,10 @@ fn triangles_warm_start_is_kinematically_feasible_hanging_straight() {
     let s = shipped("triangles");
     for p in warm_start_samples(&s, 0.01) {
         let x = state(p[0], p[1], 0.0);
-        let c = s.clearance(&x).unwrap();
+        let c = s.world().clearance(&x).unwrap();
         assert!(c.distance >= s.problem.d_min, "at {p:?}: {c:?}");
         assert!(link_clearance(&s, &x) > 0.0);
-        for poly in [s.quad_polygon(&x), s.load_polygon(&x)] {
+        for poly in [s.world().quad_polygon(&x), s.world().load_polygon(&x)] {
             let (lo, hi) = poly.bounding_box();
             assert!(
                 s.bounds.world_contains(lo) && s.bounds.world_contains(hi),
@@ -796,7 +797,7 @@ fn triangles_block_every_level_path() {
     while z <= z1 {
         let blocked = (0..=600).any(|k| {
             let x = state(k as f64 * 0.01, z, 0.0);
-            s.clearance(&x).unwrap().distance < s.problem.d_min
+            s.world().clearance(&x).unwrap().distance < s.problem.d_min
         });
         assert!(blocked, "a level path at z_L = {z} is free");
         z += 0.01;
@@ -820,7 +821,7 @@ fn window_cannot_be_passed_hanging_straight_but_can_with_a_swing() {
     let [z0, z1] = s.bounds.world_z;
     for k in 0..=((z1 - z0) / 0.005) as usize {
         let x = state(3.0, z0 + k as f64 * 0.005, 0.0);
-        assert!(s.clearance(&x).unwrap().distance < s.problem.d_min);
+        assert!(s.world().clearance(&x).unwrap().distance < s.problem.d_min);
     }
     // A kinematic witness: the load swung forward by 0.9 rad (52 degrees) while the vehicle
     // descends along z_L = 0.208 - 0.675 (y_L - 3) clears both boxes by d_min and keeps the
@@ -828,7 +829,7 @@ fn window_cannot_be_passed_hanging_straight_but_can_with_a_swing() {
     for k in 0..=3000 {
         let y = 1.8 + k as f64 * 0.001;
         let x = state(y, 0.208 - 0.675 * (y - 3.0), 0.9);
-        let c = s.clearance(&x).unwrap();
+        let c = s.world().clearance(&x).unwrap();
         assert!(c.distance >= s.problem.d_min, "at y_L = {y}: {c:?}");
         assert!(link_clearance(&s, &x) > 0.0, "cable at y_L = {y}");
     }

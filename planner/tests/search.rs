@@ -9,12 +9,20 @@ use quadload_planner::search::search;
 #[test]
 fn the_search_swings_the_load_through_the_window_without_touching_it() {
     let path = format!("{}/../scenarios/window.toml", env!("CARGO_MANIFEST_DIR"));
-    let sc = Scenario::load(&path).unwrap();
-    let waypoints = search(&sc).unwrap();
+    let scenario = Scenario::load(&path).unwrap();
+    let waypoints = search(&scenario).unwrap();
     assert!(!waypoints.is_empty());
-    let mut configs = vec![[sc.start[idx::Y_L], sc.start[idx::Z_L], sc.start[idx::PHI_L]]];
+    let mut configs = vec![[
+        scenario.start[idx::Y_L],
+        scenario.start[idx::Z_L],
+        scenario.start[idx::PHI_L],
+    ]];
     configs.extend(waypoints.iter().map(|w| [w.y, w.z, w.phi_l.unwrap()]));
-    configs.push([sc.goal[idx::Y_L], sc.goal[idx::Z_L], sc.goal[idx::PHI_L]]);
+    configs.push([
+        scenario.goal[idx::Y_L],
+        scenario.goal[idx::Z_L],
+        scenario.goal[idx::PHI_L],
+    ]);
     let mut max_swing: f64 = 0.0;
     for pair in configs.windows(2) {
         for i in 0..=200 {
@@ -23,8 +31,8 @@ fn the_search_swings_the_load_through_the_window_without_touching_it() {
             for (j, s) in [idx::Y_L, idx::Z_L, idx::PHI_L].into_iter().enumerate() {
                 x[s] = pair[0][j] + t * (pair[1][j] - pair[0][j]);
             }
-            let c = sc.clearance(&x).unwrap();
-            assert!(c.distance >= sc.problem.d_min, "{x:?}: {c:?}");
+            let c = scenario.world().clearance(&x).unwrap();
+            assert!(c.distance >= scenario.problem.d_min, "{x:?}: {c:?}");
             max_swing = max_swing.max(x[idx::PHI_L].abs());
         }
     }

@@ -158,7 +158,7 @@ fn plan_figure_inner(path: &Path, sc: &Scenario, traj: &Trajectory) -> Res {
     let every = (traj.states.len() / 12).max(1);
     for (i, k) in (0..traj.states.len()).step_by(every).enumerate() {
         let x = &traj.states[k];
-        let (a, b) = sc.link_segment(x);
+        let (a, b) = sc.world().link_segment(x);
         let c = chart.draw_series(std::iter::once(PathElement::new(
             vec![(a[0], a[1]), (b[0], b[1])],
             RGBColor(90, 90, 90).stroke_width(1),
@@ -168,7 +168,7 @@ fn plan_figure_inner(path: &Path, sc: &Scenario, traj: &Trajectory) -> Res {
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RGBColor(90, 90, 90)));
         }
         let q = chart.draw_series(std::iter::once(PathElement::new(
-            closed(&sc.quad_polygon(x)),
+            closed(&sc.world().quad_polygon(x)),
             MPC_COLOR.stroke_width(2),
         )))?;
         if i == 0 {
@@ -177,7 +177,7 @@ fn plan_figure_inner(path: &Path, sc: &Scenario, traj: &Trajectory) -> Res {
             });
         }
         let l = chart.draw_series(std::iter::once(PathElement::new(
-            closed(&sc.load_polygon(x)),
+            closed(&sc.world().load_polygon(x)),
             LQR_COLOR.stroke_width(2),
         )))?;
         if i == 0 {
@@ -196,7 +196,7 @@ fn plan_figure_inner(path: &Path, sc: &Scenario, traj: &Trajectory) -> Res {
     chart
         .draw_series(LineSeries::new(
             traj.states.iter().map(|x| {
-                let (_, q) = sc.link_segment(x);
+                let (_, q) = sc.world().link_segment(x);
                 (q[0], q[1])
             }),
             MPC_COLOR.mix(0.6),
@@ -510,17 +510,17 @@ fn animation_inner(
             color,
         ))?;
         let x = &states[k];
-        let (a, b) = sc.link_segment(x);
+        let (a, b) = sc.world().link_segment(x);
         chart.draw_series(std::iter::once(PathElement::new(
             vec![(a[0], a[1]), (b[0], b[1])],
             BLACK,
         )))?;
         chart.draw_series(std::iter::once(Polygon::new(
-            closed(&sc.quad_polygon(x)),
+            closed(&sc.world().quad_polygon(x)),
             MPC_COLOR.filled(),
         )))?;
         chart.draw_series(std::iter::once(Polygon::new(
-            closed(&sc.load_polygon(x)),
+            closed(&sc.world().load_polygon(x)),
             LQR_COLOR.filled(),
         )))?;
         root.present()?;

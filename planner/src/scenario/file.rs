@@ -1,0 +1,178 @@
+//! The shape of a scenario file, as serde reads it: one struct per TOML table, every key
+//! optional and kept as the raw TOML value.
+//!
+//! Every struct denies unknown fields, so a misspelt key is refused here, before any value is
+//! looked at; the field order of each struct is the order in which the error message lists
+//! the expected keys. Values stay raw because the validation pass (`validate`) reports a value
+//! of the wrong type together with the range it expects, quoting the value as written.
+
+use serde::Deserialize;
+use toml::Value;
+
+/// The whole file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct ScenarioFile {
+    pub name: Option<Value>,
+    pub description: Option<Value>,
+    pub vehicle: Option<VehicleFile>,
+    pub bodies: Option<BodiesFile>,
+    pub obstacles: Option<Vec<ObstacleFile>>,
+    pub start: Option<StateFile>,
+    pub goal: Option<StateFile>,
+    pub bounds: Option<BoundsFile>,
+    pub problem: Option<ProblemFile>,
+    pub warm_start: Option<WarmStartFile>,
+    pub solver: Option<SolverFile>,
+}
+
+/// `[vehicle]`: the physical parameters.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct VehicleFile {
+    #[serde(rename = "m_Q")]
+    pub m_q: Option<Value>,
+    #[serde(rename = "m_L")]
+    pub m_l: Option<Value>,
+    pub l: Option<Value>,
+    #[serde(rename = "J_Q")]
+    pub j_q: Option<Value>,
+    #[serde(rename = "l_Q")]
+    pub l_q: Option<Value>,
+    pub g: Option<Value>,
+    pub link: Option<Value>,
+}
+
+impl VehicleFile {
+    /// The numeric keys with their values, in file-format order.
+    pub fn numbers(&self) -> [(&'static str, Option<&Value>); 6] {
+        [
+            ("m_Q", self.m_q.as_ref()),
+            ("m_L", self.m_l.as_ref()),
+            ("l", self.l.as_ref()),
+            ("J_Q", self.j_q.as_ref()),
+            ("l_Q", self.l_q.as_ref()),
+            ("g", self.g.as_ref()),
+        ]
+    }
+}
+
+/// `[bodies]`: the two boxes.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct BodiesFile {
+    pub quadrotor: Option<BoxFile>,
+    pub load: Option<BoxFile>,
+}
+
+/// `[bodies.quadrotor]`, `[bodies.load]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct BoxFile {
+    pub width: Option<Value>,
+    pub height: Option<Value>,
+}
+
+/// One `[[obstacles]]` entry.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct ObstacleFile {
+    pub name: Option<Value>,
+    pub vertices: Option<Value>,
+}
+
+/// `[start]`, `[goal]`: state components by their names (`STATE_NAMES`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct StateFile {
+    #[serde(rename = "y_L")]
+    pub y_l: Option<Value>,
+    #[serde(rename = "z_L")]
+    pub z_l: Option<Value>,
+    #[serde(rename = "phi_L")]
+    pub phi_l: Option<Value>,
+    #[serde(rename = "phi_Q")]
+    pub phi_q: Option<Value>,
+    #[serde(rename = "dy_L")]
+    pub dy_l: Option<Value>,
+    #[serde(rename = "dz_L")]
+    pub dz_l: Option<Value>,
+    #[serde(rename = "dphi_L")]
+    pub dphi_l: Option<Value>,
+    #[serde(rename = "dphi_Q")]
+    pub dphi_q: Option<Value>,
+}
+
+impl StateFile {
+    /// The components in state-vector order (the order of `STATE_NAMES`).
+    pub fn components(&self) -> [Option<&Value>; 8] {
+        [
+            self.y_l.as_ref(),
+            self.z_l.as_ref(),
+            self.phi_l.as_ref(),
+            self.phi_q.as_ref(),
+            self.dy_l.as_ref(),
+            self.dz_l.as_ref(),
+            self.dphi_l.as_ref(),
+            self.dphi_q.as_ref(),
+        ]
+    }
+}
+
+/// `[bounds]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct BoundsFile {
+    #[serde(rename = "F_min")]
+    pub f_min: Option<Value>,
+    #[serde(rename = "F_max")]
+    pub f_max: Option<Value>,
+    #[serde(rename = "phi_Q_max")]
+    pub phi_q_max: Option<Value>,
+    #[serde(rename = "dphi_Q_max")]
+    pub dphi_q_max: Option<Value>,
+    #[serde(rename = "phi_L_max")]
+    pub phi_l_max: Option<Value>,
+    #[serde(rename = "T_min")]
+    pub t_min: Option<Value>,
+    pub world: Option<WorldBoxFile>,
+}
+
+/// `bounds.world`: the world box.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct WorldBoxFile {
+    pub y: Option<Value>,
+    pub z: Option<Value>,
+}
+
+/// `[problem]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct ProblemFile {
+    #[serde(rename = "N")]
+    pub n: Option<Value>,
+    pub q1: Option<Value>,
+    pub q2: Option<Value>,
+    #[serde(rename = "R")]
+    pub r: Option<Value>,
+    pub d_min: Option<Value>,
+    pub h_min: Option<Value>,
+    pub h_max: Option<Value>,
+}
+
+/// `[warm_start]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct WarmStartFile {
+    pub waypoints: Option<Value>,
+}
+
+/// `[solver]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct SolverFile {
+    pub max_iter: Option<Value>,
+    pub tol: Option<Value>,
+    pub print_level: Option<Value>,
+}

@@ -1,0 +1,118 @@
+//! Where the bodies and the obstacles are: the quadrotor's and the load's boxes placed at a
+//! state, the link between them, and the closest body-obstacle pair.
+//!
+//! A [`World`] borrows the pieces of a scenario that these questions need (vehicle
+//! parameters, the two boxes, the obstacles), so the scenario reader, the warm-start search,
+//! the verification and the figures all ask the same questions the same way. Distances are
+//! the exact ones of [`crate::geometry`], independent of the OBCA reformulation.
+
+use quadload_physics::taut::{self, idx};
+use quadload_physics::{Params, State};
+
+use crate::geometry::{segment_distance, signed_distance, BoxBody, ConvexPolygon, Point};
+
+/// A named convex obstacle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Obstacle {
+    /// `name`, or `obstacle <i>` when omitted.
+    pub name: String,
+    /// The polygon (vertices counter-clockwise).
+    pub polygon: ConvexPolygon,
+}
+
+/// Which body of the vehicle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Body {
+    Quadrotor,
+    Load,
+}
+
+impl Body {
+    /// `"quadrotor"` or `"load"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Body::Quadrotor => "quadrotor",
+            Body::Load => "load",
+        }
+    }
+}
+
+/// The closest body-obstacle pair at one state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Clearance {
+    /// Signed distance (negative: penetration depth) (m).
+    pub distance: f64,
+    /// The body.
+    pub body: Body,
+    /// Index into the obstacles of the [`World`].
+    pub obstacle: usize,
+}
+
+/// The vehicle's bodies and the obstacles, borrowed from a scenario
+/// (`Scenario::world`).
+#[derive(Clone, Copy, Debug)]
+pub struct World<'a> {
+    /// Vehicle parameters (they place the quadrotor relative to the load).
+    pub params: &'a Params,
+    /// Box centred at the quadrotor `(y_Q, z_Q)`, rotated by `phi_Q`.
+    pub quad_body: &'a BoxBody,
+    /// Box centred at the load `(y_L, z_L)`, rotated by `phi_L`.
+    pub load_body: &'a BoxBody,
+    /// Convex obstacles.
+    pub obstacles: &'a [Obstacle],
+}
+
+impl World<'_> {
+    /// The quadrotor's box at state `x`: centred at `(y_Q, z_Q)`, rotated by `phi_Q`.
+    pub fn quad_polygon(&self, x: &State) -> ConvexPolygon {
+        let quad = taut::quad_position(self.params, x);
+        self.quad_body.placed([quad[0], quad[1]], x[idx::PHI_Q])
+    }
+
+    /// The load's box at state `x`: centred at `(y_L, z_L)`, rotated by `phi_L`.
+    pub fn load_polygon(&self, x: &State) -> ConvexPolygon {
+        self.load_body
+            .placed([x[idx::Y_L], x[idx::Z_L]], x[idx::PHI_L])
+    }
+
+    /// Both bodies at state `x`, the quadrotor first.
+    pub fn body_polygons(&self, x: &State) -> [(Body, ConvexPolygon); 2] {
+        [
+            (Body::Quadrotor, self.quad_polygon(x)),
+            (Body::Load, self.load_polygon(x)),
+        ]
+    }
+
+    /// The link (cable or rod) as a segment from the load to the quadrotor.
+    pub fn link_segment(&self, x: &State) -> (Point, Point) {
+        let quad = taut::quad_position(self.params, x);
+        ([x[idx::Y_L], x[idx::Z_L]], [quad[0], quad[1]])
+    }
+
+    /// The closest body-obstacle pair at `x` by exact signed distance; `None` without
+    /// obstacles.
+    pub fn clearance(&self, x: &State) -> Option<Clearance> {
+        let mut closest: Option<Clearance> = None;
+        for (body, polygon) in &self.body_polygons(x) {
+            for (obstacle, candidate) in self.obstacles.iter().enumerate() {
+                let distance = signed_distance(polygon, &candidate.polygon);
+                if closest.is_none_or(|c| distance < c.distance) {
+                    closest = Some(Clearance {
+                        distance,
+                        body: *body,
+                        obstacle,
+                    });
+                }
+            }
+        }
+        closest
+    }
+
+    /// The first obstacle (index) that the link segment at `x` touches or passes through.
+    pub fn link_blocked_by(&self, x: &State) -> Option<usize> {
+        let (load, quad) = self.link_segment(x);
+        self.obstacles
+            .iter()
+            .position(|obstacle| segment_distance(load, quad, &obstacle.polygon) <= 0.0)
+    }
+}

@@ -329,7 +329,8 @@ fn run_scenario(args: &DemoArgs, name: &str) -> Result<ScenarioResult, String> {
         &planned.reference(),
         why.is_none(),
         true,
-    )?;
+    )
+    .map_err(|e| e.to_string())?;
     stage(
         &format!(
             "{name}: planned: {} after {} iterations, IPOPT {:.3} s, final time {:.3} s{}",

@@ -116,7 +116,8 @@ pub fn run(args: &PlanArgs) -> Result<(), String> {
         &result.reference(),
         why.is_none(),
         args.keep_partial,
-    )?;
+    )
+    .map_err(|e| e.to_string())?;
     if !args.quiet {
         let v = &s.verification;
         eprintln!(

@@ -452,8 +452,8 @@ fn segments_meet(a0: Point, a1: Point, b0: Point, b1: Point) -> bool {
     if o1 * o2 < 0.0 && o3 * o4 < 0.0 {
         return true;
     }
-    let on = |p: Point, q0: Point, q1: Point, o: f64| {
-        o == 0.0
+    let on = |p: Point, q0: Point, q1: Point, orientation: f64| {
+        orientation == 0.0
             && p[0] >= q0[0].min(q1[0])
             && p[0] <= q0[0].max(q1[0])
             && p[1] >= q0[1].min(q1[1])

@@ -85,8 +85,8 @@ impl Plan {
 
 /// The NLP data of a scenario.
 pub fn nlp_spec(scenario: &Scenario, midpoints: bool) -> NlpSpec {
-    let body = |kind, b: &crate::geometry::BoxBody| {
-        let (g_matrix, g_vector) = b.g_h_representation();
+    let body = |kind, box_body: &crate::geometry::BoxBody| {
+        let (g_matrix, g_vector) = box_body.g_h_representation();
         BodySpec {
             kind,
             g_matrix,
@@ -119,9 +119,12 @@ pub fn nlp_spec(scenario: &Scenario, midpoints: bool) -> NlpSpec {
         obstacles: scenario
             .obstacles
             .iter()
-            .map(|o| {
-                let h = o.polygon.h_representation();
-                ObstacleSpec { a: h.a, b: h.b }
+            .map(|obstacle| {
+                let half_spaces = obstacle.polygon.h_representation();
+                ObstacleSpec {
+                    a: half_spaces.a,
+                    b: half_spaces.b,
+                }
             })
             .collect(),
         midpoints,
@@ -142,12 +145,11 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Plan, PlanErro
             .verification
             .keeps_distance(scenario.problem.d_min);
     let mut result = if needs_all {
-        let again = solve_once(scenario, &spec, &first.trajectory, options, None)?;
-        let mut r = again;
-        r.summary.iterations += first.summary.iterations;
-        r.summary.solve_seconds += first.summary.solve_seconds;
-        r.summary.solves = 2;
-        r
+        let mut again = solve_once(scenario, &spec, &first.trajectory, options, None)?;
+        again.summary.iterations += first.summary.iterations;
+        again.summary.solve_seconds += first.summary.solve_seconds;
+        again.summary.solves = 2;
+        again
     } else {
         first
     };
@@ -174,11 +176,11 @@ fn solve_once(
     ipopt_options.print_level = ipopt_options.print_level.max(scenario.solver.print_level);
     let every = options.progress_every;
     let name = scenario.name.clone();
-    let mut progress = |it: &IterationInfo| {
-        if every > 0 && it.iteration.is_multiple_of(every) {
+    let mut progress = |info: &IterationInfo| {
+        if every > 0 && info.iteration.is_multiple_of(every) {
             eprintln!(
                 "  plan {name}: iteration {:4}  objective {:.6e}  infeasibility {:.2e}  dual {:.2e}",
-                it.iteration, it.objective, it.inf_pr, it.inf_du
+                info.iteration, info.objective, info.inf_pr, info.inf_du
             );
         }
         true
@@ -222,16 +224,16 @@ pub fn build_nlp(
         None => ObcaNlp::new(spec.clone()),
         Some(reach) => ObcaNlp::with_blocks(spec.clone(), |knots, body, obstacle| {
             let mut x = quadload_physics::State::zeros();
-            for (k, w) in knots {
-                x += initial.states[k] * w;
+            for (k, weight) in knots {
+                x += initial.states[k] * weight;
             }
-            let b = &spec.bodies[body];
-            let (center, angle) = crate::nlp::body_pose(b.kind, &spec.params, &x);
-            let poly = match b.kind {
+            let kind = spec.bodies[body].kind;
+            let (center, angle) = crate::nlp::body_pose(kind, &spec.params, &x);
+            let polygon = match kind {
                 BodyKind::Quadrotor => scenario.quad_body.placed(center, angle),
                 BodyKind::Load => scenario.load_body.placed(center, angle),
             };
-            crate::geometry::distance(&poly, &scenario.obstacles[obstacle].polygon) < reach
+            crate::geometry::distance(&polygon, &scenario.obstacles[obstacle].polygon) < reach
         }),
     };
     let z0 = warm::initial_point(&nlp, initial);
@@ -242,11 +244,11 @@ pub fn build_nlp(
 /// The initial trajectory of a scenario: along its waypoints, or along a grid search.
 pub fn initial_trajectory(scenario: &Scenario, spec: &NlpSpec) -> Result<Trajectory, PlanError> {
     let waypoints: Vec<Waypoint> = match &scenario.waypoints {
-        Some(w) => w
+        Some(points) => points
             .iter()
-            .map(|p| Waypoint {
-                y: p[0],
-                z: p[1],
+            .map(|point| Waypoint {
+                y: point[0],
+                z: point[1],
                 phi_l: None,
             })
             .collect(),
@@ -275,16 +277,16 @@ pub fn export_nlp(
     nlp.bounds(&mut xl, &mut xu, &mut gl, &mut gu);
     let finite =
         |v: Vec<f64>| -> Vec<f64> { v.into_iter().map(|x| x.clamp(-1e20, 1e20)).collect() };
-    let p = &spec.params;
+    let params = &spec.params;
     let blocks: Vec<serde_json::Value> = nlp
         .dual_blocks()
         .map(|(knots, body, obstacle, lambda, mu)| {
-            let b = &spec.bodies[body];
-            let o = &spec.obstacles[obstacle];
+            let body_spec = &spec.bodies[body];
+            let obstacle_spec = &spec.obstacles[obstacle];
             serde_json::json!({
                 "knots": knots,
-                "body": match b.kind { BodyKind::Quadrotor => "quadrotor", BodyKind::Load => "load" },
-                "G": b.g_matrix, "g": b.g_vector, "A": o.a, "b": o.b,
+                "body": match body_spec.kind { BodyKind::Quadrotor => "quadrotor", BodyKind::Load => "load" },
+                "G": body_spec.g_matrix, "g": body_spec.g_vector, "A": obstacle_spec.a, "b": obstacle_spec.b,
                 "lambda": lambda, "mu": mu,
             })
         })
@@ -295,9 +297,9 @@ pub fn export_nlp(
         "layout": { "x0": nlp.layout.x0, "u0": nlp.layout.u0, "duals0": nlp.layout.duals0, "n_vars": n },
         "rows": { "dynamics": nlp.rows.dynamics, "tension": nlp.rows.tension, "n_tension": nlp.rows.n_tension,
                   "world": nlp.rows.world, "n_world": nlp.rows.n_world, "obca": nlp.rows.obca, "m": m },
-        "params": { "m_Q": p.m_q, "m_L": p.m_l, "l": p.l, "J_Q": p.j_q, "l_Q": p.l_q, "g": p.g },
+        "params": { "m_Q": params.m_q, "m_L": params.m_l, "l": params.l, "J_Q": params.j_q, "l_Q": params.l_q, "g": params.g },
         "q1": spec.q1, "q2": spec.q2, "R": spec.r,
-        "hover": quadload_physics::taut::hover_input(p).as_slice(),
+        "hover": quadload_physics::taut::hover_input(params).as_slice(),
         "tension_points": crate::nlp::TENSION_POINTS,
         "blocks": blocks,
         "z0": nlp.initial(),

@@ -56,12 +56,13 @@ impl Grid {
         ]
     }
     fn nearest(&self, q: [f64; 3]) -> [usize; 3] {
-        let r =
-            |v: f64, o: f64, s: f64, n: usize| (((v - o) / s).round().max(0.0) as usize).min(n - 1);
+        let cell = |value: f64, origin: f64, step: f64, count: usize| {
+            (((value - origin) / step).round().max(0.0) as usize).min(count - 1)
+        };
         [
-            r(q[0], self.y0, POSITION_STEP, self.ny),
-            r(q[1], self.z0, POSITION_STEP, self.nz),
-            r(q[2], self.phi0, ANGLE_STEP, self.nphi),
+            cell(q[0], self.y0, POSITION_STEP, self.ny),
+            cell(q[1], self.z0, POSITION_STEP, self.nz),
+            cell(q[2], self.phi0, ANGLE_STEP, self.nphi),
         ]
     }
 }
@@ -73,13 +74,13 @@ struct Entry {
 }
 impl Eq for Entry {}
 impl Ord for Entry {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.f.partial_cmp(&self.f).unwrap_or(Ordering::Equal)
+    fn cmp(&self, other: &Self) -> Ordering {
+        other.f.partial_cmp(&self.f).unwrap_or(Ordering::Equal)
     }
 }
 impl PartialOrd for Entry {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
     }
 }
 

@@ -226,10 +226,17 @@ pub fn initial_point(nlp: &ObcaNlp, traj: &Trajectory) -> Vec<f64> {
         for (k, w) in knots {
             x += traj.states[k] * w;
         }
-        let b = &spec.bodies[body];
-        let o = &spec.obstacles[obstacle];
-        let (center, angle) = body_pose(b.kind, &spec.params, &x);
-        if let Some((l, m)) = distance_dual(&o.a, &o.b, &b.g_matrix, &b.g_vector, center, angle) {
+        let body_spec = &spec.bodies[body];
+        let obstacle_spec = &spec.obstacles[obstacle];
+        let (center, angle) = body_pose(body_spec.kind, &spec.params, &x);
+        if let Some((l, m)) = distance_dual(
+            &obstacle_spec.a,
+            &obstacle_spec.b,
+            &body_spec.g_matrix,
+            &body_spec.g_vector,
+            center,
+            angle,
+        ) {
             z[lambda..lambda + l.len()].copy_from_slice(&l);
             z[mu..mu + 4].copy_from_slice(&m);
         }

@@ -1,0 +1,62 @@
+//! Where things are in the NLP's vectors: the variable layout, the row offsets of the
+//! constraint groups, the collision sites and the OBCA blocks with their dual variables.
+
+use quadload_physics::{Input, State};
+
+use super::spec::{NU, NX};
+
+/// A point where the collision constraints hold: a weighted mean of one or two knots.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Site {
+    pub(super) knots: [(usize, f64); 2],
+}
+
+/// One (site, body, obstacle) triple of OBCA constraints and its dual variables.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct ObcaBlock {
+    pub(super) site: usize,
+    pub(super) body: usize,
+    pub(super) obstacle: usize,
+    pub(super) lambda: usize,
+    pub(super) mu: usize,
+    pub(super) row: usize,
+}
+
+/// Index arithmetic of the variable vector.
+#[derive(Clone, Copy, Debug)]
+pub struct Layout {
+    pub n: usize,
+    pub x0: usize,
+    pub u0: usize,
+    pub duals0: usize,
+    pub n_vars: usize,
+}
+
+impl Layout {
+    pub const H: usize = 0;
+    pub fn x(&self, k: usize, i: usize) -> usize {
+        self.x0 + NX * k + i
+    }
+    pub fn u(&self, k: usize, j: usize) -> usize {
+        self.u0 + NU * k + j
+    }
+    pub fn state(&self, z: &[f64], k: usize) -> State {
+        State::from_column_slice(&z[self.x(k, 0)..self.x(k, 0) + NX])
+    }
+    pub fn input(&self, z: &[f64], k: usize) -> Input {
+        Input::from_column_slice(&z[self.u(k, 0)..self.u(k, 0) + NU])
+    }
+}
+
+/// Row offsets of the constraint groups.
+#[derive(Clone, Copy, Debug)]
+pub struct Rows {
+    pub dynamics: usize,
+    pub tension: usize,
+    pub n_tension: usize,
+    pub world: usize,
+    pub n_world: usize,
+    pub obca: usize,
+    pub n_obca: usize,
+    pub m: usize,
+}

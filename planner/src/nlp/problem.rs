@@ -1,0 +1,171 @@
+//! The NLP as an IPOPT [`Problem`]: bounds, starting point, objective, constraints and the
+//! exact derivatives in the fixed sparsity patterns.
+
+use quadload_ipopt::Problem;
+use quadload_physics::taut::{self, idx};
+
+use super::dynamics::{rk4_packed, TENSION_POINTS};
+use super::layout::Layout;
+use super::spec::{NU, NX};
+use super::ObcaNlp;
+
+impl Problem for ObcaNlp {
+    fn num_variables(&self) -> usize {
+        self.layout.n_vars
+    }
+
+    fn num_constraints(&self) -> usize {
+        self.rows.m
+    }
+
+    fn bounds(&self, xl: &mut [f64], xu: &mut [f64], gl: &mut [f64], gu: &mut [f64]) {
+        let spec = &self.spec;
+        let layout = &self.layout;
+        xl.fill(f64::NEG_INFINITY);
+        xu.fill(f64::INFINITY);
+        xl[Layout::H] = spec.h_min;
+        xu[Layout::H] = spec.h_max;
+        for k in 0..=layout.n {
+            let i = |s| layout.x(k, s);
+            xl[i(idx::Y_L)] = spec.world_y[0];
+            xu[i(idx::Y_L)] = spec.world_y[1];
+            xl[i(idx::Z_L)] = spec.world_z[0];
+            xu[i(idx::Z_L)] = spec.world_z[1];
+            xl[i(idx::PHI_Q)] = -spec.phi_q_max;
+            xu[i(idx::PHI_Q)] = spec.phi_q_max;
+            xl[i(idx::DPHI_Q)] = -spec.dphi_q_max;
+            xu[i(idx::DPHI_Q)] = spec.dphi_q_max;
+            if let Some(m) = spec.phi_l_max {
+                xl[i(idx::PHI_L)] = -m;
+                xu[i(idx::PHI_L)] = m;
+            }
+        }
+        for (k, x) in [(0, &spec.start), (layout.n, &spec.goal)] {
+            for s in 0..NX {
+                xl[layout.x(k, s)] = x[s];
+                xu[layout.x(k, s)] = x[s];
+            }
+        }
+        for k in 0..layout.n {
+            for j in 0..NU {
+                xl[layout.u(k, j)] = spec.f_min;
+                xu[layout.u(k, j)] = spec.f_max;
+            }
+        }
+        for v in layout.duals0..layout.n_vars {
+            xl[v] = 0.0;
+        }
+        gl.fill(0.0);
+        gu.fill(0.0);
+        if let Some(t_min) = spec.t_min {
+            for r in 0..self.rows.n_tension {
+                gl[self.rows.tension + r] = t_min;
+                gu[self.rows.tension + r] = f64::INFINITY;
+            }
+        }
+        for k in 0..self.rows.n_world / 2 {
+            let r = self.rows.world + 2 * k;
+            gl[r] = spec.world_y[0];
+            gu[r] = spec.world_y[1];
+            gl[r + 1] = spec.world_z[0];
+            gu[r + 1] = spec.world_z[1];
+        }
+        for b in &self.blocks {
+            gl[b.row] = spec.d_min;
+            gu[b.row] = f64::INFINITY;
+            gl[b.row + 3] = f64::NEG_INFINITY;
+            gu[b.row + 3] = 1.0;
+        }
+    }
+
+    fn initial_point(&self, x: &mut [f64]) {
+        x.copy_from_slice(&self.initial);
+    }
+
+    fn objective(&self, z: &[f64]) -> f64 {
+        let spec = &self.spec;
+        let t = spec.n as f64 * z[Layout::H];
+        let mut f = spec.q1 * t + spec.q2 * t * t;
+        for k in 0..self.layout.n {
+            let du = self.layout.input(z, k) - self.hover;
+            for a in 0..NU {
+                for c in 0..NU {
+                    f += du[a] * spec.r[a][c] * du[c];
+                }
+            }
+        }
+        f
+    }
+
+    fn gradient(&self, z: &[f64], grad: &mut [f64]) {
+        let spec = &self.spec;
+        grad.fill(0.0);
+        let n = spec.n as f64;
+        grad[Layout::H] = spec.q1 * n + 2.0 * spec.q2 * n * n * z[Layout::H];
+        for k in 0..self.layout.n {
+            let du = self.layout.input(z, k) - self.hover;
+            for a in 0..NU {
+                grad[self.layout.u(k, a)] =
+                    (0..NU).map(|c| (spec.r[a][c] + spec.r[c][a]) * du[c]).sum();
+            }
+        }
+    }
+
+    fn constraints(&self, z: &[f64], g: &mut [f64]) {
+        let layout = &self.layout;
+        let params = &self.spec.params;
+        for k in 0..layout.n {
+            let phi = rk4_packed(params, &self.interval_vars(z, k));
+            for i in 0..NX {
+                g[self.rows.dynamics + NX * k + i] = z[layout.x(k + 1, i)] - phi[i];
+            }
+        }
+        if self.spec.t_min.is_some() {
+            for k in 0..layout.n {
+                let u = layout.input(z, k);
+                let (xa, xb) = (layout.state(z, k), layout.state(z, k + 1));
+                for (point, &(wa, wb)) in TENSION_POINTS.iter().enumerate() {
+                    g[self.rows.tension + TENSION_POINTS.len() * k + point] =
+                        taut::tension(params, &(xa * wa + xb * wb), &u);
+                }
+            }
+        }
+        for k in 1..layout.n {
+            let q = taut::quad_position(params, &layout.state(z, k));
+            g[self.rows.world + 2 * (k - 1)] = q[0];
+            g[self.rows.world + 2 * (k - 1) + 1] = q[1];
+        }
+        for b in &self.blocks {
+            let d = self.obca_local(z, b);
+            g[b.row..b.row + 4].copy_from_slice(&d.value);
+        }
+    }
+
+    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        self.jac.entries.clone()
+    }
+
+    fn jacobian_values(&self, z: &[f64], values: &mut [f64]) {
+        values.fill(0.0);
+        let mut i = 0;
+        let slots = &self.jac.slots;
+        self.visit_jacobian(z, &mut |_, _, v| {
+            values[slots[i]] += v;
+            i += 1;
+        });
+    }
+
+    fn hessian_structure(&self) -> Vec<(usize, usize)> {
+        self.hess.entries.clone()
+    }
+
+    fn hessian_values(&self, z: &[f64], obj_factor: f64, lambda: &[f64], values: &mut [f64]) {
+        values.fill(0.0);
+        let mut i = 0;
+        let slots = &self.hess.slots;
+        self.visit_hessian(z, obj_factor, lambda, &mut |_, _, v| {
+            values[slots[i]] += v;
+            i += 1;
+        });
+    }
+}

@@ -8,7 +8,14 @@
 //! - [`world`]: where the bodies and obstacles are (placed boxes, link, clearance);
 //! - [`ipopt`]: the IPOPT wrapper (crate `quadload-ipopt`), re-exported because
 //!   [`plan::PlanOptions`] and [`plan::PlanError`] carry its types;
-//! - [`nlp`]: the OBCA nonlinear program and its exact derivatives.
+//! - [`nlp`]: the OBCA nonlinear program and its exact derivatives;
+//! - [`search`], [`warm`]: the warm start (a grid path, then a trajectory and duals along it);
+//! - [`plan`]: the pipeline; [`verify`]: its independent check; [`trajectory`]: the result;
+//! - [`output`]: `reference.csv`, `reference.txt` and `plan.json`.
+//!
+//! Modules import each other in one direction only (`a <- b`: `b` imports `a`):
+//! `geometry` <- `world` <- `scenario`; `nlp` <- `trajectory` <- `warm` <- `search` (which also
+//! reads the `scenario`); `scenario`, `trajectory` <- `verify`; everything <- `plan` <- `output`.
 
 pub mod geometry;
 pub mod nlp;

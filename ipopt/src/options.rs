@@ -86,7 +86,7 @@ pub struct Options {
     pub file_print_level: i32,
     /// Any other IPOPT options, applied in order after the fields above.
     pub extra: Vec<(String, OptionValue)>,
-    /// Called once per iteration (after the `on_iteration` argument of [`solve`], only
+    /// Called once per iteration (after the `on_iteration` argument of [`solve`](crate::solve), only
     /// observes). Panics in it are caught like in any other callback.
     pub progress: Option<ProgressCallback>,
 }

@@ -2,10 +2,10 @@
 //! sparse derivatives (fixed `(row, col)` patterns, 0-based; the Hessian in the lower triangle).
 
 /// The value the wrapper gives IPOPT for an infinite bound (`nlp_upper_bound_inf`; its negative
-/// is `nlp_lower_bound_inf`), unless overridden in [`Options::extra`].
+/// is `nlp_lower_bound_inf`), unless overridden in [`Options::extra`](crate::Options::extra).
 pub const BOUND_INFINITY: f64 = 1e19;
 
-/// A nonlinear program for [`solve`].
+/// A nonlinear program for [`solve`](crate::solve).
 ///
 /// All methods take `&self`; use interior mutability for caches. `new_x` hints of IPOPT are not
 /// forwarded: the same `x` may be passed to several methods in a row.
@@ -29,8 +29,8 @@ pub trait Problem {
     /// Optional warm start of the duals: fill the bound multipliers and the constraint
     /// multipliers (prefilled with zeros) and return `true`. When it returns `true`, the option
     /// `warm_start_init_point` is set to `yes` (it can still be overridden in
-    /// [`Options::extra`]); consider lowering `warm_start_bound_push` and friends too. If
-    /// `warm_start_init_point` = `yes` is set in [`Options::extra`] while this returns `false`,
+    /// [`Options::extra`](crate::Options::extra)); consider lowering `warm_start_bound_push` and friends too. If
+    /// `warm_start_init_point` = `yes` is set in [`Options::extra`](crate::Options::extra) while this returns `false`,
     /// IPOPT gets zeros (pushed away from 0 by `warm_start_mult_bound_push`).
     fn initial_multipliers(
         &self,

@@ -212,7 +212,7 @@ impl fmt::Display for SolveStatus {
     }
 }
 
-/// The result of [`solve`].
+/// The result of [`solve`](crate::solve).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Solution {
     /// IPOPT's return status; check it (see [`SolveStatus::is_success`]).

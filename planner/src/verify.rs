@@ -86,7 +86,7 @@ fn keep_min(best: &mut Option<Closest>, c: Option<Closest>) {
 }
 
 pub fn verify(scenario: &Scenario, traj: &Trajectory) -> Verification {
-    let p = &scenario.params;
+    let params = &scenario.params;
     let n = traj.n();
     let mut at_knots = None;
     for (k, x) in traj.states.iter().enumerate() {
@@ -108,8 +108,8 @@ pub fn verify(scenario: &Scenario, traj: &Trajectory) -> Verification {
     for k in 0..n {
         let u = traj.inputs[k];
         thrust = [thrust[0].min(u.min()), thrust[1].max(u.max())];
-        min_t_knots = min_t_knots.min(taut::tension(p, &traj.states[k], &u));
-        let mut plant = HybridPlant::new(*p, traj.states[k], traj.time(k), settings);
+        min_t_knots = min_t_knots.min(taut::tension(params, &traj.states[k], &u));
+        let mut plant = HybridPlant::new(*params, traj.states[k], traj.time(k), settings);
         for j in 1..=DENSE_SUBSTEPS {
             if plant.advance(&u, dt).is_err() {
                 max_defect = f64::INFINITY;

@@ -16,11 +16,11 @@ fn shipped(name: &str) -> Scenario {
 fn check(name: &str) {
     let scenario = shipped(name);
     let result = plan(&scenario, &PlanOptions::default()).unwrap();
-    let s = &result.summary;
-    let v = &s.verification;
-    assert!(s.optimal, "{name}: IPOPT status {}", s.status);
-    let at = v.clearance_at_knots.as_ref().unwrap();
-    let between = v.clearance_between_knots.as_ref().unwrap();
+    let summary = &result.summary;
+    let verification = &summary.verification;
+    assert!(summary.optimal, "{name}: IPOPT status {}", summary.status);
+    let at = verification.clearance_at_knots.as_ref().unwrap();
+    let between = verification.clearance_between_knots.as_ref().unwrap();
     assert!(
         at.distance >= scenario.problem.d_min - 1e-6,
         "{name}: clearance at knots {at:?}"
@@ -29,25 +29,29 @@ fn check(name: &str) {
         between.distance > 0.0,
         "{name}: clearance between knots {between:?}"
     );
-    assert!(v.goal_error < 1e-6, "{name}: goal error {}", v.goal_error);
+    assert!(
+        verification.goal_error < 1e-6,
+        "{name}: goal error {}",
+        verification.goal_error
+    );
     if scenario.params.link == Link::Cable {
         assert!(
-            v.min_tension_at_knots >= scenario.bounds.t_min - 1e-6,
+            verification.min_tension_at_knots >= scenario.bounds.t_min - 1e-6,
             "{name}: tension {}",
-            v.min_tension_at_knots
+            verification.min_tension_at_knots
         );
-        assert!(v.min_tension_between_knots > 0.0 && !v.slack_between_knots);
+        assert!(verification.min_tension_between_knots > 0.0 && !verification.slack_between_knots);
     }
     assert!(
-        v.thrust_range[0] >= scenario.bounds.f_min - 1e-6
-            && v.thrust_range[1] <= scenario.bounds.f_max + 1e-6
+        verification.thrust_range[0] >= scenario.bounds.f_min - 1e-6
+            && verification.thrust_range[1] <= scenario.bounds.f_max + 1e-6
     );
 
     // The scheme's order along the plan: from each knot, one RK4 step of h against two of
     // h/2, both measured against a tight integration of the nonlinear model. A 4th-order
     // scheme's error over the interval shrinks by about 2^4 = 16.
     let traj = &result.trajectory;
-    let p = scenario.params;
+    let params = scenario.params;
     let h = traj.h;
     let mut ratios = Vec::new();
     for k in 0..traj.n() {
@@ -58,14 +62,14 @@ fn check(name: &str) {
             ..Settings::default()
         });
         let Stop::Reached(exact) = tight
-            .integrate(|_t, x| taut::derivative(&p, x, &u), 0.0, x, h, None)
+            .integrate(|_t, x| taut::derivative(&params, x, &u), 0.0, x, h, None)
             .unwrap()
         else {
             unreachable!()
         };
-        let full = State::from(rk4_step(&p, &x.into(), &u.into(), h));
-        let half = rk4_step(&p, &x.into(), &u.into(), h / 2.0);
-        let two_halves = State::from(rk4_step(&p, &half, &u.into(), h / 2.0));
+        let full = State::from(rk4_step(&params, &x.into(), &u.into(), h));
+        let half = rk4_step(&params, &x.into(), &u.into(), h / 2.0);
+        let two_halves = State::from(rk4_step(&params, &half, &u.into(), h / 2.0));
         let (e_full, e_half) = ((full - exact).amax(), (two_halves - exact).amax());
         // The plan's next knot is the RK4 step, up to IPOPT's tolerance.
         assert!(
@@ -87,9 +91,9 @@ fn check(name: &str) {
         "{name}: median error ratio {median} (16 for 4th order)"
     );
     assert!(
-        v.max_defect < 1e-2,
+        verification.max_defect < 1e-2,
         "{name}: one-interval defect {}",
-        v.max_defect
+        verification.max_defect
     );
 }
 

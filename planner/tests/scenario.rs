@@ -102,19 +102,27 @@ fn state(y_l: f64, z_l: f64, phi_l: f64) -> State {
 }
 
 /// Smallest distance between the link segment and any obstacle.
-fn link_clearance(s: &Scenario, x: &State) -> f64 {
-    let (a, b) = s.world().link_segment(x);
-    s.obstacles
+fn link_clearance(scenario: &Scenario, x: &State) -> f64 {
+    let (a, b) = scenario.world().link_segment(x);
+    scenario
+        .obstacles
         .iter()
-        .map(|o| segment_distance(a, b, &o.polygon))
+        .map(|obstacle| segment_distance(a, b, &obstacle.polygon))
         .fold(f64::INFINITY, f64::min)
 }
 
 /// Start load position, the waypoints, goal load position, sampled every `step` metres.
-fn warm_start_samples(s: &Scenario, step: f64) -> Vec<Point> {
-    let mut path = vec![[s.start[0], s.start[1]]];
-    path.extend(s.waypoints.as_ref().expect("waypoints").iter().copied());
-    path.push([s.goal[0], s.goal[1]]);
+fn warm_start_samples(scenario: &Scenario, step: f64) -> Vec<Point> {
+    let mut path = vec![[scenario.start[0], scenario.start[1]]];
+    path.extend(
+        scenario
+            .waypoints
+            .as_ref()
+            .expect("waypoints")
+            .iter()
+            .copied(),
+    );
+    path.push([scenario.goal[0], scenario.goal[1]]);
     let mut out = Vec::new();
     for w in path.windows(2) {
         let (a, b) = (w[0], w[1]);
@@ -132,30 +140,30 @@ fn warm_start_samples(s: &Scenario, step: f64) -> Vec<Point> {
 
 #[test]
 fn base_scenario_loads_with_defaults() {
-    let s = parse(BASE).unwrap();
-    assert_eq!(s.name, "t");
-    assert_eq!(s.description, "a small valid scenario");
-    assert_eq!(s.params, Params::default());
-    assert_eq!(s.quad_body.width, 0.5);
-    assert_eq!(s.load_body.height, 0.2);
-    assert_eq!(s.obstacles.len(), 2);
-    assert_eq!(s.obstacles[1].name, "wall");
-    assert_eq!(s.start, State::zeros());
-    assert_eq!(s.goal[idx::Y_L], 8.0);
-    assert_eq!(s.bounds.f_max, 6.0);
-    assert_eq!(s.bounds.phi_q_max, 1.5);
-    assert_eq!(s.bounds.dphi_q_max, f64::INFINITY);
-    assert_eq!(s.bounds.phi_l_max, None);
-    assert!((s.bounds.t_min - 0.05 * 0.08 * 9.81).abs() < 1e-15);
-    assert_eq!(s.bounds.world_y, [-2.0, 10.0]);
-    assert_eq!(s.bounds.world_z, [-3.0, 4.0]);
-    assert_eq!(s.problem.n, 20);
-    assert_eq!(s.problem.r, [[0.01, 0.0], [0.0, 0.01]]);
-    assert_eq!(s.waypoints, None);
-    assert_eq!(s.solver.max_iter, 3000);
-    assert_eq!(s.solver.tol, 1e-8);
-    assert_eq!(s.solver.print_level, 0);
-    assert_eq!(s.hash, fnv1a64(BASE.as_bytes()));
+    let scenario = parse(BASE).unwrap();
+    assert_eq!(scenario.name, "t");
+    assert_eq!(scenario.description, "a small valid scenario");
+    assert_eq!(scenario.params, Params::default());
+    assert_eq!(scenario.quad_body.width, 0.5);
+    assert_eq!(scenario.load_body.height, 0.2);
+    assert_eq!(scenario.obstacles.len(), 2);
+    assert_eq!(scenario.obstacles[1].name, "wall");
+    assert_eq!(scenario.start, State::zeros());
+    assert_eq!(scenario.goal[idx::Y_L], 8.0);
+    assert_eq!(scenario.bounds.f_max, 6.0);
+    assert_eq!(scenario.bounds.phi_q_max, 1.5);
+    assert_eq!(scenario.bounds.dphi_q_max, f64::INFINITY);
+    assert_eq!(scenario.bounds.phi_l_max, None);
+    assert!((scenario.bounds.t_min - 0.05 * 0.08 * 9.81).abs() < 1e-15);
+    assert_eq!(scenario.bounds.world_y, [-2.0, 10.0]);
+    assert_eq!(scenario.bounds.world_z, [-3.0, 4.0]);
+    assert_eq!(scenario.problem.n, 20);
+    assert_eq!(scenario.problem.r, [[0.01, 0.0], [0.0, 0.01]]);
+    assert_eq!(scenario.waypoints, None);
+    assert_eq!(scenario.solver.max_iter, 3000);
+    assert_eq!(scenario.solver.tol, 1e-8);
+    assert_eq!(scenario.solver.print_level, 0);
+    assert_eq!(scenario.hash, fnv1a64(BASE.as_bytes()));
 }
 
 #[test]
@@ -172,15 +180,19 @@ fn explicit_fields_are_read() {
         "F_max = 6\nphi_Q_max = 1.2\ndphi_Q_max = 10\nphi_L_max = 1.0\nT_min = 0.1",
     )
     .replace("y_L = 0.0", "y_L = 0.0\nz_L = 0.5\ndy_L = 0.25");
-    let s = parse(&text).unwrap();
-    assert_eq!(s.problem.r, [[0.02, 0.005], [0.005, 0.01]]);
-    assert_eq!(s.waypoints, Some(vec![[1.0, 3.0], [4.0, 3.0]]));
+    let scenario = parse(&text).unwrap();
+    assert_eq!(scenario.problem.r, [[0.02, 0.005], [0.005, 0.01]]);
+    assert_eq!(scenario.waypoints, Some(vec![[1.0, 3.0], [4.0, 3.0]]));
     assert_eq!(
-        (s.solver.max_iter, s.solver.tol, s.solver.print_level),
+        (
+            scenario.solver.max_iter,
+            scenario.solver.tol,
+            scenario.solver.print_level
+        ),
         (500, 1e-6, 5)
     );
     assert_eq!(
-        s.params,
+        scenario.params,
         Params {
             m_q: 0.6,
             m_l: 0.1,
@@ -191,13 +203,13 @@ fn explicit_fields_are_read() {
             link: Link::RigidRod
         }
     );
-    assert_eq!(s.bounds.f_max, 6.0); // an integer is a number
-    assert_eq!(s.bounds.phi_q_max, 1.2);
-    assert_eq!(s.bounds.dphi_q_max, 10.0);
-    assert_eq!(s.bounds.phi_l_max, Some(1.0));
-    assert_eq!(s.bounds.t_min, 0.1);
-    assert_eq!(s.start[idx::Z_L], 0.5);
-    assert_eq!(s.start[idx::DY_L], 0.25);
+    assert_eq!(scenario.bounds.f_max, 6.0); // an integer is a number
+    assert_eq!(scenario.bounds.phi_q_max, 1.2);
+    assert_eq!(scenario.bounds.dphi_q_max, 10.0);
+    assert_eq!(scenario.bounds.phi_l_max, Some(1.0));
+    assert_eq!(scenario.bounds.t_min, 0.1);
+    assert_eq!(scenario.start[idx::Z_L], 0.5);
+    assert_eq!(scenario.start[idx::DY_L], 0.25);
 }
 
 #[test]
@@ -217,8 +229,8 @@ fn load_reads_a_file_and_names_it() {
     let dir = tempfile::tempdir().unwrap();
     let good = dir.path().join("good.toml");
     std::fs::write(&good, BASE).unwrap();
-    let s = Scenario::load(&good).unwrap();
-    assert_eq!(s.hash, fnv1a64(BASE.as_bytes()));
+    let scenario = Scenario::load(&good).unwrap();
+    assert_eq!(scenario.hash, fnv1a64(BASE.as_bytes()));
 
     let bad = dir.path().join("bad.toml");
     std::fs::write(&bad, with("N = 20\n", "")).unwrap();
@@ -233,17 +245,17 @@ fn load_reads_a_file_and_names_it() {
 
 #[test]
 fn clearance_and_bodies_at_a_state() {
-    let s = parse(BASE).unwrap();
+    let scenario = parse(BASE).unwrap();
     let x = state(1.5, 0.0, 0.0);
     // Load box right edge at 1.6, block at 2.0; quadrotor box right edge at 1.75.
-    let c = s.world().clearance(&x).unwrap();
+    let c = scenario.world().clearance(&x).unwrap();
     assert_eq!(c.body, Body::Quadrotor);
     assert_eq!(c.obstacle, 0);
     assert!((c.distance - 0.25).abs() < 1e-12);
-    let (load, quad) = s.world().link_segment(&x);
+    let (load, quad) = scenario.world().link_segment(&x);
     assert_eq!(load, [1.5, 0.0]);
     assert!((quad[1] - 1.0).abs() < 1e-15);
-    let tilted = s.world().quad_polygon(&{
+    let tilted = scenario.world().quad_polygon(&{
         let mut x = x;
         x[idx::PHI_Q] = PI / 2.0;
         x
@@ -579,15 +591,15 @@ fn obstacle_geometry_errors_name_the_obstacle() {
         "obstacles[1].vertices[1] = [6.0, nan]: expected a pair [y, z] of finite numbers",
     );
     // Clockwise and closed lists are fine.
-    let s = parse(&with(
+    let scenario = parse(&with(
         wall,
         "vertices = [[5.0, -1.0], [5.0, 2.0], [6.0, 2.0], [6.0, -1.0], [5.0, -1.0]]",
     ))
     .unwrap();
-    assert_eq!(s.obstacles[1].polygon.len(), 4);
+    assert_eq!(scenario.obstacles[1].polygon.len(), 4);
     // An unnamed obstacle gets a name from its index.
-    let s = parse(&with("name = \"block\"\n", "")).unwrap();
-    assert_eq!(s.obstacles[0].name, "obstacle 0");
+    let scenario = parse(&with("name = \"block\"\n", "")).unwrap();
+    assert_eq!(scenario.obstacles[0].name, "obstacle 0");
 }
 
 // ------------------------------------------------------------------------ start and goal
@@ -690,8 +702,8 @@ fn a_cable_cannot_hold_the_load_above() {
     );
     // A rod can.
     let rod = format!("{text}\n[vehicle]\nlink = \"rod\"\n");
-    let s = parse(&rod).unwrap();
-    assert_eq!(s.params.link, Link::RigidRod);
+    let scenario = parse(&rod).unwrap();
+    assert_eq!(scenario.params.link, Link::RigidRod);
 }
 
 // ------------------------------------------------------------------------ shipped scenarios
@@ -699,25 +711,29 @@ fn a_cable_cannot_hold_the_load_above() {
 #[test]
 fn shipped_scenarios_load() {
     for name in ["window", "inverted_pendulum", "triangles"] {
-        let s = shipped(name);
-        assert_eq!(s.name, name);
-        assert!(!s.description.is_empty());
+        let scenario = shipped(name);
+        assert_eq!(scenario.name, name);
+        assert!(!scenario.description.is_empty());
         let bytes = std::fs::read(scenarios_dir().join(format!("{name}.toml"))).unwrap();
-        assert_eq!(s.hash, fnv1a64(&bytes));
+        assert_eq!(scenario.hash, fnv1a64(&bytes));
         // The window leaves its warm start to the planner's grid search (the path has to
         // swing the load); the other two give waypoints.
-        assert_eq!(s.waypoints.is_some(), name != "window", "{name}: waypoints");
+        assert_eq!(
+            scenario.waypoints.is_some(),
+            name != "window",
+            "{name}: waypoints"
+        );
         // At rest, hovering.
-        for x in [&s.start, &s.goal] {
+        for x in [&scenario.start, &scenario.goal] {
             for i in [idx::PHI_Q, idx::DY_L, idx::DZ_L, idx::DPHI_L, idx::DPHI_Q] {
                 assert_eq!(x[i], 0.0);
             }
         }
         // Thrust-to-weight about 2 or more.
-        assert!(2.0 * s.bounds.f_max >= 1.98 * s.params.hover_thrust());
+        assert!(2.0 * scenario.bounds.f_max >= 1.98 * scenario.params.hover_thrust());
         // Start and goal keep clear of every obstacle by more than d_min.
-        for x in [&s.start, &s.goal] {
-            assert!(s.world().clearance(x).unwrap().distance > s.problem.d_min);
+        for x in [&scenario.start, &scenario.goal] {
+            assert!(scenario.world().clearance(x).unwrap().distance > scenario.problem.d_min);
         }
     }
 }
@@ -726,15 +742,15 @@ fn shipped_scenarios_load() {
 fn inverted_pendulum_is_refused_with_a_cable() {
     let path = scenarios_dir().join("inverted_pendulum.toml");
     let text = std::fs::read_to_string(&path).unwrap();
-    let s = Scenario::from_str(&text, "inverted_pendulum.toml").unwrap();
-    assert_eq!(s.params.link, Link::RigidRod);
-    assert_eq!(s.goal[idx::PHI_L], PI);
-    assert_eq!(s.start[idx::PHI_L], 0.0);
-    assert_eq!(s.bounds.phi_l_max, None);
+    let scenario = Scenario::from_str(&text, "inverted_pendulum.toml").unwrap();
+    assert_eq!(scenario.params.link, Link::RigidRod);
+    assert_eq!(scenario.goal[idx::PHI_L], PI);
+    assert_eq!(scenario.start[idx::PHI_L], 0.0);
+    assert_eq!(scenario.bounds.phi_l_max, None);
     // The goal is an equilibrium with hover thrust, the rod in compression.
-    let u = taut::hover_input(&s.params);
-    assert!(taut::derivative(&s.params, &s.goal, &u).norm() < 1e-12);
-    assert!(taut::tension(&s.params, &s.goal, &u) < 0.0);
+    let u = taut::hover_input(&scenario.params);
+    assert!(taut::derivative(&scenario.params, &scenario.goal, &u).norm() < 1e-12);
+    assert!(taut::tension(&scenario.params, &scenario.goal, &u) < 0.0);
 
     assert_eq!(text.matches("link = \"rod\"").count(), 1);
     let cable = text.replace("link = \"rod\"", "link = \"cable\"");
@@ -754,17 +770,21 @@ fn inverted_pendulum_is_refused_with_a_cable() {
 #[test]
 fn warm_start_paths_keep_the_load_clear() {
     for name in ["inverted_pendulum", "triangles"] {
-        let s = shipped(name);
+        let scenario = shipped(name);
         // Whatever the load's rotation, its box is inside the circle of its half diagonal.
-        let need = s.load_body.half_diagonal() + s.problem.d_min;
-        for p in warm_start_samples(&s, 0.01) {
+        let need = scenario.load_body.half_diagonal() + scenario.problem.d_min;
+        for p in warm_start_samples(&scenario, 0.01) {
             assert!(
-                s.bounds.world_contains(p),
+                scenario.bounds.world_contains(p),
                 "{name}: {p:?} outside the world"
             );
-            for o in &s.obstacles {
-                let d = point_distance(p, &o.polygon);
-                assert!(d >= need, "{name}: load at {p:?} only {d} from {}", o.name);
+            for obstacle in &scenario.obstacles {
+                let d = point_distance(p, &obstacle.polygon);
+                assert!(
+                    d >= need,
+                    "{name}: load at {p:?} only {d} from {}",
+                    obstacle.name
+                );
             }
         }
     }
@@ -772,16 +792,19 @@ fn warm_start_paths_keep_the_load_clear() {
 
 #[test]
 fn triangles_warm_start_is_kinematically_feasible_hanging_straight() {
-    let s = shipped("triangles");
-    for p in warm_start_samples(&s, 0.01) {
+    let scenario = shipped("triangles");
+    for p in warm_start_samples(&scenario, 0.01) {
         let x = state(p[0], p[1], 0.0);
-        let c = s.world().clearance(&x).unwrap();
-        assert!(c.distance >= s.problem.d_min, "at {p:?}: {c:?}");
-        assert!(link_clearance(&s, &x) > 0.0);
-        for poly in [s.world().quad_polygon(&x), s.world().load_polygon(&x)] {
+        let c = scenario.world().clearance(&x).unwrap();
+        assert!(c.distance >= scenario.problem.d_min, "at {p:?}: {c:?}");
+        assert!(link_clearance(&scenario, &x) > 0.0);
+        for poly in [
+            scenario.world().quad_polygon(&x),
+            scenario.world().load_polygon(&x),
+        ] {
             let (lo, hi) = poly.bounding_box();
             assert!(
-                s.bounds.world_contains(lo) && s.bounds.world_contains(hi),
+                scenario.bounds.world_contains(lo) && scenario.bounds.world_contains(hi),
                 "{p:?}"
             );
         }
@@ -790,14 +813,14 @@ fn triangles_warm_start_is_kinematically_feasible_hanging_straight() {
 
 #[test]
 fn triangles_block_every_level_path() {
-    let s = shipped("triangles");
+    let scenario = shipped("triangles");
     // At every height, flying level (hanging straight) from start to goal hits a triangle.
-    let [z0, z1] = s.bounds.world_z;
+    let [z0, z1] = scenario.bounds.world_z;
     let mut z = z0;
     while z <= z1 {
         let blocked = (0..=600).any(|k| {
             let x = state(k as f64 * 0.01, z, 0.0);
-            s.world().clearance(&x).unwrap().distance < s.problem.d_min
+            scenario.world().clearance(&x).unwrap().distance < scenario.problem.d_min
         });
         assert!(blocked, "a level path at z_L = {z} is free");
         z += 0.01;
@@ -806,22 +829,23 @@ fn triangles_block_every_level_path() {
 
 #[test]
 fn window_cannot_be_passed_hanging_straight_but_can_with_a_swing() {
-    let s = shipped("window");
+    let scenario = shipped("window");
     let gap = {
-        let below = s.obstacles[0].polygon.bounding_box().1[1];
-        let above = s.obstacles[1].polygon.bounding_box().0[1];
+        let below = scenario.obstacles[0].polygon.bounding_box().1[1];
+        let above = scenario.obstacles[1].polygon.bounding_box().0[1];
         above - below
     };
-    let upright = s.params.l + 0.5 * s.load_body.height + 0.5 * s.quad_body.height;
+    let upright =
+        scenario.params.l + 0.5 * scenario.load_body.height + 0.5 * scenario.quad_body.height;
     assert!(
-        gap < upright + 2.0 * s.problem.d_min - 0.3,
+        gap < upright + 2.0 * scenario.problem.d_min - 0.3,
         "gap {gap}, upright {upright}"
     );
     // Hanging straight with the load in the wall's plane: no height is clear.
-    let [z0, z1] = s.bounds.world_z;
+    let [z0, z1] = scenario.bounds.world_z;
     for k in 0..=((z1 - z0) / 0.005) as usize {
         let x = state(3.0, z0 + k as f64 * 0.005, 0.0);
-        assert!(s.world().clearance(&x).unwrap().distance < s.problem.d_min);
+        assert!(scenario.world().clearance(&x).unwrap().distance < scenario.problem.d_min);
     }
     // A kinematic witness: the load swung forward by 0.9 rad (52 degrees) while the vehicle
     // descends along z_L = 0.208 - 0.675 (y_L - 3) clears both boxes by d_min and keeps the
@@ -829,8 +853,8 @@ fn window_cannot_be_passed_hanging_straight_but_can_with_a_swing() {
     for k in 0..=3000 {
         let y = 1.8 + k as f64 * 0.001;
         let x = state(y, 0.208 - 0.675 * (y - 3.0), 0.9);
-        let c = s.world().clearance(&x).unwrap();
-        assert!(c.distance >= s.problem.d_min, "at y_L = {y}: {c:?}");
-        assert!(link_clearance(&s, &x) > 0.0, "cable at y_L = {y}");
+        let c = scenario.world().clearance(&x).unwrap();
+        assert!(c.distance >= scenario.problem.d_min, "at y_L = {y}: {c:?}");
+        assert!(link_clearance(&scenario, &x) > 0.0, "cable at y_L = {y}");
     }
 }

@@ -5,11 +5,19 @@
 //!
 //! - [`scenario`]: scenario files (TOML) and their validation;
 //! - [`geometry`]: convex polygons, H-representations, exact distances (verification);
-//! - [`ipopt`]: a small safe wrapper over `ipopt-sys`;
-//! - [`nlp`]: the OBCA nonlinear program and its exact derivatives.
+//! - [`world`]: where the bodies and obstacles are (placed boxes, link, clearance);
+//! - [`ipopt`]: the IPOPT wrapper (crate `quadload-ipopt`), re-exported because
+//!   [`plan::PlanOptions`] and [`plan::PlanError`] carry its types;
+//! - [`nlp`]: the OBCA nonlinear program and its exact derivatives;
+//! - [`search`], [`warm`]: the warm start (a grid path, then a trajectory and duals along it);
+//! - [`plan`]: the pipeline; [`verify`]: its independent check; [`trajectory`]: the result;
+//! - [`output`]: `reference.csv`, `reference.txt` and `plan.json`.
+//!
+//! Modules import each other in one direction only (`a <- b`: `b` imports `a`):
+//! `geometry` <- `world` <- `scenario`; `nlp` <- `trajectory` <- `warm` <- `search` (which also
+//! reads the `scenario`); `scenario`, `trajectory` <- `verify`; everything <- `plan` <- `output`.
 
 pub mod geometry;
-pub mod ipopt;
 pub mod nlp;
 pub mod output;
 pub mod plan;
@@ -18,3 +26,7 @@ pub mod search;
 pub mod trajectory;
 pub mod verify;
 pub mod warm;
+pub mod world;
+
+/// The IPOPT wrapper the planner solves with; its types appear in the planner's API.
+pub use quadload_ipopt as ipopt;

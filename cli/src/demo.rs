@@ -518,7 +518,7 @@ fn run_scenario(
         scenario: name.to_string(),
         message: e.to_string(),
     })?;
-    let why = crate::plan_cmd::rejection(&scenario, &planned.summary);
+    let why = planned.summary.rejection(link);
     let plan_dir = root.join("plan");
     let reference = planned.reference();
     let written = write_plan(

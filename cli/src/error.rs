@@ -18,6 +18,9 @@ pub enum CliError {
         value: String,
         expected: String,
     },
+    /// An `--ipopt` option that is not `NAME=VALUE`.
+    #[error("--ipopt {0}: expected NAME=VALUE, e.g. --ipopt mu_strategy=monotone")]
+    IpoptOption(String),
     /// A named thing (scenario, controller, variable) that does not exist.
     #[error("unknown {what} \"{name}\" ({expected})")]
     Unknown {

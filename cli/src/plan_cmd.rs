@@ -1,83 +1,67 @@
 //! `quadload plan SCENARIO.toml --out DIR`.
 
-use std::path::Path;
+use std::path::PathBuf;
 
-use quadload_physics::Link;
 use quadload_planner::ipopt::OptionValue;
 use quadload_planner::output::write_plan;
-use quadload_planner::plan::{plan, PlanOptions, PlanSummary};
+use quadload_planner::plan::{plan, PlanOptions};
 use quadload_planner::scenario::Scenario;
 
-/// Command-line settings of `quadload plan`.
-pub struct PlanArgs<'a> {
-    pub scenario: &'a Path,
-    pub out: &'a Path,
+use crate::error::CliError;
+
+/// Arguments of `quadload plan`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct PlanArgs {
+    /// Scenario file (TOML), e.g. scenarios/window.toml.
+    pub scenario: PathBuf,
+    /// Folder for reference.csv, reference.txt (CombiTimeTable) and plan.json.
+    #[arg(long, default_value = "out/plan")]
+    pub out: PathBuf,
+    /// When the plan is not accepted, still write the trajectory as reference.partial.csv.
+    #[arg(long)]
     pub keep_partial: bool,
+    /// No progress lines.
+    #[arg(long, short)]
     pub quiet: bool,
-    pub ipopt_log: Option<&'a Path>,
+    /// Write IPOPT's full log (print level 5) to this file.
+    #[arg(long)]
+    pub ipopt_log: Option<PathBuf>,
+    /// IPOPT's console print level (0 quiet .. 12).
+    #[arg(long)]
     pub print_level: Option<i32>,
+    /// Impose collision constraints at knots only (not also at interval midpoints).
+    #[arg(long)]
     pub no_midpoints: bool,
-    /// Extra IPOPT options, `NAME=VALUE`.
-    pub ipopt_options: &'a [String],
-    /// Also write the NLP (layout, bounds, warm start) as JSON, for other tools.
-    pub export_nlp: Option<&'a Path>,
+    /// Extra IPOPT option NAME=VALUE (repeatable).
+    #[arg(long = "ipopt", value_name = "NAME=VALUE")]
+    pub ipopt_options: Vec<String>,
+    /// Also write the NLP (layout, bounds, warm start) as JSON (used by bench/casadi_window.py).
+    #[arg(long)]
+    pub export_nlp: Option<PathBuf>,
 }
 
-/// Why a solved plan is not accepted as a reference, if it is not.
-pub fn rejection(sc: &Scenario, s: &PlanSummary) -> Option<String> {
-    let v = &s.verification;
-    if !s.optimal {
-        return Some(format!(
-            "IPOPT did not reach an optimal solution (status {}, {} iterations)",
-            s.status, s.iterations
-        ));
-    }
-    if let Some(c) = &v.clearance_at_knots {
-        if c.distance <= 0.0 {
-            return Some(format!(
-                "the {} touches \"{}\" at t = {:.3} s",
-                c.body, c.obstacle, c.time
-            ));
-        }
-    }
-    if let Some(c) = &v.clearance_between_knots {
-        if c.distance <= 0.0 {
-            return Some(format!(
-                "between knots the {} comes {:.3} m into \"{}\" at t = {:.3} s",
-                c.body, -c.distance, c.obstacle, c.time
-            ));
-        }
-    }
-    if v.goal_error > 1e-6 {
-        return Some(format!("the goal is missed by {:.3e}", v.goal_error));
-    }
-    if sc.params.link == Link::Cable
-        && (v.slack_between_knots || v.min_tension_between_knots <= 0.0)
-    {
-        return Some(format!(
-            "the cable would go slack between knots (minimum tension {:.3e} N)",
-            v.min_tension_between_knots
-        ));
-    }
-    None
-}
-
-fn parse_option(s: &str) -> Result<(String, OptionValue), String> {
-    let (name, value) = s.split_once('=').ok_or_else(|| {
-        format!("--ipopt {s}: expected NAME=VALUE, e.g. --ipopt mu_strategy=monotone")
-    })?;
-    let v = if let Ok(i) = value.parse::<i64>() {
+fn parse_option(text: &str) -> Result<(String, OptionValue), CliError> {
+    let (name, value) = text
+        .split_once('=')
+        .ok_or_else(|| CliError::IpoptOption(text.to_string()))?;
+    let value = if let Ok(i) = value.parse::<i64>() {
         OptionValue::Int(i)
     } else if let Ok(x) = value.parse::<f64>() {
         OptionValue::Num(x)
     } else {
         OptionValue::Str(value.to_string())
     };
-    Ok((name.to_string(), v))
+    Ok((name.to_string(), value))
 }
 
-pub fn run(args: &PlanArgs) -> Result<(), String> {
-    let sc = Scenario::load(args.scenario).map_err(|e| e.to_string())?;
+/// Runs `quadload plan`: plans, verifies, writes; a plan that is not accepted is an error
+/// (after plan.json, and with `--keep-partial` the trajectory, are written).
+pub fn run(args: &PlanArgs) -> Result<(), CliError> {
+    let scenario = Scenario::load(&args.scenario)?;
+    let plan_error = |e: &dyn std::fmt::Display| CliError::Plan {
+        scenario: args.scenario.display().to_string(),
+        message: e.to_string(),
+    };
     let mut options = PlanOptions {
         midpoints: !args.no_midpoints,
         progress_every: if args.quiet { 0 } else { 10 },
@@ -86,68 +70,74 @@ pub fn run(args: &PlanArgs) -> Result<(), String> {
     if let Some(level) = args.print_level {
         options.ipopt.print_level = level;
     }
-    if let Some(log) = args.ipopt_log {
+    if let Some(log) = &args.ipopt_log {
         options.ipopt = options.ipopt.clone().with_output_file(log, 5);
     }
-    for o in args.ipopt_options {
-        let (name, value) = parse_option(o)?;
+    for option in &args.ipopt_options {
+        let (name, value) = parse_option(option)?;
         options.ipopt.extra.push((name, value));
     }
     if !args.quiet {
         eprintln!(
             "plan {}: {} knots, {} obstacles",
-            sc.name,
-            sc.problem.n + 1,
-            sc.obstacles.len()
+            scenario.name,
+            scenario.problem.n + 1,
+            scenario.obstacles.len()
         );
     }
-    if let Some(path) = args.export_nlp {
-        let nlp = quadload_planner::plan::export_nlp(&sc, &options)
-            .map_err(|e| format!("{}: {e}", args.scenario.display()))?;
-        std::fs::write(path, nlp.to_string()).map_err(|e| format!("{}: {e}", path.display()))?;
+    if let Some(path) = &args.export_nlp {
+        let nlp =
+            quadload_planner::plan::export_nlp(&scenario, &options).map_err(|e| plan_error(&e))?;
+        std::fs::write(path, nlp.to_string()).map_err(|e| CliError::io(path, e))?;
     }
-    let result = plan(&sc, &options).map_err(|e| format!("{}: {e}", args.scenario.display()))?;
-    let s = &result.summary;
-    let why = rejection(&sc, s);
+    let result = plan(&scenario, &options).map_err(|e| plan_error(&e))?;
+    let summary = &result.summary;
+    let why = summary.rejection(scenario.params.link);
     let written = write_plan(
-        args.out,
-        &sc.params,
-        s,
+        &args.out,
+        &scenario.params,
+        summary,
         &result.reference(),
         why.is_none(),
         args.keep_partial,
     )
-    .map_err(|e| e.to_string())?;
+    .map_err(|e| CliError::Io {
+        path: args.out.clone(),
+        message: e.to_string(),
+    })?;
     if !args.quiet {
-        let v = &s.verification;
+        let verification = &summary.verification;
         eprintln!(
             "plan {}: {} after {} iterations in {:.3} s (warm start {:.3} s); final time {:.3} s, objective {:.6}",
-            sc.name, s.status, s.iterations, s.solve_seconds, s.warm_start_seconds, s.final_time, s.objective
+            scenario.name, summary.status, summary.iterations, summary.solve_seconds, summary.warm_start_seconds, summary.final_time, summary.objective
         );
-        if let (Some(a), Some(b)) = (&v.clearance_at_knots, &v.clearance_between_knots) {
+        if let (Some(at_knots), Some(between)) = (
+            &verification.clearance_at_knots,
+            &verification.clearance_between_knots,
+        ) {
             eprintln!(
                 "plan {}: clearance {:.4} m at knots ({} / {}), {:.4} m between knots; max defect {:.2e}",
-                sc.name, a.distance, a.body, a.obstacle, b.distance, v.max_defect
+                scenario.name, at_knots.distance, at_knots.body, at_knots.obstacle, between.distance, verification.max_defect
             );
         }
     }
     println!("wrote {}", written.plan_json.display());
-    for p in [&written.reference, &written.combi_table, &written.partial]
+    for path in [&written.reference, &written.combi_table, &written.partial]
         .into_iter()
         .flatten()
     {
-        println!("wrote {}", p.display());
+        println!("wrote {}", path.display());
     }
     match why {
         None => Ok(()),
-        Some(reason) => Err(format!(
-            "{}: no reference written: {reason}{}",
-            args.scenario.display(),
-            if args.keep_partial {
+        Some(reason) => Err(CliError::Rejected {
+            scenario: args.scenario.clone(),
+            reason,
+            hint: if args.keep_partial {
                 " (the trajectory is in reference.partial.csv)"
             } else {
                 "; --keep-partial writes the trajectory as reference.partial.csv"
-            }
-        )),
+            },
+        }),
     }
 }

@@ -70,6 +70,50 @@ pub struct PlanSummary {
     pub verification: Verification,
 }
 
+impl PlanSummary {
+    /// Why a solved plan is not accepted as a reference, if it is not.
+    pub fn rejection(&self, link: Link) -> Option<String> {
+        let verification = &self.verification;
+        if !self.optimal {
+            return Some(format!(
+                "IPOPT did not reach an optimal solution (status {}, {} iterations)",
+                self.status, self.iterations
+            ));
+        }
+        if let Some(closest) = &verification.clearance_at_knots {
+            if closest.distance <= 0.0 {
+                return Some(format!(
+                    "the {} touches \"{}\" at t = {:.3} s",
+                    closest.body, closest.obstacle, closest.time
+                ));
+            }
+        }
+        if let Some(closest) = &verification.clearance_between_knots {
+            if closest.distance <= 0.0 {
+                return Some(format!(
+                    "between knots the {} comes {:.3} m into \"{}\" at t = {:.3} s",
+                    closest.body, -closest.distance, closest.obstacle, closest.time
+                ));
+            }
+        }
+        if verification.goal_error > 1e-6 {
+            return Some(format!(
+                "the goal is missed by {:.3e}",
+                verification.goal_error
+            ));
+        }
+        if link == Link::Cable
+            && (verification.slack_between_knots || verification.min_tension_between_knots <= 0.0)
+        {
+            return Some(format!(
+                "the cable would go slack between knots (minimum tension {:.3e} N)",
+                verification.min_tension_between_knots
+            ));
+        }
+        None
+    }
+}
+
 pub struct Plan {
     pub summary: PlanSummary,
     pub trajectory: Trajectory,

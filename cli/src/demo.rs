@@ -16,14 +16,15 @@
 //! step, `t + h`. The load-position error at `t_{k+1}` pairs row `k`'s plant state with row
 //! `k + 1`'s reference ([`load_errors`]).
 
+pub mod experiments;
 pub mod figures;
+pub mod metrics;
 pub mod report;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use quadload_master::{SimulationResult, Stepping, System, SystemOptions};
-use quadload_physics::taut::STATE_NAMES;
+use quadload_master::{Stepping, System, SystemOptions};
 use quadload_physics::Link;
 use quadload_planner::output::write_plan;
 use quadload_planner::plan::{plan, PlanOptions, PlanSummary};
@@ -31,8 +32,13 @@ use quadload_planner::scenario::Scenario;
 use serde_json::json;
 
 use crate::closed_loop::{ClosedLoop, Controller, ReferenceTable, QP_SOLVE_TIME};
+
 use crate::error::CliError;
 use crate::package;
+pub use experiments::{
+    experiments, tight_limit, ExperimentKind, ExperimentSpec, HEAVY_FACTOR, TIGHT_SHARE,
+};
+pub use metrics::{column, flown_states, load_errors, metrics, rms, Flight, Metrics};
 
 /// The scenarios of the paper, in order.
 pub const SCENARIOS: [&str; 3] = ["window", "inverted_pendulum", "triangles"];
@@ -61,25 +67,6 @@ pub struct DemoArgs {
     pub no_gif: bool,
 }
 
-/// Metrics of one closed-loop run.
-#[derive(Clone, Debug, serde::Serialize)]
-pub struct Metrics {
-    pub rms_load_error: f64,
-    pub max_load_error: f64,
-    pub time_at_limit: f64,
-    /// Minimum signed distance body-obstacle along the flown trajectory (None: no obstacles).
-    pub min_clearance: Option<f64>,
-    pub min_clearance_time: Option<f64>,
-    pub min_clearance_body: Option<String>,
-    pub min_clearance_obstacle: Option<String>,
-    pub slack_time: f64,
-    pub qp_solve_median: Option<f64>,
-    pub qp_solve_max: Option<f64>,
-    /// False when the run ended early (fmi2Discard).
-    pub completed: bool,
-    pub final_time: f64,
-}
-
 /// One closed-loop run.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct RunResult {
@@ -88,99 +75,6 @@ pub struct RunResult {
     pub inputs: PathBuf,
     pub metrics: Metrics,
     pub wall_seconds: f64,
-}
-
-/// The paper's stress tests, and the nominal case they are measured against.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ExperimentKind {
-    /// The plan's input limits.
-    Nominal,
-    /// `F_max` = 0.85 x the reference's peak rotor thrust, rounded to 0.01 N.
-    Tight,
-    /// The plant's load 10% heavier than the controllers' model.
-    Heavy,
-}
-
-impl ExperimentKind {
-    pub const ALL: [ExperimentKind; 3] = [
-        ExperimentKind::Nominal,
-        ExperimentKind::Tight,
-        ExperimentKind::Heavy,
-    ];
-
-    /// The name in file names and the report (`nominal`, `tight`, `heavy`).
-    pub fn name(self) -> &'static str {
-        match self {
-            ExperimentKind::Nominal => "nominal",
-            ExperimentKind::Tight => "tight",
-            ExperimentKind::Heavy => "heavy",
-        }
-    }
-}
-
-/// Share of the reference's peak rotor thrust left in the tight experiment.
-pub const TIGHT_SHARE: f64 = 0.85;
-/// The heavy experiment's plant load mass over the controllers' model's.
-pub const HEAVY_FACTOR: f64 = 1.1;
-
-/// What one experiment changes: the limits and the plant's load mass.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ExperimentSpec {
-    pub kind: ExperimentKind,
-    pub title: String,
-    pub f_min: f64,
-    pub f_max: f64,
-    pub plant_m_l: f64,
-    pub model_m_l: f64,
-}
-
-/// The experiments of a scenario whose reference peaks at `peak_thrust` (N).
-pub fn experiments(scenario: &Scenario, peak_thrust: f64) -> Vec<ExperimentSpec> {
-    let bounds = &scenario.bounds;
-    let m_l = scenario.params.m_l;
-    let f_tight = tight_limit(peak_thrust);
-    ExperimentKind::ALL
-        .iter()
-        .map(|&kind| {
-            let (title, f_max, plant_m_l) = match kind {
-                ExperimentKind::Nominal => (
-                    format!(
-                        "the plan's input limits F in [{}, {}] N",
-                        bounds.f_min, bounds.f_max
-                    ),
-                    bounds.f_max,
-                    m_l,
-                ),
-                ExperimentKind::Tight => (
-                    format!("tighter input limits: F_max = 0.85 x the reference's peak thrust {peak_thrust:.3} N = {f_tight:.2} N"),
-                    f_tight,
-                    m_l,
-                ),
-                ExperimentKind::Heavy => (
-                    format!(
-                        "heavier load: plant m_L = 1.1 x {m_l} = {:.3} kg, controllers' model {m_l} kg",
-                        HEAVY_FACTOR * m_l
-                    ),
-                    bounds.f_max,
-                    HEAVY_FACTOR * m_l,
-                ),
-            };
-            ExperimentSpec {
-                kind,
-                title,
-                f_min: bounds.f_min,
-                f_max,
-                plant_m_l,
-                model_m_l: m_l,
-            }
-        })
-        .collect()
-}
-
-/// The tight experiment's upper thrust limit: [`TIGHT_SHARE`] of the peak, to 0.01 N.
-pub fn tight_limit(peak_thrust: f64) -> f64 {
-    (TIGHT_SHARE * peak_thrust * 100.0).round() / 100.0
 }
 
 /// One experiment (limits and masses), flown with both controllers.
@@ -221,133 +115,6 @@ pub struct DemoReport {
 
 fn stage(what: &str, t0: Instant) {
     eprintln!("demo: {what} ({:.2} s)", t0.elapsed().as_secs_f64());
-}
-
-/// A flight as the master recorded it.
-pub struct Flight {
-    pub controller: Controller,
-    pub result: SimulationResult,
-}
-
-/// A recorded column, with the component prefix (`plant.y_L`).
-pub fn column(r: &SimulationResult, name: &str) -> Result<Vec<f64>, CliError> {
-    r.column(name).ok_or_else(|| CliError::MissingColumn {
-        column: name.to_string(),
-    })
-}
-
-/// Load-position errors `(t, |p_L - p_L_ref|)` from columns as recorded (see the module
-/// documentation: row `k`'s plant state with row `k + 1`'s reference, at time `t_{k+1}`).
-pub fn load_errors(
-    time: &[f64],
-    y_l: &[f64],
-    z_l: &[f64],
-    y_ref: &[f64],
-    z_ref: &[f64],
-) -> Vec<(f64, f64)> {
-    (0..time.len().saturating_sub(1))
-        .map(|k| {
-            (
-                time[k + 1],
-                (y_l[k] - y_ref[k + 1]).hypot(z_l[k] - z_ref[k + 1]),
-            )
-        })
-        .collect()
-}
-
-/// Root mean square of `e`.
-pub fn rms(e: &[f64]) -> f64 {
-    if e.is_empty() {
-        return 0.0;
-    }
-    (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt()
-}
-
-fn median(v: &[f64]) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
-    let mut sorted = v.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    let n = sorted.len();
-    Some(if n % 2 == 1 {
-        sorted[n / 2]
-    } else {
-        0.5 * (sorted[n / 2 - 1] + sorted[n / 2])
-    })
-}
-
-/// The flown states (plant columns) of each row.
-pub fn flown_states(r: &SimulationResult) -> Result<Vec<quadload_physics::State>, CliError> {
-    let columns: Vec<Vec<f64>> = STATE_NAMES
-        .iter()
-        .map(|name| column(r, &format!("plant.{name}")))
-        .collect::<Result<_, _>>()?;
-    Ok((0..r.len())
-        .map(|k| quadload_physics::State::from_fn(|i, _| columns[i][k]))
-        .collect())
-}
-
-/// The metrics of one run.
-pub fn metrics(
-    scenario: &Scenario,
-    r: &SimulationResult,
-    f_min: f64,
-    f_max: f64,
-) -> Result<Metrics, CliError> {
-    let time = r.time();
-    let errors = load_errors(
-        &time,
-        &column(r, "plant.y_L")?,
-        &column(r, "plant.z_L")?,
-        &column(r, "controller.y_L_ref")?,
-        &column(r, "controller.z_L_ref")?,
-    );
-    let e: Vec<f64> = errors.iter().map(|p| p.1).collect();
-    let f1 = column(r, "controller.F1")?;
-    let f2 = column(r, "controller.F2")?;
-    let at = |f: f64| (f - f_min).abs() <= LIMIT_TOL || (f - f_max).abs() <= LIMIT_TOL;
-    let limit_rows = f1
-        .iter()
-        .zip(&f2)
-        .filter(|(a, b)| at(**a) || at(**b))
-        .count();
-    let slack_rows = column(r, "plant.cable_slack")?
-        .iter()
-        .filter(|s| **s != 0.0)
-        .count();
-    let mut best: Option<(f64, f64, String, String)> = None;
-    for (k, x) in flown_states(r)?.iter().enumerate() {
-        if let Some(c) = scenario.world().clearance(x) {
-            if best.as_ref().is_none_or(|b| c.distance < b.0) {
-                // Row k holds the state at the end of the step that starts at time[k].
-                best = Some((
-                    c.distance,
-                    time[k] + STEP,
-                    c.body.name().to_string(),
-                    scenario.obstacles[c.obstacle].name.clone(),
-                ));
-            }
-        }
-    }
-    let qp = r.column(&format!("controller.{QP_SOLVE_TIME}"));
-    Ok(Metrics {
-        rms_load_error: rms(&e),
-        max_load_error: e.iter().copied().fold(0.0, f64::max),
-        time_at_limit: limit_rows as f64 * STEP,
-        min_clearance: best.as_ref().map(|b| b.0),
-        min_clearance_time: best.as_ref().map(|b| b.1),
-        min_clearance_body: best.as_ref().map(|b| b.2.clone()),
-        min_clearance_obstacle: best.as_ref().map(|b| b.3.clone()),
-        slack_time: slack_rows as f64 * STEP,
-        qp_solve_median: qp.as_deref().and_then(median),
-        qp_solve_max: qp
-            .as_deref()
-            .filter(|v| !v.is_empty())
-            .map(|v| v.iter().copied().fold(f64::MIN, f64::max)),
-        completed: r.stop_reason == quadload_master::StopReason::Completed,
-        final_time: time.last().copied().unwrap_or(0.0) + STEP,
-    })
 }
 
 fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), CliError> {

@@ -1,0 +1,160 @@
+//! What a flight is judged by, computed from the master's recorded columns: load-position
+//! error, time at an input limit, slack-cable time, the least clearance of the flown states
+//! (never of the reference), and the MPC's solve times.
+//!
+//! The error convention of the module documentation of [`super`] holds: row `k`'s plant state
+//! is the state at the end of its step, paired with row `k + 1`'s reference.
+
+use quadload_master::SimulationResult;
+use quadload_physics::taut::STATE_NAMES;
+use quadload_planner::scenario::Scenario;
+
+use super::{LIMIT_TOL, STEP};
+use crate::closed_loop::{Controller, QP_SOLVE_TIME};
+use crate::error::CliError;
+
+/// Metrics of one closed-loop run.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Metrics {
+    pub rms_load_error: f64,
+    pub max_load_error: f64,
+    pub time_at_limit: f64,
+    /// Minimum signed distance body-obstacle along the flown trajectory (None: no obstacles).
+    pub min_clearance: Option<f64>,
+    pub min_clearance_time: Option<f64>,
+    pub min_clearance_body: Option<String>,
+    pub min_clearance_obstacle: Option<String>,
+    pub slack_time: f64,
+    pub qp_solve_median: Option<f64>,
+    pub qp_solve_max: Option<f64>,
+    /// False when the run ended early (fmi2Discard).
+    pub completed: bool,
+    pub final_time: f64,
+}
+
+/// A flight as the master recorded it.
+pub struct Flight {
+    pub controller: Controller,
+    pub result: SimulationResult,
+}
+
+/// A recorded column, with the component prefix (`plant.y_L`).
+pub fn column(r: &SimulationResult, name: &str) -> Result<Vec<f64>, CliError> {
+    r.column(name).ok_or_else(|| CliError::MissingColumn {
+        column: name.to_string(),
+    })
+}
+
+/// Load-position errors `(t, |p_L - p_L_ref|)` from columns as recorded (see the module
+/// documentation: row `k`'s plant state with row `k + 1`'s reference, at time `t_{k+1}`).
+pub fn load_errors(
+    time: &[f64],
+    y_l: &[f64],
+    z_l: &[f64],
+    y_ref: &[f64],
+    z_ref: &[f64],
+) -> Vec<(f64, f64)> {
+    (0..time.len().saturating_sub(1))
+        .map(|k| {
+            (
+                time[k + 1],
+                (y_l[k] - y_ref[k + 1]).hypot(z_l[k] - z_ref[k + 1]),
+            )
+        })
+        .collect()
+}
+
+/// Root mean square of `e`.
+pub fn rms(e: &[f64]) -> f64 {
+    if e.is_empty() {
+        return 0.0;
+    }
+    (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt()
+}
+
+fn median(v: &[f64]) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    let mut sorted = v.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let n = sorted.len();
+    Some(if n % 2 == 1 {
+        sorted[n / 2]
+    } else {
+        0.5 * (sorted[n / 2 - 1] + sorted[n / 2])
+    })
+}
+
+/// The flown states (plant columns) of each row.
+pub fn flown_states(r: &SimulationResult) -> Result<Vec<quadload_physics::State>, CliError> {
+    let columns: Vec<Vec<f64>> = STATE_NAMES
+        .iter()
+        .map(|name| column(r, &format!("plant.{name}")))
+        .collect::<Result<_, _>>()?;
+    Ok((0..r.len())
+        .map(|k| quadload_physics::State::from_fn(|i, _| columns[i][k]))
+        .collect())
+}
+
+/// The metrics of one run.
+pub fn metrics(
+    scenario: &Scenario,
+    r: &SimulationResult,
+    f_min: f64,
+    f_max: f64,
+) -> Result<Metrics, CliError> {
+    let time = r.time();
+    let errors = load_errors(
+        &time,
+        &column(r, "plant.y_L")?,
+        &column(r, "plant.z_L")?,
+        &column(r, "controller.y_L_ref")?,
+        &column(r, "controller.z_L_ref")?,
+    );
+    let e: Vec<f64> = errors.iter().map(|p| p.1).collect();
+    let f1 = column(r, "controller.F1")?;
+    let f2 = column(r, "controller.F2")?;
+    let at = |f: f64| (f - f_min).abs() <= LIMIT_TOL || (f - f_max).abs() <= LIMIT_TOL;
+    let limit_rows = f1
+        .iter()
+        .zip(&f2)
+        .filter(|(a, b)| at(**a) || at(**b))
+        .count();
+    let slack_rows = column(r, "plant.cable_slack")?
+        .iter()
+        .filter(|s| **s != 0.0)
+        .count();
+    let mut best: Option<(f64, f64, String, String)> = None;
+    for (k, x) in flown_states(r)?.iter().enumerate() {
+        if let Some(c) = scenario.world().clearance(x) {
+            if best.as_ref().is_none_or(|b| c.distance < b.0) {
+                // Row k holds the state at the end of the step that starts at time[k].
+                best = Some((
+                    c.distance,
+                    time[k] + STEP,
+                    c.body.name().to_string(),
+                    scenario.obstacles[c.obstacle].name.clone(),
+                ));
+            }
+        }
+    }
+    let qp = r.column(&format!("controller.{QP_SOLVE_TIME}"));
+    Ok(Metrics {
+        rms_load_error: rms(&e),
+        max_load_error: e.iter().copied().fold(0.0, f64::max),
+        time_at_limit: limit_rows as f64 * STEP,
+        min_clearance: best.as_ref().map(|b| b.0),
+        min_clearance_time: best.as_ref().map(|b| b.1),
+        min_clearance_body: best.as_ref().map(|b| b.2.clone()),
+        min_clearance_obstacle: best.as_ref().map(|b| b.3.clone()),
+        slack_time: slack_rows as f64 * STEP,
+        qp_solve_median: qp.as_deref().and_then(median),
+        qp_solve_max: qp
+            .as_deref()
+            .filter(|v| !v.is_empty())
+            .map(|v| v.iter().copied().fold(f64::MIN, f64::max)),
+        completed: r.stop_reason == quadload_master::StopReason::Completed,
+        final_time: time.last().copied().unwrap_or(0.0) + STEP,
+    })
+}

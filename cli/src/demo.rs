@@ -65,6 +65,10 @@ pub struct DemoArgs {
     /// Do not draw the animated GIFs of the flights.
     #[arg(long)]
     pub no_gif: bool,
+    /// The program that solves one start of a plan (`PROGRAM plan-worker`); `quadload` sets
+    /// it to itself. `None`: starts are solved in this process, one after another.
+    #[arg(skip)]
+    pub worker_program: Option<PathBuf>,
 }
 
 /// One closed-loop run.
@@ -275,13 +279,20 @@ fn run_scenario(
     name: &str,
 ) -> Result<ScenarioResult, CliError> {
     let scenario_path = args.scenarios_dir.join(format!("{name}.toml"));
-    let scenario = Scenario::load(&scenario_path)?;
+    let (scenario, text) = crate::plan_cmd::load_scenario(&scenario_path)?;
     let root = args.out.join(name);
     let link = scenario.params.link;
 
     // 1. Plan.
     let t0 = Instant::now();
-    let planned = plan(&scenario, &PlanOptions::default()).map_err(|e| CliError::Plan {
+    let options = PlanOptions {
+        worker: args
+            .worker_program
+            .as_deref()
+            .map(|program| crate::plan_cmd::worker_command(program, &text)),
+        ..PlanOptions::default()
+    };
+    let planned = plan(&scenario, &options).map_err(|e| CliError::Plan {
         scenario: name.to_string(),
         message: e.to_string(),
     })?;

@@ -28,21 +28,34 @@ enum Command {
     Demo(quadload_cli::demo::DemoArgs),
     /// Plan a minimum-time, collision-free trajectory (OBCA + IPOPT) and write reference.csv.
     Plan(quadload_cli::plan_cmd::PlanArgs),
+    /// Solve one warm start of a plan: a job (JSON) on stdin, the result on stdout. `quadload
+    /// plan` and `quadload demo` run it as child processes, two starts at a time.
+    #[command(hide = true)]
+    PlanWorker,
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Starts of a plan are solved in child processes running this executable.
+    let me = std::env::current_exe().ok();
     let result = match cli.command {
-        Command::Demo(args) => quadload_cli::demo::run(&args).map(|r| {
-            println!("wrote {}", r.report_md.display());
-            println!("wrote {}", r.report_html.display());
-            eprintln!("demo: wall time {:.2} s", r.wall_seconds);
-        }),
+        Command::Demo(mut args) => {
+            args.worker_program = me;
+            quadload_cli::demo::run(&args).map(|r| {
+                println!("wrote {}", r.report_md.display());
+                println!("wrote {}", r.report_html.display());
+                eprintln!("demo: wall time {:.2} s", r.wall_seconds);
+            })
+        }
         Command::Simulate(args) => quadload_cli::simulate_cmd::run(&args),
         Command::Ssp(args) => {
             quadload_cli::ssp_cmd::run(&args).map(|p| println!("wrote {}", p.display()))
         }
-        Command::Plan(args) => quadload_cli::plan_cmd::run(&args),
+        Command::Plan(mut args) => {
+            args.worker_program = me;
+            quadload_cli::plan_cmd::run(&args)
+        }
+        Command::PlanWorker => quadload_cli::plan_cmd::run_worker(),
         Command::Fmu(args) => quadload_cli::fmu_cmd::run(&args).map(|written| {
             for path in written {
                 println!("wrote {}", path.display());

@@ -1,11 +1,13 @@
 //! `quadload plan SCENARIO.toml --out DIR`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 use quadload_planner::ipopt::OptionValue;
 use quadload_planner::output::write_plan;
-use quadload_planner::plan::{plan, PlanOptions};
+use quadload_planner::plan::{plan, PlanOptions, DEFAULT_STARTS};
 use quadload_planner::scenario::Scenario;
+use quadload_planner::worker::WorkerCommand;
 
 use crate::error::CliError;
 
@@ -38,6 +40,45 @@ pub struct PlanArgs {
     /// Also write the NLP (layout, bounds, warm start) as JSON (used by bench/casadi_window.py).
     #[arg(long)]
     pub export_nlp: Option<PathBuf>,
+    /// Warm starts (routes) to solve at most; the best accepted plan is written.
+    #[arg(long, default_value_t = DEFAULT_STARTS)]
+    pub starts: usize,
+    /// Starts solved at the same time, each in its own process (1: one after another).
+    #[arg(long, default_value_t = 2)]
+    pub workers: usize,
+    /// A start still solving after this many seconds is stopped and reported failed.
+    #[arg(long, default_value_t = 300.0)]
+    pub start_timeout: f64,
+    /// The program that solves one start (`PROGRAM plan-worker`); `quadload` sets it to
+    /// itself. `None`: starts are solved in this process, one after another.
+    #[arg(skip)]
+    pub worker_program: Option<PathBuf>,
+}
+
+/// The worker of `quadload PROGRAM plan-worker` for a scenario file's text.
+pub fn worker_command(program: &Path, scenario_text: &str) -> WorkerCommand {
+    WorkerCommand {
+        program: program.to_path_buf(),
+        args: vec!["plan-worker".into()],
+        scenario_text: scenario_text.to_string(),
+    }
+}
+
+/// Reads a scenario file, keeping its text for the workers.
+pub fn load_scenario(path: &Path) -> Result<(Scenario, String), CliError> {
+    let text = std::fs::read_to_string(path).map_err(|e| CliError::io(path, e))?;
+    let scenario = Scenario::from_str(&text, &path.display().to_string())?;
+    Ok((scenario, text))
+}
+
+/// `quadload plan-worker`: one start from stdin to stdout (see `quadload_planner::worker`).
+pub fn run_worker() -> Result<(), CliError> {
+    let stdin = std::io::stdin();
+    let stdout = std::io::stdout();
+    quadload_planner::worker::run_worker(stdin.lock(), stdout.lock()).map_err(|e| CliError::Plan {
+        scenario: "plan-worker".into(),
+        message: e.to_string(),
+    })
 }
 
 fn parse_option(text: &str) -> Result<(String, OptionValue), CliError> {
@@ -57,7 +98,28 @@ fn parse_option(text: &str) -> Result<(String, OptionValue), CliError> {
 /// Runs `quadload plan`: plans, verifies, writes; a plan that is not accepted is an error
 /// (after plan.json, and with `--keep-partial` the trajectory, are written).
 pub fn run(args: &PlanArgs) -> Result<(), CliError> {
-    let scenario = Scenario::load(&args.scenario)?;
+    let (scenario, text) = load_scenario(&args.scenario)?;
+    if args.starts == 0 {
+        return Err(CliError::BadOption {
+            option: "--starts",
+            value: "0".into(),
+            expected: "is not >= 1".into(),
+        });
+    }
+    if args.workers == 0 {
+        return Err(CliError::BadOption {
+            option: "--workers",
+            value: "0".into(),
+            expected: "is not >= 1".into(),
+        });
+    }
+    if !(args.start_timeout.is_finite() && args.start_timeout > 0.0) {
+        return Err(CliError::BadOption {
+            option: "--start-timeout",
+            value: args.start_timeout.to_string(),
+            expected: "is not a number of seconds > 0".into(),
+        });
+    }
     let plan_error = |e: &dyn std::fmt::Display| CliError::Plan {
         scenario: args.scenario.display().to_string(),
         message: e.to_string(),
@@ -65,6 +127,15 @@ pub fn run(args: &PlanArgs) -> Result<(), CliError> {
     let mut options = PlanOptions {
         midpoints: !args.no_midpoints,
         progress_every: if args.quiet { 0 } else { 10 },
+        report_starts: !args.quiet,
+        starts: args.starts,
+        workers: args.workers,
+        start_timeout: Duration::from_secs_f64(args.start_timeout),
+        worker: args
+            .worker_program
+            .as_deref()
+            .filter(|_| args.workers > 1)
+            .map(|program| worker_command(program, &text)),
         ..PlanOptions::default()
     };
     if let Some(level) = args.print_level {
@@ -111,6 +182,18 @@ pub fn run(args: &PlanArgs) -> Result<(), CliError> {
             "plan {}: {} after {} iterations in {:.3} s (warm start {:.3} s); final time {:.3} s, objective {:.6}",
             scenario.name, summary.status, summary.iterations, summary.solve_seconds, summary.warm_start_seconds, summary.final_time, summary.objective
         );
+        if let Some(chosen) = summary.starts.iter().find(|s| s.chosen) {
+            eprintln!(
+                "plan {}: start {} of {} chosen ({} {}); {} worker processes, {:.3} s in all",
+                scenario.name,
+                chosen.index,
+                summary.starts.len(),
+                chosen.source,
+                chosen.signature,
+                summary.workers,
+                summary.wall_seconds
+            );
+        }
         if let (Some(at_knots), Some(between)) = (
             &verification.clearance_at_knots,
             &verification.clearance_between_knots,

@@ -54,6 +54,8 @@ fn window_demo_report_matches_csvs_and_paper_conclusions() {
         scenarios_dir: root.join("scenarios"),
         lib_dir: None,
         no_gif: true,
+        // The starts of the plan solved two at a time in `quadload plan-worker` processes.
+        worker_program: Some(PathBuf::from(env!("CARGO_BIN_EXE_quadload"))),
     })
     .expect("demo runs");
     let md = std::fs::read_to_string(tmp.path().join("report.md")).unwrap();

@@ -26,6 +26,7 @@ pub mod search;
 pub mod trajectory;
 pub mod verify;
 pub mod warm;
+pub mod worker;
 pub mod world;
 
 /// The IPOPT wrapper the planner solves with; its types appear in the planner's API.

@@ -1,6 +1,14 @@
-//! From a scenario to a verified plan: warm start, the NLP, IPOPT, verification.
+//! From a scenario to a verified plan: warm starts along several routes, the NLP, IPOPT,
+//! verification, the best accepted plan.
+//!
+//! [`plan`] asks the search for up to [`PlanOptions::starts`] routes of distinct homotopy
+//! classes (or takes the scenario's waypoints first), drops routes much longer than the
+//! shortest ([`PlanOptions::start_length_ratio`]), solves every remaining start (in-process one
+//! after another, or [`PlanOptions::workers`] at a time in child processes with a
+//! [`WorkerCommand`]), verifies each and keeps the accepted plan of lowest objective.
+//! [`PlanSummary::starts`] reports every start.
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
@@ -12,6 +20,7 @@ use crate::search;
 use crate::trajectory::Trajectory;
 use crate::verify::{verify, Verification};
 use crate::warm::{self, Waypoint};
+use crate::worker::{self, Job, JobIpopt, Outcome, WorkerCommand};
 use quadload_ipopt::{self as ipopt, IterationInfo, Options, SolveStatus};
 
 /// How to plan.
@@ -27,7 +36,28 @@ pub struct PlanOptions {
     /// obstacle on the warm start; if the verified plan then comes closer than `d_min`
     /// anywhere, it is solved again with every constraint. `None`: every constraint at once.
     pub prune_distance: Option<f64>,
+    /// Warm starts to solve at most (at least 1; default [`DEFAULT_STARTS`]): the scenario's
+    /// waypoints if it has any, then routes of distinct homotopy classes from the search.
+    pub starts: usize,
+    /// Searched routes longer than this factor times the shortest one are not solved
+    /// (reported as skipped); default [`DEFAULT_START_LENGTH_RATIO`].
+    pub start_length_ratio: f64,
+    /// Starts solved at the same time, each in its own child process, when `worker` is set
+    /// (default 2). The result does not depend on it.
+    pub workers: usize,
+    /// The worker program; `None`: starts are solved in this process, one after another.
+    pub worker: Option<WorkerCommand>,
+    /// A worker still running after this long is killed and its start reported failed
+    /// (default 300 s).
+    pub start_timeout: Duration,
+    /// One line per start on stderr (default false).
+    pub report_starts: bool,
 }
+
+/// Default [`PlanOptions::starts`].
+pub const DEFAULT_STARTS: usize = 4;
+/// Default [`PlanOptions::start_length_ratio`].
+pub const DEFAULT_START_LENGTH_RATIO: f64 = 1.25;
 
 impl Default for PlanOptions {
     fn default() -> Self {
@@ -36,6 +66,12 @@ impl Default for PlanOptions {
             ipopt: Options::default(),
             progress_every: 0,
             prune_distance: Some(1.0),
+            starts: DEFAULT_STARTS,
+            start_length_ratio: DEFAULT_START_LENGTH_RATIO,
+            workers: 2,
+            worker: None,
+            start_timeout: Duration::from_secs(300),
+            report_starts: false,
         }
     }
 }
@@ -46,6 +82,38 @@ pub enum PlanError {
     Search(#[from] search::SearchError),
     #[error("IPOPT: {0}")]
     Ipopt(#[from] ipopt::IpoptError),
+    /// The worker's scenario text is not the scenario's file (its hash differs).
+    #[error("the worker's scenario text hashes to {text}, the scenario to {scenario}")]
+    WorkerScenario { text: String, scenario: String },
+    /// No start gave a trajectory (every one failed); the messages per start.
+    #[error("every start failed: {0}")]
+    AllStartsFailed(String),
+}
+
+/// One warm start and how it ended, as `plan.json` lists it.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct StartReport {
+    /// 0-based; the order in which starts are tried.
+    pub index: usize,
+    /// `"waypoints"` (the scenario's) or `"search"`.
+    pub source: String,
+    /// The homotopy class of the route ([`search::Route::signature`]).
+    pub signature: String,
+    /// Length of the route (m, configuration metric of the search; positions only for
+    /// the scenario's waypoints).
+    pub route_length: f64,
+    /// IPOPT's status, `"Skipped"` (route too long) or `"Failed"` (see `message`).
+    pub status: String,
+    /// Optimal and verified (no [`PlanSummary::rejection`]).
+    pub accepted: bool,
+    /// Why the start was skipped, failed or rejected.
+    pub message: Option<String>,
+    pub objective: Option<f64>,
+    pub final_time: Option<f64>,
+    pub iterations: Option<usize>,
+    pub solve_seconds: Option<f64>,
+    /// The plan written (the accepted start of lowest objective).
+    pub chosen: bool,
 }
 
 /// A solved (or failed) plan with everything the report needs.
@@ -68,8 +136,13 @@ pub struct PlanSummary {
     /// IPOPT solves: 1, or 2 when the pruned problem had to be solved again in full.
     pub solves: usize,
     pub verification: Verification,
+    /// Every warm start tried, in order; the fields above are those of the chosen one.
+    pub starts: Vec<StartReport>,
+    /// Child processes used at a time (0: solved in-process).
+    pub workers: usize,
+    /// Wall time of the whole planning (search, every start, verification) (s).
+    pub wall_seconds: f64,
 }
-
 impl PlanSummary {
     /// Why a solved plan is not accepted as a reference, if it is not.
     pub fn rejection(&self, link: Link) -> Option<String> {
@@ -175,29 +248,350 @@ pub fn nlp_spec(scenario: &Scenario, midpoints: bool) -> NlpSpec {
     }
 }
 
-/// Plans a scenario. IPOPT failures are not errors: they come back with their status, and
-/// the caller decides what to write.
+/// One start's solve: the trajectory and IPOPT's figures, before verification.
+#[derive(Clone, Debug)]
+pub struct Solved {
+    pub trajectory: Trajectory,
+    pub status: SolveStatus,
+    pub iterations: usize,
+    pub solve_seconds: f64,
+    pub warm_start_seconds: f64,
+    pub objective: f64,
+    pub variables: usize,
+    pub constraints: usize,
+    pub solves: usize,
+}
+
+/// A warm start: where it comes from and its path.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Start {
+    pub source: String,
+    pub signature: String,
+    pub length: f64,
+    pub waypoints: Vec<Waypoint>,
+    /// Why it is not solved (too long a route), if it is not.
+    pub skip: Option<String>,
+}
+
+/// The warm starts of a scenario, in order: its waypoints if it has any, then the routes of
+/// the search (a failed search is an error only without waypoints), at most
+/// `options.starts` solved; searched routes longer than `start_length_ratio` times the
+/// shortest are marked skipped.
+pub fn starts(scenario: &Scenario, options: &PlanOptions) -> Result<Vec<Start>, PlanError> {
+    let wanted = options.starts.max(1);
+    let mut starts = Vec::new();
+    if let Some(points) = &scenario.waypoints {
+        let waypoints: Vec<Waypoint> = points
+            .iter()
+            .map(|point| Waypoint {
+                y: point[0],
+                z: point[1],
+                phi_l: None,
+            })
+            .collect();
+        let mut path = vec![[scenario.start[0], scenario.start[1]]];
+        path.extend(points.iter().copied());
+        path.push([scenario.goal[0], scenario.goal[1]]);
+        let length = path
+            .windows(2)
+            .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+            .sum();
+        starts.push(Start {
+            source: "waypoints".into(),
+            signature: String::new(),
+            length,
+            waypoints,
+            skip: None,
+        });
+    }
+    if starts.len() < wanted {
+        // The scenario's path as configurations, the cable angle as the warm start sets it.
+        let known: Vec<Vec<[f64; 3]>> = starts
+            .iter()
+            .map(|start: &Start| {
+                let spec = nlp_spec(scenario, false);
+                let initial = warm::initial_trajectory(&spec, &start.waypoints);
+                initial.states.iter().map(|x| [x[0], x[1], x[2]]).collect()
+            })
+            .collect();
+        if let (Some(first), Some(path)) = (starts.first_mut(), known.first()) {
+            first.signature = search::signature(scenario, path);
+        }
+        match search::routes_besides(scenario, wanted - starts.len(), &known) {
+            Ok(routes) => {
+                let shortest = routes
+                    .iter()
+                    .map(|r| r.length)
+                    .fold(f64::INFINITY, f64::min);
+                for route in routes {
+                    let ratio = route.length / shortest;
+                    let skip = (ratio > options.start_length_ratio).then(|| {
+                        format!(
+                            "route {:.2} times as long as the shortest (limit {:.2})",
+                            ratio, options.start_length_ratio
+                        )
+                    });
+                    starts.push(Start {
+                        source: "search".into(),
+                        signature: route.signature,
+                        length: route.length,
+                        waypoints: route.waypoints,
+                        skip,
+                    });
+                }
+            }
+            Err(e) if starts.is_empty() => return Err(e.into()),
+            Err(_) => {}
+        }
+    }
+    Ok(starts)
+}
+
+/// The options a start is solved with: IPOPT's log file of start `i > 0` gets `.start<i>`
+/// appended to its name.
+fn start_ipopt(options: &Options, index: usize) -> Options {
+    let mut ipopt = options.clone();
+    if index > 0 {
+        if let Some(path) = &ipopt.output_file {
+            let mut name = path.as_os_str().to_owned();
+            name.push(format!(".start{index}"));
+            ipopt.output_file = Some(name.into());
+        }
+    }
+    ipopt
+}
+
+/// Plans a scenario from every start and keeps the best accepted plan. IPOPT failures are
+/// not errors: they come back with their status, and the caller decides what to write.
 pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Plan, PlanError> {
     let started = Instant::now();
     let spec = nlp_spec(scenario, options.midpoints);
-    let initial = initial_trajectory(scenario, &spec)?;
-    let warm_start_seconds = started.elapsed().as_secs_f64();
-    let first = solve_once(scenario, &spec, &initial, options, options.prune_distance)?;
+    let starts = starts(scenario, options)?;
+    let search_seconds = started.elapsed().as_secs_f64();
+    let todo: Vec<usize> = (0..starts.len())
+        .filter(|&i| starts[i].skip.is_none())
+        .collect();
+    let name = &scenario.name;
+    let report = |i: usize, outcome: &Result<Plan, String>| {
+        if !options.report_starts {
+            return;
+        }
+        let start = &starts[i];
+        match outcome {
+            Ok(plan) => {
+                let s = &plan.summary;
+                eprintln!(
+                    "plan {name}: start {i} ({} {}): {} in {} iterations, {:.3} s; objective {:.6}, final time {:.3} s{}",
+                    start.source,
+                    start.signature,
+                    s.status,
+                    s.iterations,
+                    s.solve_seconds,
+                    s.objective,
+                    s.final_time,
+                    match s.rejection(scenario.params.link) {
+                        None => String::new(),
+                        Some(why) => format!("; rejected: {why}"),
+                    }
+                );
+            }
+            Err(message) => eprintln!(
+                "plan {name}: start {i} ({} {}): failed: {message}",
+                start.source, start.signature
+            ),
+        }
+    };
+    let mut outcomes: Vec<Option<Result<Plan, String>>> = (0..starts.len()).map(|_| None).collect();
+    let used_workers = match &options.worker {
+        Some(command) if todo.len() > 1 => {
+            if !worker::text_matches(scenario, &command.scenario_text) {
+                return Err(PlanError::WorkerScenario {
+                    text: crate::scenario::fnv1a64(command.scenario_text.as_bytes()),
+                    scenario: scenario.hash.clone(),
+                });
+            }
+            let jobs: Vec<Job> = todo
+                .iter()
+                .map(|&i| Job {
+                    scenario_text: command.scenario_text.clone(),
+                    origin: scenario.name.clone(),
+                    start: i,
+                    waypoints: starts[i].waypoints.clone(),
+                    midpoints: options.midpoints,
+                    prune_distance: options.prune_distance,
+                    progress_every: options.progress_every,
+                    ipopt: JobIpopt::from_options(&start_ipopt(&options.ipopt, i)),
+                })
+                .collect();
+            let results = worker::solve_in_workers(
+                command,
+                &jobs,
+                options.workers,
+                options.start_timeout,
+                |j, outcome| {
+                    let i = todo[j];
+                    let plan = match outcome {
+                        Outcome::Solved(solved) => Ok(summarize(scenario, solved)),
+                        Outcome::Failed(message) => Err(message.clone()),
+                    };
+                    report(i, &plan);
+                    outcomes[i] = Some(plan);
+                },
+            );
+            drop(results);
+            options.workers.max(1).min(todo.len())
+        }
+        _ => {
+            for &i in &todo {
+                let mut start_options = options.clone();
+                start_options.ipopt = start_ipopt(&options.ipopt, i);
+                let initial = warm::initial_trajectory(&spec, &starts[i].waypoints);
+                let plan = solve_start(scenario, &spec, &initial, &start_options, i)
+                    .map(|solved| summarize(scenario, &solved))
+                    .map_err(|e| e.to_string());
+                report(i, &plan);
+                outcomes[i] = Some(plan);
+            }
+            0
+        }
+    };
+    // The accepted plan of lowest objective (the first on ties); without one, the first
+    // start that gave a trajectory.
+    let link = scenario.params.link;
+    let best = outcomes
+        .iter()
+        .enumerate()
+        .filter_map(|(i, o)| match o {
+            Some(Ok(p)) if p.summary.rejection(link).is_none() => Some((i, p.summary.objective)),
+            _ => None,
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+        .map(|(i, _)| i)
+        .or_else(|| outcomes.iter().position(|o| matches!(o, Some(Ok(_)))));
+    let reports: Vec<StartReport> = starts
+        .iter()
+        .enumerate()
+        .map(|(i, start)| {
+            let mut r = StartReport {
+                index: i,
+                source: start.source.clone(),
+                signature: start.signature.clone(),
+                route_length: start.length,
+                status: "Skipped".into(),
+                accepted: false,
+                message: start.skip.clone(),
+                objective: None,
+                final_time: None,
+                iterations: None,
+                solve_seconds: None,
+                chosen: best == Some(i),
+            };
+            match &outcomes[i] {
+                Some(Ok(p)) => {
+                    let s = &p.summary;
+                    let why = s.rejection(link);
+                    r.status = s.status.clone();
+                    r.accepted = why.is_none();
+                    r.message = why;
+                    r.objective = Some(s.objective);
+                    r.final_time = Some(s.final_time);
+                    r.iterations = Some(s.iterations);
+                    r.solve_seconds = Some(s.solve_seconds);
+                }
+                Some(Err(message)) => {
+                    r.status = "Failed".into();
+                    r.message = Some(message.clone());
+                }
+                None => {}
+            }
+            r
+        })
+        .collect();
+    let Some(best) = best else {
+        let messages: Vec<String> = reports
+            .iter()
+            .map(|r| {
+                format!(
+                    "start {}: {}",
+                    r.index,
+                    r.message.clone().unwrap_or_default()
+                )
+            })
+            .collect();
+        return Err(PlanError::AllStartsFailed(messages.join("; ")));
+    };
+    let mut result = match outcomes[best].take() {
+        Some(Ok(plan)) => plan,
+        _ => unreachable!("the best start has a plan"),
+    };
+    result.summary.warm_start_seconds += search_seconds;
+    result.summary.starts = reports;
+    result.summary.workers = used_workers;
+    result.summary.wall_seconds = started.elapsed().as_secs_f64();
+    Ok(result)
+}
+
+/// The verified plan of a solved start (no starts listed yet).
+pub fn summarize(scenario: &Scenario, solved: &Solved) -> Plan {
+    let verification = verify(scenario, &solved.trajectory);
+    Plan {
+        summary: PlanSummary {
+            scenario: scenario.name.clone(),
+            scenario_hash: scenario.hash.clone(),
+            status: format!("{:?}", solved.status),
+            optimal: solved.status == SolveStatus::SolveSucceeded,
+            iterations: solved.iterations,
+            solve_seconds: solved.solve_seconds,
+            warm_start_seconds: solved.warm_start_seconds,
+            objective: solved.objective,
+            final_time: solved.trajectory.final_time(),
+            knots: scenario.problem.n + 1,
+            variables: solved.variables,
+            constraints: solved.constraints,
+            scheme: "classic 4th-order Runge-Kutta, inputs held over each interval".into(),
+            solves: solved.solves,
+            verification,
+            starts: Vec::new(),
+            workers: 0,
+            wall_seconds: 0.0,
+        },
+        trajectory: solved.trajectory.clone(),
+        status: solved.status,
+    }
+}
+
+/// Solves one start from `initial`: with the collision constraints pruned to
+/// `options.prune_distance`, then again with every constraint if the verified result comes
+/// closer than `d_min` anywhere. `start` names the start in progress lines.
+pub fn solve_start(
+    scenario: &Scenario,
+    spec: &NlpSpec,
+    initial: &Trajectory,
+    options: &PlanOptions,
+    start: usize,
+) -> Result<Solved, PlanError> {
+    let started = Instant::now();
+    let first = solve_once(
+        scenario,
+        spec,
+        initial,
+        options,
+        options.prune_distance,
+        start,
+    )?;
     let needs_all = options.prune_distance.is_some()
-        && !first
-            .summary
-            .verification
-            .keeps_distance(scenario.problem.d_min);
+        && !verify(scenario, &first.trajectory).keeps_distance(scenario.problem.d_min);
     let mut result = if needs_all {
-        let mut again = solve_once(scenario, &spec, &first.trajectory, options, None)?;
-        again.summary.iterations += first.summary.iterations;
-        again.summary.solve_seconds += first.summary.solve_seconds;
-        again.summary.solves = 2;
+        let mut again = solve_once(scenario, spec, &first.trajectory, options, None, start)?;
+        again.iterations += first.iterations;
+        again.solve_seconds += first.solve_seconds;
+        again.solves = 2;
         again
     } else {
         first
     };
-    result.summary.warm_start_seconds += warm_start_seconds;
+    // Everything but IPOPT's own time counts as warm start (NLP, duals, verification).
+    result.warm_start_seconds = (started.elapsed().as_secs_f64() - result.solve_seconds).max(0.0);
     Ok(result)
 }
 
@@ -209,11 +603,9 @@ fn solve_once(
     initial: &Trajectory,
     options: &PlanOptions,
     prune: Option<f64>,
-) -> Result<Plan, PlanError> {
-    let started = Instant::now();
+    start: usize,
+) -> Result<Solved, PlanError> {
     let nlp = build_nlp(scenario, spec, initial, prune);
-    let warm_start_seconds = started.elapsed().as_secs_f64();
-
     let mut ipopt_options = options.ipopt.clone();
     ipopt_options.max_iter = scenario.solver.max_iter.max(1) as usize;
     ipopt_options.tol = scenario.solver.tol;
@@ -223,36 +615,23 @@ fn solve_once(
     let mut progress = |info: &IterationInfo| {
         if every > 0 && info.iteration.is_multiple_of(every) {
             eprintln!(
-                "  plan {name}: iteration {:4}  objective {:.6e}  infeasibility {:.2e}  dual {:.2e}",
+                "  plan {name} [start {start}]: iteration {:4}  objective {:.6e}  infeasibility {:.2e}  dual {:.2e}",
                 info.iteration, info.objective, info.inf_pr, info.inf_du
             );
         }
         true
     };
     let solution = ipopt::solve(&nlp, &ipopt_options, Some(&mut progress))?;
-    let trajectory = Trajectory::from_variables(&nlp, &solution.x);
-    let verification = verify(scenario, &trajectory);
-    let optimal = solution.status == SolveStatus::SolveSucceeded;
-    Ok(Plan {
-        summary: PlanSummary {
-            scenario: scenario.name.clone(),
-            scenario_hash: scenario.hash.clone(),
-            status: format!("{:?}", solution.status),
-            optimal,
-            iterations: solution.iterations,
-            solve_seconds: solution.solve_seconds,
-            warm_start_seconds,
-            objective: solution.objective,
-            final_time: trajectory.final_time(),
-            knots: scenario.problem.n + 1,
-            variables: nlp.layout.n_vars,
-            constraints: nlp.rows.m,
-            scheme: "classic 4th-order Runge-Kutta, inputs held over each interval".into(),
-            solves: 1,
-            verification,
-        },
-        trajectory,
+    Ok(Solved {
+        trajectory: Trajectory::from_variables(&nlp, &solution.x),
         status: solution.status,
+        iterations: solution.iterations,
+        solve_seconds: solution.solve_seconds,
+        warm_start_seconds: 0.0,
+        objective: solution.objective,
+        variables: nlp.layout.n_vars,
+        constraints: nlp.rows.m,
+        solves: 1,
     })
 }
 

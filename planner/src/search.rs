@@ -3,6 +3,11 @@
 //! every obstacle and inside the world box. The result is kinematically plausible: it passes
 //! gaps the hanging vehicle does not fit by swinging the load, and never cuts through an
 //! obstacle.
+//!
+//! [`routes`] returns several such paths from distinct homotopy classes: after each path, the
+//! cells near it cost [`PENALTY`] times as much and A* runs again; a path whose
+//! [`Route::signature`] (which side of each obstacle each body passes, and which body passes
+//! first: the load swinging forward or back) was seen before is dropped.
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -21,8 +26,17 @@ pub const ANGLE_STEP: f64 = 0.1;
 pub const SEARCH_MARGIN: f64 = 0.05;
 /// Angle range searched beyond the start and goal angles.
 const ANGLE_SLACK: f64 = 1.2;
+/// Cost factor of the cells near an earlier route, when searching for the next one.
+pub const PENALTY: f64 = 4.0;
+/// Radius (m, in the configuration metric of the search) of the penalized corridor around an
+/// earlier route.
+pub const CORRIDOR: f64 = 0.4;
+/// A* runs per requested route at most (the others found an already seen class).
+const ATTEMPTS_PER_ROUTE: usize = 3;
+/// The search stops after this many runs in a row found only known classes.
+const REPEATS: usize = 2;
 
-#[derive(Debug, thiserror::Error)]
+#[derive(Debug, thiserror::Error, PartialEq)]
 pub enum SearchError {
     #[error("no collision-free path for the vehicle between start and goal on a {0} grid (try waypoints in [warm_start])")]
     NoPath(String),
@@ -103,9 +117,25 @@ fn free(scenario: &Scenario, q: [f64; 3]) -> bool {
             .iter()
             .all(|vertex| scenario.bounds.world_contains(*vertex))
     };
-    inside(&world.quad_polygon(&x))
-        && inside(&world.load_polygon(&x))
-        && world.clearance(&x).is_none_or(|c| c.distance >= margin)
+    if !(inside(&world.quad_polygon(&x)) && inside(&world.load_polygon(&x))) {
+        return false;
+    }
+    // A disc holds the whole vehicle (both boxes and the link between them): where it keeps
+    // the margin from every obstacle's bounding box, no exact distance is needed.
+    let l = scenario.params.l;
+    let center = [q[0] - 0.5 * l * q[2].sin(), q[1] + 0.5 * l * q[2].cos()];
+    let radius = 0.5 * l
+        + scenario
+            .quad_body
+            .half_diagonal()
+            .max(scenario.load_body.half_diagonal());
+    let far = scenario.obstacles.iter().all(|obstacle| {
+        let (lo, hi) = obstacle.polygon.bounding_box();
+        let dy = (lo[0] - center[0]).max(center[0] - hi[0]).max(0.0);
+        let dz = (lo[1] - center[1]).max(center[1] - hi[1]).max(0.0);
+        (dy * dy + dz * dz).sqrt() - radius >= margin
+    });
+    far || world.clearance(&x).is_none_or(|c| c.distance >= margin)
 }
 
 /// Metric of the configuration space: the quadrotor moves `l` per radian of `phi_L`.
@@ -132,125 +162,382 @@ fn segment_free(scenario: &Scenario, a: [f64; 3], b: [f64; 3]) -> bool {
     })
 }
 
-/// Waypoints (without the start and goal) from the start configuration to the goal one.
+/// One warm-start route: waypoints, its length and its homotopy class.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Route {
+    /// Waypoints without the start and the goal, each with its cable angle.
+    pub waypoints: Vec<Waypoint>,
+    /// Length of the path in the configuration metric (m; the quadrotor moves `l` per radian
+    /// of `phi_L`), start and goal included.
+    pub length: f64,
+    /// The homotopy class: the crossings, in path order, of each body (`L` load, `Q`
+    /// quadrotor) with the vertical ray up from the top vertex of each obstacle (0-based
+    /// index), `+` in the `+y` direction and `-` against it; e.g. `"L0+ Q0+"` for the load
+    /// passing over obstacle 0 before the quadrotor. Empty when no ray is crossed.
+    pub signature: String,
+}
+
+/// Waypoints (without the start and goal) from the start configuration to the goal one: the
+/// first of [`routes`].
 pub fn search(scenario: &Scenario) -> Result<Vec<Waypoint>, SearchError> {
-    let (b, s, g) = (&scenario.bounds, &scenario.start, &scenario.goal);
-    let (lo, hi) = (
-        s[idx::PHI_L].min(g[idx::PHI_L]) - ANGLE_SLACK,
-        s[idx::PHI_L].max(g[idx::PHI_L]) + ANGLE_SLACK,
-    );
-    let (lo, hi) = match b.phi_l_max {
-        Some(m) => (lo.max(-m), hi.min(m)),
-        None => (lo, hi),
-    };
-    let grid = Grid {
-        y0: b.world_y[0],
-        z0: b.world_z[0],
-        phi0: lo,
-        ny: ((b.world_y[1] - b.world_y[0]) / POSITION_STEP) as usize + 1,
-        nz: ((b.world_z[1] - b.world_z[0]) / POSITION_STEP) as usize + 1,
-        nphi: ((hi - lo) / ANGLE_STEP).max(0.0) as usize + 1,
-    };
-    let describe = format!("{}x{}x{}", grid.ny, grid.nz, grid.nphi);
-    let q_start = [s[idx::Y_L], s[idx::Z_L], s[idx::PHI_L]];
-    let q_goal = [g[idx::Y_L], g[idx::Z_L], g[idx::PHI_L]];
-    let start = grid.index(grid.nearest(q_start));
-    let goal = grid.index(grid.nearest(q_goal));
-    let total = grid.ny * grid.nz * grid.nphi;
-    // 0 unknown, 1 free, 2 blocked.
-    let mut state = vec![0u8; total];
-    let is_free = |i: usize, state: &mut Vec<u8>| {
-        if state[i] == 0 {
-            state[i] = if free(scenario, grid.config(grid.coords(i))) {
+    let mut found = routes(scenario, 1)?;
+    Ok(found.swap_remove(0).waypoints)
+}
+
+/// Up to `count` (at least one) paths from the start configuration to the goal one, from
+/// distinct homotopy classes, the first the shortest on the grid.
+pub fn routes(scenario: &Scenario, count: usize) -> Result<Vec<Route>, SearchError> {
+    routes_besides(scenario, count, &[])
+}
+
+/// As [`routes`], but besides the `known` paths (configurations, start and goal included):
+/// their classes are not returned again and the search starts away from them.
+pub fn routes_besides(
+    scenario: &Scenario,
+    count: usize,
+    known: &[Vec<[f64; 3]>],
+) -> Result<Vec<Route>, SearchError> {
+    let mut searcher = Searcher::new(scenario);
+    let mut penalized = vec![false; searcher.total];
+    let mut seen: Vec<String> = Vec::new();
+    for path in known {
+        searcher.mark(path, &mut penalized);
+        seen.push(signature(scenario, path));
+    }
+    let mut found: Vec<Route> = Vec::new();
+    let attempts = count.max(1) * ATTEMPTS_PER_ROUTE;
+    let mut repeated = 0;
+    for attempt in 0..attempts {
+        let Some(nodes) = searcher.astar(&penalized, None) else {
+            if attempt == 0 && known.is_empty() {
+                return Err(SearchError::NoPath(searcher.describe()));
+            }
+            break;
+        };
+        let configs = searcher.shortcut(&nodes);
+        let class = signature(scenario, &configs);
+        let is_new = !seen.contains(&class);
+        // The shortest path within the corridor of this one (same class, no detours the
+        // penalties forced).
+        let configs = if attempt > 0 || !known.is_empty() {
+            let mut tube = vec![false; searcher.total];
+            searcher.mark(&configs, &mut tube);
+            match searcher.astar(&[], Some(&tube)) {
+                Some(nodes) => {
+                    let straight = searcher.shortcut(&nodes);
+                    if signature(scenario, &straight) == class {
+                        straight
+                    } else {
+                        configs
+                    }
+                }
+                None => configs,
+            }
+        } else {
+            configs
+        };
+        searcher.mark(&configs, &mut penalized);
+        if is_new {
+            repeated = 0;
+            seen.push(class);
+            found.push(searcher.route(&configs));
+            if found.len() >= count.max(1) {
+                break;
+            }
+        } else {
+            repeated += 1;
+            if repeated >= REPEATS {
+                break;
+            }
+        }
+    }
+    Ok(found)
+}
+
+struct Searcher<'a> {
+    scenario: &'a Scenario,
+    grid: Grid,
+    total: usize,
+    start: usize,
+    goal: usize,
+    q_start: [f64; 3],
+    q_goal: [f64; 3],
+    /// 0 unknown, 1 free, 2 blocked (shared by every A* run).
+    state: Vec<u8>,
+}
+
+impl<'a> Searcher<'a> {
+    fn new(scenario: &'a Scenario) -> Self {
+        let (b, s, g) = (&scenario.bounds, &scenario.start, &scenario.goal);
+        let (lo, hi) = (
+            s[idx::PHI_L].min(g[idx::PHI_L]) - ANGLE_SLACK,
+            s[idx::PHI_L].max(g[idx::PHI_L]) + ANGLE_SLACK,
+        );
+        let (lo, hi) = match b.phi_l_max {
+            Some(m) => (lo.max(-m), hi.min(m)),
+            None => (lo, hi),
+        };
+        let grid = Grid {
+            y0: b.world_y[0],
+            z0: b.world_z[0],
+            phi0: lo,
+            ny: ((b.world_y[1] - b.world_y[0]) / POSITION_STEP) as usize + 1,
+            nz: ((b.world_z[1] - b.world_z[0]) / POSITION_STEP) as usize + 1,
+            nphi: ((hi - lo) / ANGLE_STEP).max(0.0) as usize + 1,
+        };
+        let q_start = [s[idx::Y_L], s[idx::Z_L], s[idx::PHI_L]];
+        let q_goal = [g[idx::Y_L], g[idx::Z_L], g[idx::PHI_L]];
+        let start = grid.index(grid.nearest(q_start));
+        let goal = grid.index(grid.nearest(q_goal));
+        let total = grid.ny * grid.nz * grid.nphi;
+        Self {
+            scenario,
+            grid,
+            total,
+            start,
+            goal,
+            q_start,
+            q_goal,
+            state: vec![0u8; total],
+        }
+    }
+
+    fn describe(&self) -> String {
+        format!("{}x{}x{}", self.grid.ny, self.grid.nz, self.grid.nphi)
+    }
+
+    fn is_free(&mut self, i: usize) -> bool {
+        if self.state[i] == 0 {
+            self.state[i] = if free(self.scenario, self.grid.config(self.grid.coords(i))) {
                 1
             } else {
                 2
             };
         }
-        state[i] == 1
-    };
-    let mut g_cost = vec![f64::INFINITY; total];
-    let mut parent = vec![usize::MAX; total];
-    let mut heap = BinaryHeap::new();
-    g_cost[start] = 0.0;
-    let goal_q = grid.config(grid.coords(goal));
-    heap.push(Entry {
-        f: cost(scenario, grid.config(grid.coords(start)), goal_q),
-        node: start,
-    });
-    let mut found = false;
-    while let Some(Entry { f: _, node }) = heap.pop() {
-        if node == goal {
-            found = true;
-            break;
+        self.state[i] == 1
+    }
+
+    /// A* from the start cell to the goal cell; steps into a penalized cell cost
+    /// [`PENALTY`] times their length (`penalized` empty: none is); with `within`, only
+    /// through the cells it marks (and the start and goal cells).
+    fn astar(&mut self, penalized: &[bool], within: Option<&[bool]>) -> Option<Vec<usize>> {
+        let scenario = self.scenario;
+        let (start, goal) = (self.start, self.goal);
+        let mut g_cost = vec![f64::INFINITY; self.total];
+        let mut parent = vec![usize::MAX; self.total];
+        let mut heap = BinaryHeap::new();
+        g_cost[start] = 0.0;
+        let goal_q = self.grid.config(self.grid.coords(goal));
+        heap.push(Entry {
+            f: cost(scenario, self.grid.config(self.grid.coords(start)), goal_q),
+            node: start,
+        });
+        let mut found = false;
+        while let Some(Entry { f: _, node }) = heap.pop() {
+            if node == goal {
+                found = true;
+                break;
+            }
+            let c = self.grid.coords(node);
+            let qc = self.grid.config(c);
+            for dy in -1i64..=1 {
+                for dz in -1i64..=1 {
+                    for dp in -1i64..=1 {
+                        if dy == 0 && dz == 0 && dp == 0 {
+                            continue;
+                        }
+                        let nc = [c[0] as i64 + dy, c[1] as i64 + dz, c[2] as i64 + dp];
+                        if nc[0] < 0 || nc[1] < 0 || nc[2] < 0 {
+                            continue;
+                        }
+                        let nc = [nc[0] as usize, nc[1] as usize, nc[2] as usize];
+                        if nc[0] >= self.grid.ny || nc[1] >= self.grid.nz || nc[2] >= self.grid.nphi
+                        {
+                            continue;
+                        }
+                        let ni = self.grid.index(nc);
+                        if within.is_some_and(|w| !w[ni] && ni != goal) || !self.is_free(ni) {
+                            continue;
+                        }
+                        let qn = self.grid.config(nc);
+                        let factor = if penalized.get(ni).copied().unwrap_or(false) {
+                            PENALTY
+                        } else {
+                            1.0
+                        };
+                        let tentative = g_cost[node] + factor * cost(scenario, qc, qn);
+                        if tentative < g_cost[ni] {
+                            g_cost[ni] = tentative;
+                            parent[ni] = node;
+                            heap.push(Entry {
+                                f: tentative + cost(scenario, qn, goal_q),
+                                node: ni,
+                            });
+                        }
+                    }
+                }
+            }
         }
-        let c = grid.coords(node);
-        let qc = grid.config(c);
-        for dy in -1i64..=1 {
-            for dz in -1i64..=1 {
-                for dp in -1i64..=1 {
-                    if dy == 0 && dz == 0 && dp == 0 {
-                        continue;
-                    }
-                    let nc = [c[0] as i64 + dy, c[1] as i64 + dz, c[2] as i64 + dp];
-                    if nc[0] < 0 || nc[1] < 0 || nc[2] < 0 {
-                        continue;
-                    }
-                    let nc = [nc[0] as usize, nc[1] as usize, nc[2] as usize];
-                    if nc[0] >= grid.ny || nc[1] >= grid.nz || nc[2] >= grid.nphi {
-                        continue;
-                    }
-                    let ni = grid.index(nc);
-                    if !is_free(ni, &mut state) {
-                        continue;
-                    }
-                    let qn = grid.config(nc);
-                    let tentative = g_cost[node] + cost(scenario, qc, qn);
-                    if tentative < g_cost[ni] {
-                        g_cost[ni] = tentative;
-                        parent[ni] = node;
-                        heap.push(Entry {
-                            f: tentative + cost(scenario, qn, goal_q),
-                            node: ni,
-                        });
+        if !found {
+            return None;
+        }
+        let mut nodes = vec![goal];
+        while let Some(&last) = nodes.last() {
+            if last == start {
+                break;
+            }
+            nodes.push(parent[last]);
+        }
+        nodes.reverse();
+        Some(nodes)
+    }
+
+    /// The configurations of a grid path, start and goal exact, with a configuration kept
+    /// only where the straight segment past it would collide.
+    fn shortcut(&self, nodes: &[usize]) -> Vec<[f64; 3]> {
+        let scenario = self.scenario;
+        let mut configs: Vec<[f64; 3]> = nodes
+            .iter()
+            .map(|&i| self.grid.config(self.grid.coords(i)))
+            .collect();
+        configs[0] = self.q_start;
+        if let Some(last) = configs.last_mut() {
+            *last = self.q_goal;
+        }
+        if configs.len() == 1 {
+            configs.push(self.q_goal);
+        }
+        let mut kept = vec![configs[0]];
+        let mut i = 0;
+        while i + 1 < configs.len() {
+            let mut j = configs.len() - 1;
+            while j > i + 1 && !segment_free(scenario, configs[i], configs[j]) {
+                j -= 1;
+            }
+            kept.push(configs[j]);
+            i = j;
+        }
+        kept
+    }
+
+    /// Marks every cell within [`CORRIDOR`] of the polyline through `configs`.
+    fn mark(&self, configs: &[[f64; 3]], penalized: &mut [bool]) {
+        #[allow(non_snake_case)]
+        let l = self.scenario.params.l.max(1e-9);
+        let reach = [
+            (CORRIDOR / POSITION_STEP).ceil() as i64,
+            (CORRIDOR / POSITION_STEP).ceil() as i64,
+            (CORRIDOR / (l * ANGLE_STEP)).ceil() as i64,
+        ];
+        let size = [self.grid.ny, self.grid.nz, self.grid.nphi];
+        for q in dense(self.scenario, configs, 0.5 * POSITION_STEP) {
+            let c = self.grid.nearest(q);
+            let range = |axis: usize| {
+                let lo = (c[axis] as i64 - reach[axis]).max(0) as usize;
+                let hi = ((c[axis] as i64 + reach[axis]) as usize).min(size[axis] - 1);
+                lo..=hi
+            };
+            for iy in range(0) {
+                for iz in range(1) {
+                    for ip in range(2) {
+                        let cell = [iy, iz, ip];
+                        if cost(self.scenario, q, self.grid.config(cell)) <= CORRIDOR {
+                            penalized[self.grid.index(cell)] = true;
+                        }
                     }
                 }
             }
         }
     }
-    if !found {
-        return Err(SearchError::NoPath(describe));
-    }
-    let mut nodes = vec![goal];
-    while let Some(&last) = nodes.last() {
-        if last == start {
-            break;
+
+    fn route(&self, configs: &[[f64; 3]]) -> Route {
+        let length = configs
+            .windows(2)
+            .map(|w| cost(self.scenario, w[0], w[1]))
+            .sum();
+        Route {
+            waypoints: configs[1..configs.len() - 1]
+                .iter()
+                .map(|q| Waypoint {
+                    y: q[0],
+                    z: q[1],
+                    phi_l: Some(q[2]),
+                })
+                .collect(),
+            length,
+            signature: signature(self.scenario, configs),
         }
-        nodes.push(parent[last]);
     }
-    nodes.reverse();
-    let mut configs: Vec<[f64; 3]> = nodes.iter().map(|&i| grid.config(grid.coords(i))).collect();
-    configs[0] = q_start;
-    if let Some(last) = configs.last_mut() {
-        *last = q_goal;
-    }
-    // Shortcut: keep a configuration only where the straight segment would collide.
-    let mut kept = vec![configs[0]];
-    let mut i = 0;
-    while i + 1 < configs.len() {
-        let mut j = configs.len() - 1;
-        while j > i + 1 && !segment_free(scenario, configs[i], configs[j]) {
-            j -= 1;
+}
+
+/// Points along the polyline through `configs`, at most `step` (configuration metric) apart,
+/// the vertices included.
+fn dense(scenario: &Scenario, configs: &[[f64; 3]], step: f64) -> Vec<[f64; 3]> {
+    let mut points = vec![configs[0]];
+    for w in configs.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let steps = (cost(scenario, a, b) / step).ceil().max(1.0) as usize;
+        for i in 1..=steps {
+            let t = i as f64 / steps as f64;
+            points.push([
+                a[0] + t * (b[0] - a[0]),
+                a[1] + t * (b[1] - a[1]),
+                a[2] + t * (b[2] - a[2]),
+            ]);
         }
-        kept.push(configs[j]);
-        i = j;
     }
-    Ok(kept[1..kept.len() - 1]
+    points
+}
+
+/// The homotopy signature of the path through `configs` (see [`Route::signature`]).
+pub fn signature(scenario: &Scenario, configs: &[[f64; 3]]) -> String {
+    let l = scenario.params.l;
+    let points = dense(scenario, configs, 0.25 * POSITION_STEP);
+    let bodies = |q: &[f64; 3]| -> [[f64; 2]; 2] {
+        [[q[0], q[1]], [q[0] - l * q[2].sin(), q[1] + l * q[2].cos()]]
+    };
+    // (position along the path, body, obstacle, direction)
+    let mut events: Vec<(f64, usize, usize, bool)> = Vec::new();
+    for (o, obstacle) in scenario.obstacles.iter().enumerate() {
+        let top = obstacle.polygon.vertices().iter().copied().fold(
+            [0.0, f64::NEG_INFINITY],
+            |best, v| if v[1] > best[1] { v } else { best },
+        );
+        for body in 0..2 {
+            // Crossings of this body with this ray, each cancelled by an immediate return.
+            let mut crossings: Vec<(f64, bool)> = Vec::new();
+            for (i, pair) in points.windows(2).enumerate() {
+                let (a, b) = (bodies(&pair[0])[body], bodies(&pair[1])[body]);
+                let (sa, sb) = (a[0] >= top[0], b[0] >= top[0]);
+                if sa == sb {
+                    continue;
+                }
+                let t = (top[0] - a[0]) / (b[0] - a[0]);
+                if a[1] + t * (b[1] - a[1]) <= top[1] {
+                    continue;
+                }
+                let forward = sb;
+                match crossings.last() {
+                    Some(&(_, last)) if last != forward => {
+                        crossings.pop();
+                    }
+                    _ => crossings.push((i as f64 + t, forward)),
+                }
+            }
+            events.extend(crossings.into_iter().map(|(s, f)| (s, body, o, f)));
+        }
+    }
+    events.sort_by(|a, b| a.0.total_cmp(&b.0));
+    events
         .iter()
-        .map(|q| Waypoint {
-            y: q[0],
-            z: q[1],
-            phi_l: Some(q[2]),
+        .map(|&(_, body, o, forward)| {
+            format!(
+                "{}{}{}",
+                if body == 0 { 'L' } else { 'Q' },
+                o,
+                if forward { '+' } else { '-' }
+            )
         })
-        .collect())
+        .collect::<Vec<_>>()
+        .join(" ")
 }

@@ -62,7 +62,7 @@ fn angle_along(angles: &[f64], cumulative: &[f64], s: f64) -> (f64, f64) {
 
 /// A point of the warm-start path for the load, optionally with the cable angle there (to
 /// swing the load through a gap the hanging vehicle does not fit).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Waypoint {
     pub y: f64,
     pub z: f64,

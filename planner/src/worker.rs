@@ -1,0 +1,418 @@
+//! Solving one warm start in another process: the job and result protocol, the worker's
+//! entry point [`run_worker`], and the parent's side ([`solve_in_workers`]).
+//!
+//! The system's IPOPT 3.11 with MUMPS is not known to be re-entrant, so solves that run at the
+//! same time run in separate processes. A job is one JSON document on the worker's stdin: the
+//! scenario's file text (the worker reads it again, so it solves exactly the parent's
+//! scenario: the hashes must agree), the start's waypoints and the options. The worker writes
+//! one line `RESULT_MARKER` + JSON ([`JobResult`]) to stdout; anything else there (IPOPT's
+//! console log at a print level above 0) is passed on to the parent's stdout. Numbers cross as
+//! JSON with `serde_json`'s `float_roundtrip`, so a start solved in a worker gives the same
+//! trajectory, bit for bit, as one solved in-process.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use serde::{Deserialize, Serialize};
+
+use quadload_ipopt::{OptionValue, Options, SolveStatus};
+use quadload_physics::{Input, State};
+
+use crate::plan::{nlp_spec, solve_start, PlanOptions, Solved};
+use crate::scenario::{fnv1a64, Scenario};
+use crate::trajectory::Trajectory;
+use crate::warm::{self, Waypoint};
+
+/// Start of the result line on a worker's stdout.
+pub const RESULT_MARKER: &str = "quadload-plan-worker-result ";
+
+/// The program (and its first arguments) that runs [`run_worker`] on its stdin and stdout,
+/// e.g. the `quadload` executable with `plan-worker`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WorkerCommand {
+    pub program: PathBuf,
+    pub args: Vec<String>,
+    /// The scenario's file text, sent to every worker; its FNV-1a hash must be the
+    /// scenario's [`Scenario::hash`].
+    pub scenario_text: String,
+}
+
+/// An IPOPT option value of a job.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum JobValue {
+    Str(String),
+    Int(i64),
+    Num(f64),
+}
+
+/// The IPOPT options of a job (the serializable part of [`Options`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JobIpopt {
+    pub tol: f64,
+    pub max_iter: usize,
+    pub print_level: i32,
+    pub linear_solver: String,
+    pub mu_strategy: String,
+    pub output_file: Option<PathBuf>,
+    pub file_print_level: i32,
+    pub extra: Vec<(String, JobValue)>,
+}
+
+impl JobIpopt {
+    pub fn from_options(options: &Options) -> Self {
+        Self {
+            tol: options.tol,
+            max_iter: options.max_iter,
+            print_level: options.print_level,
+            linear_solver: options.linear_solver.clone(),
+            mu_strategy: options.mu_strategy.clone(),
+            output_file: options.output_file.clone(),
+            file_print_level: options.file_print_level,
+            extra: options
+                .extra
+                .iter()
+                .map(|(name, value)| {
+                    let value = match value {
+                        OptionValue::Str(s) => JobValue::Str(s.clone()),
+                        OptionValue::Int(i) => JobValue::Int(*i),
+                        OptionValue::Num(x) => JobValue::Num(*x),
+                    };
+                    (name.clone(), value)
+                })
+                .collect(),
+        }
+    }
+
+    pub fn to_options(&self) -> Options {
+        Options {
+            tol: self.tol,
+            max_iter: self.max_iter,
+            print_level: self.print_level,
+            linear_solver: self.linear_solver.clone(),
+            mu_strategy: self.mu_strategy.clone(),
+            output_file: self.output_file.clone(),
+            file_print_level: self.file_print_level,
+            extra: self
+                .extra
+                .iter()
+                .map(|(name, value)| {
+                    let value = match value {
+                        JobValue::Str(s) => OptionValue::Str(s.clone()),
+                        JobValue::Int(i) => OptionValue::Int(*i),
+                        JobValue::Num(x) => OptionValue::Num(*x),
+                    };
+                    (name.clone(), value)
+                })
+                .collect(),
+            progress: None,
+        }
+    }
+}
+
+/// One start to solve.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Job {
+    /// The scenario file's text and where it came from (for messages).
+    pub scenario_text: String,
+    pub origin: String,
+    /// Index of the start (for progress lines and the IPOPT log name).
+    pub start: usize,
+    /// The warm-start path.
+    pub waypoints: Vec<Waypoint>,
+    pub midpoints: bool,
+    pub prune_distance: Option<f64>,
+    pub progress_every: usize,
+    pub ipopt: JobIpopt,
+}
+
+/// What one solve gives back: the trajectory and the solver's figures (the parent verifies
+/// the trajectory itself).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SolvedJob {
+    pub status: String,
+    pub iterations: usize,
+    pub solve_seconds: f64,
+    pub warm_start_seconds: f64,
+    pub objective: f64,
+    pub variables: usize,
+    pub constraints: usize,
+    pub solves: usize,
+    pub h: f64,
+    pub states: Vec<[f64; 8]>,
+    pub inputs: Vec<[f64; 2]>,
+}
+
+/// A worker's answer to one job.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum JobResult {
+    Solved(SolvedJob),
+    /// The job could not be solved (bad job, IPOPT error); the message says why.
+    Failed(String),
+}
+
+impl SolvedJob {
+    pub fn from_solved(solved: &Solved) -> Self {
+        let t = &solved.trajectory;
+        Self {
+            status: format!("{:?}", solved.status),
+            iterations: solved.iterations,
+            solve_seconds: solved.solve_seconds,
+            warm_start_seconds: solved.warm_start_seconds,
+            objective: solved.objective,
+            variables: solved.variables,
+            constraints: solved.constraints,
+            solves: solved.solves,
+            h: t.h,
+            states: t
+                .states
+                .iter()
+                .map(|x| std::array::from_fn(|i| x[i]))
+                .collect(),
+            inputs: t
+                .inputs
+                .iter()
+                .map(|u| std::array::from_fn(|i| u[i]))
+                .collect(),
+        }
+    }
+
+    /// Back to a [`Solved`]; `None` for an unknown status name.
+    pub fn into_solved(self) -> Option<Solved> {
+        let status = status_from_name(&self.status)?;
+        Some(Solved {
+            trajectory: Trajectory {
+                h: self.h,
+                states: self.states.iter().map(|x| State::from(*x)).collect(),
+                inputs: self.inputs.iter().map(|u| Input::from(*u)).collect(),
+            },
+            status,
+            iterations: self.iterations,
+            solve_seconds: self.solve_seconds,
+            warm_start_seconds: self.warm_start_seconds,
+            objective: self.objective,
+            variables: self.variables,
+            constraints: self.constraints,
+            solves: self.solves,
+        })
+    }
+}
+
+/// The [`SolveStatus`] whose `Debug` name is `name`.
+pub fn status_from_name(name: &str) -> Option<SolveStatus> {
+    use SolveStatus::*;
+    [
+        SolveSucceeded,
+        SolvedToAcceptableLevel,
+        InfeasibleProblemDetected,
+        SearchDirectionBecomesTooSmall,
+        DivergingIterates,
+        UserRequestedStop,
+        FeasiblePointFound,
+        MaximumIterationsExceeded,
+        RestorationFailed,
+        ErrorInStepComputation,
+        MaximumCpuTimeExceeded,
+        NotEnoughDegreesOfFreedom,
+        InvalidProblemDefinition,
+        InvalidOption,
+        InvalidNumberDetected,
+        UnrecoverableException,
+        NonIpoptExceptionThrown,
+        InsufficientMemory,
+        InternalError,
+    ]
+    .into_iter()
+    .find(|status| format!("{status:?}") == name)
+}
+
+/// Why a worker could not run or answer a job.
+#[derive(Debug, thiserror::Error)]
+pub enum WorkerError {
+    #[error("reading the job: {0}")]
+    Read(#[source] std::io::Error),
+    #[error("the job is not valid JSON: {0}")]
+    Job(#[source] serde_json::Error),
+    #[error("writing the result: {0}")]
+    Write(#[source] std::io::Error),
+    #[error("serializing the result: {0}")]
+    Result(#[source] serde_json::Error),
+}
+
+/// The options a job carries, as [`PlanOptions`].
+fn job_options(job: &Job) -> PlanOptions {
+    PlanOptions {
+        midpoints: job.midpoints,
+        prune_distance: job.prune_distance,
+        progress_every: job.progress_every,
+        ipopt: job.ipopt.to_options(),
+        ..PlanOptions::default()
+    }
+}
+
+/// Solves a job in this process.
+pub fn solve_job(job: &Job) -> JobResult {
+    let scenario = match Scenario::from_str(&job.scenario_text, &job.origin) {
+        Ok(scenario) => scenario,
+        Err(e) => return JobResult::Failed(e.to_string()),
+    };
+    let options = job_options(job);
+    let spec = nlp_spec(&scenario, options.midpoints);
+    let initial = warm::initial_trajectory(&spec, &job.waypoints);
+    match solve_start(&scenario, &spec, &initial, &options, job.start) {
+        Ok(solved) => JobResult::Solved(SolvedJob::from_solved(&solved)),
+        Err(e) => JobResult::Failed(e.to_string()),
+    }
+}
+
+/// The worker: reads one [`Job`] (JSON) from `reader`, solves it and writes the result line
+/// (`RESULT_MARKER` + JSON of a [`JobResult`]) to `writer`.
+pub fn run_worker(mut reader: impl Read, mut writer: impl Write) -> Result<(), WorkerError> {
+    let mut text = String::new();
+    reader
+        .read_to_string(&mut text)
+        .map_err(WorkerError::Read)?;
+    let job: Job = serde_json::from_str(&text).map_err(WorkerError::Job)?;
+    let result = solve_job(&job);
+    let json = serde_json::to_string(&result).map_err(WorkerError::Result)?;
+    writeln!(writer, "\n{RESULT_MARKER}{json}").map_err(WorkerError::Write)?;
+    writer.flush().map_err(WorkerError::Write)
+}
+
+/// How a start solved in a worker ended.
+pub enum Outcome {
+    Solved(Box<Solved>),
+    /// The worker failed, crashed, timed out or answered nonsense; the message says which.
+    Failed(String),
+}
+
+struct Running {
+    index: usize,
+    child: Child,
+    reader: JoinHandle<Option<String>>,
+    started: Instant,
+}
+
+fn spawn(
+    command: &WorkerCommand,
+    job: &Job,
+) -> Result<(Child, JoinHandle<Option<String>>), String> {
+    let text = serde_json::to_string(job).map_err(|e| format!("job: {e}"))?;
+    let mut child = Command::new(&command.program)
+        .args(&command.args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .map_err(|e| format!("cannot start {}: {e}", command.program.display()))?;
+    let stdout = child.stdout.take();
+    let reader = std::thread::spawn(move || {
+        let mut result = None;
+        for line in BufReader::new(stdout?).lines() {
+            let Ok(line) = line else { break };
+            match line.strip_prefix(RESULT_MARKER) {
+                Some(json) => result = Some(json.to_string()),
+                None if !line.is_empty() => println!("{line}"),
+                None => {}
+            }
+        }
+        result
+    });
+    if let Some(mut stdin) = child.stdin.take() {
+        if let Err(e) = stdin.write_all(text.as_bytes()) {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(format!("sending the job: {e}"));
+        }
+    }
+    Ok((child, reader))
+}
+
+fn finish(mut running: Running, timed_out: bool, timeout: Duration) -> Outcome {
+    if timed_out {
+        let _ = running.child.kill();
+        let _ = running.child.wait();
+        let _ = running.reader.join();
+        return Outcome::Failed(format!(
+            "worker timed out after {:.1} s (killed)",
+            timeout.as_secs_f64()
+        ));
+    }
+    let status = running.child.wait();
+    let line = running.reader.join().ok().flatten();
+    match (status, line) {
+        (Ok(status), Some(json)) if status.success() => {
+            match serde_json::from_str::<JobResult>(&json) {
+                Ok(JobResult::Solved(solved)) => match solved.into_solved() {
+                    Some(solved) => Outcome::Solved(Box::new(solved)),
+                    None => Outcome::Failed("worker answered an unknown IPOPT status".into()),
+                },
+                Ok(JobResult::Failed(message)) => Outcome::Failed(message),
+                Err(e) => Outcome::Failed(format!("worker answered nonsense: {e}")),
+            }
+        }
+        (Ok(status), _) => Outcome::Failed(format!("worker failed ({status}) without a result")),
+        (Err(e), _) => Outcome::Failed(format!("waiting for the worker: {e}")),
+    }
+}
+
+/// Solves `jobs` in at most `workers` child processes at a time, each killed after `timeout`;
+/// `done(index, outcome)` is called as each finishes. Returns the outcomes in job order.
+pub fn solve_in_workers(
+    command: &WorkerCommand,
+    jobs: &[Job],
+    workers: usize,
+    timeout: Duration,
+    mut done: impl FnMut(usize, &Outcome),
+) -> Vec<Outcome> {
+    let mut outcomes: Vec<Option<Outcome>> = (0..jobs.len()).map(|_| None).collect();
+    let mut running: Vec<Running> = Vec::new();
+    let mut next = 0;
+    let mut record = |index: usize, outcome: Outcome, outcomes: &mut Vec<Option<Outcome>>| {
+        done(index, &outcome);
+        outcomes[index] = Some(outcome);
+    };
+    while next < jobs.len() || !running.is_empty() {
+        while running.len() < workers.max(1) && next < jobs.len() {
+            match spawn(command, &jobs[next]) {
+                Ok((child, reader)) => running.push(Running {
+                    index: next,
+                    child,
+                    reader,
+                    started: Instant::now(),
+                }),
+                Err(message) => record(next, Outcome::Failed(message), &mut outcomes),
+            }
+            next += 1;
+        }
+        let mut i = 0;
+        let mut finished_any = false;
+        while i < running.len() {
+            let exited = matches!(running[i].child.try_wait(), Ok(Some(_)) | Err(_));
+            let timed_out = !exited && running[i].started.elapsed() > timeout;
+            if exited || timed_out {
+                let job = running.swap_remove(i);
+                let index = job.index;
+                let outcome = finish(job, timed_out, timeout);
+                record(index, outcome, &mut outcomes);
+                finished_any = true;
+            } else {
+                i += 1;
+            }
+        }
+        if !finished_any && !running.is_empty() {
+            std::thread::sleep(Duration::from_millis(2));
+        }
+    }
+    outcomes
+        .into_iter()
+        .map(|o| o.unwrap_or_else(|| Outcome::Failed("not run".into())))
+        .collect()
+}
+
+/// Does `text` hash to the scenario's hash (is it the scenario's file text)?
+pub fn text_matches(scenario: &Scenario, text: &str) -> bool {
+    fnv1a64(text.as_bytes()) == scenario.hash
+}

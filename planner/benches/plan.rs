@@ -1,9 +1,15 @@
-//! Planner benchmark: solve time and iterations per scenario (median of 5 runs), printed.
-//! `cargo bench -p quadload-planner --bench plan`. Target for the window scenario with
-//! N = 50: under 0.5 s of IPOPT solve time on the development machine.
+//! Planner benchmark: per scenario, every start solved one after another in this process
+//! and, when the `quadload` executable is built (`target/release/quadload`), two at a time in
+//! `quadload plan-worker` processes; wall time of the whole planning (median of 5 runs),
+//! starts, the chosen start's iterations and IPOPT time, the best objective.
+//! `cargo bench -p quadload-planner --bench plan`. Targets on the 2-core development machine:
+//! the window at most 1.0 s with every start, the triangles at most 1.5 s.
+
+use std::path::PathBuf;
 
 use quadload_planner::plan::{plan, PlanOptions};
 use quadload_planner::scenario::Scenario;
+use quadload_planner::worker::WorkerCommand;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -12,33 +18,64 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 fn main() {
     let runs = 5;
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let quadload = root.join("target/release/quadload");
     println!(
-        "{:<20} {:>6} {:>8} {:>6} {:>11} {:>11} {:>9}",
-        "scenario", "N", "vars", "iters", "solve (s)", "warm (s)", "T (s)"
+        "{:<18} {:>4} {:>6} {:>7} {:>6} {:>9} {:>10} {:>10} {:>9}",
+        "scenario",
+        "N",
+        "vars",
+        "starts",
+        "iters",
+        "solve (s)",
+        "1 proc (s)",
+        "2 workers",
+        "objective"
     );
-    for name in ["window", "inverted_pendulum", "triangles"] {
-        let path = format!("{}/../scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
-        let scenario = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        let mut solve = Vec::new();
-        let mut warm = Vec::new();
-        let mut last = None;
-        for _ in 0..runs {
-            let p =
-                plan(&scenario, &PlanOptions::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
-            solve.push(p.summary.solve_seconds);
-            warm.push(p.summary.warm_start_seconds);
-            last = Some(p.summary);
-        }
-        let s = last.expect("at least one run");
+    for name in ["window", "two_gaps", "inverted_pendulum", "triangles"] {
+        let path = root.join(format!("scenarios/{name}.toml"));
+        let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let scenario = Scenario::from_str(&text, name).unwrap_or_else(|e| panic!("{e}"));
+        let measure = |options: &PlanOptions| {
+            let mut wall = Vec::new();
+            let mut last = None;
+            for _ in 0..runs {
+                let p = plan(&scenario, options).unwrap_or_else(|e| panic!("{name}: {e}"));
+                wall.push(p.summary.wall_seconds);
+                last = Some(p);
+            }
+            (median(wall), last.expect("at least one run"))
+        };
+        let (sequential, p) = measure(&PlanOptions::default());
+        let parallel = quadload.exists().then(|| {
+            let options = PlanOptions {
+                worker: Some(WorkerCommand {
+                    program: quadload.clone(),
+                    args: vec!["plan-worker".into()],
+                    scenario_text: text.clone(),
+                }),
+                ..PlanOptions::default()
+            };
+            let (wall, q) = measure(&options);
+            assert_eq!(
+                q.trajectory, p.trajectory,
+                "{name}: workers changed the plan"
+            );
+            wall
+        });
+        let s = &p.summary;
+        let solved = s.starts.iter().filter(|s| s.status != "Skipped").count();
         println!(
-            "{:<20} {:>6} {:>8} {:>6} {:>11.3} {:>11.3} {:>9.3}   {}",
+            "{:<18} {:>4} {:>6} {:>7} {:>6} {:>9.3} {:>10.3} {:>10} {:>9.4}   {}",
             name,
             scenario.problem.n,
             s.variables,
+            format!("{solved}/{}", s.starts.len()),
             s.iterations,
-            median(solve),
-            median(warm),
-            s.final_time,
+            s.solve_seconds,
+            sequential,
+            parallel.map_or("-".to_string(), |w| format!("{w:.3}")),
+            s.objective,
             s.status
         );
     }

@@ -9,13 +9,18 @@
 //! - [`ipopt`]: the IPOPT wrapper (crate `quadload-ipopt`), re-exported because
 //!   [`plan::PlanOptions`] and [`plan::PlanError`] carry its types;
 //! - [`nlp`]: the OBCA nonlinear program and its exact derivatives;
-//! - [`search`], [`warm`]: the warm start (a grid path, then a trajectory and duals along it);
-//! - [`plan`]: the pipeline; [`verify`]: its independent check; [`trajectory`]: the result;
+//! - [`search`], [`warm`]: the warm starts (grid routes of distinct homotopy classes, then a
+//!   trajectory and duals along each);
+//! - [`plan`]: the pipeline (every start solved and verified, the best accepted plan kept);
+//!   [`worker`]: one start solved in a child process (IPOPT is not known to be re-entrant);
+//!   [`verify`]: the independent check; [`trajectory`]: the result;
 //! - [`output`]: `reference.csv`, `reference.txt` and `plan.json`.
 //!
 //! Modules import each other in one direction only (`a <- b`: `b` imports `a`):
 //! `geometry` <- `world` <- `scenario`; `nlp` <- `trajectory` <- `warm` <- `search` (which also
 //! reads the `scenario`); `scenario`, `trajectory` <- `verify`; everything <- `plan` <- `output`.
+//! The one exception: `plan` and `worker` import each other (`plan` hands starts to workers,
+//! a worker runs `plan::solve_start`).
 
 pub mod geometry;
 pub mod nlp;

@@ -275,11 +275,21 @@ pub struct Start {
 
 /// The warm starts of a scenario, in order: its waypoints if it has any, then the routes of
 /// the search (a failed search is an error only without waypoints), at most
-/// `options.starts` solved; searched routes longer than `start_length_ratio` times the
-/// shortest are marked skipped.
+/// `options.starts`; a searched route longer than `start_length_ratio` times the shortest
+/// one found before it is marked skipped.
 pub fn starts(scenario: &Scenario, options: &PlanOptions) -> Result<Vec<Start>, PlanError> {
+    starts_with(scenario, options, &mut |_, _| {})
+}
+
+/// As [`starts`], calling `on_start(index, start)` as soon as each start is known.
+pub fn starts_with(
+    scenario: &Scenario,
+    options: &PlanOptions,
+    on_start: &mut dyn FnMut(usize, &Start),
+) -> Result<Vec<Start>, PlanError> {
     let wanted = options.starts.max(1);
     let mut starts = Vec::new();
+    let mut known: Vec<Vec<[f64; 3]>> = Vec::new();
     if let Some(points) = &scenario.waypoints {
         let waypoints: Vec<Waypoint> = points
             .iter()
@@ -296,53 +306,50 @@ pub fn starts(scenario: &Scenario, options: &PlanOptions) -> Result<Vec<Start>, 
             .windows(2)
             .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
             .sum();
-        starts.push(Start {
+        // The path as configurations, the cable angle as the warm start sets it.
+        let spec = nlp_spec(scenario, false);
+        let initial = warm::initial_trajectory(&spec, &waypoints);
+        let configs: Vec<[f64; 3]> = initial.states.iter().map(|x| [x[0], x[1], x[2]]).collect();
+        let start = Start {
             source: "waypoints".into(),
-            signature: String::new(),
+            signature: search::signature(scenario, &configs),
             length,
             waypoints,
             skip: None,
-        });
+        };
+        on_start(0, &start);
+        starts.push(start);
+        known.push(configs);
     }
     if starts.len() < wanted {
-        // The scenario's path as configurations, the cable angle as the warm start sets it.
-        let known: Vec<Vec<[f64; 3]>> = starts
-            .iter()
-            .map(|start: &Start| {
-                let spec = nlp_spec(scenario, false);
-                let initial = warm::initial_trajectory(&spec, &start.waypoints);
-                initial.states.iter().map(|x| [x[0], x[1], x[2]]).collect()
-            })
-            .collect();
-        if let (Some(first), Some(path)) = (starts.first_mut(), known.first()) {
-            first.signature = search::signature(scenario, path);
-        }
-        match search::routes_besides(scenario, wanted - starts.len(), &known) {
-            Ok(routes) => {
-                let shortest = routes
-                    .iter()
-                    .map(|r| r.length)
-                    .fold(f64::INFINITY, f64::min);
-                for route in routes {
-                    let ratio = route.length / shortest;
-                    let skip = (ratio > options.start_length_ratio).then(|| {
-                        format!(
-                            "route {:.2} times as long as the shortest (limit {:.2})",
-                            ratio, options.start_length_ratio
-                        )
-                    });
-                    starts.push(Start {
-                        source: "search".into(),
-                        signature: route.signature,
-                        length: route.length,
-                        waypoints: route.waypoints,
-                        skip,
-                    });
-                }
-            }
+        let offset = starts.len();
+        let mut shortest = f64::INFINITY;
+        let mut searched: Vec<Start> = Vec::new();
+        let mut on_route = |route: &search::Route| {
+            shortest = shortest.min(route.length);
+            let ratio = route.length / shortest;
+            let skip = (ratio > options.start_length_ratio).then(|| {
+                format!(
+                    "route {:.2} times as long as the shortest (limit {:.2})",
+                    ratio, options.start_length_ratio
+                )
+            });
+            let start = Start {
+                source: "search".into(),
+                signature: route.signature.clone(),
+                length: route.length,
+                waypoints: route.waypoints.clone(),
+                skip,
+            };
+            on_start(offset + searched.len(), &start);
+            searched.push(start);
+        };
+        match search::routes_with(scenario, wanted - offset, &known, &mut on_route) {
+            Ok(_) => {}
             Err(e) if starts.is_empty() => return Err(e.into()),
             Err(_) => {}
         }
+        starts.extend(searched);
     }
     Ok(starts)
 }
@@ -366,17 +373,11 @@ fn start_ipopt(options: &Options, index: usize) -> Options {
 pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Plan, PlanError> {
     let started = Instant::now();
     let spec = nlp_spec(scenario, options.midpoints);
-    let starts = starts(scenario, options)?;
-    let search_seconds = started.elapsed().as_secs_f64();
-    let todo: Vec<usize> = (0..starts.len())
-        .filter(|&i| starts[i].skip.is_none())
-        .collect();
     let name = &scenario.name;
-    let report = |i: usize, outcome: &Result<Plan, String>| {
+    let report = |i: usize, start: &Start, outcome: &Result<Plan, String>| {
         if !options.report_starts {
             return;
         }
-        let start = &starts[i];
         match outcome {
             Ok(plan) => {
                 let s = &plan.summary;
@@ -401,58 +402,83 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Plan, PlanErro
             ),
         }
     };
-    let mut outcomes: Vec<Option<Result<Plan, String>>> = (0..starts.len()).map(|_| None).collect();
-    let used_workers = match &options.worker {
-        Some(command) if todo.len() > 1 => {
+    let mut outcomes: Vec<Option<Result<Plan, String>>> = Vec::new();
+    let (starts, search_seconds, used_workers) = match &options.worker {
+        Some(command) => {
             if !worker::text_matches(scenario, &command.scenario_text) {
                 return Err(PlanError::WorkerScenario {
                     text: crate::scenario::fnv1a64(command.scenario_text.as_bytes()),
                     scenario: scenario.hash.clone(),
                 });
             }
-            let jobs: Vec<Job> = todo
-                .iter()
-                .map(|&i| Job {
-                    scenario_text: command.scenario_text.clone(),
-                    origin: scenario.name.clone(),
-                    start: i,
-                    waypoints: starts[i].waypoints.clone(),
-                    midpoints: options.midpoints,
-                    prune_distance: options.prune_distance,
-                    progress_every: options.progress_every,
-                    ipopt: JobIpopt::from_options(&start_ipopt(&options.ipopt, i)),
-                })
-                .collect();
-            let results = worker::solve_in_workers(
-                command,
-                &jobs,
-                options.workers,
-                options.start_timeout,
-                |j, outcome| {
-                    let i = todo[j];
-                    let plan = match outcome {
-                        Outcome::Solved(solved) => Ok(summarize(scenario, solved)),
-                        Outcome::Failed(message) => Err(message.clone()),
+            // Each start goes to a worker as soon as it is known, while the search goes on;
+            // the search has a core of its own until it ends.
+            let searching = options.workers.saturating_sub(1).max(1);
+            let mut pool = worker::Pool::new(command, searching, options.start_timeout);
+            let mut known: Vec<Start> = Vec::new();
+            let mut finished: Vec<(usize, Outcome)> = Vec::new();
+            let mut collect = |i: usize, outcome: Outcome| finished.push((i, outcome));
+            let starts = starts_with(scenario, options, &mut |i, start| {
+                known.push(start.clone());
+                if start.skip.is_none() {
+                    let job = Job {
+                        scenario_text: command.scenario_text.clone(),
+                        origin: scenario.name.clone(),
+                        start: i,
+                        waypoints: start.waypoints.clone(),
+                        midpoints: options.midpoints,
+                        prune_distance: options.prune_distance,
+                        progress_every: options.progress_every,
+                        ipopt: JobIpopt::from_options(&start_ipopt(&options.ipopt, i)),
                     };
-                    report(i, &plan);
-                    outcomes[i] = Some(plan);
-                },
-            );
-            drop(results);
-            options.workers.max(1).min(todo.len())
+                    pool.submit(i, job, &mut collect);
+                }
+                pool.poll(&mut collect);
+            });
+            let search_seconds = started.elapsed().as_secs_f64();
+            let starts = match starts {
+                Ok(starts) => starts,
+                Err(e) => {
+                    pool.wait_all(&mut collect);
+                    return Err(e);
+                }
+            };
+            outcomes.resize_with(starts.len(), || None);
+            let mut record = |i: usize, outcome: Outcome| {
+                let plan = match outcome {
+                    Outcome::Solved(solved) => Ok(summarize(scenario, &solved)),
+                    Outcome::Failed(message) => Err(message),
+                };
+                report(i, &starts[i], &plan);
+                outcomes[i] = Some(plan);
+            };
+            for (i, outcome) in finished.drain(..) {
+                record(i, outcome);
+            }
+            pool.set_workers(options.workers, &mut record);
+            pool.wait_all(&mut record);
+            let solved = starts.iter().filter(|s| s.skip.is_none()).count();
+            let used = options.workers.max(1).min(solved.max(1));
+            (starts, search_seconds, used)
         }
-        _ => {
-            for &i in &todo {
+        None => {
+            let starts = starts(scenario, options)?;
+            let search_seconds = started.elapsed().as_secs_f64();
+            outcomes.resize_with(starts.len(), || None);
+            for (i, start) in starts.iter().enumerate() {
+                if start.skip.is_some() {
+                    continue;
+                }
                 let mut start_options = options.clone();
                 start_options.ipopt = start_ipopt(&options.ipopt, i);
-                let initial = warm::initial_trajectory(&spec, &starts[i].waypoints);
+                let initial = warm::initial_trajectory(&spec, &start.waypoints);
                 let plan = solve_start(scenario, &spec, &initial, &start_options, i)
                     .map(|solved| summarize(scenario, &solved))
                     .map_err(|e| e.to_string());
-                report(i, &plan);
+                report(i, start, &plan);
                 outcomes[i] = Some(plan);
             }
-            0
+            (starts, search_seconds, 0)
         }
     };
     // The accepted plan of lowest objective (the first on ties); without one, the first

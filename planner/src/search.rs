@@ -34,7 +34,7 @@ pub const CORRIDOR: f64 = 0.4;
 /// A* runs per requested route at most (the others found an already seen class).
 const ATTEMPTS_PER_ROUTE: usize = 3;
 /// The search stops after this many runs in a row found only known classes.
-const REPEATS: usize = 2;
+const REPEATS: usize = 1;
 
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum SearchError {
@@ -197,6 +197,17 @@ pub fn routes_besides(
     count: usize,
     known: &[Vec<[f64; 3]>],
 ) -> Result<Vec<Route>, SearchError> {
+    routes_with(scenario, count, known, &mut |_| {})
+}
+
+/// As [`routes_besides`], calling `on_route` with each route as soon as it is found (so that
+/// it can be solved while the search goes on).
+pub fn routes_with(
+    scenario: &Scenario,
+    count: usize,
+    known: &[Vec<[f64; 3]>],
+    on_route: &mut dyn FnMut(&Route),
+) -> Result<Vec<Route>, SearchError> {
     let mut searcher = Searcher::new(scenario);
     let mut penalized = vec![false; searcher.total];
     let mut seen: Vec<String> = Vec::new();
@@ -240,7 +251,9 @@ pub fn routes_besides(
         if is_new {
             repeated = 0;
             seen.push(class);
-            found.push(searcher.route(&configs));
+            let route = searcher.route(&configs);
+            on_route(&route);
+            found.push(route);
             if found.len() >= count.max(1) {
                 break;
             }

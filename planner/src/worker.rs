@@ -358,58 +358,102 @@ fn finish(mut running: Running, timed_out: bool, timeout: Duration) -> Outcome {
     }
 }
 
-/// Solves `jobs` in at most `workers` child processes at a time, each killed after `timeout`;
-/// `done(index, outcome)` is called as each finishes. Returns the outcomes in job order.
-pub fn solve_in_workers(
-    command: &WorkerCommand,
-    jobs: &[Job],
+/// Child processes solving jobs, at most `workers` at a time, each killed after `timeout`.
+/// Jobs submitted while every worker is busy wait their turn.
+pub struct Pool<'a> {
+    command: &'a WorkerCommand,
     workers: usize,
     timeout: Duration,
-    mut done: impl FnMut(usize, &Outcome),
-) -> Vec<Outcome> {
-    let mut outcomes: Vec<Option<Outcome>> = (0..jobs.len()).map(|_| None).collect();
-    let mut running: Vec<Running> = Vec::new();
-    let mut next = 0;
-    let mut record = |index: usize, outcome: Outcome, outcomes: &mut Vec<Option<Outcome>>| {
-        done(index, &outcome);
-        outcomes[index] = Some(outcome);
-    };
-    while next < jobs.len() || !running.is_empty() {
-        while running.len() < workers.max(1) && next < jobs.len() {
-            match spawn(command, &jobs[next]) {
-                Ok((child, reader)) => running.push(Running {
-                    index: next,
+    running: Vec<Running>,
+    queue: std::collections::VecDeque<(usize, Job)>,
+}
+
+impl<'a> Pool<'a> {
+    pub fn new(command: &'a WorkerCommand, workers: usize, timeout: Duration) -> Self {
+        Self {
+            command,
+            workers: workers.max(1),
+            timeout,
+            running: Vec::new(),
+            queue: Default::default(),
+        }
+    }
+
+    /// Runs at most `workers` (at least 1) jobs at a time from now on (running ones are not
+    /// stopped).
+    pub fn set_workers(&mut self, workers: usize, done: &mut impl FnMut(usize, Outcome)) {
+        self.workers = workers.max(1);
+        self.start_queued(done);
+    }
+
+    /// Queues job `index`, starting it at once if a worker is free.
+    pub fn submit(&mut self, index: usize, job: Job, done: &mut impl FnMut(usize, Outcome)) {
+        self.queue.push_back((index, job));
+        self.start_queued(done);
+    }
+
+    fn start_queued(&mut self, done: &mut impl FnMut(usize, Outcome)) {
+        while self.running.len() < self.workers {
+            let Some((index, job)) = self.queue.pop_front() else {
+                break;
+            };
+            match spawn(self.command, &job) {
+                Ok((child, reader)) => self.running.push(Running {
+                    index,
                     child,
                     reader,
                     started: Instant::now(),
                 }),
-                Err(message) => record(next, Outcome::Failed(message), &mut outcomes),
+                Err(message) => done(index, Outcome::Failed(message)),
             }
-            next += 1;
         }
-        let mut i = 0;
+    }
+
+    /// Collects the jobs that have finished (or timed out) and starts queued ones; returns
+    /// whether any finished.
+    pub fn poll(&mut self, done: &mut impl FnMut(usize, Outcome)) -> bool {
         let mut finished_any = false;
-        while i < running.len() {
-            let exited = matches!(running[i].child.try_wait(), Ok(Some(_)) | Err(_));
-            let timed_out = !exited && running[i].started.elapsed() > timeout;
+        let mut i = 0;
+        while i < self.running.len() {
+            let exited = matches!(self.running[i].child.try_wait(), Ok(Some(_)) | Err(_));
+            let timed_out = !exited && self.running[i].started.elapsed() > self.timeout;
             if exited || timed_out {
-                let job = running.swap_remove(i);
+                let job = self.running.swap_remove(i);
                 let index = job.index;
-                let outcome = finish(job, timed_out, timeout);
-                record(index, outcome, &mut outcomes);
+                done(index, finish(job, timed_out, self.timeout));
                 finished_any = true;
             } else {
                 i += 1;
             }
         }
-        if !finished_any && !running.is_empty() {
-            std::thread::sleep(Duration::from_millis(2));
+        self.start_queued(done);
+        finished_any
+    }
+
+    /// Runs every submitted job to its end.
+    pub fn wait_all(&mut self, done: &mut impl FnMut(usize, Outcome)) {
+        while !self.running.is_empty() || !self.queue.is_empty() {
+            if !self.poll(done) {
+                std::thread::sleep(Duration::from_millis(2));
+            }
         }
     }
-    outcomes
-        .into_iter()
-        .map(|o| o.unwrap_or_else(|| Outcome::Failed("not run".into())))
-        .collect()
+}
+
+/// Solves `jobs` in at most `workers` child processes at a time, each killed after `timeout`;
+/// `done(index, outcome)` is called as each finishes.
+pub fn solve_in_workers(
+    command: &WorkerCommand,
+    jobs: Vec<Job>,
+    workers: usize,
+    timeout: Duration,
+    mut done: impl FnMut(usize, Outcome),
+) {
+    let mut pool = Pool::new(command, workers, timeout);
+    for (index, job) in jobs.into_iter().enumerate() {
+        pool.submit(index, job, &mut done);
+    }
+    pool.wait_all(&mut done);
 }
 
 /// Does `text` hash to the scenario's hash (is it the scenario's file text)?

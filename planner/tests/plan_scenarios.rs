@@ -1,6 +1,7 @@
-//! The three scenarios of the paper, planned end to end and checked independently of the
-//! optimizer: optimal status, positive clearance at and between knots, the goal, the
-//! tension, and the order of the integration scheme along the plan.
+//! The three scenarios of the paper and two_gaps (the choice of route), planned end to end
+//! and checked independently of the optimizer: optimal status, positive clearance at and
+//! between knots, the goal, the tension, and the order of the integration scheme along the
+//! plan.
 
 use quadload_physics::integrator::{Dopri5, Settings, Stop};
 use quadload_physics::rk4::step_generic as rk4_step;
@@ -110,4 +111,9 @@ fn inverted_pendulum_with_a_rod() {
 #[test]
 fn offset_triangles() {
     check("triangles");
+}
+
+#[test]
+fn two_gaps() {
+    check("two_gaps");
 }

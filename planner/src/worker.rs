@@ -320,12 +320,10 @@ fn spawn(
         }
         result
     });
+    // A worker that exits before reading its job (a broken pipe here) is reported when it
+    // is collected, as a worker without a result; closing stdin ends the job either way.
     if let Some(mut stdin) = child.stdin.take() {
-        if let Err(e) = stdin.write_all(text.as_bytes()) {
-            let _ = child.kill();
-            let _ = child.wait();
-            return Err(format!("sending the job: {e}"));
-        }
+        let _ = stdin.write_all(text.as_bytes());
     }
     Ok((child, reader))
 }

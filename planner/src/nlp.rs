@@ -6,13 +6,18 @@
 //! obstacle, the dual pair `(lambda, mu)`.
 //!
 //! Constraints, in this order:
-//! - dynamics `x_{k+1} - Phi(x_k, u_k, h) = 0`, where `Phi` is one classic 4th-order
-//!   Runge-Kutta step of the taut model (local error `O(h^5)`);
-//! - for a cable, the tension at the start, the middle (mean state) and the end of each
-//!   interval under its input, `T >= T_min`, so that the taut model stays valid;
-//! - the quadrotor position inside the world box at every interior knot;
-//! - OBCA, for every site, body and obstacle: `-g'mu + (A t - b)'lambda >= d_min`,
-//!   `G'mu + R' A' lambda = 0` (two rows) and `||A' lambda||^2 <= 1`.
+//! - dynamics `x_{k+1} - Phi(x_k, u_k, h) = 0`, where `Phi` is [`SUBSTEPS`] classic
+//!   4th-order Runge-Kutta steps of `h / SUBSTEPS` of the taut model;
+//! - path rows of every interval, at the substep states of `Phi` (see `dynamics`): for a
+//!   cable the tension `T >= T_min` at every substep state (the knots included); the pitch's
+//!   Bezier control points within `+-phi_Q_max`, which bounds the pitch everywhere between
+//!   knots (the pitch is a quadratic in time over an interval);
+//! - every corner of the quadrotor's and the load's boxes inside the world box at every
+//!   interior knot (the link's corners lie inside those two boxes unless the link is wider
+//!   than a box; then its corners get rows as well);
+//! - OBCA, for every site, body (quadrotor, load, link) and obstacle:
+//!   `-g'mu + (A t - b)'lambda >= d_min`, `G'mu + R' A' lambda = 0` (two rows) and
+//!   `||A' lambda||^2 <= 1`.
 //!
 //! Sites are the interior knots and, optionally, the midpoints of the intervals (the mean of
 //! the two knot states), which keeps fast bodies from cutting corners between knots.
@@ -20,8 +25,9 @@
 //! bounds are variable bounds. The cost is `q1 T + q2 T^2 + sum (u_k - u_hover)' R (u_k - u_hover)`
 //! with `T = N h`.
 //!
-//! Derivatives are exact: the RK4 step and the tension by automatic differentiation
-//! (`num-dual`) of the same equations the simulation uses, the OBCA rows by hand.
+//! Derivatives are exact: the substeps, the path rows and the world-box corners by automatic
+//! differentiation (`num-dual`) of the same equations the simulation uses, the OBCA rows by
+//! hand.
 
 // Index loops mirror the formulas, which index several arrays in step.
 #![allow(clippy::needless_range_loop)]
@@ -34,19 +40,30 @@ mod problem;
 mod spec;
 
 use nalgebra::{Const, SVector};
-use num_dual::{Dual2Vec, DualVec};
+use num_dual::{Dual2Vec, DualNum, DualVec};
 use quadload_physics::taut::{self, idx};
 use quadload_physics::{Input, State};
 
 use quadload_ipopt::Problem;
 
-pub use dynamics::TENSION_POINTS;
-use dynamics::{rk4_packed, NONLINEAR, NR, NW};
+use dynamics::{interval_packed, NONLINEAR, NR, NW, N_PATH, N_TENSION};
 pub use layout::{Layout, Rows};
 use layout::{ObcaBlock, Site};
 use obca::{ObcaLocal, STATE_OF_LOCAL};
 use pattern::Pattern;
-pub use spec::{body_pose, BodyKind, BodySpec, NlpSpec, ObstacleSpec, NU, NX};
+pub use spec::{body_pose, BodyKind, BodySpec, NlpSpec, ObstacleSpec, NU, NX, SUBSTEPS};
+
+/// Upper bound on the world-box rows of one knot (8 per body, at most three bodies).
+const MAX_WORLD_ROWS: usize = 24;
+
+/// The first path row (of [`N_PATH`]) the NLP keeps: the tension rows only for a cable.
+fn path_first(spec: &NlpSpec) -> usize {
+    if spec.t_min.is_some() {
+        0
+    } else {
+        N_TENSION
+    }
+}
 
 /// The OBCA NLP of one scenario.
 pub struct ObcaNlp {
@@ -56,6 +73,8 @@ pub struct ObcaNlp {
     blocks: Vec<ObcaBlock>,
     pub rows: Rows,
     hover: Input,
+    /// Bodies whose corners are kept inside the world box (indices into `spec.bodies`).
+    world_bodies: Vec<usize>,
     initial: Vec<f64>,
     jac: Pattern,
     hess: Pattern,
@@ -89,15 +108,27 @@ impl ObcaNlp {
             }));
         }
         let n_dyn = NX * n;
-        let n_tension = if spec.t_min.is_some() {
-            TENSION_POINTS.len() * n
-        } else {
-            0
-        };
-        let n_world = 2 * (n - 1);
+        let n_path = n * (N_PATH - path_first(&spec));
+        // The link's corners are inside the union of the two other boxes when it is no
+        // wider than either (its ends are the two box centres).
+        let half_width =
+            |body: &BodySpec| body.g_vector.iter().copied().fold(f64::INFINITY, f64::min);
+        let narrowest = spec
+            .bodies
+            .iter()
+            .filter(|b| b.kind != BodyKind::Link)
+            .map(half_width)
+            .fold(f64::INFINITY, f64::min);
+        let world_bodies: Vec<usize> = (0..spec.bodies.len())
+            .filter(|&b| {
+                let body = &spec.bodies[b];
+                body.kind != BodyKind::Link || half_width(body) > narrowest
+            })
+            .collect();
+        let n_world = 8 * world_bodies.len() * (n - 1);
         let mut blocks = Vec::new();
         let mut var = duals0;
-        let mut row = n_dyn + n_tension + n_world;
+        let mut row = n_dyn + n_path + n_world;
         for site in 0..sites.len() {
             for body in 0..spec.bodies.len() {
                 for obstacle in 0..spec.obstacles.len() {
@@ -120,11 +151,11 @@ impl ObcaNlp {
         }
         let rows = Rows {
             dynamics: 0,
-            tension: n_dyn,
-            n_tension,
-            world: n_dyn + n_tension,
+            path: n_dyn,
+            n_path,
+            world: n_dyn + n_path,
             n_world,
-            obca: n_dyn + n_tension + n_world,
+            obca: n_dyn + n_path + n_world,
             n_obca: 4 * blocks.len(),
             m: row,
         };
@@ -143,6 +174,7 @@ impl ObcaNlp {
             blocks,
             rows,
             hover,
+            world_bodies,
             initial: vec![0.0; var],
             jac: Pattern::default(),
             hess: Pattern::default(),
@@ -205,14 +237,23 @@ impl ObcaNlp {
         let layout = &self.layout;
         let params = &self.spec.params;
         let n = layout.n;
-        // Dynamics.
+        // Dynamics and path rows.
+        let first = path_first(&self.spec);
+        let per = N_PATH - first;
         for k in 0..n {
             let w = self.interval_vars(z, k);
             let cols = self.interval_cols(k);
             let (_, jac) = num_dual::jacobian(
                 |v: SVector<DualVec<f64, Const<NW>>, NW>| {
                     let arr: [DualVec<f64, Const<NW>>; NW] = std::array::from_fn(|i| v[i]);
-                    SVector::from(rk4_packed(params, &arr))
+                    let (phi, path) = interval_packed(params, &arr);
+                    SVector::<_, { NX + N_PATH }>::from_fn(|i, _| {
+                        if i < NX {
+                            phi[i].clone()
+                        } else {
+                            path[i - NX].clone()
+                        }
+                    })
                 },
                 &SVector::from(w),
             );
@@ -223,34 +264,33 @@ impl ObcaNlp {
                     sink(row, c, -jac[(i, j)]);
                 }
             }
-        }
-        // Tension at the start, middle and end of each interval.
-        if self.spec.t_min.is_some() {
-            for k in 0..n {
-                for (point, &(wa, wb)) in TENSION_POINTS.iter().enumerate() {
-                    let row = self.rows.tension + TENSION_POINTS.len() * k + point;
-                    let (_, grad) = self.tension_gradient(z, k, (wa, wb));
-                    for (knot, w) in [(k, wa), (k + 1, wb)] {
-                        if w != 0.0 {
-                            for i in 0..NX {
-                                sink(row, layout.x(knot, i), w * grad[i]);
-                            }
-                        }
-                    }
-                    for j in 0..NU {
-                        sink(row, layout.u(k, j), grad[NX + j]);
-                    }
+            for r in 0..per {
+                let row = self.rows.path + per * k + r;
+                for &j in &NONLINEAR {
+                    sink(row, cols[j], jac[(NX + first + r, j)]);
                 }
             }
         }
-        // Quadrotor inside the world box.
+        // Box corners inside the world box.
         for k in 1..n {
-            let phi = z[layout.x(k, idx::PHI_L)];
-            let row = self.rows.world + 2 * (k - 1);
-            sink(row, layout.x(k, idx::Y_L), 1.0);
-            sink(row, layout.x(k, idx::PHI_L), -params.l * phi.cos());
-            sink(row + 1, layout.x(k, idx::Z_L), 1.0);
-            sink(row + 1, layout.x(k, idx::PHI_L), -params.l * phi.sin());
+            let s = self.world_local(z, k);
+            let (_, jac) = num_dual::jacobian(
+                |v: SVector<DualVec<f64, Const<4>>, 4>| {
+                    let arr: [DualVec<f64, Const<4>>; 4] = std::array::from_fn(|i| v[i]);
+                    let values = self.world_values(&arr);
+                    SVector::<_, MAX_WORLD_ROWS>::from_fn(|i, _| {
+                        values.get(i).copied().unwrap_or(DualVec::from_re(0.0))
+                    })
+                },
+                &SVector::from(s),
+            );
+            let per = self.world_rows_per_knot();
+            for r in 0..per {
+                let row = self.rows.world + per * (k - 1) + r;
+                for (a, &state) in STATE_OF_LOCAL.iter().enumerate() {
+                    sink(row, layout.x(k, state), jac[(r, a)]);
+                }
+            }
         }
         // OBCA.
         for block in &self.blocks {
@@ -308,27 +348,40 @@ impl ObcaNlp {
                 }
             }
         }
-        // Dynamics: -sum lambda_i Hess Phi_i. Positions enter Phi linearly and the
-        // velocities dy_L, dz_L only through h dy_L and h dz_L, so the automatic
-        // differentiation runs over the other seven variables and those two cross terms are
-        // added by hand.
+        // Dynamics and path rows: the Hessian of
+        // `-sum lambda_i Phi_i + sum lambda_r path_r`. Positions enter Phi linearly and the
+        // velocities dy_L, dz_L only through h dy_L and h dz_L (the path rows not at all), so
+        // the automatic differentiation runs over the other seven variables and those two
+        // cross terms are added by hand.
+        let first = path_first(spec);
+        let per = N_PATH - first;
         for k in 0..n {
             let w = self.interval_vars(z, k);
             let cols = self.interval_cols(k);
             let weights: [f64; NX] =
                 std::array::from_fn(|i| lambda[self.rows.dynamics + NX * k + i]);
+            let path_weights: [f64; N_PATH] = std::array::from_fn(|i| {
+                if i < first {
+                    0.0
+                } else {
+                    lambda[self.rows.path + per * k + i - first]
+                }
+            });
             let reduced: [f64; NR] = std::array::from_fn(|i| w[NONLINEAR[i]]);
             let (_, _, hess) = num_dual::hessian(
                 |v: SVector<Dual2Vec<f64, Const<NR>>, NR>| {
                     let full: [Dual2Vec<f64, Const<NR>>; NW] =
                         std::array::from_fn(|i| match NONLINEAR.iter().position(|&j| j == i) {
-                            Some(r) => v[r],
+                            Some(r) => v[r].clone(),
                             None => Dual2Vec::from_re(w[i]),
                         });
-                    let phi = rk4_packed(params, &full);
+                    let (phi, path) = interval_packed(params, &full);
                     let mut s = Dual2Vec::from_re(0.0);
                     for i in 0..NX {
-                        s -= phi[i] * weights[i];
+                        s -= phi[i].clone() * weights[i];
+                    }
+                    for i in first..N_PATH {
+                        s += path[i].clone() * path_weights[i];
                     }
                     s
                 },
@@ -343,36 +396,34 @@ impl ObcaNlp {
             sink(cols[idx::DY_L], cols[NW - 1], -weights[idx::Y_L]);
             sink(cols[idx::DZ_L], cols[NW - 1], -weights[idx::Z_L]);
         }
-        // Tension: the local Hessian over (x, u) with x = wa x_k + wb x_{k+1}.
-        if spec.t_min.is_some() {
-            for k in 0..n {
-                for (point, &(wa, wb)) in TENSION_POINTS.iter().enumerate() {
-                    let weight = lambda[self.rows.tension + TENSION_POINTS.len() * k + point];
-                    let hess = self.tension_hessian(z, k, (wa, wb));
-                    // Each local variable as (global column, weight).
-                    let mut locals: Vec<(usize, usize, f64)> = Vec::with_capacity(2 * NX + NU);
-                    for (knot, w) in [(k, wa), (k + 1, wb)] {
-                        if w != 0.0 {
-                            locals.extend((0..NX).map(|i| (i, layout.x(knot, i), w)));
-                        }
+        // Box corners inside the world box: the Hessian of the weighted corner coordinates
+        // over the knot's (y_L, z_L, phi_L, phi_Q).
+        for k in 1..n {
+            let s = self.world_local(z, k);
+            let per = self.world_rows_per_knot();
+            let row0 = self.rows.world + per * (k - 1);
+            let (_, _, hess) = num_dual::hessian(
+                |v: SVector<Dual2Vec<f64, Const<4>>, 4>| {
+                    let arr: [Dual2Vec<f64, Const<4>>; 4] = std::array::from_fn(|i| v[i].clone());
+                    let mut s = Dual2Vec::from_re(0.0);
+                    for (r, value) in self.world_values(&arr).into_iter().enumerate() {
+                        s += value * lambda[row0 + r];
                     }
-                    locals.extend((0..NU).map(|j| (NX + j, layout.u(k, j), 1.0)));
-                    for &(a, ca, wa2) in &locals {
-                        for &(c, cc, wc) in &locals {
-                            if ca >= cc {
-                                sink(ca, cc, weight * wa2 * wc * hess[(a, c)]);
-                            }
-                        }
+                    s
+                },
+                &SVector::from(s),
+            );
+            for a in 0..4 {
+                for c in 0..4 {
+                    let (ca, cc) = (
+                        layout.x(k, STATE_OF_LOCAL[a]),
+                        layout.x(k, STATE_OF_LOCAL[c]),
+                    );
+                    if ca >= cc {
+                        sink(ca, cc, hess[(a, c)]);
                     }
                 }
             }
-        }
-        // World box for the quadrotor: y_Q'' = layout sin(phi_L), z_Q'' = -layout cos(phi_L).
-        for k in 1..n {
-            let phi = z[layout.x(k, idx::PHI_L)];
-            let row = self.rows.world + 2 * (k - 1);
-            let v = lambda[row] * params.l * phi.sin() - lambda[row + 1] * params.l * phi.cos();
-            sink(layout.x(k, idx::PHI_L), layout.x(k, idx::PHI_L), v);
         }
         // OBCA.
         for block in &self.blocks {
@@ -443,49 +494,37 @@ impl ObcaNlp {
         })
     }
 
-    /// `(wa x_k + wb x_{k+1}, u_k)`.
-    fn tension_vars(&self, z: &[f64], k: usize, (wa, wb): (f64, f64)) -> SVector<f64, { NX + NU }> {
-        let layout = &self.layout;
-        SVector::from_fn(|i, _| {
-            if i < NX {
-                wa * z[layout.x(k, i)] + wb * z[layout.x(k + 1, i)]
+    /// `(y_L, z_L, phi_L, phi_Q)` at knot `k`.
+    fn world_local(&self, z: &[f64], k: usize) -> [f64; 4] {
+        std::array::from_fn(|a| z[self.layout.x(k, STATE_OF_LOCAL[a])])
+    }
+
+    /// World-box rows per interior knot: `y` and `z` of every corner of every kept body.
+    fn world_rows_per_knot(&self) -> usize {
+        8 * self.world_bodies.len()
+    }
+
+    /// The corner coordinates `(y, z)` of the kept bodies at local state
+    /// `s = (y_L, z_L, phi_L, phi_Q)`, in row order.
+    fn world_values<D: DualNum<Primitive = f64> + Copy>(&self, s: &[D; 4]) -> Vec<D> {
+        let l = self.spec.params.l;
+        let mut values = Vec::with_capacity(self.world_rows_per_knot());
+        let (sl, cl) = (s[2].sin(), s[2].cos());
+        for &b in &self.world_bodies {
+            let body = &self.spec.bodies[b];
+            let (along, turns_with_quad) = body.kind.placement();
+            let centre = [s[0] - sl * (along * l), s[1] + cl * (along * l)];
+            let (st, ct) = if turns_with_quad {
+                (s[3].sin(), s[3].cos())
             } else {
-                z[layout.u(k, i - NX)]
+                (sl, cl)
+            };
+            for c in body.corners() {
+                values.push(centre[0] + ct * c[0] - st * c[1]);
+                values.push(centre[1] + st * c[0] + ct * c[1]);
             }
-        })
-    }
-
-    fn tension_gradient(
-        &self,
-        z: &[f64],
-        k: usize,
-        weights: (f64, f64),
-    ) -> (f64, SVector<f64, { NX + NU }>) {
-        let params = &self.spec.params;
-        num_dual::gradient(
-            |v: SVector<DualVec<f64, Const<{ NX + NU }>>, { NX + NU }>| {
-                let x: [_; NX] = std::array::from_fn(|i| v[i]);
-                taut::tension_generic(params, &x, &[v[NX], v[NX + 1]])
-            },
-            &self.tension_vars(z, k, weights),
-        )
-    }
-
-    fn tension_hessian(
-        &self,
-        z: &[f64],
-        k: usize,
-        weights: (f64, f64),
-    ) -> nalgebra::SMatrix<f64, { NX + NU }, { NX + NU }> {
-        let params = &self.spec.params;
-        let (_, _, h) = num_dual::hessian(
-            |v: SVector<Dual2Vec<f64, Const<{ NX + NU }>>, { NX + NU }>| {
-                let x: [_; NX] = std::array::from_fn(|i| v[i]);
-                taut::tension_generic(params, &x, &[v[NX], v[NX + 1]])
-            },
-            &self.tension_vars(z, k, weights),
-        );
-        h
+        }
+        values
     }
 
     /// The four OBCA rows of a block and their derivatives in local coordinates
@@ -499,26 +538,15 @@ impl ObcaNlp {
         let mu = &z[block.mu..block.mu + 4];
         let params = &self.spec.params;
         let (yl, zl, phil) = (x[idx::Y_L], x[idx::Z_L], x[idx::PHI_L]);
-        // Translation t(s), its first and second derivatives, and the rotation angle.
-        let (t, dt, ddt_phil, theta_local) = match body.kind {
-            BodyKind::Quadrotor => (
-                [yl - params.l * phil.sin(), zl + params.l * phil.cos()],
-                [
-                    [1.0, 0.0],
-                    [0.0, 1.0],
-                    [-params.l * phil.cos(), -params.l * phil.sin()],
-                    [0.0, 0.0],
-                ],
-                [params.l * phil.sin(), -params.l * phil.cos()],
-                3usize,
-            ),
-            BodyKind::Load => (
-                [yl, zl],
-                [[1.0, 0.0], [0.0, 1.0], [0.0, 0.0], [0.0, 0.0]],
-                [0.0, 0.0],
-                2usize,
-            ),
-        };
+        // Translation t(s) = (y_L - a sin phi_L, z_L + a cos phi_L), its first and second
+        // derivatives, and the rotation angle.
+        let (along, turns_with_quad) = body.kind.placement();
+        let a = along * params.l;
+        let (sl, cl) = phil.sin_cos();
+        let t = [yl - a * sl, zl + a * cl];
+        let dt = [[1.0, 0.0], [0.0, 1.0], [-a * cl, -a * sl], [0.0, 0.0]];
+        let ddt_phil = [a * sl, -a * cl];
+        let theta_local = if turns_with_quad { 3usize } else { 2 };
         let theta = x[STATE_OF_LOCAL[theta_local]];
         let (st, ct) = theta.sin_cos();
         let w = obstacle.a.iter().zip(lam).fold([0.0, 0.0], |acc, (a, li)| {

@@ -159,6 +159,7 @@ pub fn nlp_spec(scenario: &Scenario, midpoints: bool) -> NlpSpec {
         bodies: vec![
             body(BodyKind::Quadrotor, &scenario.quad_body),
             body(BodyKind::Load, &scenario.load_body),
+            body(BodyKind::Link, &scenario.link_body),
         ],
         obstacles: scenario
             .obstacles
@@ -247,7 +248,10 @@ fn solve_once(
             knots: scenario.problem.n + 1,
             variables: nlp.layout.n_vars,
             constraints: nlp.rows.m,
-            scheme: "classic 4th-order Runge-Kutta, inputs held over each interval".into(),
+            scheme: format!(
+                "{} classic 4th-order Runge-Kutta steps per interval, inputs held over each interval",
+                crate::nlp::SUBSTEPS
+            ),
             solves: 1,
             verification,
         },
@@ -276,6 +280,7 @@ pub fn build_nlp(
             let polygon = match kind {
                 BodyKind::Quadrotor => scenario.quad_body.placed(center, angle),
                 BodyKind::Load => scenario.load_body.placed(center, angle),
+                BodyKind::Link => scenario.link_body.placed(center, angle),
             };
             crate::geometry::distance(&polygon, &scenario.obstacles[obstacle].polygon) < reach
         }),
@@ -329,7 +334,7 @@ pub fn export_nlp(
             let obstacle_spec = &spec.obstacles[obstacle];
             serde_json::json!({
                 "knots": knots,
-                "body": match body_spec.kind { BodyKind::Quadrotor => "quadrotor", BodyKind::Load => "load" },
+                "body": match body_spec.kind { BodyKind::Quadrotor => "quadrotor", BodyKind::Load => "load", BodyKind::Link => "link" },
                 "G": body_spec.g_matrix, "g": body_spec.g_vector, "A": obstacle_spec.a, "b": obstacle_spec.b,
                 "lambda": lambda, "mu": mu,
             })
@@ -339,12 +344,12 @@ pub fn export_nlp(
         "scenario": scenario.name,
         "n": spec.n,
         "layout": { "x0": nlp.layout.x0, "u0": nlp.layout.u0, "duals0": nlp.layout.duals0, "n_vars": n },
-        "rows": { "dynamics": nlp.rows.dynamics, "tension": nlp.rows.tension, "n_tension": nlp.rows.n_tension,
+        "rows": { "dynamics": nlp.rows.dynamics, "path": nlp.rows.path, "n_path": nlp.rows.n_path,
                   "world": nlp.rows.world, "n_world": nlp.rows.n_world, "obca": nlp.rows.obca, "m": m },
         "params": { "m_Q": params.m_q, "m_L": params.m_l, "l": params.l, "J_Q": params.j_q, "l_Q": params.l_q, "g": params.g },
         "q1": spec.q1, "q2": spec.q2, "R": spec.r,
         "hover": quadload_physics::taut::hover_input(params).as_slice(),
-        "tension_points": crate::nlp::TENSION_POINTS,
+        "substeps": crate::nlp::SUBSTEPS,
         "blocks": blocks,
         "z0": nlp.initial(),
         "xl": finite(xl), "xu": finite(xu), "gl": finite(gl), "gu": finite(gu),

@@ -1,14 +1,16 @@
 //! Independent verification of a plan, not using the optimizer's constraint values: exact
 //! polygon distances at every knot and densely between knots along the nonlinear model
-//! integrated with the planned inputs, the tension along the way, the one-step defects of the
-//! integration scheme, and the goal error.
+//! integrated with the planned inputs (all three bodies: quadrotor, load, link), every box
+//! vertex against the world box, pitch, pitch rate and tension along the way, the one-interval
+//! defects against the exact model, and the goal error.
 
 use serde::Serialize;
 
 use quadload_physics::integrator::Settings;
-use quadload_physics::{taut, HybridPlant, Link};
+use quadload_physics::taut::{self, idx};
+use quadload_physics::{HybridPlant, Link};
 
-use crate::geometry::segment_distance;
+use crate::geometry::signed_distance;
 use crate::scenario::Scenario;
 use crate::trajectory::Trajectory;
 
@@ -27,20 +29,30 @@ pub struct Closest {
 
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Verification {
-    /// Minimum body-obstacle distance over the knots.
+    /// Minimum body-obstacle distance over the knots (quadrotor, load and link boxes).
     pub clearance_at_knots: Option<Closest>,
     /// Minimum body-obstacle distance along the integrated trajectory between knots.
     pub clearance_between_knots: Option<Closest>,
-    /// Minimum distance between the link (the segment load-quadrotor) and any obstacle,
-    /// along the integrated trajectory. The OBCA constraints cover the boxes, not the link.
+    /// Minimum distance between the link's box and any obstacle, at and between knots.
     pub link_clearance: Option<f64>,
+    /// How far a box vertex (of any of the three bodies) lies outside the world box at the
+    /// knots (m; `<= 0`: every vertex inside).
+    pub world_excess_at_knots: f64,
+    /// The same along the integrated trajectory between knots.
+    pub world_excess_between_knots: f64,
+    /// Largest `|phi_Q|` along the integrated trajectory (rad).
+    pub max_pitch_between_knots: f64,
+    /// Largest `|dphi_Q|` along the integrated trajectory (rad/s).
+    pub max_pitch_rate_between_knots: f64,
     /// Minimum tension at the knots (with the input of the interval that starts there).
     pub min_tension_at_knots: f64,
     /// Minimum tension along the integrated trajectory.
     pub min_tension_between_knots: f64,
     /// Did the integrated cable go slack anywhere?
     pub slack_between_knots: bool,
-    /// Largest one-interval defect `|x_{k+1} - integrate(x_k, u_k, h)|_inf` (tight tolerance).
+    /// Largest one-interval defect of the plan against the exact model:
+    /// `|x_{k+1} - integrate(x_k, u_k, h)|_inf / max(1, |x_{k+1}|_inf)`, the integration
+    /// adaptive Dormand-Prince at tolerance 1e-11.
     pub max_defect: f64,
     /// `|x_N - goal|_inf`.
     pub goal_error: f64,
@@ -49,7 +61,8 @@ pub struct Verification {
 }
 
 impl Verification {
-    /// Do the knots keep `d_min` (to 1e-6) and the trajectory between them stay clear?
+    /// Do the knots keep `d_min` (to 1e-6) and the trajectory between them at least
+    /// `d_min / 2` ([`between_knots_clearance`])?
     pub fn keeps_distance(&self, d_min: f64) -> bool {
         self.clearance_at_knots
             .as_ref()
@@ -57,7 +70,7 @@ impl Verification {
             && self
                 .clearance_between_knots
                 .as_ref()
-                .is_none_or(|c| c.distance > 0.0)
+                .is_none_or(|c| c.distance >= between_knots_clearance(d_min))
     }
 
     /// Does every clearance stay positive?
@@ -66,6 +79,14 @@ impl Verification {
             .iter()
             .all(|c| c.as_ref().is_none_or(|c| c.distance > 0.0))
     }
+}
+
+/// The least clearance accepted between knots: `d_min / 2`. At the knots the OBCA
+/// constraints keep `d_min`; between them the collision sites at interval midpoints keep
+/// the bodies from cutting corners, and a plan closer than this anywhere between knots is
+/// solved again with every constraint, and refused if it still is.
+pub fn between_knots_clearance(d_min: f64) -> f64 {
+    0.5 * d_min
 }
 
 fn closest(scenario: &Scenario, x: &quadload_physics::State, time: f64) -> Option<Closest> {
@@ -87,10 +108,24 @@ fn keep_min(best: &mut Option<Closest>, c: Option<Closest>) {
 
 pub fn verify(scenario: &Scenario, traj: &Trajectory) -> Verification {
     let params = &scenario.params;
+    let world = scenario.world();
+    let (world_y, world_z) = (scenario.bounds.world_y, scenario.bounds.world_z);
     let n = traj.n();
+    let link_distance = |x: &quadload_physics::State| {
+        let polygon = world.link_polygon(x);
+        scenario
+            .obstacles
+            .iter()
+            .map(|obstacle| signed_distance(&polygon, &obstacle.polygon))
+            .fold(f64::INFINITY, f64::min)
+    };
     let mut at_knots = None;
+    let mut link = f64::INFINITY;
+    let mut world_at_knots = f64::NEG_INFINITY;
     for (k, x) in traj.states.iter().enumerate() {
         keep_min(&mut at_knots, closest(scenario, x, traj.time(k)));
+        link = link.min(link_distance(x));
+        world_at_knots = world_at_knots.max(world.world_excess(x, world_y, world_z).0);
     }
     let settings = Settings {
         rtol: 1e-11,
@@ -98,7 +133,9 @@ pub fn verify(scenario: &Scenario, traj: &Trajectory) -> Verification {
         ..Settings::default()
     };
     let mut between = None;
-    let mut link = f64::INFINITY;
+    let mut world_between = f64::NEG_INFINITY;
+    let mut pitch: f64 = 0.0;
+    let mut pitch_rate: f64 = 0.0;
     let mut min_t_knots = f64::INFINITY;
     let mut min_t_dense = f64::INFINITY;
     let mut slack = false;
@@ -118,18 +155,15 @@ pub fn verify(scenario: &Scenario, traj: &Trajectory) -> Verification {
             let x = plant.state();
             let t = traj.time(k) + j as f64 * dt;
             keep_min(&mut between, closest(scenario, &x, t));
+            world_between = world_between.max(world.world_excess(&x, world_y, world_z).0);
+            pitch = pitch.max(x[idx::PHI_Q].abs());
+            pitch_rate = pitch_rate.max(x[idx::DPHI_Q].abs());
             slack |= plant.is_slack();
             min_t_dense = min_t_dense.min(plant.tension(&u));
-            let q = plant.quad_position();
-            for obstacle in &scenario.obstacles {
-                link = link.min(segment_distance(
-                    [x[0], x[1]],
-                    [q[0], q[1]],
-                    &obstacle.polygon,
-                ));
-            }
+            link = link.min(link_distance(&x));
         }
-        max_defect = max_defect.max((plant.state() - traj.states[k + 1]).amax());
+        let next = traj.states[k + 1];
+        max_defect = max_defect.max((plant.state() - next).amax() / next.amax().max(1.0));
     }
     if scenario.params.link == Link::RigidRod {
         slack = false;
@@ -138,6 +172,10 @@ pub fn verify(scenario: &Scenario, traj: &Trajectory) -> Verification {
         clearance_at_knots: at_knots,
         clearance_between_knots: between,
         link_clearance: (!scenario.obstacles.is_empty()).then_some(link),
+        world_excess_at_knots: world_at_knots,
+        world_excess_between_knots: world_between,
+        max_pitch_between_knots: pitch,
+        max_pitch_rate_between_knots: pitch_rate,
         min_tension_at_knots: min_t_knots,
         min_tension_between_knots: min_t_dense,
         slack_between_knots: slack,

@@ -1,5 +1,6 @@
-//! Where the bodies and the obstacles are: the quadrotor's and the load's boxes placed at a
-//! state, the link between them, and the closest body-obstacle pair.
+//! Where the bodies and the obstacles are: the quadrotor's, the load's and the link's boxes
+//! placed at a state, the link segment, the closest body-obstacle pair and how far a body
+//! sticks out of the world box.
 //!
 //! A [`World`] borrows the pieces of a scenario that these questions need (vehicle
 //! parameters, the two boxes, the obstacles), so the scenario reader, the warm-start search,
@@ -25,14 +26,17 @@ pub struct Obstacle {
 pub enum Body {
     Quadrotor,
     Load,
+    /// The cable or rod: a thin box along the segment load-quadrotor.
+    Link,
 }
 
 impl Body {
-    /// `"quadrotor"` or `"load"`.
+    /// `"quadrotor"`, `"load"` or `"link"`.
     pub fn name(self) -> &'static str {
         match self {
             Body::Quadrotor => "quadrotor",
             Body::Load => "load",
+            Body::Link => "link",
         }
     }
 }
@@ -58,6 +62,9 @@ pub struct World<'a> {
     pub quad_body: &'a BoxBody,
     /// Box centred at the load `(y_L, z_L)`, rotated by `phi_L`.
     pub load_body: &'a BoxBody,
+    /// The link's box (`width` the diameter, `height` the length `l`), centred halfway
+    /// between load and quadrotor, rotated by `phi_L`.
+    pub link_body: &'a BoxBody,
     /// Convex obstacles.
     pub obstacles: &'a [Obstacle],
 }
@@ -75,12 +82,42 @@ impl World<'_> {
             .placed([x[idx::Y_L], x[idx::Z_L]], x[idx::PHI_L])
     }
 
-    /// Both bodies at state `x`, the quadrotor first.
-    pub fn body_polygons(&self, x: &State) -> [(Body, ConvexPolygon); 2] {
+    /// The link's box at state `x`: centred halfway between load and quadrotor, rotated by
+    /// `phi_L`, so that it covers the segment [`World::link_segment`].
+    pub fn link_polygon(&self, x: &State) -> ConvexPolygon {
+        let (load, quad) = self.link_segment(x);
+        self.link_body.placed(
+            [0.5 * (load[0] + quad[0]), 0.5 * (load[1] + quad[1])],
+            x[idx::PHI_L],
+        )
+    }
+
+    /// The three bodies at state `x`: quadrotor, load, link.
+    pub fn body_polygons(&self, x: &State) -> [(Body, ConvexPolygon); 3] {
         [
             (Body::Quadrotor, self.quad_polygon(x)),
             (Body::Load, self.load_polygon(x)),
+            (Body::Link, self.link_polygon(x)),
         ]
+    }
+
+    /// How far the bodies stick out of the world box `y in world_y, z in world_z` at `x`:
+    /// the largest distance of a box vertex outside it (m; `<= 0` when every vertex is
+    /// inside), and the body.
+    pub fn world_excess(&self, x: &State, world_y: [f64; 2], world_z: [f64; 2]) -> (f64, Body) {
+        let mut worst = (f64::NEG_INFINITY, Body::Quadrotor);
+        for (body, polygon) in &self.body_polygons(x) {
+            for v in polygon.vertices() {
+                let excess = (world_y[0] - v[0])
+                    .max(v[0] - world_y[1])
+                    .max(world_z[0] - v[1])
+                    .max(v[1] - world_z[1]);
+                if excess > worst.0 {
+                    worst = (excess, *body);
+                }
+            }
+        }
+        worst
     }
 
     /// The link (cable or rod) as a segment from the load to the quadrotor.

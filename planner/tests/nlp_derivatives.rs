@@ -3,7 +3,7 @@
 
 use quadload_physics::{Link, Params, State};
 use quadload_planner::ipopt::Problem;
-use quadload_planner::nlp::{BodyKind, BodySpec, Layout, NlpSpec, ObcaNlp, ObstacleSpec};
+use quadload_planner::nlp::{BodyKind, BodySpec, Layout, NlpSpec, ObcaNlp, ObstacleSpec, SUBSTEPS};
 
 fn box_body(kind: BodyKind, w: f64, h: f64) -> BodySpec {
     BodySpec {
@@ -40,6 +40,8 @@ fn spec(link: Link) -> NlpSpec {
         bodies: vec![
             box_body(BodyKind::Quadrotor, 0.5, 0.12),
             box_body(BodyKind::Load, 0.2, 0.2),
+            // Wider than the quadrotor box is high, so its corners get world-box rows too.
+            box_body(BodyKind::Link, 0.15, 1.0),
         ],
         obstacles: vec![
             // A square and a triangle with unit outward normals.
@@ -94,6 +96,14 @@ fn dense_jacobian(nlp: &ObcaNlp, z: &[f64]) -> Vec<Vec<f64>> {
 
 fn check(link: Link) {
     let nlp = ObcaNlp::new(spec(link));
+    // Every constraint group is present: dynamics, path rows (tension for a cable, pitch),
+    // world-box corners of all three bodies, OBCA for three bodies and two obstacles.
+    let n = nlp.layout.n;
+    let tension_rows = if link == Link::Cable { SUBSTEPS + 1 } else { 0 };
+    assert_eq!(nlp.rows.n_path, n * (tension_rows + 2 * SUBSTEPS - 1));
+    assert_eq!(nlp.rows.n_world, 3 * 8 * (n - 1));
+    let sites = (n - 1) + n;
+    assert_eq!(nlp.rows.n_obca, 4 * sites * 3 * 2);
     let z = point(&nlp);
     let (m, n) = (nlp.num_constraints(), nlp.num_variables());
     let jac = dense_jacobian(&nlp, &z);

@@ -10,9 +10,11 @@
 //!   people and plots; reading ignores it);
 //! - numbers are written with 17 significant digits, so a table read back is the same
 //!   reference to the last bit, and passing a reference in memory or through a file are one;
-//! - between knots the state is one RK4 step of the planner's model from the last knot
-//!   ([`quadload_physics::rk4`], the planner's own discretization), after the last knot it is
-//!   the final state with hover input.
+//! - between knots the state follows the planner's own discretization of its model from the
+//!   last knot: [`RK4_SUBSTEPS`] classic RK4 steps ([`quadload_physics::rk4`]) per interval
+//!   of equal length, the last one shortened to end at `t`; after the last knot it is the
+//!   final state with hover input. The table does not carry the number of substeps: it is
+//!   this crate's constant, the planner's `nlp::SUBSTEPS`.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -20,6 +22,12 @@ use std::path::Path;
 use quadload_physics::taut::{self, STATE_NAMES};
 use quadload_physics::{rk4, Input, Params, State};
 use thiserror::Error;
+
+/// RK4 steps per knot interval in the planner's dynamics constraints, hence in
+/// [`Reference::at`] between knots: the state at `t_k + tau` is `j` steps of `h / RK4_SUBSTEPS`
+/// from knot `k` followed by one step of the remainder (`h = t_{k+1} - t_k`), so the
+/// interpolation passes through the planner's substep states and lands on its next knot.
+pub const RK4_SUBSTEPS: usize = 3;
 
 /// Header of `reference.csv`.
 pub const HEADER: &str = "time,y_L,z_L,phi_L,phi_Q,dy_L,dz_L,dphi_L,dphi_Q,F1,F2,T";
@@ -251,9 +259,10 @@ impl Reference {
         self.times[self.times.len() - 1]
     }
 
-    /// The reference state and input at `t`: the input held from the last knot, the state one
-    /// RK4 step of the planner's model (`params`) from that knot; before the first knot the
-    /// first row; after the last knot the final state with hover input.
+    /// The reference state and input at `t`: the input held from the last knot, the state
+    /// the planner's discretization of its model (`params`) gives from that knot
+    /// ([`RK4_SUBSTEPS`] RK4 steps per interval, the last one partial); before the first knot
+    /// the first row; after the last knot the final state with hover input.
     pub fn at(&self, params: &Params, t: f64) -> (State, Input) {
         let n = self.times.len();
         if t >= self.end_time() {
@@ -265,6 +274,12 @@ impl Reference {
         let k = self.times.partition_point(|&tk| tk <= t) - 1;
         let tau = t - self.times[k];
         let u = self.inputs[k];
-        (rk4::step(params, &self.states[k], &u, tau), u)
+        let dt = (self.times[k + 1] - self.times[k]) / RK4_SUBSTEPS as f64;
+        let full = ((tau / dt).floor() as usize).min(RK4_SUBSTEPS - 1);
+        let mut x = self.states[k];
+        for _ in 0..full {
+            x = rk4::step(params, &x, &u, dt);
+        }
+        (rk4::step(params, &x, &u, tau - full as f64 * dt), u)
     }
 }

@@ -63,7 +63,9 @@ fn the_reference_holds_inputs_and_follows_the_planner_step_between_knots() {
     let x0 = State::from([0.0, 0.0, 0.1, 0.05, 0.2, 0.0, 0.0, 0.0]);
     let u0 = Input::new(2.9, 3.0);
     let h = 0.1;
-    let x1 = rk4(&p, &x0, &u0, h);
+    let substeps = quadload_reference::RK4_SUBSTEPS;
+    let dt = h / substeps as f64;
+    let x1 = quadload_physics::rk4::integrate(&p, &x0, &u0, h, substeps);
     let row = |t: f64, x: &State, u: &Input| {
         let cells: Vec<String> = std::iter::once(t)
             .chain(x.iter().copied())
@@ -76,10 +78,18 @@ fn the_reference_holds_inputs_and_follows_the_planner_step_between_knots() {
     let r = Reference::parse(&text, "r.csv").unwrap();
     let (xa, ua) = r.at(&p, 0.0);
     assert_eq!((xa, ua), (x0, u0));
-    let (xm, um) = r.at(&p, 0.04);
+    // Inside the first substep: one partial RK4 step from the knot.
+    let (xm, um) = r.at(&p, 0.4 * dt);
     assert_eq!(um, u0);
-    assert!((xm - rk4(&p, &x0, &u0, 0.04)).amax() < 1e-15);
-    // At the next knot the RK4 step lands on the table's row.
+    assert!((xm - rk4(&p, &x0, &u0, 0.4 * dt)).amax() < 1e-15);
+    // Inside the second substep: one full substep, then the rest.
+    let tau = 1.5 * dt;
+    let (xm, _) = r.at(&p, tau);
+    let expected = rk4(&p, &rk4(&p, &x0, &u0, dt), &u0, tau - dt);
+    assert!((xm - expected).amax() < 1e-15);
+    // A single step over the same time is a different (coarser) state: the substeps matter.
+    assert!((xm - rk4(&p, &x0, &u0, tau)).amax() > 1e-12);
+    // At the next knot the planner's substeps land on the table's row.
     let (xe, _) = r.at(&p, h - 1e-12);
     assert!((xe - x1).amax() < 1e-9);
     // After the end: the final state with hover input.
@@ -97,7 +107,13 @@ fn a_written_table_reads_back_as_the_same_reference_to_the_last_bit() {
         .map(|k| Input::new(2.8 + 0.01 * k as f64, 2.9 - 0.013 * k as f64))
         .collect();
     for u in &inputs {
-        let next = rk4(&p, states.last().unwrap(), u, h);
+        let next = quadload_physics::rk4::integrate(
+            &p,
+            states.last().unwrap(),
+            u,
+            h,
+            quadload_reference::RK4_SUBSTEPS,
+        );
         states.push(next);
     }
     let reference = Reference::from_uniform_knots(h, &states, &inputs);

@@ -52,8 +52,9 @@ impl Layout {
 #[derive(Clone, Copy, Debug)]
 pub struct Rows {
     pub dynamics: usize,
-    pub tension: usize,
-    pub n_tension: usize,
+    /// Path rows (tension and pitch at the substep states), `n_path / N` per interval.
+    pub path: usize,
+    pub n_path: usize,
     pub world: usize,
     pub n_world: usize,
     pub obca: usize,

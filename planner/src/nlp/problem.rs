@@ -2,12 +2,12 @@
 //! exact derivatives in the fixed sparsity patterns.
 
 use quadload_ipopt::Problem;
-use quadload_physics::taut::{self, idx};
+use quadload_physics::taut::idx;
 
-use super::dynamics::{rk4_packed, TENSION_POINTS};
+use super::dynamics::{interval_packed, N_PATH, N_TENSION};
 use super::layout::Layout;
 use super::spec::{NU, NX};
-use super::ObcaNlp;
+use super::{path_first, ObcaNlp};
 
 impl Problem for ObcaNlp {
     fn num_variables(&self) -> usize {
@@ -57,10 +57,16 @@ impl Problem for ObcaNlp {
         }
         gl.fill(0.0);
         gu.fill(0.0);
-        if let Some(t_min) = spec.t_min {
-            for r in 0..self.rows.n_tension {
-                gl[self.rows.tension + r] = t_min;
-                gu[self.rows.tension + r] = f64::INFINITY;
+        let first = path_first(spec);
+        let per = N_PATH - first;
+        for r in 0..self.rows.n_path {
+            let row = self.rows.path + r;
+            if first + r % per < N_TENSION {
+                gl[row] = spec.t_min.unwrap_or(f64::NEG_INFINITY);
+                gu[row] = f64::INFINITY;
+            } else {
+                gl[row] = -spec.phi_q_max;
+                gu[row] = spec.phi_q_max;
             }
         }
         for k in 0..self.rows.n_world / 2 {
@@ -114,26 +120,21 @@ impl Problem for ObcaNlp {
     fn constraints(&self, z: &[f64], g: &mut [f64]) {
         let layout = &self.layout;
         let params = &self.spec.params;
+        let first = path_first(&self.spec);
+        let per = N_PATH - first;
         for k in 0..layout.n {
-            let phi = rk4_packed(params, &self.interval_vars(z, k));
+            let (phi, path) = interval_packed(params, &self.interval_vars(z, k));
             for i in 0..NX {
                 g[self.rows.dynamics + NX * k + i] = z[layout.x(k + 1, i)] - phi[i];
             }
+            g[self.rows.path + per * k..self.rows.path + per * (k + 1)]
+                .copy_from_slice(&path[first..]);
         }
-        if self.spec.t_min.is_some() {
-            for k in 0..layout.n {
-                let u = layout.input(z, k);
-                let (xa, xb) = (layout.state(z, k), layout.state(z, k + 1));
-                for (point, &(wa, wb)) in TENSION_POINTS.iter().enumerate() {
-                    g[self.rows.tension + TENSION_POINTS.len() * k + point] =
-                        taut::tension(params, &(xa * wa + xb * wb), &u);
-                }
-            }
-        }
+        let per = self.world_rows_per_knot();
         for k in 1..layout.n {
-            let q = taut::quad_position(params, &layout.state(z, k));
-            g[self.rows.world + 2 * (k - 1)] = q[0];
-            g[self.rows.world + 2 * (k - 1) + 1] = q[1];
+            let values = self.world_values(&self.world_local(z, k));
+            let row = self.rows.world + per * (k - 1);
+            g[row..row + per].copy_from_slice(&values);
         }
         for b in &self.blocks {
             let d = self.obca_local(z, b);

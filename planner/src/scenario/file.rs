@@ -57,12 +57,20 @@ impl VehicleFile {
     }
 }
 
-/// `[bodies]`: the two boxes.
+/// `[bodies]`: the two boxes and the link.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct BodiesFile {
     pub quadrotor: Option<BoxFile>,
     pub load: Option<BoxFile>,
+    pub link: Option<LinkFile>,
+}
+
+/// `[bodies.link]` (optional): the link's thickness.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct LinkFile {
+    pub diameter: Option<Value>,
 }
 
 /// `[bodies.quadrotor]`, `[bodies.load]`.

@@ -10,6 +10,8 @@ use crate::world::{Obstacle, World};
 pub const DEFAULT_PHI_Q_MAX: f64 = 1.5;
 /// Default `bounds.T_min` as a fraction of the load's weight `m_L g`.
 pub const DEFAULT_T_MIN_FRACTION: f64 = 0.05;
+/// Default `bodies.link.diameter` (m): the link's collision box is this wide.
+pub const DEFAULT_LINK_DIAMETER: f64 = 0.01;
 /// Default `solver.max_iter`.
 pub const DEFAULT_MAX_ITER: i32 = 3000;
 /// Default `solver.tol`.
@@ -30,6 +32,10 @@ pub struct Scenario {
     pub quad_body: BoxBody,
     /// Box centred at the load `(y_L, z_L)`, rotated by `phi_L`.
     pub load_body: BoxBody,
+    /// The link's collision box: `bodies.link.diameter` wide (default
+    /// [`DEFAULT_LINK_DIAMETER`]) and `l` long, centred halfway between the load and the
+    /// quadrotor, along the link (rotated by `phi_L`).
+    pub link_body: BoxBody,
     /// Convex obstacles, in file order.
     pub obstacles: Vec<Obstacle>,
     /// Initial state (omitted components are 0).
@@ -127,6 +133,7 @@ impl Scenario {
             params: &self.params,
             quad_body: &self.quad_body,
             load_body: &self.load_body,
+            link_body: &self.link_body,
             obstacles: &self.obstacles,
         }
     }

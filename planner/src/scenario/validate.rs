@@ -15,7 +15,8 @@ use super::file::{
     VehicleFile, WarmStartFile,
 };
 use super::model::{
-    Bounds, ProblemSettings, Scenario, SolverSettings, DEFAULT_PHI_Q_MAX, DEFAULT_T_MIN_FRACTION,
+    Bounds, ProblemSettings, Scenario, SolverSettings, DEFAULT_LINK_DIAMETER, DEFAULT_PHI_Q_MAX,
+    DEFAULT_T_MIN_FRACTION,
 };
 use crate::geometry::{signed_distance, BoxBody, ConvexPolygon, Point};
 use crate::world::Obstacle;
@@ -49,6 +50,21 @@ pub(super) fn scenario(file: &ScenarioFile, origin: &str, hash: String) -> Resul
         check.section("bodies.quadrotor", &bodies.quadrotor)?,
     )?;
     let load_body = check.box_body("bodies.load", check.section("bodies.load", &bodies.load)?)?;
+    let link_diameter = match &bodies.link {
+        Some(link) => check
+            .number_where(
+                "bodies.link.diameter",
+                link.diameter.as_ref(),
+                "a number > 0",
+                positive,
+            )?
+            .unwrap_or(DEFAULT_LINK_DIAMETER),
+        None => DEFAULT_LINK_DIAMETER,
+    };
+    let link_body = BoxBody {
+        width: link_diameter,
+        height: params.l,
+    };
 
     let obstacles = match &file.obstacles {
         Some(obstacles) => check.obstacles(obstacles)?,
@@ -75,6 +91,7 @@ pub(super) fn scenario(file: &ScenarioFile, origin: &str, hash: String) -> Resul
         params,
         quad_body,
         load_body,
+        link_body,
         obstacles,
         start,
         goal,

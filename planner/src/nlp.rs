@@ -48,13 +48,17 @@ use quadload_ipopt::Problem;
 
 use dynamics::{interval_packed, NONLINEAR, NR, NW, N_PATH, N_TENSION};
 pub use layout::{Layout, Rows};
-use layout::{ObcaBlock, Site};
+use layout::{ObcaBlock, Site, WorldKnot};
 use obca::{ObcaLocal, STATE_OF_LOCAL};
 use pattern::Pattern;
 pub use spec::{body_pose, BodyKind, BodySpec, NlpSpec, ObstacleSpec, NU, NX, SUBSTEPS};
 
 /// Upper bound on the world-box rows of one knot (8 per body, at most three bodies).
 const MAX_WORLD_ROWS: usize = 24;
+
+/// Where in each interval (fraction of `h`) the collision sites between knots sit, as the
+/// weighted mean of the two knot states.
+pub const BETWEEN_KNOT_SITES: [f64; 2] = [1.0 / 3.0, 2.0 / 3.0];
 
 /// The first path row (of [`N_PATH`]) the NLP keeps: the tension rows only for a cable.
 fn path_first(spec: &NlpSpec) -> usize {
@@ -73,8 +77,8 @@ pub struct ObcaNlp {
     blocks: Vec<ObcaBlock>,
     pub rows: Rows,
     hover: Input,
-    /// Bodies whose corners are kept inside the world box (indices into `spec.bodies`).
-    world_bodies: Vec<usize>,
+    /// The knots whose box corners are kept inside the world box, each with its bodies.
+    world: Vec<WorldKnot>,
     initial: Vec<f64>,
     jac: Pattern,
     hess: Pattern,
@@ -84,14 +88,16 @@ impl ObcaNlp {
     /// Builds the NLP; `initial` is the warm start (length [`ObcaNlp::num_variables`], or
     /// shorter to be padded with zeros for the duals).
     pub fn new(spec: NlpSpec) -> Self {
-        Self::with_blocks(spec, |_, _, _| true)
+        Self::with_blocks(spec, |_, _, _| true, |_, _| true)
     }
 
     /// Like [`ObcaNlp::new`], with collision constraints only for the (site, body, obstacle)
-    /// triples that `keep` accepts; a site is given as its knot weights.
+    /// triples that `keep` accepts (a site is given as its knot weights), and world-box rows
+    /// only for the (interior knot, body) pairs that `keep_world` accepts.
     pub fn with_blocks(
         spec: NlpSpec,
         keep: impl Fn([(usize, f64); 2], usize, usize) -> bool,
+        keep_world: impl Fn(usize, usize) -> bool,
     ) -> Self {
         let n = spec.n;
         let x0 = 1;
@@ -103,9 +109,11 @@ impl ObcaNlp {
             })
             .collect();
         if spec.midpoints {
-            sites.extend((0..n).map(|k| Site {
-                knots: [(k, 0.5), (k + 1, 0.5)],
-            }));
+            for &w in &BETWEEN_KNOT_SITES {
+                sites.extend((0..n).map(|k| Site {
+                    knots: [(k, 1.0 - w), (k + 1, w)],
+                }));
+            }
         }
         let n_dyn = NX * n;
         let n_path = n * (N_PATH - path_first(&spec));
@@ -125,7 +133,24 @@ impl ObcaNlp {
                 body.kind != BodyKind::Link || half_width(body) > narrowest
             })
             .collect();
-        let n_world = 8 * world_bodies.len() * (n - 1);
+        let mut world = Vec::new();
+        let mut n_world = 0;
+        for knot in 1..n {
+            let bodies: Vec<usize> = world_bodies
+                .iter()
+                .copied()
+                .filter(|&b| keep_world(knot, b))
+                .collect();
+            if !bodies.is_empty() {
+                let rows = 8 * bodies.len();
+                world.push(WorldKnot {
+                    knot,
+                    bodies,
+                    row: n_dyn + n_path + n_world,
+                });
+                n_world += rows;
+            }
+        }
         let mut blocks = Vec::new();
         let mut var = duals0;
         let mut row = n_dyn + n_path + n_world;
@@ -174,7 +199,7 @@ impl ObcaNlp {
             blocks,
             rows,
             hover,
-            world_bodies,
+            world,
             initial: vec![0.0; var],
             jac: Pattern::default(),
             hess: Pattern::default(),
@@ -272,21 +297,21 @@ impl ObcaNlp {
             }
         }
         // Box corners inside the world box.
-        for k in 1..n {
+        for wk in &self.world {
+            let k = wk.knot;
             let s = self.world_local(z, k);
             let (_, jac) = num_dual::jacobian(
                 |v: SVector<DualVec<f64, Const<4>>, 4>| {
                     let arr: [DualVec<f64, Const<4>>; 4] = std::array::from_fn(|i| v[i]);
-                    let values = self.world_values(&arr);
+                    let values = self.world_values(&wk.bodies, &arr);
                     SVector::<_, MAX_WORLD_ROWS>::from_fn(|i, _| {
                         values.get(i).copied().unwrap_or(DualVec::from_re(0.0))
                     })
                 },
                 &SVector::from(s),
             );
-            let per = self.world_rows_per_knot();
-            for r in 0..per {
-                let row = self.rows.world + per * (k - 1) + r;
+            for r in 0..8 * wk.bodies.len() {
+                let row = wk.row + r;
                 for (a, &state) in STATE_OF_LOCAL.iter().enumerate() {
                     sink(row, layout.x(k, state), jac[(r, a)]);
                 }
@@ -398,16 +423,15 @@ impl ObcaNlp {
         }
         // Box corners inside the world box: the Hessian of the weighted corner coordinates
         // over the knot's (y_L, z_L, phi_L, phi_Q).
-        for k in 1..n {
+        for wk in &self.world {
+            let k = wk.knot;
             let s = self.world_local(z, k);
-            let per = self.world_rows_per_knot();
-            let row0 = self.rows.world + per * (k - 1);
             let (_, _, hess) = num_dual::hessian(
                 |v: SVector<Dual2Vec<f64, Const<4>>, 4>| {
-                    let arr: [Dual2Vec<f64, Const<4>>; 4] = std::array::from_fn(|i| v[i].clone());
+                    let arr: [Dual2Vec<f64, Const<4>>; 4] = std::array::from_fn(|i| v[i]);
                     let mut s = Dual2Vec::from_re(0.0);
-                    for (r, value) in self.world_values(&arr).into_iter().enumerate() {
-                        s += value * lambda[row0 + r];
+                    for (r, value) in self.world_values(&wk.bodies, &arr).into_iter().enumerate() {
+                        s += value * lambda[wk.row + r];
                     }
                     s
                 },
@@ -499,18 +523,17 @@ impl ObcaNlp {
         std::array::from_fn(|a| z[self.layout.x(k, STATE_OF_LOCAL[a])])
     }
 
-    /// World-box rows per interior knot: `y` and `z` of every corner of every kept body.
-    fn world_rows_per_knot(&self) -> usize {
-        8 * self.world_bodies.len()
-    }
-
-    /// The corner coordinates `(y, z)` of the kept bodies at local state
-    /// `s = (y_L, z_L, phi_L, phi_Q)`, in row order.
-    fn world_values<D: DualNum<Primitive = f64> + Copy>(&self, s: &[D; 4]) -> Vec<D> {
+    /// The corner coordinates `(y, z)` of `bodies` at local state
+    /// `s = (y_L, z_L, phi_L, phi_Q)`, in row order (8 rows per body).
+    fn world_values<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        bodies: &[usize],
+        s: &[D; 4],
+    ) -> Vec<D> {
         let l = self.spec.params.l;
-        let mut values = Vec::with_capacity(self.world_rows_per_knot());
+        let mut values = Vec::with_capacity(8 * bodies.len());
         let (sl, cl) = (s[2].sin(), s[2].cos());
-        for &b in &self.world_bodies {
+        for &b in bodies {
             let body = &self.spec.bodies[b];
             let (along, turns_with_quad) = body.kind.placement();
             let centre = [s[0] - sl * (along * l), s[1] + cl * (along * l)];

@@ -67,7 +67,48 @@ pub struct PlanSummary {
     pub scheme: String,
     /// IPOPT solves: 1, or 2 when the pruned problem had to be solved again in full.
     pub solves: usize,
+    /// What the verified plan must show to be accepted ([`PlanSummary::rejection`]).
+    pub acceptance: Acceptance,
     pub verification: Verification,
+}
+
+/// The limits an accepted plan keeps, checked on the independent [`Verification`]: at the
+/// knots and along the densely integrated trajectory between them.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Acceptance {
+    /// Least clearance of the quadrotor, load and link boxes at the knots (m): `d_min`.
+    pub min_clearance_at_knots: f64,
+    /// Least clearance between knots (m): `d_min / 2`
+    /// ([`crate::verify::between_knots_clearance`]).
+    pub min_clearance_between_knots: f64,
+    /// `|phi_Q|` bound, at and between knots (rad).
+    pub phi_q_max: f64,
+    /// `|dphi_Q|` bound, at and between knots (rad/s).
+    pub dphi_q_max: f64,
+    /// Least cable tension at and between knots (N); `None` for a rod.
+    pub t_min: Option<f64>,
+    /// Every box corner inside `world_y x world_z`, at and between knots.
+    pub world_y: [f64; 2],
+    pub world_z: [f64; 2],
+    /// Slack allowed on each of these limits for the solver's tolerance.
+    pub tolerance: f64,
+}
+
+impl Acceptance {
+    /// The limits of a scenario.
+    pub fn of(scenario: &Scenario) -> Self {
+        let d_min = scenario.problem.d_min;
+        Self {
+            min_clearance_at_knots: d_min,
+            min_clearance_between_knots: crate::verify::between_knots_clearance(d_min),
+            phi_q_max: scenario.bounds.phi_q_max,
+            dphi_q_max: scenario.bounds.dphi_q_max,
+            t_min: (scenario.params.link == Link::Cable).then_some(scenario.bounds.t_min),
+            world_y: scenario.bounds.world_y,
+            world_z: scenario.bounds.world_z,
+            tolerance: 1e-6,
+        }
+    }
 }
 
 impl PlanSummary {
@@ -80,19 +121,56 @@ impl PlanSummary {
                 self.status, self.iterations
             ));
         }
+        let limits = &self.acceptance;
+        let tol = limits.tolerance;
         if let Some(closest) = &verification.clearance_at_knots {
-            if closest.distance <= 0.0 {
+            if closest.distance < limits.min_clearance_at_knots - tol {
                 return Some(format!(
-                    "the {} touches \"{}\" at t = {:.3} s",
-                    closest.body, closest.obstacle, closest.time
+                    "at a knot the {} is {:.4} m from \"{}\" (t = {:.3} s), less than d_min = {} m",
+                    closest.body,
+                    closest.distance,
+                    closest.obstacle,
+                    closest.time,
+                    limits.min_clearance_at_knots
                 ));
             }
         }
         if let Some(closest) = &verification.clearance_between_knots {
-            if closest.distance <= 0.0 {
+            if closest.distance < limits.min_clearance_between_knots - tol {
                 return Some(format!(
-                    "between knots the {} comes {:.3} m into \"{}\" at t = {:.3} s",
-                    closest.body, -closest.distance, closest.obstacle, closest.time
+                    "between knots the {} comes {:.4} m from \"{}\" (t = {:.3} s), less than d_min / 2 = {} m",
+                    closest.body, closest.distance, closest.obstacle, closest.time,
+                    limits.min_clearance_between_knots
+                ));
+            }
+        }
+        let excess = verification
+            .world_excess_at_knots
+            .max(verification.world_excess_between_knots);
+        if excess > tol {
+            return Some(format!(
+                "a body sticks {excess:.4} m out of the world box (bounds.world)"
+            ));
+        }
+        if verification.max_pitch_between_knots > limits.phi_q_max * (1.0 + tol) {
+            return Some(format!(
+                "the pitch reaches {:.4} rad between knots, beyond phi_Q_max = {} rad",
+                verification.max_pitch_between_knots, limits.phi_q_max
+            ));
+        }
+        if verification.max_pitch_rate_between_knots > limits.dphi_q_max * (1.0 + tol) {
+            return Some(format!(
+                "the pitch rate reaches {:.4} rad/s between knots, beyond dphi_Q_max = {} rad/s",
+                verification.max_pitch_rate_between_knots, limits.dphi_q_max
+            ));
+        }
+        if let Some(t_min) = limits.t_min {
+            let least = verification
+                .min_tension_at_knots
+                .min(verification.min_tension_between_knots);
+            if least < t_min * (1.0 - tol) {
+                return Some(format!(
+                    "the cable tension falls to {least:.4e} N, below T_min = {t_min:.4e} N"
                 ));
             }
         }
@@ -253,6 +331,7 @@ fn solve_once(
                 crate::nlp::SUBSTEPS
             ),
             solves: 1,
+            acceptance: Acceptance::of(scenario),
             verification,
         },
         trajectory,
@@ -261,29 +340,52 @@ fn solve_once(
 }
 
 /// The NLP warm-started from `initial`, with collision constraints only where a body comes
-/// within `prune` (m) of an obstacle along `initial` (all of them for `None`).
+/// within `prune` (m) of an obstacle along `initial`, and world-box rows only where a box
+/// corner comes within `prune` of the world box's walls (all of them for `None`).
 pub fn build_nlp(
     scenario: &Scenario,
     spec: &NlpSpec,
     initial: &Trajectory,
     prune: Option<f64>,
 ) -> ObcaNlp {
+    let placed = |knots: [(usize, f64); 2], body: usize| {
+        let mut x = quadload_physics::State::zeros();
+        for (k, weight) in knots {
+            x += initial.states[k] * weight;
+        }
+        let kind = spec.bodies[body].kind;
+        let (center, angle) = crate::nlp::body_pose(kind, &spec.params, &x);
+        match kind {
+            BodyKind::Quadrotor => scenario.quad_body.placed(center, angle),
+            BodyKind::Load => scenario.load_body.placed(center, angle),
+            BodyKind::Link => scenario.link_body.placed(center, angle),
+        }
+    };
     let mut nlp = match prune {
         None => ObcaNlp::new(spec.clone()),
-        Some(reach) => ObcaNlp::with_blocks(spec.clone(), |knots, body, obstacle| {
-            let mut x = quadload_physics::State::zeros();
-            for (k, weight) in knots {
-                x += initial.states[k] * weight;
-            }
-            let kind = spec.bodies[body].kind;
-            let (center, angle) = crate::nlp::body_pose(kind, &spec.params, &x);
-            let polygon = match kind {
-                BodyKind::Quadrotor => scenario.quad_body.placed(center, angle),
-                BodyKind::Load => scenario.load_body.placed(center, angle),
-                BodyKind::Link => scenario.link_body.placed(center, angle),
-            };
-            crate::geometry::distance(&polygon, &scenario.obstacles[obstacle].polygon) < reach
-        }),
+        Some(reach) => ObcaNlp::with_blocks(
+            spec.clone(),
+            |knots, body, obstacle| {
+                crate::geometry::distance(
+                    &placed(knots, body),
+                    &scenario.obstacles[obstacle].polygon,
+                ) < reach
+            },
+            // World-box rows where a corner comes within `reach` of a wall.
+            |k, body| {
+                let (y, z) = (spec.world_y, spec.world_z);
+                placed([(k, 1.0), (k, 0.0)], body)
+                    .vertices()
+                    .iter()
+                    .any(|v| {
+                        (v[0] - y[0])
+                            .min(y[1] - v[0])
+                            .min(v[1] - z[0])
+                            .min(z[1] - v[1])
+                            < reach
+                    })
+            },
+        ),
     };
     let z0 = warm::initial_point(&nlp, initial);
     nlp.set_initial_point(z0);

@@ -61,12 +61,16 @@ pub struct Verification {
 }
 
 impl Verification {
-    /// Do the knots keep `d_min` (to 1e-6) and the trajectory between them at least
-    /// `d_min / 2` ([`between_knots_clearance`])?
+    /// Do the knots keep `d_min` (to 1e-6), the trajectory between them at least
+    /// `d_min / 2` ([`between_knots_clearance`]), and every box corner at the knots the
+    /// world box (to 1e-6)? (What a plan solved with pruned constraints must show not to be
+    /// solved again with all of them.)
     pub fn keeps_distance(&self, d_min: f64) -> bool {
-        self.clearance_at_knots
-            .as_ref()
-            .is_none_or(|c| c.distance >= d_min - 1e-6)
+        self.world_excess_at_knots <= 1e-6
+            && self
+                .clearance_at_knots
+                .as_ref()
+                .is_none_or(|c| c.distance >= d_min - 1e-6)
             && self
                 .clearance_between_knots
                 .as_ref()

@@ -102,7 +102,7 @@ fn check(link: Link) {
     let tension_rows = if link == Link::Cable { SUBSTEPS + 1 } else { 0 };
     assert_eq!(nlp.rows.n_path, n * (tension_rows + 2 * SUBSTEPS - 1));
     assert_eq!(nlp.rows.n_world, 3 * 8 * (n - 1));
-    let sites = (n - 1) + n;
+    let sites = (n - 1) + quadload_planner::nlp::BETWEEN_KNOT_SITES.len() * n;
     assert_eq!(nlp.rows.n_obca, 4 * sites * 3 * 2);
     let z = point(&nlp);
     let (m, n) = (nlp.num_constraints(), nlp.num_variables());

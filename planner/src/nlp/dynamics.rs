@@ -35,6 +35,10 @@ pub(super) const NONLINEAR: [usize; 7] = [
 pub(super) const NR: usize = NONLINEAR.len();
 /// Tension rows per interval: at the substep states `t_k + j h / SUBSTEPS`, `j = 0..=SUBSTEPS`.
 pub(super) const N_TENSION: usize = SUBSTEPS + 1;
+/// The tension rows bound `T >= TENSION_MARGIN * T_min` at the substep states, so that the
+/// tension between them (which the rows do not see) stays above `T_min`: on the shipped
+/// scenarios it dips below its substep values by less than 0.3% of `T_min`.
+pub const TENSION_MARGIN: f64 = 1.01;
 /// Pitch rows per interval: the middle Bezier control point of every substep and the
 /// interior substep states.
 pub(super) const N_PITCH: usize = 2 * SUBSTEPS - 1;

@@ -22,6 +22,15 @@ pub(super) struct ObcaBlock {
     pub(super) row: usize,
 }
 
+/// An interior knot whose bodies' corners are kept inside the world box: 8 rows per body
+/// (`y` and `z` of each corner) from `row`.
+#[derive(Clone, Debug)]
+pub(super) struct WorldKnot {
+    pub(super) knot: usize,
+    pub(super) bodies: Vec<usize>,
+    pub(super) row: usize,
+}
+
 /// Index arithmetic of the variable vector.
 #[derive(Clone, Copy, Debug)]
 pub struct Layout {

@@ -4,7 +4,7 @@
 use quadload_ipopt::Problem;
 use quadload_physics::taut::idx;
 
-use super::dynamics::{interval_packed, N_PATH, N_TENSION};
+use super::dynamics::{interval_packed, N_PATH, N_TENSION, TENSION_MARGIN};
 use super::layout::Layout;
 use super::spec::{NU, NX};
 use super::{path_first, ObcaNlp};
@@ -62,7 +62,7 @@ impl Problem for ObcaNlp {
         for r in 0..self.rows.n_path {
             let row = self.rows.path + r;
             if first + r % per < N_TENSION {
-                gl[row] = spec.t_min.unwrap_or(f64::NEG_INFINITY);
+                gl[row] = spec.t_min.map_or(f64::NEG_INFINITY, |t| t * TENSION_MARGIN);
                 gu[row] = f64::INFINITY;
             } else {
                 gl[row] = -spec.phi_q_max;
@@ -130,11 +130,9 @@ impl Problem for ObcaNlp {
             g[self.rows.path + per * k..self.rows.path + per * (k + 1)]
                 .copy_from_slice(&path[first..]);
         }
-        let per = self.world_rows_per_knot();
-        for k in 1..layout.n {
-            let values = self.world_values(&self.world_local(z, k));
-            let row = self.rows.world + per * (k - 1);
-            g[row..row + per].copy_from_slice(&values);
+        for wk in &self.world {
+            let values = self.world_values(&wk.bodies, &self.world_local(z, wk.knot));
+            g[wk.row..wk.row + values.len()].copy_from_slice(&values);
         }
         for b in &self.blocks {
             let d = self.obca_local(z, b);

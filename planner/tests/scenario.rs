@@ -364,6 +364,39 @@ fn wrong_types_are_refused() {
 // ------------------------------------------------------------------------ ranges
 
 #[test]
+fn the_link_is_a_thin_box_along_the_cable() {
+    // Default diameter 0.01 m, length l.
+    let scenario = parse(&with("y_L = 0.0", "y_L = 0.0")).unwrap();
+    assert_eq!(scenario.link_body.width, 0.01);
+    assert_eq!(scenario.link_body.height, scenario.params.l);
+    let wide = with(
+        "[bodies.load]",
+        "[bodies.link]\ndiameter = 0.03\n\n[bodies.load]",
+    );
+    assert_eq!(parse(&wide).unwrap().link_body.width, 0.03);
+    for (bad, expected) in [
+        ("-0.01", "a number > 0"),
+        ("0", "a number > 0"),
+        ("\"thin\"", "a number"),
+    ] {
+        assert_error(
+            &with(
+                "[bodies.load]",
+                &format!("[bodies.link]\ndiameter = {bad}\n\n[bodies.load]"),
+            ),
+            &format!("bodies.link.diameter = {bad}: expected {expected}"),
+        );
+    }
+    assert_error(
+        &with(
+            "[bodies.load]",
+            "[bodies.link]\ndiameter = 0.01\nlength = 1\n\n[bodies.load]",
+        ),
+        "unknown field bodies.link.length: expected one of diameter",
+    );
+}
+
+#[test]
 fn sizes_and_masses_must_be_positive() {
     assert_eq!(
         error(&with("width = 0.2", "width = -0.2")),

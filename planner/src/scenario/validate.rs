@@ -19,7 +19,7 @@ use super::model::{
     DEFAULT_T_MIN_FRACTION,
 };
 use crate::geometry::{signed_distance, BoxBody, ConvexPolygon, Point};
-use crate::world::Obstacle;
+use crate::world::{Body, Obstacle};
 
 type Result<T> = std::result::Result<T, ScenarioError>;
 
@@ -599,7 +599,13 @@ impl Checker<'_> {
             for (i, obstacle) in scenario.obstacles.iter().enumerate() {
                 let distance = signed_distance(polygon, &obstacle.polygon);
                 if distance < scenario.problem.d_min {
-                    let message = if distance <= 0.0 {
+                    let message = if distance <= 0.0 && *body == Body::Link {
+                        format!(
+                            "the link between the load and the quadrotor passes through \
+                             obstacles[{i}] ({:?})",
+                            obstacle.name
+                        )
+                    } else if distance <= 0.0 {
                         format!(
                             "the {} box overlaps obstacles[{i}] ({:?}) (penetration depth {:.4} m)",
                             body.name(),

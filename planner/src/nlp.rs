@@ -274,9 +274,9 @@ impl ObcaNlp {
                     let (phi, path) = interval_packed(params, &arr);
                     SVector::<_, { NX + N_PATH }>::from_fn(|i, _| {
                         if i < NX {
-                            phi[i].clone()
+                            phi[i]
                         } else {
-                            path[i - NX].clone()
+                            path[i - NX]
                         }
                     })
                 },
@@ -397,16 +397,16 @@ impl ObcaNlp {
                 |v: SVector<Dual2Vec<f64, Const<NR>>, NR>| {
                     let full: [Dual2Vec<f64, Const<NR>>; NW] =
                         std::array::from_fn(|i| match NONLINEAR.iter().position(|&j| j == i) {
-                            Some(r) => v[r].clone(),
+                            Some(r) => v[r],
                             None => Dual2Vec::from_re(w[i]),
                         });
                     let (phi, path) = interval_packed(params, &full);
                     let mut s = Dual2Vec::from_re(0.0);
                     for i in 0..NX {
-                        s -= phi[i].clone() * weights[i];
+                        s -= phi[i] * weights[i];
                     }
                     for i in first..N_PATH {
-                        s += path[i].clone() * path_weights[i];
+                        s += path[i] * path_weights[i];
                     }
                     s
                 },

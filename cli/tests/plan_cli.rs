@@ -88,6 +88,36 @@ fn the_triangles_scenario_plans_into_a_reference_table() {
     assert!(table.contains(&format!("double reference({}, 12)", rows.len())));
 }
 
+/// The issue-10 beam across the straight route: planned with the link (and both boxes) clear,
+/// and plan.json states the acceptance limits it was checked against.
+#[test]
+fn the_beam_is_passed_with_the_link_clear() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = write(dir.path(), "beam.toml", &scenario_text("beam"));
+    let out = dir.path().join("out");
+    let result = plan(&file, &out, &[]);
+    assert!(
+        result.status.success(),
+        "{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    assert!(out.join("reference.csv").exists());
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
+    let d_min = 0.05;
+    assert_eq!(json["acceptance"]["min_clearance_at_knots"], d_min);
+    assert_eq!(
+        json["acceptance"]["min_clearance_between_knots"],
+        d_min / 2.0
+    );
+    let link = json["verification"]["link_clearance"].as_f64().unwrap();
+    assert!(link >= d_min / 2.0, "link clearance {link}");
+    let between = json["verification"]["clearance_between_knots"]["distance"]
+        .as_f64()
+        .unwrap();
+    assert!(between >= d_min / 2.0, "clearance between knots {between}");
+}
+
 #[test]
 fn a_missing_file_is_named() {
     let dir = tempfile::tempdir().unwrap();

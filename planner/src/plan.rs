@@ -339,8 +339,16 @@ fn solve_once(
     })
 }
 
+/// Pruning distance cap (m) for the link's collision constraints: the link's blocks are kept
+/// where it comes within `min(prune, LINK_PRUNE_DISTANCE)` of an obstacle on the warm start
+/// (its ends are inside the boxes, which have their own constraints; fewer blocks, fewer
+/// iterations on the shipped scenarios). Verification checks the link everywhere, and a plan
+/// that comes too close is solved again with every constraint.
+pub const LINK_PRUNE_DISTANCE: f64 = 0.5;
+
 /// The NLP warm-started from `initial`, with collision constraints only where a body comes
-/// within `prune` (m) of an obstacle along `initial`, and world-box rows only where a box
+/// within `prune` (m) of an obstacle along `initial` (the link: see
+/// [`LINK_PRUNE_DISTANCE`]), and world-box rows only where a box
 /// corner comes within `prune` of the world box's walls (all of them for `None`).
 pub fn build_nlp(
     scenario: &Scenario,
@@ -366,6 +374,10 @@ pub fn build_nlp(
         Some(reach) => ObcaNlp::with_blocks(
             spec.clone(),
             |knots, body, obstacle| {
+                let reach = match spec.bodies[body].kind {
+                    BodyKind::Link => reach.min(LINK_PRUNE_DISTANCE),
+                    _ => reach,
+                };
                 crate::geometry::distance(
                     &placed(knots, body),
                     &scenario.obstacles[obstacle].polygon,

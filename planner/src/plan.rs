@@ -341,10 +341,12 @@ fn solve_once(
 
 /// Pruning distance cap (m) for the link's collision constraints: the link's blocks are kept
 /// where it comes within `min(prune, LINK_PRUNE_DISTANCE)` of an obstacle on the warm start
-/// (its ends are inside the boxes, which have their own constraints; fewer blocks, fewer
-/// iterations on the shipped scenarios). Verification checks the link everywhere, and a plan
-/// that comes too close is solved again with every constraint.
-pub const LINK_PRUNE_DISTANCE: f64 = 0.5;
+/// (its ends are inside the boxes, which have their own constraints). With 1 m, as for the
+/// boxes, the pendulum took 114 iterations and the triangles 141; with 0.3 m 32 and 78, and
+/// the window reaches objective 4.493 (with 0.5 m it stops at a local optimum of 5.014, a
+/// faster plan that the MPC under a 3.8 N thrust limit cannot track). Verification checks the
+/// link everywhere, and a plan that comes too close is solved again with every constraint.
+pub const LINK_PRUNE_DISTANCE: f64 = 0.3;
 
 /// The NLP warm-started from `initial`, with collision constraints only where a body comes
 /// within `prune` (m) of an obstacle along `initial` (the link: see

@@ -10,9 +10,9 @@ use quadload_physics::integrator::Settings;
 use quadload_physics::taut::{self, idx};
 use quadload_physics::{HybridPlant, Link};
 
-use crate::geometry::signed_distance;
 use crate::scenario::Scenario;
 use crate::trajectory::Trajectory;
+use crate::world::Body;
 
 /// Sub-steps per interval for the dense check.
 pub const DENSE_SUBSTEPS: usize = 20;
@@ -93,13 +93,26 @@ pub fn between_knots_clearance(d_min: f64) -> f64 {
     0.5 * d_min
 }
 
-fn closest(scenario: &Scenario, x: &quadload_physics::State, time: f64) -> Option<Closest> {
-    scenario.world().clearance(x).map(|c| Closest {
-        distance: c.distance,
-        time,
-        body: c.body.name().to_string(),
-        obstacle: scenario.obstacles[c.obstacle].name.clone(),
-    })
+/// The closest body-obstacle pair at `x` and the link's own least distance.
+fn closest(scenario: &Scenario, x: &quadload_physics::State, time: f64) -> (Option<Closest>, f64) {
+    let per_body = scenario.world().body_clearances(x);
+    let link = per_body
+        .iter()
+        .flatten()
+        .filter(|c| c.body == Body::Link)
+        .map(|c| c.distance)
+        .fold(f64::INFINITY, f64::min);
+    let best = per_body
+        .into_iter()
+        .flatten()
+        .min_by(|a, b| a.distance.total_cmp(&b.distance))
+        .map(|c| Closest {
+            distance: c.distance,
+            time,
+            body: c.body.name().to_string(),
+            obstacle: scenario.obstacles[c.obstacle].name.clone(),
+        });
+    (best, link)
 }
 
 fn keep_min(best: &mut Option<Closest>, c: Option<Closest>) {
@@ -115,20 +128,13 @@ pub fn verify(scenario: &Scenario, traj: &Trajectory) -> Verification {
     let world = scenario.world();
     let (world_y, world_z) = (scenario.bounds.world_y, scenario.bounds.world_z);
     let n = traj.n();
-    let link_distance = |x: &quadload_physics::State| {
-        let polygon = world.link_polygon(x);
-        scenario
-            .obstacles
-            .iter()
-            .map(|obstacle| signed_distance(&polygon, &obstacle.polygon))
-            .fold(f64::INFINITY, f64::min)
-    };
     let mut at_knots = None;
     let mut link = f64::INFINITY;
     let mut world_at_knots = f64::NEG_INFINITY;
     for (k, x) in traj.states.iter().enumerate() {
-        keep_min(&mut at_knots, closest(scenario, x, traj.time(k)));
-        link = link.min(link_distance(x));
+        let (best, link_here) = closest(scenario, x, traj.time(k));
+        keep_min(&mut at_knots, best);
+        link = link.min(link_here);
         world_at_knots = world_at_knots.max(world.world_excess(x, world_y, world_z).0);
     }
     let settings = Settings {
@@ -158,13 +164,14 @@ pub fn verify(scenario: &Scenario, traj: &Trajectory) -> Verification {
             }
             let x = plant.state();
             let t = traj.time(k) + j as f64 * dt;
-            keep_min(&mut between, closest(scenario, &x, t));
+            let (best, link_here) = closest(scenario, &x, t);
+            keep_min(&mut between, best);
+            link = link.min(link_here);
             world_between = world_between.max(world.world_excess(&x, world_y, world_z).0);
             pitch = pitch.max(x[idx::PHI_Q].abs());
             pitch_rate = pitch_rate.max(x[idx::DPHI_Q].abs());
             slack |= plant.is_slack();
             min_t_dense = min_t_dense.min(plant.tension(&u));
-            link = link.min(link_distance(&x));
         }
         let next = traj.states[k + 1];
         max_defect = max_defect.max((plant.state() - next).amax() / next.amax().max(1.0));

@@ -126,23 +126,32 @@ impl World<'_> {
         ([x[idx::Y_L], x[idx::Z_L]], [quad[0], quad[1]])
     }
 
-    /// The closest body-obstacle pair at `x` by exact signed distance; `None` without
-    /// obstacles.
-    pub fn clearance(&self, x: &State) -> Option<Clearance> {
-        let mut closest: Option<Clearance> = None;
-        for (body, polygon) in &self.body_polygons(x) {
+    /// For each body (quadrotor, load, link), its closest obstacle at `x` by exact signed
+    /// distance; `None` without obstacles.
+    pub fn body_clearances(&self, x: &State) -> [Option<Clearance>; 3] {
+        self.body_polygons(x).map(|(body, polygon)| {
+            let mut closest: Option<Clearance> = None;
             for (obstacle, candidate) in self.obstacles.iter().enumerate() {
-                let distance = signed_distance(polygon, &candidate.polygon);
+                let distance = signed_distance(&polygon, &candidate.polygon);
                 if closest.is_none_or(|c| distance < c.distance) {
                     closest = Some(Clearance {
                         distance,
-                        body: *body,
+                        body,
                         obstacle,
                     });
                 }
             }
-        }
-        closest
+            closest
+        })
+    }
+
+    /// The closest body-obstacle pair at `x` by exact signed distance; `None` without
+    /// obstacles.
+    pub fn clearance(&self, x: &State) -> Option<Clearance> {
+        self.body_clearances(x)
+            .into_iter()
+            .flatten()
+            .min_by(|a, b| a.distance.total_cmp(&b.distance))
     }
 
     /// The first obstacle (index) that the link segment at `x` touches or passes through.

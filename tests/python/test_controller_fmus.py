@@ -282,6 +282,10 @@ def taut_derivative(x, F1, F2, p):
     ])
 
 
+# RK4 steps per knot interval of the planner and of quadload_reference::Reference::at.
+RK4_SUBSTEPS = 3
+
+
 def rk4(x, F1, F2, h, p):
     k1 = taut_derivative(x, F1, F2, p)
     k2 = taut_derivative(x + k1 * (h / 2), F1, F2, p)
@@ -306,7 +310,15 @@ def reference_state(ref, t, p=PARAMS):
     if t <= times[0]:
         return xs[0]
     k = int(np.searchsorted(times, t, side="right")) - 1
-    return rk4(xs[k], us[k, 0], us[k, 1], t - times[k], p)
+    # quadload_reference::Reference::at: RK4_SUBSTEPS equal RK4 steps per interval, the last
+    # one shortened to end at t (the planner's own discretization).
+    dt = (times[k + 1] - times[k]) / RK4_SUBSTEPS
+    tau = t - times[k]
+    full = min(int(math.floor(tau / dt)), RK4_SUBSTEPS - 1)
+    x = xs[k]
+    for _ in range(full):
+        x = rk4(x, us[k, 0], us[k, 1], dt, p)
+    return rk4(x, us[k, 0], us[k, 1], tau - full * dt, p)
 
 
 @pytest.fixture(scope="module")
@@ -319,8 +331,8 @@ def embedded_reference(controller_unzipdirs):
     assert texts["LqrTracker"] == texts["MpcTracker"], "the two controllers embed different references"
     ref = load_reference(paths["LqrTracker"])
     times, xs, _ = ref
-    # test design: the window plan, (0, 0) -> (6, 0), at rest at both ends, about 3.2 s
-    assert times[0] == 0.0 and 3.0 < times[-1] < 3.4, f"unexpected reference duration {times[0]}..{times[-1]}"
+    # test design: the window plan, (0, 0) -> (6, 0), at rest at both ends, about 3 s
+    assert times[0] == 0.0 and 2.5 < times[-1] < 3.4, f"unexpected reference duration {times[0]}..{times[-1]}"
     np.testing.assert_allclose(xs[0], np.zeros(8), atol=1e-12)
     np.testing.assert_allclose(xs[-1], [6, 0, 0, 0, 0, 0, 0, 0], atol=1e-12)
     return ref

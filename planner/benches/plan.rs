@@ -16,7 +16,7 @@ fn main() {
         "{:<20} {:>6} {:>8} {:>6} {:>11} {:>11} {:>9}",
         "scenario", "N", "vars", "iters", "solve (s)", "warm (s)", "T (s)"
     );
-    for name in ["window", "inverted_pendulum", "triangles"] {
+    for name in ["window", "inverted_pendulum", "triangles", "beam"] {
         let path = format!("{}/../scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
         let scenario = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let mut solve = Vec::new();

@@ -37,7 +37,7 @@ pub(super) const NR: usize = NONLINEAR.len();
 pub(super) const N_TENSION: usize = SUBSTEPS + 1;
 /// The tension rows bound `T >= TENSION_MARGIN * T_min` at the substep states, so that the
 /// tension between them (which the rows do not see) stays above `T_min`: on the shipped
-/// scenarios it dips below its substep values by less than 0.3% of `T_min`.
+/// scenarios it dips below its substep values by less than 0.4% of `T_min` (triangles: 0.39%).
 pub const TENSION_MARGIN: f64 = 1.01;
 /// Pitch rows per interval: the middle Bezier control point of every substep and the
 /// interior substep states.

@@ -29,7 +29,8 @@ pub struct PlanArgs {
     /// IPOPT's console print level (0 quiet .. 12).
     #[arg(long)]
     pub print_level: Option<i32>,
-    /// Impose collision constraints at knots only (not also at interval midpoints).
+    /// Impose collision constraints at knots only (not also between knots, at 1/3 and 2/3 of
+    /// every interval).
     #[arg(long)]
     pub no_midpoints: bool,
     /// Extra IPOPT option NAME=VALUE (repeatable).

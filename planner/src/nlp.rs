@@ -19,8 +19,9 @@
 //!   `-g'mu + (A t - b)'lambda >= d_min`, `G'mu + R' A' lambda = 0` (two rows) and
 //!   `||A' lambda||^2 <= 1`.
 //!
-//! Sites are the interior knots and, optionally, the midpoints of the intervals (the mean of
-//! the two knot states), which keeps fast bodies from cutting corners between knots.
+//! Sites are the interior knots and, optionally ([`NlpSpec::midpoints`]), two points inside
+//! every interval ([`BETWEEN_KNOT_SITES`]: 1/3 and 2/3 of the way, the weighted means of the
+//! two knot states), which keeps fast bodies from cutting corners between knots.
 //! Start and goal are fixed through equal variable bounds; input, angle and load-position
 //! bounds are variable bounds. The cost is `q1 T + q2 T^2 + sum (u_k - u_hover)' R (u_k - u_hover)`
 //! with `T = N h`.

@@ -17,7 +17,8 @@ use quadload_ipopt::{self as ipopt, IterationInfo, Options, SolveStatus};
 /// How to plan.
 #[derive(Clone, Debug)]
 pub struct PlanOptions {
-    /// Also impose the collision constraints at interval midpoints (default true).
+    /// Also impose the collision constraints between knots, at 1/3 and 2/3 of every interval
+    /// ([`crate::nlp::BETWEEN_KNOT_SITES`]; default true).
     pub midpoints: bool,
     /// IPOPT options (the scenario's `[solver]` table is applied on top).
     pub ipopt: Options,

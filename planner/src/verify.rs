@@ -86,9 +86,9 @@ impl Verification {
 }
 
 /// The least clearance accepted between knots: `d_min / 2`. At the knots the OBCA
-/// constraints keep `d_min`; between them the collision sites at interval midpoints keep
-/// the bodies from cutting corners, and a plan closer than this anywhere between knots is
-/// solved again with every constraint, and refused if it still is.
+/// constraints keep `d_min`; between them the collision sites at 1/3 and 2/3 of each
+/// interval keep the bodies from cutting corners, and a plan closer than this anywhere
+/// between knots is solved again with every constraint, and refused if it still is.
 pub fn between_knots_clearance(d_min: f64) -> f64 {
     0.5 * d_min
 }

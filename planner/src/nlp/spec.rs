@@ -83,7 +83,8 @@ pub struct NlpSpec {
     pub goal: State,
     pub bodies: Vec<BodySpec>,
     pub obstacles: Vec<ObstacleSpec>,
-    /// Also impose the collision constraints at interval midpoints.
+    /// Also impose the collision constraints between knots (at
+    /// [`crate::nlp::BETWEEN_KNOT_SITES`] of every interval).
     pub midpoints: bool,
 }
 

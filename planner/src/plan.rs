@@ -233,6 +233,7 @@ pub fn nlp_spec(scenario: &Scenario, midpoints: bool) -> NlpSpec {
         t_min: (scenario.params.link == Link::Cable).then_some(scenario.bounds.t_min),
         world_y: scenario.bounds.world_y,
         world_z: scenario.bounds.world_z,
+        world_margin: crate::verify::between_knots_clearance(scenario.problem.d_min),
         start: scenario.start,
         goal: scenario.goal,
         bodies: vec![

@@ -35,6 +35,7 @@ fn spec(link: Link) -> NlpSpec {
         t_min: (link == Link::Cable).then_some(0.05),
         world_y: [-5.0, 5.0],
         world_z: [-5.0, 5.0],
+        world_margin: 0.025,
         start: State::zeros(),
         goal: State::from([2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
         bodies: vec![

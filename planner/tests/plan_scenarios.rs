@@ -221,3 +221,33 @@ fn a_plan_with_the_link_through_the_beam_is_refused() {
         .expect("the link through the beam must be refused");
     assert!(why.contains("link") && why.contains("beam"), "{why}");
 }
+
+/// A world box low enough that the quadrotor's box, passing over the beam, meets its ceiling:
+/// the corner rows bind (corners `d_min / 2` inside at the knots) and every corner stays
+/// inside between knots as well, where only the centres were bounded before.
+#[test]
+fn the_world_box_binds_every_corner() {
+    let path = format!("{}/../scenarios/beam.toml", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("z = [-2.5, 3.0]", "z = [-2.5, 1.8]");
+    let scenario = Scenario::from_str(&text, "beam-low-ceiling.toml").unwrap();
+    assert_eq!(scenario.bounds.world_z, [-2.5, 1.8], "test design");
+    let result = plan(&scenario, &PlanOptions::default()).unwrap();
+    let summary = &result.summary;
+    assert_eq!(summary.rejection(scenario.params.link), None);
+    let verification = &summary.verification;
+    let margin = scenario.problem.d_min / 2.0;
+    // Binding at the knots: some corner is exactly the margin inside.
+    assert!(
+        (verification.world_excess_at_knots + margin).abs() < 1e-5,
+        "corners at knots {} (expected -{margin})",
+        verification.world_excess_at_knots
+    );
+    assert!(
+        verification.world_excess_between_knots <= 0.0,
+        "a corner leaves the world between knots by {}",
+        verification.world_excess_between_knots
+    );
+    assert!(verification.link_clearance.unwrap() >= scenario.problem.d_min / 2.0);
+}

@@ -69,12 +69,13 @@ impl Problem for ObcaNlp {
                 gu[row] = spec.phi_q_max;
             }
         }
+        let margin = spec.world_margin;
         for k in 0..self.rows.n_world / 2 {
             let r = self.rows.world + 2 * k;
-            gl[r] = spec.world_y[0];
-            gu[r] = spec.world_y[1];
-            gl[r + 1] = spec.world_z[0];
-            gu[r + 1] = spec.world_z[1];
+            gl[r] = spec.world_y[0] + margin;
+            gu[r] = spec.world_y[1] - margin;
+            gl[r + 1] = spec.world_z[0] + margin;
+            gu[r + 1] = spec.world_z[1] - margin;
         }
         for b in &self.blocks {
             gl[b.row] = spec.d_min;

@@ -79,6 +79,9 @@ pub struct NlpSpec {
     pub t_min: Option<f64>,
     pub world_y: [f64; 2],
     pub world_z: [f64; 2],
+    /// The box corners' rows keep this far inside the world box at the knots (m), so that
+    /// between knots, where the rows do not reach, the corners stay inside it.
+    pub world_margin: f64,
     pub start: State,
     pub goal: State,
     pub bodies: Vec<BodySpec>,

@@ -32,7 +32,13 @@ fn main() {
         "2 workers",
         "objective"
     );
-    for name in ["window", "two_gaps", "inverted_pendulum", "triangles"] {
+    for name in [
+        "window",
+        "two_gaps",
+        "inverted_pendulum",
+        "triangles",
+        "beam",
+    ] {
         let path = root.join(format!("scenarios/{name}.toml"));
         let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
         let scenario = Scenario::from_str(&text, name).unwrap_or_else(|e| panic!("{e}"));

@@ -11,16 +11,17 @@
 //! - [`nlp`]: the OBCA nonlinear program and its exact derivatives;
 //! - [`search`], [`warm`]: the warm starts (grid routes of distinct homotopy classes, then a
 //!   trajectory and duals along each);
-//! - [`plan`]: the pipeline (every start solved and verified, the best accepted plan kept);
+//! - [`solve`]: one start (the NLP of a scenario, IPOPT, the re-solve with every constraint);
 //!   [`worker`]: one start solved in a child process (IPOPT is not known to be re-entrant);
+//!   [`plan`]: the pipeline (every start solved and verified, the best accepted plan kept);
 //!   [`verify`]: the independent check; [`trajectory`]: the result;
 //! - [`output`]: `reference.csv`, `reference.txt` and `plan.json`.
 //!
 //! Modules import each other in one direction only (`a <- b`: `b` imports `a`):
 //! `geometry` <- `world` <- `scenario`; `nlp` <- `trajectory` <- `warm` <- `search` (which also
-//! reads the `scenario`); `scenario`, `trajectory` <- `verify`; everything <- `plan` <- `output`.
-//! The one exception: `plan` and `worker` import each other (`plan` hands starts to workers,
-//! a worker runs `plan::solve_start`).
+//! reads the `scenario`); `scenario`, `trajectory` <- `verify`; all of these <- `solve` <-
+//! `worker` <- `plan` <- `output`. No circle: a worker runs `solve::solve_start`, the pipeline
+//! hands starts to workers or solves them itself.
 
 pub mod geometry;
 pub mod nlp;
@@ -28,6 +29,7 @@ pub mod output;
 pub mod plan;
 pub mod scenario;
 pub mod search;
+pub mod solve;
 pub mod trajectory;
 pub mod verify;
 pub mod warm;

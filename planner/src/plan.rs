@@ -14,19 +14,24 @@ use serde::Serialize;
 
 use quadload_physics::Link;
 
-use crate::nlp::{BodyKind, BodySpec, NlpSpec, ObcaNlp, ObstacleSpec};
+use crate::nlp::BodyKind;
 use crate::scenario::Scenario;
 use crate::search;
+use crate::solve::SolveSettings;
+pub use crate::solve::{
+    build_nlp, initial_trajectory, nlp_spec, solve_start, PlanError, Solved, LINK_PRUNE_DISTANCE,
+};
 use crate::trajectory::Trajectory;
 use crate::verify::{verify, Verification};
 use crate::warm::{self, Waypoint};
 use crate::worker::{self, Job, JobIpopt, Outcome, WorkerCommand};
-use quadload_ipopt::{self as ipopt, IterationInfo, Options, SolveStatus};
+use quadload_ipopt::{Options, SolveStatus};
 
 /// How to plan.
 #[derive(Clone, Debug)]
 pub struct PlanOptions {
-    /// Also impose the collision constraints at interval midpoints (default true).
+    /// Also impose the collision constraints between knots, at 1/3 and 2/3 of every interval
+    /// ([`crate::nlp::BETWEEN_KNOT_SITES`]; default true).
     pub midpoints: bool,
     /// IPOPT options (the scenario's `[solver]` table is applied on top).
     pub ipopt: Options,
@@ -59,6 +64,18 @@ pub const DEFAULT_STARTS: usize = 4;
 /// Default [`PlanOptions::start_length_ratio`].
 pub const DEFAULT_START_LENGTH_RATIO: f64 = 1.25;
 
+impl PlanOptions {
+    /// What solving one start needs of these options.
+    pub fn solve_settings(&self) -> SolveSettings<'_> {
+        SolveSettings {
+            midpoints: self.midpoints,
+            ipopt: &self.ipopt,
+            progress_every: self.progress_every,
+            prune_distance: self.prune_distance,
+        }
+    }
+}
+
 impl Default for PlanOptions {
     fn default() -> Self {
         Self {
@@ -74,20 +91,6 @@ impl Default for PlanOptions {
             report_starts: false,
         }
     }
-}
-
-#[derive(Debug, thiserror::Error)]
-pub enum PlanError {
-    #[error("warm start: {0}")]
-    Search(#[from] search::SearchError),
-    #[error("IPOPT: {0}")]
-    Ipopt(#[from] ipopt::IpoptError),
-    /// The worker's scenario text is not the scenario's file (its hash differs).
-    #[error("the worker's scenario text hashes to {text}, the scenario to {scenario}")]
-    WorkerScenario { text: String, scenario: String },
-    /// No start gave a trajectory (every one failed); the messages per start.
-    #[error("every start failed: {0}")]
-    AllStartsFailed(String),
 }
 
 /// One warm start and how it ended, as `plan.json` lists it.
@@ -135,6 +138,8 @@ pub struct PlanSummary {
     pub scheme: String,
     /// IPOPT solves: 1, or 2 when the pruned problem had to be solved again in full.
     pub solves: usize,
+    /// What the verified plan must show to be accepted ([`PlanSummary::rejection`]).
+    pub acceptance: Acceptance,
     pub verification: Verification,
     /// Every warm start tried, in order; the fields above are those of the chosen one.
     pub starts: Vec<StartReport>,
@@ -143,6 +148,46 @@ pub struct PlanSummary {
     /// Wall time of the whole planning (search, every start, verification) (s).
     pub wall_seconds: f64,
 }
+
+/// The limits an accepted plan keeps, checked on the independent [`Verification`]: at the
+/// knots and along the densely integrated trajectory between them.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Acceptance {
+    /// Least clearance of the quadrotor, load and link boxes at the knots (m): `d_min`.
+    pub min_clearance_at_knots: f64,
+    /// Least clearance between knots (m): `d_min / 2`
+    /// ([`crate::verify::between_knots_clearance`]).
+    pub min_clearance_between_knots: f64,
+    /// `|phi_Q|` bound, at and between knots (rad).
+    pub phi_q_max: f64,
+    /// `|dphi_Q|` bound, at and between knots (rad/s).
+    pub dphi_q_max: f64,
+    /// Least cable tension at and between knots (N); `None` for a rod.
+    pub t_min: Option<f64>,
+    /// Every box corner inside `world_y x world_z`, at and between knots.
+    pub world_y: [f64; 2],
+    pub world_z: [f64; 2],
+    /// Slack allowed on each of these limits for the solver's tolerance.
+    pub tolerance: f64,
+}
+
+impl Acceptance {
+    /// The limits of a scenario.
+    pub fn of(scenario: &Scenario) -> Self {
+        let d_min = scenario.problem.d_min;
+        Self {
+            min_clearance_at_knots: d_min,
+            min_clearance_between_knots: crate::verify::between_knots_clearance(d_min),
+            phi_q_max: scenario.bounds.phi_q_max,
+            dphi_q_max: scenario.bounds.dphi_q_max,
+            t_min: (scenario.params.link == Link::Cable).then_some(scenario.bounds.t_min),
+            world_y: scenario.bounds.world_y,
+            world_z: scenario.bounds.world_z,
+            tolerance: 1e-6,
+        }
+    }
+}
+
 impl PlanSummary {
     /// Why a solved plan is not accepted as a reference, if it is not.
     pub fn rejection(&self, link: Link) -> Option<String> {
@@ -153,19 +198,56 @@ impl PlanSummary {
                 self.status, self.iterations
             ));
         }
+        let limits = &self.acceptance;
+        let tol = limits.tolerance;
         if let Some(closest) = &verification.clearance_at_knots {
-            if closest.distance <= 0.0 {
+            if closest.distance < limits.min_clearance_at_knots - tol {
                 return Some(format!(
-                    "the {} touches \"{}\" at t = {:.3} s",
-                    closest.body, closest.obstacle, closest.time
+                    "at a knot the {} is {:.4} m from \"{}\" (t = {:.3} s), less than d_min = {} m",
+                    closest.body,
+                    closest.distance,
+                    closest.obstacle,
+                    closest.time,
+                    limits.min_clearance_at_knots
                 ));
             }
         }
         if let Some(closest) = &verification.clearance_between_knots {
-            if closest.distance <= 0.0 {
+            if closest.distance < limits.min_clearance_between_knots - tol {
                 return Some(format!(
-                    "between knots the {} comes {:.3} m into \"{}\" at t = {:.3} s",
-                    closest.body, -closest.distance, closest.obstacle, closest.time
+                    "between knots the {} comes {:.4} m from \"{}\" (t = {:.3} s), less than d_min / 2 = {} m",
+                    closest.body, closest.distance, closest.obstacle, closest.time,
+                    limits.min_clearance_between_knots
+                ));
+            }
+        }
+        let excess = verification
+            .world_excess_at_knots
+            .max(verification.world_excess_between_knots);
+        if excess > tol {
+            return Some(format!(
+                "a body sticks {excess:.4} m out of the world box (bounds.world)"
+            ));
+        }
+        if verification.max_pitch_between_knots > limits.phi_q_max * (1.0 + tol) {
+            return Some(format!(
+                "the pitch reaches {:.4} rad between knots, beyond phi_Q_max = {} rad",
+                verification.max_pitch_between_knots, limits.phi_q_max
+            ));
+        }
+        if verification.max_pitch_rate_between_knots > limits.dphi_q_max * (1.0 + tol) {
+            return Some(format!(
+                "the pitch rate reaches {:.4} rad/s between knots, beyond dphi_Q_max = {} rad/s",
+                verification.max_pitch_rate_between_knots, limits.dphi_q_max
+            ));
+        }
+        if let Some(t_min) = limits.t_min {
+            let least = verification
+                .min_tension_at_knots
+                .min(verification.min_tension_between_knots);
+            if least < t_min * (1.0 - tol) {
+                return Some(format!(
+                    "the cable tension falls to {least:.4e} N, below T_min = {t_min:.4e} N"
                 ));
             }
         }
@@ -198,68 +280,6 @@ impl Plan {
     pub fn reference(&self) -> quadload_reference::Reference {
         self.trajectory.reference()
     }
-}
-
-/// The NLP data of a scenario.
-pub fn nlp_spec(scenario: &Scenario, midpoints: bool) -> NlpSpec {
-    let body = |kind, box_body: &crate::geometry::BoxBody| {
-        let (g_matrix, g_vector) = box_body.g_h_representation();
-        BodySpec {
-            kind,
-            g_matrix,
-            g_vector,
-        }
-    };
-    NlpSpec {
-        params: scenario.params,
-        n: scenario.problem.n,
-        q1: scenario.problem.q1,
-        q2: scenario.problem.q2,
-        r: scenario.problem.r,
-        d_min: scenario.problem.d_min,
-        h_min: scenario.problem.h_min,
-        h_max: scenario.problem.h_max,
-        f_min: scenario.bounds.f_min,
-        f_max: scenario.bounds.f_max,
-        phi_q_max: scenario.bounds.phi_q_max,
-        dphi_q_max: scenario.bounds.dphi_q_max,
-        phi_l_max: scenario.bounds.phi_l_max,
-        t_min: (scenario.params.link == Link::Cable).then_some(scenario.bounds.t_min),
-        world_y: scenario.bounds.world_y,
-        world_z: scenario.bounds.world_z,
-        start: scenario.start,
-        goal: scenario.goal,
-        bodies: vec![
-            body(BodyKind::Quadrotor, &scenario.quad_body),
-            body(BodyKind::Load, &scenario.load_body),
-        ],
-        obstacles: scenario
-            .obstacles
-            .iter()
-            .map(|obstacle| {
-                let half_spaces = obstacle.polygon.h_representation();
-                ObstacleSpec {
-                    a: half_spaces.a,
-                    b: half_spaces.b,
-                }
-            })
-            .collect(),
-        midpoints,
-    }
-}
-
-/// One start's solve: the trajectory and IPOPT's figures, before verification.
-#[derive(Clone, Debug)]
-pub struct Solved {
-    pub trajectory: Trajectory,
-    pub status: SolveStatus,
-    pub iterations: usize,
-    pub solve_seconds: f64,
-    pub warm_start_seconds: f64,
-    pub objective: f64,
-    pub variables: usize,
-    pub constraints: usize,
-    pub solves: usize,
 }
 
 /// A warm start: where it comes from and its path.
@@ -472,9 +492,15 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Plan, PlanErro
                 let mut start_options = options.clone();
                 start_options.ipopt = start_ipopt(&options.ipopt, i);
                 let initial = warm::initial_trajectory(&spec, &start.waypoints);
-                let plan = solve_start(scenario, &spec, &initial, &start_options, i)
-                    .map(|solved| summarize(scenario, &solved))
-                    .map_err(|e| e.to_string());
+                let plan = solve_start(
+                    scenario,
+                    &spec,
+                    &initial,
+                    &start_options.solve_settings(),
+                    i,
+                )
+                .map(|solved| summarize(scenario, &solved))
+                .map_err(|e| e.to_string());
                 report(i, start, &plan);
                 outcomes[i] = Some(plan);
             }
@@ -574,8 +600,12 @@ pub fn summarize(scenario: &Scenario, solved: &Solved) -> Plan {
             knots: scenario.problem.n + 1,
             variables: solved.variables,
             constraints: solved.constraints,
-            scheme: "classic 4th-order Runge-Kutta, inputs held over each interval".into(),
+            scheme: format!(
+                "{} classic 4th-order Runge-Kutta steps per interval, inputs held over each interval",
+                crate::nlp::SUBSTEPS
+            ),
             solves: solved.solves,
+            acceptance: Acceptance::of(scenario),
             verification,
             starts: Vec::new(),
             workers: 0,
@@ -584,126 +614,6 @@ pub fn summarize(scenario: &Scenario, solved: &Solved) -> Plan {
         trajectory: solved.trajectory.clone(),
         status: solved.status,
     }
-}
-
-/// Solves one start from `initial`: with the collision constraints pruned to
-/// `options.prune_distance`, then again with every constraint if the verified result comes
-/// closer than `d_min` anywhere. `start` names the start in progress lines.
-pub fn solve_start(
-    scenario: &Scenario,
-    spec: &NlpSpec,
-    initial: &Trajectory,
-    options: &PlanOptions,
-    start: usize,
-) -> Result<Solved, PlanError> {
-    let started = Instant::now();
-    let first = solve_once(
-        scenario,
-        spec,
-        initial,
-        options,
-        options.prune_distance,
-        start,
-    )?;
-    let needs_all = options.prune_distance.is_some()
-        && !verify(scenario, &first.trajectory).keeps_distance(scenario.problem.d_min);
-    let mut result = if needs_all {
-        let mut again = solve_once(scenario, spec, &first.trajectory, options, None, start)?;
-        again.iterations += first.iterations;
-        again.solve_seconds += first.solve_seconds;
-        again.solves = 2;
-        again
-    } else {
-        first
-    };
-    // Everything but IPOPT's own time counts as warm start (NLP, duals, verification).
-    result.warm_start_seconds = (started.elapsed().as_secs_f64() - result.solve_seconds).max(0.0);
-    Ok(result)
-}
-
-/// One IPOPT solve from `initial`, with collision constraints pruned to `prune` (m) around
-/// the initial trajectory.
-fn solve_once(
-    scenario: &Scenario,
-    spec: &NlpSpec,
-    initial: &Trajectory,
-    options: &PlanOptions,
-    prune: Option<f64>,
-    start: usize,
-) -> Result<Solved, PlanError> {
-    let nlp = build_nlp(scenario, spec, initial, prune);
-    let mut ipopt_options = options.ipopt.clone();
-    ipopt_options.max_iter = scenario.solver.max_iter.max(1) as usize;
-    ipopt_options.tol = scenario.solver.tol;
-    ipopt_options.print_level = ipopt_options.print_level.max(scenario.solver.print_level);
-    let every = options.progress_every;
-    let name = scenario.name.clone();
-    let mut progress = |info: &IterationInfo| {
-        if every > 0 && info.iteration.is_multiple_of(every) {
-            eprintln!(
-                "  plan {name} [start {start}]: iteration {:4}  objective {:.6e}  infeasibility {:.2e}  dual {:.2e}",
-                info.iteration, info.objective, info.inf_pr, info.inf_du
-            );
-        }
-        true
-    };
-    let solution = ipopt::solve(&nlp, &ipopt_options, Some(&mut progress))?;
-    Ok(Solved {
-        trajectory: Trajectory::from_variables(&nlp, &solution.x),
-        status: solution.status,
-        iterations: solution.iterations,
-        solve_seconds: solution.solve_seconds,
-        warm_start_seconds: 0.0,
-        objective: solution.objective,
-        variables: nlp.layout.n_vars,
-        constraints: nlp.rows.m,
-        solves: 1,
-    })
-}
-
-/// The NLP warm-started from `initial`, with collision constraints only where a body comes
-/// within `prune` (m) of an obstacle along `initial` (all of them for `None`).
-pub fn build_nlp(
-    scenario: &Scenario,
-    spec: &NlpSpec,
-    initial: &Trajectory,
-    prune: Option<f64>,
-) -> ObcaNlp {
-    let mut nlp = match prune {
-        None => ObcaNlp::new(spec.clone()),
-        Some(reach) => ObcaNlp::with_blocks(spec.clone(), |knots, body, obstacle| {
-            let mut x = quadload_physics::State::zeros();
-            for (k, weight) in knots {
-                x += initial.states[k] * weight;
-            }
-            let kind = spec.bodies[body].kind;
-            let (center, angle) = crate::nlp::body_pose(kind, &spec.params, &x);
-            let polygon = match kind {
-                BodyKind::Quadrotor => scenario.quad_body.placed(center, angle),
-                BodyKind::Load => scenario.load_body.placed(center, angle),
-            };
-            crate::geometry::distance(&polygon, &scenario.obstacles[obstacle].polygon) < reach
-        }),
-    };
-    let z0 = warm::initial_point(&nlp, initial);
-    nlp.set_initial_point(z0);
-    nlp
-}
-
-/// The initial trajectory of a scenario: along its waypoints, or along a grid search.
-pub fn initial_trajectory(scenario: &Scenario, spec: &NlpSpec) -> Result<Trajectory, PlanError> {
-    let waypoints: Vec<Waypoint> = match &scenario.waypoints {
-        Some(points) => points
-            .iter()
-            .map(|point| Waypoint {
-                y: point[0],
-                z: point[1],
-                phi_l: None,
-            })
-            .collect(),
-        None => search::search(scenario)?,
-    };
-    Ok(warm::initial_trajectory(spec, &waypoints))
 }
 
 /// Everything needed to rebuild the first NLP `plan` solves in another tool (the CasADi
@@ -734,7 +644,7 @@ pub fn export_nlp(
             let obstacle_spec = &spec.obstacles[obstacle];
             serde_json::json!({
                 "knots": knots,
-                "body": match body_spec.kind { BodyKind::Quadrotor => "quadrotor", BodyKind::Load => "load" },
+                "body": match body_spec.kind { BodyKind::Quadrotor => "quadrotor", BodyKind::Load => "load", BodyKind::Link => "link" },
                 "G": body_spec.g_matrix, "g": body_spec.g_vector, "A": obstacle_spec.a, "b": obstacle_spec.b,
                 "lambda": lambda, "mu": mu,
             })
@@ -744,12 +654,12 @@ pub fn export_nlp(
         "scenario": scenario.name,
         "n": spec.n,
         "layout": { "x0": nlp.layout.x0, "u0": nlp.layout.u0, "duals0": nlp.layout.duals0, "n_vars": n },
-        "rows": { "dynamics": nlp.rows.dynamics, "tension": nlp.rows.tension, "n_tension": nlp.rows.n_tension,
+        "rows": { "dynamics": nlp.rows.dynamics, "path": nlp.rows.path, "n_path": nlp.rows.n_path,
                   "world": nlp.rows.world, "n_world": nlp.rows.n_world, "obca": nlp.rows.obca, "m": m },
         "params": { "m_Q": params.m_q, "m_L": params.m_l, "l": params.l, "J_Q": params.j_q, "l_Q": params.l_q, "g": params.g },
         "q1": spec.q1, "q2": spec.q2, "R": spec.r,
         "hover": quadload_physics::taut::hover_input(params).as_slice(),
-        "tension_points": crate::nlp::TENSION_POINTS,
+        "substeps": crate::nlp::SUBSTEPS,
         "blocks": blocks,
         "z0": nlp.initial(),
         "xl": finite(xl), "xu": finite(xu), "gl": finite(gl), "gu": finite(gu),

@@ -21,8 +21,8 @@ use serde::{Deserialize, Serialize};
 use quadload_ipopt::{OptionValue, Options, SolveStatus};
 use quadload_physics::{Input, State};
 
-use crate::plan::{nlp_spec, solve_start, PlanOptions, Solved};
 use crate::scenario::{fnv1a64, Scenario};
+use crate::solve::{nlp_spec, solve_start, SolveSettings, Solved};
 use crate::trajectory::Trajectory;
 use crate::warm::{self, Waypoint};
 
@@ -241,15 +241,9 @@ pub enum WorkerError {
     Result(#[source] serde_json::Error),
 }
 
-/// The options a job carries, as [`PlanOptions`].
-fn job_options(job: &Job) -> PlanOptions {
-    PlanOptions {
-        midpoints: job.midpoints,
-        prune_distance: job.prune_distance,
-        progress_every: job.progress_every,
-        ipopt: job.ipopt.to_options(),
-        ..PlanOptions::default()
-    }
+/// The IPOPT options a job carries.
+fn job_ipopt(job: &Job) -> quadload_ipopt::Options {
+    job.ipopt.to_options()
 }
 
 /// Solves a job in this process.
@@ -258,10 +252,16 @@ pub fn solve_job(job: &Job) -> JobResult {
         Ok(scenario) => scenario,
         Err(e) => return JobResult::Failed(e.to_string()),
     };
-    let options = job_options(job);
-    let spec = nlp_spec(&scenario, options.midpoints);
+    let ipopt = job_ipopt(job);
+    let settings = SolveSettings {
+        midpoints: job.midpoints,
+        ipopt: &ipopt,
+        progress_every: job.progress_every,
+        prune_distance: job.prune_distance,
+    };
+    let spec = nlp_spec(&scenario, settings.midpoints);
     let initial = warm::initial_trajectory(&spec, &job.waypoints);
-    match solve_start(&scenario, &spec, &initial, &options, job.start) {
+    match solve_start(&scenario, &spec, &initial, &settings, job.start) {
         Ok(solved) => JobResult::Solved(SolvedJob::from_solved(&solved)),
         Err(e) => JobResult::Failed(e.to_string()),
     }

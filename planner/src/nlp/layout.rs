@@ -22,6 +22,15 @@ pub(super) struct ObcaBlock {
     pub(super) row: usize,
 }
 
+/// An interior knot whose bodies' corners are kept inside the world box: 8 rows per body
+/// (`y` and `z` of each corner) from `row`.
+#[derive(Clone, Debug)]
+pub(super) struct WorldKnot {
+    pub(super) knot: usize,
+    pub(super) bodies: Vec<usize>,
+    pub(super) row: usize,
+}
+
 /// Index arithmetic of the variable vector.
 #[derive(Clone, Copy, Debug)]
 pub struct Layout {
@@ -52,8 +61,9 @@ impl Layout {
 #[derive(Clone, Copy, Debug)]
 pub struct Rows {
     pub dynamics: usize,
-    pub tension: usize,
-    pub n_tension: usize,
+    /// Path rows (tension and pitch at the substep states), `n_path / N` per interval.
+    pub path: usize,
+    pub n_path: usize,
     pub world: usize,
     pub n_world: usize,
     pub obca: usize,

@@ -2,12 +2,12 @@
 //! exact derivatives in the fixed sparsity patterns.
 
 use quadload_ipopt::Problem;
-use quadload_physics::taut::{self, idx};
+use quadload_physics::taut::idx;
 
-use super::dynamics::{rk4_packed, TENSION_POINTS};
+use super::dynamics::{interval_packed, N_PATH, N_TENSION, TENSION_MARGIN};
 use super::layout::Layout;
 use super::spec::{NU, NX};
-use super::ObcaNlp;
+use super::{path_first, ObcaNlp};
 
 impl Problem for ObcaNlp {
     fn num_variables(&self) -> usize {
@@ -57,18 +57,25 @@ impl Problem for ObcaNlp {
         }
         gl.fill(0.0);
         gu.fill(0.0);
-        if let Some(t_min) = spec.t_min {
-            for r in 0..self.rows.n_tension {
-                gl[self.rows.tension + r] = t_min;
-                gu[self.rows.tension + r] = f64::INFINITY;
+        let first = path_first(spec);
+        let per = N_PATH - first;
+        for r in 0..self.rows.n_path {
+            let row = self.rows.path + r;
+            if first + r % per < N_TENSION {
+                gl[row] = spec.t_min.map_or(f64::NEG_INFINITY, |t| t * TENSION_MARGIN);
+                gu[row] = f64::INFINITY;
+            } else {
+                gl[row] = -spec.phi_q_max;
+                gu[row] = spec.phi_q_max;
             }
         }
+        let margin = spec.world_margin;
         for k in 0..self.rows.n_world / 2 {
             let r = self.rows.world + 2 * k;
-            gl[r] = spec.world_y[0];
-            gu[r] = spec.world_y[1];
-            gl[r + 1] = spec.world_z[0];
-            gu[r + 1] = spec.world_z[1];
+            gl[r] = spec.world_y[0] + margin;
+            gu[r] = spec.world_y[1] - margin;
+            gl[r + 1] = spec.world_z[0] + margin;
+            gu[r + 1] = spec.world_z[1] - margin;
         }
         for b in &self.blocks {
             gl[b.row] = spec.d_min;
@@ -114,26 +121,19 @@ impl Problem for ObcaNlp {
     fn constraints(&self, z: &[f64], g: &mut [f64]) {
         let layout = &self.layout;
         let params = &self.spec.params;
+        let first = path_first(&self.spec);
+        let per = N_PATH - first;
         for k in 0..layout.n {
-            let phi = rk4_packed(params, &self.interval_vars(z, k));
+            let (phi, path) = interval_packed(params, &self.interval_vars(z, k));
             for i in 0..NX {
                 g[self.rows.dynamics + NX * k + i] = z[layout.x(k + 1, i)] - phi[i];
             }
+            g[self.rows.path + per * k..self.rows.path + per * (k + 1)]
+                .copy_from_slice(&path[first..]);
         }
-        if self.spec.t_min.is_some() {
-            for k in 0..layout.n {
-                let u = layout.input(z, k);
-                let (xa, xb) = (layout.state(z, k), layout.state(z, k + 1));
-                for (point, &(wa, wb)) in TENSION_POINTS.iter().enumerate() {
-                    g[self.rows.tension + TENSION_POINTS.len() * k + point] =
-                        taut::tension(params, &(xa * wa + xb * wb), &u);
-                }
-            }
-        }
-        for k in 1..layout.n {
-            let q = taut::quad_position(params, &layout.state(z, k));
-            g[self.rows.world + 2 * (k - 1)] = q[0];
-            g[self.rows.world + 2 * (k - 1) + 1] = q[1];
+        for wk in &self.world {
+            let values = self.world_values(&wk.bodies, &self.world_local(z, wk.knot));
+            g[wk.row..wk.row + values.len()].copy_from_slice(&values);
         }
         for b in &self.blocks {
             let d = self.obca_local(z, b);

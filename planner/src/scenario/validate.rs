@@ -15,10 +15,11 @@ use super::file::{
     VehicleFile, WarmStartFile,
 };
 use super::model::{
-    Bounds, ProblemSettings, Scenario, SolverSettings, DEFAULT_PHI_Q_MAX, DEFAULT_T_MIN_FRACTION,
+    Bounds, ProblemSettings, Scenario, SolverSettings, DEFAULT_LINK_DIAMETER, DEFAULT_PHI_Q_MAX,
+    DEFAULT_T_MIN_FRACTION,
 };
 use crate::geometry::{signed_distance, BoxBody, ConvexPolygon, Point};
-use crate::world::Obstacle;
+use crate::world::{Body, Obstacle};
 
 type Result<T> = std::result::Result<T, ScenarioError>;
 
@@ -49,6 +50,21 @@ pub(super) fn scenario(file: &ScenarioFile, origin: &str, hash: String) -> Resul
         check.section("bodies.quadrotor", &bodies.quadrotor)?,
     )?;
     let load_body = check.box_body("bodies.load", check.section("bodies.load", &bodies.load)?)?;
+    let link_diameter = match &bodies.link {
+        Some(link) => check
+            .number_where(
+                "bodies.link.diameter",
+                link.diameter.as_ref(),
+                "a number > 0",
+                positive,
+            )?
+            .unwrap_or(DEFAULT_LINK_DIAMETER),
+        None => DEFAULT_LINK_DIAMETER,
+    };
+    let link_body = BoxBody {
+        width: link_diameter,
+        height: params.l,
+    };
 
     let obstacles = match &file.obstacles {
         Some(obstacles) => check.obstacles(obstacles)?,
@@ -75,6 +91,7 @@ pub(super) fn scenario(file: &ScenarioFile, origin: &str, hash: String) -> Resul
         params,
         quad_body,
         load_body,
+        link_body,
         obstacles,
         start,
         goal,
@@ -582,7 +599,13 @@ impl Checker<'_> {
             for (i, obstacle) in scenario.obstacles.iter().enumerate() {
                 let distance = signed_distance(polygon, &obstacle.polygon);
                 if distance < scenario.problem.d_min {
-                    let message = if distance <= 0.0 {
+                    let message = if distance <= 0.0 && *body == Body::Link {
+                        format!(
+                            "the link between the load and the quadrotor passes through \
+                             obstacles[{i}] ({:?})",
+                            obstacle.name
+                        )
+                    } else if distance <= 0.0 {
                         format!(
                             "the {} box overlaps obstacles[{i}] ({:?}) (penetration depth {:.4} m)",
                             body.name(),

@@ -242,7 +242,13 @@ fn the_world_box_binds_every_corner() {
         .replace("z = [-2.5, 3.0]", "z = [-2.5, 1.8]");
     let scenario = Scenario::from_str(&text, "beam-low-ceiling.toml").unwrap();
     assert_eq!(scenario.bounds.world_z, [-2.5, 1.8], "test design");
-    let result = plan(&scenario, &PlanOptions::default()).unwrap();
+    // The search's first route, over the beam (the other routes go below it, away from the
+    // ceiling).
+    let options = PlanOptions {
+        starts: 1,
+        ..PlanOptions::default()
+    };
+    let result = plan(&scenario, &options).unwrap();
     let summary = &result.summary;
     assert_eq!(summary.rejection(scenario.params.link), None);
     let verification = &summary.verification;

@@ -145,12 +145,17 @@ fn the_window_plan_is_the_better_swing_and_matches_the_mirrored_scenario() {
     let chosen: Vec<_> = summary.starts.iter().filter(|s| s.chosen).collect();
     assert_eq!(chosen.len(), 1);
     assert_eq!(chosen[0].objective, Some(summary.objective));
-    // The first (the search's shortest) route is the worse local optimum of today's 5.019.
-    let first = &summary.starts[0];
-    assert!(first.accepted && !first.chosen, "{first:?}");
-    assert!(
-        first.objective.unwrap() > summary.objective + 0.3,
-        "{first:?}"
+    // Both swings are solved. With the link as a collision body and three RK4 substeps the
+    // search's first route (quadrotor first) reaches 4.493 itself, and the load-first route,
+    // which gave 4.480 with one RK4 step per interval, now ends at 5.03 with the tension
+    // below T_min between knots (refused): the choice is made among verified starts only.
+    let signatures: std::collections::HashSet<_> =
+        summary.starts.iter().map(|s| s.signature.clone()).collect();
+    assert_eq!(
+        signatures.len(),
+        summary.starts.len(),
+        "{:?}",
+        summary.starts
     );
     for start in summary.starts.iter().filter(|s| s.accepted) {
         assert!(start.objective.unwrap() >= summary.objective);
@@ -187,10 +192,12 @@ fn two_gaps_takes_the_lower_gap_although_the_window_comes_first() {
         "{:?}",
         summary.rejection(scenario.params.link)
     );
+    // The search's first route (through the window, 4.49) is clearly worse than the lower
+    // gap (4.30).
     let first = &summary.starts[0];
     assert!(!first.chosen, "{:?}", summary.starts);
     assert!(
-        first.objective.unwrap() > summary.objective + 0.5,
+        first.objective.unwrap() > summary.objective + 0.15,
         "{:?}",
         summary.starts
     );

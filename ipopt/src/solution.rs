@@ -31,8 +31,8 @@ pub struct IterationInfo {
     pub ls_trials: usize,
 }
 
-/// IPOPT's `ApplicationReturnStatus`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// IPOPT's `ApplicationReturnStatus` (serialized by its variant name, as `Debug` prints it).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum SolveStatus {
     SolveSucceeded,
     SolvedToAcceptableLevel,

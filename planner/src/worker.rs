@@ -132,7 +132,7 @@ pub struct Job {
 /// the trajectory itself).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SolvedJob {
-    pub status: String,
+    pub status: SolveStatus,
     pub iterations: usize,
     pub solve_seconds: f64,
     pub warm_start_seconds: f64,
@@ -157,7 +157,7 @@ impl SolvedJob {
     pub fn from_solved(solved: &Solved) -> Self {
         let t = &solved.trajectory;
         Self {
-            status: format!("{:?}", solved.status),
+            status: solved.status,
             iterations: solved.iterations,
             solve_seconds: solved.solve_seconds,
             warm_start_seconds: solved.warm_start_seconds,
@@ -179,16 +179,15 @@ impl SolvedJob {
         }
     }
 
-    /// Back to a [`Solved`]; `None` for an unknown status name.
-    pub fn into_solved(self) -> Option<Solved> {
-        let status = status_from_name(&self.status)?;
-        Some(Solved {
+    /// Back to a [`Solved`].
+    pub fn into_solved(self) -> Solved {
+        Solved {
             trajectory: Trajectory {
                 h: self.h,
                 states: self.states.iter().map(|x| State::from(*x)).collect(),
                 inputs: self.inputs.iter().map(|u| Input::from(*u)).collect(),
             },
-            status,
+            status: self.status,
             iterations: self.iterations,
             solve_seconds: self.solve_seconds,
             warm_start_seconds: self.warm_start_seconds,
@@ -196,36 +195,8 @@ impl SolvedJob {
             variables: self.variables,
             constraints: self.constraints,
             solves: self.solves,
-        })
+        }
     }
-}
-
-/// The [`SolveStatus`] whose `Debug` name is `name`.
-pub fn status_from_name(name: &str) -> Option<SolveStatus> {
-    use SolveStatus::*;
-    [
-        SolveSucceeded,
-        SolvedToAcceptableLevel,
-        InfeasibleProblemDetected,
-        SearchDirectionBecomesTooSmall,
-        DivergingIterates,
-        UserRequestedStop,
-        FeasiblePointFound,
-        MaximumIterationsExceeded,
-        RestorationFailed,
-        ErrorInStepComputation,
-        MaximumCpuTimeExceeded,
-        NotEnoughDegreesOfFreedom,
-        InvalidProblemDefinition,
-        InvalidOption,
-        InvalidNumberDetected,
-        UnrecoverableException,
-        NonIpoptExceptionThrown,
-        InsufficientMemory,
-        InternalError,
-    ]
-    .into_iter()
-    .find(|status| format!("{status:?}") == name)
 }
 
 /// Why a worker could not run or answer a job.
@@ -343,10 +314,7 @@ fn finish(mut running: Running, timed_out: bool, timeout: Duration) -> Outcome {
     match (status, line) {
         (Ok(status), Some(json)) if status.success() => {
             match serde_json::from_str::<JobResult>(&json) {
-                Ok(JobResult::Solved(solved)) => match solved.into_solved() {
-                    Some(solved) => Outcome::Solved(Box::new(solved)),
-                    None => Outcome::Failed("worker answered an unknown IPOPT status".into()),
-                },
+                Ok(JobResult::Solved(solved)) => Outcome::Solved(Box::new(solved.into_solved())),
                 Ok(JobResult::Failed(message)) => Outcome::Failed(message),
                 Err(e) => Outcome::Failed(format!("worker answered nonsense: {e}")),
             }

@@ -251,7 +251,7 @@ fn a_job_through_the_protocol_gives_the_in_process_plan_bit_for_bit() {
     let JobResult::Solved(solved) = serde_json::from_str(json).unwrap() else {
         panic!("{json}")
     };
-    let solved = solved.into_solved().unwrap();
+    let solved = solved.into_solved();
     assert_eq!(solved.trajectory, direct.trajectory);
     assert_eq!(
         solved.objective.to_bits(),

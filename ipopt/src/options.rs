@@ -8,7 +8,7 @@ use crate::problem::BOUND_INFINITY;
 use crate::solution::IterationInfo;
 
 /// The value of an IPOPT option.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum OptionValue {
     /// A string option (`cnlp_add_str_option`).
     Str(String),
@@ -66,7 +66,10 @@ pub type ProgressCallback = Arc<dyn Fn(&IterationInfo) + Send + Sync>;
 /// [`Options::extra`], which is applied last (so it can override everything, including the
 /// wrapper's own settings: `sb`, `option_file_name`, `nlp_*_bound_inf`,
 /// `warm_start_init_point`).
-#[derive(Clone)]
+///
+/// Serializable (the planner hands options to worker processes); the `progress` callback is
+/// not carried and comes back as `None`.
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
 pub struct Options {
     /// `tol`: desired relative convergence tolerance (default 1e-8).
     pub tol: f64,
@@ -88,6 +91,7 @@ pub struct Options {
     pub extra: Vec<(String, OptionValue)>,
     /// Called once per iteration (after the `on_iteration` argument of [`solve`](crate::solve), only
     /// observes). Panics in it are caught like in any other callback.
+    #[serde(skip)]
     pub progress: Option<ProgressCallback>,
 }
 

@@ -24,7 +24,7 @@ pub use crate::solve::{
 use crate::trajectory::Trajectory;
 use crate::verify::{verify, Verification};
 use crate::warm::{self, Waypoint};
-use crate::worker::{self, Job, JobIpopt, Outcome, WorkerCommand};
+use crate::worker::{self, Job, Outcome, WorkerCommand};
 use quadload_ipopt::{Options, SolveStatus};
 
 /// How to plan.
@@ -449,7 +449,7 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Plan, PlanErro
                         midpoints: options.midpoints,
                         prune_distance: options.prune_distance,
                         progress_every: options.progress_every,
-                        ipopt: JobIpopt::from_options(&start_ipopt(&options.ipopt, i)),
+                        ipopt: start_ipopt(&options.ipopt, i),
                     };
                     pool.submit(i, job, &mut collect);
                 }

@@ -92,8 +92,9 @@ pub fn nlp_spec(scenario: &Scenario, midpoints: bool) -> NlpSpec {
     }
 }
 
-/// One start's solve: the trajectory and IPOPT's figures, before verification.
-#[derive(Clone, Debug)]
+/// One start's solve: the trajectory and IPOPT's figures, before verification. It is also
+/// what a worker process answers ([`crate::worker::JobResult`]).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Solved {
     pub trajectory: Trajectory,
     pub status: SolveStatus,

@@ -5,7 +5,7 @@ use quadload_reference::Reference;
 
 use crate::nlp::{Layout, ObcaNlp, NU, NX};
 
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Trajectory {
     /// Uniform time step `h = T / N`.
     pub h: f64,

@@ -18,12 +18,10 @@ use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
 
-use quadload_ipopt::{OptionValue, Options, SolveStatus};
-use quadload_physics::{Input, State};
+use quadload_ipopt::Options;
 
 use crate::scenario::{fnv1a64, Scenario};
 use crate::solve::{nlp_spec, solve_start, SolveSettings, Solved};
-use crate::trajectory::Trajectory;
 use crate::warm::{self, Waypoint};
 
 /// Start of the result line on a worker's stdout.
@@ -40,80 +38,8 @@ pub struct WorkerCommand {
     pub scenario_text: String,
 }
 
-/// An IPOPT option value of a job.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub enum JobValue {
-    Str(String),
-    Int(i64),
-    Num(f64),
-}
-
-/// The IPOPT options of a job (the serializable part of [`Options`]).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct JobIpopt {
-    pub tol: f64,
-    pub max_iter: usize,
-    pub print_level: i32,
-    pub linear_solver: String,
-    pub mu_strategy: String,
-    pub output_file: Option<PathBuf>,
-    pub file_print_level: i32,
-    pub extra: Vec<(String, JobValue)>,
-}
-
-impl JobIpopt {
-    pub fn from_options(options: &Options) -> Self {
-        Self {
-            tol: options.tol,
-            max_iter: options.max_iter,
-            print_level: options.print_level,
-            linear_solver: options.linear_solver.clone(),
-            mu_strategy: options.mu_strategy.clone(),
-            output_file: options.output_file.clone(),
-            file_print_level: options.file_print_level,
-            extra: options
-                .extra
-                .iter()
-                .map(|(name, value)| {
-                    let value = match value {
-                        OptionValue::Str(s) => JobValue::Str(s.clone()),
-                        OptionValue::Int(i) => JobValue::Int(*i),
-                        OptionValue::Num(x) => JobValue::Num(*x),
-                    };
-                    (name.clone(), value)
-                })
-                .collect(),
-        }
-    }
-
-    pub fn to_options(&self) -> Options {
-        Options {
-            tol: self.tol,
-            max_iter: self.max_iter,
-            print_level: self.print_level,
-            linear_solver: self.linear_solver.clone(),
-            mu_strategy: self.mu_strategy.clone(),
-            output_file: self.output_file.clone(),
-            file_print_level: self.file_print_level,
-            extra: self
-                .extra
-                .iter()
-                .map(|(name, value)| {
-                    let value = match value {
-                        JobValue::Str(s) => OptionValue::Str(s.clone()),
-                        JobValue::Int(i) => OptionValue::Int(*i),
-                        JobValue::Num(x) => OptionValue::Num(*x),
-                    };
-                    (name.clone(), value)
-                })
-                .collect(),
-            progress: None,
-        }
-    }
-}
-
 /// One start to solve.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Job {
     /// The scenario file's text and where it came from (for messages).
     pub scenario_text: String,
@@ -125,78 +51,16 @@ pub struct Job {
     pub midpoints: bool,
     pub prune_distance: Option<f64>,
     pub progress_every: usize,
-    pub ipopt: JobIpopt,
-}
-
-/// What one solve gives back: the trajectory and the solver's figures (the parent verifies
-/// the trajectory itself).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SolvedJob {
-    pub status: SolveStatus,
-    pub iterations: usize,
-    pub solve_seconds: f64,
-    pub warm_start_seconds: f64,
-    pub objective: f64,
-    pub variables: usize,
-    pub constraints: usize,
-    pub solves: usize,
-    pub h: f64,
-    pub states: Vec<[f64; 8]>,
-    pub inputs: Vec<[f64; 2]>,
+    /// IPOPT's options (without the progress callback, which stays in the parent).
+    pub ipopt: Options,
 }
 
 /// A worker's answer to one job.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum JobResult {
-    Solved(SolvedJob),
+    Solved(Solved),
     /// The job could not be solved (bad job, IPOPT error); the message says why.
     Failed(String),
-}
-
-impl SolvedJob {
-    pub fn from_solved(solved: &Solved) -> Self {
-        let t = &solved.trajectory;
-        Self {
-            status: solved.status,
-            iterations: solved.iterations,
-            solve_seconds: solved.solve_seconds,
-            warm_start_seconds: solved.warm_start_seconds,
-            objective: solved.objective,
-            variables: solved.variables,
-            constraints: solved.constraints,
-            solves: solved.solves,
-            h: t.h,
-            states: t
-                .states
-                .iter()
-                .map(|x| std::array::from_fn(|i| x[i]))
-                .collect(),
-            inputs: t
-                .inputs
-                .iter()
-                .map(|u| std::array::from_fn(|i| u[i]))
-                .collect(),
-        }
-    }
-
-    /// Back to a [`Solved`].
-    pub fn into_solved(self) -> Solved {
-        Solved {
-            trajectory: Trajectory {
-                h: self.h,
-                states: self.states.iter().map(|x| State::from(*x)).collect(),
-                inputs: self.inputs.iter().map(|u| Input::from(*u)).collect(),
-            },
-            status: self.status,
-            iterations: self.iterations,
-            solve_seconds: self.solve_seconds,
-            warm_start_seconds: self.warm_start_seconds,
-            objective: self.objective,
-            variables: self.variables,
-            constraints: self.constraints,
-            solves: self.solves,
-        }
-    }
 }
 
 /// Why a worker could not run or answer a job.
@@ -212,28 +76,22 @@ pub enum WorkerError {
     Result(#[source] serde_json::Error),
 }
 
-/// The IPOPT options a job carries.
-fn job_ipopt(job: &Job) -> quadload_ipopt::Options {
-    job.ipopt.to_options()
-}
-
 /// Solves a job in this process.
 pub fn solve_job(job: &Job) -> JobResult {
     let scenario = match Scenario::from_str(&job.scenario_text, &job.origin) {
         Ok(scenario) => scenario,
         Err(e) => return JobResult::Failed(e.to_string()),
     };
-    let ipopt = job_ipopt(job);
     let settings = SolveSettings {
         midpoints: job.midpoints,
-        ipopt: &ipopt,
+        ipopt: &job.ipopt,
         progress_every: job.progress_every,
         prune_distance: job.prune_distance,
     };
     let spec = nlp_spec(&scenario, settings.midpoints);
     let initial = warm::initial_trajectory(&spec, &job.waypoints);
     match solve_start(&scenario, &spec, &initial, &settings, job.start) {
-        Ok(solved) => JobResult::Solved(SolvedJob::from_solved(&solved)),
+        Ok(solved) => JobResult::Solved(solved),
         Err(e) => JobResult::Failed(e.to_string()),
     }
 }
@@ -314,7 +172,7 @@ fn finish(mut running: Running, timed_out: bool, timeout: Duration) -> Outcome {
     match (status, line) {
         (Ok(status), Some(json)) if status.success() => {
             match serde_json::from_str::<JobResult>(&json) {
-                Ok(JobResult::Solved(solved)) => Outcome::Solved(Box::new(solved.into_solved())),
+                Ok(JobResult::Solved(solved)) => Outcome::Solved(Box::new(solved)),
                 Ok(JobResult::Failed(message)) => Outcome::Failed(message),
                 Err(e) => Outcome::Failed(format!("worker answered nonsense: {e}")),
             }

@@ -12,7 +12,7 @@ use quadload_planner::scenario::Scenario;
 use quadload_planner::search::routes;
 use quadload_planner::trajectory::Trajectory;
 use quadload_planner::verify::verify;
-use quadload_planner::worker::{run_worker, Job, JobIpopt, JobResult, WorkerCommand};
+use quadload_planner::worker::{run_worker, Job, JobResult, WorkerCommand};
 
 fn text(name: &str) -> String {
     std::fs::read_to_string(format!(
@@ -225,7 +225,7 @@ fn job(name: &str, start: usize) -> Job {
         midpoints: options.midpoints,
         prune_distance: options.prune_distance,
         progress_every: 0,
-        ipopt: JobIpopt::from_options(&options.ipopt),
+        ipopt: options.ipopt.clone(),
     }
 }
 
@@ -251,7 +251,6 @@ fn a_job_through_the_protocol_gives_the_in_process_plan_bit_for_bit() {
     let JobResult::Solved(solved) = serde_json::from_str(json).unwrap() else {
         panic!("{json}")
     };
-    let solved = solved.into_solved();
     assert_eq!(solved.trajectory, direct.trajectory);
     assert_eq!(
         solved.objective.to_bits(),

@@ -60,10 +60,7 @@ impl Controller {
 
     /// Its model description's generated table.
     pub fn model(self) -> &'static ModelInfo {
-        match self {
-            Controller::Lqr => &lqr_description::MODEL,
-            Controller::Mpc => &mpc_description::MODEL,
-        }
+        self.fmu().model
     }
 
     /// Its declared thrust limits `(F_min, F_max)`.

@@ -7,15 +7,20 @@ use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use quadload_model_description::{files, parse, ModelInfo, Start};
+use quadload_fmu_controller::{lqr_description, mpc_description};
+use quadload_model_description::{files, ModelInfo, Start};
+use quadload_plant::model_description as plant_description;
 use zip::write::SimpleFileOptions;
 
 use crate::error::CliError;
 
 /// One FMU the project ships: its model description and the cdylib that implements it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FmuSpec {
+    /// The hand-written XML, shipped byte for byte.
     pub xml: &'static str,
+    /// The same description as the generated table (no parsing at run time).
+    pub model: &'static ModelInfo,
     /// File name of the compiled library, e.g. `libquadload_plant.so`.
     pub library: &'static str,
     /// Does it read a reference table (embedded as `resources/reference.csv`)?
@@ -25,18 +30,21 @@ pub struct FmuSpec {
 /// `QuadLoadPlant.fmu`.
 pub const PLANT: FmuSpec = FmuSpec {
     xml: files::PLANT,
+    model: &plant_description::MODEL,
     library: "libquadload_plant.so",
     takes_reference: false,
 };
 /// `LqrTracker.fmu`.
 pub const LQR: FmuSpec = FmuSpec {
     xml: files::LQR,
+    model: &lqr_description::MODEL,
     library: "libquadload_lqr.so",
     takes_reference: true,
 };
 /// `MpcTracker.fmu`.
 pub const MPC: FmuSpec = FmuSpec {
     xml: files::MPC,
+    model: &mpc_description::MODEL,
     library: "libquadload_mpc.so",
     takes_reference: true,
 };
@@ -148,10 +156,7 @@ pub fn write_fmu(
     out: &Path,
     resources: &[(String, Vec<u8>)],
 ) -> Result<PathBuf, CliError> {
-    let md = parse(spec.xml).map_err(|e| CliError::ModelDescription {
-        model: spec.library.to_string(),
-        message: e.to_string(),
-    })?;
+    let md = spec.model;
     let lib = find_library(spec.library, lib_dirs)?;
     let binary = std::fs::read(&lib).map_err(|e| CliError::io(&lib, e))?;
     std::fs::create_dir_all(out).map_err(|e| CliError::io(out, e))?;
@@ -178,7 +183,7 @@ pub fn write_fmu(
         zip.add_directory("documentation/", opts).map_err(err)?;
         zip.start_file("documentation/index.html", opts)
             .map_err(err)?;
-        zip.write_all(documentation_html(&md).as_bytes())
+        zip.write_all(documentation_html(md).as_bytes())
             .map_err(ioerr)?;
         zip.add_directory("resources/", opts).map_err(err)?;
         for (name, content) in resources {

@@ -45,8 +45,6 @@ use num_dual::{Dual2Vec, DualNum, DualVec};
 use quadload_physics::taut::{self, idx};
 use quadload_physics::{Input, State};
 
-use quadload_ipopt::Problem;
-
 use dynamics::{interval_packed, NONLINEAR, NR, NW, N_PATH, N_TENSION};
 pub use layout::{Layout, Rows};
 use layout::{ObcaBlock, Site, WorldKnot};
@@ -624,12 +622,5 @@ impl ObcaNlp {
             }
         }
         d
-    }
-
-    /// Values of the OBCA rows of every block (for tests and reports).
-    pub fn constraint_values(&self, z: &[f64]) -> Vec<f64> {
-        let mut g = vec![0.0; self.rows.m];
-        self.constraints(z, &mut g);
-        g
     }
 }

@@ -585,7 +585,10 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Plan, PlanErro
 
 /// The verified plan of a solved start (no starts listed yet).
 pub fn summarize(scenario: &Scenario, solved: &Solved) -> Plan {
-    let verification = verify(scenario, &solved.trajectory);
+    let verification = solved
+        .verification
+        .clone()
+        .unwrap_or_else(|| verify(scenario, &solved.trajectory));
     Plan {
         summary: PlanSummary {
             scenario: scenario.name.clone(),

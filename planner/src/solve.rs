@@ -9,7 +9,7 @@ use crate::nlp::{BodyKind, BodySpec, NlpSpec, ObcaNlp, ObstacleSpec};
 use crate::scenario::Scenario;
 use crate::search;
 use crate::trajectory::Trajectory;
-use crate::verify::verify;
+use crate::verify::{verify, Verification};
 use crate::warm::{self, Waypoint};
 use quadload_ipopt::{self as ipopt, IterationInfo, Options, SolveStatus};
 use quadload_physics::Link;
@@ -105,6 +105,10 @@ pub struct Solved {
     pub variables: usize,
     pub constraints: usize,
     pub solves: usize,
+    /// The verification of `trajectory` when solving it already needed one (to decide on a
+    /// re-solve), so that the plan is not verified twice; not carried from a worker process.
+    #[serde(skip)]
+    pub verification: Option<Verification>,
 }
 
 /// Solves one start from `initial`: with the collision constraints pruned to
@@ -126,8 +130,12 @@ pub fn solve_start(
         options.prune_distance,
         start,
     )?;
-    let needs_all = options.prune_distance.is_some()
-        && !verify(scenario, &first.trajectory).keeps_distance(scenario.problem.d_min);
+    let first_check = options
+        .prune_distance
+        .map(|_| verify(scenario, &first.trajectory));
+    let needs_all = first_check
+        .as_ref()
+        .is_some_and(|check| !check.keeps_distance(scenario.problem.d_min));
     let mut result = if needs_all {
         let mut again = solve_once(scenario, spec, &first.trajectory, options, None, start)?;
         again.iterations += first.iterations;
@@ -135,7 +143,10 @@ pub fn solve_start(
         again.solves = 2;
         again
     } else {
-        first
+        Solved {
+            verification: first_check,
+            ..first
+        }
     };
     // Everything but IPOPT's own time counts as warm start (NLP, duals, verification).
     result.warm_start_seconds = (started.elapsed().as_secs_f64() - result.solve_seconds).max(0.0);
@@ -179,6 +190,7 @@ fn solve_once(
         variables: nlp.layout.n_vars,
         constraints: nlp.rows.m,
         solves: 1,
+        verification: None,
     })
 }
 

@@ -58,7 +58,7 @@ pub struct Job {
 /// A worker's answer to one job.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum JobResult {
-    Solved(Solved),
+    Solved(Box<Solved>),
     /// The job could not be solved (bad job, IPOPT error); the message says why.
     Failed(String),
 }
@@ -91,7 +91,7 @@ pub fn solve_job(job: &Job) -> JobResult {
     let spec = nlp_spec(&scenario, settings.midpoints);
     let initial = warm::initial_trajectory(&spec, &job.waypoints);
     match solve_start(&scenario, &spec, &initial, &settings, job.start) {
-        Ok(solved) => JobResult::Solved(solved),
+        Ok(solved) => JobResult::Solved(Box::new(solved)),
         Err(e) => JobResult::Failed(e.to_string()),
     }
 }
@@ -172,7 +172,7 @@ fn finish(mut running: Running, timed_out: bool, timeout: Duration) -> Outcome {
     match (status, line) {
         (Ok(status), Some(json)) if status.success() => {
             match serde_json::from_str::<JobResult>(&json) {
-                Ok(JobResult::Solved(solved)) => Outcome::Solved(Box::new(solved)),
+                Ok(JobResult::Solved(solved)) => Outcome::Solved(solved),
                 Ok(JobResult::Failed(message)) => Outcome::Failed(message),
                 Err(e) => Outcome::Failed(format!("worker answered nonsense: {e}")),
             }

@@ -186,26 +186,6 @@ impl Reference {
         Ok(r)
     }
 
-    /// Writes `reference.csv`; `params` (the planner's model) gives the tension column.
-    pub fn save(&self, path: &Path, params: &Params) -> Result<(), ReferenceError> {
-        std::fs::write(path, self.to_csv(params)).map_err(|e| ReferenceError::Io {
-            file: path.display().to_string(),
-            message: e.to_string(),
-        })
-    }
-
-    /// Writes the Modelica `CombiTimeTable` text file (see [`Reference::to_combi_time_table`]).
-    pub fn save_combi_time_table(
-        &self,
-        path: &Path,
-        params: &Params,
-    ) -> Result<(), ReferenceError> {
-        std::fs::write(path, self.to_combi_time_table(params)).map_err(|e| ReferenceError::Io {
-            file: path.display().to_string(),
-            message: e.to_string(),
-        })
-    }
-
     /// The rows of the table: time, state, held input, tension.
     pub fn rows(&self, params: &Params) -> Vec<[f64; ROW_LEN]> {
         self.times

@@ -309,57 +309,70 @@ def main():
     ensure_casadi()
     import casadi as ca
 
-    ours, theirs = [], []
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
         nlp_json = out / "nlp.json"
-        # One start only (the one --export-nlp writes), solved in this process's child alone
-        # (--workers 1), so quadload's time is that start's solve, as CasADi's is.
+        run_ours = [str(exe), "plan", str(scenario), "--out", str(out), "--quiet",
+                    "--workers", "1", "--starts", "1", "--export-nlp", str(nlp_json)]
+        subprocess.run(run_ours, check=True, stdout=subprocess.DEVNULL)
+        d = json.loads(nlp_json.read_text())
+        nlp = build(d)
+        worst, worst_rel, f_casadi, f_ours, n_rows = check_rows(exe, scenario, d, nlp, tmp)
+        base = {"tol": d["ipopt"]["tol"], "max_iter": d["ipopt"]["max_iter"],
+                "mu_strategy": d["ipopt"]["mu_strategy"],
+                "linear_solver": d["ipopt"]["linear_solver"], "print_level": 0,
+                "sb": "yes", "nlp_lower_bound_inf": -1e19, "nlp_upper_bound_inf": 1e19}
+        # CasADi twice: with the options quadload adds to IPOPT's defaults (the same NLP with
+        # the same options) and with IPOPT's defaults alone; the ratio is taken against the
+        # faster of the two.
+        configs = {"same options": {**base, **d["ipopt"].get("extra", {})}, "IPOPT defaults": base}
+        solvers, build_seconds = {}, 0.0
+        for name, ipopt_opts in configs.items():
+            build_started = time.perf_counter()
+            solvers[name] = ca.nlpsol("window", "ipopt", nlp,
+                                      {"ipopt": ipopt_opts, "print_time": False, "record_time": True})
+            build_seconds += time.perf_counter() - build_started
+        bounds = {k: d[k] for k in ("xl", "xu", "gl", "gu")}
+        ours, theirs = [], {name: [] for name in configs}
+        # Interleaved, so that a slow spell of the (shared) machine hits every tool alike.
         for i in range(repeat):
-            subprocess.run([str(exe), "plan", str(scenario), "--out", str(out), "--quiet",
-                            "--workers", "1", "--starts", "1", "--export-nlp", str(nlp_json)],
-                           check=True, stdout=subprocess.DEVNULL)
+            subprocess.run(run_ours, check=True, stdout=subprocess.DEVNULL)
             plan = json.loads((out / "plan.json").read_text())
             first = plan["starts"][0]
             first["solves"] = plan["solves"]
             ours.append(first)
-        d = json.loads(nlp_json.read_text())
-        nlp = build(d)
-        worst, worst_rel, f_casadi, f_ours, n_rows = check_rows(exe, scenario, d, nlp, tmp)
-        opts = {"ipopt": {"tol": d["ipopt"]["tol"], "max_iter": d["ipopt"]["max_iter"],
-                          "mu_strategy": d["ipopt"]["mu_strategy"],
-                          "linear_solver": d["ipopt"]["linear_solver"], "print_level": 0,
-                          "sb": "yes", "nlp_lower_bound_inf": -1e19, "nlp_upper_bound_inf": 1e19},
-                "print_time": False, "record_time": True}
-        build_started = time.perf_counter()
-        solver = ca.nlpsol("window", "ipopt", nlp, opts)
-        build_seconds = time.perf_counter() - build_started
-        bounds = {k: d[k] for k in ("xl", "xu", "gl", "gu")}
-        for i in range(repeat):
-            t0 = time.perf_counter()
-            sol = solver(x0=d["z0"], lbx=bounds["xl"], ubx=bounds["xu"], lbg=bounds["gl"], ubg=bounds["gu"])
-            wall = time.perf_counter() - t0
-            st = solver.stats()
-            theirs.append({"seconds": wall, "ipopt_seconds": st.get("t_wall_total", float("nan")),
-                           "iterations": st["iter_count"], "status": st["return_status"],
-                           "objective": float(sol["f"])})
+            for name, solver in solvers.items():
+                t0 = time.perf_counter()
+                sol = solver(x0=d["z0"], lbx=bounds["xl"], ubx=bounds["xu"], lbg=bounds["gl"], ubg=bounds["gu"])
+                wall = time.perf_counter() - t0
+                st = solver.stats()
+                theirs[name].append({"seconds": wall, "ipopt_seconds": st.get("t_wall_total", float("nan")),
+                                     "iterations": st["iter_count"], "status": st["return_status"],
+                                     "objective": float(sol["f"])})
     spread = lambda v: f"median {statistics.median(v):.3f} s (min {min(v):.3f}, max {max(v):.3f})"
     our_times = [p["solve_seconds"] for p in ours]
-    their_times = [t["seconds"] for t in theirs]
-    our_t, their_t = statistics.median(our_times), statistics.median(their_times)
+    our_t = statistics.median(our_times)
+    extra = ", ".join(f"{k} = {v}" for k, v in d["ipopt"].get("extra", {}).items()) or "none"
     print(f"scenario {d['scenario']}: {d['layout']['n_vars']} variables, {d['rows']['m']} constraints, "
           f"N = {d['n']}, {d['substeps']} RK4 substeps, {len(d['blocks'])} OBCA blocks, "
-          f"{d['rows']['n_world']} world rows")
+          f"{d['rows']['n_world']} world rows; options quadload adds to IPOPT's defaults: {extra}")
     print(f"rows: all {n_rows} rebuilt; at IPOPT's starting point max |CasADi g - quadload g| = {worst:.2e} "
           f"(relative {worst_rel:.2e}); objective CasADi {f_casadi:.15g}, quadload {f_ours:.15g}")
     print(f"quadload (first start): {ours[0]['status']}, iterations {[p['iterations'] for p in ours]}, "
           f"objective {ours[0]['objective']:.10f}, solve {spread(our_times)} over {repeat} runs "
           f"({ours[0]['solves']} IPOPT solve(s) in the start)")
-    print(f"CasADi {ca.__version__}: {theirs[0]['status']}, iterations {[t['iterations'] for t in theirs]}, objective "
-          f"{theirs[0]['objective']:.10f}, solve {spread(their_times)} over {repeat} runs "
-          f"(IPOPT's own t_wall_total median {statistics.median(t['ipopt_seconds'] for t in theirs):.3f} s; "
-          f"building the solver: {build_seconds:.2f} s, not counted)")
-    print(f"time ratio quadload / CasADi: {our_t / their_t:.2f} (medians; "
+    best = None
+    for name, runs in theirs.items():
+        times = [t["seconds"] for t in runs]
+        print(f"CasADi {ca.__version__} ({name}): {runs[0]['status']}, iterations {[t['iterations'] for t in runs]}, "
+              f"objective {runs[0]['objective']:.10f}, solve {spread(times)} over {repeat} runs "
+              f"(IPOPT's own t_wall_total median {statistics.median(t['ipopt_seconds'] for t in runs):.3f} s)")
+        if best is None or statistics.median(times) < statistics.median(best[1]):
+            best = (name, times)
+    print(f"(building the CasADi solvers: {build_seconds:.2f} s, not counted)")
+    name, their_times = best
+    their_t = statistics.median(their_times)
+    print(f"time ratio quadload / CasADi ({name}, the faster): {our_t / their_t:.2f} (medians; "
           f"per-run range {min(our_times) / max(their_times):.2f} .. {max(our_times) / min(their_times):.2f})")
 
 

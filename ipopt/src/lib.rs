@@ -44,6 +44,12 @@
 //! on that lock and is refused with [`IpoptError::Reentrant`]. The lock only covers this module:
 //! other code of the process that calls IPOPT or MUMPS directly is not serialized with it.
 //!
+//! Solves are reproducible: the same problem and options give the same iterates, whatever
+//! ran before in the process. Debian's MUMPS orders with SCOTCH on `mumps_pivot_order = 3`,
+//! whose random generator and threads would otherwise change the ordering from one solve to
+//! the next; [`solve`] pins SCOTCH to one thread ([`SCOTCH_THREADS_VARIABLE`], unless the
+//! environment sets it) and resets its generator before every solve.
+//!
 //! # Log
 //!
 //! Quiet by default (`print_level` 0, IPOPT's banner suppressed). Raise
@@ -86,4 +92,4 @@ pub use error::IpoptError;
 pub use options::{OptionValue, Options, ProgressCallback};
 pub use problem::{Problem, BOUND_INFINITY};
 pub use solution::{IterationInfo, Solution, SolveStatus};
-pub use solve::solve;
+pub use solve::{solve, SCOTCH_THREADS_VARIABLE};

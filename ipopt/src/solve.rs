@@ -4,7 +4,7 @@
 use std::cell::Cell;
 use std::ffi::{c_void, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::Mutex;
+use std::sync::{Mutex, Once, OnceLock};
 use std::time::Instant;
 
 use ipopt_sys as sys;
@@ -16,6 +16,41 @@ use crate::solution::{IterationInfo, Solution, SolveStatus};
 
 /// Serializes every solve of the process (see the module documentation).
 static SOLVE_LOCK: Mutex<()> = Mutex::new(());
+
+/// The environment variable that sets how many threads SCOTCH (MUMPS's ordering
+/// `mumps_pivot_order = 3`) orders with.
+pub const SCOTCH_THREADS_VARIABLE: &str = "SCOTCH_PTHREAD_NUMBER";
+
+/// Makes SCOTCH's orderings reproducible, before every solve (under [`SOLVE_LOCK`]).
+///
+/// SCOTCH orders with a pseudo-random generator whose state lives on from one ordering to the
+/// next in the process, and, in SCOTCH 7, with several threads whose timing changes the
+/// result; either way the pivots MUMPS takes and so IPOPT's iterates would depend on what ran
+/// before (on the window scenario: 87 to 119 iterations for the same problem). So the first
+/// solve sets [`SCOTCH_THREADS_VARIABLE`] to 1 unless the environment already sets it (glibc
+/// keeps old environment blocks alive, and no IPOPT or MUMPS code runs concurrently), and
+/// every solve resets SCOTCH's generator to its seed (`SCOTCH_randomReset`, looked up among the
+/// libraries already loaded; without SCOTCH there is nothing to reset).
+fn make_ordering_reproducible() {
+    static PINNED: Once = Once::new();
+    static RESET: OnceLock<Option<unsafe extern "C" fn()>> = OnceLock::new();
+    PINNED.call_once(|| {
+        if std::env::var_os(SCOTCH_THREADS_VARIABLE).is_none() {
+            std::env::set_var(SCOTCH_THREADS_VARIABLE, "1");
+        }
+    });
+    let reset = RESET.get_or_init(|| {
+        let this = libloading::os::unix::Library::this();
+        // SAFETY: SCOTCH_randomReset is `void SCOTCH_randomReset(void)` (scotch.h).
+        let symbol = unsafe { this.get::<unsafe extern "C" fn()>(b"SCOTCH_randomReset\0") };
+        symbol.ok().map(|s| *s)
+    });
+    if let Some(reset) = reset {
+        // SAFETY: takes no arguments, only resets SCOTCH's global generator; no other solve
+        // runs (SOLVE_LOCK is held).
+        unsafe { reset() };
+    }
+}
 
 thread_local! {
     static IN_SOLVE: Cell<bool> = const { Cell::new(false) };
@@ -649,6 +684,7 @@ pub fn solve<P: Problem + ?Sized>(
     let _lock = SOLVE_LOCK.lock().unwrap_or_else(|e| e.into_inner());
     IN_SOLVE.with(|f| f.set(true));
     let _in_solve = InSolveGuard;
+    make_ordering_reproducible();
 
     let mut raw: sys::CNLP_ProblemPtr = std::ptr::null_mut();
     // SAFETY: all callbacks are provided; `raw` receives the new problem.

@@ -40,6 +40,8 @@ mod pattern;
 mod problem;
 mod spec;
 
+use std::collections::HashSet;
+
 use nalgebra::{Const, SVector};
 use num_dual::{Dual2Vec, DualNum, DualVec};
 use quadload_physics::taut::{self, idx};
@@ -66,6 +68,19 @@ fn path_first(spec: &NlpSpec) -> usize {
     } else {
         N_TENSION
     }
+}
+
+/// The interval variables `w` with the [`NONLINEAR`] ones taken from `v` (in that order) and
+/// the others constant.
+fn with_nonlinear<D: DualNum<Primitive = f64> + Copy>(
+    w: &[f64; NW],
+    v: &SVector<D, NR>,
+) -> [D; NW] {
+    let mut full: [D; NW] = std::array::from_fn(|i| D::from(w[i]));
+    for (r, &i) in NONLINEAR.iter().enumerate() {
+        full[i] = v[r];
+    }
+    full
 }
 
 /// The OBCA NLP of one scenario.
@@ -203,14 +218,30 @@ impl ObcaNlp {
             jac: Pattern::default(),
             hess: Pattern::default(),
         };
-        // The patterns do not depend on the point (no entry is skipped for its value).
+        // The patterns keep the entries that are nonzero at generic points (see `pattern`).
+        let mut jac_nonzero = HashSet::new();
+        let mut hess_nonzero = HashSet::new();
+        for seed in 0..pattern::GENERIC_POINTS {
+            let z = pattern::generic_point(nlp.layout.n_vars, 2 * seed);
+            let lambda = pattern::generic_point(nlp.rows.m, 2 * seed + 1);
+            nlp.visit_jacobian(&z, &mut |r, c, v| {
+                if v != 0.0 {
+                    jac_nonzero.insert((r, c));
+                }
+            });
+            nlp.visit_hessian(&z, 1.0, &lambda, &mut |r, c, v| {
+                if v != 0.0 {
+                    hess_nonzero.insert((r.max(c), r.min(c)));
+                }
+            });
+        }
         let z = nlp.initial.clone();
-        let mut jac = Pattern::default();
-        nlp.visit_jacobian(&z, &mut |r, c, _| jac.push(r, c));
         let lambda = vec![1.0; nlp.rows.m];
-        let mut hess = Pattern::default();
-        nlp.visit_hessian(&z, 1.0, &lambda, &mut |r, c, _| {
-            hess.push(r.max(c), r.min(c))
+        let jac = Pattern::build(&jac_nonzero, |sink| {
+            nlp.visit_jacobian(&z, &mut |r, c, _| sink(r, c))
+        });
+        let hess = Pattern::build(&hess_nonzero, |sink| {
+            nlp.visit_hessian(&z, 1.0, &lambda, &mut |r, c, _| sink(r.max(c), r.min(c)))
         });
         nlp.jac = jac;
         nlp.hess = hess;
@@ -267,10 +298,13 @@ impl ObcaNlp {
         for k in 0..n {
             let w = self.interval_vars(z, k);
             let cols = self.interval_cols(k);
+            // Positions and the velocities dy_L, dz_L enter Phi linearly (see the Hessian
+            // below) and the path rows not at all: the automatic differentiation runs over
+            // the other seven variables, and those entries are added by hand.
+            let reduced: [f64; NR] = std::array::from_fn(|i| w[NONLINEAR[i]]);
             let (_, jac) = num_dual::jacobian(
-                |v: SVector<DualVec<f64, Const<NW>>, NW>| {
-                    let arr: [DualVec<f64, Const<NW>>; NW] = std::array::from_fn(|i| v[i]);
-                    let (phi, path) = interval_packed(params, &arr);
+                |v: SVector<DualVec<f64, Const<NR>>, NR>| {
+                    let (phi, path) = interval_packed(params, &with_nonlinear(&w, &v));
                     SVector::<_, { NX + N_PATH }>::from_fn(|i, _| {
                         if i < NX {
                             phi[i]
@@ -279,19 +313,29 @@ impl ObcaNlp {
                         }
                     })
                 },
-                &SVector::from(w),
+                &SVector::from(reduced),
             );
+            let h = w[NW - 1];
             for i in 0..NX {
                 let row = self.rows.dynamics + NX * k + i;
                 sink(row, layout.x(k + 1, i), 1.0);
-                for (j, &c) in cols.iter().enumerate() {
-                    sink(row, c, -jac[(i, j)]);
+                for (r, &j) in NONLINEAR.iter().enumerate() {
+                    sink(row, cols[j], -jac[(i, r)]);
+                }
+                match i {
+                    idx::Y_L | idx::Z_L | idx::DY_L | idx::DZ_L => sink(row, cols[i], -1.0),
+                    _ => {}
+                }
+                match i {
+                    idx::Y_L => sink(row, cols[idx::DY_L], -h),
+                    idx::Z_L => sink(row, cols[idx::DZ_L], -h),
+                    _ => {}
                 }
             }
             for r in 0..per {
                 let row = self.rows.path + per * k + r;
-                for &j in &NONLINEAR {
-                    sink(row, cols[j], jac[(NX + first + r, j)]);
+                for (a, &j) in NONLINEAR.iter().enumerate() {
+                    sink(row, cols[j], jac[(NX + first + r, a)]);
                 }
             }
         }
@@ -394,12 +438,7 @@ impl ObcaNlp {
             let reduced: [f64; NR] = std::array::from_fn(|i| w[NONLINEAR[i]]);
             let (_, _, hess) = num_dual::hessian(
                 |v: SVector<Dual2Vec<f64, Const<NR>>, NR>| {
-                    let full: [Dual2Vec<f64, Const<NR>>; NW] =
-                        std::array::from_fn(|i| match NONLINEAR.iter().position(|&j| j == i) {
-                            Some(r) => v[r],
-                            None => Dual2Vec::from_re(w[i]),
-                        });
-                    let (phi, path) = interval_packed(params, &full);
+                    let (phi, path) = interval_packed(params, &with_nonlinear(&w, &v));
                     let mut s = Dual2Vec::from_re(0.0);
                     for i in 0..NX {
                         s -= phi[i] * weights[i];

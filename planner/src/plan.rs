@@ -25,7 +25,7 @@ use crate::trajectory::Trajectory;
 use crate::verify::{verify, Verification};
 use crate::warm::{self, Waypoint};
 use crate::worker::{self, Job, Outcome, WorkerCommand};
-use quadload_ipopt::{Options, SolveStatus};
+use quadload_ipopt::{OptionValue, Options, SolveStatus};
 
 /// How to plan.
 #[derive(Clone, Debug)]
@@ -33,7 +33,8 @@ pub struct PlanOptions {
     /// Also impose the collision constraints between knots, at 1/3 and 2/3 of every interval
     /// ([`crate::nlp::BETWEEN_KNOT_SITES`]; default true).
     pub midpoints: bool,
-    /// IPOPT options (the scenario's `[solver]` table is applied on top).
+    /// IPOPT options (the scenario's `[solver]` table is applied on top); by default IPOPT's
+    /// defaults with MUMPS ordering by SCOTCH ([`MUMPS_PIVOT_ORDER`]).
     pub ipopt: Options,
     /// Print one progress line every this many iterations to stderr (0: none).
     pub progress_every: usize,
@@ -59,6 +60,13 @@ pub struct PlanOptions {
     pub report_starts: bool,
 }
 
+/// MUMPS's fill-reducing ordering for the planner's KKT systems: SCOTCH (`mumps_pivot_order`
+/// 3). Against MUMPS's automatic choice (7) it halves the time per iteration on the window
+/// scenario (8.6 against 16.5-19 ms of IPOPT's CPU time, Debian's MUMPS 5.5.1) and shortens
+/// every shipped scenario's plan but the beam's; the iterates differ (the window's first start:
+/// 118 iterations against 99), the optima agree.
+pub const MUMPS_PIVOT_ORDER: i64 = 3;
+
 /// Default [`PlanOptions::starts`].
 pub const DEFAULT_STARTS: usize = 4;
 /// Default [`PlanOptions::start_length_ratio`].
@@ -80,7 +88,7 @@ impl Default for PlanOptions {
     fn default() -> Self {
         Self {
             midpoints: true,
-            ipopt: Options::default(),
+            ipopt: Options::default().with("mumps_pivot_order", MUMPS_PIVOT_ORDER),
             progress_every: 0,
             prune_distance: Some(1.0),
             starts: DEFAULT_STARTS,
@@ -640,6 +648,21 @@ pub fn export_nlp(
     let finite =
         |v: Vec<f64>| -> Vec<f64> { v.into_iter().map(|x| x.clamp(-1e20, 1e20)).collect() };
     let params = &spec.params;
+    // The options the planner adds to IPOPT's defaults (the MUMPS ordering), so that the other
+    // tool can be given the same.
+    let extra: serde_json::Map<String, serde_json::Value> = options
+        .ipopt
+        .extra
+        .iter()
+        .map(|(name, value)| {
+            let value = match value {
+                OptionValue::Int(i) => serde_json::json!(i),
+                OptionValue::Num(x) => serde_json::json!(x),
+                OptionValue::Str(s) => serde_json::json!(s),
+            };
+            (name.clone(), value)
+        })
+        .collect();
     let blocks: Vec<serde_json::Value> = nlp
         .dual_blocks()
         .map(|(knots, body, obstacle, lambda, mu)| {
@@ -666,6 +689,7 @@ pub fn export_nlp(
         "blocks": blocks,
         "z0": nlp.initial(),
         "xl": finite(xl), "xu": finite(xu), "gl": finite(gl), "gu": finite(gu),
-        "ipopt": { "tol": scenario.solver.tol, "max_iter": scenario.solver.max_iter, "mu_strategy": "adaptive", "linear_solver": "mumps" },
+        "ipopt": { "tol": scenario.solver.tol, "max_iter": scenario.solver.max_iter, "mu_strategy": "adaptive", "linear_solver": "mumps",
+                   "extra": extra },
     }))
 }

@@ -146,13 +146,8 @@ impl Problem for ObcaNlp {
     }
 
     fn jacobian_values(&self, z: &[f64], values: &mut [f64]) {
-        values.fill(0.0);
-        let mut i = 0;
-        let slots = &self.jac.slots;
-        self.visit_jacobian(z, &mut |_, _, v| {
-            values[slots[i]] += v;
-            i += 1;
-        });
+        self.jac
+            .accumulate(values, |sink| self.visit_jacobian(z, sink));
     }
 
     fn hessian_structure(&self) -> Vec<(usize, usize)> {
@@ -160,12 +155,8 @@ impl Problem for ObcaNlp {
     }
 
     fn hessian_values(&self, z: &[f64], obj_factor: f64, lambda: &[f64], values: &mut [f64]) {
-        values.fill(0.0);
-        let mut i = 0;
-        let slots = &self.hess.slots;
-        self.visit_hessian(z, obj_factor, lambda, &mut |_, _, v| {
-            values[slots[i]] += v;
-            i += 1;
+        self.hess.accumulate(values, |sink| {
+            self.visit_hessian(z, obj_factor, lambda, sink)
         });
     }
 }

@@ -23,6 +23,8 @@ pub enum SettingsError {
     Horizon,
     #[error("phi_Q_max = {0}: expected a number > 0")]
     PitchBound(f64),
+    #[error("observer_forgetting = {0}: expected a number in (0, 1)")]
+    ObserverForgetting(f64),
 }
 
 /// Why the per-sample schedule cannot be built.

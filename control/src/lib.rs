@@ -11,14 +11,19 @@
 //!   gains (paper eqs. 7-9) and the finite-horizon time-varying LQR;
 //! - [`mpc`]: the MPC of paper eq. 10 as a condensed QP solved by Clarabel, reusing the
 //!   solver's symbolic factorization between samples;
-//! - [`schedule`]: the reference, models and gains precomputed at every controller sample.
+//! - [`schedule`]: the reference, models and gains precomputed at every controller sample,
+//!   and how commands are brought inside the rotor limits ([`Saturation`]);
+//! - [`offset_free`]: the estimate of a force on the load and the shifted reference that
+//!   cancels it (offset-free tracking under model error).
 
 pub mod error;
 pub mod linearize;
 pub mod lqr;
 pub mod mpc;
+pub mod offset_free;
 pub mod schedule;
 
 pub use error::{ScheduleError, SettingsError};
+pub use offset_free::{Disturbance, LoadForceObserver, Target};
 pub use quadload_reference::Reference;
-pub use schedule::{Schedule, TrackerSettings};
+pub use schedule::{Saturation, Schedule, TrackerSettings};

@@ -22,6 +22,7 @@ use nalgebra::SMatrix;
 use quadload_physics::taut::idx;
 use quadload_physics::{Input, State};
 
+use crate::offset_free::{Disturbance, Target};
 use crate::schedule::Schedule;
 
 /// What one MPC sample did.
@@ -32,7 +33,7 @@ pub struct MpcOutcome {
     pub iterations: u32,
     /// Time to build and solve the QP (s).
     pub solve_seconds: f64,
-    /// The QP failed and the clipped LQR input was applied.
+    /// The QP failed and the saturated LQR input was applied.
     pub fallback: bool,
 }
 
@@ -49,6 +50,8 @@ pub struct Mpc {
     a_values: Vec<f64>,
     q: Vec<f64>,
     b: Vec<f64>,
+    /// The shifted reference of each predicted sample (offset-free tracking).
+    targets: Vec<Target>,
 }
 
 impl Mpc {
@@ -70,6 +73,7 @@ impl Mpc {
             a_values: Vec::new(),
             q: Vec::new(),
             b: Vec::new(),
+            targets: Vec::new(),
         }
     }
 
@@ -78,8 +82,9 @@ impl Mpc {
         (i - 1) * self.n + l
     }
 
-    /// Builds the QP data at sample `j` for measured state `x`.
-    fn build(&mut self, s: &Schedule, j: usize, x: &State) {
+    /// Builds the QP data at sample `j` for measured state `x`, tracking the reference
+    /// shifted to hold under the estimated disturbance.
+    fn build(&mut self, s: &Schedule, j: usize, x: &State, disturbance: &Disturbance) {
         let n = self.n;
         let last = s.len() - 1;
         let at = |i: usize| (j + i).min(last);
@@ -95,10 +100,21 @@ impl Mpc {
             }
         }
         // Free response e_free_i (no input deviation), i = 0..N.
+        // The error is taken from the reference shifted, at every predicted sample, to the
+        // equilibrium under the estimated force (`offset_free`): then the shifted error obeys
+        // the same dynamics with the residual `r_i + dx_s(i) - dx_s(i + 1)`.
+        let shifted = !disturbance.is_none();
+        self.targets.clear();
+        for i in 0..=n {
+            self.targets.push(disturbance.target(s, at(i)));
+        }
         let mut e_free = Vec::with_capacity(n + 1);
-        e_free.push(x - s.x[at(0)]);
+        e_free.push(x - s.x[at(0)] - self.targets[0].dx);
         for i in 0..n {
-            let next = s.a[at(i)] * e_free[i] + s.residual[at(i)];
+            let mut next = s.a[at(i)] * e_free[i] + s.residual[at(i)];
+            if shifted {
+                next += self.targets[i].dx - self.targets[i + 1].dx;
+            }
             e_free.push(next);
         }
         // Backward recursions: M_i (cost-to-go of e_i) and lambda_i = M-weighted free response.
@@ -142,18 +158,21 @@ impl Mpc {
         self.b.clear();
         for i in 0..n {
             for c in 0..2 {
-                self.b.push(set.f_max - s.u[at(i)][c]);
+                self.b
+                    .push(set.f_max - (s.u[at(i)][c] + self.targets[i].du[c]));
             }
         }
         for i in 0..n {
             for c in 0..2 {
-                self.b.push(s.u[at(i)][c] - set.f_min);
+                self.b
+                    .push((s.u[at(i)][c] + self.targets[i].du[c]) - set.f_min);
             }
         }
         self.a_values.clear();
         if let Some(phi_max) = set.phi_q_max {
             for (i, e) in e_free.iter().enumerate().skip(1) {
-                let phi_ref = s.x[at(i)][idx::PHI_Q] + e[idx::PHI_Q];
+                let phi_ref =
+                    s.x[at(i)][idx::PHI_Q] + self.targets[i].dx[idx::PHI_Q] + e[idx::PHI_Q];
                 self.b.push(phi_max - phi_ref);
                 self.b.push(phi_max + phi_ref);
             }
@@ -206,11 +225,24 @@ impl Mpc {
         (p, a, vec![SupportedConeT::NonnegativeConeT(m)])
     }
 
-    /// The MPC command at sample `j` for measured state `x`.
+    /// The MPC command at sample `j` for measured state `x` (the paper's MPC).
     pub fn command(&mut self, s: &Schedule, j: usize, x: &State) -> MpcOutcome {
+        self.command_to(s, j, x, &Disturbance::none())
+    }
+
+    /// The MPC command at sample `j` for measured state `x`, with the prediction and the
+    /// reference shifted to hold under `disturbance` (offset-free tracking).
+    pub fn command_to(
+        &mut self,
+        s: &Schedule,
+        j: usize,
+        x: &State,
+        disturbance: &Disturbance,
+    ) -> MpcOutcome {
         let started = Instant::now();
         let j = j.min(s.len() - 1);
-        self.build(s, j, x);
+        self.build(s, j, x, disturbance);
+        let target = self.targets[0];
         let solved = match &mut self.solver {
             Some(solver) => {
                 let ok = solver.update_P(&self.p_values).is_ok()
@@ -235,7 +267,7 @@ impl Mpc {
             }
         };
         let mut outcome = MpcOutcome {
-            u: s.lqr(j, x),
+            u: s.lqr_to(j, x, &target),
             iterations: 0,
             solve_seconds: 0.0,
             fallback: true,
@@ -248,7 +280,7 @@ impl Mpc {
             ) && solver.solution.x.iter().all(|v| v.is_finite())
             {
                 let du = Input::new(solver.solution.x[0], solver.solution.x[1]);
-                outcome.u = s.settings.clip(s.u[j] + du);
+                outcome.u = s.settings.saturate(s.u[j] + target.du + du);
                 outcome.fallback = false;
             }
         }

@@ -7,8 +7,9 @@ use quadload_physics::taut::{InputJacobian, StateJacobian};
 use quadload_physics::{Input, Params, State};
 
 use crate::error::{ScheduleError, SettingsError};
-use crate::linearize::discretize;
+use crate::linearize::{discretize, discretize_load_force};
 use crate::lqr::{self, diag2, diag8, Gain, Mat2, Mat8, RiccatiError};
+use crate::offset_free::Target;
 use quadload_physics::rk4::step as rk4;
 use quadload_reference::Reference;
 
@@ -21,6 +22,19 @@ pub enum LqrMode {
     /// The finite-horizon time-varying LQR: one backward Riccati recursion along the whole
     /// reference, ending in the infinite-horizon solution at the goal.
     TimeVarying,
+}
+
+/// How a command outside the rotor limits is brought inside them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Saturation {
+    /// The paper's: each rotor's thrust clipped on its own. When both rotors saturate on the
+    /// same side the thrust difference, and with it the pitching moment, is lost.
+    PerRotor,
+    /// The pitching moment first: the thrust difference `F2 - F1` is kept (clipped only to
+    /// the largest difference the limits allow), and the collective thrust gets what is left
+    /// (clipped to the range that difference leaves). A command inside the limits is
+    /// unchanged.
+    KeepMoment,
 }
 
 /// Controller settings (SI units), with the controller's own model parameters.
@@ -41,6 +55,15 @@ pub struct TrackerSettings {
     pub lqr_mode: LqrMode,
     /// MPC bound `|phi_Q| <= phi_q_max` (`None`: no state bound).
     pub phi_q_max: Option<f64>,
+    /// How commands are brought inside the rotor limits (default: the moment first).
+    pub saturation: Saturation,
+    /// Estimate a force on the load and track the reference shifted to cancel it
+    /// ([`crate::offset_free`]; default true; false: the paper's controllers).
+    pub offset_free: bool,
+    /// The force estimate's forgetting factor per sample, in `(0, 1)`: a sample's information
+    /// counts `observer_forgetting^k` after `k` samples (default 0.98: a memory of about 50
+    /// samples).
+    pub observer_forgetting: f64,
 }
 
 impl Default for TrackerSettings {
@@ -55,6 +78,9 @@ impl Default for TrackerSettings {
             horizon: 20,
             lqr_mode: LqrMode::PerPoint,
             phi_q_max: None,
+            saturation: Saturation::KeepMoment,
+            offset_free: true,
+            observer_forgetting: 0.98,
         }
     }
 }
@@ -96,11 +122,31 @@ impl TrackerSettings {
                 return Err(SettingsError::PitchBound(bound));
             }
         }
+        if !(self.observer_forgetting > 0.0 && self.observer_forgetting < 1.0) {
+            return Err(SettingsError::ObserverForgetting(self.observer_forgetting));
+        }
         Ok(())
     }
 
-    pub fn clip(&self, u: Input) -> Input {
-        u.map(|v| v.clamp(self.f_min, self.f_max))
+    /// `u` brought inside the rotor limits by [`TrackerSettings::saturation`].
+    pub fn saturate(&self, u: Input) -> Input {
+        match self.saturation {
+            Saturation::PerRotor => u.map(|v| v.clamp(self.f_min, self.f_max)),
+            Saturation::KeepMoment if u.iter().all(|v| (self.f_min..=self.f_max).contains(v)) => u,
+            Saturation::KeepMoment => {
+                let span = self.f_max - self.f_min;
+                let difference = (u[1] - u[0]).clamp(-span, span);
+                let sum = (u[0] + u[1]).clamp(
+                    2.0 * self.f_min + difference.abs(),
+                    2.0 * self.f_max - difference.abs(),
+                );
+                // The midpoint form keeps both thrusts inside the limits despite rounding.
+                Input::new(
+                    (0.5 * (sum - difference)).clamp(self.f_min, self.f_max),
+                    (0.5 * (sum + difference)).clamp(self.f_min, self.f_max),
+                )
+            }
+        }
     }
 }
 
@@ -115,6 +161,9 @@ pub struct Schedule {
     /// `Phi_dt(x_j, u_j) - x_{j+1}`: what the controller's model says the reference misses.
     pub residual: Vec<State>,
     pub k: Vec<Gain>,
+    /// `int_0^dt exp(A s) ds G`: the effect over one sample of a constant force on the load
+    /// (columns `f_y`, `f_z`), for offset-free tracking.
+    pub load_force: Vec<InputJacobian>,
     /// Infinite-horizon Riccati solution at each sample (MPC terminal cost).
     pub p: Vec<Mat8>,
     pub q: Mat8,
@@ -140,9 +189,11 @@ impl Schedule {
         let r = diag2(&settings.r);
         let (mut a_all, mut b_all, mut res, mut p_all, mut k_all) =
             (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut force_all = Vec::with_capacity(m + 1);
         let mut last: Option<(State, Input, Mat8)> = None;
         for j in 0..=m {
             let (a, b) = discretize(&p, &xs[j], &us[j], dt);
+            force_all.push(discretize_load_force(&p, &xs[j], &us[j], dt));
             let next = if j < m { xs[j + 1] } else { xs[j] };
             res.push(rk4(&p, &xs[j], &us[j], dt) - next);
             // Points after the end repeat: reuse their Riccati solution.
@@ -182,6 +233,7 @@ impl Schedule {
             a: a_all,
             b: b_all,
             residual: res,
+            load_force: force_all,
             k: k_all,
             p: p_all,
             q,
@@ -210,10 +262,16 @@ impl Schedule {
         j.max(0.0) as usize
     }
 
-    /// The LQR command at sample `j` for measured state `x`, clipped to the input limits.
+    /// The LQR command at sample `j` for measured state `x`, brought inside the input limits.
     pub fn lqr(&self, j: usize, x: &State) -> Input {
+        self.lqr_to(j, x, &Target::none())
+    }
+
+    /// The LQR command at sample `j` tracking the reference shifted by `target`.
+    pub fn lqr_to(&self, j: usize, x: &State, target: &Target) -> Input {
         let j = j.min(self.len() - 1);
-        self.settings.clip(self.u[j] - self.k[j] * (x - self.x[j]))
+        self.settings
+            .saturate(self.u[j] + target.du - self.k[j] * (x - self.x[j] - target.dx))
     }
 
     /// Tracking error `|x - x_ref|_2` at sample `j`.

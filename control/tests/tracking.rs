@@ -2,7 +2,8 @@
 //! start, input bounds, and the paper's comparison under tighter input limits.
 
 use quadload_control::mpc::Mpc;
-use quadload_control::schedule::{LqrMode, Schedule, TrackerSettings};
+use quadload_control::offset_free::LoadForceObserver;
+use quadload_control::schedule::{LqrMode, Saturation, Schedule, TrackerSettings};
 use quadload_physics::integrator::Settings;
 use quadload_physics::taut::idx;
 use quadload_physics::{HybridPlant, Input, State};
@@ -35,6 +36,8 @@ enum Controller {
 struct Run {
     /// RMS load-position error over the run (m).
     rms_load: f64,
+    /// Largest load-position error over the run (m).
+    max_load: f64,
     /// Final full-state error.
     final_error: f64,
     max_load_error_last_second: f64,
@@ -66,20 +69,24 @@ fn fly(
     );
     let steps =
         ((reference.end_time() - reference.start_time() + extra) / settings.dt).round() as usize;
-    let (mut sq, mut u_min, mut u_max, mut last_second) =
-        (0.0, f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
+    let (mut sq, mut u_min, mut u_max, mut last_second, mut max_load) =
+        (0.0, f64::INFINITY, f64::NEG_INFINITY, 0.0f64, 0.0f64);
+    let mut observer = LoadForceObserver::default();
     for j in 0..steps {
         let x = plant.state();
+        let disturbance = observer.disturbance(&schedule, j, &x);
         let u: Input = match &mut c {
-            Controller::Lqr => schedule.lqr(j, &x),
-            Controller::Mpc(m) => m.command(&schedule, j, &x).u,
+            Controller::Lqr => schedule.lqr_to(j, &x, &disturbance.target(&schedule, j)),
+            Controller::Mpc(m) => m.command_to(&schedule, j, &x, &disturbance).u,
         };
+        observer.applied(j, &x, &u);
         u_min = u_min.min(u.min());
         u_max = u_max.max(u.max());
         let xr = schedule.x[j.min(schedule.len() - 1)];
         let e_load =
             ((x[idx::Y_L] - xr[idx::Y_L]).powi(2) + (x[idx::Z_L] - xr[idx::Z_L]).powi(2)).sqrt();
         sq += e_load * e_load;
+        max_load = max_load.max(e_load);
         if (steps - j) as f64 * settings.dt <= 1.0 {
             last_second = last_second.max(e_load);
         }
@@ -88,6 +95,7 @@ fn fly(
     let x = plant.state();
     Run {
         rms_load: (sq / steps as f64).sqrt(),
+        max_load,
         final_error: schedule.error(steps, &x),
         max_load_error_last_second: last_second,
         u_min,
@@ -105,6 +113,15 @@ fn settings(sc: &Scenario) -> TrackerSettings {
         f_min: sc.bounds.f_min,
         f_max: sc.bounds.f_max,
         ..TrackerSettings::default()
+    }
+}
+
+/// The paper's controllers: per-rotor clipping, no force estimate.
+fn paper(sc: &Scenario) -> TrackerSettings {
+    TrackerSettings {
+        saturation: Saturation::PerRotor,
+        offset_free: false,
+        ..settings(sc)
     }
 }
 
@@ -169,7 +186,7 @@ fn with_tighter_input_limits_mpc_tracks_the_load_better_than_lqr() {
     let peak = reference.inputs.iter().map(|u| u.max()).fold(0.0, f64::max);
     let s = TrackerSettings {
         f_max: 0.8 * peak,
-        ..settings(&sc)
+        ..paper(&sc)
     };
     let lqr = fly(
         &reference,
@@ -198,4 +215,143 @@ fn with_tighter_input_limits_mpc_tracks_the_load_better_than_lqr() {
         mpc.rms_load,
         lqr.rms_load
     );
+}
+
+/// A reference that hovers at the origin for `seconds`.
+fn hover_reference(sc: &Scenario, seconds: f64) -> Reference {
+    let n = 20;
+    let states = vec![State::zeros(); n + 1];
+    let inputs = vec![quadload_physics::taut::hover_input(&sc.params); n];
+    Reference::from_uniform_knots(seconds / n as f64, &states, &inputs)
+}
+
+#[test]
+fn with_a_heavier_load_offset_free_tracking_removes_the_steady_offset_the_paper_keeps() {
+    let (_, sc) = window_reference();
+    let reference = hover_reference(&sc, 2.0);
+    let heavy = quadload_physics::Params {
+        m_l: 1.1 * sc.params.m_l,
+        ..sc.params
+    };
+    for (name, make) in [
+        ("LQR", (|| Controller::Lqr) as fn() -> Controller),
+        ("MPC", || Controller::Mpc(Box::new(Mpc::new(20)))),
+    ] {
+        // Hover 2 s past the reference's end: the offset is the steady one.
+        let paper_run = fly(&reference, paper(&sc), heavy, State::zeros(), make(), 4.0);
+        let ours = fly(
+            &reference,
+            settings(&sc),
+            heavy,
+            State::zeros(),
+            make(),
+            4.0,
+        );
+        println!(
+            "{name}, load 10% heavier: load error in the last second, paper {:.2e} m, offset-free {:.2e} m",
+            paper_run.max_load_error_last_second, ours.max_load_error_last_second
+        );
+        assert!(
+            paper_run.max_load_error_last_second > 2e-3,
+            "{name}: the paper's controller keeps an offset ({} m)",
+            paper_run.max_load_error_last_second
+        );
+        assert!(
+            ours.max_load_error_last_second < 1e-4,
+            "{name}: offset-free tracking leaves {} m",
+            ours.max_load_error_last_second
+        );
+        assert!(
+            ours.final_error < 1e-3,
+            "{name}: final error {}",
+            ours.final_error
+        );
+    }
+}
+
+#[test]
+fn on_the_window_with_a_heavier_load_offset_free_tracking_beats_the_paper() {
+    let (reference, sc) = window_reference();
+    let heavy = quadload_physics::Params {
+        m_l: 1.1 * sc.params.m_l,
+        ..sc.params
+    };
+    let ours_lqr = TrackerSettings {
+        lqr_mode: LqrMode::TimeVarying,
+        ..settings(&sc)
+    };
+    for (name, make, ours_settings, bound) in [
+        (
+            "LQR",
+            (|| Controller::Lqr) as fn() -> Controller,
+            ours_lqr,
+            // The time-varying LQR's own tracking error is about 1.5 mm on the nominal plant.
+            3e-3,
+        ),
+        (
+            "MPC",
+            || Controller::Mpc(Box::new(Mpc::new(20))),
+            settings(&sc),
+            2e-3,
+        ),
+    ] {
+        let x0 = reference.states[0];
+        let paper_run = fly(&reference, paper(&sc), heavy, x0, make(), 2.0);
+        let ours = fly(&reference, ours_settings, heavy, x0, make(), 2.0);
+        println!(
+            "{name}, window, load 10% heavier: RMS load error paper {:.2e} m, ours {:.2e} m",
+            paper_run.rms_load, ours.rms_load
+        );
+        assert!(
+            ours.rms_load < bound && ours.rms_load < 0.5 * paper_run.rms_load,
+            "{name}: offset-free {} m against the paper's {} m",
+            ours.rms_load,
+            paper_run.rms_load
+        );
+    }
+}
+
+#[test]
+fn under_tight_limits_our_lqr_stays_on_the_reference_where_the_papers_loses_it() {
+    let (reference, sc) = window_reference();
+    let peak = reference.inputs.iter().map(|u| u.max()).fold(0.0, f64::max);
+    // The demo's tight experiment: 0.85 x the peak thrust.
+    let f_max = (0.85 * peak * 100.0).round() / 100.0;
+    let x0 = reference.states[0];
+    let papers = fly(
+        &reference,
+        TrackerSettings {
+            f_max,
+            ..paper(&sc)
+        },
+        sc.params,
+        x0,
+        Controller::Lqr,
+        2.0,
+    );
+    // Ours: the moment first, the time-varying gains (the per-point gains with the moment
+    // first still lose the load by 1.7 m here), offset-free.
+    let ours = fly(
+        &reference,
+        TrackerSettings {
+            f_max,
+            lqr_mode: LqrMode::TimeVarying,
+            ..settings(&sc)
+        },
+        sc.params,
+        x0,
+        Controller::Lqr,
+        2.0,
+    );
+    println!(
+        "F_max {f_max} N: LQR max load error, the paper's {:.3} m, ours {:.3} m",
+        papers.max_load, ours.max_load
+    );
+    assert!(
+        papers.max_load > 1.0,
+        "the paper's LQR: {} m",
+        papers.max_load
+    );
+    assert!(ours.max_load < 1.0, "ours: {} m", ours.max_load);
+    assert!(ours.u_min >= sc.bounds.f_min - 1e-12 && ours.u_max <= f_max + 1e-12);
 }

@@ -140,6 +140,33 @@ pub fn jacobians(p: &Params, x: &State, u: &Input) -> (StateJacobian, InputJacob
     (jx, ju)
 }
 
+/// `d(dx/dt) / dF_e`: how an external force `F_e = (f_y, f_z)` acting on the load changes the
+/// taut model's state derivative (columns `f_y`, `f_z`; the derivative is affine in `F_e`).
+///
+/// With `q` the link direction and `q_perp = dq/dphi_L`, Newton's law for both bodies and the
+/// link constraint give the tension change `dT = -m_Q / (m_Q + m_L) (F_e . q)`, the load's
+/// acceleration change `(dT q + F_e) / m_L` and `d ddphi_L = -(F_e . q_perp) / (m_L l)`; the
+/// quadrotor's pitch is unaffected. What must hold (tests): the total momentum's rate changes
+/// by exactly `F_e`, and the quadrotor's own acceleration changes only along the link.
+pub fn load_force_jacobian(p: &Params, x: &State) -> InputJacobian {
+    let (sin_l, cos_l) = x[idx::PHI_L].sin_cos();
+    let q = Vector2::new(-sin_l, cos_l);
+    let q_perp = Vector2::new(-cos_l, -sin_l);
+    let share = p.m_q / p.total_mass();
+    let mut g = InputJacobian::zeros();
+    for (column, force) in [Vector2::new(1.0, 0.0), Vector2::new(0.0, 1.0)]
+        .into_iter()
+        .enumerate()
+    {
+        let d_tension = -share * force.dot(&q);
+        let d_acceleration = (q * d_tension + force) / p.m_l;
+        g[(idx::DY_L, column)] = d_acceleration[0];
+        g[(idx::DZ_L, column)] = d_acceleration[1];
+        g[(idx::DPHI_L, column)] = -force.dot(&q_perp) / (p.m_l * p.l);
+    }
+    g
+}
+
 /// Unit vector along the link from the load to the quadrotor, `q = (-sin phi_L, cos phi_L)`.
 #[inline]
 pub fn link_direction(phi_l: f64) -> Vector2<f64> {

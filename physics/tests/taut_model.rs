@@ -182,3 +182,59 @@ fn parameters_out_of_range_are_named() {
     assert_eq!(bad.validate().unwrap_err().name, "l");
     assert!(Params::default().validate().is_ok());
 }
+
+#[test]
+fn a_force_on_the_load_changes_the_total_momentum_by_itself_and_pulls_the_quadrotor_along_the_link()
+{
+    let p = Params::default();
+    let mut rng = Rng::new(31);
+    for _ in 0..100 {
+        let x = rng.state();
+        let g = taut::load_force_jacobian(&p, &x);
+        let (sin_l, cos_l) = x[idx::PHI_L].sin_cos();
+        let q = Vector2::new(-sin_l, cos_l);
+        let q_perp = Vector2::new(-cos_l, -sin_l);
+        for column in 0..2 {
+            let force = Vector2::new((column == 0) as u8 as f64, (column == 1) as u8 as f64);
+            let d_load = Vector2::new(g[(idx::DY_L, column)], g[(idx::DZ_L, column)]);
+            // The quadrotor's position is y_L + l q: its acceleration changes by
+            // d_load + l d(ddphi_L) q_perp (the dphi_L^2 term does not depend on the force).
+            let d_quad = d_load + p.l * g[(idx::DPHI_L, column)] * q_perp;
+            let d_momentum_rate = p.m_q * d_quad + p.m_l * d_load;
+            assert!(
+                (d_momentum_rate - force).amax() < 1e-12,
+                "momentum rate {d_momentum_rate} for force {force}"
+            );
+            // Only the link's tension acts on the quadrotor, along q.
+            assert!(d_quad.dot(&q_perp).abs() < 1e-12);
+            for i in [idx::Y_L, idx::Z_L, idx::PHI_L, idx::PHI_Q, idx::DPHI_Q] {
+                assert_eq!(g[(i, column)], 0.0);
+            }
+        }
+    }
+}
+
+#[test]
+fn a_heavier_load_is_the_nominal_model_with_the_extra_weight_and_inertia_as_a_load_force() {
+    // The plant's load is heavier by dm; the same motion in the nominal model needs the force
+    // F_e = -dm (a_L + g e_z) on the load (its extra weight and inertia), and the derivative
+    // is affine in F_e.
+    let p = Params::default();
+    let heavy = Params {
+        m_l: 1.1 * p.m_l,
+        ..p
+    };
+    let mut rng = Rng::new(32);
+    for _ in 0..100 {
+        let x = rng.state();
+        let u = rng.input();
+        let f_heavy = taut::derivative(&heavy, &x, &u);
+        let dm = heavy.m_l - p.m_l;
+        let force = -dm * Vector2::new(f_heavy[idx::DY_L], f_heavy[idx::DZ_L] + p.g);
+        let f_nominal = taut::derivative(&p, &x, &u) + taut::load_force_jacobian(&p, &x) * force;
+        assert!(
+            (f_nominal - f_heavy).amax() < 1e-10,
+            "nominal + force {f_nominal} vs heavy {f_heavy}"
+        );
+    }
+}

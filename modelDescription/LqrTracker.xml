@@ -3,7 +3,7 @@
   fmiVersion="2.0"
   modelName="LqrTracker"
   guid="{8a3f5e21-4c7d-4b19-9e02-6f1d2c3b4a51}"
-  description="LQR trajectory tracker for the planar quadrotor with a suspended load (paper eqs. 7-9): u = u_ref - K (x - x_ref), clipped to [F_min, F_max], sampled every sample_period and held."
+  description="LQR trajectory tracker for the planar quadrotor with a suspended load (paper eqs. 7-9): u = u_ref - K (x - x_ref), brought inside [F_min, F_max] (the moment first, or per rotor as in the paper: keep_moment), sampled every sample_period and held; offset-free under a model error when offset_free (the reference shifted to hold under the estimated force on the load)."
   author="quadload developers"
   version="0.1.0"
   generationTool="quadload"
@@ -79,6 +79,12 @@
     <!-- 32 --><ScalarVariable name="l_Q" valueReference="54" causality="parameter" variability="fixed" initial="exact" description="Controller model: arm length"><Real unit="m" start="0.2" min="0"/></ScalarVariable>
     <!-- 33 --><ScalarVariable name="g" valueReference="55" causality="parameter" variability="fixed" initial="exact" description="Controller model: gravitational acceleration"><Real unit="m/s2" start="9.81" min="0"/></ScalarVariable>
     <!-- 34 --><ScalarVariable name="lqr_mode" valueReference="10" causality="parameter" variability="fixed" initial="exact" description="1: infinite-horizon gain of the local linearization at each reference point (the paper); 2: finite-horizon time-varying LQR along the whole reference"><Integer start="1" min="1" max="2"/></ScalarVariable>
+    <!-- 35 --><ScalarVariable name="load_force_y" valueReference="26" causality="output" variability="discrete" initial="calculated" description="Offset-free tracking: estimated constant horizontal force on the load at the last sample (0 with offset_free = false)"><Real unit="N"/></ScalarVariable>
+    <!-- 36 --><ScalarVariable name="load_force_z" valueReference="27" causality="output" variability="discrete" initial="calculated" description="Offset-free tracking: estimated constant vertical force on the load at the last sample (0 with offset_free = false)"><Real unit="N"/></ScalarVariable>
+    <!-- 37 --><ScalarVariable name="load_mass_error" valueReference="28" causality="output" variability="discrete" initial="calculated" description="Offset-free tracking: estimated load mass of the plant minus the model's m_L at the last sample (0 with offset_free = false)"><Real unit="kg"/></ScalarVariable>
+    <!-- 38 --><ScalarVariable name="keep_moment" valueReference="0" causality="parameter" variability="fixed" initial="exact" description="true: a command outside the rotor limits keeps the pitching moment (thrust difference) first and the collective thrust gets what is left; false: each rotor clipped on its own (the paper)"><Boolean start="true"/></ScalarVariable>
+    <!-- 39 --><ScalarVariable name="offset_free" valueReference="1" causality="parameter" variability="fixed" initial="exact" description="true: estimate a force on the load (a constant part and a load mass error) from the measured states and track the reference shifted to hold under it, so a model error leaves no steady offset; false: the paper's controller"><Boolean start="true"/></ScalarVariable>
+    <!-- 40 --><ScalarVariable name="observer_forgetting" valueReference="57" causality="parameter" variability="fixed" initial="exact" description="Forgetting factor per sample of the force estimate (recursive least squares), in (0, 1): a memory of about 1 / (1 - observer_forgetting) samples"><Real unit="1" start="0.98" min="0" max="1"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -88,6 +94,9 @@
       <Unknown index="11"/>
       <Unknown index="12"/>
       <Unknown index="13"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="9"/>
@@ -95,6 +104,9 @@
       <Unknown index="11"/>
       <Unknown index="12"/>
       <Unknown index="13"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
     </InitialUnknowns>
   </ModelStructure>
 

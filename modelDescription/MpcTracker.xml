@@ -3,7 +3,7 @@
   fmiVersion="2.0"
   modelName="MpcTracker"
   guid="{c41d7b92-0e6a-4f35-b8d4-93a2e17f5c08}"
-  description="MPC trajectory tracker for the planar quadrotor with a suspended load (paper eq. 10): a QP over the horizon N of the model linearized along the reference, solved by Clarabel every sample_period; the clipped LQR input when a QP fails."
+  description="MPC trajectory tracker for the planar quadrotor with a suspended load (paper eq. 10): a QP over the horizon N of the model linearized along the reference, solved by Clarabel every sample_period; the saturated LQR input when a QP fails; offset-free under a model error when offset_free (prediction and reference shifted to hold under the estimated force on the load)."
   author="quadload developers"
   version="0.1.0"
   generationTool="quadload"
@@ -83,6 +83,12 @@
     <!-- 36 --><ScalarVariable name="g" valueReference="55" causality="parameter" variability="fixed" initial="exact" description="Controller model: gravitational acceleration"><Real unit="m/s2" start="9.81" min="0"/></ScalarVariable>
     <!-- 37 --><ScalarVariable name="phi_Q_max" valueReference="56" causality="parameter" variability="fixed" initial="exact" description="MPC state bound |phi_Q| &lt;= phi_Q_max; 0: none"><Real unit="rad" start="0" min="0"/></ScalarVariable>
     <!-- 38 --><ScalarVariable name="N" valueReference="11" causality="parameter" variability="fixed" initial="exact" description="MPC horizon (samples)"><Integer start="20" min="1" max="500"/></ScalarVariable>
+    <!-- 39 --><ScalarVariable name="load_force_y" valueReference="26" causality="output" variability="discrete" initial="calculated" description="Offset-free tracking: estimated constant horizontal force on the load at the last sample (0 with offset_free = false)"><Real unit="N"/></ScalarVariable>
+    <!-- 40 --><ScalarVariable name="load_force_z" valueReference="27" causality="output" variability="discrete" initial="calculated" description="Offset-free tracking: estimated constant vertical force on the load at the last sample (0 with offset_free = false)"><Real unit="N"/></ScalarVariable>
+    <!-- 41 --><ScalarVariable name="load_mass_error" valueReference="28" causality="output" variability="discrete" initial="calculated" description="Offset-free tracking: estimated load mass of the plant minus the model's m_L at the last sample (0 with offset_free = false)"><Real unit="kg"/></ScalarVariable>
+    <!-- 42 --><ScalarVariable name="keep_moment" valueReference="0" causality="parameter" variability="fixed" initial="exact" description="true: a command outside the rotor limits keeps the pitching moment (thrust difference) first and the collective thrust gets what is left; false: each rotor clipped on its own (the paper)"><Boolean start="true"/></ScalarVariable>
+    <!-- 43 --><ScalarVariable name="offset_free" valueReference="1" causality="parameter" variability="fixed" initial="exact" description="true: estimate a force on the load (a constant part and a load mass error) from the measured states and track the reference shifted to hold under it, so a model error leaves no steady offset; false: the paper's controller"><Boolean start="true"/></ScalarVariable>
+    <!-- 44 --><ScalarVariable name="observer_forgetting" valueReference="57" causality="parameter" variability="fixed" initial="exact" description="Forgetting factor per sample of the force estimate (recursive least squares), in (0, 1): a memory of about 1 / (1 - observer_forgetting) samples"><Real unit="1" start="0.98" min="0" max="1"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -95,6 +101,9 @@
       <Unknown index="14"/>
       <Unknown index="15"/>
       <Unknown index="16"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="9"/>
@@ -105,6 +114,9 @@
       <Unknown index="14"/>
       <Unknown index="15"/>
       <Unknown index="16"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
     </InitialUnknowns>
   </ModelStructure>
 

@@ -171,6 +171,9 @@ pub struct ClosedLoop {
     /// Further controller outputs to record (e.g. the MPC's `qp_solve_time`); each must be an
     /// output of the controller's model description.
     pub extra_outputs: Vec<String>,
+    /// The paper's controller or ours (their parameters bound); `None`: the FMU's own start
+    /// values, and nothing bound.
+    pub variant: Option<Variant>,
 }
 
 /// Start time of the closed loop's DefaultExperiment, and the time flown past the
@@ -229,28 +232,91 @@ fn connectors_xml(list: &[Connector]) -> String {
     s
 }
 
-/// One `ssd:ParameterBinding` with inline values of Real and Boolean parameters.
-fn binding_xml(set_name: &str, reals: &[(String, f64)], booleans: &[(&str, bool)]) -> String {
+/// A parameter value bound inline in an SSD.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Bound {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+/// One `ssd:ParameterBinding` with inline values.
+fn binding_xml(set_name: &str, values: &[(String, Bound)]) -> String {
     let mut s = String::new();
     s.push_str("      <ssd:ParameterBindings>\n        <ssd:ParameterBinding>\n          <ssd:ParameterValues>\n");
     let _ = writeln!(
         s,
         "            <ssv:ParameterSet version=\"1.0\" name=\"{set_name}\">\n              <ssv:Parameters>"
     );
-    for (name, value) in reals {
+    for (name, value) in values {
+        let (kind, text) = match value {
+            Bound::Real(v) => ("Real", format!("{v:?}")),
+            Bound::Integer(v) => ("Integer", v.to_string()),
+            Bound::Boolean(v) => ("Boolean", v.to_string()),
+        };
         let _ = writeln!(
             s,
-            "                <ssv:Parameter name=\"{name}\"><ssv:Real value=\"{value:?}\"/></ssv:Parameter>"
-        );
-    }
-    for (name, value) in booleans {
-        let _ = writeln!(
-            s,
-            "                <ssv:Parameter name=\"{name}\"><ssv:Boolean value=\"{value}\"/></ssv:Parameter>"
+            "                <ssv:Parameter name=\"{name}\"><ssv:{kind} value=\"{text}\"/></ssv:Parameter>"
         );
     }
     s.push_str("              </ssv:Parameters>\n            </ssv:ParameterSet>\n          </ssd:ParameterValues>\n        </ssd:ParameterBinding>\n      </ssd:ParameterBindings>\n");
     s
+}
+
+/// Which tracking controllers fly: the paper's, or ours.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Variant {
+    /// The paper's: per-rotor clipping, no force estimate, the LQR's per-point gains.
+    Paper,
+    /// Ours: the moment first, offset-free tracking, the LQR's time-varying gains.
+    Ours,
+}
+
+impl Variant {
+    pub const ALL: [Variant; 2] = [Variant::Paper, Variant::Ours];
+
+    /// The name in file names and the report (`paper`, `ours`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Variant::Paper => "paper",
+            Variant::Ours => "ours",
+        }
+    }
+
+    /// The controller parameters that make `controller` this variant.
+    pub fn bindings(self, controller: Controller) -> Vec<(String, Bound)> {
+        let ours = self == Variant::Ours;
+        let (keep_moment, offset_free, lqr_mode) = match controller {
+            Controller::Lqr => {
+                use lqr_description::{BooleanVariable as B, IntegerVariable as I};
+                (
+                    B::KEEP_MOMENT.name(),
+                    B::OFFSET_FREE.name(),
+                    Some(I::LQR_MODE.name()),
+                )
+            }
+            Controller::Mpc => {
+                use mpc_description::BooleanVariable as B;
+                (B::KEEP_MOMENT.name(), B::OFFSET_FREE.name(), None)
+            }
+        };
+        let mut values = vec![
+            (keep_moment.to_string(), Bound::Boolean(ours)),
+            (offset_free.to_string(), Bound::Boolean(ours)),
+        ];
+        if let Some(name) = lqr_mode {
+            // 1: the paper's per-point gains; 2: the time-varying LQR along the reference.
+            values.push((name.to_string(), Bound::Integer(if ours { 2 } else { 1 })));
+        }
+        values
+    }
+}
+
+impl std::fmt::Display for Variant {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 impl ClosedLoop {
@@ -266,6 +332,7 @@ impl ClosedLoop {
             f_max,
             link: Link::Cable,
             extra_outputs: Vec::new(),
+            variant: None,
         }
     }
 
@@ -331,9 +398,9 @@ impl ClosedLoop {
         }
 
         let x0 = &self.reference.reference.states[0];
-        let mut plant_reals = vec![(
+        let mut plant_values = vec![(
             plant_description::RealVariable::M_L.name().to_string(),
-            self.plant_m_l,
+            Bound::Real(self.plant_m_l),
         )];
         // The plant's state outputs that the controller measures start at the reference's
         // first knot.
@@ -344,12 +411,16 @@ impl ClosedLoop {
                     message: format!("input {name} is not a state of the plant"),
                 }
             })?;
-            plant_reals.push((name.clone(), x0[k]));
+            plant_values.push((name.clone(), Bound::Real(x0[k])));
         }
-        let plant_booleans: &[(&str, bool)] = match self.link {
-            Link::RigidRod => &[(plant_description::BooleanVariable::RIGID_ROD.name(), true)],
-            Link::Cable => &[],
-        };
+        if self.link == Link::RigidRod {
+            plant_values.push((
+                plant_description::BooleanVariable::RIGID_ROD
+                    .name()
+                    .to_string(),
+                Bound::Boolean(true),
+            ));
+        }
         let tracker_id = &tracker.model_identifier;
         let (f_min_name, f_max_name) = self.controller.limit_names();
         let start = self.reference.reference.start_time();
@@ -376,21 +447,21 @@ impl ClosedLoop {
             plant.model_identifier
         );
         s.push_str(&connectors_xml(&plant_connectors));
-        s.push_str(&binding_xml("plant", &plant_reals, plant_booleans));
+        s.push_str(&binding_xml("plant", &plant_values));
         s.push_str("    </ssd:Component>\n");
         let _ = writeln!(
             s,
             "    <ssd:Component name=\"controller\" type=\"application/x-fmu-sharedlibrary\" source=\"resources/{tracker_id}.fmu\">"
         );
         s.push_str(&connectors_xml(&tracker_connectors));
-        s.push_str(&binding_xml(
-            "controller",
-            &[
-                (f_min_name.to_string(), self.f_min),
-                (f_max_name.to_string(), self.f_max),
-            ],
-            &[],
-        ));
+        let mut controller_values = vec![
+            (f_min_name.to_string(), Bound::Real(self.f_min)),
+            (f_max_name.to_string(), Bound::Real(self.f_max)),
+        ];
+        if let Some(variant) = self.variant {
+            controller_values.extend(variant.bindings(self.controller));
+        }
+        s.push_str(&binding_xml("controller", &controller_values));
         s.push_str("    </ssd:Component>\n    </ssd:Elements>\n    <ssd:Connections>\n");
         // The controller's connections first (see the module documentation).
         for name in &commands {

@@ -31,7 +31,7 @@ use quadload_planner::plan::{plan, PlanOptions, PlanSummary};
 use quadload_planner::scenario::Scenario;
 use serde_json::json;
 
-use crate::closed_loop::{ClosedLoop, Controller, ReferenceTable, QP_SOLVE_TIME};
+use crate::closed_loop::{ClosedLoop, Controller, ReferenceTable, Variant, QP_SOLVE_TIME};
 
 use crate::error::CliError;
 use crate::package;
@@ -75,13 +75,15 @@ pub struct DemoArgs {
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct RunResult {
     pub controller: Controller,
+    /// The paper's controller or ours.
+    pub variant: Variant,
     pub csv: PathBuf,
     pub inputs: PathBuf,
     pub metrics: Metrics,
     pub wall_seconds: f64,
 }
 
-/// One experiment (limits and masses), flown with both controllers.
+/// One experiment (limits and masses), flown with both controllers, the paper's and ours.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Experiment {
     pub name: String,
@@ -194,7 +196,11 @@ fn fly(
     let stop = reference.end_time() + crate::closed_loop::AFTER_REFERENCE;
     let exp = experiment.kind.name();
     let controller = closed_loop.controller;
-    let ssp = closed_loop.write_ssp(&dirs.root.join("ssp").join(exp), lib_dirs)?;
+    let variant = closed_loop.variant.unwrap_or(Variant::Ours);
+    let ssp = closed_loop.write_ssp(
+        &dirs.root.join("ssp").join(exp).join(variant.name()),
+        lib_dirs,
+    )?;
     let simulation_error = |e: quadload_master::MasterError| CliError::Simulation {
         path: ssp.clone(),
         message: e.to_string(),
@@ -212,18 +218,20 @@ fn fly(
             &mut |_, _| {},
         )
         .map_err(simulation_error)?;
-    let csv = dirs.runs.join(format!("{exp}_{controller}.csv"));
+    let run_name = format!("{exp}_{controller}_{variant}");
+    let csv = dirs.runs.join(format!("{run_name}.csv"));
     let file = std::fs::File::create(&csv).map_err(|e| CliError::io(&csv, e))?;
     result
         .write_csv_to(std::io::BufWriter::new(file))
         .map_err(|e| CliError::io(&csv, e))?;
-    let inputs = dirs.runs.join(format!("{exp}_{controller}.json"));
+    let inputs = dirs.runs.join(format!("{run_name}.json"));
     write_json(
         &inputs,
         &json!({
             "scenario": scenario.name,
             "experiment": exp,
             "controller": controller,
+            "variant": variant,
             "F_min": closed_loop.f_min,
             "F_max": closed_loop.f_max,
             "plant_m_L": closed_loop.plant_m_l,
@@ -242,7 +250,7 @@ fn fly(
     let wall = t0.elapsed().as_secs_f64();
     stage(
         &format!(
-            "{}: {exp} {controller}: RMS load error {:.4} m, max {:.4} m, at limit {:.2} s, min clearance {}",
+            "{}: {exp} {controller} ({variant}): RMS load error {:.4} m, max {:.4} m, at limit {:.2} s, min clearance {}",
             scenario.name,
             m.rms_load_error,
             m.max_load_error,
@@ -256,12 +264,17 @@ fn fly(
     Ok((
         RunResult {
             controller,
+            variant,
             csv,
             inputs,
             metrics: m,
             wall_seconds: wall,
         },
-        Flight { controller, result },
+        Flight {
+            controller,
+            variant,
+            result,
+        },
     ))
 }
 
@@ -369,21 +382,24 @@ fn run_scenario(
     for spec in experiments(&scenario, peak) {
         let mut runs = Vec::new();
         let mut flown = Vec::new();
-        for controller in Controller::ALL {
-            let closed_loop = ClosedLoop {
-                plant_m_l: spec.plant_m_l,
-                f_min: spec.f_min,
-                f_max: spec.f_max,
-                link,
-                extra_outputs: match controller {
-                    Controller::Mpc => vec![QP_SOLVE_TIME.to_string()],
-                    Controller::Lqr => Vec::new(),
-                },
-                ..ClosedLoop::new(controller, table.clone())
-            };
-            let (run, flight) = fly(&scenario, &closed_loop, &spec, &dirs, lib_dirs)?;
-            runs.push(run);
-            flown.push(flight);
+        for variant in Variant::ALL {
+            for controller in Controller::ALL {
+                let closed_loop = ClosedLoop {
+                    plant_m_l: spec.plant_m_l,
+                    f_min: spec.f_min,
+                    f_max: spec.f_max,
+                    link,
+                    extra_outputs: match controller {
+                        Controller::Mpc => vec![QP_SOLVE_TIME.to_string()],
+                        Controller::Lqr => Vec::new(),
+                    },
+                    variant: Some(variant),
+                    ..ClosedLoop::new(controller, table.clone())
+                };
+                let (run, flight) = fly(&scenario, &closed_loop, &spec, &dirs, lib_dirs)?;
+                runs.push(run);
+                flown.push(flight);
+            }
         }
         experiment_results.push(Experiment {
             name: spec.kind.name().to_string(),
@@ -396,54 +412,63 @@ fn run_scenario(
         });
         flights.push((spec.kind, flown));
     }
-    let flights_of = |kind: ExperimentKind| -> &[Flight] {
+    let flights_of = |kind: ExperimentKind, variant: Variant| -> Vec<&Flight> {
         flights
             .iter()
-            .find(|(k, _)| *k == kind)
-            .map(|(_, f)| f.as_slice())
-            .unwrap_or(&[])
+            .filter(|(k, _)| *k == kind)
+            .flat_map(|(_, f)| f.iter().filter(|f| f.variant == variant))
+            .collect()
     };
 
-    // Figures of the flights.
+    // Figures of the flights: the paper's controllers, then ours.
     let t0 = Instant::now();
     let reference = &table.reference;
     let f_tight = tight_limit(peak);
     let bounds = &scenario.bounds;
     let m_l = scenario.params.m_l;
     let rel = |f: &str| PathBuf::from(name).join("figures").join(f);
-    figures::load_paths(
-        &fig_dir.join("fig3_load_tight.png"),
-        &scenario,
-        reference,
-        flights_of(ExperimentKind::Tight),
-        f_tight,
-    )?;
-    figs.push((
-        format!("Fig. 3: load path under tight limits (F_max = {f_tight:.2} N)"),
-        rel("fig3_load_tight.png"),
-    ));
-    figures::thrusts(
-        &fig_dir.join("fig4_thrust_tight.png"),
-        name,
-        flights_of(ExperimentKind::Tight),
-        bounds.f_min,
-        f_tight,
-    )?;
-    figs.push((
-        format!("Fig. 4: rotor thrusts under tight limits (F_max = {f_tight:.2} N)"),
-        rel("fig4_thrust_tight.png"),
-    ));
-    figures::errors(
-        &fig_dir.join("fig5_error_heavy.png"),
-        name,
-        flights_of(ExperimentKind::Heavy),
-        HEAVY_FACTOR * m_l,
-        m_l,
-    )?;
-    figs.push((
-        "Fig. 5: load tracking error with the heavier load".to_string(),
-        rel("fig5_error_heavy.png"),
-    ));
+    for variant in Variant::ALL {
+        let (suffix, whose) = match variant {
+            Variant::Paper => ("", "the paper's controllers"),
+            Variant::Ours => ("_ours", "our controllers"),
+        };
+        let file = format!("fig3_load_tight{suffix}.png");
+        figures::load_paths(
+            &fig_dir.join(&file),
+            &scenario,
+            reference,
+            &flights_of(ExperimentKind::Tight, variant),
+            f_tight,
+        )?;
+        figs.push((
+            format!("Fig. 3: load path under tight limits (F_max = {f_tight:.2} N), {whose}"),
+            rel(&file),
+        ));
+        let file = format!("fig4_thrust_tight{suffix}.png");
+        figures::thrusts(
+            &fig_dir.join(&file),
+            name,
+            &flights_of(ExperimentKind::Tight, variant),
+            bounds.f_min,
+            f_tight,
+        )?;
+        figs.push((
+            format!("Fig. 4: rotor thrusts under tight limits (F_max = {f_tight:.2} N), {whose}"),
+            rel(&file),
+        ));
+        let file = format!("fig5_error_heavy{suffix}.png");
+        figures::errors(
+            &fig_dir.join(&file),
+            name,
+            &flights_of(ExperimentKind::Heavy, variant),
+            HEAVY_FACTOR * m_l,
+            m_l,
+        )?;
+        figs.push((
+            format!("Fig. 5: load tracking error with the heavier load, {whose}"),
+            rel(&file),
+        ));
+    }
     stage(
         &format!("{name}: drew Fig. 3-5 into {}", fig_dir.display()),
         t0,
@@ -453,7 +478,7 @@ fn run_scenario(
         for (kind, flown) in &flights {
             for flight in flown {
                 let exp = kind.name();
-                let file = format!("flight_{exp}_{}.gif", flight.controller);
+                let file = format!("flight_{exp}_{}_{}.gif", flight.controller, flight.variant);
                 figures::animation(
                     &fig_dir.join(&file),
                     &scenario,
@@ -463,7 +488,10 @@ fn run_scenario(
                     exp,
                 )?;
                 figs.push((
-                    format!("Animation: {exp}, {}", flight.controller),
+                    format!(
+                        "Animation: {exp}, {} ({})",
+                        flight.controller, flight.variant
+                    ),
                     rel(&file),
                 ));
             }

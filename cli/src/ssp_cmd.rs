@@ -12,14 +12,15 @@
 //! initial state (the reference's first row), the controller's `F_min` and `F_max`.
 //! DefaultExperiment: start at the reference's start, stop 2 s after its end. `--rigid-rod`
 //! adds the plant's Boolean `rigid_rod = true` to its binding (rod scenarios),
-//! `--record-qp-time` the MPC's `qp_solve_time` output connector (ignored for the LQR);
-//! without them the SSD is unchanged. The package itself: [`crate::closed_loop`].
+//! `--record-qp-time` the MPC's `qp_solve_time` output connector (ignored for the LQR),
+//! `--variant paper|ours` the controller parameters of the paper's controller or ours
+//! ([`crate::closed_loop::Variant`]); without them the SSD is unchanged. The package itself: [`crate::closed_loop`].
 
 use std::path::PathBuf;
 
 use quadload_physics::Link;
 
-use crate::closed_loop::{ClosedLoop, Controller, ReferenceTable, QP_SOLVE_TIME};
+use crate::closed_loop::{ClosedLoop, Controller, ReferenceTable, Variant, QP_SOLVE_TIME};
 use crate::error::CliError;
 use crate::package::library_search_dirs;
 
@@ -55,6 +56,12 @@ pub struct SspArgs {
     /// for the LQR).
     #[arg(long)]
     pub record_qp_time: bool,
+    /// Bind the controller's parameters of the paper's controller (per-rotor clipping, no
+    /// force estimate, the LQR's per-point gains) or of ours (the moment first, offset-free
+    /// tracking, the LQR's time-varying gains); default: the FMU's own start values, nothing
+    /// bound.
+    #[arg(long, value_enum)]
+    pub variant: Option<Variant>,
 }
 
 /// The closed loop the arguments describe.
@@ -73,6 +80,7 @@ pub fn closed_loop(args: &SspArgs) -> Result<ClosedLoop, CliError> {
     if args.rigid_rod {
         closed_loop.link = Link::RigidRod;
     }
+    closed_loop.variant = args.variant;
     if args.record_qp_time && args.controller == Controller::Mpc {
         closed_loop.extra_outputs.push(QP_SOLVE_TIME.to_string());
     }

@@ -82,16 +82,17 @@ fn window_demo_report_matches_csvs_and_paper_conclusions() {
         );
     }
     let mut rms = std::collections::HashMap::new();
+    let mut ours = Vec::new();
     for (ei, e) in sc.experiments.iter().enumerate() {
         for (ri, r) in e.runs.iter().enumerate() {
             let csv = tmp
                 .path()
                 .join("window/runs")
-                .join(format!("{}_{}.csv", e.name, r.controller));
+                .join(format!("{}_{}_{}.csv", e.name, r.controller, r.variant));
             assert!(tmp
                 .path()
                 .join("window/runs")
-                .join(format!("{}_{}.json", e.name, r.controller))
+                .join(format!("{}_{}_{}.json", e.name, r.controller, r.variant))
                 .exists());
             let recomputed = rms_from_csv(&csv);
             let reported = json["scenarios"][0]["experiments"][ei]["runs"][ri]["metrics"]
@@ -110,10 +111,21 @@ fn window_demo_report_matches_csvs_and_paper_conclusions() {
                 e.name,
                 r.controller
             );
-            rms.insert((e.name.clone(), r.controller.to_string()), recomputed);
+            rms.insert(
+                (
+                    e.name.clone(),
+                    r.controller.to_string(),
+                    r.variant.to_string(),
+                ),
+                recomputed,
+            );
+            if r.variant.to_string() == "ours" {
+                ours.push((e.name.clone(), r.controller.to_string(), r.metrics.clone()));
+            }
         }
     }
-    let get = |e: &str, c: &str| rms[&(e.to_string(), c.to_string())];
+    // The paper's conclusions, for the paper's controllers.
+    let get = |e: &str, c: &str| rms[&(e.to_string(), c.to_string(), "paper".to_string())];
     assert!(
         get("tight", "mpc") < get("tight", "lqr"),
         "tight limits: MPC {} vs LQR {}",
@@ -126,4 +138,26 @@ fn window_demo_report_matches_csvs_and_paper_conclusions() {
         get("heavy", "mpc"),
         get("heavy", "lqr")
     );
+    // Ours: the LQR keeps the load within 1 m under the tight limits, and offset-free
+    // tracking holds the heavier load's RMS error to 2 mm (MPC) and 3 mm (LQR, whose own
+    // tracking error on the nominal plant is about 1.5 mm).
+    assert_eq!(ours.len(), 6);
+    for (experiment, controller, m) in &ours {
+        assert!(m.completed, "{experiment} {controller} (ours) ended early");
+        if experiment == "tight" && controller == "lqr" {
+            assert!(
+                m.max_load_error < 1.0,
+                "tight LQR (ours): max load error {}",
+                m.max_load_error
+            );
+        }
+        if experiment == "heavy" {
+            let bound = if controller == "mpc" { 2e-3 } else { 3e-3 };
+            assert!(
+                m.rms_load_error <= bound,
+                "heavy {controller} (ours): RMS load error {} m",
+                m.rms_load_error
+            );
+        }
+    }
 }

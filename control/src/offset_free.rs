@@ -232,6 +232,51 @@ impl LoadForceObserver {
         self.last = Some((j, *x, *u));
     }
 
+    /// Number of values in [`LoadForceObserver::to_array`].
+    pub const ARRAY_LEN: usize = 24;
+
+    /// The observer as numbers (for FMU states): the estimate (3), the information matrix
+    /// (9, column-major), whether there is a last sample (0 or 1), its number, state (8) and
+    /// command (2).
+    pub fn to_array(&self) -> [f64; Self::ARRAY_LEN] {
+        let mut v = [0.0; Self::ARRAY_LEN];
+        v[..3].copy_from_slice(self.estimate.as_vector().as_slice());
+        v[3..12].copy_from_slice(self.information.as_slice());
+        if let Some((j, x, u)) = &self.last {
+            v[12] = 1.0;
+            v[13] = *j as f64;
+            v[14..22].copy_from_slice(x.as_slice());
+            v[22..24].copy_from_slice(u.as_slice());
+        }
+        v
+    }
+
+    /// The observer from [`LoadForceObserver::to_array`]'s numbers; `None` if they are not
+    /// such numbers (not finite, a sample number that is not a whole number >= 0).
+    pub fn from_array(v: &[f64; Self::ARRAY_LEN]) -> Option<Self> {
+        if v.iter().any(|x| !x.is_finite()) || !(v[12] == 0.0 || v[12] == 1.0) {
+            return None;
+        }
+        let last = if v[12] == 1.0 {
+            let j = v[13];
+            if j < 0.0 || j.fract() != 0.0 || j > u32::MAX as f64 {
+                return None;
+            }
+            Some((
+                j as usize,
+                State::from_column_slice(&v[14..22]),
+                Input::from_column_slice(&v[22..24]),
+            ))
+        } else {
+            None
+        };
+        Some(Self {
+            estimate: Disturbance::from_vector(&Vector3::new(v[0], v[1], v[2])),
+            information: Matrix3::from_column_slice(&v[3..12]),
+            last,
+        })
+    }
+
     /// Forgets the estimate and the last sample (a reset).
     pub fn clear(&mut self) {
         *self = Self::default();

@@ -7,7 +7,7 @@
 //! parameters, the QP solver) is a method of [`Law`], never a branch on the law's kind.
 
 use quadload_control::mpc::Mpc;
-use quadload_control::schedule::{LqrMode, TrackerSettings};
+use quadload_control::schedule::{LqrMode, Saturation, TrackerSettings};
 use quadload_fmi_export::ModelError;
 use quadload_model_description::{ModelInfo, UnknownValueReference};
 use quadload_physics::taut::idx;
@@ -59,6 +59,11 @@ pub enum RealRole {
     SamplePeriod,
     Model(ModelParameter),
     PhiQMax,
+    ObserverForgetting,
+    /// The estimated constant force on the load, `y` (0) or `z` (1) (an output).
+    LoadForce(usize),
+    /// The estimated load mass error (an output).
+    LoadMassError,
 }
 
 /// What an Integer variable of a tracker description stands for.
@@ -76,9 +81,12 @@ pub enum StringRole {
     Reference,
 }
 
-/// What a Boolean variable of a tracker description stands for: neither has one.
+/// What a Boolean variable of a tracker description stands for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum BooleanRole {}
+pub enum BooleanRole {
+    KeepMoment,
+    OffsetFree,
+}
 
 /// A law's start values, as the tracker's types.
 #[derive(Clone, Debug)]
@@ -169,6 +177,13 @@ macro_rules! tracker_start {
                 horizon: $horizon as usize,
                 lqr_mode: LqrMode::PerPoint,
                 phi_q_max: None,
+                saturation: if s.keep_moment {
+                    Saturation::KeepMoment
+                } else {
+                    Saturation::PerRotor
+                },
+                offset_free: s.offset_free,
+                observer_forgetting: s.observer_forgetting,
             },
             lqr_mode: $lqr_mode,
             horizon: $horizon,
@@ -215,6 +230,10 @@ macro_rules! real_roles {
             $V::J_Q => RealRole::Model(ModelParameter::JQ),
             $V::L_Q => RealRole::Model(ModelParameter::LQ),
             $V::G => RealRole::Model(ModelParameter::G),
+            $V::OBSERVER_FORGETTING => RealRole::ObserverForgetting,
+            $V::LOAD_FORCE_Y => RealRole::LoadForce(0),
+            $V::LOAD_FORCE_Z => RealRole::LoadForce(1),
+            $V::LOAD_MASS_ERROR => RealRole::LoadMassError,
             $($own)*
         }
     };
@@ -247,7 +266,11 @@ impl Law for Lqr {
     }
 
     fn boolean_role(vr: u32) -> Result<BooleanRole, UnknownValueReference> {
-        match lqr_description::BooleanVariable::try_from(vr)? {}
+        use lqr_description::BooleanVariable as V;
+        Ok(match V::try_from(vr)? {
+            V::KEEP_MOMENT => BooleanRole::KeepMoment,
+            V::OFFSET_FREE => BooleanRole::OffsetFree,
+        })
     }
 
     fn string_role(vr: u32) -> Result<StringRole, UnknownValueReference> {
@@ -303,7 +326,11 @@ impl Law for MpcLaw {
     }
 
     fn boolean_role(vr: u32) -> Result<BooleanRole, UnknownValueReference> {
-        match mpc_description::BooleanVariable::try_from(vr)? {}
+        use mpc_description::BooleanVariable as V;
+        Ok(match V::try_from(vr)? {
+            V::KEEP_MOMENT => BooleanRole::KeepMoment,
+            V::OFFSET_FREE => BooleanRole::OffsetFree,
+        })
     }
 
     fn string_role(vr: u32) -> Result<StringRole, UnknownValueReference> {

@@ -9,7 +9,8 @@ use std::marker::PhantomData;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use quadload_control::schedule::{LqrMode, Schedule, TrackerSettings};
+use quadload_control::offset_free::LoadForceObserver;
+use quadload_control::schedule::{LqrMode, Saturation, Schedule, TrackerSettings};
 use quadload_fmi_export::uri::file_uri_to_path;
 use quadload_fmi_export::{
     Environment, Logger, Model, ModelError, Reader, StateError, StateFields, StateWriter, StepError,
@@ -18,7 +19,7 @@ use quadload_model_description::{ModelInfo, ValueType};
 use quadload_physics::{Input, State};
 use quadload_reference::Reference;
 
-use crate::law::{IntegerRole, Law, QpSolver, RealRole, StringRole};
+use crate::law::{BooleanRole, IntegerRole, Law, QpSolver, RealRole, StringRole};
 
 fn not_settable(value_type: ValueType, value_reference: u32) -> ModelError {
     ModelError::NotSettable {
@@ -53,6 +54,10 @@ pub struct TrackerModel<L: Law> {
     fresh_inputs: bool,
     /// The measurement the current command was computed from.
     computed_with: State,
+    /// The force estimate (offset-free tracking), and as it was before the current sample
+    /// (a sample computed again from a new measurement starts from it).
+    observer: LoadForceObserver,
+    observer_before: LoadForceObserver,
 }
 
 impl<L: Law> TrackerModel<L> {
@@ -80,6 +85,8 @@ impl<L: Law> TrackerModel<L> {
             warned_multi_sample: false,
             fresh_inputs: false,
             computed_with: State::zeros(),
+            observer: LoadForceObserver::default(),
+            observer_before: LoadForceObserver::default(),
         }
     }
 
@@ -119,15 +126,22 @@ impl<L: Law> TrackerModel<L> {
         {
             return;
         }
+        if self.last_sample == Some(j) {
+            self.observer = self.observer_before;
+        } else {
+            self.observer_before = self.observer;
+        }
+        let disturbance = self.observer.disturbance(&s, j, &self.x);
         self.command = match &mut self.qp_solver {
             Some(solver) => {
-                let out = solver.mpc.command(&s, j, &self.x);
+                let out = solver.mpc.command_to(&s, j, &self.x, &disturbance);
                 self.qp_seconds = out.solve_seconds;
                 self.qp_iterations = out.iterations as i32;
                 out.u
             }
-            None => s.lqr(j, &self.x),
+            None => s.lqr_to(j, &self.x, &disturbance.target(&s, j)),
         };
+        self.observer.applied(j, &self.x, &self.command);
         self.error = s.error(j, &self.x);
         let xr = s.x[j.min(s.len() - 1)];
         self.reference_position = [xr[0], xr[1]];
@@ -159,6 +173,8 @@ struct Progress {
     last_sample: u32,
     fresh_inputs: bool,
     computed_with: State,
+    observer: LoadForceObserver,
+    observer_before: LoadForceObserver,
 }
 
 impl<L: Law> TrackerModel<L> {
@@ -176,6 +192,8 @@ impl<L: Law> TrackerModel<L> {
             last_sample: self.last_sample.map_or(u32::MAX, |j| j as u32),
             fresh_inputs: self.fresh_inputs,
             computed_with: self.computed_with,
+            observer: self.observer,
+            observer_before: self.observer_before,
         }
     }
 
@@ -191,6 +209,8 @@ impl<L: Law> TrackerModel<L> {
             (progress.last_sample != u32::MAX).then_some(progress.last_sample as usize);
         self.fresh_inputs = progress.fresh_inputs;
         self.computed_with = progress.computed_with;
+        self.observer = progress.observer;
+        self.observer_before = progress.observer_before;
     }
 
     /// The FMU state's layout, listed once for writing and reading: the parameters, the
@@ -219,7 +239,16 @@ impl<L: Law> TrackerModel<L> {
         ] {
             fields.f64(value)?;
         }
+        fields.f64(&mut settings.observer_forgetting)?;
         fields.f64s(&mut settings.q)?;
+        let mut keep_moment = settings.saturation == Saturation::KeepMoment;
+        fields.bool(&mut keep_moment)?;
+        settings.saturation = if keep_moment {
+            Saturation::KeepMoment
+        } else {
+            Saturation::PerRotor
+        };
+        fields.bool(&mut settings.offset_free)?;
         fields.i32(&mut self.lqr_mode)?;
         fields.i32(&mut self.horizon)?;
         fields.string(&mut self.reference)?;
@@ -251,7 +280,17 @@ impl<L: Law> TrackerModel<L> {
         fields.u32(&mut progress.last_sample)?;
         fields.bool(&mut self.warned_multi_sample)?;
         fields.bool(&mut progress.fresh_inputs)?;
-        fields.f64s(progress.computed_with.as_mut_slice())
+        fields.f64s(progress.computed_with.as_mut_slice())?;
+        for observer in [&mut progress.observer, &mut progress.observer_before] {
+            let mut values = observer.to_array();
+            fields.f64s(&mut values)?;
+            *observer = LoadForceObserver::from_array(&values).ok_or_else(|| {
+                StateError::Invalid(
+                    "serialized controller state: the force estimate is not finite".into(),
+                )
+            })?;
+        }
+        Ok(())
     }
 }
 impl<L: Law> Model for TrackerModel<L> {
@@ -267,7 +306,11 @@ impl<L: Law> Model for TrackerModel<L> {
         let role = L::real_role(vr)?;
         if matches!(
             role,
-            RealRole::Command(_) | RealRole::TrackingError | RealRole::ReferencePosition(_)
+            RealRole::Command(_)
+                | RealRole::TrackingError
+                | RealRole::ReferencePosition(_)
+                | RealRole::LoadForce(_)
+                | RealRole::LoadMassError
         ) {
             self.sample_if_due(true);
         }
@@ -285,6 +328,9 @@ impl<L: Law> Model for TrackerModel<L> {
             RealRole::SamplePeriod => settings.dt,
             RealRole::Model(parameter) => *parameter.of(&mut settings.params),
             RealRole::PhiQMax => self.phi_q_max,
+            RealRole::ObserverForgetting => settings.observer_forgetting,
+            RealRole::LoadForce(i) => self.observer.estimate.force[i],
+            RealRole::LoadMassError => self.observer.estimate.mass_error,
         })
     }
 
@@ -302,10 +348,13 @@ impl<L: Law> Model for TrackerModel<L> {
             RealRole::SamplePeriod => settings.dt = value,
             RealRole::Model(parameter) => *parameter.of(&mut settings.params) = value,
             RealRole::PhiQMax => self.phi_q_max = value,
+            RealRole::ObserverForgetting => settings.observer_forgetting = value,
             RealRole::Command(_)
             | RealRole::TrackingError
             | RealRole::ReferencePosition(_)
-            | RealRole::QpSolveTime => return Err(not_settable(ValueType::Real, vr)),
+            | RealRole::QpSolveTime
+            | RealRole::LoadForce(_)
+            | RealRole::LoadMassError => return Err(not_settable(ValueType::Real, vr)),
         }
         Ok(())
     }
@@ -337,11 +386,24 @@ impl<L: Law> Model for TrackerModel<L> {
     }
 
     fn get_boolean(&mut self, vr: u32) -> Result<bool, ModelError> {
-        match L::boolean_role(vr)? {}
+        Ok(match L::boolean_role(vr)? {
+            BooleanRole::KeepMoment => self.settings.saturation == Saturation::KeepMoment,
+            BooleanRole::OffsetFree => self.settings.offset_free,
+        })
     }
 
-    fn set_boolean(&mut self, vr: u32, _value: bool) -> Result<(), ModelError> {
-        match L::boolean_role(vr)? {}
+    fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), ModelError> {
+        match L::boolean_role(vr)? {
+            BooleanRole::KeepMoment => {
+                self.settings.saturation = if value {
+                    Saturation::KeepMoment
+                } else {
+                    Saturation::PerRotor
+                }
+            }
+            BooleanRole::OffsetFree => self.settings.offset_free = value,
+        }
+        Ok(())
     }
 
     fn get_string(&mut self, vr: u32) -> Result<String, ModelError> {
@@ -439,7 +501,7 @@ impl<L: Law> Model for TrackerModel<L> {
         self.fresh_inputs = false;
         if self.fallbacks() > fallbacks_before {
             log.event(&format!(
-                "t = {t}: the QP failed; the clipped LQR input was applied"
+                "t = {t}: the QP failed; the saturated LQR input was applied"
             ));
         }
         Ok(())

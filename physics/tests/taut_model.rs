@@ -192,7 +192,6 @@ fn a_force_on_the_load_changes_the_total_momentum_by_itself_and_pulls_the_quadro
         let x = rng.state();
         let g = taut::load_force_jacobian(&p, &x);
         let (sin_l, cos_l) = x[idx::PHI_L].sin_cos();
-        let q = Vector2::new(-sin_l, cos_l);
         let q_perp = Vector2::new(-cos_l, -sin_l);
         for column in 0..2 {
             let force = Vector2::new((column == 0) as u8 as f64, (column == 1) as u8 as f64);

@@ -260,7 +260,7 @@ pub fn load_paths(
     path: &Path,
     scenario: &Scenario,
     reference: &Reference,
-    flights: &[Flight],
+    flights: &[&Flight],
     f_max: f64,
 ) -> Result<(), CliError> {
     load_paths_inner(path, scenario, reference, flights, f_max).map_err(|e| figure_error(path, e))
@@ -270,7 +270,7 @@ fn load_paths_inner(
     path: &Path,
     scenario: &Scenario,
     reference: &Reference,
-    flights: &[Flight],
+    flights: &[&Flight],
     f_max: f64,
 ) -> Res {
     let root = BitMapBackend::new(path, world_size(scenario, 1000)).into_drawing_area();
@@ -308,14 +308,14 @@ fn load_paths_inner(
 pub fn thrusts(
     path: &Path,
     name: &str,
-    flights: &[Flight],
+    flights: &[&Flight],
     f_min: f64,
     f_max: f64,
 ) -> Result<(), CliError> {
     thrusts_inner(path, name, flights, f_min, f_max).map_err(|e| figure_error(path, e))
 }
 
-fn thrusts_inner(path: &Path, name: &str, flights: &[Flight], f_min: f64, f_max: f64) -> Res {
+fn thrusts_inner(path: &Path, name: &str, flights: &[&Flight], f_min: f64, f_max: f64) -> Res {
     let root = BitMapBackend::new(path, (1000, 700)).into_drawing_area();
     root.fill(&WHITE)?;
     let root = root.titled(
@@ -394,7 +394,7 @@ fn thrusts_inner(path: &Path, name: &str, flights: &[Flight], f_min: f64, f_max:
 pub fn errors(
     path: &Path,
     name: &str,
-    flights: &[Flight],
+    flights: &[&Flight],
     plant_m_l: f64,
     model_m_l: f64,
 ) -> Result<(), CliError> {
@@ -404,7 +404,7 @@ pub fn errors(
 fn errors_inner(
     path: &Path,
     name: &str,
-    flights: &[Flight],
+    flights: &[&Flight],
     plant_m_l: f64,
     model_m_l: f64,
 ) -> Res {

@@ -10,7 +10,7 @@ use quadload_physics::taut::STATE_NAMES;
 use quadload_planner::scenario::Scenario;
 
 use super::{LIMIT_TOL, STEP};
-use crate::closed_loop::{Controller, QP_SOLVE_TIME};
+use crate::closed_loop::{Controller, Variant, QP_SOLVE_TIME};
 use crate::error::CliError;
 
 /// Metrics of one closed-loop run.
@@ -24,6 +24,9 @@ pub struct Metrics {
     pub min_clearance_time: Option<f64>,
     pub min_clearance_body: Option<String>,
     pub min_clearance_obstacle: Option<String>,
+    /// The least clearance of each body over the flight (quadrotor, load, link; None: no
+    /// obstacles).
+    pub clearance_by_body: Option<[f64; 3]>,
     pub slack_time: f64,
     pub qp_solve_median: Option<f64>,
     pub qp_solve_max: Option<f64>,
@@ -35,6 +38,7 @@ pub struct Metrics {
 /// A flight as the master recorded it.
 pub struct Flight {
     pub controller: Controller,
+    pub variant: Variant,
     pub result: SimulationResult,
 }
 
@@ -126,7 +130,15 @@ pub fn metrics(
         .filter(|s| **s != 0.0)
         .count();
     let mut best: Option<(f64, f64, String, String)> = None;
+    let mut by_body: Option<[f64; 3]> = None;
     for (k, x) in flown_states(r)?.iter().enumerate() {
+        let world = scenario.world();
+        for (b, c) in world.body_clearances(x).iter().enumerate() {
+            if let Some(c) = c {
+                let least = by_body.get_or_insert([f64::INFINITY; 3]);
+                least[b] = least[b].min(c.distance);
+            }
+        }
         if let Some(c) = scenario.world().clearance(x) {
             if best.as_ref().is_none_or(|b| c.distance < b.0) {
                 // Row k holds the state at the end of the step that starts at time[k].
@@ -148,6 +160,7 @@ pub fn metrics(
         min_clearance_time: best.as_ref().map(|b| b.1),
         min_clearance_body: best.as_ref().map(|b| b.2.clone()),
         min_clearance_obstacle: best.as_ref().map(|b| b.3.clone()),
+        clearance_by_body: by_body,
         slack_time: slack_rows as f64 * STEP,
         qp_solve_median: qp.as_deref().and_then(median),
         qp_solve_max: qp

@@ -34,12 +34,13 @@ fn clearance_text(r: &RunResult) -> String {
     }
 }
 
-const HEADER: [&str; 8] = [
+const HEADER: [&str; 9] = [
     "controller",
     "RMS load error (m)",
     "max load error (m)",
     "time at input limit (s)",
     "min clearance flown (m)",
+    "least clearance quadrotor / load / link (m)",
     "slack-cable time (s)",
     "MPC QP median (ms)",
     "MPC QP max (ms)",
@@ -49,14 +50,18 @@ fn cells(r: &RunResult) -> Vec<String> {
     let m = &r.metrics;
     vec![
         format!(
-            "{}{}",
+            "{} ({}){}",
             r.controller.name().to_uppercase(),
+            r.variant,
             if m.completed { "" } else { " (ended early)" }
         ),
         fmt_m(m.rms_load_error),
         fmt_m(m.max_load_error),
         format!("{:.2}", m.time_at_limit),
         clearance_text(r),
+        m.clearance_by_body
+            .map(|c| c.map(fmt_m).join(" / "))
+            .unwrap_or_else(|| "-".into()),
         format!("{:.2}", m.slack_time),
         opt(m.qp_solve_median, 1e3, 3),
         opt(m.qp_solve_max, 1e3, 3),
@@ -83,9 +88,12 @@ pub fn write(out: &Path, scenarios: &[ScenarioResult]) -> Result<(PathBuf, PathB
                  communication step, from the reference's start to its final time + 2 s. Load error: \
                  the plant's load position against the controller's y_L_ref, z_L_ref at the same \
                  instant. Time at an input limit: either rotor within 1e-6 N of F_min or F_max. \
-                 Clearance: the smallest signed distance between the quadrotor or load box and an \
-                 obstacle along the flown states (Scenario::clearance; the quadrotor is placed at \
-                 the link's length from the load).";
+                 Clearance: the smallest signed distance between a body (the quadrotor box, the \
+                 load box, the link) and an obstacle over every sample of the plant's flown states \
+                 (the quadrotor placed at the link's length from the load), never of the reference. \
+                 The paper's controllers (per-rotor clipping, no force estimate, the LQR's \
+                 per-point gains) fly beside ours (the moment first, offset-free tracking of a \
+                 force on the load, the LQR's time-varying gains).";
     let _ = writeln!(md, "{intro}\n");
     let _ = writeln!(html, "<p>{}</p>", esc(intro));
     for scenario in scenarios {

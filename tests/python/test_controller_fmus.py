@@ -374,7 +374,12 @@ def test_model_description_interface(controller_model_descriptions, plant_model_
     for s in STATES:  # connect by name: controller inputs = plant outputs
         assert (vars_[s].type, vars_[s].causality) == ("Real", "input"), s
         assert plant_vars[s].causality == "output", s
-    outputs = {"F1": "Real", "F2": "Real", "tracking_error": "Real", "y_L_ref": "Real", "z_L_ref": "Real"}
+    outputs = {"F1": "Real", "F2": "Real", "tracking_error": "Real", "y_L_ref": "Real", "z_L_ref": "Real",
+               "load_force_y": "Real", "load_force_z": "Real", "load_mass_error": "Real"}
+    # Ours by default (the moment first, offset-free tracking); false gives the paper's.
+    for flag in ("keep_moment", "offset_free"):
+        assert (vars_[flag].type, vars_[flag].causality, vars_[flag].start) == ("Boolean", "parameter", "true"), flag
+    assert vars_["observer_forgetting"].type == "Real" and float(vars_["observer_forgetting"].start) == 0.98
     if name == "MpcTracker":
         outputs.update(qp_solve_time="Real", qp_iterations="Integer", fallback_count="Integer")
     assert {n for n, v in vars_.items() if v.causality == "output"} == set(outputs)

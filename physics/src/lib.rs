@@ -4,6 +4,8 @@
 //! a cable (or a rigid rod). The plant FMU, the planner and the controllers all use it.
 //!
 //! - [`params`]: vehicle parameters and their validation;
+//! - [`bodies`]: the collision bodies (quadrotor, load, link boxes): where they sit at a
+//!   state, their world vertices and the vertices' exact Jacobian in the state;
 //! - [`taut`]: taut-link equations of motion, tension, exact Jacobians, energy and momentum;
 //! - [`slack`]: slack-cable free flight and the re-tautening jerk;
 //! - [`hybrid`]: the hybrid plant that switches between them at located event times;
@@ -13,6 +15,7 @@
 //!
 //! Equations: `shared/physics.md` (Sreenath et al. 2013, corrected).
 
+pub mod bodies;
 pub mod hybrid;
 pub mod integrator;
 pub mod params;

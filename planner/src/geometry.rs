@@ -306,11 +306,28 @@ impl BoxBody {
         [[-hw, -hh], [hw, -hh], [hw, hh], [-hw, hh]].map(|c| add(rotate(c, angle), center))
     }
 
+    /// The half extents `g` of the box as `{y : G y <= g}` (the second part of
+    /// [`g_h_representation`](Self::g_h_representation)).
+    pub fn half_extents(&self) -> [f64; 4] {
+        self.g_h_representation().1
+    }
+
     /// The box rotated by `angle` (`R = [[cos, -sin], [sin, cos]]`) and moved to `center`.
     pub fn placed(&self, center: Point, angle: f64) -> ConvexPolygon {
         // A rotated rectangle is convex and counter-clockwise by construction.
         ConvexPolygon {
             vertices: self.corners(center, angle).to_vec(),
+        }
+    }
+}
+
+impl ConvexPolygon {
+    /// The polygon of a placed box's four corners, counter-clockwise (as
+    /// [`quadload_physics::bodies::world_vertices`] gives them for positive half extents);
+    /// not checked.
+    pub(crate) fn from_box_corners(corners: [Point; 4]) -> Self {
+        Self {
+            vertices: corners.to_vec(),
         }
     }
 }

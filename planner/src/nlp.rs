@@ -44,6 +44,7 @@ use std::collections::HashSet;
 
 use nalgebra::{Const, SVector};
 use num_dual::{Dual2Vec, DualNum, DualVec};
+use quadload_physics::bodies;
 use quadload_physics::taut::{self, idx};
 use quadload_physics::{Input, State};
 
@@ -570,19 +571,10 @@ impl ObcaNlp {
     ) -> Vec<D> {
         let l = self.spec.params.l;
         let mut values = Vec::with_capacity(8 * bodies.len());
-        let (sl, cl) = (s[2].sin(), s[2].cos());
         for &b in bodies {
             let body = &self.spec.bodies[b];
-            let (along, turns_with_quad) = body.kind.placement();
-            let centre = [s[0] - sl * (along * l), s[1] + cl * (along * l)];
-            let (st, ct) = if turns_with_quad {
-                (s[3].sin(), s[3].cos())
-            } else {
-                (sl, cl)
-            };
-            for c in body.corners() {
-                values.push(centre[0] + ct * c[0] - st * c[1]);
-                values.push(centre[1] + st * c[0] + ct * c[1]);
+            for v in bodies::world_vertices_generic(body.kind, &body.g_vector, l, s) {
+                values.extend(v);
             }
         }
         values

@@ -14,7 +14,6 @@ use serde::Serialize;
 
 use quadload_physics::Link;
 
-use crate::nlp::BodyKind;
 use crate::scenario::Scenario;
 use crate::search;
 use crate::solve::SolveSettings;
@@ -670,7 +669,7 @@ pub fn export_nlp(
             let obstacle_spec = &spec.obstacles[obstacle];
             serde_json::json!({
                 "knots": knots,
-                "body": match body_spec.kind { BodyKind::Quadrotor => "quadrotor", BodyKind::Load => "load", BodyKind::Link => "link" },
+                "body": body_spec.kind.name(),
                 "G": body_spec.g_matrix, "g": body_spec.g_vector, "A": obstacle_spec.a, "b": obstacle_spec.b,
                 "lambda": lambda, "mu": mu,
             })

@@ -218,13 +218,7 @@ pub fn build_nlp(
         for (k, weight) in knots {
             x += initial.states[k] * weight;
         }
-        let kind = spec.bodies[body].kind;
-        let (center, angle) = crate::nlp::body_pose(kind, &spec.params, &x);
-        match kind {
-            BodyKind::Quadrotor => scenario.quad_body.placed(center, angle),
-            BodyKind::Load => scenario.load_body.placed(center, angle),
-            BodyKind::Link => scenario.link_body.placed(center, angle),
-        }
+        scenario.world().body_polygon(spec.bodies[body].kind, &x)
     };
     let mut nlp = match prune {
         None => ObcaNlp::new(spec.clone()),

@@ -7,6 +7,7 @@
 //! the verification and the figures all ask the same questions the same way. Distances are
 //! the exact ones of [`crate::geometry`], independent of the OBCA reformulation.
 
+use quadload_physics::bodies;
 use quadload_physics::taut::{self, idx};
 use quadload_physics::{Params, State};
 
@@ -21,25 +22,9 @@ pub struct Obstacle {
     pub polygon: ConvexPolygon,
 }
 
-/// Which body of the vehicle.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Body {
-    Quadrotor,
-    Load,
-    /// The cable or rod: a thin box along the segment load-quadrotor.
-    Link,
-}
-
-impl Body {
-    /// `"quadrotor"`, `"load"` or `"link"`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Body::Quadrotor => "quadrotor",
-            Body::Load => "load",
-            Body::Link => "link",
-        }
-    }
-}
+/// Which body of the vehicle (the physics crate's [`BodyKind`]: one definition of where
+/// each body sits).
+pub use quadload_physics::bodies::BodyKind as Body;
 
 /// The closest body-obstacle pair at one state.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -70,26 +55,31 @@ pub struct World<'a> {
 }
 
 impl World<'_> {
+    /// The box of `body` at state `x`, placed by [`quadload_physics::bodies`].
+    pub fn body_polygon(&self, body: Body, x: &State) -> ConvexPolygon {
+        let g = match body {
+            Body::Quadrotor => self.quad_body,
+            Body::Load => self.load_body,
+            Body::Link => self.link_body,
+        }
+        .half_extents();
+        ConvexPolygon::from_box_corners(bodies::world_vertices(body, &g, self.params, x))
+    }
+
     /// The quadrotor's box at state `x`: centred at `(y_Q, z_Q)`, rotated by `phi_Q`.
     pub fn quad_polygon(&self, x: &State) -> ConvexPolygon {
-        let quad = taut::quad_position(self.params, x);
-        self.quad_body.placed([quad[0], quad[1]], x[idx::PHI_Q])
+        self.body_polygon(Body::Quadrotor, x)
     }
 
     /// The load's box at state `x`: centred at `(y_L, z_L)`, rotated by `phi_L`.
     pub fn load_polygon(&self, x: &State) -> ConvexPolygon {
-        self.load_body
-            .placed([x[idx::Y_L], x[idx::Z_L]], x[idx::PHI_L])
+        self.body_polygon(Body::Load, x)
     }
 
     /// The link's box at state `x`: centred halfway between load and quadrotor, rotated by
     /// `phi_L`, so that it covers the segment [`World::link_segment`].
     pub fn link_polygon(&self, x: &State) -> ConvexPolygon {
-        let (load, quad) = self.link_segment(x);
-        self.link_body.placed(
-            [0.5 * (load[0] + quad[0]), 0.5 * (load[1] + quad[1])],
-            x[idx::PHI_L],
-        )
+        self.body_polygon(Body::Link, x)
     }
 
     /// The three bodies at state `x`: quadrotor, load, link.

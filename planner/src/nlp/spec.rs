@@ -2,38 +2,14 @@
 //! cost weights, the bodies as `{y : G y <= g}` in their own frames and the obstacles as
 //! `{y : A y <= b}`.
 
-use quadload_physics::taut::idx;
+use quadload_physics::bodies;
+pub use quadload_physics::bodies::{body_pose, BodyKind};
 use quadload_physics::{Params, State};
 
 /// Number of state components.
 pub const NX: usize = 8;
 /// Number of inputs (rotor thrusts).
 pub const NU: usize = 2;
-
-/// Which body a collision box is attached to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum BodyKind {
-    /// Centred at the quadrotor, rotated by `phi_Q`.
-    Quadrotor,
-    /// Centred at the load, rotated by `phi_L`.
-    Load,
-    /// The link: centred halfway between load and quadrotor, rotated by `phi_L` (a box
-    /// `diameter x l` along the segment load-quadrotor).
-    Link,
-}
-
-impl BodyKind {
-    /// Where the box centre sits along the link from the load, as a fraction of `l`
-    /// (centre `(y_L - f l sin phi_L, z_L + f l cos phi_L)`), and whether the box turns with
-    /// `phi_Q` (`true`) or with `phi_L`.
-    pub fn placement(self) -> (f64, bool) {
-        match self {
-            BodyKind::Quadrotor => (1.0, true),
-            BodyKind::Load => (0.0, false),
-            BodyKind::Link => (0.5, false),
-        }
-    }
-}
 
 /// A body box `{y : G y <= g}` in its own frame, with `G` the rows `(1,0), (0,1), (-1,0),
 /// (0,-1)` of an axis-aligned box (`g` its four half-extents).
@@ -47,8 +23,7 @@ pub struct BodySpec {
 impl BodySpec {
     /// The box's corners in its own frame (`G` as documented on [`BodySpec`]).
     pub fn corners(&self) -> [[f64; 2]; 4] {
-        let g = self.g_vector;
-        [[-g[2], -g[3]], [g[0], -g[3]], [g[0], g[1]], [-g[2], g[1]]]
+        bodies::corners(&self.g_vector)
     }
 }
 
@@ -94,19 +69,3 @@ pub struct NlpSpec {
 /// RK4 steps per interval of the dynamics constraints: `Phi` is this many classic RK4 steps
 /// of `h / SUBSTEPS` (the reference crate's interpolation between knots uses the same).
 pub const SUBSTEPS: usize = quadload_reference::RK4_SUBSTEPS;
-
-/// Centre and rotation angle of a body box at state `x` (the pose the OBCA rows use).
-pub fn body_pose(kind: BodyKind, params: &Params, x: &State) -> ([f64; 2], f64) {
-    let (along, turns_with_quad) = kind.placement();
-    let (s, c) = x[idx::PHI_L].sin_cos();
-    let centre = [
-        x[idx::Y_L] - along * params.l * s,
-        x[idx::Z_L] + along * params.l * c,
-    ];
-    let angle = if turns_with_quad {
-        x[idx::PHI_Q]
-    } else {
-        x[idx::PHI_L]
-    };
-    (centre, angle)
-}

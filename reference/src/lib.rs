@@ -15,6 +15,11 @@
 //!   of equal length, the last one shortened to end at `t`; after the last knot it is the
 //!   final state with hover input. The table does not carry the number of substeps: it is
 //!   this crate's constant, the planner's `nlp::SUBSTEPS`.
+//!
+//! [`corridor`]: the planner's corridor beside the reference, `corridor.csv` (at every knot,
+//! a separating line between each body and each nearby obstacle), read and written.
+
+pub mod corridor;
 
 use std::fmt::Write as _;
 use std::path::Path;

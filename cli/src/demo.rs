@@ -299,17 +299,11 @@ fn run_scenario(
     let why = planned.summary.rejection(link);
     let plan_dir = root.join("plan");
     let reference = planned.reference();
-    let written = write_plan(
-        &plan_dir,
-        &scenario.params,
-        &planned.summary,
-        &reference,
-        why.is_none(),
-        true,
-    )
-    .map_err(|e| CliError::Io {
-        path: plan_dir.clone(),
-        message: e.to_string(),
+    let written = write_plan(&plan_dir, &scenario, &planned, why.is_none(), true).map_err(|e| {
+        CliError::Io {
+            path: plan_dir.clone(),
+            message: e.to_string(),
+        }
     })?;
     stage(
         &format!(

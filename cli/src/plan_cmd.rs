@@ -16,10 +16,12 @@ use crate::error::CliError;
 pub struct PlanArgs {
     /// Scenario file (TOML), e.g. scenarios/window.toml.
     pub scenario: PathBuf,
-    /// Folder for reference.csv, reference.txt (CombiTimeTable) and plan.json.
+    /// Folder for reference.csv, reference.txt (CombiTimeTable), corridor.csv (separating
+    /// lines between bodies and nearby obstacles at the knots) and plan.json.
     #[arg(long, default_value = "out/plan")]
     pub out: PathBuf,
-    /// When the plan is not accepted, still write the trajectory as reference.partial.csv.
+    /// When the plan is not accepted, still write the trajectory as reference.partial.csv
+    /// (no corridor.csv: only accepted plans get one).
     #[arg(long)]
     pub keep_partial: bool,
     /// No progress lines.
@@ -167,9 +169,8 @@ pub fn run(args: &PlanArgs) -> Result<(), CliError> {
     let why = summary.rejection(scenario.params.link);
     let written = write_plan(
         &args.out,
-        &scenario.params,
-        summary,
-        &result.reference(),
+        &scenario,
+        &result,
         why.is_none(),
         args.keep_partial,
     )
@@ -206,9 +207,14 @@ pub fn run(args: &PlanArgs) -> Result<(), CliError> {
         }
     }
     println!("wrote {}", written.plan_json.display());
-    for path in [&written.reference, &written.combi_table, &written.partial]
-        .into_iter()
-        .flatten()
+    for path in [
+        &written.reference,
+        &written.combi_table,
+        &written.corridor,
+        &written.partial,
+    ]
+    .into_iter()
+    .flatten()
     {
         println!("wrote {}", path.display());
     }

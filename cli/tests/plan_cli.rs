@@ -39,8 +39,8 @@ fn refused(text: &str, extra: &[&str]) -> String {
     let err = String::from_utf8_lossy(&result.stderr).into_owned();
     assert!(!result.status.success(), "accepted: {err}");
     assert!(
-        !out.join("reference.csv").exists(),
-        "a refused plan left reference.csv"
+        !out.join("reference.csv").exists() && !out.join("corridor.csv").exists(),
+        "a refused plan left reference.csv or corridor.csv"
     );
     assert!(
         err.contains("bad.toml"),
@@ -86,6 +86,13 @@ fn the_triangles_scenario_plans_into_a_reference_table() {
     let table = std::fs::read_to_string(out.join("reference.txt")).unwrap();
     assert!(table.starts_with("#1\n"));
     assert!(table.contains(&format!("double reference({}, 12)", rows.len())));
+    // The corridor beside it, one knot per reference row, and said so.
+    let corridor = quadload_reference::corridor::Corridor::load(&out.join("corridor.csv"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(corridor.knots.len(), rows.len());
+    assert!(corridor.line_count() > 0);
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    assert!(stdout.contains("corridor.csv"), "{stdout}");
 }
 
 /// The issue-10 beam across the straight route: planned with the link (and both boxes) clear,
@@ -192,6 +199,7 @@ fn an_iteration_limit_gives_no_reference_but_a_partial_one_on_request() {
     assert!(!result.status.success());
     assert!(out.join("reference.partial.csv").exists());
     assert!(!out.join("reference.csv").exists());
+    assert!(!out.join("corridor.csv").exists());
 }
 
 #[test]

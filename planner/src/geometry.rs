@@ -386,6 +386,11 @@ pub fn point_distance(p: Point, poly: &ConvexPolygon) -> f64 {
 
 /// Distance from `p` to the segment `a b`.
 pub fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
+    norm(sub(p, closest_on_segment(p, a, b)))
+}
+
+/// The point of the segment `a b` closest to `p`.
+pub fn closest_on_segment(p: Point, a: Point, b: Point) -> Point {
     let d = sub(b, a);
     let len2 = dot(d, d);
     let t = if len2 > 0.0 {
@@ -393,7 +398,34 @@ pub fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
     } else {
         0.0
     };
-    norm(sub(p, add(a, scale(d, t))))
+    add(a, scale(d, t))
+}
+
+/// The closest points `(p, q)`, `p` on `a` and `q` on `b`, of two disjoint convex polygons;
+/// `None` when they touch or overlap. `|q - p|` is [`distance`] to the last bit: the same
+/// vertex-edge candidates, the same arithmetic, the first least one kept.
+pub fn closest_points(a: &ConvexPolygon, b: &ConvexPolygon) -> Option<(Point, Point)> {
+    if sat_overlap(a.vertices(), b.vertices(), &axes(&[a, b])) >= 0.0 {
+        return None;
+    }
+    let mut best: Option<(f64, Point, Point)> = None;
+    let mut consider = |p: Point, q: Point| {
+        let d = norm(sub(p, q));
+        if best.is_none_or(|(least, _, _)| d < least) {
+            best = Some((d, p, q));
+        }
+    };
+    for &v in a.vertices() {
+        for (e0, e1) in b.edges() {
+            consider(v, closest_on_segment(v, e0, e1));
+        }
+    }
+    for &v in b.vertices() {
+        for (e0, e1) in a.edges() {
+            consider(closest_on_segment(v, e0, e1), v);
+        }
+    }
+    best.map(|(_, p, q)| (p, q))
 }
 
 /// Minimum over vertices of each polygon of the distance to the other's edges. Exact for

@@ -15,14 +15,18 @@
 //!   [`worker`]: one start solved in a child process (IPOPT is not known to be re-entrant);
 //!   [`plan`]: the pipeline (every start solved and verified, the best accepted plan kept);
 //!   [`verify`]: the independent check; [`trajectory`]: the result;
-//! - [`output`]: `reference.csv`, `reference.txt` and `plan.json`.
+//! - [`corridor`]: the separating lines between bodies and nearby obstacles at the knots of
+//!   a plan (the file's reader is `quadload_reference::corridor`);
+//! - [`output`]: `reference.csv`, `reference.txt`, `corridor.csv` and `plan.json`.
 //!
 //! Modules import each other in one direction only (`a <- b`: `b` imports `a`):
 //! `geometry` <- `world` <- `scenario`; `nlp` <- `trajectory` <- `warm` <- `search` (which also
 //! reads the `scenario`); `scenario`, `trajectory` <- `verify`; all of these <- `solve` <-
-//! `worker` <- `plan` <- `output`. No circle: a worker runs `solve::solve_start`, the pipeline
+//! `worker` <- `plan` <- `output`; `geometry`, `scenario`, `trajectory` <- `corridor` <-
+//! `output`. No circle: a worker runs `solve::solve_start`, the pipeline
 //! hands starts to workers or solves them itself.
 
+pub mod corridor;
 pub mod geometry;
 pub mod nlp;
 pub mod output;

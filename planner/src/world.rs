@@ -57,13 +57,17 @@ pub struct World<'a> {
 impl World<'_> {
     /// The box of `body` at state `x`, placed by [`quadload_physics::bodies`].
     pub fn body_polygon(&self, body: Body, x: &State) -> ConvexPolygon {
-        let g = match body {
+        let g = self.body_box(body).half_extents();
+        ConvexPolygon::from_box_corners(bodies::world_vertices(body, &g, self.params, x))
+    }
+
+    /// The box of `body` in its own frame.
+    pub fn body_box(&self, body: Body) -> &BoxBody {
+        match body {
             Body::Quadrotor => self.quad_body,
             Body::Load => self.load_body,
             Body::Link => self.link_body,
         }
-        .half_extents();
-        ConvexPolygon::from_box_corners(bodies::world_vertices(body, &g, self.params, x))
     }
 
     /// The quadrotor's box at state `x`: centred at `(y_Q, z_Q)`, rotated by `phi_Q`.

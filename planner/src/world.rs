@@ -22,8 +22,8 @@ pub struct Obstacle {
     pub polygon: ConvexPolygon,
 }
 
-/// Which body of the vehicle (the physics crate's [`BodyKind`]: one definition of where
-/// each body sits).
+/// Which body of the vehicle: the physics crate's [`quadload_physics::bodies::BodyKind`],
+/// the one definition of where each body sits.
 pub use quadload_physics::bodies::BodyKind as Body;
 
 /// The closest body-obstacle pair at one state.

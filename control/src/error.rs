@@ -23,6 +23,10 @@ pub enum SettingsError {
     Horizon,
     #[error("phi_Q_max = {0}: expected a number > 0")]
     PitchBound(f64),
+    #[error("obstacle_margin = {0}: expected a number >= 0")]
+    ObstacleMargin(f64),
+    #[error("obstacle_penalty = {0}: expected a number > 0")]
+    ObstaclePenalty(f64),
     #[error("observer_forgetting = {0}: expected a number in (0, 1)")]
     ObserverForgetting(f64),
 }

@@ -13,6 +13,8 @@
 //!   solver's symbolic factorization between samples;
 //! - [`schedule`]: the reference, models and gains precomputed at every controller sample,
 //!   and how commands are brought inside the rotor limits ([`Saturation`]);
+//! - [`obstacles`]: the planner's corridor as linearized rows on the predicted body vertices
+//!   (the obstacle-aware MPC, softened with slacks under an exact penalty);
 //! - [`offset_free`]: the estimate of a force on the load and the shifted reference that
 //!   cancels it (offset-free tracking under model error).
 
@@ -20,6 +22,7 @@ pub mod error;
 pub mod linearize;
 pub mod lqr;
 pub mod mpc;
+pub mod obstacles;
 pub mod offset_free;
 pub mod schedule;
 

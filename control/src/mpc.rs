@@ -22,6 +22,7 @@ use nalgebra::SMatrix;
 use quadload_physics::taut::idx;
 use quadload_physics::{Input, State};
 
+use crate::obstacles::ROWS_PER_STEP;
 use crate::offset_free::{Disturbance, Target};
 use crate::schedule::Schedule;
 
@@ -35,12 +36,21 @@ pub struct MpcOutcome {
     pub solve_seconds: f64,
     /// The QP failed and the saturated LQR input was applied.
     pub fallback: bool,
+    /// The largest obstacle slack of the solution over the horizon (m; 0 without obstacle
+    /// rows or when every row holds).
+    pub obstacle_slack: f64,
 }
 
 type Block = SMatrix<f64, 8, 2>;
 
+/// The room `b` of an unused obstacle row (all its input coefficients zero): never binding.
+const INACTIVE_ROOM: f64 = 1e6;
+
 pub struct Mpc {
     n: usize,
+    /// Obstacle rows in the QP (decided at its first sample: the schedule has a corridor and
+    /// the settings ask for them).
+    obstacles: bool,
     solver: Option<DefaultSolver<f64>>,
     settings: DefaultSettings<f64>,
     /// Count of samples where the QP failed.
@@ -65,6 +75,7 @@ impl Mpc {
             .unwrap_or_default();
         Self {
             n: horizon,
+            obstacles: false,
             solver: None,
             settings,
             fallbacks: 0,
@@ -88,6 +99,9 @@ impl Mpc {
         let n = self.n;
         let last = s.len() - 1;
         let at = |i: usize| (j + i).min(last);
+        if self.solver.is_none() {
+            self.obstacles = s.has_obstacle_rows();
+        }
         // Gamma blocks.
         for l in 0..n {
             let mut g = s.b[at(l)];
@@ -153,6 +167,10 @@ impl Mpc {
             self.q.push(2.0 * g[0]);
             self.q.push(2.0 * g[1]);
         }
+        if self.obstacles {
+            self.q
+                .extend(std::iter::repeat_n(s.settings.obstacle_penalty, n));
+        }
         // Constraints: input bounds, then the optional pitch bounds.
         let set = &s.settings;
         self.b.clear();
@@ -177,7 +195,21 @@ impl Mpc {
                 self.b.push(phi_max + phi_ref);
             }
         }
-        // A in CSC order: column v has its +1 and -1 bound rows, then pitch rows i > l.
+        if self.obstacles {
+            for i in 1..=n {
+                let rows = &s.obstacles[at(i)];
+                let error = e_free[i] + self.targets[i].dx;
+                for k in 0..ROWS_PER_STEP {
+                    self.b.push(match rows.get(k) {
+                        Some(row) => row.bound - row.gradient.dot(&error),
+                        None => INACTIVE_ROOM,
+                    });
+                }
+            }
+            self.b.extend(std::iter::repeat_n(0.0, n));
+        }
+        // A in CSC order: column v has its +1 and -1 bound rows, then pitch rows i > l, then
+        // obstacle rows i > l; a slack column its obstacle rows, then its own bound row.
         for col in 0..nv {
             let (l, c) = (col / 2, col % 2);
             self.a_values.push(1.0);
@@ -189,6 +221,22 @@ impl Mpc {
                     self.a_values.push(-g);
                 }
             }
+            if self.obstacles {
+                for i in l + 1..=n {
+                    let rows = &s.obstacles[at(i)];
+                    let gamma = self.gamma[self.gamma_index(i, l)].column(c);
+                    for k in 0..ROWS_PER_STEP {
+                        self.a_values
+                            .push(rows.get(k).map_or(0.0, |row| row.gradient.dot(&gamma)));
+                    }
+                }
+            }
+        }
+        if self.obstacles {
+            for _ in 0..n {
+                self.a_values
+                    .extend(std::iter::repeat_n(-1.0, ROWS_PER_STEP + 1));
+            }
         }
     }
 
@@ -197,28 +245,46 @@ impl Mpc {
         s: &Schedule,
     ) -> (CscMatrix<f64>, CscMatrix<f64>, Vec<SupportedConeT<f64>>) {
         let n = self.n;
-        let nv = 2 * n;
+        let nu = 2 * n;
+        let slacks = if self.obstacles { n } else { 0 };
+        let nv = nu + slacks;
         let mut colptr = vec![0];
         let mut rowval = Vec::new();
-        for col in 0..nv {
+        for col in 0..nu {
             rowval.extend(0..=col);
             colptr.push(rowval.len());
         }
+        // The slacks enter the cost linearly only.
+        colptr.extend(std::iter::repeat_n(rowval.len(), slacks));
         let p = CscMatrix::new(nv, nv, colptr, rowval, self.p_values.clone());
         let pitch = s.settings.phi_q_max.is_some();
-        let m = 2 * nv + if pitch { 2 * n } else { 0 };
+        let obstacle_base = 2 * nu + if pitch { 2 * n } else { 0 };
+        let slack_base = obstacle_base + if self.obstacles { ROWS_PER_STEP * n } else { 0 };
+        let m = slack_base + slacks;
         let mut colptr = vec![0];
         let mut rowval = Vec::new();
-        for col in 0..nv {
+        for col in 0..nu {
             let l = col / 2;
             rowval.push(col);
-            rowval.push(nv + col);
+            rowval.push(nu + col);
             if pitch {
                 for i in l + 1..=n {
-                    rowval.push(2 * nv + 2 * (i - 1));
-                    rowval.push(2 * nv + 2 * (i - 1) + 1);
+                    rowval.push(2 * nu + 2 * (i - 1));
+                    rowval.push(2 * nu + 2 * (i - 1) + 1);
                 }
             }
+            if self.obstacles {
+                for i in l + 1..=n {
+                    rowval.extend(
+                        (0..ROWS_PER_STEP).map(|k| obstacle_base + ROWS_PER_STEP * (i - 1) + k),
+                    );
+                }
+            }
+            colptr.push(rowval.len());
+        }
+        for i in 1..=slacks {
+            rowval.extend((0..ROWS_PER_STEP).map(|k| obstacle_base + ROWS_PER_STEP * (i - 1) + k));
+            rowval.push(slack_base + i - 1);
             colptr.push(rowval.len());
         }
         let a = CscMatrix::new(m, nv, colptr, rowval, self.a_values.clone());
@@ -271,6 +337,7 @@ impl Mpc {
             iterations: 0,
             solve_seconds: 0.0,
             fallback: true,
+            obstacle_slack: 0.0,
         };
         if let (true, Some(solver)) = (solved, &self.solver) {
             outcome.iterations = solver.info.iterations;
@@ -280,6 +347,10 @@ impl Mpc {
             ) && solver.solution.x.iter().all(|v| v.is_finite())
             {
                 let du = Input::new(solver.solution.x[0], solver.solution.x[1]);
+                outcome.obstacle_slack = solver.solution.x[2 * self.n..]
+                    .iter()
+                    .copied()
+                    .fold(0.0, f64::max);
                 outcome.u = s.settings.saturate(s.u[j] + target.du + du);
                 outcome.fallback = false;
             }

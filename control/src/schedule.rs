@@ -9,8 +9,10 @@ use quadload_physics::{Input, Params, State};
 use crate::error::{ScheduleError, SettingsError};
 use crate::linearize::{discretize, discretize_load_force};
 use crate::lqr::{self, diag2, diag8, Gain, Mat2, Mat8, RiccatiError};
+use crate::obstacles::{obstacle_rows, ObstacleRow};
 use crate::offset_free::Target;
 use quadload_physics::rk4::step as rk4;
+use quadload_reference::corridor::Corridor;
 use quadload_reference::Reference;
 
 /// Which LQR gains to use.
@@ -60,6 +62,14 @@ pub struct TrackerSettings {
     /// Estimate a force on the load and track the reference shifted to cancel it
     /// ([`crate::offset_free`]; default true; false: the paper's controllers).
     pub offset_free: bool,
+    /// Keep the bodies on the free side of the corridor lines when a corridor is given
+    /// ([`crate::obstacles`]; MPC only; default true).
+    pub obstacle_constraints: bool,
+    /// The distance the bodies' vertices keep from the corridor lines (m, >= 0; default 0.01).
+    pub obstacle_margin: f64,
+    /// The exact penalty on the obstacle rows' slacks, per metre of violation and predicted
+    /// step (> 0; default 1e4).
+    pub obstacle_penalty: f64,
     /// The force estimate's forgetting factor per sample, in `(0, 1)`: a sample's information
     /// counts `observer_forgetting^k` after `k` samples (default 0.98: a memory of about 50
     /// samples).
@@ -81,6 +91,9 @@ impl Default for TrackerSettings {
             saturation: Saturation::KeepMoment,
             offset_free: true,
             observer_forgetting: 0.98,
+            obstacle_constraints: true,
+            obstacle_margin: 0.01,
+            obstacle_penalty: 1e4,
         }
     }
 }
@@ -121,6 +134,12 @@ impl TrackerSettings {
             if bound.is_nan() || bound <= 0.0 {
                 return Err(SettingsError::PitchBound(bound));
             }
+        }
+        if !(self.obstacle_margin.is_finite() && self.obstacle_margin >= 0.0) {
+            return Err(SettingsError::ObstacleMargin(self.obstacle_margin));
+        }
+        if !(self.obstacle_penalty.is_finite() && self.obstacle_penalty > 0.0) {
+            return Err(SettingsError::ObstaclePenalty(self.obstacle_penalty));
         }
         if !(self.observer_forgetting > 0.0 && self.observer_forgetting < 1.0) {
             return Err(SettingsError::ObserverForgetting(self.observer_forgetting));
@@ -164,6 +183,8 @@ pub struct Schedule {
     /// `int_0^dt exp(A s) ds G`: the effect over one sample of a constant force on the load
     /// (columns `f_y`, `f_z`), for offset-free tracking.
     pub load_force: Vec<InputJacobian>,
+    /// The obstacle rows of each sample (empty without a corridor; see [`crate::obstacles`]).
+    pub obstacles: Vec<Vec<ObstacleRow>>,
     /// Infinite-horizon Riccati solution at each sample (MPC terminal cost).
     pub p: Vec<Mat8>,
     pub q: Mat8,
@@ -234,11 +255,32 @@ impl Schedule {
             b: b_all,
             residual: res,
             load_force: force_all,
+            obstacles: Vec::new(),
             k: k_all,
             p: p_all,
             q,
             r,
         })
+    }
+
+    /// Like [`Schedule::new`], with the obstacle rows of `corridor` (the plan's corridor, for
+    /// the obstacle-aware MPC) when the settings ask for them.
+    pub fn with_corridor(
+        reference: &Reference,
+        settings: TrackerSettings,
+        corridor: Option<&Corridor>,
+    ) -> Result<Self, ScheduleError> {
+        let mut schedule = Self::new(reference, settings)?;
+        if let (Some(corridor), true) = (corridor, schedule.settings.obstacle_constraints) {
+            schedule.obstacles =
+                obstacle_rows(&schedule, corridor, schedule.settings.obstacle_margin);
+        }
+        Ok(schedule)
+    }
+
+    /// Whether any sample has obstacle rows (the MPC then adds them to its QP).
+    pub fn has_obstacle_rows(&self) -> bool {
+        self.obstacles.iter().any(|rows| !rows.is_empty())
     }
 
     pub fn len(&self) -> usize {

@@ -9,22 +9,32 @@ use quadload_physics::taut::idx;
 use quadload_physics::{HybridPlant, Input, State};
 use quadload_planner::plan::{plan, PlanOptions};
 use quadload_planner::scenario::Scenario;
+use quadload_reference::corridor::Corridor;
 use quadload_reference::Reference;
 
 /// The window scenario's plan as a reference table (planned once per test binary).
 fn window_reference() -> (Reference, Scenario) {
+    let (reference, sc, _) = window_plan();
+    (reference, sc)
+}
+
+/// The window scenario's plan: reference, scenario and corridor (planned once per test
+/// binary).
+fn window_plan() -> (Reference, Scenario, Corridor) {
     use std::sync::OnceLock;
-    static CSV: OnceLock<(String, Scenario)> = OnceLock::new();
-    let (csv, sc) = CSV.get_or_init(|| {
+    static PLAN: OnceLock<(String, Scenario, String)> = OnceLock::new();
+    let (csv, sc, corridor) = PLAN.get_or_init(|| {
         let path = format!("{}/../scenarios/window.toml", env!("CARGO_MANIFEST_DIR"));
         let sc = Scenario::load(&path).unwrap();
         let p = plan(&sc, &PlanOptions::default()).unwrap();
         assert!(p.summary.optimal);
-        (p.reference().to_csv(&sc.params), sc)
+        let corridor = quadload_planner::corridor::corridor(&sc, &p.trajectory).unwrap();
+        (p.reference().to_csv(&sc.params), sc, corridor.to_csv())
     });
     (
         Reference::parse(csv, "window/reference.csv").unwrap(),
         sc.clone(),
+        Corridor::parse(corridor, "window/corridor.csv").unwrap(),
     )
 }
 
@@ -38,6 +48,10 @@ struct Run {
     rms_load: f64,
     /// Largest load-position error over the run (m).
     max_load: f64,
+    /// Least clearance of any body of the flown states (m; infinite without a scenario).
+    clearance: f64,
+    /// Largest obstacle slack the MPC used.
+    slack: f64,
     /// Final full-state error.
     final_error: f64,
     max_load_error_last_second: f64,
@@ -53,10 +67,25 @@ fn fly(
     settings: TrackerSettings,
     plant_params: quadload_physics::Params,
     x0: State,
+    c: Controller,
+    extra: f64,
+) -> Run {
+    fly_among(reference, None, settings, plant_params, x0, c, extra)
+}
+
+/// [`fly`] with the plan's corridor and scenario: the MPC keeps the bodies on the free side
+/// of the corridor's lines, and the run records the least clearance of the flown states.
+fn fly_among(
+    reference: &Reference,
+    among: Option<(&Corridor, &Scenario)>,
+    settings: TrackerSettings,
+    plant_params: quadload_physics::Params,
+    x0: State,
     mut c: Controller,
     extra: f64,
 ) -> Run {
-    let schedule = Schedule::new(reference, settings.clone()).unwrap();
+    let schedule =
+        Schedule::with_corridor(reference, settings.clone(), among.map(|(c, _)| c)).unwrap();
     let mut plant = HybridPlant::new(
         plant_params,
         x0,
@@ -71,14 +100,24 @@ fn fly(
         ((reference.end_time() - reference.start_time() + extra) / settings.dt).round() as usize;
     let (mut sq, mut u_min, mut u_max, mut last_second, mut max_load) =
         (0.0, f64::INFINITY, f64::NEG_INFINITY, 0.0f64, 0.0f64);
+    let (mut clearance, mut slack) = (f64::INFINITY, 0.0f64);
     let mut observer = LoadForceObserver::default();
     for j in 0..steps {
         let x = plant.state();
         let disturbance = observer.disturbance(&schedule, j, &x);
         let u: Input = match &mut c {
             Controller::Lqr => schedule.lqr_to(j, &x, &disturbance.target(&schedule, j)),
-            Controller::Mpc(m) => m.command_to(&schedule, j, &x, &disturbance).u,
+            Controller::Mpc(m) => {
+                let out = m.command_to(&schedule, j, &x, &disturbance);
+                slack = slack.max(out.obstacle_slack);
+                out.u
+            }
         };
+        if let Some((_, sc)) = among {
+            if let Some(c) = sc.world().clearance(&x) {
+                clearance = clearance.min(c.distance);
+            }
+        }
         observer.applied(j, &x, &u);
         u_min = u_min.min(u.min());
         u_max = u_max.max(u.max());
@@ -96,6 +135,8 @@ fn fly(
     Run {
         rms_load: (sq / steps as f64).sqrt(),
         max_load,
+        clearance,
+        slack,
         final_error: schedule.error(steps, &x),
         max_load_error_last_second: last_second,
         u_min,
@@ -116,11 +157,12 @@ fn settings(sc: &Scenario) -> TrackerSettings {
     }
 }
 
-/// The paper's controllers: per-rotor clipping, no force estimate.
+/// The paper's controllers: per-rotor clipping, no force estimate, obstacle-blind.
 fn paper(sc: &Scenario) -> TrackerSettings {
     TrackerSettings {
         saturation: Saturation::PerRotor,
         offset_free: false,
+        obstacle_constraints: false,
         ..settings(sc)
     }
 }
@@ -354,4 +396,66 @@ fn under_tight_limits_our_lqr_stays_on_the_reference_where_the_papers_loses_it()
     );
     assert!(ours.max_load < 1.0, "ours: {} m", ours.max_load);
     assert!(ours.u_min >= sc.bounds.f_min - 1e-12 && ours.u_max <= f_max + 1e-12);
+}
+
+/// The window planned again with the rotor limit `f_max`: reference and corridor.
+fn window_replanned(f_max: f64) -> (Reference, Corridor) {
+    let (_, sc) = window_reference();
+    let mut sc = sc;
+    sc.bounds.f_max = f_max;
+    let p = plan(&sc, &PlanOptions::default()).unwrap();
+    assert!(p.summary.optimal, "{}", p.summary.status);
+    let corridor = quadload_planner::corridor::corridor(&sc, &p.trajectory).unwrap();
+    (p.reference(), corridor)
+}
+
+#[test]
+fn under_tight_limits_the_obstacle_aware_mpc_on_the_replanned_window_keeps_every_body_clear() {
+    let (reference, sc, corridor) = window_plan();
+    let peak = reference.inputs.iter().map(|u| u.max()).fold(0.0, f64::max);
+    let f_max = (0.85 * peak * 100.0).round() / 100.0;
+    let (slower, slower_corridor) = window_replanned(f_max);
+    let papers = fly_among(
+        &reference,
+        Some((&corridor, &sc)),
+        TrackerSettings {
+            f_max,
+            ..paper(&sc)
+        },
+        sc.params,
+        reference.states[0],
+        Controller::Mpc(Box::new(Mpc::new(20))),
+        2.0,
+    );
+    let mut ours = Vec::new();
+    for (name, obstacle_constraints) in [("ours", true), ("ours without obstacle rows", false)] {
+        let run = fly_among(
+            &slower,
+            Some((&slower_corridor, &sc)),
+            TrackerSettings {
+                f_max,
+                obstacle_constraints,
+                ..settings(&sc)
+            },
+            sc.params,
+            slower.states[0],
+            Controller::Mpc(Box::new(Mpc::new(20))),
+            2.0,
+        );
+        println!(
+            "F_max {f_max} N, {name} on the re-planned window ({:.3} s against {:.3} s): least clearance {:.4} m, RMS load error {:.4} m, largest slack {:.2e} m",
+            slower.end_time(), reference.end_time(), run.clearance, run.rms_load, run.slack
+        );
+        ours.push(run);
+    }
+    println!(
+        "F_max {f_max} N, the paper's MPC on the plan: least clearance {:.4} m, RMS {:.4} m",
+        papers.clearance, papers.rms_load
+    );
+    assert!(
+        papers.clearance < 0.0,
+        "the paper's MPC: {}",
+        papers.clearance
+    );
+    assert!(ours[0].clearance > 0.0, "ours: {}", ours[0].clearance);
 }

@@ -1,0 +1,101 @@
+//! Obstacle-aware tracking: the planner's corridor (`quadload_reference::corridor`) as linear
+//! constraints on the predicted body vertices.
+//!
+//! At every schedule sample `m`, every body, every corridor line of the knot nearest to `t_m`
+//! and each of the body's [`VERTICES_PER_LINE`] vertices farthest towards the line at the
+//! reference state give a candidate row
+//!
+//! ```text
+//! n . p_v(x) <= c - margin,   linearized:   g (x - x_ref) <= c - margin - n . p_v(x_ref),
+//! g = n' dp_v/dx (x_ref)
+//! ```
+//!
+//! (the vertices and their Jacobian from `quadload_physics::bodies`, with the corridor's half
+//! extents). A line separates the body from its obstacle at its knot; between knots the
+//! reference's body can reach past it (the plan keeps clear of the obstacle itself, not of
+//! the line), so a row's room is never less than zero: where the reference has less room
+//! than the margin, the row only keeps the vertex from moving farther towards the line than
+//! the reference's. Per sample the [`ROWS_PER_STEP`] candidates with the least room are
+//! kept: the others are farther from their lines than all of those, and a fixed number of
+//! rows keeps the QP's sparsity pattern fixed from sample to sample.
+//!
+//! What must hold (tests): the reference satisfies every row (room >= 0); a state that moves
+//! the vertex towards the obstacle by more than the room violates the linearized row; rows
+//! are ordered by room.
+
+use nalgebra::SVector;
+use quadload_physics::bodies::{self, BodyKind};
+use quadload_reference::corridor::Corridor;
+
+use crate::schedule::Schedule;
+
+/// Obstacle rows kept per predicted step.
+pub const ROWS_PER_STEP: usize = 6;
+/// Vertices of a body constrained per corridor line: the ones farthest towards it.
+pub const VERTICES_PER_LINE: usize = 2;
+
+/// One linearized row `gradient . (x - x_ref) <= bound` of one schedule sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObstacleRow {
+    pub body: BodyKind,
+    pub obstacle: usize,
+    /// `n' dp_v/dx` at the reference.
+    pub gradient: SVector<f64, 8>,
+    /// `c - margin - n . p_v(x_ref)`: the row's room at the reference (m).
+    pub bound: f64,
+}
+
+/// The rows of every schedule sample, at most [`ROWS_PER_STEP`] each, least room first.
+pub fn obstacle_rows(s: &Schedule, corridor: &Corridor, margin: f64) -> Vec<Vec<ObstacleRow>> {
+    let p = &s.settings.params;
+    (0..s.len())
+        .map(|m| {
+            let x = &s.x[m];
+            let t = s.t0 + m as f64 * s.settings.dt;
+            let mut rows = Vec::new();
+            for body in BodyKind::ALL {
+                let g = corridor.half_extents(body);
+                let (vertices, jacobian) = bodies::vertices_jacobian(body, &g, p, x);
+                for line in corridor.at_knot(nearest_knot(corridor, t), body) {
+                    let n = line.normal;
+                    let mut reach: Vec<(f64, usize)> = vertices
+                        .iter()
+                        .enumerate()
+                        .map(|(v, q)| (n[0] * q[0] + n[1] * q[1], v))
+                        .collect();
+                    reach.sort_by(|a, b| b.0.total_cmp(&a.0));
+                    for &(along, v) in reach.iter().take(VERTICES_PER_LINE) {
+                        let gradient = SVector::<f64, 8>::from_fn(|state, _| {
+                            n[0] * jacobian[(2 * v, state)] + n[1] * jacobian[(2 * v + 1, state)]
+                        });
+                        rows.push(ObstacleRow {
+                            body,
+                            obstacle: line.obstacle,
+                            gradient,
+                            bound: (line.offset - margin - along).max(0.0),
+                        });
+                    }
+                }
+            }
+            rows.sort_by(|a, b| a.bound.total_cmp(&b.bound));
+            rows.truncate(ROWS_PER_STEP);
+            rows
+        })
+        .collect()
+}
+
+/// The corridor knot whose time is nearest to `t`.
+fn nearest_knot(corridor: &Corridor, t: f64) -> usize {
+    let (a, b) = corridor.bracketing_knots(t);
+    let time = |k: usize| {
+        corridor
+            .knots
+            .get(k)
+            .map_or(f64::INFINITY, |knot| knot.time)
+    };
+    if (time(b) - t).abs() < (t - time(a)).abs() {
+        b
+    } else {
+        a
+    }
+}

@@ -196,9 +196,9 @@ impl Mpc {
             }
         }
         if self.obstacles {
-            for i in 1..=n {
+            for (i, (e, target)) in e_free.iter().zip(&self.targets).enumerate().skip(1) {
                 let rows = &s.obstacles[at(i)];
-                let error = e_free[i] + self.targets[i].dx;
+                let error = e + target.dx;
                 for k in 0..ROWS_PER_STEP {
                     self.b.push(match rows.get(k) {
                         Some(row) => row.bound - row.gradient.dot(&error),

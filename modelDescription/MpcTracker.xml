@@ -3,7 +3,7 @@
   fmiVersion="2.0"
   modelName="MpcTracker"
   guid="{c41d7b92-0e6a-4f35-b8d4-93a2e17f5c08}"
-  description="MPC trajectory tracker for the planar quadrotor with a suspended load (paper eq. 10): a QP over the horizon N of the model linearized along the reference, solved by Clarabel every sample_period; the saturated LQR input when a QP fails; offset-free under a model error when offset_free (prediction and reference shifted to hold under the estimated force on the load)."
+  description="MPC trajectory tracker for the planar quadrotor with a suspended load (paper eq. 10): a QP over the horizon N of the model linearized along the reference, solved by Clarabel every sample_period; the saturated LQR input when a QP fails; offset-free under a model error when offset_free (prediction and reference shifted to hold under the estimated force on the load); obstacle-aware with the plan's corridor when obstacle_constraints."
   author="quadload developers"
   version="0.1.0"
   generationTool="quadload"
@@ -89,6 +89,11 @@
     <!-- 42 --><ScalarVariable name="keep_moment" valueReference="0" causality="parameter" variability="fixed" initial="exact" description="true: a command outside the rotor limits keeps the pitching moment (thrust difference) first and the collective thrust gets what is left; false: each rotor clipped on its own (the paper)"><Boolean start="true"/></ScalarVariable>
     <!-- 43 --><ScalarVariable name="offset_free" valueReference="1" causality="parameter" variability="fixed" initial="exact" description="true: estimate a force on the load (a constant part and a load mass error) from the measured states and track the reference shifted to hold under it, so a model error leaves no steady offset; false: the paper's controller"><Boolean start="true"/></ScalarVariable>
     <!-- 44 --><ScalarVariable name="observer_forgetting" valueReference="57" causality="parameter" variability="fixed" initial="exact" description="Forgetting factor per sample of the force estimate (recursive least squares), in (0, 1): a memory of about 1 / (1 - observer_forgetting) samples"><Real unit="1" start="0.98" min="0" max="1"/></ScalarVariable>
+    <!-- 45 --><ScalarVariable name="obstacle_slack" valueReference="29" causality="output" variability="discrete" initial="calculated" description="Obstacle-aware MPC: the largest slack of the obstacle rows over the horizon at the last sample (0: every row holds)"><Real unit="m"/></ScalarVariable>
+    <!-- 46 --><ScalarVariable name="corridor" valueReference="1" causality="parameter" variability="fixed" initial="exact" description="Corridor table (corridor.csv of quadload plan: separating lines between the bodies and the obstacles at the plan's knots): a path or a file: URI; empty: resources/corridor.csv inside the FMU when the reference is the embedded one too, else no obstacle rows"><String start=""/></ScalarVariable>
+    <!-- 47 --><ScalarVariable name="obstacle_constraints" valueReference="2" causality="parameter" variability="fixed" initial="exact" description="true: keep the bodies' vertices on the free side of the corridor's lines at every predicted step (softened by slacks under an exact penalty); false: the paper's obstacle-blind MPC"><Boolean start="true"/></ScalarVariable>
+    <!-- 48 --><ScalarVariable name="obstacle_margin" valueReference="58" causality="parameter" variability="fixed" initial="exact" description="Distance the bodies' vertices keep from the corridor's lines"><Real unit="m" start="0.01" min="0"/></ScalarVariable>
+    <!-- 49 --><ScalarVariable name="obstacle_penalty" valueReference="59" causality="parameter" variability="fixed" initial="exact" description="Exact (L1) penalty per metre of obstacle-row violation and constrained step"><Real unit="1" start="1000" min="0"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -104,6 +109,7 @@
       <Unknown index="39"/>
       <Unknown index="40"/>
       <Unknown index="41"/>
+      <Unknown index="45"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="9"/>
@@ -117,6 +123,7 @@
       <Unknown index="39"/>
       <Unknown index="40"/>
       <Unknown index="41"/>
+      <Unknown index="45"/>
     </InitialUnknowns>
   </ModelStructure>
 

@@ -23,6 +23,7 @@ use quadload_model_description::{Causality, ModelInfo, ValueType};
 use quadload_physics::taut::STATE_NAMES;
 use quadload_physics::{Link, Params};
 use quadload_plant::model_description as plant_description;
+use quadload_reference::corridor::Corridor;
 use quadload_reference::Reference;
 use zip::write::SimpleFileOptions;
 
@@ -123,28 +124,70 @@ impl std::fmt::Display for Controller {
     }
 }
 
-/// A reference parsed once, with the table text that the controller FMU embeds.
+/// A reference parsed once, with the table text that the controller FMU embeds, and the
+/// plan's corridor (the MPC's obstacle rows) when there is one.
 #[derive(Clone, Debug)]
 pub struct ReferenceTable {
     pub reference: Reference,
     pub csv: String,
+    /// The text of the plan's `corridor.csv` (checked), embedded in the MPC beside the
+    /// reference.
+    pub corridor: Option<String>,
 }
 
 impl ReferenceTable {
     /// A `reference.csv` file: parsed (and so checked) once; its text is embedded unchanged.
+    /// The `corridor.csv` that `quadload plan` writes beside it comes along when it exists.
     pub fn load(path: &Path) -> Result<Self, CliError> {
         let csv = std::fs::read_to_string(path).map_err(|e| CliError::io(path, e))?;
         let reference = Reference::parse(&csv, &path.display().to_string())?;
-        Ok(Self { reference, csv })
+        let beside = path.with_file_name(CORRIDOR_FILE);
+        let table = Self {
+            reference,
+            csv,
+            corridor: None,
+        };
+        if beside.is_file() {
+            table.with_corridor_file(&beside)
+        } else {
+            Ok(table)
+        }
     }
 
     /// A reference held in memory (a plan just solved); `params` is the planner's model,
     /// which gives the table's tension column.
     pub fn from_reference(reference: Reference, params: &Params) -> Self {
         let csv = reference.to_csv(params);
-        Self { reference, csv }
+        Self {
+            reference,
+            csv,
+            corridor: None,
+        }
+    }
+
+    /// With the corridor of `path` (parsed, and so checked, once).
+    pub fn with_corridor_file(mut self, path: &Path) -> Result<Self, CliError> {
+        let text = std::fs::read_to_string(path).map_err(|e| CliError::io(path, e))?;
+        Corridor::parse(&text, &path.display().to_string())?;
+        self.corridor = Some(text);
+        Ok(self)
+    }
+
+    /// The files a controller FMU embeds under `resources/`.
+    pub fn resources(&self, spec: &FmuSpec) -> Vec<(String, Vec<u8>)> {
+        let mut files = Vec::new();
+        if spec.takes_reference {
+            files.push(("reference.csv".to_string(), self.csv.as_bytes().to_vec()));
+        }
+        if let (true, Some(corridor)) = (spec.takes_corridor, &self.corridor) {
+            files.push((CORRIDOR_FILE.to_string(), corridor.as_bytes().to_vec()));
+        }
+        files
     }
 }
+
+/// The corridor's file name, beside the reference and in the MPC's resources.
+pub const CORRIDOR_FILE: &str = "corridor.csv";
 
 /// Plant outputs recorded beyond the connected state (unconnected output connectors).
 pub const PLANT_RECORDED: [&str; 4] = [
@@ -267,9 +310,11 @@ fn binding_xml(set_name: &str, values: &[(String, Bound)]) -> String {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Variant {
-    /// The paper's: per-rotor clipping, no force estimate, the LQR's per-point gains.
+    /// The paper's: per-rotor clipping, no force estimate, the LQR's per-point gains, an
+    /// obstacle-blind MPC.
     Paper,
-    /// Ours: the moment first, offset-free tracking, the LQR's time-varying gains.
+    /// Ours: the moment first, offset-free tracking, the LQR's time-varying gains, the MPC's
+    /// obstacle rows from the plan's corridor.
     Ours,
 }
 
@@ -305,6 +350,15 @@ impl Variant {
             (keep_moment.to_string(), Bound::Boolean(ours)),
             (offset_free.to_string(), Bound::Boolean(ours)),
         ];
+        if controller == Controller::Mpc {
+            // The paper's MPC is obstacle-blind; ours keeps the bodies inside the corridor.
+            values.push((
+                mpc_description::BooleanVariable::OBSTACLE_CONSTRAINTS
+                    .name()
+                    .to_string(),
+                Bound::Boolean(ours),
+            ));
+        }
         if let Some(name) = lqr_mode {
             // 1: the paper's per-point gains; 2: the time-varying LQR along the reference.
             values.push((name.to_string(), Bound::Integer(if ours { 2 } else { 1 })));
@@ -496,13 +550,10 @@ impl ClosedLoop {
             .prefix("quadload-ssp")
             .tempdir()
             .map_err(|e| CliError::io(&std::env::temp_dir(), e))?;
-        let embedded = [(
-            "reference.csv".to_string(),
-            self.reference.csv.as_bytes().to_vec(),
-        )];
+        let spec = self.controller.fmu();
+        let embedded = self.reference.resources(&spec);
         let plant_fmu = package::write_fmu(&package::PLANT, lib_dirs, scratch.path(), &[])?;
-        let tracker_fmu =
-            package::write_fmu(&self.controller.fmu(), lib_dirs, scratch.path(), &embedded)?;
+        let tracker_fmu = package::write_fmu(&spec, lib_dirs, scratch.path(), &embedded)?;
 
         std::fs::create_dir_all(out).map_err(|e| CliError::io(out, e))?;
         let name = format!("{}.ssp", self.system_name());

@@ -83,9 +83,24 @@ pub struct RunResult {
     pub wall_seconds: f64,
 }
 
+/// The plan our controllers fly under the tight limits: planned again with them.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Replan {
+    pub f_max: f64,
+    /// IPOPT's status.
+    pub status: String,
+    /// Final times of the re-planned and of the nominal plan (s).
+    pub final_time: f64,
+    pub nominal_final_time: f64,
+    pub reference: PathBuf,
+}
+
 /// One experiment (limits and masses), flown with both controllers, the paper's and ours.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Experiment {
+    /// For the tight experiment: the plan ours flies, planned again for the tight limits
+    /// (`None`: ours flies the nominal plan, as the paper's controllers do).
+    pub replanned: Option<Replan>,
     pub name: String,
     pub title: String,
     pub f_min: f64,
@@ -189,6 +204,7 @@ fn fly(
     closed_loop: &ClosedLoop,
     experiment: &ExperimentSpec,
     dirs: &ScenarioDirs,
+    reference_path: &Path,
     lib_dirs: &[PathBuf],
 ) -> Result<(RunResult, Flight), CliError> {
     let t0 = Instant::now();
@@ -241,7 +257,7 @@ fn fly(
             "stepping": "gauss-seidel (controller first)",
             "start_time": reference.start_time(),
             "stop_time": stop,
-            "reference": dirs.reference,
+            "reference": reference_path,
             "ssp": ssp,
             "csv": csv,
         }),
@@ -282,8 +298,88 @@ fn fly(
 struct ScenarioDirs {
     root: PathBuf,
     runs: PathBuf,
-    /// The plan's `reference.csv` (recorded in each run's inputs).
-    reference: PathBuf,
+}
+
+/// A plan the controllers fly: the table (with its corridor) and where its files are.
+struct Flown {
+    table: ReferenceTable,
+    reference_path: PathBuf,
+}
+
+/// Reads the corridor `quadload plan` wrote beside an accepted plan into `table`.
+fn with_written_corridor(
+    table: ReferenceTable,
+    written: &quadload_planner::output::Written,
+) -> Result<ReferenceTable, CliError> {
+    match &written.corridor {
+        Some(path) => table.with_corridor_file(path),
+        None => Ok(table),
+    }
+}
+
+/// Plans `scenario` again with the tight limit `f_max` (into `ROOT/plan_tight`); `None`
+/// when that plan is not accepted (ours then flies the nominal plan too, and the report says
+/// so through the missing re-plan).
+fn replan_for_tight_limits(
+    scenario: &Scenario,
+    options: &PlanOptions,
+    dirs: &ScenarioDirs,
+    f_max: f64,
+    scenario_final_time: f64,
+) -> Result<Option<(Flown, Replan)>, CliError> {
+    let t0 = Instant::now();
+    let mut tight = scenario.clone();
+    tight.bounds.f_max = f_max;
+    // In this process: the worker processes read the scenario file's own limits.
+    let options = PlanOptions {
+        worker: None,
+        ..options.clone()
+    };
+    let planned = plan(&tight, &options).map_err(|e| CliError::Plan {
+        scenario: format!("{} (F_max = {f_max} N)", scenario.name),
+        message: e.to_string(),
+    })?;
+    let why = planned.summary.rejection(tight.params.link);
+    let plan_dir = dirs.root.join("plan_tight");
+    let written = write_plan(&plan_dir, &tight, &planned, why.is_none(), false).map_err(|e| {
+        CliError::Io {
+            path: plan_dir.clone(),
+            message: e.to_string(),
+        }
+    })?;
+    stage(
+        &format!(
+            "{}: planned again for F_max = {f_max} N: {}, final time {:.3} s{}",
+            scenario.name,
+            planned.summary.status,
+            planned.summary.final_time,
+            why.as_deref()
+                .map(|w| format!(" - REJECTED: {w}"))
+                .unwrap_or_default()
+        ),
+        t0,
+    );
+    let (None, Some(reference_path)) = (why, written.reference.clone()) else {
+        return Ok(None);
+    };
+    let table = with_written_corridor(
+        ReferenceTable::from_reference(planned.reference(), &tight.params),
+        &written,
+    )?;
+    let replan = Replan {
+        f_max,
+        status: planned.summary.status.clone(),
+        final_time: planned.summary.final_time,
+        nominal_final_time: scenario_final_time,
+        reference: reference_path.clone(),
+    };
+    Ok(Some((
+        Flown {
+            table,
+            reference_path,
+        },
+        replan,
+    )))
 }
 
 fn run_scenario(
@@ -358,7 +454,10 @@ fn run_scenario(
         }
     };
     // The reference goes to the controller FMUs from memory, as the same text as the file.
-    let table = ReferenceTable::from_reference(reference, &scenario.params);
+    let table = with_written_corridor(
+        ReferenceTable::from_reference(reference, &scenario.params),
+        &written,
+    )?;
     let peak = table
         .reference
         .inputs
@@ -368,15 +467,30 @@ fn run_scenario(
     let dirs = ScenarioDirs {
         runs: root.join("runs"),
         root,
-        reference: reference_path,
     };
     mkdir(&dirs.runs)?;
+    let nominal = Flown {
+        table: table.clone(),
+        reference_path,
+    };
+    // Ours flies the tight experiment on a plan made for the tight limits.
+    let tight = replan_for_tight_limits(
+        &scenario,
+        &options,
+        &dirs,
+        tight_limit(peak),
+        planned.summary.final_time,
+    )?;
     let mut experiment_results = Vec::new();
     let mut flights: Vec<(ExperimentKind, Vec<Flight>)> = Vec::new();
     for spec in experiments(&scenario, peak) {
         let mut runs = Vec::new();
         let mut flown = Vec::new();
         for variant in Variant::ALL {
+            let flown_plan = match (&tight, spec.kind, variant) {
+                (Some((flown, _)), ExperimentKind::Tight, Variant::Ours) => flown,
+                _ => &nominal,
+            };
             for controller in Controller::ALL {
                 let closed_loop = ClosedLoop {
                     plant_m_l: spec.plant_m_l,
@@ -388,14 +502,25 @@ fn run_scenario(
                         Controller::Lqr => Vec::new(),
                     },
                     variant: Some(variant),
-                    ..ClosedLoop::new(controller, table.clone())
+                    ..ClosedLoop::new(controller, flown_plan.table.clone())
                 };
-                let (run, flight) = fly(&scenario, &closed_loop, &spec, &dirs, lib_dirs)?;
+                let (run, flight) = fly(
+                    &scenario,
+                    &closed_loop,
+                    &spec,
+                    &dirs,
+                    &flown_plan.reference_path,
+                    lib_dirs,
+                )?;
                 runs.push(run);
                 flown.push(flight);
             }
         }
         experiment_results.push(Experiment {
+            replanned: match (&tight, spec.kind) {
+                (Some((_, replan)), ExperimentKind::Tight) => Some(replan.clone()),
+                _ => None,
+            },
             name: spec.kind.name().to_string(),
             title: spec.title.clone(),
             f_min: spec.f_min,
@@ -427,10 +552,14 @@ fn run_scenario(
             Variant::Ours => ("_ours", "our controllers"),
         };
         let file = format!("fig3_load_tight{suffix}.png");
+        let tight_reference = match (&tight, variant) {
+            (Some((flown, _)), Variant::Ours) => &flown.table.reference,
+            _ => reference,
+        };
         figures::load_paths(
             &fig_dir.join(&file),
             &scenario,
-            reference,
+            tight_reference,
             &flights_of(ExperimentKind::Tight, variant),
             f_tight,
         )?;

@@ -37,6 +37,8 @@ pub enum CliError {
     #[error(transparent)]
     Reference(#[from] quadload_reference::ReferenceError),
     #[error(transparent)]
+    Corridor(#[from] quadload_reference::corridor::CorridorError),
+    #[error(transparent)]
     Scenario(#[from] quadload_planner::scenario::ScenarioError),
     /// Planning a scenario failed before IPOPT could report a status.
     #[error("{scenario}: {message}")]

@@ -1,5 +1,6 @@
 //! `quadload fmu --out DIR [--reference reference.csv] [--lib-dir DIR]`: every FMU of the
-//! project as an FMI 2.0 archive; the controllers embed the reference (checked first).
+//! project as an FMI 2.0 archive; the controllers embed the reference (checked first), the MPC
+//! also the plan's corridor.csv beside it when there is one.
 
 use std::path::PathBuf;
 
@@ -16,7 +17,8 @@ pub struct FmuArgs {
     /// Folder holding the compiled FMU libraries (default: next to this executable).
     #[arg(long)]
     pub lib_dir: Option<PathBuf>,
-    /// Reference table (reference.csv of `quadload plan`) to embed in the controller FMUs.
+    /// Reference table (reference.csv of `quadload plan`) to embed in the controller FMUs; the
+    /// corridor.csv beside it, when there is one, goes into the MPC (its obstacle rows).
     #[arg(long)]
     pub reference: Option<PathBuf>,
 }
@@ -29,5 +31,5 @@ pub fn run(args: &FmuArgs) -> Result<Vec<PathBuf>, CliError> {
         .map(ReferenceTable::load)
         .transpose()?;
     let dirs = package::library_search_dirs(args.lib_dir.as_deref());
-    package::write_all(&dirs, &args.out, reference.as_ref().map(|t| t.csv.as_str()))
+    package::write_all(&dirs, &args.out, reference.as_ref())
 }

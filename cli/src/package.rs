@@ -12,6 +12,7 @@ use quadload_model_description::{files, ModelInfo, Start};
 use quadload_plant::model_description as plant_description;
 use zip::write::SimpleFileOptions;
 
+use crate::closed_loop::ReferenceTable;
 use crate::error::CliError;
 
 /// One FMU the project ships: its model description and the cdylib that implements it.
@@ -25,6 +26,8 @@ pub struct FmuSpec {
     pub library: &'static str,
     /// Does it read a reference table (embedded as `resources/reference.csv`)?
     pub takes_reference: bool,
+    /// Does it read the plan's corridor (embedded as `resources/corridor.csv`)?
+    pub takes_corridor: bool,
 }
 
 /// `QuadLoadPlant.fmu`.
@@ -33,6 +36,7 @@ pub const PLANT: FmuSpec = FmuSpec {
     model: &plant_description::MODEL,
     library: "libquadload_plant.so",
     takes_reference: false,
+    takes_corridor: false,
 };
 /// `LqrTracker.fmu`.
 pub const LQR: FmuSpec = FmuSpec {
@@ -40,6 +44,7 @@ pub const LQR: FmuSpec = FmuSpec {
     model: &lqr_description::MODEL,
     library: "libquadload_lqr.so",
     takes_reference: true,
+    takes_corridor: false,
 };
 /// `MpcTracker.fmu`.
 pub const MPC: FmuSpec = FmuSpec {
@@ -47,6 +52,7 @@ pub const MPC: FmuSpec = FmuSpec {
     model: &mpc_description::MODEL,
     library: "libquadload_mpc.so",
     takes_reference: true,
+    takes_corridor: true,
 };
 
 /// Every FMU of the project.
@@ -216,22 +222,18 @@ pub(crate) fn commit_partial(
     }
 }
 
-/// Every FMU of the project into `out`; the controllers embed `reference_csv` (the text of
-/// a checked reference table, if any) as `resources/reference.csv`.
+/// Every FMU of the project into `out`; the controllers embed `reference` (a checked
+/// reference table, if any) as `resources/reference.csv`, the MPC its corridor as
+/// `resources/corridor.csv`.
 pub fn write_all(
     lib_dirs: &[PathBuf],
     out: &Path,
-    reference_csv: Option<&str>,
+    reference: Option<&ReferenceTable>,
 ) -> Result<Vec<PathBuf>, CliError> {
-    let embedded: Vec<(String, Vec<u8>)> = reference_csv
-        .map(|csv| ("reference.csv".to_string(), csv.as_bytes().to_vec()))
-        .into_iter()
-        .collect();
     ALL.iter()
         .map(|spec| {
-            let resources: &[(String, Vec<u8>)] =
-                if spec.takes_reference { &embedded } else { &[] };
-            write_fmu(spec, lib_dirs, out, resources)
+            let resources = reference.map(|r| r.resources(spec)).unwrap_or_default();
+            write_fmu(spec, lib_dirs, out, &resources)
         })
         .collect()
 }

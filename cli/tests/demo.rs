@@ -138,12 +138,32 @@ fn window_demo_report_matches_csvs_and_paper_conclusions() {
         get("heavy", "mpc"),
         get("heavy", "lqr")
     );
-    // Ours: the LQR keeps the load within 1 m under the tight limits, and offset-free
-    // tracking holds the heavier load's RMS error to 2 mm (MPC) and 3 mm (LQR, whose own
-    // tracking error on the nominal plant is about 1.5 mm).
+    // Ours: the obstacle-aware MPC keeps every body clear of every obstacle at every sample
+    // (under the tight limits on the plan made for them), the LQR keeps the load within 1 m
+    // under the tight limits, and offset-free tracking holds the heavier load's RMS error to
+    // 2 mm (MPC) and 3 mm (LQR, whose own tracking error on the nominal plant is about
+    // 1.5 mm).
     assert_eq!(ours.len(), 6);
+    let tight = sc.experiments.iter().find(|e| e.name == "tight").unwrap();
+    let replan = tight
+        .replanned
+        .as_ref()
+        .expect("the tight limits are planned again");
+    assert!(
+        replan.final_time >= replan.nominal_final_time,
+        "the plan for tighter limits is not faster: {} vs {}",
+        replan.final_time,
+        replan.nominal_final_time
+    );
     for (experiment, controller, m) in &ours {
         assert!(m.completed, "{experiment} {controller} (ours) ended early");
+        if controller == "mpc" {
+            let clearance = m.clearance_by_body.expect("the window has obstacles");
+            assert!(
+                clearance.iter().all(|c| *c > 0.0),
+                "{experiment} MPC (ours): least clearance quadrotor / load / link {clearance:?}"
+            );
+        }
         if experiment == "tight" && controller == "lqr" {
             assert!(
                 m.max_load_error < 1.0,

@@ -5,6 +5,15 @@
 //! infinite-horizon Riccati matrix as terminal weight, and the constraints are the rotor
 //! limits and, optionally, `|phi_Q| <= phi_Q_max`.
 //!
+//! Beyond the paper: with a [`Disturbance`] estimate (`crate::offset_free`) the error is
+//! taken from the reference shifted, at every predicted sample, to the equilibrium under the
+//! disturbance (offset-free tracking); with the schedule's obstacle rows
+//! (`crate::obstacles`) the QP gets one slack per constrained step (cost
+//! `obstacle_penalty * s_i`, `s_i >= 0`) and [`crate::obstacles::ROWS_PER_STEP`] rows per
+//! constrained step (`crate::obstacles::constrained_steps`)
+//! `g (e_i + dx_s(i)) - s_i <= room` on the predicted error; unused rows have zero
+//! coefficients, so the sparsity pattern stays fixed.
+//!
 //! Condensing keeps the QP at `2N` variables (issue 4 measured 0.34 ms condensed against
 //! 0.84 ms sparse, states as variables, for N = 20; `benches/trackers.rs` measures ours). The Hessian is built in
 //! `O(N^2)` with the backward recursion `M_i = Q + A_i' M_{i+1} A_i`. Clarabel keeps its
@@ -22,7 +31,7 @@ use nalgebra::SMatrix;
 use quadload_physics::taut::idx;
 use quadload_physics::{Input, State};
 
-use crate::obstacles::ROWS_PER_STEP;
+use crate::obstacles::{constrained_steps, ROWS_PER_STEP};
 use crate::offset_free::{Disturbance, Target};
 use crate::schedule::Schedule;
 
@@ -43,8 +52,10 @@ pub struct MpcOutcome {
 
 type Block = SMatrix<f64, 8, 2>;
 
-/// The room `b` of an unused obstacle row (all its input coefficients zero): never binding.
-const INACTIVE_ROOM: f64 = 1e6;
+/// The room `b` of an unused obstacle row (all its input coefficients zero): never binding
+/// (its slack is at least 0). Not larger: rows far from binding slow the interior-point
+/// iterations (1e6 took 11.6 iterations per QP on the window flight, 1 m 8.4 to 10).
+const INACTIVE_ROOM: f64 = 1.0;
 
 pub struct Mpc {
     n: usize,
@@ -167,10 +178,15 @@ impl Mpc {
             self.q.push(2.0 * g[0]);
             self.q.push(2.0 * g[1]);
         }
-        if self.obstacles {
-            self.q
-                .extend(std::iter::repeat_n(s.settings.obstacle_penalty, n));
-        }
+        let constrained: Vec<usize> = if self.obstacles {
+            constrained_steps(n).collect()
+        } else {
+            Vec::new()
+        };
+        self.q.extend(std::iter::repeat_n(
+            s.settings.obstacle_penalty,
+            constrained.len(),
+        ));
         // Constraints: input bounds, then the optional pitch bounds.
         let set = &s.settings;
         self.b.clear();
@@ -195,19 +211,17 @@ impl Mpc {
                 self.b.push(phi_max + phi_ref);
             }
         }
-        if self.obstacles {
-            for (i, (e, target)) in e_free.iter().zip(&self.targets).enumerate().skip(1) {
-                let rows = &s.obstacles[at(i)];
-                let error = e + target.dx;
-                for k in 0..ROWS_PER_STEP {
-                    self.b.push(match rows.get(k) {
-                        Some(row) => row.bound - row.gradient.dot(&error),
-                        None => INACTIVE_ROOM,
-                    });
-                }
+        for &i in &constrained {
+            let rows = &s.obstacles[at(i)];
+            let error = e_free[i] + self.targets[i].dx;
+            for k in 0..ROWS_PER_STEP {
+                self.b.push(match rows.get(k) {
+                    Some(row) => row.bound - row.gradient.dot(&error),
+                    None => INACTIVE_ROOM,
+                });
             }
-            self.b.extend(std::iter::repeat_n(0.0, n));
         }
+        self.b.extend(std::iter::repeat_n(0.0, constrained.len()));
         // A in CSC order: column v has its +1 and -1 bound rows, then pitch rows i > l, then
         // obstacle rows i > l; a slack column its obstacle rows, then its own bound row.
         for col in 0..nv {
@@ -221,22 +235,18 @@ impl Mpc {
                     self.a_values.push(-g);
                 }
             }
-            if self.obstacles {
-                for i in l + 1..=n {
-                    let rows = &s.obstacles[at(i)];
-                    let gamma = self.gamma[self.gamma_index(i, l)].column(c);
-                    for k in 0..ROWS_PER_STEP {
-                        self.a_values
-                            .push(rows.get(k).map_or(0.0, |row| row.gradient.dot(&gamma)));
-                    }
+            for &i in constrained.iter().filter(|&&i| i > l) {
+                let rows = &s.obstacles[at(i)];
+                let gamma = self.gamma[self.gamma_index(i, l)].column(c);
+                for k in 0..ROWS_PER_STEP {
+                    self.a_values
+                        .push(rows.get(k).map_or(0.0, |row| row.gradient.dot(&gamma)));
                 }
             }
         }
-        if self.obstacles {
-            for _ in 0..n {
-                self.a_values
-                    .extend(std::iter::repeat_n(-1.0, ROWS_PER_STEP + 1));
-            }
+        for _ in &constrained {
+            self.a_values
+                .extend(std::iter::repeat_n(-1.0, ROWS_PER_STEP + 1));
         }
     }
 
@@ -246,7 +256,12 @@ impl Mpc {
     ) -> (CscMatrix<f64>, CscMatrix<f64>, Vec<SupportedConeT<f64>>) {
         let n = self.n;
         let nu = 2 * n;
-        let slacks = if self.obstacles { n } else { 0 };
+        let constrained: Vec<usize> = if self.obstacles {
+            constrained_steps(n).collect()
+        } else {
+            Vec::new()
+        };
+        let slacks = constrained.len();
         let nv = nu + slacks;
         let mut colptr = vec![0];
         let mut rowval = Vec::new();
@@ -259,7 +274,7 @@ impl Mpc {
         let p = CscMatrix::new(nv, nv, colptr, rowval, self.p_values.clone());
         let pitch = s.settings.phi_q_max.is_some();
         let obstacle_base = 2 * nu + if pitch { 2 * n } else { 0 };
-        let slack_base = obstacle_base + if self.obstacles { ROWS_PER_STEP * n } else { 0 };
+        let slack_base = obstacle_base + ROWS_PER_STEP * slacks;
         let m = slack_base + slacks;
         let mut colptr = vec![0];
         let mut rowval = Vec::new();
@@ -273,18 +288,14 @@ impl Mpc {
                     rowval.push(2 * nu + 2 * (i - 1) + 1);
                 }
             }
-            if self.obstacles {
-                for i in l + 1..=n {
-                    rowval.extend(
-                        (0..ROWS_PER_STEP).map(|k| obstacle_base + ROWS_PER_STEP * (i - 1) + k),
-                    );
-                }
+            for (q, _) in constrained.iter().enumerate().filter(|(_, &i)| i > l) {
+                rowval.extend((0..ROWS_PER_STEP).map(|k| obstacle_base + ROWS_PER_STEP * q + k));
             }
             colptr.push(rowval.len());
         }
-        for i in 1..=slacks {
-            rowval.extend((0..ROWS_PER_STEP).map(|k| obstacle_base + ROWS_PER_STEP * (i - 1) + k));
-            rowval.push(slack_base + i - 1);
+        for q in 0..slacks {
+            rowval.extend((0..ROWS_PER_STEP).map(|k| obstacle_base + ROWS_PER_STEP * q + k));
+            rowval.push(slack_base + q);
             colptr.push(rowval.len());
         }
         let a = CscMatrix::new(m, nv, colptr, rowval, self.a_values.clone());

@@ -29,8 +29,21 @@ use quadload_reference::corridor::Corridor;
 
 use crate::schedule::Schedule;
 
-/// Obstacle rows kept per predicted step.
-pub const ROWS_PER_STEP: usize = 6;
+/// Obstacle rows kept per constrained step. Measured on the window flight (N = 20, one run
+/// each, the shared 2-core machine): 6 rows at every step, 3.2 ms median per QP; 2 rows,
+/// 1.6 ms; 2 rows at every second step ([`STEP_STRIDE`]), 1.2 ms, and 0.85-1.2 ms once
+/// unused rows stopped slowing the iterations (against 0.44-0.64 ms without obstacle rows).
+/// On the shipped window plan a sample has 1.4 candidate rows on average, 0.56 kept.
+pub const ROWS_PER_STEP: usize = 2;
+/// The obstacle rows hold at every `STEP_STRIDE`-th predicted step (2, 4, ..., N): a body
+/// moves less than a centimetre over one 10 ms step at the plans' speeds near obstacles,
+/// which `obstacle_margin` covers, and half the rows halve what the QP costs for them.
+pub const STEP_STRIDE: usize = 2;
+
+/// The predicted steps (1-based, up to `horizon`) that get obstacle rows.
+pub fn constrained_steps(horizon: usize) -> impl Iterator<Item = usize> {
+    (1..=horizon).filter(|i| i % STEP_STRIDE == 0)
+}
 /// Vertices of a body constrained per corridor line: the ones farthest towards it.
 pub const VERTICES_PER_LINE: usize = 2;
 

@@ -64,6 +64,10 @@ pub enum RealRole {
     LoadForce(usize),
     /// The estimated load mass error (an output).
     LoadMassError,
+    ObstacleMargin,
+    ObstaclePenalty,
+    /// The largest obstacle slack of the last sample's QP (an output).
+    ObstacleSlack,
 }
 
 /// What an Integer variable of a tracker description stands for.
@@ -79,6 +83,7 @@ pub enum IntegerRole {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StringRole {
     Reference,
+    Corridor,
 }
 
 /// What a Boolean variable of a tracker description stands for.
@@ -86,6 +91,7 @@ pub enum StringRole {
 pub enum BooleanRole {
     KeepMoment,
     OffsetFree,
+    ObstacleConstraints,
 }
 
 /// A law's start values, as the tracker's types.
@@ -96,6 +102,8 @@ pub struct TrackerStart {
     pub horizon: i32,
     pub phi_q_max: f64,
     pub reference: &'static str,
+    /// The corridor table's start value (the LQR has none: empty).
+    pub corridor: &'static str,
 }
 
 /// The MPC's QP solver; a clone starts with a fresh Clarabel solver (which is not `Clone`):
@@ -184,11 +192,15 @@ macro_rules! tracker_start {
                 },
                 offset_free: s.offset_free,
                 observer_forgetting: s.observer_forgetting,
+                // The obstacle rows are the MPC's (its own start values, in `MpcLaw::start`).
+                obstacle_constraints: false,
+                ..TrackerSettings::default()
             },
             lqr_mode: $lqr_mode,
             horizon: $horizon,
             phi_q_max: $phi_q_max,
             reference: s.reference,
+            corridor: "",
         }
     }};
 }
@@ -300,12 +312,18 @@ impl Law for MpcLaw {
     }
 
     fn start() -> TrackerStart {
-        tracker_start!(
-            mpc_description::START,
+        let s = mpc_description::START;
+        let mut start = tracker_start!(
+            s,
             lqr_mode: MPC_FALLBACK_LQR_MODE,
-            horizon: mpc_description::START.N,
-            phi_q_max: mpc_description::START.phi_Q_max
-        )
+            horizon: s.N,
+            phi_q_max: s.phi_Q_max
+        );
+        start.settings.obstacle_constraints = s.obstacle_constraints;
+        start.settings.obstacle_margin = s.obstacle_margin;
+        start.settings.obstacle_penalty = s.obstacle_penalty;
+        start.corridor = s.corridor;
+        start
     }
 
     fn real_role(vr: u32) -> Result<RealRole, UnknownValueReference> {
@@ -313,6 +331,9 @@ impl Law for MpcLaw {
         Ok(real_roles!(V::try_from(vr)?, V {
             V::QP_SOLVE_TIME => RealRole::QpSolveTime,
             V::PHI_Q_MAX => RealRole::PhiQMax,
+            V::OBSTACLE_MARGIN => RealRole::ObstacleMargin,
+            V::OBSTACLE_PENALTY => RealRole::ObstaclePenalty,
+            V::OBSTACLE_SLACK => RealRole::ObstacleSlack,
         }))
     }
 
@@ -330,6 +351,7 @@ impl Law for MpcLaw {
         Ok(match V::try_from(vr)? {
             V::KEEP_MOMENT => BooleanRole::KeepMoment,
             V::OFFSET_FREE => BooleanRole::OffsetFree,
+            V::OBSTACLE_CONSTRAINTS => BooleanRole::ObstacleConstraints,
         })
     }
 
@@ -337,6 +359,7 @@ impl Law for MpcLaw {
         use mpc_description::StringVariable as V;
         Ok(match V::try_from(vr)? {
             V::REFERENCE => StringRole::Reference,
+            V::CORRIDOR => StringRole::Corridor,
         })
     }
 

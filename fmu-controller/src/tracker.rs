@@ -17,6 +17,7 @@ use quadload_fmi_export::{
 };
 use quadload_model_description::{ModelInfo, ValueType};
 use quadload_physics::{Input, State};
+use quadload_reference::corridor::Corridor;
 use quadload_reference::Reference;
 
 use crate::law::{BooleanRole, IntegerRole, Law, QpSolver, RealRole, StringRole};
@@ -37,6 +38,8 @@ pub struct TrackerModel<L: Law> {
     horizon: i32,
     phi_q_max: f64,
     reference: String,
+    /// The corridor table parameter (MPC only; empty: see `corridor_path`).
+    corridor: String,
     resource_dir: Option<PathBuf>,
     x: State,
     schedule: Option<Arc<Schedule>>,
@@ -49,6 +52,7 @@ pub struct TrackerModel<L: Law> {
     reference_position: [f64; 2],
     qp_seconds: f64,
     qp_iterations: i32,
+    obstacle_slack: f64,
     warned_multi_sample: bool,
     /// Inputs set since the last step (a new measurement at this instant).
     fresh_inputs: bool,
@@ -70,6 +74,7 @@ impl<L: Law> TrackerModel<L> {
             horizon: start.horizon,
             phi_q_max: start.phi_q_max,
             reference: start.reference.to_string(),
+            corridor: start.corridor.to_string(),
             resource_dir,
             x: State::zeros(),
             schedule: None,
@@ -82,6 +87,7 @@ impl<L: Law> TrackerModel<L> {
             reference_position: [0.0, 0.0],
             qp_seconds: 0.0,
             qp_iterations: 0,
+            obstacle_slack: 0.0,
             warned_multi_sample: false,
             fresh_inputs: false,
             computed_with: State::zeros(),
@@ -101,6 +107,26 @@ impl<L: Law> TrackerModel<L> {
             Ok(file_uri_to_path(&self.reference)?)
         } else {
             Ok(PathBuf::from(&self.reference))
+        }
+    }
+
+    /// The corridor to load, if any: the `corridor` parameter's path or file: URI; when it is
+    /// empty, the FMU's `resources/corridor.csv` if the reference is the embedded one too (an
+    /// embedded corridor belongs to the embedded reference) and the file exists; else none.
+    fn corridor_path(&self) -> Result<Option<PathBuf>, ModelError> {
+        if self.corridor.is_empty() {
+            let embedded = self
+                .resource_dir
+                .as_ref()
+                .filter(|_| self.reference.is_empty())
+                .map(|d| d.join("corridor.csv"))
+                .filter(|p| p.is_file());
+            return Ok(embedded);
+        }
+        if self.corridor.starts_with("file:") {
+            Ok(Some(file_uri_to_path(&self.corridor)?))
+        } else {
+            Ok(Some(PathBuf::from(&self.corridor)))
         }
     }
 
@@ -137,6 +163,7 @@ impl<L: Law> TrackerModel<L> {
                 let out = solver.mpc.command_to(&s, j, &self.x, &disturbance);
                 self.qp_seconds = out.solve_seconds;
                 self.qp_iterations = out.iterations as i32;
+                self.obstacle_slack = out.obstacle_slack;
                 out.u
             }
             None => s.lqr_to(j, &self.x, &disturbance.target(&s, j)),
@@ -168,6 +195,7 @@ struct Progress {
     reference_position: [f64; 2],
     qp_seconds: f64,
     qp_iterations: i32,
+    obstacle_slack: f64,
     fallbacks: u32,
     /// `u32::MAX`: no sample yet.
     last_sample: u32,
@@ -188,6 +216,7 @@ impl<L: Law> TrackerModel<L> {
             reference_position: self.reference_position,
             qp_seconds: self.qp_seconds,
             qp_iterations: self.qp_iterations,
+            obstacle_slack: self.obstacle_slack,
             fallbacks: self.fallbacks() as u32,
             last_sample: self.last_sample.map_or(u32::MAX, |j| j as u32),
             fresh_inputs: self.fresh_inputs,
@@ -205,6 +234,7 @@ impl<L: Law> TrackerModel<L> {
         self.reference_position = progress.reference_position;
         self.qp_seconds = progress.qp_seconds;
         self.qp_iterations = progress.qp_iterations;
+        self.obstacle_slack = progress.obstacle_slack;
         self.last_sample =
             (progress.last_sample != u32::MAX).then_some(progress.last_sample as usize);
         self.fresh_inputs = progress.fresh_inputs;
@@ -240,6 +270,9 @@ impl<L: Law> TrackerModel<L> {
             fields.f64(value)?;
         }
         fields.f64(&mut settings.observer_forgetting)?;
+        fields.f64(&mut settings.obstacle_margin)?;
+        fields.f64(&mut settings.obstacle_penalty)?;
+        fields.bool(&mut settings.obstacle_constraints)?;
         fields.f64s(&mut settings.q)?;
         let mut keep_moment = settings.saturation == Saturation::KeepMoment;
         fields.bool(&mut keep_moment)?;
@@ -252,6 +285,7 @@ impl<L: Law> TrackerModel<L> {
         fields.i32(&mut self.lqr_mode)?;
         fields.i32(&mut self.horizon)?;
         fields.string(&mut self.reference)?;
+        fields.string(&mut self.corridor)?;
         let mut resource_dir = self
             .resource_dir
             .as_ref()
@@ -267,10 +301,19 @@ impl<L: Law> TrackerModel<L> {
             error,
             reference_position: [y_l_ref, z_l_ref],
             qp_seconds,
+            obstacle_slack,
             ..
         } = progress;
         for value in [
-            time, start_time, f1, f2, error, y_l_ref, z_l_ref, qp_seconds,
+            time,
+            start_time,
+            f1,
+            f2,
+            error,
+            y_l_ref,
+            z_l_ref,
+            qp_seconds,
+            obstacle_slack,
         ] {
             fields.f64(value)?;
         }
@@ -311,6 +354,7 @@ impl<L: Law> Model for TrackerModel<L> {
                 | RealRole::ReferencePosition(_)
                 | RealRole::LoadForce(_)
                 | RealRole::LoadMassError
+                | RealRole::ObstacleSlack
         ) {
             self.sample_if_due(true);
         }
@@ -331,6 +375,9 @@ impl<L: Law> Model for TrackerModel<L> {
             RealRole::ObserverForgetting => settings.observer_forgetting,
             RealRole::LoadForce(i) => self.observer.estimate.force[i],
             RealRole::LoadMassError => self.observer.estimate.mass_error,
+            RealRole::ObstacleMargin => settings.obstacle_margin,
+            RealRole::ObstaclePenalty => settings.obstacle_penalty,
+            RealRole::ObstacleSlack => self.obstacle_slack,
         })
     }
 
@@ -349,12 +396,15 @@ impl<L: Law> Model for TrackerModel<L> {
             RealRole::Model(parameter) => *parameter.of(&mut settings.params) = value,
             RealRole::PhiQMax => self.phi_q_max = value,
             RealRole::ObserverForgetting => settings.observer_forgetting = value,
+            RealRole::ObstacleMargin => settings.obstacle_margin = value,
+            RealRole::ObstaclePenalty => settings.obstacle_penalty = value,
             RealRole::Command(_)
             | RealRole::TrackingError
             | RealRole::ReferencePosition(_)
             | RealRole::QpSolveTime
             | RealRole::LoadForce(_)
-            | RealRole::LoadMassError => return Err(not_settable(ValueType::Real, vr)),
+            | RealRole::LoadMassError
+            | RealRole::ObstacleSlack => return Err(not_settable(ValueType::Real, vr)),
         }
         Ok(())
     }
@@ -389,6 +439,7 @@ impl<L: Law> Model for TrackerModel<L> {
         Ok(match L::boolean_role(vr)? {
             BooleanRole::KeepMoment => self.settings.saturation == Saturation::KeepMoment,
             BooleanRole::OffsetFree => self.settings.offset_free,
+            BooleanRole::ObstacleConstraints => self.settings.obstacle_constraints,
         })
     }
 
@@ -402,6 +453,7 @@ impl<L: Law> Model for TrackerModel<L> {
                 }
             }
             BooleanRole::OffsetFree => self.settings.offset_free = value,
+            BooleanRole::ObstacleConstraints => self.settings.obstacle_constraints = value,
         }
         Ok(())
     }
@@ -409,12 +461,14 @@ impl<L: Law> Model for TrackerModel<L> {
     fn get_string(&mut self, vr: u32) -> Result<String, ModelError> {
         Ok(match L::string_role(vr)? {
             StringRole::Reference => self.reference.clone(),
+            StringRole::Corridor => self.corridor.clone(),
         })
     }
 
     fn set_string(&mut self, vr: u32, value: &str) -> Result<(), ModelError> {
         match L::string_role(vr)? {
             StringRole::Reference => self.reference = value.to_string(),
+            StringRole::Corridor => self.corridor = value.to_string(),
         }
         Ok(())
     }
@@ -445,8 +499,27 @@ impl<L: Law> Model for TrackerModel<L> {
             .map_err(|e| ModelError::Invalid(e.to_string()))?;
         let path = self.reference_path()?;
         let reference = Reference::load(&path).map_err(|e| ModelError::Invalid(e.to_string()))?;
-        let schedule = Schedule::new(&reference, self.settings.clone())
-            .map_err(|e| ModelError::Invalid(e.to_string()))?;
+        let corridor = match self.corridor_path()? {
+            Some(path) if self.settings.obstacle_constraints => {
+                Some(Corridor::load(&path).map_err(|e| ModelError::Invalid(e.to_string()))?)
+            }
+            _ => None,
+        };
+        let schedule =
+            Schedule::with_corridor(&reference, self.settings.clone(), corridor.as_ref())
+                .map_err(|e| ModelError::Invalid(e.to_string()))?;
+        if let Some(corridor) = &corridor {
+            log.event(&format!(
+                "corridor loaded: {} separating lines at {} knots; obstacle rows {}",
+                corridor.line_count(),
+                corridor.knots.len(),
+                if schedule.has_obstacle_rows() {
+                    "on"
+                } else {
+                    "off (no line near the reference)"
+                }
+            ));
+        }
         log.event(&format!(
             "reference {} loaded: {} knots, {:.3} s to {:.3} s; {} samples of {} s",
             path.display(),

@@ -134,6 +134,22 @@ pub fn write(out: &Path, scenarios: &[ScenarioResult]) -> Result<(PathBuf, PathB
                 "### {}: {}\n\nF in [{:.2}, {:.2}] N; plant m_L = {:.3} kg, controllers' model m_L = {:.3} kg.\n",
                 experiment.name, experiment.title, experiment.f_min, experiment.f_max, experiment.plant_m_l, experiment.model_m_l
             );
+            if let Some(replan) = &experiment.replanned {
+                let text = format!(
+                    "Ours flies the plan made again for F_max = {:.2} N ({}): final time {:.3} s against the nominal plan's {:.3} s; the safer plan costs {:+.3} s.",
+                    replan.f_max,
+                    replan.status,
+                    replan.final_time,
+                    replan.nominal_final_time,
+                    replan.final_time - replan.nominal_final_time
+                );
+                let _ = writeln!(md, "{text}\n");
+                let _ = writeln!(html, "<p>{}</p>", esc(&text));
+            } else if experiment.name == "tight" {
+                let text = "Planning again for the tight limits gave no accepted plan: ours flies the nominal plan.";
+                let _ = writeln!(md, "{text}\n");
+                let _ = writeln!(html, "<p>{}</p>", esc(text));
+            }
             let _ = writeln!(md, "| {} |", HEADER.join(" | "));
             let _ = writeln!(md, "|{}", "---|".repeat(HEADER.len()));
             let _ = writeln!(

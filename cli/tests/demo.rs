@@ -1,10 +1,17 @@
-//! `quadload demo` on the window scenario: the report's numbers are those recomputed from the
-//! written CSVs, and the paper's conclusions hold (tight limits: MPC's RMS load error below
-//! LQR's; heavier load: MPC's not above LQR's).
+//! `quadload demo` on the three scenarios: the report's numbers are those recomputed from the
+//! written CSVs, the paper's conclusions hold for the paper's controllers (tight limits: MPC's
+//! RMS load error below LQR's; heavier load: MPC's not above LQR's), and ours meet their
+//! targets, judged on the plant's flown states in the run files: the obstacle-aware MPC keeps
+//! every body, the link included, clear of every obstacle at every sample; our LQR keeps the
+//! load within 1 m under the tight limits; with the heavier load, offset-free tracking holds
+//! the RMS load error to 2 mm (MPC) and 3 mm (LQR).
 
 use std::path::{Path, PathBuf};
 
 use quadload_cli::demo::{run, DemoArgs};
+use quadload_physics::taut::STATE_NAMES;
+use quadload_physics::State;
+use quadload_planner::scenario::Scenario;
 
 /// Reads a CSV written by the master: header and rows of f64.
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
@@ -44,13 +51,33 @@ fn rms_from_csv(path: &Path) -> f64 {
     (sum / n as f64).sqrt()
 }
 
+/// The least clearance of each body (quadrotor, load, link) over every row's flown state,
+/// recomputed from the CSV with the scenario's exact geometry.
+fn clearances_from_csv(path: &Path, scenario: &Scenario) -> [f64; 3] {
+    let (h, rows) = read_csv(path);
+    let columns: Vec<usize> = STATE_NAMES
+        .iter()
+        .map(|s| h.iter().position(|x| *x == format!("plant.{s}")).unwrap())
+        .collect();
+    let mut least = [f64::INFINITY; 3];
+    for row in &rows {
+        let x = State::from_fn(|i, _| row[columns[i]]);
+        for (b, c) in scenario.world().body_clearances(&x).iter().enumerate() {
+            if let Some(c) = c {
+                least[b] = least[b].min(c.distance);
+            }
+        }
+    }
+    least
+}
+
 #[test]
-fn window_demo_report_matches_csvs_and_paper_conclusions() {
+fn demo_report_matches_csvs_the_papers_conclusions_hold_and_ours_meet_their_targets() {
     let tmp = tempfile::tempdir().unwrap();
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
     let report = run(&DemoArgs {
         out: tmp.path().to_path_buf(),
-        scenario: Some("window".into()),
+        scenario: None,
         scenarios_dir: root.join("scenarios"),
         lib_dir: None,
         no_gif: true,
@@ -64,120 +91,111 @@ fn window_demo_report_matches_csvs_and_paper_conclusions() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(tmp.path().join("report.json")).unwrap())
             .unwrap();
-    let sc = &report.scenarios[0];
-    assert_eq!(sc.name, "window");
-    assert!(sc.rejected.is_none(), "{:?}", sc.rejected);
-    assert_eq!(sc.experiments.len(), 3);
-    for f in [
-        "fig2_plan.png",
-        "fig3_load_tight.png",
-        "fig4_thrust_tight.png",
-        "fig5_error_heavy.png",
-    ] {
-        let p = tmp.path().join("window/figures").join(f);
+    assert_eq!(report.scenarios.len(), 3);
+    for (si, sc) in report.scenarios.iter().enumerate() {
+        let name = &sc.name;
+        let scenario = Scenario::load(root.join(format!("scenarios/{name}.toml"))).unwrap();
+        assert!(sc.rejected.is_none(), "{name}: {:?}", sc.rejected);
+        assert_eq!(sc.experiments.len(), 3);
+        for f in [
+            "fig2_plan.png",
+            "fig3_load_tight.png",
+            "fig4_thrust_tight.png",
+            "fig5_error_heavy.png",
+            "fig3_load_tight_ours.png",
+            "fig5_error_heavy_ours.png",
+        ] {
+            let p = tmp.path().join(name).join("figures").join(f);
+            assert!(
+                std::fs::metadata(&p).unwrap().len() > 1000,
+                "{}",
+                p.display()
+            );
+        }
+        let tight = sc.experiments.iter().find(|e| e.name == "tight").unwrap();
+        let replan = tight
+            .replanned
+            .as_ref()
+            .expect("the tight limits are planned again");
         assert!(
-            std::fs::metadata(&p).unwrap().len() > 1000,
-            "{}",
-            p.display()
+            replan.final_time >= replan.nominal_final_time - 1e-9,
+            "{name}: the plan for tighter limits is faster: {} vs {}",
+            replan.final_time,
+            replan.nominal_final_time
         );
-    }
-    let mut rms = std::collections::HashMap::new();
-    let mut ours = Vec::new();
-    for (ei, e) in sc.experiments.iter().enumerate() {
-        for (ri, r) in e.runs.iter().enumerate() {
-            let csv = tmp
-                .path()
-                .join("window/runs")
-                .join(format!("{}_{}_{}.csv", e.name, r.controller, r.variant));
-            assert!(tmp
-                .path()
-                .join("window/runs")
-                .join(format!("{}_{}_{}.json", e.name, r.controller, r.variant))
-                .exists());
-            let recomputed = rms_from_csv(&csv);
-            let reported = json["scenarios"][0]["experiments"][ei]["runs"][ri]["metrics"]
-                ["rms_load_error"]
-                .as_f64()
-                .unwrap();
-            assert!(
-                (recomputed - reported).abs() <= 1e-12 * reported.abs().max(1.0),
-                "{} {}: CSV {recomputed} vs report {reported}",
-                e.name,
-                r.controller
-            );
-            assert!(
-                md.contains(&quadload_cli::demo::report::fmt_m(recomputed)),
-                "report.md lacks {} {} RMS {recomputed:.4}",
-                e.name,
-                r.controller
-            );
-            rms.insert(
-                (
-                    e.name.clone(),
-                    r.controller.to_string(),
-                    r.variant.to_string(),
-                ),
-                recomputed,
-            );
-            if r.variant.to_string() == "ours" {
-                ours.push((e.name.clone(), r.controller.to_string(), r.metrics.clone()));
+        let mut rms = std::collections::HashMap::new();
+        for (ei, e) in sc.experiments.iter().enumerate() {
+            for (ri, r) in e.runs.iter().enumerate() {
+                let run_name = format!("{}_{}_{}", e.name, r.controller, r.variant);
+                let runs = tmp.path().join(name).join("runs");
+                let csv = runs.join(format!("{run_name}.csv"));
+                assert!(runs.join(format!("{run_name}.json")).exists());
+                let recomputed = rms_from_csv(&csv);
+                let reported = json["scenarios"][si]["experiments"][ei]["runs"][ri]["metrics"]
+                    ["rms_load_error"]
+                    .as_f64()
+                    .unwrap();
+                assert!(
+                    (recomputed - reported).abs() <= 1e-12 * reported.abs().max(1.0),
+                    "{name} {run_name}: CSV {recomputed} vs report {reported}"
+                );
+                assert!(
+                    md.contains(&quadload_cli::demo::report::fmt_m(recomputed)),
+                    "report.md lacks {name} {run_name} RMS {recomputed:.4}"
+                );
+                rms.insert(
+                    (
+                        e.name.clone(),
+                        r.controller.to_string(),
+                        r.variant.to_string(),
+                    ),
+                    recomputed,
+                );
+                if r.variant.to_string() != "ours" {
+                    continue;
+                }
+                let m = &r.metrics;
+                assert!(m.completed, "{name} {run_name} ended early");
+                if r.controller.to_string() == "mpc" {
+                    let least = clearances_from_csv(&csv, &scenario);
+                    assert!(
+                        least.iter().all(|c| *c > 0.0),
+                        "{name} {run_name}: least clearance quadrotor / load / link {least:?}"
+                    );
+                }
+                if e.name == "tight" && r.controller.to_string() == "lqr" {
+                    assert!(
+                        m.max_load_error < 1.0,
+                        "{name} {run_name}: max load error {}",
+                        m.max_load_error
+                    );
+                }
+                if e.name == "heavy" {
+                    let bound = if r.controller.to_string() == "mpc" {
+                        2e-3
+                    } else {
+                        3e-3
+                    };
+                    assert!(
+                        recomputed <= bound,
+                        "{name} {run_name}: RMS load error {recomputed} m"
+                    );
+                }
             }
         }
-    }
-    // The paper's conclusions, for the paper's controllers.
-    let get = |e: &str, c: &str| rms[&(e.to_string(), c.to_string(), "paper".to_string())];
-    assert!(
-        get("tight", "mpc") < get("tight", "lqr"),
-        "tight limits: MPC {} vs LQR {}",
-        get("tight", "mpc"),
-        get("tight", "lqr")
-    );
-    assert!(
-        get("heavy", "mpc") <= get("heavy", "lqr"),
-        "heavier load: MPC {} vs LQR {}",
-        get("heavy", "mpc"),
-        get("heavy", "lqr")
-    );
-    // Ours: the obstacle-aware MPC keeps every body clear of every obstacle at every sample
-    // (under the tight limits on the plan made for them), the LQR keeps the load within 1 m
-    // under the tight limits, and offset-free tracking holds the heavier load's RMS error to
-    // 2 mm (MPC) and 3 mm (LQR, whose own tracking error on the nominal plant is about
-    // 1.5 mm).
-    assert_eq!(ours.len(), 6);
-    let tight = sc.experiments.iter().find(|e| e.name == "tight").unwrap();
-    let replan = tight
-        .replanned
-        .as_ref()
-        .expect("the tight limits are planned again");
-    assert!(
-        replan.final_time >= replan.nominal_final_time,
-        "the plan for tighter limits is not faster: {} vs {}",
-        replan.final_time,
-        replan.nominal_final_time
-    );
-    for (experiment, controller, m) in &ours {
-        assert!(m.completed, "{experiment} {controller} (ours) ended early");
-        if controller == "mpc" {
-            let clearance = m.clearance_by_body.expect("the window has obstacles");
-            assert!(
-                clearance.iter().all(|c| *c > 0.0),
-                "{experiment} MPC (ours): least clearance quadrotor / load / link {clearance:?}"
-            );
-        }
-        if experiment == "tight" && controller == "lqr" {
-            assert!(
-                m.max_load_error < 1.0,
-                "tight LQR (ours): max load error {}",
-                m.max_load_error
-            );
-        }
-        if experiment == "heavy" {
-            let bound = if controller == "mpc" { 2e-3 } else { 3e-3 };
-            assert!(
-                m.rms_load_error <= bound,
-                "heavy {controller} (ours): RMS load error {} m",
-                m.rms_load_error
-            );
-        }
+        // The paper's conclusions, for the paper's controllers.
+        let get = |e: &str, c: &str| rms[&(e.to_string(), c.to_string(), "paper".to_string())];
+        assert!(
+            get("tight", "mpc") < get("tight", "lqr"),
+            "{name}, tight limits: MPC {} vs LQR {}",
+            get("tight", "mpc"),
+            get("tight", "lqr")
+        );
+        assert!(
+            get("heavy", "mpc") <= get("heavy", "lqr"),
+            "{name}, heavier load: MPC {} vs LQR {}",
+            get("heavy", "mpc"),
+            get("heavy", "lqr")
+        );
     }
 }

@@ -31,7 +31,7 @@ use nalgebra::SMatrix;
 use quadload_physics::taut::idx;
 use quadload_physics::{Input, State};
 
-use crate::obstacles::{constrained_steps, ROWS_PER_STEP};
+use crate::obstacles::{constrained_steps, row_sample, ROWS_PER_STEP};
 use crate::offset_free::{Disturbance, Target};
 use crate::schedule::Schedule;
 
@@ -73,6 +73,8 @@ pub struct Mpc {
     b: Vec<f64>,
     /// The shifted reference of each predicted sample (offset-free tracking).
     targets: Vec<Target>,
+    /// The schedule sample whose obstacle rows each constrained step takes.
+    row_samples: Vec<usize>,
 }
 
 impl Mpc {
@@ -96,6 +98,7 @@ impl Mpc {
             q: Vec::new(),
             b: Vec::new(),
             targets: Vec::new(),
+            row_samples: Vec::new(),
         }
     }
 
@@ -211,9 +214,17 @@ impl Mpc {
                 self.b.push(phi_max + phi_ref);
             }
         }
+        // The rows of each constrained step come from the reference sample nearest in space
+        // to the step's predicted load position (`obstacles::row_sample`): where the vehicle
+        // lags its reference, the rows of where it is, not of where the reference is.
+        self.row_samples.clear();
         for &i in &constrained {
-            let rows = &s.obstacles[at(i)];
-            let error = e_free[i] + self.targets[i].dx;
+            let predicted = s.x[at(i)] + e_free[i] + self.targets[i].dx;
+            let m = row_sample(s, at(i), &predicted);
+            self.row_samples.push(m);
+            let rows = &s.obstacles[m];
+            // The rows are linearized at x_ref(m): the error is taken from there.
+            let error = predicted - s.x[m];
             for k in 0..ROWS_PER_STEP {
                 self.b.push(match rows.get(k) {
                     Some(row) => row.bound - row.gradient.dot(&error),
@@ -235,8 +246,12 @@ impl Mpc {
                     self.a_values.push(-g);
                 }
             }
-            for &i in constrained.iter().filter(|&&i| i > l) {
-                let rows = &s.obstacles[at(i)];
+            for (&i, &m) in constrained
+                .iter()
+                .zip(&self.row_samples)
+                .filter(|(&i, _)| i > l)
+            {
+                let rows = &s.obstacles[m];
                 let gamma = self.gamma[self.gamma_index(i, l)].column(c);
                 for k in 0..ROWS_PER_STEP {
                     self.a_values

@@ -19,6 +19,10 @@
 //! kept: the others are farther from their lines than all of those, and a fixed number of
 //! rows keeps the QP's sparsity pattern fixed from sample to sample.
 //!
+//! A predicted step takes the rows of the reference sample nearest to its predicted load
+//! position ([`row_sample`]), so that a vehicle that lags its reference keeps the lines of
+//! where it is.
+//!
 //! What must hold (tests): the reference satisfies every row (room >= 0); a state that moves
 //! the vertex towards the obstacle by more than the room violates the linearized row; rows
 //! are ordered by room.
@@ -39,6 +43,32 @@ pub const ROWS_PER_STEP: usize = 2;
 /// moves less than a centimetre over one 10 ms step at the plans' speeds near obstacles,
 /// which `obstacle_margin` covers, and half the rows halve what the QP costs for them.
 pub const STEP_STRIDE: usize = 2;
+
+/// How far back along the reference (samples) [`row_sample`] looks for the rows of a lagging
+/// vehicle: 1 s at the default 10 ms sample period.
+pub const LAG_SEARCH: usize = 100;
+
+/// The schedule sample whose obstacle rows hold at a predicted step of sample `at` with
+/// predicted state `predicted`: the one among `at - LAG_SEARCH ..= at` whose reference load
+/// position is nearest to the predicted one (the latest on ties, so `at` itself while the
+/// vehicle follows its reference). A line separates the reference's bodies near its own
+/// time; a vehicle that lags its reference (tighter limits than the plan's, a gust) is near
+/// an earlier part of the plan, and the lines of the reference's current time can lie behind
+/// it (a wall it has not passed yet, on the wrong side).
+pub fn row_sample(s: &Schedule, at: usize, predicted: &quadload_physics::State) -> usize {
+    use quadload_physics::taut::idx;
+    let distance = |m: usize| {
+        (s.x[m][idx::Y_L] - predicted[idx::Y_L]).hypot(s.x[m][idx::Z_L] - predicted[idx::Z_L])
+    };
+    let mut best = (distance(at), at);
+    for m in (at.saturating_sub(LAG_SEARCH)..at).rev() {
+        let d = distance(m);
+        if d < best.0 {
+            best = (d, m);
+        }
+    }
+    best.1
+}
 
 /// The predicted steps (1-based, up to `horizon`) that get obstacle rows.
 pub fn constrained_steps(horizon: usize) -> impl Iterator<Item = usize> {

@@ -459,3 +459,31 @@ fn under_tight_limits_the_obstacle_aware_mpc_on_the_replanned_window_keeps_every
     );
     assert!(ours[0].clearance > 0.0, "ours: {}", ours[0].clearance);
 }
+
+#[test]
+fn a_vehicle_lagging_its_plan_takes_the_obstacle_rows_of_where_it_is() {
+    // The plan made for the nominal limits flown with the tight ones: the vehicle falls
+    // behind its reference. Rows of the reference's own time would lie behind the wall it has
+    // not passed yet and throw it off (with them it lost the load by tens of metres).
+    let (reference, sc, corridor) = window_plan();
+    let peak = reference.inputs.iter().map(|u| u.max()).fold(0.0, f64::max);
+    let f_max = (0.85 * peak * 100.0).round() / 100.0;
+    let run = fly_among(
+        &reference,
+        Some((&corridor, &sc)),
+        TrackerSettings {
+            f_max,
+            ..settings(&sc)
+        },
+        sc.params,
+        reference.states[0],
+        Controller::Mpc(Box::new(Mpc::new(20))),
+        2.0,
+    );
+    println!(
+        "F_max {f_max} N on the nominal plan, MPC ours: least clearance {:.4} m, max load error {:.3} m, RMS {:.4} m, largest slack {:.3} m",
+        run.clearance, run.max_load, run.rms_load, run.slack
+    );
+    assert!(run.max_load < 1.0, "max load error {} m", run.max_load);
+    assert_eq!(run.fallbacks, 0);
+}

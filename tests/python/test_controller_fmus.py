@@ -381,7 +381,8 @@ def test_model_description_interface(controller_model_descriptions, plant_model_
         assert (vars_[flag].type, vars_[flag].causality, vars_[flag].start) == ("Boolean", "parameter", "true"), flag
     assert vars_["observer_forgetting"].type == "Real" and float(vars_["observer_forgetting"].start) == 0.98
     if name == "MpcTracker":
-        outputs.update(qp_solve_time="Real", qp_iterations="Integer", fallback_count="Integer")
+        outputs.update(qp_solve_time="Real", qp_iterations="Integer", fallback_count="Integer",
+                       obstacle_slack="Real")
     assert {n for n, v in vars_.items() if v.causality == "output"} == set(outputs)
     for n, kind in outputs.items():
         assert vars_[n].type == kind, n
@@ -721,21 +722,38 @@ def test_reference_parameter(units, controller_unzipdirs, tmp_path, name):
             r[col] = repr(float(r[col]) + 1.0)
         csv.writer(dst).writerows(rows)
     x0 = {"y_L": 0.1, "z_L": -0.05, "dy_L": 0.2}
+    # The MPC embeds the plan's corridor too; it is used with the embedded reference only, so
+    # an explicit reference comes with its corridor given explicitly as well.
+    embedded_corridor = Path(controller_unzipdirs[name]) / "resources" / "corridor.csv"
+    corridor_copy = None
+    if embedded_corridor.is_file():
+        corridor_copy = tmp_path / "copy of corridor.csv"
+        shutil.copyfile(embedded_corridor, corridor_copy)
 
-    def first_sample(reference, start):
+    def first_sample(reference, start, corridor=None, blind=False):
         c = units(name, "explicit-reference")
         c.fmu.setupExperiment(startTime=0.0)
         c.fmu.enterInitializationMode()
-        c.set({"reference": reference, **start})
+        params = {"reference": reference, **start}
+        if corridor is not None:
+            params["corridor"] = corridor
+        if blind:
+            params["obstacle_constraints"] = False
+        c.set(params)
         c.fmu.exitInitializationMode()
         c.fmu.doStep(0.0, H)
         c.set_reals(STATES, [start.get(n, 0.0) for n in STATES])
         return c.reals(["F1", "F2", "y_L_ref", "z_L_ref", "tracking_error"])
 
     default = first_sample("", x0)
-    assert np.array_equal(first_sample(str(copy), x0), default), "same file by path: different outputs"
-    assert np.array_equal(first_sample(copy.as_uri(), x0), default), "same file by file: URI: different outputs"
-    moved = first_sample(shifted.as_uri(), dict(x0, y_L=x0["y_L"] + 1.0))
+    by_path = None if corridor_copy is None else str(corridor_copy)
+    by_uri = None if corridor_copy is None else corridor_copy.as_uri()
+    assert np.array_equal(first_sample(str(copy), x0, by_path), default), "same file by path: different outputs"
+    assert np.array_equal(first_sample(copy.as_uri(), x0, by_uri), default), "same file by file: URI: different outputs"
+    # The corridor's lines stay where the obstacles are: compare the shifted plan without them.
+    blind = name == "MpcTracker"
+    default = first_sample("", x0, blind=blind)
+    moved = first_sample(shifted.as_uri(), dict(x0, y_L=x0["y_L"] + 1.0), blind=blind)
     assert moved[2] == pytest.approx(default[2] + 1.0, abs=1e-12), \
         f"the shifted reference is not used: y_L_ref {moved[2]} (embedded {default[2]})"
     # same relative situation -> same commands, tracking error and z_L_ref

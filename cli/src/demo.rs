@@ -602,10 +602,16 @@ fn run_scenario(
             for flight in flown {
                 let exp = kind.name();
                 let file = format!("flight_{exp}_{}_{}.gif", flight.controller, flight.variant);
+                let flown_reference = match (&tight, *kind, flight.variant) {
+                    (Some((plan, _)), ExperimentKind::Tight, Variant::Ours) => {
+                        &plan.table.reference
+                    }
+                    _ => reference,
+                };
                 figures::animation(
                     &fig_dir.join(&file),
                     &scenario,
-                    reference,
+                    flown_reference,
                     &flight.result,
                     flight.controller,
                     exp,

@@ -4,7 +4,7 @@
 //! targets, judged on the plant's flown states in the run files: the obstacle-aware MPC keeps
 //! every body, the link included, clear of every obstacle at every sample; our LQR keeps the
 //! load within 1 m under the tight limits; with the heavier load, offset-free tracking holds
-//! the RMS load error to 2 mm (MPC) and 3 mm (LQR).
+//! the RMS load error to 2 mm for both.
 
 use std::path::{Path, PathBuf};
 
@@ -171,13 +171,8 @@ fn demo_report_matches_csvs_the_papers_conclusions_hold_and_ours_meet_their_targ
                     );
                 }
                 if e.name == "heavy" {
-                    let bound = if r.controller.to_string() == "mpc" {
-                        2e-3
-                    } else {
-                        3e-3
-                    };
                     assert!(
-                        recomputed <= bound,
+                        recomputed <= 2e-3,
                         "{name} {run_name}: RMS load error {recomputed} m"
                     );
                 }

@@ -25,7 +25,9 @@
 //!   with the load position unchanged (`dx_s` has zero `y_L`, `z_L`): the reference, shifted
 //!   so that it holds under the force. Because it is a continuous-time equilibrium it is one of
 //!   the sampled model as well (`(A_d - I) dx_s + B_d du_s + Gamma d = 0`). Both controllers
-//!   track the shifted reference.
+//!   track the shifted reference: the MPC with the shift of every predicted sample, the LQR
+//!   with the current one and its angle rates ([`Disturbance::moving_target`]: on the window
+//!   with a 10% heavier load, 1.8 mm RMS against 2.6 mm without the rates).
 //!
 //! What must hold (tests): with a plant whose load is heavier than the model's, hovering
 //! under offset-free LQR or MPC converges to the reference position; without it, it keeps the
@@ -127,6 +129,21 @@ impl Disturbance {
             return Target::none();
         }
         Target::for_force(s, j, &self.force_on_reference(s, j))
+    }
+
+    /// [`Disturbance::target`] with the angle rates of the shift: the shifted angles change
+    /// along the reference (the force follows its accelerations), and a shifted reference
+    /// whose angles move has those rates too (forward difference over one sample).
+    pub fn moving_target(&self, s: &Schedule, j: usize) -> Target {
+        let mut target = self.target(s, j);
+        if self.is_none() {
+            return target;
+        }
+        let next = self.target(s, j + 1);
+        let dt = s.settings.dt;
+        target.dx[idx::DPHI_L] = (next.dx[idx::PHI_L] - target.dx[idx::PHI_L]) / dt;
+        target.dx[idx::DPHI_Q] = (next.dx[idx::PHI_Q] - target.dx[idx::PHI_Q]) / dt;
+        target
     }
 
     fn as_vector(&self) -> Vector3<f64> {

@@ -106,7 +106,7 @@ fn fly_among(
         let x = plant.state();
         let disturbance = observer.disturbance(&schedule, j, &x);
         let u: Input = match &mut c {
-            Controller::Lqr => schedule.lqr_to(j, &x, &disturbance.target(&schedule, j)),
+            Controller::Lqr => schedule.lqr_to(j, &x, &disturbance.moving_target(&schedule, j)),
             Controller::Mpc(m) => {
                 let out = m.command_to(&schedule, j, &x, &disturbance);
                 slack = slack.max(out.obstacle_slack);
@@ -327,8 +327,7 @@ fn on_the_window_with_a_heavier_load_offset_free_tracking_beats_the_paper() {
             "LQR",
             (|| Controller::Lqr) as fn() -> Controller,
             ours_lqr,
-            // The time-varying LQR's own tracking error is about 1.5 mm on the nominal plant.
-            3e-3,
+            2e-3,
         ),
         (
             "MPC",

@@ -166,7 +166,7 @@ impl<L: Law> TrackerModel<L> {
                 self.obstacle_slack = out.obstacle_slack;
                 out.u
             }
-            None => s.lqr_to(j, &self.x, &disturbance.target(&s, j)),
+            None => s.lqr_to(j, &self.x, &disturbance.moving_target(&s, j)),
         };
         self.observer.applied(j, &self.x, &self.command);
         self.error = s.error(j, &self.x);

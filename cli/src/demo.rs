@@ -169,7 +169,7 @@ pub fn run(args: &DemoArgs) -> Result<DemoReport, CliError> {
     let t0 = Instant::now();
     let lib_dirs = package::library_search_dirs(args.lib_dir.as_deref());
     let fmu_dir = args.out.join("fmus");
-    let fmus = package::write_all(&lib_dirs, &fmu_dir, None)?;
+    let fmus = package::write_all(&lib_dirs, &fmu_dir, |_| Vec::new())?;
     stage(
         &format!("packaged {} FMUs into {}", fmus.len(), fmu_dir.display()),
         t0,

@@ -31,5 +31,10 @@ pub fn run(args: &FmuArgs) -> Result<Vec<PathBuf>, CliError> {
         .map(ReferenceTable::load)
         .transpose()?;
     let dirs = package::library_search_dirs(args.lib_dir.as_deref());
-    package::write_all(&dirs, &args.out, reference.as_ref())
+    package::write_all(&dirs, &args.out, |spec| {
+        reference
+            .as_ref()
+            .map(|table| table.resources(spec))
+            .unwrap_or_default()
+    })
 }

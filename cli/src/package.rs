@@ -12,7 +12,6 @@ use quadload_model_description::{files, ModelInfo, Start};
 use quadload_plant::model_description as plant_description;
 use zip::write::SimpleFileOptions;
 
-use crate::closed_loop::ReferenceTable;
 use crate::error::CliError;
 
 /// One FMU the project ships: its model description and the cdylib that implements it.
@@ -222,18 +221,15 @@ pub(crate) fn commit_partial(
     }
 }
 
-/// Every FMU of the project into `out`; the controllers embed `reference` (a checked
-/// reference table, if any) as `resources/reference.csv`, the MPC its corridor as
-/// `resources/corridor.csv`.
+/// Every FMU of the project into `out`, each with the files `resources` gives it to place
+/// under `resources/` (the controllers' reference table, the MPC's corridor:
+/// `closed_loop::ReferenceTable::resources`).
 pub fn write_all(
     lib_dirs: &[PathBuf],
     out: &Path,
-    reference: Option<&ReferenceTable>,
+    resources: impl Fn(&FmuSpec) -> Vec<(String, Vec<u8>)>,
 ) -> Result<Vec<PathBuf>, CliError> {
     ALL.iter()
-        .map(|spec| {
-            let resources = reference.map(|r| r.resources(spec)).unwrap_or_default();
-            write_fmu(spec, lib_dirs, out, &resources)
-        })
+        .map(|spec| write_fmu(spec, lib_dirs, out, &resources(spec)))
         .collect()
 }

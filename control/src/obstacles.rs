@@ -31,7 +31,10 @@ use nalgebra::SVector;
 use quadload_physics::bodies::{self, BodyKind};
 use quadload_reference::corridor::Corridor;
 
-use crate::schedule::Schedule;
+use crate::error::ScheduleError;
+pub use crate::schedule::ObstacleRow;
+use crate::schedule::{Schedule, TrackerSettings};
+use quadload_reference::Reference;
 
 /// Obstacle rows kept per constrained step. Measured on the window flight (N = 20, one run
 /// each, the shared 2-core machine): 6 rows at every step, 3.2 ms median per QP; 2 rows,
@@ -76,17 +79,6 @@ pub fn constrained_steps(horizon: usize) -> impl Iterator<Item = usize> {
 }
 /// Vertices of a body constrained per corridor line: the ones farthest towards it.
 pub const VERTICES_PER_LINE: usize = 2;
-
-/// One linearized row `gradient . (x - x_ref) <= bound` of one schedule sample.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ObstacleRow {
-    pub body: BodyKind,
-    pub obstacle: usize,
-    /// `n' dp_v/dx` at the reference.
-    pub gradient: SVector<f64, 8>,
-    /// `c - margin - n . p_v(x_ref)`: the row's room at the reference (m).
-    pub bound: f64,
-}
 
 /// The rows of every schedule sample, at most [`ROWS_PER_STEP`] each, least room first.
 pub fn obstacle_rows(s: &Schedule, corridor: &Corridor, margin: f64) -> Vec<Vec<ObstacleRow>> {
@@ -140,5 +132,22 @@ fn nearest_knot(corridor: &Corridor, t: f64) -> usize {
         b
     } else {
         a
+    }
+}
+
+impl Schedule {
+    /// Like [`Schedule::new`], with the obstacle rows of `corridor` (the plan's corridor, for
+    /// the obstacle-aware MPC) when the settings ask for them.
+    pub fn with_corridor(
+        reference: &Reference,
+        settings: TrackerSettings,
+        corridor: Option<&Corridor>,
+    ) -> Result<Self, ScheduleError> {
+        let mut schedule = Self::new(reference, settings)?;
+        if let (Some(corridor), true) = (corridor, schedule.settings.obstacle_constraints) {
+            schedule.obstacles =
+                obstacle_rows(&schedule, corridor, schedule.settings.obstacle_margin);
+        }
+        Ok(schedule)
     }
 }

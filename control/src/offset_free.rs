@@ -39,25 +39,14 @@ use quadload_physics::taut::{self, idx};
 use quadload_physics::{Input, State};
 
 use crate::schedule::Schedule;
+pub use crate::schedule::Target;
 
 /// The constant force's estimate stays within this share of the load's weight `m_L g`.
 pub const MAX_FORCE_SHARE: f64 = 1.0;
 /// The mass error's estimate stays within this share of the model's load mass.
 pub const MAX_MASS_SHARE: f64 = 1.0;
 
-/// The shifted reference point of one sample (offsets to add to `x_ref`, `u_ref`).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Target {
-    pub dx: State,
-    pub du: Input,
-}
-
 impl Target {
-    /// No shift: the paper's controllers, or no disturbance estimated.
-    pub fn none() -> Self {
-        Self::default()
-    }
-
     /// The equilibrium shift at sample `j` for a force `force` on the load (see the module
     /// documentation); no shift if the equations are singular there.
     pub fn for_force(s: &Schedule, j: usize, force: &Vector2<f64>) -> Self {

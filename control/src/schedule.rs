@@ -2,17 +2,15 @@
 //! reference state and input, the discretized model, the model residual, LQR gains and
 //! Riccati matrices.
 
-use nalgebra::SMatrix;
+use nalgebra::{SMatrix, SVector};
 use quadload_physics::taut::{InputJacobian, StateJacobian};
 use quadload_physics::{Input, Params, State};
 
 use crate::error::{ScheduleError, SettingsError};
 use crate::linearize::{discretize, discretize_load_force};
 use crate::lqr::{self, diag2, diag8, Gain, Mat2, Mat8, RiccatiError};
-use crate::obstacles::{obstacle_rows, ObstacleRow};
-use crate::offset_free::Target;
+use quadload_physics::bodies::BodyKind;
 use quadload_physics::rk4::step as rk4;
-use quadload_reference::corridor::Corridor;
 use quadload_reference::Reference;
 
 /// Which LQR gains to use.
@@ -169,6 +167,32 @@ impl TrackerSettings {
     }
 }
 
+/// The shifted reference point of one sample (offsets to add to `x_ref`, `u_ref`): the
+/// equilibrium under an estimated disturbance (`crate::offset_free`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Target {
+    pub dx: State,
+    pub du: Input,
+}
+
+impl Target {
+    /// No shift: the paper's controllers, or no disturbance estimated.
+    pub fn none() -> Self {
+        Self::default()
+    }
+}
+
+/// One linearized row `gradient . (x - x_ref) <= bound` of one schedule sample (`crate::obstacles`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObstacleRow {
+    pub body: BodyKind,
+    pub obstacle: usize,
+    /// `n' dp_v/dx` at the reference.
+    pub gradient: SVector<f64, 8>,
+    /// `c - margin - n . p_v(x_ref)`: the row's room at the reference (m).
+    pub bound: f64,
+}
+
 /// The per-sample data.
 pub struct Schedule {
     pub settings: TrackerSettings,
@@ -261,21 +285,6 @@ impl Schedule {
             q,
             r,
         })
-    }
-
-    /// Like [`Schedule::new`], with the obstacle rows of `corridor` (the plan's corridor, for
-    /// the obstacle-aware MPC) when the settings ask for them.
-    pub fn with_corridor(
-        reference: &Reference,
-        settings: TrackerSettings,
-        corridor: Option<&Corridor>,
-    ) -> Result<Self, ScheduleError> {
-        let mut schedule = Self::new(reference, settings)?;
-        if let (Some(corridor), true) = (corridor, schedule.settings.obstacle_constraints) {
-            schedule.obstacles =
-                obstacle_rows(&schedule, corridor, schedule.settings.obstacle_margin);
-        }
-        Ok(schedule)
     }
 
     /// Whether any sample has obstacle rows (the MPC then adds them to its QP).

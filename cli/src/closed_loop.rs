@@ -409,6 +409,40 @@ impl ClosedLoop {
         if self.plant_m_l <= 0.0 {
             return Err(bad("--plant-m-L", self.plant_m_l, "must be positive"));
         }
+        // The values bound in the package must lie in the ranges the FMUs declare, or the
+        // package fails at t = 0 when the FMU refuses them.
+        let (f_min_name, f_max_name) = self.controller.limit_names();
+        for (option, model, name, value) in [
+            (
+                "--plant-m-L",
+                &plant_description::MODEL,
+                plant_description::RealVariable::M_L.name(),
+                self.plant_m_l,
+            ),
+            ("--f-min", self.controller.model(), f_min_name, self.f_min),
+            ("--f-max", self.controller.model(), f_max_name, self.f_max),
+        ] {
+            if let Some(variable) = model.variable_by_name(name) {
+                let below = variable.min.is_some_and(|min| value < min);
+                let above = variable.max.is_some_and(|max| value > max);
+                if below || above {
+                    let range = match (variable.min, variable.max) {
+                        (Some(min), Some(max)) => format!("in [{min}, {max}]"),
+                        (Some(min), None) => format!(">= {min}"),
+                        (None, Some(max)) => format!("<= {max}"),
+                        (None, None) => String::new(),
+                    };
+                    return Err(bad(
+                        option,
+                        value,
+                        &format!(
+                            "must be {range}, the range {}'s {name} declares",
+                            model.model_identifier
+                        ),
+                    ));
+                }
+            }
+        }
         if self.f_max <= self.f_min {
             return Err(bad(
                 "--f-max",

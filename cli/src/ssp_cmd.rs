@@ -37,13 +37,13 @@ pub struct SspArgs {
     #[arg(long, default_value = "out/ssp")]
     pub out: PathBuf,
     /// The plant's load mass in kg (default: the plant's own, 0.08).
-    #[arg(long = "plant-m-L")]
+    #[arg(long = "plant-m-L", allow_negative_numbers = true)]
     pub plant_m_l: Option<f64>,
     /// The controller's upper rotor thrust limit in N (default: the controller's own).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub f_max: Option<f64>,
     /// The controller's lower rotor thrust limit in N (default: the controller's own).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub f_min: Option<f64>,
     /// Folder holding the compiled FMU libraries (default: next to this executable).
     #[arg(long)]

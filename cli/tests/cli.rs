@@ -141,3 +141,58 @@ fn an_unknown_option_names_itself() {
     assert!(!result.status.success());
     assert!(String::from_utf8_lossy(&result.stderr).contains("--outt"));
 }
+
+#[test]
+fn ssp_values_outside_the_fmus_declared_ranges_are_refused_before_anything_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let reference = dir.path().join("reference.csv");
+    // A hover of 2 s: enough for a package.
+    let table = quadload_reference::Reference::from_uniform_knots(
+        1.0,
+        &[quadload_physics::State::zeros(); 3],
+        &[quadload_physics::taut::hover_input(&quadload_physics::Params::default()); 2],
+    );
+    std::fs::write(
+        &reference,
+        table.to_csv(&quadload_physics::Params::default()),
+    )
+    .unwrap();
+    let out = dir.path().join("ssp");
+    let reference = reference.display().to_string();
+    let output = out.display().to_string();
+    for (option, value, expected) in [
+        // Negative numbers are values, given with or without `=`.
+        ("--f-min", "-1", "must be >= 0"),
+        ("--f-max", "-1", "must be >= 0"),
+        ("--plant-m-L", "-0.5", "must be positive"),
+    ] {
+        for args in [
+            vec![option.to_string(), value.to_string()],
+            vec![format!("{option}={value}")],
+        ] {
+            let result = quadload()
+                .args([
+                    "ssp",
+                    "--controller",
+                    "lqr",
+                    "--reference",
+                    &reference,
+                    "--out",
+                    &output,
+                ])
+                .args(&args)
+                .output()
+                .unwrap();
+            let stderr = String::from_utf8_lossy(&result.stderr);
+            assert!(!result.status.success(), "{args:?} accepted");
+            assert!(
+                stderr.contains(option) && stderr.contains(expected),
+                "{args:?}: {stderr}"
+            );
+            assert!(
+                !out.join("QuadLoadLqr.ssp").exists(),
+                "{args:?} wrote a package"
+            );
+        }
+    }
+}

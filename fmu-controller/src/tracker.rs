@@ -596,6 +596,12 @@ impl<L: Law> Model for TrackerModel<L> {
         if !reader.is_empty() {
             return Err(StateError::TrailingBytes("controller").into());
         }
+        if !(progress.time.is_finite() && progress.start_time.is_finite()) {
+            return Err(ModelError::Invalid(format!(
+                "serialized controller state: time {} and start time {} must be finite",
+                progress.time, progress.start_time
+            )));
+        }
         if progress.initialized {
             m.exit_initialization(&Logger::silent())?;
             if let Some(solver) = &mut m.qp_solver {

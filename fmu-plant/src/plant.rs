@@ -363,6 +363,24 @@ impl Model for PlantModel {
         let mut m = Self::with_start_values();
         let mut snapshot = None;
         m.state_fields(&mut snapshot, &mut reader)?;
+        if let Some(snapshot) = &snapshot {
+            // A restored running plant must be one that initialization would have accepted,
+            // and its time and states numbers: no later step may be the first to find out.
+            m.params
+                .validate()
+                .map_err(|e| ModelError::Invalid(format!("serialized plant state: {e}")))?;
+            let tol = m.tolerance();
+            let finite = snapshot.time.is_finite()
+                && snapshot.taut.iter().all(|v| v.is_finite())
+                && snapshot.free.iter().all(|v| v.is_finite())
+                && m.u.iter().all(|v| v.is_finite());
+            if !finite || !(tol.is_finite() && tol > 0.0 && tol < 1.0) {
+                return Err(ModelError::Invalid(
+                    "serialized plant state: time, state, inputs or tolerance not finite or out of range"
+                        .into(),
+                ));
+            }
+        }
         if let Some(snapshot) = snapshot {
             let settings = Settings {
                 rtol: m.tolerance(),

@@ -219,13 +219,16 @@ impl HybridPlant {
     pub fn advance(&mut self, u: &Input, h: f64) -> Result<(), IntegrateError> {
         self.switches.clear();
         let p = self.params;
+        let t_start = self.time;
         let t_end = self.time + h;
         self.settle_mode(u);
         loop {
             if self.switches.len() > MAX_SWITCHES_PER_ADVANCE {
-                return Err(IntegrateError::Invalid(
-                    "more than 1000 cable switches in one step (Zeno behaviour)",
-                ));
+                return Err(IntegrateError::Zeno {
+                    switches: MAX_SWITCHES_PER_ADVANCE,
+                    t0: t_start,
+                    t1: t_end,
+                });
             }
             let remaining = t_end - self.time;
             if remaining <= 1e-13 * t_end.abs().max(1.0) {

@@ -51,6 +51,9 @@ pub enum IntegrateError {
     TooManySteps { t0: f64, t1: f64, max_steps: usize },
     #[error("invalid tolerance or interval: {0}")]
     Invalid(&'static str),
+    /// The hybrid plant's mode switched more often in one step than it allows.
+    #[error("more than {switches} cable switches (slack/taut) between t = {t0} and t = {t1}: Zeno behaviour, refused")]
+    Zeno { switches: usize, t0: f64, t1: f64 },
 }
 
 /// Where an integration stopped.

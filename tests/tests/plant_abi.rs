@@ -413,6 +413,19 @@ fn reset_and_fmu_state_restore_reproduce_runs_bit_for_bit() {
         ERROR
     );
     assert!(junk.is_null());
+    // A state whose time is not a number is refused when restored, not at a later step: the
+    // time field is the last f64 near 0.5 in the bytes (the optional step sizes follow it).
+    let time_at = (0..bytes.len() - 8)
+        .rev()
+        .find(|&i| {
+            let t = f64::from_le_bytes(bytes[i..i + 8].try_into().unwrap());
+            (t - 0.5).abs() < 1e-9
+        })
+        .expect("the plant's time in its state");
+    let mut nan_time = bytes.clone();
+    nan_time[time_at..time_at + 8].copy_from_slice(&f64::NAN.to_le_bytes());
+    assert_eq!(other.deserialize(&nan_time, &mut junk), ERROR);
+    assert!(junk.is_null());
     assert_eq!(inst.free_state(&mut state), OK);
 }
 

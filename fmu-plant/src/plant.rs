@@ -374,7 +374,7 @@ impl Model for PlantModel {
                 && snapshot.taut.iter().all(|v| v.is_finite())
                 && snapshot.free.iter().all(|v| v.is_finite())
                 && m.u.iter().all(|v| v.is_finite());
-            if !finite || !(tol.is_finite() && tol > 0.0 && tol < 1.0) {
+            if !(finite && tol.is_finite() && tol > 0.0 && tol < 1.0) {
                 return Err(ModelError::Invalid(
                     "serialized plant state: time, state, inputs or tolerance not finite or out of range"
                         .into(),

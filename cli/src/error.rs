@@ -31,6 +31,9 @@ pub enum CliError {
     /// A compiled FMU library that cannot be found.
     #[error("cannot find {library} (searched: {searched}); build it with `cargo build --release --workspace`, or pass --lib-dir")]
     MissingLibrary { library: String, searched: String },
+    /// A file found where a compiled FMU library was expected that is not one.
+    #[error("{path}: not a shared library for this platform ({why}); build it with `cargo build --release --workspace`")]
+    NotALibrary { path: PathBuf, why: String },
     /// A model description that the CLI cannot use (a bug of the shipped files).
     #[error("model description of {model}: {message}")]
     ModelDescription { model: String, message: String },

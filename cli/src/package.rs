@@ -84,6 +84,7 @@ fn find_library(name: &str, dirs: &[PathBuf]) -> Result<PathBuf, CliError> {
     for dir in dirs {
         let path = dir.join(name);
         if path.is_file() {
+            check_shared_object(&path)?;
             return Ok(path);
         }
     }
@@ -92,6 +93,42 @@ fn find_library(name: &str, dirs: &[PathBuf]) -> Result<PathBuf, CliError> {
         library: name.to_string(),
         searched: searched.join(", "),
     })
+}
+
+/// Refuses a file that is not an ELF shared object of this machine's class and byte order
+/// (`quadload fmu --lib-dir` must not package whatever carries the library's name): a host
+/// would only find out when loading the FMU.
+fn check_shared_object(path: &Path) -> Result<(), CliError> {
+    let not = |why: &str| CliError::NotALibrary {
+        path: path.to_path_buf(),
+        why: why.to_string(),
+    };
+    let mut header = [0u8; 20];
+    let mut file = std::fs::File::open(path).map_err(|e| CliError::io(path, e))?;
+    std::io::Read::read_exact(&mut file, &mut header)
+        .map_err(|_| not("shorter than an ELF header"))?;
+    if &header[..4] != b"\x7fELF" {
+        return Err(not("no ELF magic number"));
+    }
+    let class = if cfg!(target_pointer_width = "64") {
+        2
+    } else {
+        1
+    };
+    let data = if cfg!(target_endian = "little") { 1 } else { 2 };
+    if header[4] != class || header[5] != data {
+        return Err(not("an ELF file of another word size or byte order"));
+    }
+    let e_type = if data == 1 {
+        u16::from_le_bytes([header[16], header[17]])
+    } else {
+        u16::from_be_bytes([header[16], header[17]])
+    };
+    // ET_DYN: a shared object (ET_EXEC would be a program, ET_REL an object file).
+    if e_type != 3 {
+        return Err(not("an ELF file that is not a shared object"));
+    }
+    Ok(())
 }
 
 fn html_escape(s: &str) -> String {

@@ -7,18 +7,27 @@ fn quadload() -> Command {
     Command::new(env!("CARGO_BIN_EXE_quadload"))
 }
 
+/// The ELF header of a 64-bit little-endian shared object (ET_DYN, x86-64), then `lib`.
+fn stand_in(lib: &str) -> Vec<u8> {
+    let mut bytes =
+        b"\x7fELF\x02\x01\x01\x00\x00\x00\x00\x00\x00\x00\x00\x00\x03\x00\x3e\x00".to_vec();
+    bytes.extend_from_slice(format!(" stand-in for {lib}").as_bytes());
+    bytes
+}
+
 #[test]
 fn fmu_packaging_writes_complete_archives_and_embeds_the_reference() {
     let dir = tempfile::tempdir().unwrap();
     let libs = dir.path().join("libs");
     std::fs::create_dir_all(&libs).unwrap();
-    // Any bytes stand in for the libraries: packaging copies them, it does not load them.
+    // A shared object's ELF header and any bytes after it stand in for the libraries:
+    // packaging checks the header and copies them, it does not load them.
     for lib in [
         "libquadload_plant.so",
         "libquadload_lqr.so",
         "libquadload_mpc.so",
     ] {
-        std::fs::write(libs.join(lib), format!("\x7fELF stand-in for {lib}")).unwrap();
+        std::fs::write(libs.join(lib), stand_in(lib)).unwrap();
     }
     let reference = dir.path().join("reference.csv");
     std::fs::write(
@@ -74,7 +83,7 @@ fn fmu_packaging_writes_complete_archives_and_embeds_the_reference() {
             .unwrap()
             .read_to_end(&mut so)
             .unwrap();
-        assert_eq!(so, format!("\x7fELF stand-in for {lib}").into_bytes());
+        assert_eq!(so, stand_in(lib));
         let mut doc = String::new();
         zip.by_name("documentation/index.html")
             .unwrap()
@@ -194,5 +203,42 @@ fn ssp_values_outside_the_fmus_declared_ranges_are_refused_before_anything_is_wr
                 "{args:?} wrote a package"
             );
         }
+    }
+}
+
+#[test]
+fn a_file_that_is_not_a_shared_library_is_not_packaged() {
+    let dir = tempfile::tempdir().unwrap();
+    let libs = dir.path().join("libs");
+    std::fs::create_dir_all(&libs).unwrap();
+    let out = dir.path().join("fmus");
+    let fake = libs.join("libquadload_plant.so");
+    for (content, why) in [
+        (
+            &b"not a library at all, just text"[..],
+            "no ELF magic number",
+        ),
+        (&b"\x7fELF"[..], "shorter than an ELF header"),
+        // An ELF relocatable object (ET_REL = 1), 64-bit little-endian.
+        (
+            &b"\x7fELF\x02\x01\x01\x00\x00\x00\x00\x00\x00\x00\x00\x00\x01\x00\x3e\x00"[..],
+            "not a shared object",
+        ),
+    ] {
+        std::fs::write(&fake, content).unwrap();
+        let result = quadload()
+            .args(["fmu", "--out"])
+            .arg(&out)
+            .arg("--lib-dir")
+            .arg(&libs)
+            .output()
+            .unwrap();
+        assert!(!result.status.success());
+        let err = String::from_utf8_lossy(&result.stderr);
+        assert!(
+            err.contains("libquadload_plant.so") && err.contains(why),
+            "{err}"
+        );
+        assert!(!out.join("QuadLoadPlant.fmu").exists());
     }
 }

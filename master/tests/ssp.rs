@@ -394,6 +394,25 @@ fn an_ssp_archive_runs_like_its_extracted_folder() {
     assert_eq!(a.data, b.data);
     assert_eq!(a.len(), 6);
 
+    // A component whose source climbs out of the package is refused, even where a real FMU
+    // lies at the place it points to (the archive is extracted into a temporary folder).
+    for source in [
+        "../../../../../../../../tmp/counter.fmu",
+        "/tmp/counter.fmu",
+    ] {
+        std::fs::copy(dir.path().join("resources/counter.fmu"), "/tmp/counter.fmu").unwrap();
+        let outside = dir.path().join("outside.ssp");
+        let ssd = std::fs::read_to_string(&ssd_path)
+            .unwrap()
+            .replace("resources/counter.fmu", source);
+        common::write_zip(&outside, &[("SystemStructure.ssd", ssd.into_bytes())]);
+        let e = System::open(&outside).err().unwrap().to_string();
+        assert!(
+            e.contains("lies outside the package") && e.contains(source),
+            "{e}"
+        );
+    }
+
     std::fs::write(dir.path().join("broken.ssp"), b"not a zip").unwrap();
     let e = System::open(&dir.path().join("broken.ssp")).err().unwrap();
     assert!(e.to_string().contains("not a readable zip archive"), "{e}");

@@ -194,6 +194,25 @@ fn resolve_source(
         ));
     }
     let resolved = base.join(rel);
+    // A package's components are its own files: a source that climbs out of the extracted
+    // archive (`../..`) or is absolute would load whatever lies there. (An `.ssd` next to its
+    // files is a folder the user laid out, and may point beside it.)
+    let archive = path.extension().is_some_and(|e| e == "ssp");
+    if archive {
+        let inside = match (resolved.canonicalize(), base.canonicalize()) {
+            (Ok(file), Ok(root)) => file.starts_with(&root),
+            _ => !Path::new(rel).is_absolute() && !rel.split(['/', '\\']).any(|part| part == ".."),
+        };
+        if !inside {
+            return Err(ssd_error(
+                path,
+                format!(
+                    "component \"{component}\": source \"{source}\" lies outside the package; \
+                     only sources inside the package are supported"
+                ),
+            ));
+        }
+    }
     if !resolved.is_file() {
         return Err(ssd_error(
             path,

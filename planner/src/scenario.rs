@@ -32,3 +32,4 @@ pub use model::{
     DEFAULT_PHI_Q_MAX, DEFAULT_PRINT_LEVEL, DEFAULT_TOL, DEFAULT_T_MIN_FRACTION,
 };
 pub use read::fnv1a64;
+pub use validate::MAX_INTERVALS;

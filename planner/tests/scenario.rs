@@ -345,7 +345,7 @@ fn wrong_types_are_refused() {
     );
     assert_error(
         &with("N = 20", "N = 2.5"),
-        "problem.N = 2.5: expected an integer >= 2",
+        "problem.N = 2.5: expected an integer in [2, 1000]",
     );
     assert_error(
         &with("name = \"t\"", "name = 3"),
@@ -492,8 +492,14 @@ fn other_bounds_are_checked() {
 fn problem_settings_are_checked() {
     assert_error(
         &with("N = 20", "N = 1"),
-        "problem.N = 1: expected an integer >= 2",
+        "problem.N = 1: expected an integer in [2, 1000]",
     );
+    // A typo's size is refused before anything is allocated.
+    assert_error(
+        &with("N = 20", "N = 1000000000"),
+        "problem.N = 1000000000: expected an integer in [2, 1000]",
+    );
+    assert!(parse(&with("N = 20", "N = 1000")).is_ok());
     assert!(parse(&with("N = 20", "N = 2")).is_ok());
     assert_error(
         &with("h_min = 0.005", "h_min = 0"),

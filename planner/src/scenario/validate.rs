@@ -21,6 +21,11 @@ use super::model::{
 use crate::geometry::{signed_distance, BoxBody, ConvexPolygon, Point};
 use crate::world::{Body, Obstacle};
 
+/// The most intervals `problem.N` may ask for: the shipped scenarios use 50 and 60, and the
+/// NLP (about 40 variables and 30 constraints per interval, plus the collision blocks) is
+/// built in memory before IPOPT starts, so a typo such as `N = 1e9` must not allocate it.
+pub const MAX_INTERVALS: usize = 1000;
+
 type Result<T> = std::result::Result<T, ScenarioError>;
 
 /// Checks `file` (read from `origin`) and builds the scenario; `hash` identifies the text.
@@ -397,9 +402,15 @@ impl Checker<'_> {
 
     fn problem(&self, problem: &ProblemFile) -> Result<ProblemSettings> {
         let knots = self.required("problem.N", problem.n.as_ref())?;
-        let n = match self.integer_where("problem.N", Some(knots), "an integer >= 2", |n| n >= 2)? {
-            Some(n) => usize::try_from(n)
-                .map_err(|_| self.invalid("problem.N", knots, "an integer >= 2"))?,
+        let expected = format!(
+            "an integer in [2, {MAX_INTERVALS}] (the NLP grows with N and is allocated before IPOPT starts)"
+        );
+        let n = match self.integer_where("problem.N", Some(knots), &expected, |n| {
+            (2..=MAX_INTERVALS as i64).contains(&n)
+        })? {
+            Some(n) => {
+                usize::try_from(n).map_err(|_| self.invalid("problem.N", knots, &expected))?
+            }
             None => return Err(self.missing("problem.N")),
         };
         let weight = |path: &str, value: &Option<Value>| {

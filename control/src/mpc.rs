@@ -59,9 +59,9 @@ const INACTIVE_ROOM: f64 = 1.0;
 
 pub struct Mpc {
     n: usize,
-    /// Obstacle rows in the QP (decided at its first sample: the schedule has a corridor and
-    /// the settings ask for them).
-    obstacles: bool,
+    /// The predicted steps with obstacle rows (decided at the QP's first sample: empty unless
+    /// the schedule has a corridor and the settings ask for it).
+    constrained: Vec<usize>,
     solver: Option<DefaultSolver<f64>>,
     settings: DefaultSettings<f64>,
     /// Count of samples where the QP failed.
@@ -88,7 +88,7 @@ impl Mpc {
             .unwrap_or_default();
         Self {
             n: horizon,
-            obstacles: false,
+            constrained: Vec::new(),
             solver: None,
             settings,
             fallbacks: 0,
@@ -114,7 +114,11 @@ impl Mpc {
         let last = s.len() - 1;
         let at = |i: usize| (j + i).min(last);
         if self.solver.is_none() {
-            self.obstacles = s.has_obstacle_rows();
+            self.constrained = if s.has_obstacle_rows() {
+                constrained_steps(n).collect()
+            } else {
+                Vec::new()
+            };
         }
         // Gamma blocks.
         for l in 0..n {
@@ -181,11 +185,7 @@ impl Mpc {
             self.q.push(2.0 * g[0]);
             self.q.push(2.0 * g[1]);
         }
-        let constrained: Vec<usize> = if self.obstacles {
-            constrained_steps(n).collect()
-        } else {
-            Vec::new()
-        };
+        let constrained = std::mem::take(&mut self.constrained);
         self.q.extend(std::iter::repeat_n(
             s.settings.obstacle_penalty,
             constrained.len(),
@@ -263,6 +263,7 @@ impl Mpc {
             self.a_values
                 .extend(std::iter::repeat_n(-1.0, ROWS_PER_STEP + 1));
         }
+        self.constrained = constrained;
     }
 
     fn structure(
@@ -271,11 +272,7 @@ impl Mpc {
     ) -> (CscMatrix<f64>, CscMatrix<f64>, Vec<SupportedConeT<f64>>) {
         let n = self.n;
         let nu = 2 * n;
-        let constrained: Vec<usize> = if self.obstacles {
-            constrained_steps(n).collect()
-        } else {
-            Vec::new()
-        };
+        let constrained = &self.constrained;
         let slacks = constrained.len();
         let nv = nu + slacks;
         let mut colptr = vec![0];

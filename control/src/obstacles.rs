@@ -91,7 +91,7 @@ pub fn obstacle_rows(s: &Schedule, corridor: &Corridor, margin: f64) -> Vec<Vec<
             for body in BodyKind::ALL {
                 let g = corridor.half_extents(body);
                 let (vertices, jacobian) = bodies::vertices_jacobian(body, &g, p, x);
-                for line in corridor.at_knot(nearest_knot(corridor, t), body) {
+                for line in corridor.at_knot(corridor.nearest_knot(t), body) {
                     let n = line.normal;
                     let mut reach: Vec<(f64, usize)> = vertices
                         .iter()
@@ -117,22 +117,6 @@ pub fn obstacle_rows(s: &Schedule, corridor: &Corridor, margin: f64) -> Vec<Vec<
             rows
         })
         .collect()
-}
-
-/// The corridor knot whose time is nearest to `t`.
-fn nearest_knot(corridor: &Corridor, t: f64) -> usize {
-    let (a, b) = corridor.bracketing_knots(t);
-    let time = |k: usize| {
-        corridor
-            .knots
-            .get(k)
-            .map_or(f64::INFINITY, |knot| knot.time)
-    };
-    if (time(b) - t).abs() < (t - time(a)).abs() {
-        b
-    } else {
-        a
-    }
 }
 
 impl Schedule {

@@ -29,6 +29,15 @@ fn not_settable(value_type: ValueType, value_reference: u32) -> ModelError {
     }
 }
 
+/// The file a String parameter names: a `file:` URI or a path.
+fn file_parameter(value: &str) -> Result<PathBuf, ModelError> {
+    if value.starts_with("file:") {
+        Ok(file_uri_to_path(value)?)
+    } else {
+        Ok(PathBuf::from(value))
+    }
+}
+
 /// One controller instance.
 #[derive(Clone)]
 pub struct TrackerModel<L: Law> {
@@ -103,11 +112,7 @@ impl<L: Law> TrackerModel<L> {
                 None => Err(ModelError::Invalid("no reference: set the parameter \"reference\" (path or file: URI), or package the FMU with `quadload fmu --reference FILE`".into())),
             };
         }
-        if self.reference.starts_with("file:") {
-            Ok(file_uri_to_path(&self.reference)?)
-        } else {
-            Ok(PathBuf::from(&self.reference))
-        }
+        file_parameter(&self.reference)
     }
 
     /// The corridor to load, if any: the `corridor` parameter's path or file: URI; when it is
@@ -123,11 +128,7 @@ impl<L: Law> TrackerModel<L> {
                 .filter(|p| p.is_file());
             return Ok(embedded);
         }
-        if self.corridor.starts_with("file:") {
-            Ok(Some(file_uri_to_path(&self.corridor)?))
-        } else {
-            Ok(Some(PathBuf::from(&self.corridor)))
-        }
+        file_parameter(&self.corridor).map(Some)
     }
 
     fn sample_time(&self, s: &Schedule, j: usize) -> f64 {

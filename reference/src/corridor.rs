@@ -251,6 +251,18 @@ impl Corridor {
         }
     }
 
+    /// The knot whose time is nearest to `t` (the earlier one on a tie; the first before the
+    /// first knot, the last after the last).
+    pub fn nearest_knot(&self, t: f64) -> usize {
+        let (a, b) = self.bracketing_knots(t);
+        let time = |k: usize| self.knots.get(k).map_or(f64::INFINITY, |knot| knot.time);
+        if (time(b) - t).abs() < (t - time(a)).abs() {
+            b
+        } else {
+            a
+        }
+    }
+
     /// The lines of `body` at both knots that bracket `t` ([`bracketing_knots`]; each knot
     /// once): the conservative union for a controller between knots.
     ///

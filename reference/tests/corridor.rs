@@ -106,6 +106,18 @@ fn lines_at_a_time_are_those_of_the_bracketing_knots() {
     assert_eq!(corridor.bracketing_knots(0.15), (1, 2));
     assert_eq!(corridor.bracketing_knots(0.2), (2, 2));
     assert_eq!(corridor.bracketing_knots(9.0), (2, 2));
+    // Knots at 0, 0.1 and 0.2 s (see `sample`).
+    for (t, nearest) in [
+        (-1.0, 0),
+        (0.04, 0),
+        (0.05, 0),
+        (0.06, 1),
+        (0.14, 1),
+        (0.16, 2),
+        (9.0, 2),
+    ] {
+        assert_eq!(corridor.nearest_knot(t), nearest, "t = {t}");
+    }
     assert_eq!(count(0.05, BodyKind::Quadrotor), 1);
     assert_eq!(count(0.05, BodyKind::Link), 1);
     assert_eq!(count(0.15, BodyKind::Quadrotor), 1);

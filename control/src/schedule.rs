@@ -65,8 +65,8 @@ pub struct TrackerSettings {
     pub obstacle_constraints: bool,
     /// The distance the bodies' vertices keep from the corridor lines (m, >= 0; default 0.01).
     pub obstacle_margin: f64,
-    /// The exact penalty on the obstacle rows' slacks, per metre of violation and predicted
-    /// step (> 0; default 1e3).
+    /// The exact penalty on the obstacle rows' slacks, per metre of violation and constrained
+    /// step (`crate::obstacles::constrained_steps`; > 0; default 1e3).
     pub obstacle_penalty: f64,
     /// The force estimate's forgetting factor per sample, in `(0, 1)`: a sample's information
     /// counts `observer_forgetting^k` after `k` samples (default 0.98: a memory of about 50

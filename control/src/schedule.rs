@@ -37,6 +37,10 @@ pub enum Saturation {
     KeepMoment,
 }
 
+/// The longest MPC horizon (samples): the condensed QP grows with its square (500: 32 MB of
+/// prediction blocks), as the controller FMUs declare (`N` max).
+pub const MAX_HORIZON: usize = 500;
+
 /// Controller settings (SI units), with the controller's own model parameters.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrackerSettings {
@@ -125,8 +129,8 @@ impl TrackerSettings {
                 f_max: self.f_max,
             });
         }
-        if self.horizon == 0 {
-            return Err(SettingsError::Horizon);
+        if self.horizon == 0 || self.horizon > MAX_HORIZON {
+            return Err(SettingsError::Horizon(self.horizon));
         }
         if let Some(bound) = self.phi_q_max {
             if bound.is_nan() || bound <= 0.0 {
@@ -215,15 +219,39 @@ pub struct Schedule {
     pub r: Mat2,
 }
 
+/// The most samples a schedule holds: about 160 MB and a few seconds of set-up (each sample
+/// keeps its linearization, gain and Riccati matrix, ~1.6 kB), e.g. 1000 s of flight at
+/// 10 ms. A longer reference or a shorter sample period is refused before anything is
+/// allocated.
+pub const MAX_SAMPLES: usize = 100_000;
+
 impl Schedule {
+    /// The number of samples the schedule for `reference` needs, checked against
+    /// [`MAX_SAMPLES`] in floating point (a span of 1e12 s must not wrap or saturate).
+    pub fn sample_count(
+        reference: &Reference,
+        settings: &TrackerSettings,
+    ) -> Result<usize, ScheduleError> {
+        let span = reference.end_time() - reference.start_time();
+        let samples = (span / settings.dt).ceil() + settings.horizon as f64 + 3.0;
+        if !(samples.is_finite() && samples <= MAX_SAMPLES as f64) {
+            return Err(ScheduleError::TooManySamples {
+                span,
+                dt: settings.dt,
+                horizon: settings.horizon,
+                samples,
+            });
+        }
+        Ok(samples as usize)
+    }
+
     /// Samples from the reference's start to its end plus one horizon (and a margin).
     pub fn new(reference: &Reference, settings: TrackerSettings) -> Result<Self, ScheduleError> {
         settings.validate()?;
         let dt = settings.dt;
         let p = settings.params;
         let t0 = reference.start_time();
-        let n_ref = ((reference.end_time() - t0) / dt).ceil() as usize;
-        let m = n_ref + settings.horizon + 2;
+        let m = Self::sample_count(reference, &settings)? - 1;
         let (mut xs, mut us) = (Vec::with_capacity(m + 1), Vec::with_capacity(m + 1));
         for j in 0..=m {
             let (x, u) = reference.at(&p, t0 + j as f64 * dt);

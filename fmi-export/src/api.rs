@@ -13,9 +13,10 @@ use quadload_model_description::ValueType;
 
 use crate::error::CallError;
 use crate::ffi::*;
-use crate::instance::{Instance, Phase, SavedState, INSTANCE_MAGIC, STATE_MAGIC};
+use crate::instance::{Instance, Phase, SavedState};
 use crate::logger::Logger;
 use crate::model::{Environment, Model, StepError};
+use crate::registry;
 use crate::uri::file_uri_to_path;
 
 /// Tolerance for comparing a communication point with the instance's time.
@@ -33,20 +34,23 @@ fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
     }
 }
 
-/// Runs `body` on the instance behind `c`: null and stale pointers are refused, errors are
-/// logged, and a panic puts the instance into the error state.
+/// The instance behind `c`, if `c` is a live instance of this FMU ([`registry`]).
+unsafe fn live_instance<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
+    let p = c as *mut Instance<M>;
+    registry::is_live(p as *const Instance<M>).then(|| &mut *p)
+}
+
+/// Runs `body` on the instance behind `c`: null, freed and foreign pointers are refused
+/// unread (there is no logger to tell), errors are logged, and a panic puts the instance
+/// into the error state.
 unsafe fn with_instance<M: Model>(
     c: fmi2Component,
     function: &str,
     body: impl FnOnce(&mut Instance<M>) -> Result<fmi2Status, CallError>,
 ) -> fmi2Status {
-    if c.is_null() {
+    let Some(inst) = live_instance::<M>(c) else {
         return fmi2Status::fmi2Error;
-    }
-    let inst = &mut *(c as *mut Instance<M>);
-    if inst.magic != INSTANCE_MAGIC {
-        return fmi2Status::fmi2Error;
-    }
+    };
     match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
         Ok(Ok(status)) => status,
         Ok(Err(message)) => {
@@ -167,7 +171,6 @@ pub unsafe fn instantiate<M: Model>(
             };
             let model = M::instantiate(&env, &logger)?;
             Ok(Box::new(Instance {
-                magic: INSTANCE_MAGIC,
                 logger: Logger::new(
                     callbacks.logger,
                     callbacks.component_environment,
@@ -186,7 +189,11 @@ pub unsafe fn instantiate<M: Model>(
         },
     ));
     match result {
-        Ok(Ok(inst)) => Box::into_raw(inst) as fmi2Component,
+        Ok(Ok(inst)) => {
+            let p = Box::into_raw(inst);
+            registry::register(p as *const Instance<M>);
+            p as fmi2Component
+        }
         Ok(Err(message)) => {
             logger.error(&format!("fmi2Instantiate: {message}"));
             ptr::null_mut()
@@ -202,14 +209,10 @@ pub unsafe fn instantiate<M: Model>(
 }
 
 pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
-    if c.is_null() {
-        return;
-    }
     let inst = c as *mut Instance<M>;
-    if (*inst).magic != INSTANCE_MAGIC {
+    if !registry::unregister(inst as *const Instance<M>) {
         return;
     }
-    (*inst).magic = 0;
     let _ = catch_unwind(AssertUnwindSafe(|| drop(Box::from_raw(inst))));
 }
 
@@ -411,10 +414,8 @@ pub unsafe fn get_string<M: Model>(
     n: usize,
     v: *mut fmi2String,
 ) -> fmi2Status {
-    if let Some(inst) = (c as *mut Instance<M>).as_mut() {
-        if inst.magic == INSTANCE_MAGIC {
-            inst.strings.clear();
-        }
+    if let Some(inst) = live_instance::<M>(c) {
+        inst.strings.clear();
     }
     get_values::<M, fmi2String>(
         c,
@@ -550,11 +551,20 @@ const STATE_PHASES: &[Phase] = &[
 
 unsafe fn saved<'a, M: Model>(s: fmi2FMUstate) -> Result<&'a mut SavedState<M>, CallError> {
     let p = s as *mut SavedState<M>;
-    match p.as_mut() {
-        Some(st) if st.magic == STATE_MAGIC => Ok(st),
-        Some(_) => Err("the FMU state is not one of this FMU's (freed or foreign)".into()),
-        None => Err("the FMU state is NULL".into()),
+    if p.is_null() {
+        Err("the FMU state is NULL".into())
+    } else if registry::is_live(p as *const SavedState<M>) {
+        Ok(&mut *p)
+    } else {
+        Err("the FMU state is not a live state of this FMU (freed, or another FMU's)".into())
     }
+}
+
+/// Hands a new saved state to the host.
+fn new_state<M: Model>(state: SavedState<M>) -> fmi2FMUstate {
+    let p = Box::into_raw(Box::new(state));
+    registry::register(p as *const SavedState<M>);
+    p as fmi2FMUstate
 }
 
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
@@ -568,7 +578,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
             let existing = saved::<M>(*state)?;
             *existing = inst.save();
         } else {
-            *state = Box::into_raw(Box::new(inst.save())) as fmi2FMUstate;
+            *state = new_state(inst.save());
         }
         Ok(fmi2Status::fmi2OK)
     })
@@ -588,9 +598,9 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
         if state.is_null() || (*state).is_null() {
             return Ok(fmi2Status::fmi2OK);
         }
-        let s = saved::<M>(*state)?;
-        s.magic = 0;
-        drop(Box::from_raw(s as *mut SavedState<M>));
+        let s = saved::<M>(*state)? as *mut SavedState<M>;
+        registry::unregister(s as *const SavedState<M>);
+        drop(Box::from_raw(s));
         *state = ptr::null_mut();
         Ok(fmi2Status::fmi2OK)
     })
@@ -646,7 +656,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
         if !(*state).is_null() {
             *saved::<M>(*state)? = restored;
         } else {
-            *state = Box::into_raw(Box::new(restored)) as fmi2FMUstate;
+            *state = new_state(restored);
         }
         Ok(fmi2Status::fmi2OK)
     })

@@ -46,6 +46,10 @@ pub enum StateError {
     Truncated,
     #[error("not a serialized quadload FMU state")]
     NotAState,
+    #[error("serialized FMU state of format version {found}: this FMU reads version {expected}")]
+    Version { found: u32, expected: u32 },
+    #[error("serialized FMU state is corrupt: its checksum is {stored:#010x}, its bytes give {computed:#010x}")]
+    Checksum { stored: u32, computed: u32 },
     #[error("the serialized state belongs to another FMU (GUID differs from {0})")]
     OtherFmu(String),
     #[error("serialized state has an unknown phase")]

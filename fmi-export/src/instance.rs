@@ -50,12 +50,8 @@ impl Phase {
     }
 }
 
-/// Marks a live instance, to catch stale or foreign pointers early.
-pub const INSTANCE_MAGIC: u64 = 0x7175_6164_6c6f_6164; // "quadload"
-pub const STATE_MAGIC: u64 = 0x7175_6164_7374_6174;
-
+/// What a `fmi2Component` points to (identified by [`crate::registry`], never by its bytes).
 pub struct Instance<M: Model> {
-    pub magic: u64,
     pub env: crate::model::Environment,
     pub logger: Logger,
     pub phase: Phase,
@@ -70,7 +66,6 @@ pub struct Instance<M: Model> {
 /// A saved FMU state (`fmi2GetFMUstate`).
 #[derive(Clone)]
 pub struct SavedState<M: Model> {
-    pub magic: u64,
     pub model: M,
     pub phase: Phase,
     pub time: f64,
@@ -131,7 +126,6 @@ impl<M: Model> Instance<M> {
 
     pub fn save(&self) -> SavedState<M> {
         SavedState {
-            magic: STATE_MAGIC,
             model: self.model.clone(),
             phase: self.phase,
             time: self.time,
@@ -149,15 +143,22 @@ impl<M: Model> Instance<M> {
     }
 }
 
-const SERIAL_HEADER: &[u8; 8] = b"QLFMUST1";
+/// The first bytes of every serialized quadload FMU state.
+const SERIAL_MAGIC: &[u8; 8] = b"QLFMUSTA";
+/// The envelope's layout version; a state of another version is refused, never guessed at.
+/// 2: the CRC-32 trailer and this field (the unversioned layout began "QLFMUST1").
+pub const STATE_FORMAT_VERSION: u32 = 2;
+const CHECKSUM_BYTES: usize = 4;
 
 impl<M: Model> SavedState<M> {
-    /// Bytes that [`SavedState::from_bytes`] reads back; tagged with the model's GUID so a
-    /// state of another FMU is refused.
+    /// Bytes that [`SavedState::from_bytes`] reads back: the magic, the format version, the
+    /// model's GUID (a state of another FMU is refused), the layer's fields, the model's
+    /// fields, and a CRC-32 of everything before it (a changed byte is refused).
     pub fn to_bytes(&self) -> Vec<u8> {
         let guid = M::info().guid.as_bytes();
         let mut out = Vec::with_capacity(256);
-        out.extend_from_slice(SERIAL_HEADER);
+        out.extend_from_slice(SERIAL_MAGIC);
+        out.extend_from_slice(&STATE_FORMAT_VERSION.to_le_bytes());
         out.extend_from_slice(&(guid.len() as u32).to_le_bytes());
         out.extend_from_slice(guid);
         out.push(self.phase.to_byte());
@@ -165,27 +166,67 @@ impl<M: Model> SavedState<M> {
         out.extend_from_slice(&self.start_time.to_le_bytes());
         out.extend_from_slice(&self.stop_time.unwrap_or(f64::NAN).to_le_bytes());
         self.model.serialize(&mut out);
+        let checksum = crc32fast::hash(&out);
+        out.extend_from_slice(&checksum.to_le_bytes());
         out
     }
 
+    /// Reads what [`SavedState::to_bytes`] wrote, checking in order: the magic, the version,
+    /// the checksum, the GUID, each field of the layer and of the model (the model's own
+    /// checks), and finally every settable Real and Integer against the model description's
+    /// range, exactly as `fmi2SetReal`/`fmi2SetInteger` would have checked it.
     pub fn from_bytes(bytes: &[u8], template: &M) -> Result<Self, ModelError> {
-        let guid = M::info().guid.as_bytes();
+        let info = M::info();
         let mut r = Reader::new(bytes);
-        if r.take(8)? != SERIAL_HEADER {
+        if r.take(SERIAL_MAGIC.len()).ok() != Some(&SERIAL_MAGIC[..]) {
             return Err(StateError::NotAState.into());
         }
+        let version = r.u32()?;
+        if version != STATE_FORMAT_VERSION {
+            return Err(StateError::Version {
+                found: version,
+                expected: STATE_FORMAT_VERSION,
+            }
+            .into());
+        }
+        let Some(body_len) = bytes.len().checked_sub(CHECKSUM_BYTES) else {
+            return Err(StateError::Truncated.into());
+        };
+        if body_len < SERIAL_MAGIC.len() + 4 {
+            return Err(StateError::Truncated.into());
+        }
+        let (body, trailer) = bytes.split_at(body_len);
+        let stored = u32::from_le_bytes([trailer[0], trailer[1], trailer[2], trailer[3]]);
+        let computed = crc32fast::hash(body);
+        if stored != computed {
+            return Err(StateError::Checksum { stored, computed }.into());
+        }
+        let mut r = Reader::new(&body[SERIAL_MAGIC.len() + 4..]);
+        let guid = info.guid.as_bytes();
         let n = r.u32()? as usize;
         if r.take(n)? != guid {
-            return Err(StateError::OtherFmu(M::info().guid.to_string()).into());
+            return Err(StateError::OtherFmu(info.guid.to_string()).into());
         }
         let phase = Phase::from_byte(r.u8()?).ok_or(StateError::UnknownPhase)?;
         let time = r.f64()?;
         let start_time = r.f64()?;
         let stop = r.f64()?;
+        if !(time.is_finite() && start_time.is_finite()) {
+            return Err(StateError::Invalid(format!(
+                "serialized state: the time {time} and the start time {start_time} must be finite"
+            ))
+            .into());
+        }
+        if !(stop.is_nan() || (stop.is_finite() && stop >= start_time)) {
+            return Err(StateError::Invalid(format!(
+                "serialized state: the stop time {stop} must be finite and not before the start time {start_time}"
+            ))
+            .into());
+        }
         let mut model = template.clone();
         model.deserialize(r.rest())?;
+        check_declared_ranges(&mut model)?;
         Ok(Self {
-            magic: STATE_MAGIC,
             model,
             phase,
             time,
@@ -193,4 +234,32 @@ impl<M: Model> SavedState<M> {
             stop_time: (!stop.is_nan()).then_some(stop),
         })
     }
+}
+
+/// Every Real and Integer a host may set before initialization, read back from a restored
+/// model, is finite and inside its declared `min`/`max`: a state restores nothing that
+/// `fmi2Set*` would have refused.
+fn check_declared_ranges<M: Model>(model: &mut M) -> Result<(), ModelError> {
+    for var in M::info().variables.iter() {
+        if !var.settable_when_instantiated() {
+            continue;
+        }
+        let value = match var.value_type {
+            ValueType::Real => model.get_real(var.value_reference)?,
+            ValueType::Integer => f64::from(model.get_integer(var.value_reference)?),
+            _ => continue,
+        };
+        let below = var.min.is_some_and(|min| value < min);
+        let above = var.max.is_some_and(|max| value > max);
+        if !value.is_finite() || below || above {
+            return Err(StateError::Invalid(format!(
+                "serialized state: {} = {value} is outside its declared range [{}, {}]",
+                var.name,
+                var.min.map_or("-inf".to_string(), |v| v.to_string()),
+                var.max.map_or("inf".to_string(), |v| v.to_string()),
+            ))
+            .into());
+        }
+    }
+    Ok(())
 }

@@ -19,6 +19,7 @@ pub mod ffi;
 pub mod instance;
 pub mod logger;
 pub mod model;
+pub mod registry;
 pub mod state;
 pub mod uri;
 

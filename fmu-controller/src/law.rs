@@ -7,7 +7,7 @@
 //! parameters, the QP solver) is a method of [`Law`], never a branch on the law's kind.
 
 use quadload_control::mpc::Mpc;
-use quadload_control::schedule::{LqrMode, Saturation, TrackerSettings};
+use quadload_control::schedule::{LqrMode, Saturation, TrackerSettings, MAX_HORIZON};
 use quadload_fmi_export::ModelError;
 use quadload_model_description::{ModelInfo, UnknownValueReference};
 use quadload_physics::taut::idx;
@@ -368,12 +368,11 @@ impl Law for MpcLaw {
         horizon: i32,
         phi_q_max: f64,
     ) -> Result<(), ModelError> {
-        if horizon < 1 {
-            return Err(ModelError::Invalid(format!(
-                "N = {horizon}: expected a horizon of at least 1 sample"
-            )));
-        }
-        settings.horizon = horizon as usize;
+        settings.horizon = usize::try_from(horizon).map_err(|_| {
+            ModelError::Invalid(format!(
+                "N = {horizon}: expected a horizon of 1 to {MAX_HORIZON} samples"
+            ))
+        })?;
         settings.phi_q_max = (phi_q_max > 0.0).then_some(phi_q_max);
         Ok(())
     }

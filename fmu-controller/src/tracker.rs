@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use quadload_control::offset_free::LoadForceObserver;
-use quadload_control::schedule::{LqrMode, Saturation, Schedule, TrackerSettings};
+use quadload_control::schedule::{LqrMode, Saturation, Schedule, TrackerSettings, MAX_HORIZON};
 use quadload_fmi_export::uri::file_uri_to_path;
 use quadload_fmi_export::{
     Environment, Logger, Model, ModelError, Reader, StateError, StateFields, StateWriter, StepError,
@@ -596,6 +596,13 @@ impl<L: Law> Model for TrackerModel<L> {
         m.state_fields(&mut progress, &mut reader)?;
         if !reader.is_empty() {
             return Err(StateError::TrailingBytes("controller").into());
+        }
+        // Checked here for both laws: the LQR keeps an unused horizon that no setter reaches.
+        if !(1..=MAX_HORIZON as i32).contains(&m.horizon) {
+            return Err(ModelError::Invalid(format!(
+                "serialized controller state: N = {}: expected a horizon of 1 to {MAX_HORIZON} samples",
+                m.horizon
+            )));
         }
         if !(progress.time.is_finite() && progress.start_time.is_finite()) {
             return Err(ModelError::Invalid(format!(

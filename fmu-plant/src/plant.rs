@@ -370,15 +370,26 @@ impl Model for PlantModel {
                 .validate()
                 .map_err(|e| ModelError::Invalid(format!("serialized plant state: {e}")))?;
             let tol = m.tolerance();
-            let finite = snapshot.time.is_finite()
-                && snapshot.taut.iter().all(|v| v.is_finite())
-                && snapshot.free.iter().all(|v| v.is_finite())
-                && m.u.iter().all(|v| v.is_finite());
-            if !(finite && tol.is_finite() && tol > 0.0 && tol < 1.0) {
-                return Err(ModelError::Invalid(
-                    "serialized plant state: time, state, inputs or tolerance not finite or out of range"
-                        .into(),
-                ));
+            let not_finite = |values: &[f64]| values.iter().copied().find(|v| !v.is_finite());
+            let field = if !snapshot.time.is_finite() {
+                Some(format!("the time is {}", snapshot.time))
+            } else if let Some(v) = not_finite(snapshot.taut.as_slice()) {
+                Some(format!("a taut-mode state is {v}"))
+            } else if let Some(v) = not_finite(snapshot.free.as_slice()) {
+                Some(format!("a slack-mode state is {v}"))
+            } else if let Some(v) = not_finite(m.u.as_slice()) {
+                Some(format!("an input is {v}"))
+            } else if !(tol.is_finite() && tol > 0.0 && tol < 1.0) {
+                Some(format!(
+                    "the tolerance is {tol}, expected a number in (0, 1)"
+                ))
+            } else {
+                None
+            };
+            if let Some(field) = field {
+                return Err(ModelError::Invalid(format!(
+                    "serialized plant state: {field}"
+                )));
             }
         }
         if let Some(snapshot) = snapshot {

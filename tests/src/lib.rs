@@ -85,3 +85,24 @@ pub fn flip_thrusts(k: usize) -> [f64; 2] {
         [2.0, 2.0]
     }
 }
+
+/// Gives a serialized FMU state edited by a test a valid checksum again (the CRC-32 trailer
+/// of `quadload_fmi_export::instance::SavedState::to_bytes`), so that what the FMU refuses
+/// is the edited field itself and not the checksum.
+pub fn reseal_state(bytes: &mut [u8]) {
+    let body = bytes.len() - 4;
+    let crc = crc32fast::hash(&bytes[..body]);
+    bytes[body..].copy_from_slice(&crc.to_le_bytes());
+}
+
+/// The one position where `needle` occurs in `haystack` (a test edits the field there).
+pub fn unique_position(haystack: &[u8], needle: &[u8]) -> usize {
+    let hits: Vec<usize> = haystack
+        .windows(needle.len())
+        .enumerate()
+        .filter(|(_, w)| *w == needle)
+        .map(|(i, _)| i)
+        .collect();
+    assert_eq!(hits.len(), 1, "{needle:?} occurs {} times", hits.len());
+    hits[0]
+}

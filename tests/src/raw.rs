@@ -279,7 +279,13 @@ pub struct Instance<'a> {
 
 pub type FmuState = *mut c_void;
 
-impl Instance<'_> {
+impl<'a> Instance<'a> {
+    /// `c` (any pointer, typically another FMU's instance) called through `fmu`'s functions;
+    /// never freed by `fmu`.
+    pub fn foreign(fmu: &'a RawFmu, c: Component) -> std::mem::ManuallyDrop<Instance<'a>> {
+        std::mem::ManuallyDrop::new(Instance { fmu, c })
+    }
+
     pub fn setup(&self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Status {
         unsafe {
             let f = sym!(

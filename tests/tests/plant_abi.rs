@@ -424,7 +424,22 @@ fn reset_and_fmu_state_restore_reproduce_runs_bit_for_bit() {
         .expect("the plant's time in its state");
     let mut nan_time = bytes.clone();
     nan_time[time_at..time_at + 8].copy_from_slice(&f64::NAN.to_le_bytes());
-    assert_eq!(other.deserialize(&nan_time, &mut junk), ERROR);
+    assert_eq!(
+        other.deserialize(&nan_time, &mut junk),
+        ERROR,
+        "the checksum"
+    );
+    quadload_tests::reseal_state(&mut nan_time);
+    assert_eq!(
+        other.deserialize(&nan_time, &mut junk),
+        ERROR,
+        "the time itself"
+    );
+    let last = raw::log_of("restored").pop().expect("a logged error");
+    assert!(
+        last.message.contains("NaN") && !last.message.contains("checksum"),
+        "{last:?}"
+    );
     assert!(junk.is_null());
     assert_eq!(inst.free_state(&mut state), OK);
 }

@@ -19,7 +19,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use quadload_fmu_controller::{lqr_description, mpc_description};
-use quadload_model_description::{Causality, ModelInfo, ValueType};
+use quadload_master::ssd::EXPERIMENT_ANNOTATION;
+use quadload_model_description::{Causality, ModelInfo, Start, ValueType};
 use quadload_physics::taut::STATE_NAMES;
 use quadload_physics::{Link, Params};
 use quadload_plant::model_description as plant_description;
@@ -565,9 +566,23 @@ impl ClosedLoop {
             );
         }
         s.push_str("    </ssd:Connections>\n  </ssd:System>\n");
+        // The communication step is the controller's sample period, recorded where SSP 1.0
+        // (as fmpy validates it) allows: an annotation of the DefaultExperiment.
+        let step = match tracker.variable_by_name("sample_period").map(|v| &v.start) {
+            Some(Start::Real(dt)) => *dt,
+            _ => {
+                return Err(CliError::ModelDescription {
+                    model: tracker.model_identifier.to_string(),
+                    message: "no Real sample_period with a start value".into(),
+                })
+            }
+        };
         let _ = writeln!(
             s,
-            "  <ssd:DefaultExperiment startTime=\"{start:?}\" stopTime=\"{stop:?}\"/>"
+            "  <ssd:DefaultExperiment startTime=\"{start:?}\" stopTime=\"{stop:?}\">\n    \
+             <ssd:Annotations>\n      <ssc:Annotation type=\"{EXPERIMENT_ANNOTATION}\">\n        \
+             <quadload:FixedStepMaster xmlns:quadload=\"urn:quadload:ssp\" stepSize=\"{step:?}\"/>\n      \
+             </ssc:Annotation>\n    </ssd:Annotations>\n  </ssd:DefaultExperiment>"
         );
         s.push_str("</ssd:SystemStructureDescription>\n");
         Ok(s)

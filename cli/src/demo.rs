@@ -230,6 +230,7 @@ fn fly(
                 step: Some(STEP),
                 stepping: Stepping::GaussSeidel,
                 debug_logging: false,
+                stream_to: None,
             },
             &mut |_, _| {},
         )

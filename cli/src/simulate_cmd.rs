@@ -98,6 +98,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         output_variables: args.output_variables.clone(),
         debug_logging: args.debug_logging,
         instance_name: None,
+        stream_to: Some(args.output.clone()),
     };
     let show_progress = !args.quiet && std::io::stderr().is_terminal();
     let mut bar = ProgressBar::default();
@@ -140,6 +141,7 @@ fn run_system(args: &SimulateArgs) -> Result<(), CliError> {
             Stepping::Jacobi
         },
         debug_logging: args.debug_logging,
+        stream_to: Some(args.output.clone()),
     };
     let show_progress = !args.quiet && std::io::stderr().is_terminal();
     let mut bar = ProgressBar::default();
@@ -164,7 +166,9 @@ fn finish(
             for w in &result.warnings {
                 eprintln!("quadload: warning: {w}");
             }
-            result.write_csv(output)?;
+            if result.streamed_to().is_none() {
+                result.write_csv(output)?;
+            }
             if let StopReason::Discarded {
                 last_successful_time,
             } = result.stop_reason
@@ -183,6 +187,11 @@ fn finish(
 /// The error of a failed run; the rows recorded before the failure go to `output`.
 fn with_partial(error: MasterError, output: &std::path::Path) -> CliError {
     let partial = match error.partial_result() {
+        Some(partial) if partial.streamed_to().is_some() => format!(
+            "the {} rows recorded before are in {}",
+            partial.len(),
+            output.display()
+        ),
         Some(partial) => match partial.write_csv(output) {
             Ok(()) => format!(
                 "the {} rows recorded before are in {}",
@@ -196,18 +205,23 @@ fn with_partial(error: MasterError, output: &std::path::Path) -> CliError {
     CliError::RunFailed { error, partial }
 }
 
-/// A one-line progress bar on stderr (used only when stderr is a terminal).
+/// A one-line progress bar on stderr (used only when stderr is a terminal): the fraction of
+/// the simulated interval done, the simulated time, and the wall time left estimated from
+/// the rate so far.
 #[derive(Default)]
 struct ProgressBar {
     shown: Option<usize>,
+    /// The first simulated time reported, and when.
+    began: Option<(f64, std::time::Instant)>,
 }
 
 impl ProgressBar {
     const WIDTH: usize = 40;
 
     fn update(&mut self, t: f64, stop: f64) {
-        let frac = if stop > 0.0 {
-            (t / stop).clamp(0.0, 1.0)
+        let (t0, wall0) = *self.began.get_or_insert((t, std::time::Instant::now()));
+        let frac = if stop > t0 {
+            ((t - t0) / (stop - t0)).clamp(0.0, 1.0)
         } else {
             1.0
         };
@@ -216,11 +230,17 @@ impl ProgressBar {
             return;
         }
         self.shown = Some(permille);
+        let elapsed = wall0.elapsed().as_secs_f64();
+        let left = if frac > 0.0 && elapsed > 0.5 {
+            format_duration(elapsed * (1.0 - frac) / frac)
+        } else {
+            "?".into()
+        };
         let filled = (frac * Self::WIDTH as f64) as usize;
         let mut err = std::io::stderr().lock();
         let _ = write!(
             err,
-            "\r[{}{}] {:5.1}%  t = {t:.6}",
+            "\r[{}{}] {:5.1}%  t = {t:.6}  {left} left ",
             "#".repeat(filled),
             " ".repeat(Self::WIDTH - filled),
             frac * 100.0
@@ -232,5 +252,15 @@ impl ProgressBar {
         if self.shown.is_some() {
             eprintln!();
         }
+    }
+}
+
+/// `1 h 02 min`, `3 min 05 s`, `12 s`.
+fn format_duration(seconds: f64) -> String {
+    let s = seconds.max(0.0).round() as u64;
+    match (s / 3600, (s % 3600) / 60, s % 60) {
+        (0, 0, sec) => format!("{sec} s"),
+        (0, min, sec) => format!("{min} min {sec:02} s"),
+        (h, min, _) => format!("{h} h {min:02} min"),
     }
 }

@@ -210,3 +210,105 @@ fn simulate_writes_partial_results_and_forwards_fmu_messages() {
     assert_eq!(rows.len(), 11);
     assert_eq!(rows[10][2], 10.0);
 }
+
+/// The largest resident set (kB) the process `pid` has had, from /proc.
+fn peak_rss_kb(pid: u32) -> u64 {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmHWM:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+        .expect("VmHWM in /proc/PID/status")
+}
+
+#[test]
+fn a_run_of_1e12_seconds_streams_its_rows_with_flat_memory() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = common::counter_fmu(dir.path(), true);
+    let out = dir.path().join("long.csv");
+    let mut child = common::quadload_simulate()
+        .arg(&fmu)
+        .args(["--stop-time", "1e12", "--step", "0.001"])
+        .arg("--output")
+        .arg(&out)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Rows reach the file while the run goes on, and memory stays flat: sample the peak
+    // resident set at two file sizes far apart (an in-memory result would grow with them).
+    let wait_for = |bytes: u64| {
+        for _ in 0..600 {
+            if std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0) >= bytes {
+                return true;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(100));
+        }
+        false
+    };
+    assert!(wait_for(1 << 20), "no MB of rows within a minute");
+    let early = peak_rss_kb(child.id());
+    assert!(wait_for(40 << 20), "no 40 MB of rows within a minute");
+    let late = peak_rss_kb(child.id());
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        late < 100 * 1024 && late < early + 8 * 1024,
+        "peak resident set {early} kB at 1 MB of rows, {late} kB at 40 MB"
+    );
+    let text = std::fs::read_to_string(&out).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("time,x,n,label_len"));
+    assert!(
+        lines.next().unwrap().starts_with("0.0,"),
+        "the initial row first"
+    );
+}
+
+#[test]
+fn archives_that_unpack_too_far_are_refused_before_anything_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let description = common::counter_description(true);
+    let library = common::counter_library();
+    let fmu_with = |name: &str, extra: (&str, Vec<u8>)| {
+        let path = d.join(name);
+        common::write_zip(
+            &path,
+            &[
+                ("modelDescription.xml", description.clone().into_bytes()),
+                ("binaries/linux64/counter.so", library.clone()),
+                extra,
+            ],
+        );
+        path
+    };
+    // A zip bomb: 64 MiB of zeros in a ~64 kB entry.
+    let bomb = fmu_with("bomb.fmu", ("resources/zeros.bin", vec![0u8; 64 << 20]));
+    assert!(std::fs::metadata(&bomb).unwrap().len() < 1 << 20);
+    cli_fails(&bomb, &[], "bomb.fmu is not a valid FMU");
+    let run = common::quadload_simulate().arg(&bomb).output().unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        stderr.contains("resources/zeros.bin\" inflates more than 1000 times"),
+        "{stderr}"
+    );
+    // Past the total limit (lowered here; 2 GiB by default).
+    let big = fmu_with(
+        "big.fmu",
+        ("resources/table.txt", b"0123456789\n".repeat(200_000)),
+    );
+    let run = common::quadload_simulate()
+        .arg(&big)
+        .env("QUADLOAD_MAX_UNPACKED_BYTES", "1000000")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success());
+    assert!(
+        stderr.contains("unpacks to more than 1000000 bytes") && stderr.contains("big.fmu"),
+        "{stderr}"
+    );
+    // An entry climbing out of the folder.
+    let escape = fmu_with("escape.fmu", ("../../escaped.txt", b"x".to_vec()));
+    cli_fails(&escape, &[], "has a path outside the archive");
+}

@@ -6,32 +6,17 @@
 use std::io::Write;
 use std::path::Path;
 
+use crate::csv_format::{write_header, write_row};
 use crate::error::MasterError;
 use crate::result::SimulationResult;
-use crate::variable::VarType;
 
 impl SimulationResult {
     /// The CSV text: a header `time,<names>`, then one line per row; Reals in the shortest
     /// form that reads back to the same f64, Integers and Booleans (0/1) as integers.
     pub fn write_csv_to(&self, mut w: impl Write) -> std::io::Result<()> {
-        write!(w, "time")?;
-        for n in &self.names {
-            if n.contains([',', '"', '\n']) {
-                write!(w, ",\"{}\"", n.replace('"', "\"\""))?;
-            } else {
-                write!(w, ",{n}")?;
-            }
-        }
-        writeln!(w)?;
+        write_header(&mut w, &self.names)?;
         for row in self.data.chunks_exact(self.width()) {
-            write!(w, "{:?}", row[0])?;
-            for (v, ty) in row[1..].iter().zip(&self.types) {
-                match ty {
-                    VarType::Real => write!(w, ",{v:?}")?,
-                    _ => write!(w, ",{}", *v as i64)?,
-                }
-            }
-            writeln!(w)?;
+            write_row(&mut w, row, &self.types)?;
         }
         Ok(())
     }

@@ -121,6 +121,15 @@ pub enum MasterError {
     },
 }
 
+impl From<crate::result::StreamError> for MasterError {
+    fn from(e: crate::result::StreamError) -> Self {
+        MasterError::Write {
+            path: e.path,
+            source: e.source,
+        }
+    }
+}
+
 impl MasterError {
     /// The results recorded before an FMU call failed, if any.
     pub fn partial_result(&self) -> Option<&SimulationResult> {

@@ -9,6 +9,7 @@ use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::schema::{Causality, ScalarVariableElement, Variability};
 use fmi::traits::FmiImport;
 
+use crate::archive;
 use crate::error::MasterError;
 use crate::variable::{default_initial, VarType, Variable};
 
@@ -61,6 +62,9 @@ const TOLERATED_ATTRIBUTES: &[&str] = &[
     "canHandleMultipleSetPerTimeInstant",
 ];
 
+/// The largest modelDescription.xml read (large Modelica models reach tens of MB).
+pub const MAX_DESCRIPTION_BYTES: u64 = 256 << 20;
+
 impl Fmu {
     /// Open `path`: checks (in this order) that it exists, is a zip archive with a
     /// modelDescription.xml, is FMI 2.0 and supports Co-Simulation, and that its binary for
@@ -84,12 +88,10 @@ impl Fmu {
             message,
         };
         let xml = {
-            use std::io::Read;
-            let mut entry = archive
-                .by_name("modelDescription.xml")
-                .map_err(|_| bad("the archive has no modelDescription.xml".into()))?;
-            let mut bytes = Vec::new();
-            entry.read_to_end(&mut bytes).map_err(|e| corrupt(&e))?;
+            let bytes =
+                archive::read_entry(&mut archive, "modelDescription.xml", MAX_DESCRIPTION_BYTES)
+                    .map_err(|e| corrupt(&e))?
+                    .ok_or_else(|| bad("the archive has no modelDescription.xml".into()))?;
             String::from_utf8(bytes).map_err(|_| bad("modelDescription.xml is not UTF-8".into()))?
         };
         let version = root_attribute(&xml, "fmiVersion")
@@ -112,7 +114,8 @@ impl Fmu {
                 path: std::env::temp_dir(),
                 source,
             })?;
-        archive.extract(dir.path()).map_err(|e| corrupt(&e))?;
+        archive::extract(&mut archive, dir.path(), archive::Limits::default())
+            .map_err(|e| corrupt(&e))?;
 
         let patched = tolerate(&xml);
         let import = <Fmi2Import as FmiImport>::new(dir, &patched).map_err(|e| {

@@ -21,19 +21,23 @@
 //! - [`value`]: typed values and their conversion from and to text;
 //! - `calls` (crate-private): the thin FMI call wrappers (one typed `fmi2Set*`, status and
 //!   function names, a failed call as its name and status);
-//! - [`result`]: the recorded rows and why a run ended; [`csv`]: their CSV form;
+//! - [`result`]: the recorded rows (in memory, or streamed to their file as they come) and
+//!   why a run ended; [`csv`]: their CSV form (`csv_format`, crate-private: its text);
+//! - [`archive`]: unpacking FMU and SSP archives within limits of size, count and paths;
 //! - [`error`]: [`MasterError`], naming the file, variable, call or time;
 //! - [`fmu`]: opening an FMU with clear errors before anything is instantiated;
 //! - [`logger`]: FMU log messages on stderr, prefixed with the instance name.
 //!
 //! What must hold: the modules' `use crate::...` imports form no circle. From the bottom, each
-//! layer importing only from those below it: `variable`, `logger`; `result`; `error`;
-//! `value`, `fmu`, `ssd`, `csv`; `calls`; `instance`; `input`; `single`, `system`. Inside
+//! layer importing only from those below it: `variable`, `logger`, `archive`; `csv_format`;
+//! `result`; `error`; `value`, `fmu`, `ssd`, `csv`; `calls`; `instance`; `input`; `single`, `system`. Inside
 //! `system`: `options`, `structure` and `error` at the bottom, then the checks, then the
 //! folder's root and `run`.
 
+pub mod archive;
 mod calls;
 pub mod csv;
+mod csv_format;
 pub mod error;
 pub mod fmu;
 pub mod input;

@@ -53,6 +53,10 @@ pub struct SimulateOptions {
     pub debug_logging: bool,
     /// Instance name. Default: the model identifier (as fmpy).
     pub instance_name: Option<String>,
+    /// Write each row to this CSV file as it is recorded instead of keeping the rows in
+    /// memory (the result then holds only their count): memory stays flat however long
+    /// the run.
+    pub stream_to: Option<std::path::PathBuf>,
 }
 
 /// fmpy's `auto_interval`: a round interval dividing `t` into 500 - 1000 steps.
@@ -297,14 +301,22 @@ impl Prepared {
         let mut instance = Instance::new(fmu, &name, options.debug_logging)?;
         let mut recorder = Recorder::new(fmu, &self.recorded);
         recorder.result.warnings = std::mem::take(&mut self.warnings);
+        if let Some(path) = &options.stream_to {
+            recorder.result.stream_to(path)?;
+        }
         let mut time = self.experiment.start;
         match self.steps(fmu, &mut instance, &mut recorder, &mut time, progress) {
             Ok(reason) => {
                 recorder.result.stop_reason = reason;
+                recorder.result.finish_stream()?;
                 instance.terminate(time, &recorder.result)?;
                 Ok(recorder.result)
             }
-            Err(failed) => Err(instance.fail(failed, time, recorder.result)),
+            Err(failed) => {
+                // The rows so far stay in the file; a write error is secondary to the FMU's.
+                let _ = recorder.result.finish_stream();
+                Err(instance.fail(failed, time, recorder.result))
+            }
         }
     }
 
@@ -338,7 +350,7 @@ impl Prepared {
         let variable_step = fmu.can_handle_variable_step;
         let mut n_steps: u64 = 0;
         loop {
-            if *time > stop || isclose(*time, stop) {
+            if *time > stop || isclose(*time, stop) || recorder.result.stream_failed() {
                 break;
             }
             let next_regular = start + (n_steps + 1) as f64 * output_interval;
@@ -396,6 +408,7 @@ impl Prepared {
 struct Recorder {
     refs: TypedRefs,
     result: SimulationResult,
+    row: Vec<f64>,
 }
 
 impl Recorder {
@@ -407,12 +420,14 @@ impl Recorder {
                 vars.iter().map(|v| v.name.clone()).collect(),
                 vars.iter().map(|v| v.ty).collect(),
             ),
+            row: Vec::with_capacity(1 + vars.len()),
         }
     }
 
     fn sample(&mut self, instance: &mut Instance, time: f64) -> Result<(), CallError> {
         self.refs.get(instance)?;
-        let row = &mut self.result.data;
+        let row = &mut self.row;
+        row.clear();
         row.push(time);
         row.extend_from_slice(&self.refs.real.values);
         row.extend(self.refs.integer.values.iter().map(|&i| i as f64));
@@ -423,6 +438,7 @@ impl Recorder {
                 .iter()
                 .map(|&b| if b != 0 { 1.0 } else { 0.0 }),
         );
+        self.result.push_row(row);
         Ok(())
     }
 }

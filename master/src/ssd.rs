@@ -38,6 +38,44 @@ pub struct DefaultExperimentElement {
     pub start_time: Option<f64>,
     #[serde(rename = "@stopTime", default)]
     pub stop_time: Option<f64>,
+    #[serde(rename = "ssd:Annotations", alias = "Annotations", default)]
+    pub annotations: Option<AnnotationsElement>,
+}
+
+/// The annotation type under which `quadload ssp` records the communication step: SSP 1.0's
+/// schema, which fmpy validates against, has no `SimulationInformation`, so the step goes
+/// into a `DefaultExperiment` annotation that any tool may ignore.
+pub const EXPERIMENT_ANNOTATION: &str = "org.quadload.experiment";
+
+impl DefaultExperimentElement {
+    /// The `stepSize` of a `FixedStepMaster` in the [`EXPERIMENT_ANNOTATION`] annotation.
+    pub fn annotated_step(&self) -> Option<f64> {
+        self.annotations
+            .as_ref()?
+            .items
+            .iter()
+            .filter(|a| a.kind == EXPERIMENT_ANNOTATION)
+            .find_map(|a| a.fixed_step_master.as_ref())
+            .map(|f| f.step_size)
+    }
+}
+
+#[derive(Debug, Deserialize)]
+pub struct AnnotationsElement {
+    #[serde(rename = "ssc:Annotation", alias = "Annotation", default)]
+    pub items: Vec<AnnotationElement>,
+}
+
+#[derive(Debug, Deserialize)]
+pub struct AnnotationElement {
+    #[serde(rename = "@type")]
+    pub kind: String,
+    #[serde(
+        rename = "quadload:FixedStepMaster",
+        alias = "FixedStepMaster",
+        default
+    )]
+    pub fixed_step_master: Option<FixedStepMasterElement>,
 }
 
 #[derive(Debug, Deserialize)]

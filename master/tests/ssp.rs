@@ -303,10 +303,13 @@ fn connector_and_parameter_errors() {
 }
 
 /// The pair of counters stepped by hand: x += u h, where u is the other's x as the mode sees it.
+/// The first row is the initial state; each row is labelled with the time of its state.
 fn expected(steps: usize, h: f64, gauss_seidel: bool) -> Vec<[f64; 7]> {
-    let (mut xa, mut xb, mut ua, mut ub) = (1.0f64, 2.0f64, 0.0f64, 0.0f64);
+    let (mut xa, mut xb) = (1.0f64, 2.0f64);
+    // Jacobi starts from zero inputs, as fmpy; Gauss-Seidel from the initial outputs.
+    let (mut ua, mut ub) = if gauss_seidel { (xb, xa) } else { (0.0, 0.0) };
     let mut t = 0.0f64;
-    let mut rows = Vec::new();
+    let mut rows = vec![[t, xa, 0.0, ua, xb, 0.0, ub]];
     for k in 0..steps {
         if gauss_seidel {
             xa += ua * h;
@@ -320,8 +323,8 @@ fn expected(steps: usize, h: f64, gauss_seidel: bool) -> Vec<[f64; 7]> {
             ua = xb;
         }
         let n = (k + 1) as f64;
-        rows.push([t, xa, n, ua, xb, n, ub]);
         t += h;
+        rows.push([t, xa, n, ua, xb, n, ub]);
     }
     rows
 }
@@ -358,11 +361,13 @@ fn jacobi_and_gauss_seidel_stepping() {
     r.write_csv_to(&mut csv).unwrap();
     let text = String::from_utf8(csv).unwrap();
     assert!(
-        text.starts_with("time,a.x,a.n,a.u,b.x,b.n,b.u\n0.0,1.0,1,2.0,2.0,1,1.0\n"),
+        text.starts_with(
+            "time,a.x,a.n,a.u,b.x,b.n,b.u\n0.0,1.0,0,0.0,2.0,0,0.0\n0.003,1.0,1,2.0,2.0,1,1.0\n"
+        ),
         "{text}"
     );
-    // Default step: stop / 100 (fmpy's default), 100 steps to 0.3.
-    assert_eq!(r.len(), 100);
+    // Default step: stop / 100 (fmpy's default), 100 steps to 0.3, after the initial row.
+    assert_eq!(r.len(), 101);
 }
 
 #[test]
@@ -392,7 +397,7 @@ fn an_ssp_archive_runs_like_its_extracted_folder() {
         .simulate(&opts, &mut |_, _| {})
         .unwrap();
     assert_eq!(a.data, b.data);
-    assert_eq!(a.len(), 6);
+    assert_eq!(a.len(), 7);
 
     // A component whose source climbs out of the package is refused, even where a real FMU
     // lies at the place it points to (the archive is extracted into a temporary folder).
@@ -437,7 +442,7 @@ fn discard_ends_the_run_and_error_keeps_the_rows() {
             &mut |_, _| {},
         )
         .unwrap();
-    assert_eq!(r.len(), 2);
+    assert_eq!(r.len(), 3, "the initial row, 0.1 and 0.2");
     match r.stop_reason {
         StopReason::Discarded {
             last_successful_time,
@@ -468,5 +473,9 @@ fn discard_ends_the_run_and_error_keeps_the_rows() {
         "{msg}"
     );
     assert!(matches!(e, MasterError::Fmi { .. }));
-    assert_eq!(e.partial_result().unwrap().len(), 1);
+    assert_eq!(
+        e.partial_result().unwrap().len(),
+        2,
+        "the initial row and 0.1"
+    );
 }

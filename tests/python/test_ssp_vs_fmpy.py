@@ -5,7 +5,10 @@ fmpy reads (and validates against the SSP 1.0 schema) the package unchanged; it 
 parameter values only through its `parameter_set` argument, so it gets one built from the
 SSD's ParameterBindings, with each name prefixed by its component's name as fmpy's
 `set_parameters` expects. Every recorded column (each connector, named component.connector)
-at every time must agree to 1e-9.
+at every time must agree to 1e-9, with one shift: fmpy labels each row with the start of
+its step though it holds the state at the step's end, and records no initial row; our rows
+are labelled with the time of the state they hold, the first being the initial state. So
+our row k + 1 is fmpy's row k, at fmpy's time + one step.
 
 The reference is the window plan of scripts/test.sh (target/plan-window/reference.csv, or
 QUADLOAD_REFERENCE); the package is built with the plant's load mass and the controllers' thrust
@@ -97,10 +100,19 @@ def test_master_jacobi_matches_fmpy_simulate_ssp(packages, controller, tmp_path)
     ref = simulate_ssp(str(ssp), stop_time=STOP_TIME, step_size=STEP, parameter_set=ps)
     header, data = ours(ssp, tmp_path)
     assert header == list(ref.dtype.names)
-    assert data.shape == (len(ref), len(header)), (data.shape, len(ref))
-    for j, name in enumerate(header):
+    assert data.shape == (len(ref) + 1, len(header)), (data.shape, len(ref))
+    # Our first row: the initial state at the start time, the plant at the reference's
+    # first knot (which fmpy's rows never show).
+    assert data[0, 0] == ref["time"][0]
+    knots_header, knots = read_csv(reference_csv())
+    for state in ("y_L", "z_L", "phi_L", "dy_L"):
+        assert data[0, header.index(f"plant.{state}")] == knots[0, knots_header.index(state)]
+    assert np.max(np.abs(data[0, 1:9] - ref[0].tolist()[1:9])) > 1e-6
+    shifted = data[1:]
+    assert np.max(np.abs(shifted[:, 0] - (ref["time"] + STEP))) < 1e-9
+    for j, name in enumerate(header[1:], start=1):
         col = ref[name].astype(float)
-        err = np.max(np.abs(data[:, j] - col))
+        err = np.max(np.abs(shifted[:, j] - col))
         assert err <= TOL, f"{controller}: column {name} differs by {err}"
     # The loop actually flew: the thrust limit binds and the load moved.
     assert np.max(data[:, header.index("controller.F1")]) <= 3.8 + 1e-12
@@ -135,3 +147,18 @@ def test_gauss_seidel_differs_from_jacobi_and_both_track(tmp_path):
         err = np.hypot(data[:, y] - data[:, y_ref], data[:, z] - data[:, z_ref])
         assert err[-1] < 0.05, err[-1]
         assert np.max(err) < 0.5, np.max(err)
+
+
+def test_the_package_carries_its_step_and_row_times_are_state_times(packages, tmp_path):
+    """Without --step the master takes the communication step from the package (the
+    controller's sample period, in a DefaultExperiment annotation), and a row's time is the
+    time of the state it holds."""
+    ssp = packages["mpc"]
+    out = tmp_path / "default-step.csv"
+    run = subprocess.run([quadload_exe(), "simulate", str(ssp), "--stop-time", "0.5",
+                          "--output", str(out)], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    header, data = read_csv(out)
+    assert np.allclose(np.diff(data[:, 0]), 0.01, rtol=0, atol=1e-12)
+    assert data[0, 0] == 0.0 and abs(data[-1, 0] - 0.5) < 1e-9
+    assert len(data) == 51

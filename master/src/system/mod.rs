@@ -45,6 +45,7 @@ pub mod structure;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
+use crate::archive;
 use crate::error::MasterError;
 use crate::result::SimulationResult;
 use crate::ssd::{self, SsdDocument};
@@ -55,6 +56,9 @@ use crate::system::parameters::bind_parameters;
 
 pub use crate::system::options::{Stepping, SystemOptions, Timing};
 pub use crate::system::structure::{Component, Connection, Connector, ConnectorKind, System};
+
+/// The largest SystemStructure.ssd read from an archive.
+pub const MAX_SSD_BYTES: u64 = 64 << 20;
 
 impl System {
     /// Opens a `.ssp` archive or a `.ssd` file and checks it (see the module documentation).
@@ -83,15 +87,13 @@ impl System {
             let mut archive = zip::ZipArchive::new(file)
                 .map_err(|e| ssd_error(path, format!("not a readable zip archive ({e})")))?;
             let xml = {
-                use std::io::Read;
-                let mut entry = archive.by_name("SystemStructure.ssd").map_err(|_| {
-                    ssd_error(path, "the archive has no SystemStructure.ssd at its root")
-                })?;
-                let mut s = String::new();
-                entry
-                    .read_to_string(&mut s)
-                    .map_err(|e| ssd_error(path, format!("SystemStructure.ssd: {e}")))?;
-                s
+                let bytes = archive::read_entry(&mut archive, "SystemStructure.ssd", MAX_SSD_BYTES)
+                    .map_err(|e| ssd_error(path, format!("SystemStructure.ssd: {e}")))?
+                    .ok_or_else(|| {
+                        ssd_error(path, "the archive has no SystemStructure.ssd at its root")
+                    })?;
+                String::from_utf8(bytes)
+                    .map_err(|_| ssd_error(path, "SystemStructure.ssd is not UTF-8"))?
             };
             let dir = tempfile::Builder::new()
                 .prefix("quadload-ssp")
@@ -100,9 +102,8 @@ impl System {
                     path: std::env::temp_dir(),
                     source,
                 })?;
-            archive
-                .extract(dir.path())
-                .map_err(|e| ssd_error(path, format!("cannot extract the archive ({e})")))?;
+            archive::extract(&mut archive, dir.path(), archive::Limits::default())
+                .map_err(|e| ssd_error(path, format!("cannot extract the archive: {e}")))?;
             (xml, dir.path().to_path_buf(), Some(dir))
         };
         let doc = ssd::parse_ssd(&xml)
@@ -150,7 +151,8 @@ impl System {
                 .simulation_information
                 .as_ref()
                 .and_then(|s| s.fixed_step_master.as_ref())
-                .map(|f| f.step_size),
+                .map(|f| f.step_size)
+                .or_else(|| experiment.and_then(|d| d.annotated_step())),
             warnings,
             extracted: None,
         })

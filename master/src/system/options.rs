@@ -26,6 +26,9 @@ pub struct SystemOptions {
     pub stepping: Stepping,
     /// `loggingOn` of fmi2Instantiate.
     pub debug_logging: bool,
+    /// Write each row to this CSV file as it is recorded instead of keeping the rows in
+    /// memory (see [`crate::single::SimulateOptions::stream_to`]).
+    pub stream_to: Option<std::path::PathBuf>,
 }
 
 /// Time spent in the stepping loop and inside FMU calls (from

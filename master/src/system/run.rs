@@ -70,9 +70,15 @@ impl System {
         }
         let mut result = SimulationResult::new(names, types);
         result.warnings = self.warnings.clone();
-        let width = result.width();
-        let expected_rows = ((stop - start) / h).ceil().max(0.0) as usize + 2;
-        result.data.reserve(expected_rows.min(10_000_000) * width);
+        match &options.stream_to {
+            Some(path) => result.stream_to(path)?,
+            None => {
+                let expected_rows = ((stop - start) / h).ceil().max(0.0) as usize + 2;
+                result
+                    .data
+                    .reserve(expected_rows.min(1_000_000) * result.width());
+            }
+        }
 
         // Global connector indices (into `values`).
         let mut offset = self.system_connectors.len();
@@ -95,7 +101,11 @@ impl System {
         for (ci, comp) in self.components.iter().enumerate() {
             let instance = Instance::new(&comp.fmu, &comp.name, options.debug_logging)?;
             let mut run = Run::new(comp, instance, base[ci]);
-            if let Err(failed) = run.initialize(comp, start) {
+            if let Err(failed) = run
+                .initialize(comp, start)
+                .and_then(|()| run.read_outputs::<false>(&mut values, &mut timing.init_time))
+            {
+                let _ = result.finish_stream();
                 return Err(run.instance.fail(failed, start, result));
             }
             runs.push(run);
@@ -133,11 +143,24 @@ impl System {
             })
             .collect();
         let gauss_seidel = options.stepping == Stepping::GaussSeidel;
+        if gauss_seidel {
+            // Each component's first step sees the initial outputs it is connected to. Jacobi
+            // keeps fmpy's convention: every connector starts at zero.
+            for &(a, b) in &links {
+                values[b] = values[a];
+            }
+        }
+        // The first row is the initial state: the outputs after initialization at the start
+        // time, the inputs as the first step will see them.
+        let mut row = Vec::with_capacity(1 + values.len());
+        row.push(start);
+        row.extend_from_slice(&values);
+        result.push_row(&row);
 
         let t_loop = Instant::now();
         let mut time = start;
         let mut failure: Option<(usize, CallError)> = None;
-        'steps: while time < stop {
+        'steps: while time < stop && !result.stream_failed() {
             for &ci in &order {
                 let run = &mut runs[ci];
                 if let Err(failed) = run.step::<TIMED>(&mut values, time, h, &mut timing.fmu_time) {
@@ -155,11 +178,15 @@ impl System {
                     values[b] = values[a];
                 }
             }
-            result.data.push(time);
-            result.data.extend_from_slice(&values);
-            timing.steps += 1;
-            progress(time + h, stop);
             time += h;
+            // Labelled with the time of the state it holds: the end of the step (fmpy's
+            // simulate_ssp labels it with the step's start).
+            row.clear();
+            row.push(time);
+            row.extend_from_slice(&values);
+            result.push_row(&row);
+            timing.steps += 1;
+            progress(time, stop);
         }
         timing.loop_time = t_loop.elapsed();
 
@@ -169,9 +196,12 @@ impl System {
                     last_successful_time: time,
                 };
             } else {
+                // The rows so far stay in the file; a write error is secondary to the FMU's.
+                let _ = result.finish_stream();
                 return Err(runs[ci].instance.fail(failed, time, result));
             }
         }
+        result.finish_stream()?;
         for run in &mut runs {
             run.instance.terminate(time, &result)?;
         }
@@ -285,6 +315,17 @@ impl Run {
             timed::<TIMED, _>(fmu_time, || io.refs.set(instance))?;
         }
         timed::<TIMED, _>(fmu_time, || instance.do_step(time, h))?;
+        self.read_outputs::<TIMED>(values, fmu_time)
+    }
+
+    /// The output connectors' values into `values`.
+    #[inline]
+    fn read_outputs<const TIMED: bool>(
+        &mut self,
+        values: &mut [f64],
+        fmu_time: &mut Duration,
+    ) -> Result<(), CallError> {
+        let instance = &mut self.instance;
         if !self.real_out.refs.is_empty() {
             let io = &mut self.real_out;
             timed::<TIMED, _>(fmu_time, || io.refs.get(instance))?;

@@ -10,8 +10,12 @@
 //! - [`slack`]: slack-cable free flight and the re-tautening jerk;
 //! - [`hybrid`]: the hybrid plant that switches between them at located event times;
 //! - [`integrator`]: adaptive Dormand-Prince 5(4) with dense output and event location;
-//! - [`rk4`]: the classic RK4 step of the taut model, generic over dual numbers (the planner's
-//!   discretization, the controllers' reference between knots).
+//! - [`rk4`]: the classic RK4 step of the taut model and of any vehicle, generic over dual
+//!   numbers (the planner's discretization, the controllers' reference between knots);
+//! - [`vehicle`]: what the planner and the controllers know of a vehicle ([`Vehicle`]),
+//!   implemented by [`Params`] (the quadrotor with a load, 8 states) and by
+//!   [`quadrotor::QuadrotorParams`] (the plain planar quadrotor, 6 states: the paper's first
+//!   vehicle).
 //!
 //! Equations: `shared/physics.md` (Sreenath et al. 2013, corrected).
 
@@ -19,10 +23,13 @@ pub mod bodies;
 pub mod hybrid;
 pub mod integrator;
 pub mod params;
+pub mod quadrotor;
 pub mod rk4;
 pub mod slack;
 pub mod taut;
+pub mod vehicle;
 
 pub use hybrid::{HybridPlant, Mode};
 pub use params::{Link, ParamError, Params};
 pub use taut::{Input, State};
+pub use vehicle::Vehicle;

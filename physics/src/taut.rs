@@ -216,3 +216,34 @@ pub fn thrust_power(p: &Params, x: &State, u: &Input) -> f64 {
 pub fn thrust_direction(phi_q: f64) -> Vector2<f64> {
     Vector2::new(-phi_q.sin(), phi_q.cos())
 }
+
+/// The quadrotor with a load on a taut link, as the planner and the controllers see it.
+impl crate::vehicle::Vehicle<8, 2> for Params {
+    const NAME: &'static str = "quadrotor with load";
+    const STATE_NAMES: [&'static str; 8] = STATE_NAMES;
+    const INPUT_NAMES: [&'static str; 2] = ["F1", "F2"];
+
+    fn derivative<D: DualNum<Primitive = f64> + Copy>(&self, x: &[D; 8], u: &[D; 2]) -> [D; 8] {
+        derivative_generic(self, x, u)
+    }
+
+    fn hover_input(&self) -> Input {
+        hover_input(self)
+    }
+
+    /// The load at `(y, z)`, the link vertical, everything at rest.
+    fn hover_state(&self, y: f64, z: f64) -> State {
+        let mut x = State::zeros();
+        x[idx::Y_L] = y;
+        x[idx::Z_L] = z;
+        x
+    }
+
+    fn tracked_position(&self, x: &State) -> [f64; 2] {
+        [x[idx::Y_L], x[idx::Z_L]]
+    }
+
+    fn validate(&self) -> Result<(), crate::ParamError> {
+        Params::validate(self)
+    }
+}

@@ -1,0 +1,46 @@
+//! What the planner and the controllers know of a vehicle: its states and inputs, its
+//! equations of motion (over any number type), its hover input and state, the point a
+//! reference tracks, and its parameters' validation.
+//!
+//! What must hold: a vehicle's equations are written once, in [`Vehicle::derivative`],
+//! generic over dual numbers, so that the planner's automatic differentiation, the
+//! controllers' linearization and every `f64` caller evaluate the same arithmetic; the
+//! dimensions are const generics (`NX` states, `NU` inputs), known at compile time where the
+//! code is hot. The quadrotor with a load ([`crate::Params`], 8 states) and the plain planar
+//! quadrotor ([`crate::quadrotor::QuadrotorParams`], 6 states) are the two implementations;
+//! a third vehicle is one more `impl Vehicle<NX, NU>`.
+
+use nalgebra::SVector;
+use num_dual::DualNum;
+
+use crate::params::ParamError;
+
+pub trait Vehicle<const NX: usize, const NU: usize>: Clone + Send + Sync + 'static {
+    /// What the vehicle is, for messages and reports.
+    const NAME: &'static str;
+    /// The states' names, in order (as in the FMUs and the reference tables).
+    const STATE_NAMES: [&'static str; NX];
+    /// The inputs' names, in order.
+    const INPUT_NAMES: [&'static str; NU];
+
+    /// `dx/dt = f(x, u)`, over any number type.
+    fn derivative<D: DualNum<Primitive = f64> + Copy>(&self, x: &[D; NX], u: &[D; NU]) -> [D; NX];
+
+    /// The input that holds the vehicle at rest in the air.
+    fn hover_input(&self) -> SVector<f64, NU>;
+
+    /// The state at rest, level, with the tracked point at `(y, z)`.
+    fn hover_state(&self, y: f64, z: f64) -> SVector<f64, NX>;
+
+    /// The point a reference trajectory prescribes (the load for the load vehicle, the
+    /// quadrotor's centre for the plain one).
+    fn tracked_position(&self, x: &SVector<f64, NX>) -> [f64; 2];
+
+    /// Checks every parameter; the error names it and its range.
+    fn validate(&self) -> Result<(), ParamError>;
+
+    /// `f(x, u)` in `f64`.
+    fn derivative_f64(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> SVector<f64, NX> {
+        SVector::from(self.derivative(&(*x).into(), &(*u).into()))
+    }
+}

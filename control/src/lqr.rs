@@ -1,10 +1,12 @@
 //! Discrete-time LQR: the algebraic Riccati equation by the structure-preserving doubling
-//! algorithm, and gains.
+//! algorithm, and gains; for any vehicle (`NX` states, `NU` inputs, known at compile time).
 
 use nalgebra::{SMatrix, SVector};
 
+/// The load vehicle's state-by-state matrix.
 pub type Mat8 = SMatrix<f64, 8, 8>;
 pub type Mat2 = SMatrix<f64, 2, 2>;
+/// The load vehicle's gain.
 pub type Gain = SMatrix<f64, 2, 8>;
 
 /// Why a Riccati equation has no usable solution.
@@ -21,13 +23,18 @@ pub enum RiccatiError {
 /// Doubling algorithm (Chu, Fan, Lin 2005): with `G = B R^-1 B'`, iterate
 /// `W = I + G H`, `A <- A W^-1 A`, `G <- G + A W^-1 G A'`, `H <- H + A' H W^-1 A`, from `H = Q`;
 /// `H` converges quadratically to `P`.
-pub fn dare(a: &Mat8, b: &SMatrix<f64, 8, 2>, q: &Mat8, r: &Mat2) -> Result<Mat8, RiccatiError> {
+pub fn dare<const NX: usize, const NU: usize>(
+    a: &SMatrix<f64, NX, NX>,
+    b: &SMatrix<f64, NX, NU>,
+    q: &SMatrix<f64, NX, NX>,
+    r: &SMatrix<f64, NU, NU>,
+) -> Result<SMatrix<f64, NX, NX>, RiccatiError> {
     let r_inv = r.try_inverse().ok_or(RiccatiError::Singular)?;
     let mut ak = *a;
     let mut gk = b * r_inv * b.transpose();
     let mut hk = *q;
     for _ in 0..100 {
-        let w = Mat8::identity() + gk * hk;
+        let w = SMatrix::<f64, NX, NX>::identity() + gk * hk;
         let w_inv = w.try_inverse().ok_or(RiccatiError::Singular)?;
         let a_w = ak * w_inv;
         let h_next = hk + ak.transpose() * hk * w_inv * ak;
@@ -48,30 +55,39 @@ pub fn dare(a: &Mat8, b: &SMatrix<f64, 8, 2>, q: &Mat8, r: &Mat2) -> Result<Mat8
 }
 
 /// `K = (R + B'PB)^-1 B'PA`, so that `u = -K x` minimizes the cost with value matrix `P`.
-pub fn gain(a: &Mat8, b: &SMatrix<f64, 8, 2>, p: &Mat8, r: &Mat2) -> Result<Gain, RiccatiError> {
+pub fn gain<const NX: usize, const NU: usize>(
+    a: &SMatrix<f64, NX, NX>,
+    b: &SMatrix<f64, NX, NU>,
+    p: &SMatrix<f64, NX, NX>,
+    r: &SMatrix<f64, NU, NU>,
+) -> Result<SMatrix<f64, NU, NX>, RiccatiError> {
     let s = r + b.transpose() * p * b;
     let s_inv = s.try_inverse().ok_or(RiccatiError::Singular)?;
     Ok(s_inv * b.transpose() * p * a)
 }
 
 /// One backward Riccati step of the finite-horizon problem: `(K_j, P_j)` from `P_{j+1}`.
-pub fn riccati_step(
-    a: &Mat8,
-    b: &SMatrix<f64, 8, 2>,
-    q: &Mat8,
-    r: &Mat2,
-    p_next: &Mat8,
-) -> Result<(Gain, Mat8), RiccatiError> {
+pub fn riccati_step<const NX: usize, const NU: usize>(
+    a: &SMatrix<f64, NX, NX>,
+    b: &SMatrix<f64, NX, NU>,
+    q: &SMatrix<f64, NX, NX>,
+    r: &SMatrix<f64, NU, NU>,
+    p_next: &SMatrix<f64, NX, NX>,
+) -> Result<(SMatrix<f64, NU, NX>, SMatrix<f64, NX, NX>), RiccatiError> {
     let k = gain(a, b, p_next, r)?;
     let p = q + a.transpose() * p_next * (a - b * k);
     Ok((k, 0.5 * (p + p.transpose())))
 }
 
 /// Diagonal matrix from weights.
+pub fn diag<const N: usize>(w: &[f64; N]) -> SMatrix<f64, N, N> {
+    SMatrix::from_diagonal(&SVector::from(*w))
+}
+
 pub fn diag8(w: &[f64; 8]) -> Mat8 {
-    Mat8::from_diagonal(&SVector::from(*w))
+    diag(w)
 }
 
 pub fn diag2(w: &[f64; 2]) -> Mat2 {
-    Mat2::from_diagonal(&SVector::from(*w))
+    diag(w)
 }

@@ -243,6 +243,12 @@ impl crate::vehicle::Vehicle<8, 2> for Params {
         [x[idx::Y_L], x[idx::Z_L]]
     }
 
+    /// The hand-written Jacobians (fewer operations than eight dual passes; equal to
+    /// `vehicle::ad_jacobians` to rounding, tested).
+    fn jacobians(&self, x: &State, u: &Input) -> (StateJacobian, InputJacobian) {
+        jacobians(self, x, u)
+    }
+
     fn validate(&self) -> Result<(), crate::ParamError> {
         Params::validate(self)
     }

@@ -10,8 +10,8 @@
 //! quadrotor ([`crate::quadrotor::QuadrotorParams`], 6 states) are the two implementations;
 //! a third vehicle is one more `impl Vehicle<NX, NU>`.
 
-use nalgebra::SVector;
-use num_dual::DualNum;
+use nalgebra::{SMatrix, SVector};
+use num_dual::{Dual64, DualNum};
 
 use crate::params::ParamError;
 
@@ -43,4 +43,39 @@ pub trait Vehicle<const NX: usize, const NU: usize>: Clone + Send + Sync + 'stat
     fn derivative_f64(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> SVector<f64, NX> {
         SVector::from(self.derivative(&(*x).into(), &(*u).into()))
     }
+
+    /// The exact Jacobians `(df/dx, df/du)` at `(x, u)`; by default [`ad_jacobians`]. A
+    /// vehicle with hand-written Jacobians may override this; tests hold the two equal.
+    fn jacobians(
+        &self,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+    ) -> (SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>) {
+        ad_jacobians(self, x, u)
+    }
+}
+
+/// `(df/dx, df/du)` of a vehicle at `(x, u)` by forward-mode dual numbers through
+/// [`Vehicle::derivative`], one direction per state and input: exact to rounding.
+pub fn ad_jacobians<V: Vehicle<NX, NU>, const NX: usize, const NU: usize>(
+    vehicle: &V,
+    x: &SVector<f64, NX>,
+    u: &SVector<f64, NU>,
+) -> (SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>) {
+    let seeded = |v: f64, hot: bool| Dual64::new(v, if hot { 1.0 } else { 0.0 });
+    let mut jx = SMatrix::<f64, NX, NX>::zeros();
+    let mut ju = SMatrix::<f64, NX, NU>::zeros();
+    for j in 0..NX + NU {
+        let xd: [Dual64; NX] = std::array::from_fn(|i| seeded(x[i], i == j));
+        let ud: [Dual64; NU] = std::array::from_fn(|i| seeded(u[i], NX + i == j));
+        let column = vehicle.derivative(&xd, &ud);
+        for (i, d) in column.iter().enumerate() {
+            if j < NX {
+                jx[(i, j)] = d.eps;
+            } else {
+                ju[(i, j - NX)] = d.eps;
+            }
+        }
+    }
+    (jx, ju)
 }

@@ -208,3 +208,42 @@ fn the_load_vehicle_through_the_trait_is_the_taut_model_to_the_last_bit() {
         quadload_physics::rk4::step(&p, &x, &u, 0.05)
     );
 }
+
+#[test]
+fn dual_number_jacobians_equal_the_hand_written_ones_and_finite_differences() {
+    use quadload_physics::vehicle::ad_jacobians;
+    let p = Params::default();
+    let mut x = p.hover_state(0.1, 0.2);
+    x[taut::idx::PHI_L] = 0.35;
+    x[taut::idx::PHI_Q] = -0.2;
+    x[taut::idx::DPHI_L] = 0.8;
+    let u = Input::new(3.1, 2.4);
+    let (ax, au) = ad_jacobians(&p, &x, &u);
+    let (hx, hu) = taut::jacobians(&p, &x, &u);
+    assert!((ax - hx).amax() < 1e-12 && (au - hu).amax() < 1e-12);
+    // The plain quadrotor's against central differences.
+    let q = QuadrotorParams::default();
+    let mut x = q.hover_state(0.0, 0.0);
+    x[idx::PHI] = 0.6;
+    let (jx, ju) = q.jacobians(&x, &u);
+    let h = 1e-6;
+    for j in 0..6 {
+        let mut e = QuadrotorState::zeros();
+        e[j] = h;
+        let fd = (q.derivative_f64(&(x + e), &u) - q.derivative_f64(&(x - e), &u)) / (2.0 * h);
+        assert!(
+            (fd - jx.column(j)).amax() < 1e-7 * jx.column(j).amax().max(1.0),
+            "column {j}"
+        );
+    }
+    for j in 0..2 {
+        let mut e = Input::zeros();
+        e[j] = h;
+        let fd = (q.derivative_f64(&x, &(u + e)) - q.derivative_f64(&x, &(u - e))) / (2.0 * h);
+        assert!(
+            (fd - ju.column(j)).amax() < 1e-7 * ju.column(j).amax().max(1.0),
+            "input column {j}: {fd} vs {}",
+            ju.column(j)
+        );
+    }
+}

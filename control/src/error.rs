@@ -19,8 +19,8 @@ pub enum SettingsError {
     InputWeight { rotor: usize, value: f64 },
     #[error("F_min = {f_min} and F_max = {f_max}: expected finite numbers with F_min <= F_max")]
     Limits { f_min: f64, f_max: f64 },
-    #[error("N = {0}: expected a horizon of 1 to {max} samples", max = crate::schedule::MAX_HORIZON)]
-    Horizon(usize),
+    #[error("N = {value}: expected a horizon of 1 to {max} samples")]
+    Horizon { value: usize, max: usize },
     #[error("phi_Q_max = {0}: expected a number > 0")]
     PitchBound(f64),
     #[error("obstacle_margin = {0}: expected a number >= 0")]
@@ -40,11 +40,12 @@ pub enum ScheduleError {
     NoStabilizingGain { time: f64 },
     #[error(transparent)]
     Riccati(#[from] RiccatiError),
-    #[error("the reference spans {span:.6} s: at sample_period = {dt:e} s with N = {horizon} the schedule would need {samples} samples, and at most {max} are built (about 1.6 kB each); use a longer sample_period or a shorter reference", max = crate::schedule::MAX_SAMPLES)]
+    #[error("the reference spans {span:.6} s: at sample_period = {dt:e} s with N = {horizon} the schedule would need {samples} samples, and at most {max} are built (about 1.6 kB each); use a longer sample_period or a shorter reference")]
     TooManySamples {
         span: f64,
         dt: f64,
         horizon: usize,
         samples: f64,
+        max: usize,
     },
 }

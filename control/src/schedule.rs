@@ -130,7 +130,10 @@ impl TrackerSettings {
             });
         }
         if self.horizon == 0 || self.horizon > MAX_HORIZON {
-            return Err(SettingsError::Horizon(self.horizon));
+            return Err(SettingsError::Horizon {
+                value: self.horizon,
+                max: MAX_HORIZON,
+            });
         }
         if let Some(bound) = self.phi_q_max {
             if bound.is_nan() || bound <= 0.0 {
@@ -240,6 +243,7 @@ impl Schedule {
                 dt: settings.dt,
                 horizon: settings.horizon,
                 samples,
+                max: MAX_SAMPLES,
             });
         }
         Ok(samples as usize)

@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # One-time (idempotent) set-up for building and testing quadload on Debian 12.
-# Installs the system packages the -sys crates need and a Python venv with the FMI checkers.
+# Installs the system packages the -sys crates need (and valgrind, for scripts/valgrind.sh) and
+# a Python venv with the FMI checkers.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 
 need_pkgs=()
-for pkg in cmake g++ pkg-config libclang-dev coinor-libipopt-dev zip unzip fonts-dejavu-core; do
+for pkg in cmake g++ pkg-config libclang-dev coinor-libipopt-dev zip unzip fonts-dejavu-core valgrind; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || need_pkgs+=("$pkg")
 done
 if [ ${#need_pkgs[@]} -gt 0 ]; then

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # All of quadload's tests, from a fresh clone: set-up, formatting and lint gates, the Rust
 # test suites (unit, integration through the real FMU libraries, the fmi crate) and the
-# Python conformance suites (fmpy validate, fmutool -check, physics against scipy).
+# Python conformance suites (fmpy validate, fmutool -check, physics against scipy), and
+# valgrind over each FMU (scripts/valgrind.sh).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -40,12 +41,19 @@ set +e
 py_status=${PIPESTATUS[0]}
 set -e
 
+stage "valgrind over each FMU (scripts/valgrind.sh)"
+set +e
+bash scripts/valgrind.sh
+vg_status=$?
+set -e
+
 passed=$(awk '/^test result:/ { for (i = 1; i < NF; i++) if ($(i+1) ~ /^passed/) s += $i } END { print s + 0 }' "$log")
 failed=$(awk '/^test result:/ { for (i = 1; i < NF; i++) if ($(i+1) ~ /^failed/) s += $i } END { print s + 0 }' "$log")
 py_passed=$(grep -Eo '[0-9]+ passed' "$log" | tail -n 1 | grep -Eo '[0-9]+' || echo 0)
 py_failed=$(grep -Eo '[0-9]+ failed' "$log" | tail -n 1 | grep -Eo '[0-9]+' || echo 0)
 [ "$py_status" -ne 0 ] || py_failed=0
 echo
-echo "Rust: ${passed:-0} passed, ${failed:-0} failed; Python: ${py_passed} passed, ${py_failed} failed ($(( $(date +%s) - started )) s)"
+vg_result=$([ "$vg_status" -eq 0 ] && echo clean || echo FAILED)
+echo "Rust: ${passed:-0} passed, ${failed:-0} failed; Python: ${py_passed} passed, ${py_failed} failed; valgrind: ${vg_result} ($(( $(date +%s) - started )) s)"
 echo "tests: $(( ${passed:-0} + py_passed )) passed, $(( ${failed:-0} + py_failed )) failed"
-[ "$rust_status" -eq 0 ] && [ "$py_status" -eq 0 ]
+[ "$rust_status" -eq 0 ] && [ "$py_status" -eq 0 ] && [ "$vg_status" -eq 0 ]

@@ -1,0 +1,114 @@
+#!/usr/bin/env bash
+# Runs each of quadload's FMUs on its own under valgrind's memcheck, driven by the C host
+# tests/c/fmu_check.c (instantiate / initialize / step / FMU state / serialization / reset /
+# every refused call / free, in rounds; instances side by side in threads, compared bit for
+# bit). Fails on any invalid read or write, use of an uninitialised value, definite leak, or
+# failed check of the driver; prints one line per FMU.
+#
+#   bash scripts/valgrind.sh                          # builds and packages the FMUs itself
+#   QUADLOAD_FMU_DIR=target/fmus bash scripts/valgrind.sh   # the FMUs packaged there
+#
+# VALGRIND_CORRUPT_BYTES=K also changes K bytes spread over each serialized state, one at a
+# time, each of which must be refused: only an FMU state with a checksum can pass that.
+# VALGRIND_OPTS (read by valgrind itself) adds options, e.g. --track-origins=yes.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+started=$(date +%s)
+work="$root/target/valgrind"
+corrupt="${VALGRIND_CORRUPT_BYTES:-0}"
+
+need_pkgs=()
+for pkg in valgrind gcc libc6-dev unzip; do
+  dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || need_pkgs+=("$pkg")
+done
+if [ ${#need_pkgs[@]} -gt 0 ]; then
+  echo "valgrind.sh: installing system packages: ${need_pkgs[*]}"
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${need_pkgs[@]}" >/dev/null
+fi
+
+fmu_dir="${QUADLOAD_FMU_DIR:-}"
+if [ -z "$fmu_dir" ]; then
+  # The same build and packaging as scripts/test.sh, into a folder of this script's own.
+  bash scripts/setup.sh
+  echo "valgrind.sh: building the release FMUs"
+  cargo build --release --workspace --quiet
+  target/release/quadload plan scenarios/window.toml --out "$work/plan-window" --quiet >/dev/null
+  target/release/quadload fmu --out "$work/fmus" --reference "$work/plan-window/reference.csv" >/dev/null
+  fmu_dir="$work/fmus"
+fi
+fmus=(QuadLoadPlant LqrTracker MpcTracker)
+for m in "${fmus[@]}"; do
+  [ -f "$fmu_dir/$m.fmu" ] || { echo "valgrind.sh: $fmu_dir/$m.fmu is missing" >&2; exit 1; }
+done
+
+mkdir -p "$work"
+driver="$work/fmu_check"
+cc -std=c11 -O1 -g -Wall -Wextra -Werror -pthread -o "$driver" tests/c/fmu_check.c -ldl -lm
+for m in "${fmus[@]}"; do
+  rm -rf "$work/unpacked/$m"
+  mkdir -p "$work/unpacked/$m"
+  unzip -q "$fmu_dir/$m.fmu" -d "$work/unpacked/$m"
+done
+
+# The driver's workload per FMU. Memcheck runs the FMUs some 50 times slower, and the MPC's
+# initialization (a schedule and a QP per sample) is rebuilt at every deserialized state, so
+# its flights under valgrind are short; the flights and threads at full length run natively.
+args_of() {
+  case "$1" in
+    QuadLoadPlant) echo "--rounds 3 --steps 300 --threads 8 --thread-steps 300" ;;
+    LqrTracker) echo "--rounds 3 --steps 300 --threads 8 --thread-steps 100" ;;
+    MpcTracker) echo "--rounds 3 --steps 40 --threads 8 --thread-steps 10" ;;
+  esac
+}
+
+echo "valgrind.sh: the driver natively (3 rounds of 300 steps, 8 threads of 300 steps each)"
+for m in "${fmus[@]}"; do
+  "$driver" --corrupt "$corrupt" "$work/unpacked/$m" >"$work/$m.native.log" 2>&1 \
+    || { cat "$work/$m.native.log" >&2; echo "valgrind.sh: $m: the driver failed without valgrind" >&2; exit 1; }
+done
+
+# One memcheck per FMU, side by side (each is single-threaded, whatever the driver's threads).
+# Leaks: only "definitely lost" counts; what is still reachable at exit (the libraries'
+# statics) is not a leak. The suppressions are explained in tests/c/valgrind.supp.
+echo "valgrind.sh: memcheck over each FMU (a minute or two)"
+pids=()
+for m in "${fmus[@]}"; do
+  (
+    set +e
+    TIMEFORMAT='%0R %0U'
+    read -ra args <<<"$(args_of "$m")"
+    # --keep-debuginfo: the FMU's frames keep their names after the driver dlcloses it.
+    { time valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
+      --show-leak-kinds=definite --keep-debuginfo=yes --suppressions=tests/c/valgrind.supp \
+      "$driver" "${args[@]}" --corrupt "$corrupt" "$work/unpacked/$m" >"$work/$m.log" 2>&1; } 2>"$work/$m.time"
+    echo "$? $(cat "$work/$m.time")" >"$work/$m.status"
+  ) &
+  pids+=($!)
+done
+for pid in "${pids[@]}"; do wait "$pid"; done
+
+failed=0
+for m in "${fmus[@]}"; do
+  log="$work/$m.log"
+  read -r status seconds cpu <"$work/$m.status"
+  errors=$(sed -n 's/.*ERROR SUMMARY: \([0-9,]*\) errors.*/\1/p' "$log" | tail -n 1)
+  lost=$(sed -n 's/.*definitely lost: \([0-9,]*\) bytes in \([0-9,]*\) blocks.*/\1 bytes in \2 blocks/p' "$log" | tail -n 1)
+  suppressed=$(sed -n 's/.*suppressed: \([0-9,]*\) bytes in \([0-9,]*\) blocks.*/\1 bytes in \2 blocks/p' "$log" | tail -n 1)
+  [ "${suppressed%% *}" != 0 ] || suppressed=""
+  work_done=$(sed -n 's/^fmu_check: [A-Za-z]*: ok: \(.*\)/\1/p' "$log")
+  if [ "$status" -eq 0 ] && [ "${errors:-x}" = 0 ] && [ -n "$work_done" ]; then
+    echo "valgrind: $m clean: 0 errors, ${lost:-0 bytes in 0 blocks} definitely lost${suppressed:+ (suppressed: $suppressed, see tests/c/valgrind.supp)}; $work_done; ${seconds} s (CPU ${cpu} s)"
+  else
+    failed=1
+    echo "valgrind: $m FAILED (exit status $status; errors: ${errors:-none reported}; definitely lost: ${lost:-none reported}); log: $log" >&2
+    # The driver's own failure and valgrind's records, without valgrind's banner.
+    grep -vE '== (Memcheck, a memory|Copyright|Using Valgrind|Command:|Warning: set address range)|^==[0-9]+== $' "$log" \
+      | head -n 80 >&2 || true
+  fi
+done
+echo "valgrind.sh: $([ "$failed" -eq 0 ] && echo "all ${#fmus[@]} FMUs clean" || echo FAILED) ($(( $(date +%s) - started )) s)"
+exit "$failed"

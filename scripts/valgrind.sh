@@ -8,15 +8,15 @@
 #   bash scripts/valgrind.sh                          # builds and packages the FMUs itself
 #   QUADLOAD_FMU_DIR=target/fmus bash scripts/valgrind.sh   # the FMUs packaged there
 #
-# VALGRIND_CORRUPT_BYTES=K also changes K bytes spread over each serialized state, one at a
-# time, each of which must be refused: only an FMU state with a checksum can pass that.
+# VALGRIND_CORRUPT_BYTES=K (default 32) changes K bytes spread over each serialized state,
+# one at a time, each of which must be refused (the states carry a CRC-32); 0 skips it.
 # VALGRIND_OPTS (read by valgrind itself) adds options, e.g. --track-origins=yes.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 started=$(date +%s)
 work="$root/target/valgrind"
-corrupt="${VALGRIND_CORRUPT_BYTES:-0}"
+corrupt="${VALGRIND_CORRUPT_BYTES:-32}"
 
 need_pkgs=()
 for pkg in valgrind gcc libc6-dev unzip; do

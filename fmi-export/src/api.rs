@@ -34,24 +34,15 @@ fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
     }
 }
 
-/// The instance behind `c`, if `c` is a live instance of this FMU ([`registry`]).
-unsafe fn live_instance<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
-    let p = c as *mut Instance<M>;
-    registry::is_live(p as *const Instance<M>).then(|| &mut *p)
-}
-
-/// Runs `body` on the instance behind `c`: null, freed and foreign pointers are refused
-/// unread (there is no logger to tell), errors are logged, and a panic puts the instance
-/// into the error state.
+/// Runs `body` on the instance behind `c`: handles that are no live instance of this FMU
+/// ([`registry`]) and instances busy in another call are refused (there is no logger to
+/// tell), errors are logged, and a panic puts the instance into the error state.
 unsafe fn with_instance<M: Model>(
     c: fmi2Component,
     function: &str,
     body: impl FnOnce(&mut Instance<M>) -> Result<fmi2Status, CallError>,
 ) -> fmi2Status {
-    let Some(inst) = live_instance::<M>(c) else {
-        return fmi2Status::fmi2Error;
-    };
-    match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
+    let run = |inst: &mut Instance<M>| match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
         Ok(Ok(status)) => status,
         Ok(Err(message)) => {
             inst.logger.error(&format!("{function}: {message}"));
@@ -65,7 +56,8 @@ unsafe fn with_instance<M: Model>(
             ));
             fmi2Status::fmi2Error
         }
-    }
+    };
+    registry::with::<Instance<M>, _>(c as usize, run).unwrap_or(fmi2Status::fmi2Error)
 }
 
 unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], CallError> {
@@ -189,11 +181,7 @@ pub unsafe fn instantiate<M: Model>(
         },
     ));
     match result {
-        Ok(Ok(inst)) => {
-            let p = Box::into_raw(inst);
-            registry::register(p as *const Instance<M>);
-            p as fmi2Component
-        }
+        Ok(Ok(inst)) => registry::insert(*inst, None) as fmi2Component,
         Ok(Err(message)) => {
             logger.error(&format!("fmi2Instantiate: {message}"));
             ptr::null_mut()
@@ -209,11 +197,12 @@ pub unsafe fn instantiate<M: Model>(
 }
 
 pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
-    let inst = c as *mut Instance<M>;
-    if !registry::unregister(inst as *const Instance<M>) {
-        return;
-    }
-    let _ = catch_unwind(AssertUnwindSafe(|| drop(Box::from_raw(inst))));
+    // Dropping runs the model's destructors: no panic may leave this function.
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        if registry::remove::<Instance<M>>(c as usize, None).is_ok() {
+            registry::remove_owned_by(c as usize);
+        }
+    }));
 }
 
 pub unsafe fn setup_experiment<M: Model>(
@@ -414,9 +403,7 @@ pub unsafe fn get_string<M: Model>(
     n: usize,
     v: *mut fmi2String,
 ) -> fmi2Status {
-    if let Some(inst) = live_instance::<M>(c) {
-        inst.strings.clear();
-    }
+    let _ = registry::with::<Instance<M>, _>(c as usize, |inst| inst.strings.clear());
     get_values::<M, fmi2String>(
         c,
         "fmi2GetString",
@@ -549,22 +536,28 @@ const STATE_PHASES: &[Phase] = &[
     Phase::Terminated,
 ];
 
-unsafe fn saved<'a, M: Model>(s: fmi2FMUstate) -> Result<&'a mut SavedState<M>, CallError> {
-    let p = s as *mut SavedState<M>;
-    if p.is_null() {
-        Err("the FMU state is NULL".into())
-    } else if registry::is_live(p as *const SavedState<M>) {
-        Ok(&mut *p)
-    } else {
-        Err("the FMU state is not a live state of this FMU (freed, or another FMU's)".into())
+/// The message for a state handle the registry refused.
+fn state_refused(refusal: registry::Refusal) -> CallError {
+    match refusal {
+        registry::Refusal::Unknown => {
+            "the FMU state is not a live state of this FMU (freed, or another FMU's)".into()
+        }
+        registry::Refusal::Busy => "the FMU state is in use by another call".into(),
+        registry::Refusal::NotOwner => {
+            "the FMU state was created by another instance, which must free it".into()
+        }
     }
 }
 
-/// Hands a new saved state to the host.
-fn new_state<M: Model>(state: SavedState<M>) -> fmi2FMUstate {
-    let p = Box::into_raw(Box::new(state));
-    registry::register(p as *const SavedState<M>);
-    p as fmi2FMUstate
+/// Runs `f` on the saved state behind `s`.
+fn with_state<M: Model, R>(
+    s: fmi2FMUstate,
+    f: impl FnOnce(&mut SavedState<M>) -> R,
+) -> Result<R, CallError> {
+    if s.is_null() {
+        return Err("the FMU state is NULL".into());
+    }
+    registry::with::<SavedState<M>, _>(s as usize, f).map_err(state_refused)
 }
 
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
@@ -575,10 +568,10 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
         }
         if !(*state).is_null() {
             // Overwrite the given state in place, as the standard allows.
-            let existing = saved::<M>(*state)?;
-            *existing = inst.save();
+            let snapshot = inst.save();
+            with_state::<M, _>(*state, |existing| *existing = snapshot)?;
         } else {
-            *state = new_state(inst.save());
+            *state = registry::insert(inst.save(), Some(c as usize)) as fmi2FMUstate;
         }
         Ok(fmi2Status::fmi2OK)
     })
@@ -587,8 +580,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     with_instance::<M>(c, "fmi2SetFMUstate", |inst| {
         inst.require("fmi2SetFMUstate", STATE_PHASES)?;
-        let s = saved::<M>(state)?;
-        inst.restore(s);
+        with_state::<M, _>(state, |s| inst.restore(s))?;
         Ok(fmi2Status::fmi2OK)
     })
 }
@@ -598,9 +590,8 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
         if state.is_null() || (*state).is_null() {
             return Ok(fmi2Status::fmi2OK);
         }
-        let s = saved::<M>(*state)? as *mut SavedState<M>;
-        registry::unregister(s as *const SavedState<M>);
-        drop(Box::from_raw(s));
+        registry::remove::<SavedState<M>>(*state as usize, Some(c as usize))
+            .map_err(state_refused)?;
         *state = ptr::null_mut();
         Ok(fmi2Status::fmi2OK)
     })
@@ -612,11 +603,11 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     size: *mut usize,
 ) -> fmi2Status {
     with_instance::<M>(c, "fmi2SerializedFMUstateSize", |_inst| {
-        let s = saved::<M>(state)?;
+        let n = with_state::<M, _>(state, |s| s.to_bytes().len())?;
         if size.is_null() {
             return Err("size pointer is NULL".into());
         }
-        *size = s.to_bytes().len();
+        *size = n;
         Ok(fmi2Status::fmi2OK)
     })
 }
@@ -628,8 +619,7 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     size: usize,
 ) -> fmi2Status {
     with_instance::<M>(c, "fmi2SerializeFMUstate", |_inst| {
-        let s = saved::<M>(state)?;
-        let data = s.to_bytes();
+        let data = with_state::<M, _>(state, |s| s.to_bytes())?;
         if data.len() > size {
             return Err(
                 format!("buffer of {size} bytes is too small: {} needed", data.len()).into(),
@@ -654,9 +644,9 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
         let data = slice(bytes as *const u8, size, "serializedState")?;
         let restored = SavedState::<M>::from_bytes(data, &inst.model)?;
         if !(*state).is_null() {
-            *saved::<M>(*state)? = restored;
+            with_state::<M, _>(*state, |existing| *existing = restored)?;
         } else {
-            *state = new_state(restored);
+            *state = registry::insert(restored, Some(c as usize)) as fmi2FMUstate;
         }
         Ok(fmi2Status::fmi2OK)
     })

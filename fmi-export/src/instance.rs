@@ -50,7 +50,7 @@ impl Phase {
     }
 }
 
-/// What a `fmi2Component` points to (identified by [`crate::registry`], never by its bytes).
+/// What a `fmi2Component` stands for (its handle in [`crate::registry`]).
 pub struct Instance<M: Model> {
     pub env: crate::model::Environment,
     pub logger: Logger,

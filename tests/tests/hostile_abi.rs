@@ -29,6 +29,10 @@ fn initialized<'a>(fmu: &'a RawFmu, name: &str) -> raw::Instance<'a> {
 
 /// Every call that takes an instance, made with `c`, a pointer `fmu` never handed out.
 fn calls_with_foreign_instance(fmu: &RawFmu, c: raw::Component) -> Vec<(&'static str, i32)> {
+    // A real state of `fmu`, so that fmi2SetFMUstate can fail only for the instance.
+    let own = fmu.instantiate("state-donor");
+    let mut own_state = std::ptr::null_mut();
+    assert_eq!(own.get_state(&mut own_state), OK);
     let alien = raw::Instance::foreign(fmu, c);
     let mut state = std::ptr::null_mut();
     let mut statuses = vec![
@@ -39,7 +43,10 @@ fn calls_with_foreign_instance(fmu: &RawFmu, c: raw::Component) -> Vec<(&'static
         ("fmi2GetFMUstate", alien.get_state(&mut state)),
         ("fmi2Terminate", alien.terminate()),
     ];
-    statuses.push(("fmi2SetFMUstate", alien.set_state(std::ptr::null_mut())));
+    statuses.push(("fmi2SetFMUstate", alien.set_state(own_state)));
+    let mut borrowed = own_state;
+    statuses.push(("fmi2FreeFMUstate", alien.free_state(&mut borrowed)));
+    assert_eq!(own.free_state(&mut own_state), OK);
     assert!(
         state.is_null(),
         "no state handed out for a foreign instance"
@@ -114,13 +121,35 @@ fn instances_and_states_of_another_fmu_are_refused_unread() {
     assert_eq!(l.set_state(sl), OK);
     assert_eq!(l.free_state(&mut sl), OK);
     assert_eq!(p.free_state(&mut sp), OK);
-    // A freed state is not a state any more.
+    // A freed state is not a state any more, even when a new state takes its memory (the
+    // allocator hands the next state of the same size the same address).
     assert_eq!(p.set_state(sp), ERROR, "freed state is NULL now");
-    let mut again = std::ptr::null_mut();
-    assert_eq!(p.get_state(&mut again), OK);
-    let stale = again;
-    assert_eq!(p.free_state(&mut again), OK);
+    let mut first = std::ptr::null_mut();
+    assert_eq!(p.get_state(&mut first), OK);
+    let stale = first;
+    assert_eq!(p.free_state(&mut first), OK);
+    let mut second = std::ptr::null_mut();
+    assert_eq!(p.get_state(&mut second), OK);
     assert_eq!(p.set_state(stale), ERROR, "a freed state");
+    assert_eq!(p.set_state(second), OK);
+    // Only the instance that made a state frees it; freeing an instance frees its states.
+    let q = initialized(&plant, "plant-other");
+    let mut theirs = second;
+    assert_eq!(
+        q.free_state(&mut theirs),
+        ERROR,
+        "freed by another instance"
+    );
+    assert!(raw::logged_error(
+        "plant-other",
+        "created by another instance"
+    ));
+    let mut q_state = std::ptr::null_mut();
+    assert_eq!(q.get_state(&mut q_state), OK);
+    assert_eq!(p.set_state(q_state), OK, "another instance may restore it");
+    drop(q);
+    assert_eq!(p.set_state(q_state), ERROR, "freed with its instance");
+    assert_eq!(p.free_state(&mut second), OK);
 }
 
 /// A serialized state of `fmu` after a few steps of `h`.
@@ -195,11 +224,10 @@ fn restored_states_with_huge_or_invalid_fields_are_refused_quickly() {
     let (n, dt) = (vr(&md, "N"), vr(&md, "sample_period"));
     // Distinctive values, so that each field is found once in the bytes.
     let bytes = state_bytes(&mpc, "mpc-fields", 0.0125, |i| {
-        assert_eq!(i.set_integer(&[n], &[17]), OK);
+        assert_eq!(i.set_integer(&[n], &[437]), OK);
         assert_eq!(i.set_real(&[dt], &[0.0125]), OK);
     });
-    let reader = mpc.instantiate("mpc-fields-reader");
-    let horizon_at = |value: i32| edited(&bytes, &17i32.to_le_bytes(), &value.to_le_bytes());
+    let horizon_at = |value: i32| edited(&bytes, &437i32.to_le_bytes(), &value.to_le_bytes());
     let period = |value: f64| edited(&bytes, &0.0125f64.to_le_bytes(), &value.to_le_bytes());
     let cases = [
         ("N = 100000", horizon_at(100_000), "N = 100000"),
@@ -218,15 +246,18 @@ fn restored_states_with_huge_or_invalid_fields_are_refused_quickly() {
         ("sample period NaN", period(f64::NAN), "sample_period"),
         ("sample period 1e-6", period(1e-6), "at most 100000"),
     ];
-    for (what, changed, message) in cases {
+    for (k, (what, changed, message)) in cases.into_iter().enumerate() {
+        // One reader per case: each message is looked for in its own log.
+        let name = format!("mpc-fields-reader-{k}");
+        let reader = mpc.instantiate(&name);
         let started = Instant::now();
         let mut s = std::ptr::null_mut();
         assert_eq!(reader.deserialize(&changed, &mut s), ERROR, "{what}");
         assert!(s.is_null(), "{what}");
         assert!(
-            raw::logged_error("mpc-fields-reader", message),
+            raw::logged_error(&name, message),
             "{what}: no error containing {message:?} in {:?}",
-            raw::log_of("mpc-fields-reader")
+            raw::log_of(&name)
         );
         // A guard against hangs, not a speed test: building the refused schedule took minutes.
         assert!(
@@ -235,8 +266,8 @@ fn restored_states_with_huge_or_invalid_fields_are_refused_quickly() {
             started.elapsed()
         );
     }
-    // The LQR keeps a horizon in its state too (its default, unused for gains but sizing
-    // the schedule): a huge one is refused.
+    // The LQR keeps a horizon in its state too (its default, which nothing uses): a value it
+    // could never hold is refused as well.
     let lqr = load("LqrTracker");
     let lqr_bytes = state_bytes(&lqr, "lqr-fields", 0.01, |_| {});
     let lqr_mode_and_horizon = [1i32.to_le_bytes(), 20i32.to_le_bytes()].concat();

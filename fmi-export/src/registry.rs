@@ -77,6 +77,9 @@ pub enum Refusal {
 /// Takes `value` into the table and returns its new handle.
 pub fn insert<T: 'static>(value: T, owner: Option<Handle>) -> Handle {
     let handle = next_handle();
+    // Not Send: the objects hold the host's callbacks; the table's Send/Sync (above) is the
+    // one place that crosses threads, one call per object at a time.
+    #[allow(clippy::arc_with_non_send_sync)]
     let object: Object = Arc::new(Mutex::new(Box::new(value)));
     let mut t = table().write().unwrap_or_else(|e| e.into_inner());
     t.0.insert(

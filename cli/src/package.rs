@@ -8,6 +8,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use quadload_fmu_controller::{lqr_description, mpc_description};
+use quadload_fmu_quadrotor::model_description as quadrotor_description;
 use quadload_model_description::{files, ModelInfo, Start};
 use quadload_plant::model_description as plant_description;
 use zip::write::SimpleFileOptions;
@@ -37,6 +38,14 @@ pub const PLANT: FmuSpec = FmuSpec {
     takes_reference: false,
     takes_corridor: false,
 };
+/// `QuadrotorPlant.fmu`: the plain quadrotor, without a load.
+pub const QUADROTOR: FmuSpec = FmuSpec {
+    xml: files::QUADROTOR,
+    model: &quadrotor_description::MODEL,
+    library: "libquadload_quadrotor.so",
+    takes_reference: false,
+    takes_corridor: false,
+};
 /// `LqrTracker.fmu`.
 pub const LQR: FmuSpec = FmuSpec {
     xml: files::LQR,
@@ -55,7 +64,7 @@ pub const MPC: FmuSpec = FmuSpec {
 };
 
 /// Every FMU of the project.
-pub const ALL: [FmuSpec; 3] = [PLANT, LQR, MPC];
+pub const ALL: [FmuSpec; 4] = [PLANT, QUADROTOR, LQR, MPC];
 
 /// Where to look for the compiled libraries: `--lib-dir`, `QUADLOAD_LIB_DIR`, then the folder
 /// of the running executable (cargo puts the workspace's cdylibs next to its binaries).

@@ -24,6 +24,7 @@ fn fmu_packaging_writes_complete_archives_and_embeds_the_reference() {
     // packaging checks the header and copies them, it does not load them.
     for lib in [
         "libquadload_plant.so",
+        "libquadload_quadrotor.so",
         "libquadload_lqr.so",
         "libquadload_mpc.so",
     ] {
@@ -55,6 +56,12 @@ fn fmu_packaging_writes_complete_archives_and_embeds_the_reference() {
             "QuadLoadPlant",
             "libquadload_plant.so",
             quadload_model_description::files::PLANT,
+            false,
+        ),
+        (
+            "QuadrotorPlant",
+            "libquadload_quadrotor.so",
+            quadload_model_description::files::QUADROTOR,
             false,
         ),
         (

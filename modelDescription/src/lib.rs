@@ -15,7 +15,8 @@
 //!
 //! The generated modules are reachable from the FMU crates' libraries, for other crates that
 //! need a model's variables (an SSP writer's connectors, typed start values):
-//! `quadload_plant::model_description` (fmu-plant) and
+//! `quadload_plant::model_description` (fmu-plant),
+//! `quadload_fmu_quadrotor::model_description` (fmu-quadrotor) and
 //! `quadload_fmu_controller::{lqr_description, mpc_description}` (fmu-controller).
 //!
 //! The types here ([`Variable`], [`ModelInfo`], ...) are usable both from the generated
@@ -166,6 +167,8 @@ impl ModelInfo {
 pub mod files {
     /// `QuadLoadPlant.xml`.
     pub const PLANT: &str = include_str!("../QuadLoadPlant.xml");
+    /// `QuadrotorPlant.xml`.
+    pub const QUADROTOR: &str = include_str!("../QuadrotorPlant.xml");
     /// `LqrTracker.xml`.
     pub const LQR: &str = include_str!("../LqrTracker.xml");
     /// `MpcTracker.xml`.

@@ -61,6 +61,13 @@ impl From<&Params> for QuadrotorParams {
 }
 
 impl QuadrotorParams {
+    /// The collective thrust `F = F1 + F2` and the pitching moment `M = l_Q (F2 - F1)` of an
+    /// input: what [`Vehicle::derivative`] applies, for callers that report them (the FMU's
+    /// outputs `F` and `M`).
+    pub fn thrust_and_moment<D: DualNum<Primitive = f64> + Copy>(&self, u: &[D; 2]) -> (D, D) {
+        (u[0] + u[1], (u[1] - u[0]) * self.l_q)
+    }
+
     /// Kinetic plus potential energy (J).
     pub fn energy(&self, x: &QuadrotorState) -> f64 {
         0.5 * self.m_q * (x[idx::DY].powi(2) + x[idx::DZ].powi(2))
@@ -87,8 +94,7 @@ impl Vehicle<6, 2> for QuadrotorParams {
     const INPUT_NAMES: [&'static str; 2] = ["F1", "F2"];
 
     fn derivative<D: DualNum<Primitive = f64> + Copy>(&self, x: &[D; 6], u: &[D; 2]) -> [D; 6] {
-        let f = u[0] + u[1];
-        let m = (u[1] - u[0]) * self.l_q;
+        let (f, m) = self.thrust_and_moment(u);
         let (sin, cos) = x[idx::PHI].sin_cos();
         [
             x[idx::DY],

@@ -1,5 +1,6 @@
-"""Fixtures for the QuadLoadPlant FMU conformance and physics tests, and for the controller FMUs
-(LqrTracker.fmu, MpcTracker.fmu) tests.
+"""Fixtures for the QuadLoadPlant FMU conformance and physics tests, for the QuadrotorPlant FMU
+(the plain quadrotor, no load) tests, and for the controller FMUs (LqrTracker.fmu,
+MpcTracker.fmu) tests.
 
 The FMU is taken from the folder in the environment variable QUADLOAD_FMU_DIR, by default
 ``<repo>/target/fmus/``.  A missing FMU is a test failure (not a skip): build it first.
@@ -73,6 +74,42 @@ def fmutool_exe(venv_bin) -> str:
 
 
 # --------------------------------------------------------------------------------------------
+# QuadrotorPlant.fmu (the plain quadrotor): same folder, same "missing = failure" rule
+# --------------------------------------------------------------------------------------------
+QUADROTOR_FMU_NAME = "QuadrotorPlant.fmu"
+
+
+@pytest.fixture(scope="session")
+def quadrotor_fmu() -> Path:
+    """Path of QuadrotorPlant.fmu (fails the test if it has not been built)."""
+    path = fmu_dir() / QUADROTOR_FMU_NAME
+    if not path.is_file():
+        pytest.fail(
+            f"{path} does not exist. Build the FMUs first: run `scripts/test.sh`, or "
+            f"`cargo build --release --workspace && target/release/quadload fmu --out target/fmus` "
+            f"(or point QUADLOAD_FMU_DIR at the folder holding {QUADROTOR_FMU_NAME}).",
+            pytrace=False,
+        )
+    return path
+
+
+@pytest.fixture(scope="session")
+def quadrotor_model_description(quadrotor_fmu):
+    from fmpy import read_model_description
+
+    return read_model_description(str(quadrotor_fmu), validate=False)
+
+
+@pytest.fixture(scope="session")
+def quadrotor_unzipdir(quadrotor_fmu, tmp_path_factory) -> str:
+    """The FMU extracted once (outside the repository) for all simulations of the session."""
+    from fmpy import extract
+
+    target = tmp_path_factory.mktemp("QuadrotorPlant_unzipped")
+    return extract(str(quadrotor_fmu), unzipdir=str(target))
+
+
+# --------------------------------------------------------------------------------------------
 # Controller FMUs (LqrTracker.fmu, MpcTracker.fmu): same folder, same "missing = failure" rule
 # --------------------------------------------------------------------------------------------
 CONTROLLER_NAMES = ("LqrTracker", "MpcTracker")
@@ -115,5 +152,8 @@ def controller_unzipdirs(controller_fmus, tmp_path_factory) -> dict:
 
 
 def pytest_report_header(config):
-    path = fmu_dir() / PLANT_FMU_NAME
-    return f"quadload plant FMU: {path} ({'found' if path.is_file() else 'MISSING'})"
+    lines = []
+    for name in (PLANT_FMU_NAME, QUADROTOR_FMU_NAME):
+        path = fmu_dir() / name
+        lines.append(f"quadload FMU: {path} ({'found' if path.is_file() else 'MISSING'})")
+    return lines

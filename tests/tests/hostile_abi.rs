@@ -1,4 +1,4 @@
-//! The three FMUs as a hostile host uses them (issue 16): another FMU's instances and states,
+//! The four FMUs as a hostile host uses them (issue 16): another FMU's instances and states,
 //! edited FMU-state bytes, and references or settings whose derived sizes are huge. Each
 //! must give `fmi2Error` with a message, never an abort, a hang, or a silent accept.
 
@@ -53,9 +53,11 @@ fn calls_with_foreign_instance(fmu: &RawFmu, c: raw::Component) -> Vec<(&'static
 #[test]
 fn instances_and_states_of_another_fmu_are_refused_unread() {
     let plant = load("QuadLoadPlant");
+    let quadrotor = load("QuadrotorPlant");
     let lqr = load("LqrTracker");
     let mpc = load("MpcTracker");
     let p = initialized(&plant, "plant-alien");
+    let q = initialized(&quadrotor, "quadrotor-alien");
     let l = initialized(&lqr, "lqr-alien");
     let m = initialized(&mpc, "mpc-alien");
     for (host, guest, what) in [
@@ -64,6 +66,8 @@ fn instances_and_states_of_another_fmu_are_refused_unread() {
         (&mpc, l.c, "an LQR instance passed to the MPC"),
         (&lqr, m.c, "an MPC instance passed to the LQR"),
         (&plant, m.c, "an MPC instance passed to the plant"),
+        (&quadrotor, p.c, "a plant instance passed to the quadrotor"),
+        (&plant, q.c, "a quadrotor instance passed to the plant"),
     ] {
         for (function, status) in calls_with_foreign_instance(host, guest) {
             assert_eq!(status, ERROR, "{function} with {what}");
@@ -92,6 +96,11 @@ fn instances_and_states_of_another_fmu_are_refused_unread() {
         ERROR,
         "a plant state restored into the LQR"
     );
+    assert_eq!(
+        q.set_state(sp),
+        ERROR,
+        "a plant state restored into the quadrotor"
+    );
     assert_eq!(p.set_state(p.c), ERROR, "an instance restored as a state");
     assert!(
         m.serialize(sl).is_err(),
@@ -109,6 +118,7 @@ fn instances_and_states_of_another_fmu_are_refused_unread() {
     ));
     // Everything still works after the refusals, and the owners free their own.
     assert_eq!(p.do_step(0.0, 0.01), OK);
+    assert_eq!(q.do_step(0.0, 0.01), OK);
     assert_eq!(l.do_step(0.0, 0.01), OK);
     assert_eq!(m.do_step(0.0, 0.01), OK);
     assert_eq!(l.set_state(sl), OK);
@@ -141,7 +151,12 @@ fn state_bytes(fmu: &RawFmu, name: &str, h: f64, before_init: impl Fn(&raw::Inst
 
 #[test]
 fn every_single_changed_byte_of_a_state_is_refused() {
-    for name in ["QuadLoadPlant", "LqrTracker", "MpcTracker"] {
+    for name in [
+        "QuadLoadPlant",
+        "QuadrotorPlant",
+        "LqrTracker",
+        "MpcTracker",
+    ] {
         let fmu = load(name);
         let bytes = state_bytes(&fmu, &format!("{name}-flip"), 0.01, |_| {});
         let reader = fmu.instantiate(&format!("{name}-reader"));

@@ -40,7 +40,7 @@ if [ -z "$fmu_dir" ]; then
   target/release/quadload fmu --out "$work/fmus" --reference "$work/plan-window/reference.csv" >/dev/null
   fmu_dir="$work/fmus"
 fi
-fmus=(QuadLoadPlant LqrTracker MpcTracker)
+fmus=(QuadLoadPlant QuadrotorPlant LqrTracker MpcTracker)
 for m in "${fmus[@]}"; do
   [ -f "$fmu_dir/$m.fmu" ] || { echo "valgrind.sh: $fmu_dir/$m.fmu is missing" >&2; exit 1; }
 done
@@ -59,7 +59,7 @@ done
 # its flights under valgrind are short; the flights and threads at full length run natively.
 args_of() {
   case "$1" in
-    QuadLoadPlant) echo "--rounds 3 --steps 300 --threads 8 --thread-steps 300" ;;
+    QuadLoadPlant | QuadrotorPlant) echo "--rounds 3 --steps 300 --threads 8 --thread-steps 300" ;;
     LqrTracker) echo "--rounds 3 --steps 300 --threads 8 --thread-steps 100" ;;
     MpcTracker) echo "--rounds 3 --steps 40 --threads 8 --thread-steps 10" ;;
   esac

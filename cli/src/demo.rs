@@ -11,10 +11,11 @@
 //! inputs; metrics, figures (`DIR/NAME/figures/*.png`) and `DIR/report.md`,
 //! `DIR/report.html`, `DIR/report.json` follow.
 //!
-//! Error convention: a CSV row at time `t` holds the controller's outputs computed at `t`
-//! (`y_L_ref(t)`, the command held over `[t, t + h)`) and the plant's state at the end of the
-//! step, `t + h`. The load-position error at `t_{k+1}` pairs row `k`'s plant state with row
-//! `k + 1`'s reference ([`load_errors`]).
+//! Row convention (the master's): row `k` at time `t_k` holds the plant's state at `t_k` and
+//! the controller's outputs of the sample before, computed at `t_{k-1}` (`y_L_ref(t_{k-1})`,
+//! the command held over `[t_{k-1}, t_k)`); row 0 is the initial state, its controller outputs
+//! from initialization (no step applied that command). The load-position error at `t_k` pairs
+//! row `k`'s plant state with row `k + 1`'s reference ([`load_errors`]).
 
 pub mod experiments;
 pub mod figures;

@@ -240,7 +240,7 @@ impl ProgressBar {
         let mut err = std::io::stderr().lock();
         let _ = write!(
             err,
-            "\r[{}{}] {:5.1}%  t = {t:.6}  {left} left ",
+            "\r[{}{}] {:5.1}%  t = {t:.6}  {left} left\x1b[K",
             "#".repeat(filled),
             " ".repeat(Self::WIDTH - filled),
             frac * 100.0

@@ -226,14 +226,24 @@ fn a_run_of_1e12_seconds_streams_its_rows_with_flat_memory() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = common::counter_fmu(dir.path(), true);
     let out = dir.path().join("long.csv");
-    let mut child = common::quadload_simulate()
-        .arg(&fmu)
-        .args(["--stop-time", "1e12", "--step", "0.001"])
-        .arg("--output")
-        .arg(&out)
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
+    /// Kills the endless run however the test ends.
+    struct Killed(std::process::Child);
+    impl Drop for Killed {
+        fn drop(&mut self) {
+            let _ = self.0.kill();
+            let _ = self.0.wait();
+        }
+    }
+    let child = Killed(
+        common::quadload_simulate()
+            .arg(&fmu)
+            .args(["--stop-time", "1e12", "--step", "0.001"])
+            .arg("--output")
+            .arg(&out)
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap(),
+    );
     // Rows reach the file while the run goes on, and memory stays flat: sample the peak
     // resident set at two file sizes far apart (an in-memory result would grow with them).
     let wait_for = |bytes: u64| {
@@ -246,11 +256,10 @@ fn a_run_of_1e12_seconds_streams_its_rows_with_flat_memory() {
         false
     };
     assert!(wait_for(1 << 20), "no MB of rows within a minute");
-    let early = peak_rss_kb(child.id());
+    let early = peak_rss_kb(child.0.id());
     assert!(wait_for(40 << 20), "no 40 MB of rows within a minute");
-    let late = peak_rss_kb(child.id());
-    child.kill().unwrap();
-    child.wait().unwrap();
+    let late = peak_rss_kb(child.0.id());
+    drop(child);
     assert!(
         late < 100 * 1024 && late < early + 8 * 1024,
         "peak resident set {early} kB at 1 MB of rows, {late} kB at 40 MB"

@@ -178,8 +178,17 @@ impl<M: Model> SavedState<M> {
     pub fn from_bytes(bytes: &[u8], template: &M) -> Result<Self, ModelError> {
         let info = M::info();
         let mut r = Reader::new(bytes);
-        if r.take(SERIAL_MAGIC.len()).ok() != Some(&SERIAL_MAGIC[..]) {
-            return Err(StateError::NotAState.into());
+        match r.take(SERIAL_MAGIC.len()).ok() {
+            Some(magic) if magic == SERIAL_MAGIC => {}
+            // The unversioned layout before the envelope.
+            Some(b"QLFMUST1") => {
+                return Err(StateError::Version {
+                    found: 1,
+                    expected: STATE_FORMAT_VERSION,
+                }
+                .into())
+            }
+            _ => return Err(StateError::NotAState.into()),
         }
         let version = r.u32()?;
         if version != STATE_FORMAT_VERSION {
@@ -236,12 +245,14 @@ impl<M: Model> SavedState<M> {
     }
 }
 
-/// Every Real and Integer a host may set before initialization, read back from a restored
-/// model, is finite and inside its declared `min`/`max`: a state restores nothing that
-/// `fmi2Set*` would have refused.
+/// Every Real and Integer parameter and input, read back from a restored model, is finite
+/// and inside its declared `min`/`max`: a state restores nothing that `fmi2Set*` would have
+/// refused. (Outputs are left out: an output with `initial="exact"` holds its evolved value
+/// after initialization, which its start range does not bound.)
 fn check_declared_ranges<M: Model>(model: &mut M) -> Result<(), ModelError> {
+    use quadload_model_description::Causality;
     for var in M::info().variables.iter() {
-        if !var.settable_when_instantiated() {
+        if !matches!(var.causality, Causality::Parameter | Causality::Input) {
             continue;
         }
         let value = match var.value_type {

@@ -108,12 +108,13 @@ pub fn read_entry<R: Read + std::io::Seek>(
     }
 }
 
-/// Unpacks every entry of `archive` into the folder `into` within `limits`.
+/// Unpacks every entry of `archive` into the folder `into` within `limits`; returns the
+/// bytes written (a caller unpacking several archives for one run passes on what is left).
 pub fn extract<R: Read + std::io::Seek>(
     archive: &mut zip::ZipArchive<R>,
     into: &Path,
     limits: Limits,
-) -> Result<(), ArchiveError> {
+) -> Result<u64, ArchiveError> {
     if archive.len() > limits.files {
         return Err(ArchiveError::TooManyFiles {
             limit: limits.files,
@@ -128,9 +129,11 @@ pub fn extract<R: Read + std::io::Seek>(
         }
         // An absolute name is refused outright, not re-rooted into the folder as the zip
         // crate's `enclosed_name` would.
+        let unicode = entry.name().map(|n| n.into_owned()).unwrap_or_default();
+        let absolute = |n: &str| n.starts_with(['/', '\\']) || n.get(1..2) == Some(":");
         let relative = entry
             .enclosed_name()
-            .filter(|_| !name.starts_with(['/', '\\']))
+            .filter(|_| !absolute(&name) && !absolute(&unicode))
             .ok_or_else(|| ArchiveError::OutsidePath(name.clone()))?;
         let target = into.join(relative);
         let write_error = |source| ArchiveError::Write {
@@ -176,7 +179,17 @@ pub fn extract<R: Read + std::io::Seek>(
             }
         }
     }
-    Ok(())
+    Ok(written)
+}
+
+impl Limits {
+    /// What is left of these limits after `bytes` were unpacked.
+    pub fn after(self, bytes: u64) -> Limits {
+        Limits {
+            total_bytes: self.total_bytes.saturating_sub(bytes),
+            ..self
+        }
+    }
 }
 
 #[cfg(test)]
@@ -209,7 +222,7 @@ mod tests {
     fn unpacks_within_limits_and_refuses_past_them() {
         let dir = tempfile::tempdir().unwrap();
         let mut a = archive(&[("a/b.txt", b"hello".to_vec()), ("c.bin", vec![7; 1000])]);
-        extract(&mut a, dir.path(), limits(1005)).unwrap();
+        assert_eq!(extract(&mut a, dir.path(), limits(1005)).unwrap(), 1005);
         assert_eq!(std::fs::read(dir.path().join("a/b.txt")).unwrap(), b"hello");
         let dir = tempfile::tempdir().unwrap();
         let e = extract(&mut a, dir.path(), limits(1004)).unwrap_err();
@@ -241,7 +254,12 @@ mod tests {
     #[test]
     fn paths_outside_the_folder_are_refused() {
         let dir = tempfile::tempdir().unwrap();
-        for name in ["../escape.txt", "/etc/escape.txt", "a/../../escape.txt"] {
+        for name in [
+            "../escape.txt",
+            "/etc/escape.txt",
+            "a/../../escape.txt",
+            "C:\\escape.txt",
+        ] {
             let mut a = archive(&[(name, b"x".to_vec())]);
             let e = extract(&mut a, &dir.path().join("inner"), limits(100))
                 .err()

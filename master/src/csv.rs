@@ -21,12 +21,19 @@ impl SimulationResult {
         Ok(())
     }
 
-    /// Writes the CSV file (see [`SimulationResult::write_csv_to`]).
+    /// Writes the CSV file (see [`SimulationResult::write_csv_to`]). A streamed result's rows
+    /// are in its own file, not here: refused rather than writing a header alone.
     pub fn write_csv(&self, path: &Path) -> Result<(), MasterError> {
         let write_error = |source| MasterError::Write {
             path: path.to_path_buf(),
             source,
         };
+        if let Some(streamed) = self.streamed_to() {
+            return Err(write_error(std::io::Error::other(format!(
+                "the rows were streamed to {} and are not held in memory",
+                streamed.display()
+            ))));
+        }
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(write_error)?;
         }

@@ -71,6 +71,11 @@ impl Fmu {
     /// this platform exists and exports `fmi2Instantiate` and `fmi2DoStep`. Nothing is
     /// instantiated.
     pub fn open(path: &Path) -> Result<Fmu, MasterError> {
+        Fmu::open_within(path, archive::Limits::default()).map(|(fmu, _)| fmu)
+    }
+
+    /// As [`Fmu::open`], unpacking within `limits`; also returns the bytes unpacked.
+    pub fn open_within(path: &Path, limits: archive::Limits) -> Result<(Fmu, u64), MasterError> {
         if !path.exists() {
             return Err(MasterError::FmuNotFound(path.to_path_buf()));
         }
@@ -114,8 +119,8 @@ impl Fmu {
                 path: std::env::temp_dir(),
                 source,
             })?;
-        archive::extract(&mut archive, dir.path(), archive::Limits::default())
-            .map_err(|e| corrupt(&e))?;
+        let unpacked =
+            archive::extract(&mut archive, dir.path(), limits).map_err(|e| corrupt(&e))?;
 
         let patched = tolerate(&xml);
         let import = <Fmi2Import as FmiImport>::new(dir, &patched).map_err(|e| {
@@ -236,7 +241,7 @@ impl Fmu {
         ] {
             fmu.require(f)?;
         }
-        Ok(fmu)
+        Ok((fmu, unpacked))
     }
 
     /// Whether the binary exports `function`.

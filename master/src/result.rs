@@ -174,8 +174,12 @@ impl SimulationResult {
         self.data.iter().step_by(self.width()).copied().collect()
     }
 
-    /// The values of a recorded variable, or `None` if it was not recorded.
+    /// The values of a recorded variable, or `None` if it was not recorded or the rows were
+    /// streamed (they are in [`SimulationResult::streamed_to`]'s file).
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        if self.streamed.is_some() {
+            return None;
+        }
         let j = 1 + self.names.iter().position(|n| n == name)?;
         Some(self.data.chunks_exact(self.width()).map(|r| r[j]).collect())
     }

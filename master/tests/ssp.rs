@@ -418,6 +418,32 @@ fn an_ssp_archive_runs_like_its_extracted_folder() {
         );
     }
 
+    // One budget for the package and every FMU it names: two components of the same FMU
+    // unpack it twice, and a budget for one copy is not enough.
+    let fmu_bytes = {
+        let mut a = zip::ZipArchive::new(
+            std::fs::File::open(dir.path().join("resources/counter.fmu")).unwrap(),
+        )
+        .unwrap();
+        (0..a.len())
+            .map(|i| a.by_index(i).unwrap().size())
+            .sum::<u64>()
+    };
+    let ssp_bytes = std::fs::read(&ssd_path).unwrap().len() as u64
+        + std::fs::metadata(dir.path().join("resources/counter.fmu"))
+            .unwrap()
+            .len();
+    let limits = |total_bytes| quadload_master::archive::Limits {
+        total_bytes,
+        ..Default::default()
+    };
+    assert!(System::open_within(&ssp, limits(ssp_bytes + 2 * fmu_bytes)).is_ok());
+    let e = System::open_within(&ssp, limits(ssp_bytes + fmu_bytes + fmu_bytes / 2))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("unpacks to more than"), "{e}");
+
     std::fs::write(dir.path().join("broken.ssp"), b"not a zip").unwrap();
     let e = System::open(&dir.path().join("broken.ssp")).err().unwrap();
     assert!(e.to_string().contains("not a readable zip archive"), "{e}");

@@ -21,8 +21,9 @@
  * The variables come from the FMU's own modelDescription.xml: every output is recorded,
  * every parameter is set to its start value. The plant gets rotor thrusts (a flip that makes
  * the cable go slack, then near-hover); a controller gets measured states near the embedded
- * reference (resources/reference.csv), slightly perturbed. Only QuadLoadPlant, LqrTracker and
- * MpcTracker are meant, but nothing here knows more of them than their variable names.
+ * reference (resources/reference.csv), slightly perturbed. QuadLoadPlant, QuadrotorPlant,
+ * LqrTracker and MpcTracker are meant, but nothing here knows more of them than their
+ * variable names.
  *
  * Declares the FMI 2.0 types itself, as tests/data/counter.c does, so it needs no headers.
  * Any check that fails prints one line naming the call and exits with status 1. */

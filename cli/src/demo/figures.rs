@@ -328,7 +328,7 @@ fn thrusts_inner(path: &Path, name: &str, flights: &[&Flight], f_min: f64, f_max
         let t = r.time();
         let f1 = column(r, "controller.F1")?;
         let f2 = column(r, "controller.F2")?;
-        let t1 = t.last().copied().unwrap_or(1.0) + super::STEP;
+        let t1 = t.last().copied().unwrap_or(1.0);
         let top = f_max * 1.1 + 0.2;
         let mut chart = ChartBuilder::on(area)
             .caption(label(c), (FONT, 18))
@@ -342,12 +342,13 @@ fn thrusts_inner(path: &Path, name: &str, flights: &[&Flight], f_min: f64, f_max
             .y_desc("thrust (N)")
             .label_style((FONT, 15))
             .draw()?;
-        // Held inputs: draw as steps.
+        // Held inputs, drawn as steps: row k >= 1 holds the command applied over the step
+        // that ends at t[k] (row 0's, from before the first measurement, was never applied).
         let step = |f: &[f64]| -> Vec<(f64, f64)> {
             let mut v = Vec::with_capacity(2 * f.len());
-            for (k, x) in f.iter().enumerate() {
+            for (k, x) in f.iter().enumerate().skip(1) {
+                v.push((t[k - 1], *x));
                 v.push((t[k], *x));
-                v.push((t[k] + super::STEP, *x));
             }
             v
         };
@@ -505,7 +506,7 @@ fn animation_inner(
                     "{} {experiment} {}: t = {:.1} s",
                     scenario.name,
                     label(controller),
-                    time[k] + super::STEP
+                    time[k]
                 ),
                 (FONT, 16),
             )

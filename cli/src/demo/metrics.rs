@@ -2,8 +2,8 @@
 //! error, time at an input limit, slack-cable time, the least clearance of the flown states
 //! (never of the reference), and the MPC's solve times.
 //!
-//! The error convention of the module documentation of [`super`] holds: row `k`'s plant state
-//! is the state at the end of its step, paired with row `k + 1`'s reference.
+//! The row convention of the module documentation of [`super`] holds: row `k`'s plant state
+//! is the state at `t_k`, paired with row `k + 1`'s reference (computed at `t_k`).
 
 use quadload_master::SimulationResult;
 use quadload_physics::taut::STATE_NAMES;
@@ -50,7 +50,7 @@ pub fn column(r: &SimulationResult, name: &str) -> Result<Vec<f64>, CliError> {
 }
 
 /// Load-position errors `(t, |p_L - p_L_ref|)` from columns as recorded (see the module
-/// documentation: row `k`'s plant state with row `k + 1`'s reference, at time `t_{k+1}`).
+/// documentation: row `k`'s plant state with row `k + 1`'s reference, at time `t_k`).
 pub fn load_errors(
     time: &[f64],
     y_l: &[f64],
@@ -61,7 +61,7 @@ pub fn load_errors(
     (0..time.len().saturating_sub(1))
         .map(|k| {
             (
-                time[k + 1],
+                time[k],
                 (y_l[k] - y_ref[k + 1]).hypot(z_l[k] - z_ref[k + 1]),
             )
         })
@@ -120,13 +120,17 @@ pub fn metrics(
     let f1 = column(r, "controller.F1")?;
     let f2 = column(r, "controller.F2")?;
     let at = |f: f64| (f - f_min).abs() <= LIMIT_TOL || (f - f_max).abs() <= LIMIT_TOL;
+    // Row k >= 1 holds the state at time[k] and the command applied over the step that
+    // ends there; row 0 is the initial state, whose command output no step applied.
     let limit_rows = f1
         .iter()
         .zip(&f2)
+        .skip(1)
         .filter(|(a, b)| at(**a) || at(**b))
         .count();
     let slack_rows = column(r, "plant.cable_slack")?
         .iter()
+        .skip(1)
         .filter(|s| **s != 0.0)
         .count();
     let mut best: Option<(f64, f64, String, String)> = None;
@@ -141,10 +145,10 @@ pub fn metrics(
         }
         if let Some(c) = scenario.world().clearance(x) {
             if best.as_ref().is_none_or(|b| c.distance < b.0) {
-                // Row k holds the state at the end of the step that starts at time[k].
+                // Row k holds the state at time[k].
                 best = Some((
                     c.distance,
-                    time[k] + STEP,
+                    time[k],
                     c.body.name().to_string(),
                     scenario.obstacles[c.obstacle].name.clone(),
                 ));
@@ -168,6 +172,6 @@ pub fn metrics(
             .filter(|v| !v.is_empty())
             .map(|v| v.iter().copied().fold(f64::MIN, f64::max)),
         completed: r.stop_reason == quadload_master::StopReason::Completed,
-        final_time: time.last().copied().unwrap_or(0.0) + STEP,
+        final_time: time.last().copied().unwrap_or(0.0),
     })
 }

@@ -5,6 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::archive;
 use crate::calls::accessor_name;
 use crate::error::MasterError;
 use crate::fmu::Fmu;
@@ -72,16 +73,20 @@ pub(crate) fn component_elements<'a>(
 }
 
 /// Opens each component's FMU (extracted, checked; not instantiated) and binds its
-/// connectors; `base` is the folder the sources are relative to.
+/// connectors; `base` is the folder the sources are relative to. All the FMUs unpack within
+/// one budget, `limits` (a package naming one bomb FMU in a thousand components gets no
+/// thousand budgets).
 pub(crate) fn open_components(
     path: &Path,
     base: &Path,
     elements: &[&ComponentElement],
+    mut limits: archive::Limits,
 ) -> Result<Vec<Component>, MasterError> {
     let mut components = Vec::new();
     for c in elements {
         let source = resolve_source(path, base, &c.source, &c.name)?;
-        let fmu = Fmu::open(&source)?;
+        let (fmu, unpacked) = Fmu::open_within(&source, limits)?;
+        limits = limits.after(unpacked);
         let connectors = bind_connectors(path, c, &fmu)?;
         components.push(Component {
             name: c.name.clone(),

@@ -23,8 +23,12 @@
 //!   connector; in **Gauss-Seidel** mode the components step in connection order (the order
 //!   in which components first appear in the SSD's connections, start before end, then the
 //!   others) and each one's outgoing connections are applied right after its step;
-//! - a row after each step, with the step's *start* time (as fmpy), holding every connector
-//!   (the system's own, then each component's in SSD order) named `component.connector`.
+//! - in Gauss-Seidel mode every connection copies the initial outputs before the first step
+//!   (Jacobi keeps fmpy's zeros);
+//! - a first row with the initial state at the start time, then a row after each step with
+//!   the time of the state it holds (fmpy labels it with the step's *start* time and records
+//!   no initial row), holding every connector (the system's own, then each component's in SSD
+//!   order) named `component.connector`.
 //!
 //! Unlike fmpy's runner, the parameter values of the SSD's ParameterBindings are applied
 //! (fmpy applies only its `parameter_set` argument).
@@ -63,12 +67,18 @@ pub const MAX_SSD_BYTES: u64 = 64 << 20;
 impl System {
     /// Opens a `.ssp` archive or a `.ssd` file and checks it (see the module documentation).
     pub fn open(path: &Path) -> Result<System, MasterError> {
+        System::open_within(path, archive::Limits::default())
+    }
+
+    /// As [`System::open`], the package and all its FMUs unpacking within one budget.
+    pub fn open_within(path: &Path, limits: archive::Limits) -> Result<System, MasterError> {
         if !path.exists() {
             return Err(ssd_error(path, "the file does not exist"));
         }
         let is_ssd = path
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("ssd"));
+        let mut limits = limits;
         let (xml, base, extracted) = if is_ssd {
             let xml = std::fs::read_to_string(path).map_err(|source| MasterError::Io {
                 path: path.to_path_buf(),
@@ -102,20 +112,26 @@ impl System {
                     path: std::env::temp_dir(),
                     source,
                 })?;
-            archive::extract(&mut archive, dir.path(), archive::Limits::default())
+            let unpacked = archive::extract(&mut archive, dir.path(), limits)
                 .map_err(|e| ssd_error(path, format!("cannot extract the archive: {e}")))?;
+            limits = limits.after(unpacked);
             (xml, dir.path().to_path_buf(), Some(dir))
         };
         let doc = ssd::parse_ssd(&xml)
             .map_err(|e| ssd_error(path, format!("SystemStructure.ssd cannot be read: {e}")))?;
-        let mut system = System::from_document(path, &base, &doc)?;
+        let mut system = System::from_document(path, &base, &doc, limits)?;
         system.extracted = extracted;
         Ok(system)
     }
 
     /// The checks in the order of the module documentation; the FMUs are opened after the
     /// cheap checks of the document itself.
-    fn from_document(path: &Path, base: &Path, doc: &SsdDocument) -> Result<System, MasterError> {
+    fn from_document(
+        path: &Path,
+        base: &Path,
+        doc: &SsdDocument,
+        limits: archive::Limits,
+    ) -> Result<System, MasterError> {
         if !doc.version.starts_with("1.") && !doc.version.starts_with("2.") {
             return Err(ssd_error(
                 path,
@@ -126,7 +142,7 @@ impl System {
         let component_xml = component_elements(path, system)?;
         let names: Vec<&str> = component_xml.iter().map(|c| c.name.as_str()).collect();
         let connection_xml = connection_elements(path, system, &names)?;
-        let mut components = open_components(path, base, &component_xml)?;
+        let mut components = open_components(path, base, &component_xml, limits)?;
         let connections = bind_connections(path, &connection_xml, &components)?;
         let warnings = unconnected_inputs(&components, &connections);
         bind_parameters(path, base, system, &component_xml, &mut components)?;

@@ -2,10 +2,11 @@
 //! `fmpy.ssp.simulation.simulate_ssp` does (see [`crate::system`] for the sequence). Every
 //! FMU call goes through [`crate::instance`]; the loop itself only copies connector values.
 //!
-//! What must hold: the time is accumulated as fmpy accumulates it (`time += h`), every
-//! connector value starts at 0.0, a row holds the step's *start* time, and the timed variant
-//! differs from the plain one only by the clock reads (a const parameter, so the plain loop
-//! has none).
+//! What must hold: the time is accumulated as fmpy accumulates it (`time += h`); every
+//! connector value starts at 0.0 (Jacobi, as fmpy) or at the initial outputs it is connected
+//! to (Gauss-Seidel); the first row is the initial state and every row holds the time of the
+//! state it holds (fmpy labels a step's row with its *start*); the timed variant differs from
+//! the plain one only by the clock reads (a const parameter, so the plain loop has none).
 
 use std::time::{Duration, Instant};
 
@@ -70,14 +71,11 @@ impl System {
         }
         let mut result = SimulationResult::new(names, types);
         result.warnings = self.warnings.clone();
-        match &options.stream_to {
-            Some(path) => result.stream_to(path)?,
-            None => {
-                let expected_rows = ((stop - start) / h).ceil().max(0.0) as usize + 2;
-                result
-                    .data
-                    .reserve(expected_rows.min(1_000_000) * result.width());
-            }
+        if options.stream_to.is_none() {
+            let expected_rows = ((stop - start) / h).ceil().max(0.0) as usize + 2;
+            result
+                .data
+                .reserve(expected_rows.min(1_000_000) * result.width());
         }
 
         // Global connector indices (into `values`).
@@ -105,7 +103,6 @@ impl System {
                 .initialize(comp, start)
                 .and_then(|()| run.read_outputs::<false>(&mut values, &mut timing.init_time))
             {
-                let _ = result.finish_stream();
                 return Err(run.instance.fail(failed, start, result));
             }
             runs.push(run);
@@ -150,8 +147,14 @@ impl System {
                 values[b] = values[a];
             }
         }
+        // The result file exists from here on, once every component has initialized (a
+        // failure before leaves no file).
+        if let Some(path) = &options.stream_to {
+            result.stream_to(path)?;
+        }
         // The first row is the initial state: the outputs after initialization at the start
-        // time, the inputs as the first step will see them.
+        // time, and the inputs as they were then (Gauss-Seidel: the initial outputs they are
+        // connected to; Jacobi: zero).
         let mut row = Vec::with_capacity(1 + values.len());
         row.push(start);
         row.extend_from_slice(&values);

@@ -1,0 +1,113 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription
+  fmiVersion="2.0"
+  modelName="LqrTracker"
+  guid="{8a3f5e21-4c7d-4b19-9e02-6f1d2c3b4a51}"
+  description="LQR trajectory tracker for the planar quadrotor with a suspended load (paper eqs. 7-9): u = u_ref - K (x - x_ref), brought inside [F_min, F_max] (the moment first, or per rotor as in the paper: keep_moment), sampled every sample_period and held; offset-free under a model error when offset_free (the reference shifted to hold under the estimated force on the load)."
+  author="quadload developers"
+  version="0.1.0"
+  generationTool="quadload"
+  variableNamingConvention="flat"
+  numberOfEventIndicators="0">
+
+  <CoSimulation
+    modelIdentifier="LqrTracker"
+    needsExecutionTool="false"
+    canHandleVariableCommunicationStepSize="true"
+    canInterpolateInputs="false"
+    maxOutputDerivativeOrder="0"
+    canRunAsynchronuously="false"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="false"/>
+
+  <UnitDefinitions>
+    <Unit name="kg"><BaseUnit kg="1"/></Unit>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
+    <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
+    <Unit name="rad"><BaseUnit rad="1"/></Unit>
+    <Unit name="rad/s"><BaseUnit rad="1" s="-1"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
+    <Unit name="1"><BaseUnit/></Unit>
+  </UnitDefinitions>
+
+  <LogCategories>
+    <Category name="logEvents" description="Controller events: reference loaded, QP fallbacks"/>
+    <Category name="logStatusWarning" description="Warnings"/>
+    <Category name="logStatusError" description="Errors"/>
+  </LogCategories>
+
+  <DefaultExperiment startTime="0" stopTime="5" stepSize="0.01"/>
+
+  <ModelVariables>
+    <!-- 1 --><ScalarVariable name="y_L" valueReference="0" causality="input" variability="continuous" description="Measured load horizontal position"><Real unit="m" start="0"/></ScalarVariable>
+    <!-- 2 --><ScalarVariable name="z_L" valueReference="1" causality="input" variability="continuous" description="Measured load vertical position"><Real unit="m" start="0"/></ScalarVariable>
+    <!-- 3 --><ScalarVariable name="phi_L" valueReference="2" causality="input" variability="continuous" description="Measured cable angle from the vertical"><Real unit="rad" start="0"/></ScalarVariable>
+    <!-- 4 --><ScalarVariable name="phi_Q" valueReference="3" causality="input" variability="continuous" description="Measured quadrotor pitch"><Real unit="rad" start="0"/></ScalarVariable>
+    <!-- 5 --><ScalarVariable name="dy_L" valueReference="4" causality="input" variability="continuous" description="Measured load horizontal velocity"><Real unit="m/s" start="0"/></ScalarVariable>
+    <!-- 6 --><ScalarVariable name="dz_L" valueReference="5" causality="input" variability="continuous" description="Measured load vertical velocity"><Real unit="m/s" start="0"/></ScalarVariable>
+    <!-- 7 --><ScalarVariable name="dphi_L" valueReference="6" causality="input" variability="continuous" description="Measured rate of phi_L"><Real unit="rad/s" start="0"/></ScalarVariable>
+    <!-- 8 --><ScalarVariable name="dphi_Q" valueReference="7" causality="input" variability="continuous" description="Measured pitch rate"><Real unit="rad/s" start="0"/></ScalarVariable>
+    <!-- 9 --><ScalarVariable name="F1" valueReference="20" causality="output" variability="discrete" initial="calculated" description="Commanded thrust of rotor 1, held between samples"><Real unit="N"/></ScalarVariable>
+    <!-- 10 --><ScalarVariable name="F2" valueReference="21" causality="output" variability="discrete" initial="calculated" description="Commanded thrust of rotor 2, held between samples"><Real unit="N"/></ScalarVariable>
+    <!-- 11 --><ScalarVariable name="tracking_error" valueReference="22" causality="output" variability="discrete" initial="calculated" description="|x - x_ref| (2-norm over the eight states, SI units) at the last sample"><Real unit="1"/></ScalarVariable>
+    <!-- 12 --><ScalarVariable name="y_L_ref" valueReference="24" causality="output" variability="discrete" initial="calculated" description="Reference load horizontal position at the last sample"><Real unit="m"/></ScalarVariable>
+    <!-- 13 --><ScalarVariable name="z_L_ref" valueReference="25" causality="output" variability="discrete" initial="calculated" description="Reference load vertical position at the last sample"><Real unit="m"/></ScalarVariable>
+    <!-- 14 --><ScalarVariable name="reference" valueReference="0" causality="parameter" variability="fixed" initial="exact" description="Reference table (reference.csv of quadload plan): a path or a file: URI; empty: resources/reference.csv inside the FMU"><String start=""/></ScalarVariable>
+    <!-- 15 --><ScalarVariable name="F_min" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="Lower rotor thrust limit"><Real unit="N" start="0" min="0"/></ScalarVariable>
+    <!-- 16 --><ScalarVariable name="F_max" valueReference="31" causality="parameter" variability="fixed" initial="exact" description="Upper rotor thrust limit"><Real unit="N" start="5.7" min="0"/></ScalarVariable>
+    <!-- 17 --><ScalarVariable name="sample_period" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="Controller sample period (commands are held in between)"><Real unit="s" start="0.01" min="1e-06"/></ScalarVariable>
+    <!-- 18 --><ScalarVariable name="Q_y_L" valueReference="40" causality="parameter" variability="fixed" initial="exact" description="State weight of y_L (diagonal of Q)"><Real unit="1" start="10" min="0"/></ScalarVariable>
+    <!-- 19 --><ScalarVariable name="Q_z_L" valueReference="41" causality="parameter" variability="fixed" initial="exact" description="State weight of z_L (diagonal of Q)"><Real unit="1" start="10" min="0"/></ScalarVariable>
+    <!-- 20 --><ScalarVariable name="Q_phi_L" valueReference="42" causality="parameter" variability="fixed" initial="exact" description="State weight of phi_L (diagonal of Q)"><Real unit="1" start="2" min="0"/></ScalarVariable>
+    <!-- 21 --><ScalarVariable name="Q_phi_Q" valueReference="43" causality="parameter" variability="fixed" initial="exact" description="State weight of phi_Q (diagonal of Q)"><Real unit="1" start="1" min="0"/></ScalarVariable>
+    <!-- 22 --><ScalarVariable name="Q_dy_L" valueReference="44" causality="parameter" variability="fixed" initial="exact" description="State weight of dy_L (diagonal of Q)"><Real unit="1" start="1" min="0"/></ScalarVariable>
+    <!-- 23 --><ScalarVariable name="Q_dz_L" valueReference="45" causality="parameter" variability="fixed" initial="exact" description="State weight of dz_L (diagonal of Q)"><Real unit="1" start="1" min="0"/></ScalarVariable>
+    <!-- 24 --><ScalarVariable name="Q_dphi_L" valueReference="46" causality="parameter" variability="fixed" initial="exact" description="State weight of dphi_L (diagonal of Q)"><Real unit="1" start="0.5" min="0"/></ScalarVariable>
+    <!-- 25 --><ScalarVariable name="Q_dphi_Q" valueReference="47" causality="parameter" variability="fixed" initial="exact" description="State weight of dphi_Q (diagonal of Q)"><Real unit="1" start="0.1" min="0"/></ScalarVariable>
+    <!-- 26 --><ScalarVariable name="R_F1" valueReference="48" causality="parameter" variability="fixed" initial="exact" description="Input weight of F1 (diagonal of R)"><Real unit="1" start="0.1" min="1e-12"/></ScalarVariable>
+    <!-- 27 --><ScalarVariable name="R_F2" valueReference="49" causality="parameter" variability="fixed" initial="exact" description="Input weight of F2 (diagonal of R)"><Real unit="1" start="0.1" min="1e-12"/></ScalarVariable>
+    <!-- 28 --><ScalarVariable name="m_Q" valueReference="50" causality="parameter" variability="fixed" initial="exact" description="Controller model: quadrotor mass"><Real unit="kg" start="0.5" min="0"/></ScalarVariable>
+    <!-- 29 --><ScalarVariable name="m_L" valueReference="51" causality="parameter" variability="fixed" initial="exact" description="Controller model: load mass"><Real unit="kg" start="0.08" min="0"/></ScalarVariable>
+    <!-- 30 --><ScalarVariable name="l" valueReference="52" causality="parameter" variability="fixed" initial="exact" description="Controller model: cable length"><Real unit="m" start="1" min="0"/></ScalarVariable>
+    <!-- 31 --><ScalarVariable name="J_Q" valueReference="53" causality="parameter" variability="fixed" initial="exact" description="Controller model: pitch moment of inertia"><Real unit="kg.m2" start="0.00232" min="0"/></ScalarVariable>
+    <!-- 32 --><ScalarVariable name="l_Q" valueReference="54" causality="parameter" variability="fixed" initial="exact" description="Controller model: arm length"><Real unit="m" start="0.2" min="0"/></ScalarVariable>
+    <!-- 33 --><ScalarVariable name="g" valueReference="55" causality="parameter" variability="fixed" initial="exact" description="Controller model: gravitational acceleration"><Real unit="m/s2" start="9.81" min="0"/></ScalarVariable>
+    <!-- 34 --><ScalarVariable name="lqr_mode" valueReference="10" causality="parameter" variability="fixed" initial="exact" description="1: infinite-horizon gain of the local linearization at each reference point (the paper); 2: finite-horizon time-varying LQR along the whole reference"><Integer start="1" min="1" max="2"/></ScalarVariable>
+    <!-- 35 --><ScalarVariable name="load_force_y" valueReference="26" causality="output" variability="discrete" initial="calculated" description="Offset-free tracking: estimated constant horizontal force on the load at the last sample (0 with offset_free = false)"><Real unit="N"/></ScalarVariable>
+    <!-- 36 --><ScalarVariable name="load_force_z" valueReference="27" causality="output" variability="discrete" initial="calculated" description="Offset-free tracking: estimated constant vertical force on the load at the last sample (0 with offset_free = false)"><Real unit="N"/></ScalarVariable>
+    <!-- 37 --><ScalarVariable name="load_mass_error" valueReference="28" causality="output" variability="discrete" initial="calculated" description="Offset-free tracking: estimated load mass of the plant minus the model's m_L at the last sample (0 with offset_free = false)"><Real unit="kg"/></ScalarVariable>
+    <!-- 38 --><ScalarVariable name="keep_moment" valueReference="0" causality="parameter" variability="fixed" initial="exact" description="true: a command outside the rotor limits keeps the pitching moment (thrust difference) first and the collective thrust gets what is left; false: each rotor clipped on its own (the paper)"><Boolean start="true"/></ScalarVariable>
+    <!-- 39 --><ScalarVariable name="offset_free" valueReference="1" causality="parameter" variability="fixed" initial="exact" description="true: estimate a force on the load (a constant part and a load mass error) from the measured states and track the reference shifted to hold under it, so a model error leaves no steady offset; false: the paper's controller"><Boolean start="true"/></ScalarVariable>
+    <!-- 40 --><ScalarVariable name="observer_forgetting" valueReference="57" causality="parameter" variability="fixed" initial="exact" description="Forgetting factor per sample of the force estimate (recursive least squares), in (0, 1): a memory of about 1 / (1 - observer_forgetting) samples"><Real unit="1" start="0.98" min="0" max="1"/></ScalarVariable>
+  </ModelVariables>
+
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
+    </InitialUnknowns>
+  </ModelStructure>
+
+</fmiModelDescription>

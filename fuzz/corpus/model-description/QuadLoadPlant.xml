@@ -1,0 +1,100 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription
+  fmiVersion="2.0"
+  modelName="QuadLoadPlant"
+  guid="{5d0c6a57-9e2b-4c1a-8f3e-2a7d4b6c9e10}"
+  description="Planar quadrotor carrying a cable-suspended load: taut and slack cable (hybrid), or a rigid rod. Integrated with adaptive Dormand-Prince 5(4) and located cable switching times."
+  author="quadload developers"
+  version="0.1.0"
+  generationTool="quadload"
+  variableNamingConvention="flat"
+  numberOfEventIndicators="0">
+
+  <CoSimulation
+    modelIdentifier="QuadLoadPlant"
+    needsExecutionTool="false"
+    canHandleVariableCommunicationStepSize="true"
+    canInterpolateInputs="false"
+    maxOutputDerivativeOrder="0"
+    canRunAsynchronuously="false"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="false"/>
+
+  <UnitDefinitions>
+    <Unit name="kg"><BaseUnit kg="1"/></Unit>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
+    <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
+    <Unit name="rad"><BaseUnit rad="1"/></Unit>
+    <Unit name="rad/s"><BaseUnit rad="1" s="-1"/></Unit>
+    <Unit name="1"><BaseUnit/></Unit>
+  </UnitDefinitions>
+
+  <LogCategories>
+    <Category name="logEvents" description="Cable switches: slack, re-tautening jerks"/>
+    <Category name="logStatusWarning" description="Warnings"/>
+    <Category name="logStatusError" description="Errors"/>
+  </LogCategories>
+
+  <DefaultExperiment startTime="0" stopTime="5" tolerance="1e-06" stepSize="0.01"/>
+
+  <ModelVariables>
+    <!-- 1 --><ScalarVariable name="y_L" valueReference="0" causality="output" variability="continuous" initial="exact" description="Load horizontal position"><Real unit="m" start="0"/></ScalarVariable>
+    <!-- 2 --><ScalarVariable name="z_L" valueReference="1" causality="output" variability="continuous" initial="exact" description="Load vertical position"><Real unit="m" start="0"/></ScalarVariable>
+    <!-- 3 --><ScalarVariable name="phi_L" valueReference="2" causality="output" variability="continuous" initial="exact" description="Angle of the load-to-quadrotor line from the vertical"><Real unit="rad" start="0"/></ScalarVariable>
+    <!-- 4 --><ScalarVariable name="phi_Q" valueReference="3" causality="output" variability="continuous" initial="exact" description="Quadrotor pitch"><Real unit="rad" start="0"/></ScalarVariable>
+    <!-- 5 --><ScalarVariable name="dy_L" valueReference="4" causality="output" variability="continuous" initial="exact" description="Load horizontal velocity"><Real unit="m/s" start="0"/></ScalarVariable>
+    <!-- 6 --><ScalarVariable name="dz_L" valueReference="5" causality="output" variability="continuous" initial="exact" description="Load vertical velocity"><Real unit="m/s" start="0"/></ScalarVariable>
+    <!-- 7 --><ScalarVariable name="dphi_L" valueReference="6" causality="output" variability="continuous" initial="exact" description="Rate of phi_L"><Real unit="rad/s" start="0"/></ScalarVariable>
+    <!-- 8 --><ScalarVariable name="dphi_Q" valueReference="7" causality="output" variability="continuous" initial="exact" description="Quadrotor pitch rate"><Real unit="rad/s" start="0"/></ScalarVariable>
+    <!-- 9 --><ScalarVariable name="y_Q" valueReference="8" causality="output" variability="continuous" initial="calculated" description="Quadrotor horizontal position"><Real unit="m"/></ScalarVariable>
+    <!-- 10 --><ScalarVariable name="z_Q" valueReference="9" causality="output" variability="continuous" initial="calculated" description="Quadrotor vertical position"><Real unit="m"/></ScalarVariable>
+    <!-- 11 --><ScalarVariable name="dy_Q" valueReference="10" causality="output" variability="continuous" initial="calculated" description="Quadrotor horizontal velocity"><Real unit="m/s"/></ScalarVariable>
+    <!-- 12 --><ScalarVariable name="dz_Q" valueReference="11" causality="output" variability="continuous" initial="calculated" description="Quadrotor vertical velocity"><Real unit="m/s"/></ScalarVariable>
+    <!-- 13 --><ScalarVariable name="T" valueReference="12" causality="output" variability="continuous" initial="calculated" description="Link tension (zero while the cable is slack, negative when a rod is in compression)"><Real unit="N"/></ScalarVariable>
+    <!-- 14 --><ScalarVariable name="cable_slack" valueReference="13" causality="output" variability="discrete" initial="calculated" description="True while the cable is slack"><Boolean/></ScalarVariable>
+    <!-- 15 --><ScalarVariable name="F1" valueReference="20" causality="input" variability="continuous" description="Thrust of rotor 1 (moment M = l_Q (F2 - F1))"><Real unit="N" start="2.8449"/></ScalarVariable>
+    <!-- 16 --><ScalarVariable name="F2" valueReference="21" causality="input" variability="continuous" description="Thrust of rotor 2"><Real unit="N" start="2.8449"/></ScalarVariable>
+    <!-- 17 --><ScalarVariable name="m_Q" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="Quadrotor mass (&gt; 0)"><Real unit="kg" start="0.5" min="0"/></ScalarVariable>
+    <!-- 18 --><ScalarVariable name="m_L" valueReference="31" causality="parameter" variability="fixed" initial="exact" description="Load mass (&gt; 0)"><Real unit="kg" start="0.08" min="0"/></ScalarVariable>
+    <!-- 19 --><ScalarVariable name="l" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="Cable (or rod) length (&gt; 0)"><Real unit="m" start="1" min="0"/></ScalarVariable>
+    <!-- 20 --><ScalarVariable name="J_Q" valueReference="33" causality="parameter" variability="fixed" initial="exact" description="Quadrotor pitch moment of inertia (&gt; 0)"><Real unit="kg.m2" start="0.00232" min="0"/></ScalarVariable>
+    <!-- 21 --><ScalarVariable name="l_Q" valueReference="34" causality="parameter" variability="fixed" initial="exact" description="Quadrotor arm length, centre to rotor (&gt; 0)"><Real unit="m" start="0.2" min="0"/></ScalarVariable>
+    <!-- 22 --><ScalarVariable name="g" valueReference="35" causality="parameter" variability="fixed" initial="exact" description="Gravitational acceleration"><Real unit="m/s2" start="9.81" min="0"/></ScalarVariable>
+    <!-- 23 --><ScalarVariable name="rtol" valueReference="36" causality="parameter" variability="fixed" initial="exact" description="Integrator relative tolerance (absolute tolerance is the same), used when fmi2SetupExperiment gives none"><Real unit="1" start="1e-06" min="1e-14" max="0.1"/></ScalarVariable>
+    <!-- 24 --><ScalarVariable name="rigid_rod" valueReference="14" causality="parameter" variability="fixed" initial="exact" description="True: the link is a rigid rod (always taut, may be in compression); false: a cable"><Boolean start="false"/></ScalarVariable>
+  </ModelVariables>
+
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="1"/>
+      <Unknown index="2"/>
+      <Unknown index="3"/>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+    </InitialUnknowns>
+  </ModelStructure>
+
+</fmiModelDescription>

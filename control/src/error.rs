@@ -40,4 +40,10 @@ pub enum ScheduleError {
     NoStabilizingGain { time: f64 },
     #[error(transparent)]
     Riccati(#[from] RiccatiError),
+    #[error("the reference spans {duration:?} s: more than {limit} samples of sample_period = {sample_period:?} s (expected a shorter reference or a longer sample_period)")]
+    TooManySamples {
+        duration: f64,
+        sample_period: f64,
+        limit: usize,
+    },
 }

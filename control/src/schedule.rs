@@ -215,6 +215,12 @@ pub struct Schedule {
     pub r: Mat2,
 }
 
+/// The most samples a schedule holds from the reference's start to its end: every sample
+/// holds its linearization, gain and Riccati matrix (about 1.6 kB) and costs a Riccati
+/// solution at initialization, so a reference of 10^9 s or a sample period of 10^-9 s must
+/// be refused before anything is allocated. 10^5 samples are 1000 s at the default 10 ms.
+pub const MAX_SAMPLES: usize = 100_000;
+
 impl Schedule {
     /// Samples from the reference's start to its end plus one horizon (and a margin).
     pub fn new(reference: &Reference, settings: TrackerSettings) -> Result<Self, ScheduleError> {
@@ -222,7 +228,16 @@ impl Schedule {
         let dt = settings.dt;
         let p = settings.params;
         let t0 = reference.start_time();
-        let n_ref = ((reference.end_time() - t0) / dt).ceil() as usize;
+        let duration = reference.end_time() - t0;
+        let samples = (duration / dt).ceil();
+        if samples.is_nan() || samples > MAX_SAMPLES as f64 {
+            return Err(ScheduleError::TooManySamples {
+                duration,
+                sample_period: dt,
+                limit: MAX_SAMPLES,
+            });
+        }
+        let n_ref = samples as usize;
         let m = n_ref + settings.horizon + 2;
         let (mut xs, mut us) = (Vec::with_capacity(m + 1), Vec::with_capacity(m + 1));
         for j in 0..=m {

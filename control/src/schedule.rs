@@ -153,10 +153,16 @@ impl TrackerSettings {
             Saturation::KeepMoment => {
                 let span = self.f_max - self.f_min;
                 let difference = (u[1] - u[0]).clamp(-span, span);
-                let sum = (u[0] + u[1]).clamp(
+                let (low, high) = (
                     2.0 * self.f_min + difference.abs(),
                     2.0 * self.f_max - difference.abs(),
                 );
+                // A NaN command, or sums beyond f64's range, leave no moment to keep (and no
+                // ordered range to clamp to): each rotor is clipped on its own.
+                if low.is_nan() || high.is_nan() || low > high {
+                    return u.map(|v| v.clamp(self.f_min, self.f_max));
+                }
+                let sum = (u[0] + u[1]).clamp(low, high);
                 // The midpoint form keeps both thrusts inside the limits despite rounding.
                 Input::new(
                     (0.5 * (sum - difference)).clamp(self.f_min, self.f_max),

@@ -40,6 +40,8 @@ pub enum ScheduleError {
     NoStabilizingGain { time: f64 },
     #[error(transparent)]
     Riccati(#[from] RiccatiError),
+    #[error("the controller's model linearized at the reference at t = {time:?} is out of range (not finite, or changing too fast for the sample period): check the model parameters, the reference and sample_period")]
+    LinearizationOutOfRange { time: f64 },
     #[error("the reference spans {duration:?} s: more than {limit} samples of sample_period = {sample_period:?} s (expected a shorter reference or a longer sample_period)")]
     TooManySamples {
         duration: f64,

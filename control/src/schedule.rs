@@ -259,7 +259,14 @@ impl Schedule {
         let mut last: Option<(State, Input, Mat8)> = None;
         for j in 0..=m {
             let (a, b) = discretize(&p, &xs[j], &us[j], dt);
-            force_all.push(discretize_load_force(&p, &xs[j], &us[j], dt));
+            let force = discretize_load_force(&p, &xs[j], &us[j], dt);
+            let finite = |m: &[f64]| m.iter().all(|v| v.is_finite());
+            if !(finite(a.as_slice()) && finite(b.as_slice()) && finite(force.as_slice())) {
+                return Err(ScheduleError::LinearizationOutOfRange {
+                    time: t0 + j as f64 * dt,
+                });
+            }
+            force_all.push(force);
             let next = if j < m { xs[j + 1] } else { xs[j] };
             res.push(rk4(&p, &xs[j], &us[j], dt) - next);
             // Points after the end repeat: reuse their Riccati solution.

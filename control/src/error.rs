@@ -21,6 +21,8 @@ pub enum SettingsError {
     Limits { f_min: f64, f_max: f64 },
     #[error("N = 0: expected a horizon of at least 1 sample")]
     Horizon,
+    #[error("N = {0}: expected a horizon of at most {max} samples", max = crate::schedule::MAX_HORIZON)]
+    HorizonTooLong(usize),
     #[error("phi_Q_max = {0}: expected a number > 0")]
     PitchBound(f64),
     #[error("obstacle_margin = {0}: expected a number >= 0")]

@@ -37,6 +37,11 @@ pub enum Saturation {
     KeepMoment,
 }
 
+/// The longest MPC horizon (samples), the `max` of `N` in `MpcTracker.xml`: the condensed
+/// QP's prediction matrix holds `N^2` blocks, so a horizon read from an FMU state (which no
+/// `min`/`max` check guards) must be refused before it is allocated.
+pub const MAX_HORIZON: usize = 500;
+
 /// Controller settings (SI units), with the controller's own model parameters.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrackerSettings {
@@ -127,6 +132,9 @@ impl TrackerSettings {
         }
         if self.horizon == 0 {
             return Err(SettingsError::Horizon);
+        }
+        if self.horizon > MAX_HORIZON {
+            return Err(SettingsError::HorizonTooLong(self.horizon));
         }
         if let Some(bound) = self.phi_q_max {
             if bound.is_nan() || bound <= 0.0 {

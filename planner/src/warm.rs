@@ -50,7 +50,9 @@ fn angle_along(angles: &[f64], cumulative: &[f64], s: f64) -> (f64, f64) {
         .partition_point(|&c| c <= s)
         .clamp(1, angles.len() - 1);
     let len = cumulative[i] - cumulative[i - 1];
-    if len <= 0.0 {
+    // A segment of no length, or of a length beyond f64's range (waypoints 1e308 apart make
+    // the arc lengths infinite and their difference NaN), has no slope to follow.
+    if len.is_nan() || len <= 0.0 {
         return (angles[i], 0.0);
     }
     let slope = (angles[i] - angles[i - 1]) / len;

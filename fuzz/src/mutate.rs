@@ -5,7 +5,7 @@
 //! and crossover between corpus entries, numbers replaced by interesting values (text:
 //! `0`, `-0`, `1e308`, `NaN`, `inf`, `1e-320`, `4294967295`, a 400-digit number, ...;
 //! binary: the same values as little-endian `f64` and `u32` fields), tokens of the target's
-//! dictionary inserted or swapped in, lines duplicated (up to a thousand times: huge
+//! dictionary inserted or swapped in (binary: as a whole length-prefixed string field), lines duplicated (up to a thousand times: huge
 //! tables), deleted and swapped, truncation.
 //!
 //! What must hold: the same seed, corpus and dictionary give the same sequence of inputs
@@ -178,6 +178,7 @@ impl<'a> Mutator<'a> {
             (true, 9..=11) => self.overwrite_f64(data),
             (true, 12..=13) => self.overwrite_u32(data),
             (true, 14) => self.add_to_byte(data),
+            (true, 15) => self.replace_string_field(data),
             (true, _) => self.overwrite_f64(data),
             (false, 9..=11) => self.replace_number(data),
             (false, 12) => self.replace_token(data),
@@ -379,6 +380,21 @@ impl<'a> Mutator<'a> {
         *data = out;
     }
 
+    /// A length-prefixed string field (a little-endian `u32` length, then that many bytes
+    /// of printable text) replaced by a token with its length rewritten, so that a path
+    /// or name field gets a new value the reader takes as a whole.
+    fn replace_string_field(&mut self, data: &mut Vec<u8>) {
+        let fields = string_fields(data);
+        if fields.is_empty() {
+            return self.overwrite_u32(data);
+        }
+        let (at, len) = *self.rng.pick(&fields);
+        let token = self.token();
+        let mut field = (token.len() as u32).to_le_bytes().to_vec();
+        field.extend_from_slice(&token);
+        data.splice(at..at + 4 + len, field);
+    }
+
     fn field_offset(&mut self, data: &[u8], width: usize) -> Option<usize> {
         if data.len() < width {
             return None;
@@ -443,6 +459,24 @@ fn line_spans(data: &[u8]) -> Vec<(usize, usize)> {
     spans
 }
 
+/// `(offset, length)` of each length-prefixed string in binary data: a little-endian `u32`
+/// from 1 to 4096 followed by that many printable ASCII bytes.
+fn string_fields(data: &[u8]) -> Vec<(usize, usize)> {
+    let mut fields = Vec::new();
+    for at in 0..data.len().saturating_sub(4) {
+        let len = u32::from_le_bytes([data[at], data[at + 1], data[at + 2], data[at + 3]]) as usize;
+        if (1..=4096).contains(&len)
+            && at + 4 + len <= data.len()
+            && data[at + 4..at + 4 + len]
+                .iter()
+                .all(|b| (0x20..0x7f).contains(b))
+        {
+            fields.push((at, len));
+        }
+    }
+    fields
+}
+
 /// `(start, end)` of each number written in the text: an optional sign, digits with an
 /// optional point and exponent.
 fn number_spans(data: &[u8]) -> Vec<(usize, usize)> {
@@ -504,6 +538,29 @@ mod tests {
         assert!(first.iter().all(|input| input.len() <= 4096));
         // The mutations do change the inputs.
         assert!(first.iter().filter(|input| !corpus.contains(input)).count() > 150);
+    }
+
+    #[test]
+    fn string_fields_are_found_and_replaced_with_their_length() {
+        let mut data = vec![9u8, 9];
+        data.extend_from_slice(&5u32.to_le_bytes());
+        data.extend_from_slice(b"a.csv");
+        data.extend_from_slice(&[0, 0, 0, 0, 0xff]);
+        assert_eq!(string_fields(&data), [(2, 5)]);
+        let mut m = Mutator::new(1, &["/dev/zero"], true, 1 << 20);
+        let mut replaced = false;
+        for _ in 0..50 {
+            let mut copy = data.clone();
+            m.replace_string_field(&mut copy);
+            let len = u32::from_le_bytes([copy[2], copy[3], copy[4], copy[5]]) as usize;
+            assert_eq!(
+                &copy[6 + len..],
+                &[0, 0, 0, 0, 0xff],
+                "the field's length is its own"
+            );
+            replaced |= &copy[6..6 + len] == b"/dev/zero";
+        }
+        assert!(replaced, "the dictionary token is written with its length");
     }
 
     #[test]

@@ -312,9 +312,9 @@ impl Corridor {
 
     pub fn load(path: &Path) -> Result<Self, CorridorError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| CorridorError::Io {
+        let text = crate::read_table(path).map_err(|message| CorridorError::Io {
             file: file.clone(),
-            message: e.to_string(),
+            message,
         })?;
         Self::parse(&text, &file)
     }

@@ -37,6 +37,32 @@ pub const RK4_SUBSTEPS: usize = 3;
 /// Header of `reference.csv`.
 pub const HEADER: &str = "time,y_L,z_L,phi_L,phi_Q,dy_L,dz_L,dphi_L,dphi_Q,F1,F2,T";
 
+/// The largest table file read (64 MiB): a plan of 1000 intervals writes about 300 kB, and a
+/// path from outside (an FMU parameter or state) may name anything.
+pub const MAX_TABLE_BYTES: u64 = 64 << 20;
+
+/// The text of a table file: a regular file (not a device such as `/dev/zero`, which never
+/// ends, a FIFO or a folder) of at most [`MAX_TABLE_BYTES`], UTF-8. The error says which.
+pub(crate) fn read_table(path: &Path) -> Result<String, String> {
+    use std::io::Read;
+    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let metadata = file.metadata().map_err(|e| e.to_string())?;
+    if !metadata.is_file() {
+        return Err("not a regular file (a folder, a device or a FIFO)".into());
+    }
+    let mut bytes = Vec::new();
+    // The size is checked on what is read, not on the metadata alone: a file may grow.
+    file.take(MAX_TABLE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| e.to_string())?;
+    if bytes.len() as u64 > MAX_TABLE_BYTES {
+        return Err(format!(
+            "larger than {MAX_TABLE_BYTES} bytes, the most a table file may have"
+        ));
+    }
+    String::from_utf8(bytes).map_err(|_| "stream did not contain valid UTF-8".into())
+}
+
 /// A problem with a reference table; the message names the file, the line and the column.
 #[derive(Clone, Debug, PartialEq, Error)]
 pub enum ReferenceError {
@@ -100,9 +126,9 @@ impl Reference {
 
     pub fn load(path: &Path) -> Result<Self, ReferenceError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ReferenceError::Io {
+        let text = read_table(path).map_err(|message| ReferenceError::Io {
             file: file.clone(),
-            message: e.to_string(),
+            message,
         })?;
         Self::parse(&text, &file)
     }

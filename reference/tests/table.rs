@@ -139,3 +139,15 @@ fn a_written_table_reads_back_as_the_same_reference_to_the_last_bit() {
         text.lines().nth(1).unwrap()
     );
 }
+
+#[test]
+fn only_regular_files_of_bounded_size_are_read() {
+    // A device never ends: read as a table it would grow without bound.
+    for path in ["/dev/zero", "/"] {
+        let e = Reference::load(std::path::Path::new(path)).unwrap_err();
+        assert!(e.to_string().contains("not a regular file"), "{path}: {e}");
+        let e =
+            quadload_reference::corridor::Corridor::load(std::path::Path::new(path)).unwrap_err();
+        assert!(e.to_string().contains("not a regular file"), "{path}: {e}");
+    }
+}

@@ -40,6 +40,8 @@ pub enum ScheduleError {
     NoStabilizingGain { time: f64 },
     #[error(transparent)]
     Riccati(#[from] RiccatiError),
+    #[error("the controller's model linearized at the reference at t = {time:?} is out of range (not finite, or changing too fast for the sample period): check the model parameters, the reference and sample_period")]
+    LinearizationOutOfRange { time: f64 },
     #[error("the reference spans {span:.6} s: at sample_period = {dt:e} s with N = {horizon} the schedule would need {samples} samples, and at most {max} are built (about 1.6 kB each); use a longer sample_period or a shorter reference")]
     TooManySamples {
         span: f64,

@@ -6,7 +6,8 @@ use quadload_physics::{Input, Params, State, Vehicle};
 
 /// `(A_d, B_d)` with `A_d = exp(A dt)`, `B_d = int_0^dt exp(A s) ds B`, for continuous-time
 /// `(A, B)`: the exponential of the augmented matrix `[[A, B], [0, 0]] dt` (dynamic in size:
-/// `NX + NU` is no const expression on stable Rust; this runs once per sample at set-up).
+/// `NX + NU` is no const expression on stable Rust; this runs once per sample at set-up);
+/// NaN matrices when that matrix is out of range ([`MAX_EXPONENT_NORM`]).
 pub fn discretize_linear<const NX: usize, const NU: usize>(
     a: &SMatrix<f64, NX, NX>,
     b: &SMatrix<f64, NX, NU>,
@@ -15,7 +16,11 @@ pub fn discretize_linear<const NX: usize, const NU: usize>(
     let mut m = DMatrix::<f64>::zeros(NX + NU, NX + NU);
     m.view_mut((0, 0), (NX, NX)).copy_from(&(a * dt));
     m.view_mut((0, NX), (NX, NU)).copy_from(&(b * dt));
-    let e = m.exp();
+    let e = if m.norm() <= MAX_EXPONENT_NORM {
+        m.exp()
+    } else {
+        DMatrix::from_element(NX + NU, NX + NU, f64::NAN)
+    };
     (
         SMatrix::<f64, NX, NX>::from_fn(|i, j| e[(i, j)]),
         SMatrix::<f64, NX, NU>::from_fn(|i, j| e[(i, NX + j)]),
@@ -34,19 +39,37 @@ pub fn discretize_vehicle<V: Vehicle<NX, NU>, const NX: usize, const NU: usize>(
     discretize_linear(&a, &b, dt)
 }
 
+/// The largest norm of the matrix a discretization exponentiates (`[[A, B], [0, 0]] dt`):
+/// the exponential's squarings grow with its logarithm (and never end for an infinite one),
+/// and beyond this its entries overflow anyway. A sane model and sample period give about 1.
+pub const MAX_EXPONENT_NORM: f64 = 1e6;
+
+/// `exp(m)`, or NaN in every entry when `m`'s norm is not at most [`MAX_EXPONENT_NORM`]
+/// (NaN entries included): the caller's finiteness check then refuses the linearization,
+/// where nalgebra's `exp` would square an infinite norm's matrix without end.
+fn exp_in_range(m: &SMatrix<f64, 10, 10>) -> SMatrix<f64, 10, 10> {
+    if m.norm() <= MAX_EXPONENT_NORM {
+        m.exp()
+    } else {
+        SMatrix::from_element(f64::NAN)
+    }
+}
+
 /// `(A_d, B_d)` with `A_d = exp(A dt)`, `B_d = int_0^dt exp(A s) ds B`, from the exact
-/// Jacobians at `(x, u)`: the exponential of the augmented matrix `[[A, B], [0, 0]] dt`.
+/// Jacobians at `(x, u)`: the exponential of the augmented matrix `[[A, B], [0, 0]] dt`;
+/// NaN matrices when that matrix is out of range ([`MAX_EXPONENT_NORM`]).
 pub fn discretize(p: &Params, x: &State, u: &Input, dt: f64) -> (StateJacobian, InputJacobian) {
     discretize_vehicle(p, x, u, dt)
 }
 
 /// `int_0^dt exp(A s) ds G` with `G` the load-force Jacobian at `(x, u)`
-/// (`taut::load_force_jacobian`): the effect over `dt` of a constant force on the load.
+/// (`taut::load_force_jacobian`): the effect over `dt` of a constant force on the load; NaN
+/// when out of range, as [`discretize`].
 pub fn discretize_load_force(p: &Params, x: &State, u: &Input, dt: f64) -> InputJacobian {
     let (a, _) = taut::jacobians(p, x, u);
     let g = taut::load_force_jacobian(p, x);
     let mut m = SMatrix::<f64, 10, 10>::zeros();
     m.fixed_view_mut::<8, 8>(0, 0).copy_from(&(a * dt));
     m.fixed_view_mut::<8, 2>(0, 8).copy_from(&(g * dt));
-    m.exp().fixed_view::<8, 2>(0, 8).into_owned()
+    exp_in_range(&m).fixed_view::<8, 2>(0, 8).into_owned()
 }

@@ -37,8 +37,9 @@ pub enum Saturation {
     KeepMoment,
 }
 
-/// The longest MPC horizon (samples): the condensed QP grows with its square (500: 32 MB of
-/// prediction blocks), as the controller FMUs declare (`N` max).
+/// The longest MPC horizon (samples), the `max` of `N` in `MpcTracker.xml`: the condensed
+/// QP's prediction matrix holds `N^2` blocks, so a horizon read from an FMU state (which no
+/// `min`/`max` check guards) must be refused before it is allocated.
 pub const MAX_HORIZON: usize = 500;
 
 /// Controller settings (SI units), with the controller's own model parameters.
@@ -160,10 +161,16 @@ impl TrackerSettings {
             Saturation::KeepMoment => {
                 let span = self.f_max - self.f_min;
                 let difference = (u[1] - u[0]).clamp(-span, span);
-                let sum = (u[0] + u[1]).clamp(
+                let (low, high) = (
                     2.0 * self.f_min + difference.abs(),
                     2.0 * self.f_max - difference.abs(),
                 );
+                // A NaN command, or sums beyond f64's range, leave no moment to keep (and no
+                // ordered range to clamp to): each rotor is clipped on its own.
+                if low.is_nan() || high.is_nan() || low > high {
+                    return u.map(|v| v.clamp(self.f_min, self.f_max));
+                }
+                let sum = (u[0] + u[1]).clamp(low, high);
                 // The midpoint form keeps both thrusts inside the limits despite rounding.
                 Input::new(
                     (0.5 * (sum - difference)).clamp(self.f_min, self.f_max),
@@ -222,10 +229,10 @@ pub struct Schedule {
     pub r: Mat2,
 }
 
-/// The most samples a schedule holds: about 160 MB and a few seconds of set-up (each sample
-/// keeps its linearization, gain and Riccati matrix, ~1.6 kB), e.g. 1000 s of flight at
-/// 10 ms. A longer reference or a shorter sample period is refused before anything is
-/// allocated.
+/// The most samples a schedule holds from the reference's start to its end: every sample
+/// holds its linearization, gain and Riccati matrix (about 1.6 kB) and costs a Riccati
+/// solution at initialization, so a reference of 10^9 s or a sample period of 10^-9 s must
+/// be refused before anything is allocated. 10^5 samples are 1000 s at the default 10 ms.
 pub const MAX_SAMPLES: usize = 100_000;
 
 impl Schedule {
@@ -270,7 +277,14 @@ impl Schedule {
         let mut last: Option<(State, Input, Mat8)> = None;
         for j in 0..=m {
             let (a, b) = discretize(&p, &xs[j], &us[j], dt);
-            force_all.push(discretize_load_force(&p, &xs[j], &us[j], dt));
+            let force = discretize_load_force(&p, &xs[j], &us[j], dt);
+            let finite = |m: &[f64]| m.iter().all(|v| v.is_finite());
+            if !(finite(a.as_slice()) && finite(b.as_slice()) && finite(force.as_slice())) {
+                return Err(ScheduleError::LinearizationOutOfRange {
+                    time: t0 + j as f64 * dt,
+                });
+            }
+            force_all.push(force);
             let next = if j < m { xs[j + 1] } else { xs[j] };
             res.push(rk4(&p, &xs[j], &us[j], dt) - next);
             // Points after the end repeat: reuse their Riccati solution.

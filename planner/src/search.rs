@@ -36,10 +36,21 @@ const ATTEMPTS_PER_ROUTE: usize = 3;
 /// The search stops after this many runs in a row found only known classes.
 const REPEATS: usize = 1;
 
+/// The most cells of the search grid: each costs 17 bytes while A* runs (its state, cost
+/// and parent), so 2e7 cells are 340 MB. The shipped scenarios need at most about a million;
+/// a world box of kilometres would ask for tens of gigabytes.
+pub const MAX_GRID_CELLS: usize = 20_000_000;
+
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum SearchError {
     #[error("no collision-free path for the vehicle between start and goal on a {0} grid (try waypoints in [warm_start])")]
     NoPath(String),
+    #[error("bounds.world (y in {world_y:?}, z in {world_z:?}) makes a search grid of {cells:e} cells at {POSITION_STEP} m, more than {MAX_GRID_CELLS} (expected a smaller world box, or waypoints in [warm_start])")]
+    GridTooLarge {
+        world_y: [f64; 2],
+        world_z: [f64; 2],
+        cells: f64,
+    },
 }
 
 struct Grid {
@@ -208,7 +219,7 @@ pub fn routes_with(
     known: &[Vec<[f64; 3]>],
     on_route: &mut dyn FnMut(&Route),
 ) -> Result<Vec<Route>, SearchError> {
-    let mut searcher = Searcher::new(scenario);
+    let mut searcher = Searcher::new(scenario)?;
     let mut penalized = vec![false; searcher.total];
     let mut seen: Vec<String> = Vec::new();
     for path in known {
@@ -280,7 +291,7 @@ struct Searcher<'a> {
 }
 
 impl<'a> Searcher<'a> {
-    fn new(scenario: &'a Scenario) -> Self {
+    fn new(scenario: &'a Scenario) -> Result<Self, SearchError> {
         let (b, s, g) = (&scenario.bounds, &scenario.start, &scenario.goal);
         let (lo, hi) = (
             s[idx::PHI_L].min(g[idx::PHI_L]) - ANGLE_SLACK,
@@ -290,6 +301,17 @@ impl<'a> Searcher<'a> {
             Some(m) => (lo.max(-m), hi.min(m)),
             None => (lo, hi),
         };
+        // Counted in f64 first: a world box of 1e308 m overflows any integer count.
+        let cells = ((b.world_y[1] - b.world_y[0]) / POSITION_STEP + 1.0)
+            * ((b.world_z[1] - b.world_z[0]) / POSITION_STEP + 1.0)
+            * (((hi - lo) / ANGLE_STEP).max(0.0) + 1.0);
+        if cells.is_nan() || cells > MAX_GRID_CELLS as f64 {
+            return Err(SearchError::GridTooLarge {
+                world_y: b.world_y,
+                world_z: b.world_z,
+                cells,
+            });
+        }
         let grid = Grid {
             y0: b.world_y[0],
             z0: b.world_z[0],
@@ -303,7 +325,7 @@ impl<'a> Searcher<'a> {
         let start = grid.index(grid.nearest(q_start));
         let goal = grid.index(grid.nearest(q_goal));
         let total = grid.ny * grid.nz * grid.nphi;
-        Self {
+        Ok(Self {
             scenario,
             grid,
             total,
@@ -312,7 +334,7 @@ impl<'a> Searcher<'a> {
             q_start,
             q_goal,
             state: vec![0u8; total],
-        }
+        })
     }
 
     fn describe(&self) -> String {

@@ -48,6 +48,9 @@ pub struct FuzzOptions {
     pub crash_dir: Option<PathBuf>,
     /// A progress line on stderr this often; `None`: quiet.
     pub progress_every: Option<Duration>,
+    /// Run the seeds first (their classes are then known, a crashing seed is reported);
+    /// false where they run elsewhere (the tests replay them on their own).
+    pub run_seeds: bool,
 }
 
 impl FuzzOptions {
@@ -61,6 +64,7 @@ impl FuzzOptions {
             max_len: 1 << 20,
             crash_dir: Some(crate::regressions_dir(target.name)),
             progress_every: None,
+            run_seeds: true,
         }
     }
 }
@@ -252,7 +256,12 @@ fn fuzz_loop(target: &'static Target, options: &FuzzOptions, seeds: Vec<Vec<u8>>
     };
 
     // The seeds first: their classes are known, and a seed that crashes is reported.
-    for input in corpus.clone() {
+    let seed_runs = if options.run_seeds {
+        corpus.clone()
+    } else {
+        Vec::new()
+    };
+    for input in seed_runs {
         executions += 1;
         match execute(target, &input) {
             Ok(outcome) => {
@@ -278,7 +287,12 @@ fn fuzz_loop(target: &'static Target, options: &FuzzOptions, seeds: Vec<Vec<u8>>
     });
     let mut last_progress = Instant::now();
     loop {
-        let mutated = executions - seed_count.max(1) as u64;
+        let mutated = executions
+            - if options.run_seeds {
+                seed_count.max(1) as u64
+            } else {
+                0
+            };
         if options.runs.is_some_and(|runs| mutated >= runs) || started.elapsed() >= duration {
             break;
         }

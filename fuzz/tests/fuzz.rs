@@ -18,16 +18,18 @@ use quadload_fuzz::{corpus_dir, files_in, fuzz, regressions_dir, replay, FuzzOpt
 
 static LOCK: Mutex<()> = Mutex::new(());
 
-/// Executions of the short run per target: about two seconds each in a debug build (a
+/// Mutated inputs of the short run per target: about a second each in a debug build (a
 /// tracker state that initializes costs a few tenths of a second there), ten times as many
 /// in a release build (`scripts/test.sh` runs the suites in release).
 fn short_runs(name: &str) -> u64 {
     let debug = match name {
-        "lqr-state" | "mpc-state" => 5,
-        "ssd" => 50,
-        "corridor" | "reference" | "model-description" | "fmu-description" => 200,
-        "scenario" | "plant-state" => 1000,
-        _ => 3000,
+        "lqr-state" | "mpc-state" => 10,
+        "ssd" => 30,
+        "corridor" | "reference" | "model-description" | "fmu-description" => 100,
+        "scenario" => 500,
+        // A restored plant's step may take the integrator's 100 000 steps (slow unoptimized).
+        "plant-state" => 100,
+        _ => 2000,
     };
     if cfg!(debug_assertions) {
         debug
@@ -79,7 +81,12 @@ fn a_short_deterministic_run_of_every_target_finds_no_crash() {
     let mut failures = Vec::new();
     for t in TARGETS {
         let runs = short_runs(t.name);
-        let report = fuzz(t, &FuzzOptions::runs(t, 20_260_418, runs));
+        // The seeds run in the replay test; here only mutated inputs.
+        let options = FuzzOptions {
+            run_seeds: false,
+            ..FuzzOptions::runs(t, 20_260_418, runs)
+        };
+        let report = fuzz(t, &options);
         eprintln!(
             "{}: {} executions in {:.2} s, {} accepted, {} classes",
             t.name,
@@ -88,8 +95,7 @@ fn a_short_deterministic_run_of_every_target_finds_no_crash() {
             report.accepted,
             report.classes
         );
-        let seeds = report.seeds.max(1) as u64;
-        assert_eq!(report.executions, seeds + runs, "{}: executions", t.name);
+        assert_eq!(report.executions, runs, "{}: executions", t.name);
         assert!(report.accepted > 0, "{}: no input accepted", t.name);
         for crash in &report.crashes {
             failures.push(format!(

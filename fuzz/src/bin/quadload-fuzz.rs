@@ -133,6 +133,7 @@ fn run(name: &str, args: &[String], invoked_from: &Path) -> Result<ExitCode, Str
                     .unwrap_or_else(|| quadload_fuzz::regressions_dir(t.name)),
             ),
             progress_every: Some(Duration::from_secs(30)),
+            run_seeds: true,
         };
         eprintln!(
             "quadload-fuzz: {}: fuzzing ({}, seed {seed})",

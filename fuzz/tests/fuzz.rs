@@ -11,12 +11,18 @@
 use std::path::Path;
 use std::process::Command;
 use std::sync::Mutex;
+use std::time::Duration;
 
 use quadload_fmi_export::Model;
 use quadload_fuzz::targets::{target, TARGETS};
 use quadload_fuzz::{corpus_dir, files_in, fuzz, regressions_dir, replay, FuzzOptions, Outcome};
 
 static LOCK: Mutex<()> = Mutex::new(());
+
+/// The watchdog's limit inside the tests: generous, since it is wall-clock time and a debug
+/// build on a busy machine is slow (a hang is still caught); the fuzzer's own limits are
+/// the targets'.
+const TEST_TIME_LIMIT: Duration = Duration::from_secs(300);
 
 /// Mutated inputs of the short run per target: about a second each in a debug build (a
 /// tracker state that initializes costs a few tenths of a second there), ten times as many
@@ -52,7 +58,7 @@ fn every_seed_is_accepted_and_no_kept_input_crashes() {
         );
         for file in seeds {
             let input = std::fs::read(&file).unwrap();
-            match replay(t, &input, None, None) {
+            match replay(t, &input, None, Some(TEST_TIME_LIMIT)) {
                 Ok(Outcome::Accepted) => {}
                 other => failures.push(format!(
                     "{}: seed {} gives {other:?}",
@@ -63,7 +69,7 @@ fn every_seed_is_accepted_and_no_kept_input_crashes() {
         }
         for file in files_in(&regressions_dir(t.name)) {
             let input = std::fs::read(&file).unwrap();
-            if let Err(message) = replay(t, &input, None, None) {
+            if let Err(message) = replay(t, &input, None, Some(TEST_TIME_LIMIT)) {
                 failures.push(format!(
                     "{}: regression {} crashes: {message}",
                     t.name,
@@ -84,6 +90,7 @@ fn a_short_deterministic_run_of_every_target_finds_no_crash() {
         // The seeds run in the replay test; here only mutated inputs.
         let options = FuzzOptions {
             run_seeds: false,
+            time_limit: TEST_TIME_LIMIT,
             ..FuzzOptions::runs(t, 20_260_418, runs)
         };
         let report = fuzz(t, &options);

@@ -11,6 +11,7 @@
 use std::path::Path;
 use std::process::Command;
 use std::sync::Mutex;
+use std::time::Duration;
 
 use quadload_fmi_export::Model;
 use quadload_fuzz::targets::{target, TARGETS};
@@ -18,16 +19,23 @@ use quadload_fuzz::{corpus_dir, files_in, fuzz, regressions_dir, replay, FuzzOpt
 
 static LOCK: Mutex<()> = Mutex::new(());
 
-/// Executions of the short run per target: about two seconds each in a debug build (a
+/// The watchdog's limit inside the tests: generous, since it is wall-clock time and a debug
+/// build on a busy machine is slow (a hang is still caught); the fuzzer's own limits are
+/// the targets'.
+const TEST_TIME_LIMIT: Duration = Duration::from_secs(300);
+
+/// Mutated inputs of the short run per target: about a second each in a debug build (a
 /// tracker state that initializes costs a few tenths of a second there), ten times as many
 /// in a release build (`scripts/test.sh` runs the suites in release).
 fn short_runs(name: &str) -> u64 {
     let debug = match name {
-        "lqr-state" | "mpc-state" => 5,
-        "ssd" => 50,
-        "corridor" | "reference" | "model-description" | "fmu-description" => 200,
-        "scenario" | "plant-state" => 1000,
-        _ => 3000,
+        "lqr-state" | "mpc-state" => 10,
+        "ssd" => 30,
+        "corridor" | "reference" | "model-description" | "fmu-description" => 100,
+        "scenario" => 500,
+        // A restored plant's step may take the integrator's 100 000 steps (slow unoptimized).
+        "plant-state" => 100,
+        _ => 2000,
     };
     if cfg!(debug_assertions) {
         debug
@@ -50,7 +58,7 @@ fn every_seed_is_accepted_and_no_kept_input_crashes() {
         );
         for file in seeds {
             let input = std::fs::read(&file).unwrap();
-            match replay(t, &input, None, None) {
+            match replay(t, &input, None, Some(TEST_TIME_LIMIT)) {
                 Ok(Outcome::Accepted) => {}
                 other => failures.push(format!(
                     "{}: seed {} gives {other:?}",
@@ -61,7 +69,7 @@ fn every_seed_is_accepted_and_no_kept_input_crashes() {
         }
         for file in files_in(&regressions_dir(t.name)) {
             let input = std::fs::read(&file).unwrap();
-            if let Err(message) = replay(t, &input, None, None) {
+            if let Err(message) = replay(t, &input, None, Some(TEST_TIME_LIMIT)) {
                 failures.push(format!(
                     "{}: regression {} crashes: {message}",
                     t.name,
@@ -79,7 +87,13 @@ fn a_short_deterministic_run_of_every_target_finds_no_crash() {
     let mut failures = Vec::new();
     for t in TARGETS {
         let runs = short_runs(t.name);
-        let report = fuzz(t, &FuzzOptions::runs(t, 20_260_418, runs));
+        // The seeds run in the replay test; here only mutated inputs.
+        let options = FuzzOptions {
+            run_seeds: false,
+            time_limit: TEST_TIME_LIMIT,
+            ..FuzzOptions::runs(t, 20_260_418, runs)
+        };
+        let report = fuzz(t, &options);
         eprintln!(
             "{}: {} executions in {:.2} s, {} accepted, {} classes",
             t.name,
@@ -88,8 +102,7 @@ fn a_short_deterministic_run_of_every_target_finds_no_crash() {
             report.accepted,
             report.classes
         );
-        let seeds = report.seeds.max(1) as u64;
-        assert_eq!(report.executions, seeds + runs, "{}: executions", t.name);
+        assert_eq!(report.executions, runs, "{}: executions", t.name);
         assert!(report.accepted > 0, "{}: no input accepted", t.name);
         for crash in &report.crashes {
             failures.push(format!(

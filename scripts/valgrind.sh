@@ -18,22 +18,12 @@ started=$(date +%s)
 work="$root/target/valgrind"
 corrupt="${VALGRIND_CORRUPT_BYTES:-32}"
 
-need_pkgs=()
-for pkg in valgrind gcc libc6-dev unzip; do
-  dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || need_pkgs+=("$pkg")
-done
-if [ ${#need_pkgs[@]} -gt 0 ]; then
-  echo "valgrind.sh: installing system packages: ${need_pkgs[*]}"
-  SUDO=""
-  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${need_pkgs[@]}" >/dev/null
-fi
+# valgrind, the C compiler and unzip come with the project's set-up (idempotent).
+bash scripts/setup.sh
 
 fmu_dir="${QUADLOAD_FMU_DIR:-}"
 if [ -z "$fmu_dir" ]; then
   # The same build and packaging as scripts/test.sh, into a folder of this script's own.
-  bash scripts/setup.sh
   echo "valgrind.sh: building the release FMUs"
   cargo build --release --workspace --quiet
   target/release/quadload plan scenarios/window.toml --out "$work/plan-window" --quiet >/dev/null

@@ -44,17 +44,6 @@ pub fn discretize_vehicle<V: Vehicle<NX, NU>, const NX: usize, const NU: usize>(
 /// and beyond this its entries overflow anyway. A sane model and sample period give about 1.
 pub const MAX_EXPONENT_NORM: f64 = 1e6;
 
-/// `exp(m)`, or NaN in every entry when `m`'s norm is not at most [`MAX_EXPONENT_NORM`]
-/// (NaN entries included): the caller's finiteness check then refuses the linearization,
-/// where nalgebra's `exp` would square an infinite norm's matrix without end.
-fn exp_in_range(m: &SMatrix<f64, 10, 10>) -> SMatrix<f64, 10, 10> {
-    if m.norm() <= MAX_EXPONENT_NORM {
-        m.exp()
-    } else {
-        SMatrix::from_element(f64::NAN)
-    }
-}
-
 /// `(A_d, B_d)` with `A_d = exp(A dt)`, `B_d = int_0^dt exp(A s) ds B`, from the exact
 /// Jacobians at `(x, u)`: the exponential of the augmented matrix `[[A, B], [0, 0]] dt`;
 /// NaN matrices when that matrix is out of range ([`MAX_EXPONENT_NORM`]).
@@ -62,14 +51,25 @@ pub fn discretize(p: &Params, x: &State, u: &Input, dt: f64) -> (StateJacobian, 
     discretize_vehicle(p, x, u, dt)
 }
 
-/// `int_0^dt exp(A s) ds G` with `G` the load-force Jacobian at `(x, u)`
-/// (`taut::load_force_jacobian`): the effect over `dt` of a constant force on the load; NaN
+/// [`discretize`] and, from the same exponential, `int_0^dt exp(A s) ds G` with `G` the
+/// load-force Jacobian at `(x, u)` (`taut::load_force_jacobian`): the effect over `dt` of a
+/// constant force on the load. One Jacobian evaluation and one exponential of
+/// `[[A, B, G], [0, 0, 0]] dt` serve both (the schedule needs both at every sample); NaN
 /// when out of range, as [`discretize`].
-pub fn discretize_load_force(p: &Params, x: &State, u: &Input, dt: f64) -> InputJacobian {
-    let (a, _) = taut::jacobians(p, x, u);
+pub fn discretize_with_load_force(
+    p: &Params,
+    x: &State,
+    u: &Input,
+    dt: f64,
+) -> (StateJacobian, InputJacobian, InputJacobian) {
+    let (a, b) = taut::jacobians(p, x, u);
     let g = taut::load_force_jacobian(p, x);
-    let mut m = SMatrix::<f64, 10, 10>::zeros();
-    m.fixed_view_mut::<8, 8>(0, 0).copy_from(&(a * dt));
-    m.fixed_view_mut::<8, 2>(0, 8).copy_from(&(g * dt));
-    exp_in_range(&m).fixed_view::<8, 2>(0, 8).into_owned()
+    let inputs =
+        SMatrix::<f64, 8, 4>::from_fn(|i, j| if j < 2 { b[(i, j)] } else { g[(i, j - 2)] });
+    let (a_d, inputs_d) = discretize_linear(&a, &inputs, dt);
+    (
+        a_d,
+        inputs_d.fixed_columns::<2>(0).into_owned(),
+        inputs_d.fixed_columns::<2>(2).into_owned(),
+    )
 }

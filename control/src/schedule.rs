@@ -7,7 +7,7 @@ use quadload_physics::taut::{InputJacobian, StateJacobian};
 use quadload_physics::{Input, Params, State};
 
 use crate::error::{ScheduleError, SettingsError};
-use crate::linearize::{discretize, discretize_load_force};
+use crate::linearize::discretize_with_load_force;
 use crate::lqr::{self, diag2, diag8, Gain, Mat2, Mat8, RiccatiError};
 use quadload_physics::bodies::BodyKind;
 use quadload_physics::rk4::step as rk4;
@@ -276,8 +276,7 @@ impl Schedule {
         let mut force_all = Vec::with_capacity(m + 1);
         let mut last: Option<(State, Input, Mat8)> = None;
         for j in 0..=m {
-            let (a, b) = discretize(&p, &xs[j], &us[j], dt);
-            let force = discretize_load_force(&p, &xs[j], &us[j], dt);
+            let (a, b, force) = discretize_with_load_force(&p, &xs[j], &us[j], dt);
             let finite = |m: &[f64]| m.iter().all(|v| v.is_finite());
             if !(finite(a.as_slice()) && finite(b.as_slice()) && finite(force.as_slice())) {
                 return Err(ScheduleError::LinearizationOutOfRange {

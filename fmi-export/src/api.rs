@@ -422,20 +422,10 @@ pub unsafe fn get_string<M: Model>(
 }
 
 fn check_real(var: &quadload_model_description::Variable, value: f64) -> Result<(), CallError> {
-    if !value.is_finite() {
-        return Err(format!("{} = {value} is not a finite number", var.name).into());
+    match crate::instance::range_violation(var, value) {
+        Some(message) => Err(message.into()),
+        None => Ok(()),
     }
-    if let Some(min) = var.min {
-        if value < min {
-            return Err(format!("{} = {value} is below its minimum {min}", var.name).into());
-        }
-    }
-    if let Some(max) = var.max {
-        if value > max {
-            return Err(format!("{} = {value} is above its maximum {max}", var.name).into());
-        }
-    }
-    Ok(())
 }
 
 pub unsafe fn set_real<M: Model>(

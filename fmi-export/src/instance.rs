@@ -260,17 +260,24 @@ fn check_declared_ranges<M: Model>(model: &mut M) -> Result<(), ModelError> {
             ValueType::Integer => f64::from(model.get_integer(var.value_reference)?),
             _ => continue,
         };
-        let below = var.min.is_some_and(|min| value < min);
-        let above = var.max.is_some_and(|max| value > max);
-        if !value.is_finite() || below || above {
-            return Err(StateError::Invalid(format!(
-                "serialized state: {} = {value} is outside its declared range [{}, {}]",
-                var.name,
-                var.min.map_or("-inf".to_string(), |v| v.to_string()),
-                var.max.map_or("inf".to_string(), |v| v.to_string()),
-            ))
-            .into());
+        if let Some(message) = range_violation(var, value) {
+            return Err(StateError::Invalid(format!("serialized state: {message}")).into());
         }
     }
     Ok(())
+}
+
+/// Why `value` may not be `var`'s (not finite, or outside its declared `min`/`max`), as
+/// `fmi2SetReal` and a restored state both check it; `None` when it may.
+pub fn range_violation(var: &Variable, value: f64) -> Option<String> {
+    if !value.is_finite() {
+        return Some(format!("{} = {value} is not a finite number", var.name));
+    }
+    if let Some(min) = var.min.filter(|&min| value < min) {
+        return Some(format!("{} = {value} is below its minimum {min}", var.name));
+    }
+    if let Some(max) = var.max.filter(|&max| value > max) {
+        return Some(format!("{} = {value} is above its maximum {max}", var.name));
+    }
+    None
 }

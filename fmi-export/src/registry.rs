@@ -93,11 +93,6 @@ pub fn insert<T: 'static>(value: T, owner: Option<Handle>) -> Handle {
     handle
 }
 
-/// Whether `handle` is a live `T`.
-pub fn is_live<T: 'static>(handle: Handle) -> bool {
-    with::<T, _>(handle, |_| ()).is_ok()
-}
-
 /// Runs `f` on the `T` behind `handle`, holding that object's lock (and no other).
 pub fn with<T: 'static, R>(handle: Handle, f: impl FnOnce(&mut T) -> R) -> Result<R, Refusal> {
     let object = {
@@ -161,6 +156,10 @@ fn release_if_empty(t: &mut Table) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn is_live<T: 'static>(handle: Handle) -> bool {
+        with::<T, _>(handle, |_| ()).is_ok()
+    }
 
     #[test]
     fn a_handle_is_live_only_as_its_own_type_and_never_reused() {

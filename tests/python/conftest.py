@@ -23,34 +23,49 @@ def fmu_dir() -> Path:
     return Path(env).expanduser().resolve() if env else REPO / "target" / "fmus"
 
 
-@pytest.fixture(scope="session")
-def plant_fmu() -> Path:
-    """Path of QuadLoadPlant.fmu (fails the test if it has not been built)."""
-    path = fmu_dir() / PLANT_FMU_NAME
+def built_fmu(file_name: str) -> Path:
+    """The packaged FMU `file_name` in fmu_dir(); a missing one fails the test, saying how to
+    build it."""
+    path = fmu_dir() / file_name
     if not path.is_file():
         pytest.fail(
             f"{path} does not exist. Build the FMUs first: run `scripts/test.sh`, or "
-            f"`cargo build --release --workspace && target/release/quadload fmu --out target/fmus` "
-            f"(or point QUADLOAD_FMU_DIR at the folder holding {PLANT_FMU_NAME}).",
+            f"`cargo build --release --workspace && target/release/quadload plan scenarios/window.toml "
+            f"--out target/plan-window --quiet && target/release/quadload fmu --out target/fmus "
+            f"--reference target/plan-window/reference.csv` (or point QUADLOAD_FMU_DIR at the folder "
+            f"holding {file_name}).",
             pytrace=False,
         )
     return path
 
 
-@pytest.fixture(scope="session")
-def plant_model_description(plant_fmu):
+def model_description_of(fmu: Path):
     from fmpy import read_model_description
 
-    return read_model_description(str(plant_fmu), validate=False)
+    return read_model_description(str(fmu), validate=False)
+
+
+def unzipped(fmu: Path, tmp_path_factory) -> str:
+    """`fmu` extracted once (outside the repository) for all simulations of the session."""
+    from fmpy import extract
+
+    return extract(str(fmu), unzipdir=str(tmp_path_factory.mktemp(f"{fmu.stem}_unzipped")))
+
+
+@pytest.fixture(scope="session")
+def plant_fmu() -> Path:
+    """Path of QuadLoadPlant.fmu (fails the test if it has not been built)."""
+    return built_fmu(PLANT_FMU_NAME)
+
+
+@pytest.fixture(scope="session")
+def plant_model_description(plant_fmu):
+    return model_description_of(plant_fmu)
 
 
 @pytest.fixture(scope="session")
 def plant_unzipdir(plant_fmu, tmp_path_factory) -> str:
-    """The FMU extracted once (outside the repository) for all simulations of the session."""
-    from fmpy import extract
-
-    target = tmp_path_factory.mktemp("QuadLoadPlant_unzipped")
-    return extract(str(plant_fmu), unzipdir=str(target))
+    return unzipped(plant_fmu, tmp_path_factory)
 
 
 @pytest.fixture(scope="session")
@@ -82,31 +97,17 @@ QUADROTOR_FMU_NAME = "QuadrotorPlant.fmu"
 @pytest.fixture(scope="session")
 def quadrotor_fmu() -> Path:
     """Path of QuadrotorPlant.fmu (fails the test if it has not been built)."""
-    path = fmu_dir() / QUADROTOR_FMU_NAME
-    if not path.is_file():
-        pytest.fail(
-            f"{path} does not exist. Build the FMUs first: run `scripts/test.sh`, or "
-            f"`cargo build --release --workspace && target/release/quadload fmu --out target/fmus` "
-            f"(or point QUADLOAD_FMU_DIR at the folder holding {QUADROTOR_FMU_NAME}).",
-            pytrace=False,
-        )
-    return path
+    return built_fmu(QUADROTOR_FMU_NAME)
 
 
 @pytest.fixture(scope="session")
 def quadrotor_model_description(quadrotor_fmu):
-    from fmpy import read_model_description
-
-    return read_model_description(str(quadrotor_fmu), validate=False)
+    return model_description_of(quadrotor_fmu)
 
 
 @pytest.fixture(scope="session")
 def quadrotor_unzipdir(quadrotor_fmu, tmp_path_factory) -> str:
-    """The FMU extracted once (outside the repository) for all simulations of the session."""
-    from fmpy import extract
-
-    target = tmp_path_factory.mktemp("QuadrotorPlant_unzipped")
-    return extract(str(quadrotor_fmu), unzipdir=str(target))
+    return unzipped(quadrotor_fmu, tmp_path_factory)
 
 
 # --------------------------------------------------------------------------------------------
@@ -115,40 +116,21 @@ def quadrotor_unzipdir(quadrotor_fmu, tmp_path_factory) -> str:
 CONTROLLER_NAMES = ("LqrTracker", "MpcTracker")
 
 
-def _built_controller_fmu(name: str) -> Path:
-    path = fmu_dir() / f"{name}.fmu"
-    if not path.is_file():
-        pytest.fail(
-            f"{path} does not exist. Build the FMUs first: run `scripts/test.sh`, or "
-            f"`cargo build --release --workspace && target/release/quadload plan scenarios/window.toml "
-            f"--out target/plan-window --quiet && target/release/quadload fmu --out target/fmus "
-            f"--reference target/plan-window/reference.csv` (or point QUADLOAD_FMU_DIR at the folder "
-            f"holding {name}.fmu).",
-            pytrace=False,
-        )
-    return path
-
-
 @pytest.fixture(scope="session")
 def controller_fmus() -> dict:
     """{"LqrTracker": path, "MpcTracker": path} (fails the test if one has not been built)."""
-    return {name: _built_controller_fmu(name) for name in CONTROLLER_NAMES}
+    return {name: built_fmu(f"{name}.fmu") for name in CONTROLLER_NAMES}
 
 
 @pytest.fixture(scope="session")
 def controller_model_descriptions(controller_fmus) -> dict:
-    from fmpy import read_model_description
-
-    return {name: read_model_description(str(path), validate=False) for name, path in controller_fmus.items()}
+    return {name: model_description_of(path) for name, path in controller_fmus.items()}
 
 
 @pytest.fixture(scope="session")
 def controller_unzipdirs(controller_fmus, tmp_path_factory) -> dict:
     """Each controller FMU extracted once (outside the repository) for the whole session."""
-    from fmpy import extract
-
-    return {name: extract(str(path), unzipdir=str(tmp_path_factory.mktemp(f"{name}_unzipped")))
-            for name, path in controller_fmus.items()}
+    return {name: unzipped(path, tmp_path_factory) for name, path in controller_fmus.items()}
 
 
 def pytest_report_header(config):

@@ -28,7 +28,7 @@
 //! are ordered by room.
 
 use nalgebra::SVector;
-use quadload_physics::bodies::{self, BodyKind};
+use quadload_physics::bodies;
 use quadload_reference::corridor::Corridor;
 
 use crate::error::ScheduleError;
@@ -88,8 +88,10 @@ pub fn obstacle_rows(s: &Schedule, corridor: &Corridor, margin: f64) -> Vec<Vec<
             let x = &s.x[m];
             let t = s.t0 + m as f64 * s.settings.dt;
             let mut rows = Vec::new();
-            for body in BodyKind::ALL {
-                let g = corridor.half_extents(body);
+            for body in corridor.bodies() {
+                let Some(g) = corridor.half_extents(body) else {
+                    continue;
+                };
                 let (vertices, jacobian) = bodies::vertices_jacobian(body, &g, p, x);
                 for line in corridor.at_knot(corridor.nearest_knot(t), body) {
                     let n = line.normal;

@@ -20,10 +20,11 @@
 //! Only the configuration `(y_L, z_L, phi_L, phi_Q)` (states 0..4) places a body; the
 //! velocity columns of [`vertices_jacobian`] are zero.
 
-use nalgebra::SMatrix;
+use nalgebra::{SMatrix, SVector};
 use num_dual::{Dual64, DualNum};
 
 use crate::taut::{idx, State};
+use crate::vehicle::Vehicle;
 use crate::Params;
 
 /// The rows of `G` of every body box `{y : G y <= g}`, in the body frame.
@@ -77,14 +78,31 @@ pub fn corners(g: &[f64; 4]) -> [[f64; 2]; 4] {
     [[-g[2], -g[3]], [g[0], -g[3]], [g[0], g[1]], [-g[2], g[1]]]
 }
 
-/// `(y_L, z_L, phi_L, phi_Q)` of a state: the part that places the bodies.
+/// `(y_L, z_L, phi_L, phi_Q)` of a load vehicle's state: the part that places its bodies.
 pub fn configuration(x: &State) -> [f64; 4] {
     [x[idx::Y_L], x[idx::Z_L], x[idx::PHI_L], x[idx::PHI_Q]]
 }
 
-/// The world vertices of body `kind` with half extents `g` at configuration
-/// `s = (y_L, z_L, phi_L, phi_Q)` for link length `l`, over any number type, in the order
-/// of [`corners`].
+/// The world vertices of the box with half extents `g` centred at `centre` and turned by the
+/// angle whose sine and cosine are `sin`, `cos`, over any number type, in the order of
+/// [`corners`]: every vehicle's bodies are placed by this.
+pub fn box_vertices<D: DualNum<Primitive = f64> + Copy>(
+    centre: [D; 2],
+    sin: D,
+    cos: D,
+    g: &[f64; 4],
+) -> [[D; 2]; 4] {
+    corners(g).map(|c| {
+        [
+            centre[0] + cos * c[0] - sin * c[1],
+            centre[1] + sin * c[0] + cos * c[1],
+        ]
+    })
+}
+
+/// The world vertices of the load vehicle's body `kind` with half extents `g` at
+/// configuration `s = (y_L, z_L, phi_L, phi_Q)` for link length `l`, over any number type,
+/// in the order of [`corners`].
 pub fn world_vertices_generic<D: DualNum<Primitive = f64> + Copy>(
     kind: BodyKind,
     g: &[f64; 4],
@@ -99,12 +117,7 @@ pub fn world_vertices_generic<D: DualNum<Primitive = f64> + Copy>(
     } else {
         (sl, cl)
     };
-    corners(g).map(|c| {
-        [
-            centre[0] + ct * c[0] - st * c[1],
-            centre[1] + st * c[0] + ct * c[1],
-        ]
-    })
+    box_vertices(centre, st, ct, g)
 }
 
 /// Centre and rotation angle of body `kind` at state `x`.
@@ -123,29 +136,33 @@ pub fn body_pose(kind: BodyKind, params: &Params, x: &State) -> ([f64; 2], f64) 
     (centre, angle)
 }
 
-/// The world vertices of body `kind` with half extents `g` at state `x`, counter-clockwise
-/// (for positive half extents), in the order of [`corners`].
-pub fn world_vertices(kind: BodyKind, g: &[f64; 4], params: &Params, x: &State) -> [[f64; 2]; 4] {
-    world_vertices_generic(kind, g, params.l, &configuration(x))
-}
-
-/// The world vertices of body `kind` at `x` and their exact Jacobian with respect to the 8
-/// states: row `2 i + j` is coordinate `j` (`0`: y, `1`: z) of vertex `i`, by forward-mode
-/// dual numbers over the four configuration states (the velocity columns are zero).
-pub fn vertices_jacobian(
+/// The world vertices of any vehicle's body `kind` with half extents `g` at state `x`,
+/// counter-clockwise (for positive half extents), in the order of [`corners`].
+pub fn world_vertices<V: Vehicle<NX, NU>, const NX: usize, const NU: usize>(
     kind: BodyKind,
     g: &[f64; 4],
-    params: &Params,
-    x: &State,
-) -> ([[f64; 2]; 4], SMatrix<f64, 8, 8>) {
-    const CONFIGURATION: [usize; 4] = [idx::Y_L, idx::Z_L, idx::PHI_L, idx::PHI_Q];
-    let s = configuration(x);
-    let vertices = world_vertices_generic(kind, g, params.l, &s);
-    let mut jacobian = SMatrix::<f64, 8, 8>::zeros();
-    for (a, &state) in CONFIGURATION.iter().enumerate() {
-        let seeded: [Dual64; 4] =
-            std::array::from_fn(|b| Dual64::new(s[b], if a == b { 1.0 } else { 0.0 }));
-        let v = world_vertices_generic(kind, g, params.l, &seeded);
+    vehicle: &V,
+    x: &SVector<f64, NX>,
+) -> [[f64; 2]; 4] {
+    vehicle.body_vertices(kind, g, &(*x).into())
+}
+
+/// The world vertices of any vehicle's body `kind` at `x` and their exact Jacobian with
+/// respect to the states: row `2 i + j` is coordinate `j` (`0`: y, `1`: z) of vertex `i`, by
+/// forward-mode dual numbers through [`Vehicle::body_vertices`], one direction per state
+/// (the columns of states that do not place the body come out zero).
+pub fn vertices_jacobian<V: Vehicle<NX, NU>, const NX: usize, const NU: usize>(
+    kind: BodyKind,
+    g: &[f64; 4],
+    vehicle: &V,
+    x: &SVector<f64, NX>,
+) -> ([[f64; 2]; 4], SMatrix<f64, 8, NX>) {
+    let vertices = world_vertices(kind, g, vehicle, x);
+    let mut jacobian = SMatrix::<f64, 8, NX>::zeros();
+    for state in 0..NX {
+        let seeded: [Dual64; NX] =
+            std::array::from_fn(|b| Dual64::new(x[b], if state == b { 1.0 } else { 0.0 }));
+        let v = vehicle.body_vertices(kind, g, &seeded);
         for (i, vertex) in v.iter().enumerate() {
             for (j, coordinate) in vertex.iter().enumerate() {
                 jacobian[(2 * i + j, state)] = coordinate.eps;

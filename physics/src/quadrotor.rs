@@ -9,9 +9,10 @@
 //! The same conventions as the load vehicle's quadrotor (`crate::taut`): thrust direction,
 //! arm, and the sign of the moment.
 
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
 use num_dual::DualNum;
 
+use crate::bodies::BodyKind;
 use crate::params::{ParamError, Params};
 use crate::vehicle::Vehicle;
 
@@ -92,6 +93,8 @@ impl Vehicle<6, 2> for QuadrotorParams {
     const NAME: &'static str = "quadrotor";
     const STATE_NAMES: [&'static str; 6] = ["y", "z", "phi", "dy", "dz", "dphi"];
     const INPUT_NAMES: [&'static str; 2] = ["F1", "F2"];
+    const BODIES: &'static [BodyKind] = &[BodyKind::Quadrotor];
+    const PITCH: usize = idx::PHI;
 
     fn derivative<D: DualNum<Primitive = f64> + Copy>(&self, x: &[D; 6], u: &[D; 2]) -> [D; 6] {
         let (f, m) = self.thrust_and_moment(u);
@@ -104,6 +107,25 @@ impl Vehicle<6, 2> for QuadrotorParams {
             (cos * f) / self.m_q - self.g,
             m / self.j_q,
         ]
+    }
+
+    /// The one body, the quadrotor's box (or point), centred at `(y, z)` and turned by `phi`.
+    fn body_vertices<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        _kind: BodyKind,
+        g: &[f64; 4],
+        x: &[D; 6],
+    ) -> [[D; 2]; 4] {
+        let (sin, cos) = x[idx::PHI].sin_cos();
+        crate::bodies::box_vertices([x[idx::Y], x[idx::Z]], sin, cos, g)
+    }
+
+    /// A force on the centre accelerates it by `w / m_Q` and does not turn it.
+    fn tracked_force_jacobian(&self, _x: &QuadrotorState) -> SMatrix<f64, 6, 2> {
+        let mut g = SMatrix::<f64, 6, 2>::zeros();
+        g[(idx::DY, 0)] = 1.0 / self.m_q;
+        g[(idx::DZ, 1)] = 1.0 / self.m_q;
+        g
     }
 
     fn hover_input(&self) -> SVector<f64, 2> {

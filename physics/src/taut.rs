@@ -6,6 +6,7 @@
 use nalgebra::{SMatrix, SVector, Vector2};
 use num_dual::DualNum;
 
+use crate::bodies::BodyKind;
 use crate::Params;
 
 /// The 8-dimensional taut state.
@@ -222,9 +223,38 @@ impl crate::vehicle::Vehicle<8, 2> for Params {
     const NAME: &'static str = "quadrotor with load";
     const STATE_NAMES: [&'static str; 8] = STATE_NAMES;
     const INPUT_NAMES: [&'static str; 2] = ["F1", "F2"];
+    const BODIES: &'static [BodyKind] = &BodyKind::ALL;
+    const PITCH: usize = idx::PHI_Q;
+    const DERIVED_NAMES: &'static [&'static str] = &["T"];
 
     fn derivative<D: DualNum<Primitive = f64> + Copy>(&self, x: &[D; 8], u: &[D; 2]) -> [D; 8] {
         derivative_generic(self, x, u)
+    }
+
+    fn derived(&self, x: &State, u: &Input) -> Vec<f64> {
+        vec![tension(self, x, u)]
+    }
+
+    fn cable_tension<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        x: &[D; 8],
+        u: &[D; 2],
+    ) -> Option<D> {
+        Some(tension_generic(self, x, u))
+    }
+
+    fn body_vertices<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        kind: BodyKind,
+        g: &[f64; 4],
+        x: &[D; 8],
+    ) -> [[D; 2]; 4] {
+        let configuration = [x[idx::Y_L], x[idx::Z_L], x[idx::PHI_L], x[idx::PHI_Q]];
+        crate::bodies::world_vertices_generic(kind, g, self.l, &configuration)
+    }
+
+    fn tracked_force_jacobian(&self, x: &State) -> InputJacobian {
+        load_force_jacobian(self, x)
     }
 
     fn hover_input(&self) -> Input {

@@ -13,6 +13,7 @@
 use nalgebra::{SMatrix, SVector};
 use num_dual::{Dual64, DualNum};
 
+use crate::bodies::BodyKind;
 use crate::params::ParamError;
 
 pub trait Vehicle<const NX: usize, const NU: usize>: Clone + Send + Sync + 'static {
@@ -22,6 +23,42 @@ pub trait Vehicle<const NX: usize, const NU: usize>: Clone + Send + Sync + 'stat
     const STATE_NAMES: [&'static str; NX];
     /// The inputs' names, in order.
     const INPUT_NAMES: [&'static str; NU];
+    /// The collision bodies, in the order the planner and its files list them.
+    const BODIES: &'static [BodyKind];
+    /// The index of the pitch angle of the thrusting body (`phi_Q`, `phi`): the planner bounds
+    /// it between knots, the MPC at its predicted steps.
+    const PITCH: usize;
+    /// Columns a reference table writes after the inputs, computed from a knot's state and
+    /// input (the load vehicle's tension `T`): for people and plots; reading ignores them.
+    const DERIVED_NAMES: &'static [&'static str] = &[];
+
+    /// The values of [`Vehicle::DERIVED_NAMES`] at `(x, u)`.
+    fn derived(&self, _x: &SVector<f64, NX>, _u: &SVector<f64, NU>) -> Vec<f64> {
+        Vec::new()
+    }
+
+    /// The cable tension at `(x, u)` over any number type, for a vehicle with a cable (the
+    /// planner keeps it above its minimum); `None` without one.
+    fn cable_tension<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        _x: &[D; NX],
+        _u: &[D; NU],
+    ) -> Option<D> {
+        None
+    }
+
+    /// The world vertices of body `kind` with half extents `g` at state `x`, over any number
+    /// type, in the order of [`crate::bodies::corners`] (a point body has `g = 0`).
+    fn body_vertices<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        kind: BodyKind,
+        g: &[f64; 4],
+        x: &[D; NX],
+    ) -> [[D; 2]; 4];
+
+    /// `d(dx/dt) / dw` of a constant force `w = (f_y, f_z)` on the tracked point
+    /// ([`Vehicle::tracked_position`]): what offset-free tracking estimates and cancels.
+    fn tracked_force_jacobian(&self, x: &SVector<f64, NX>) -> SMatrix<f64, NX, 2>;
 
     /// `dx/dt = f(x, u)`, over any number type.
     fn derivative<D: DualNum<Primitive = f64> + Copy>(&self, x: &[D; NX], u: &[D; NU]) -> [D; NX];

@@ -75,7 +75,7 @@ pub fn separating_line(
 /// [`BodyKind::ALL`], obstacles in the scenario's order.
 pub fn corridor(scenario: &Scenario, traj: &Trajectory) -> Result<Corridor, CorridorError> {
     let world = scenario.world();
-    let half_extents = BodyKind::ALL.map(|body| world.body_box(body).half_extents());
+    let half_extents = BodyKind::ALL.map(|body| Some(world.body_box(body).half_extents()));
     let mut knots = Vec::with_capacity(traj.states.len());
     for (k, x) in traj.states.iter().enumerate() {
         let time = traj.time(k);

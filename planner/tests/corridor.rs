@@ -48,7 +48,7 @@ fn check(name: &str, scenario: &Scenario, result: &Plan) -> usize {
     for body in BodyKind::ALL {
         assert_eq!(
             corridor.half_extents(body),
-            world.body_box(body).half_extents(),
+            Some(world.body_box(body).half_extents()),
             "{name}: {body:?}"
         );
     }
@@ -63,7 +63,9 @@ fn check(name: &str, scenario: &Scenario, result: &Plan) -> usize {
             let length = line.normal[0].hypot(line.normal[1]);
             assert!((length - 1.0).abs() <= 1e-15, "{what}: |n| = {length}");
             // The body, as a controller places it from the file alone.
-            let g = corridor.half_extents(line.body);
+            let g = corridor
+                .half_extents(line.body)
+                .expect("a line's body is listed");
             let vertices = bodies::world_vertices(line.body, &g, &scenario.params, x);
             for v in vertices {
                 let slack = line.offset - line.distance - dot(line.normal, v);

@@ -23,8 +23,8 @@
 //! numbers with 17 significant digits after the point (`{:.17e}`, so a file read back is
 //! the same corridor to the last bit):
 //!
-//! 1. `body,g_y_pos,g_z_pos,g_y_neg,g_z_neg`, one row per body (`quadrotor`, `load`, `link`,
-//!    each exactly once): its half extents `g` as `{y : G y <= g}` in its own frame, `G` the
+//! 1. `body,g_y_pos,g_z_pos,g_y_neg,g_z_neg`, one row per body of the vehicle (`quadrotor`,
+//!    `load`, `link`; each at most once, at least one; all zero for a point): its half extents `g` as `{y : G y <= g}` in its own frame, `G` the
 //!    rows `(1,0), (0,1), (-1,0), (0,-1)` ([`quadload_physics::bodies::G_MATRIX`]);
 //! 2. `knot,time`, one row per knot of the plan, `knot` = 0, 1, 2, ... and `time`
 //!    increasing (knots without a nearby obstacle have no lines but are listed);
@@ -39,8 +39,9 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use nalgebra::SVector;
 use quadload_physics::bodies::{self, BodyKind};
-use quadload_physics::{Params, State};
+use quadload_physics::Vehicle;
 use thiserror::Error;
 
 /// Header of the bodies section.
@@ -117,8 +118,14 @@ pub enum CorridorError {
         line: usize,
         body: &'static str,
     },
-    #[error("{file}: the bodies section lacks body {body} (expected quadrotor, load and link)")]
-    MissingBody { file: String, body: &'static str },
+    #[error("{file}: the bodies section lists no body (expected a row for each of the vehicle's bodies: quadrotor, load, link)")]
+    NoBodies { file: String },
+    #[error("{file}: line {line}: body {body} has a line but no row in the bodies section")]
+    UnlistedBody {
+        file: String,
+        line: usize,
+        body: &'static str,
+    },
     #[error("{file}: line {line}: knot {found}, expected {expected} (knots are numbered 0, 1, 2, ... in order)")]
     KnotOutOfOrder {
         file: String,
@@ -203,8 +210,9 @@ pub struct Knot {
 /// The corridor of a plan (see the module documentation for what holds).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Corridor {
-    /// Half extents `g` of each body, in the order of [`BodyKind::ALL`].
-    pub half_extents: [[f64; 4]; 3],
+    /// Half extents `g` of each body, in the order of [`BodyKind::ALL`] (`None`: the vehicle
+    /// has no such body).
+    pub half_extents: [Option<[f64; 4]>; 3],
     /// Every knot of the plan, in time order.
     pub knots: Vec<Knot>,
 }
@@ -219,14 +227,27 @@ fn body_index(body: BodyKind) -> usize {
 
 impl Corridor {
     /// The half extents `g` of `body` (`+y, +z, -y, -z` in its own frame).
-    pub fn half_extents(&self, body: BodyKind) -> [f64; 4] {
+    pub fn half_extents(&self, body: BodyKind) -> Option<[f64; 4]> {
         self.half_extents[body_index(body)]
     }
 
+    /// The bodies the file lists, in the order of [`BodyKind::ALL`].
+    pub fn bodies(&self) -> impl Iterator<Item = BodyKind> + '_ {
+        BodyKind::ALL
+            .into_iter()
+            .filter(|&body| self.half_extents(body).is_some())
+    }
+
     /// The world vertices of `body` at state `x` ([`quadload_physics::bodies`] with this
-    /// file's half extents and `params.l`).
-    pub fn vertices(&self, body: BodyKind, params: &Params, x: &State) -> [[f64; 2]; 4] {
-        bodies::world_vertices(body, &self.half_extents(body), params, x)
+    /// file's half extents and the vehicle's geometry); `None` for a body the file lacks.
+    pub fn vertices<V: Vehicle<NX, NU>, const NX: usize, const NU: usize>(
+        &self,
+        body: BodyKind,
+        vehicle: &V,
+        x: &SVector<f64, NX>,
+    ) -> Option<[[f64; 2]; 4]> {
+        let g = self.half_extents(body)?;
+        Some(bodies::world_vertices(body, &g, vehicle, x))
     }
 
     /// The lines of `body` at knot `k` (none for a knot past the end).
@@ -284,8 +305,10 @@ impl Corridor {
         let mut s = String::new();
         let _ = writeln!(s, "{BODIES_HEADER}");
         for body in BodyKind::ALL {
-            let g = self.half_extents(body).map(|v| format!("{v:.17e}"));
-            let _ = writeln!(s, "{},{}", body.name(), g.join(","));
+            if let Some(g) = self.half_extents(body) {
+                let g = g.map(|v| format!("{v:.17e}"));
+                let _ = writeln!(s, "{},{}", body.name(), g.join(","));
+            }
         }
         let _ = writeln!(s, "{KNOTS_HEADER}");
         for (k, knot) in self.knots.iter().enumerate() {
@@ -350,13 +373,10 @@ impl Corridor {
             }
             *slot = Some(g);
         }
-        let mut extents = [[0.0; 4]; 3];
-        for body in BodyKind::ALL {
-            extents[body_index(body)] =
-                half_extents[body_index(body)].ok_or_else(|| CorridorError::MissingBody {
-                    file: file.to_string(),
-                    body: body.name(),
-                })?;
+        if half_extents.iter().all(Option::is_none) {
+            return Err(CorridorError::NoBodies {
+                file: file.to_string(),
+            });
         }
 
         let knot_rows = reader.section("knots", KNOTS_HEADER, &KNOT_COLUMNS)?;
@@ -432,6 +452,13 @@ impl Corridor {
                 });
             }
             let body = row.body(2)?;
+            if half_extents[body_index(body)].is_none() {
+                return Err(CorridorError::UnlistedBody {
+                    file: file.to_string(),
+                    line: row.line,
+                    body: body.name(),
+                });
+            }
             let obstacle = row.index(3)?;
             let normal = [
                 row.number(4, "a finite number", |_| true)?,
@@ -459,7 +486,7 @@ impl Corridor {
             previous_knot = k;
         }
         Ok(Corridor {
-            half_extents: extents,
+            half_extents,
             knots,
         })
     }

@@ -1,13 +1,19 @@
 //! # quadload-reference
 //!
 //! The reference trajectory: the one type that the planner returns and the controllers
-//! track, and the one place that reads and writes its table,
-//! `reference.csv` = `time,y_L,z_L,phi_L,phi_Q,dy_L,dz_L,dphi_L,dphi_Q,F1,F2,T`.
+//! track, for any vehicle ([`quadload_physics::Vehicle`]), and the one place that reads and
+//! writes its table, `reference.csv` = `time`, the vehicle's states, its inputs and its
+//! derived columns: for the quadrotor with a load
+//! `time,y_L,z_L,phi_L,phi_Q,dy_L,dz_L,dphi_L,dphi_Q,F1,F2,T`, for the plain quadrotor
+//! `time,y,z,phi,dy,dz,dphi,F1,F2`.
 //!
 //! What must hold:
 //! - each row is a knot: its time, its state, the input held from it to the next knot (the
-//!   last row repeats the last input) and the tension under that input (`T`, written for
-//!   people and plots; reading ignores it);
+//!   last row repeats the last input) and the vehicle's derived columns under that input
+//!   ([`Vehicle::DERIVED_NAMES`], the load vehicle's tension `T`: written for people and
+//!   plots; reading ignores them);
+//! - the columns are found by name, so a table of one vehicle read as another's fails
+//!   naming the first state column it lacks;
 //! - numbers are written with 17 significant digits, so a table read back is the same
 //!   reference to the last bit, and passing a reference in memory or through a file are one;
 //! - between knots the state follows the planner's own discretization of its model from the
@@ -24,8 +30,8 @@ pub mod corridor;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use quadload_physics::taut::{self, STATE_NAMES};
-use quadload_physics::{rk4, Input, Params, State};
+use nalgebra::SVector;
+use quadload_physics::{rk4, Params, Vehicle};
 use thiserror::Error;
 
 /// RK4 steps per knot interval in the planner's dynamics constraints, hence in
@@ -34,8 +40,15 @@ use thiserror::Error;
 /// interpolation passes through the planner's substep states and lands on its next knot.
 pub const RK4_SUBSTEPS: usize = 3;
 
-/// Header of `reference.csv`.
-pub const HEADER: &str = "time,y_L,z_L,phi_L,phi_Q,dy_L,dz_L,dphi_L,dphi_Q,F1,F2,T";
+/// The header of `reference.csv` for `V`: `time`, its states, inputs and derived columns.
+pub fn header<V: Vehicle<NX, NU>, const NX: usize, const NU: usize>() -> String {
+    std::iter::once("time")
+        .chain(V::STATE_NAMES)
+        .chain(V::INPUT_NAMES)
+        .chain(V::DERIVED_NAMES.iter().copied())
+        .collect::<Vec<_>>()
+        .join(",")
+}
 
 /// The largest table file read (64 MiB): a plan of 1000 intervals writes about 300 kB, and a
 /// path from outside (an FMU parameter or state) may name anything.
@@ -70,8 +83,13 @@ pub enum ReferenceError {
     Io { file: String, message: String },
     #[error("{file}: the reference table is empty (expected a header line and at least two rows)")]
     Empty { file: String },
-    #[error("{file}: line 1: the header lacks column \"{column}\" (expected time,y_L,z_L,phi_L,phi_Q,dy_L,dz_L,dphi_L,dphi_Q,F1,F2[,T])")]
-    MissingColumn { file: String, column: String },
+    #[error("{file}: line 1: the header lacks column \"{column}\" (expected the {vehicle}'s {expected})")]
+    MissingColumn {
+        file: String,
+        column: String,
+        vehicle: &'static str,
+        expected: String,
+    },
     #[error("{file}: line {line}: {found} fields, expected {expected} as in the header")]
     ShortRow {
         file: String,
@@ -98,22 +116,36 @@ pub enum ReferenceError {
     TooShort { file: String, rows: usize },
 }
 
-/// A reference trajectory: knots with states and the inputs held from each knot to the next.
+/// A reference trajectory of a vehicle with `NX` states and `NU` inputs (by default the
+/// quadrotor with a load): knots with states and the inputs held from each knot to the next.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Reference {
+pub struct Reference<const NX: usize = 8, const NU: usize = 2> {
     pub times: Vec<f64>,
-    pub states: Vec<State>,
+    pub states: Vec<SVector<f64, NX>>,
     /// `inputs[k]` is held on `[times[k], times[k + 1])`.
-    pub inputs: Vec<Input>,
+    pub inputs: Vec<SVector<f64, NU>>,
 }
 
-/// Columns of one written row: time, the 8 states, F1, F2, T.
-const ROW_LEN: usize = 12;
-
 impl Reference {
+    /// Reads a load vehicle's `reference.csv` ([`Reference::load_for`] with [`Params`]).
+    pub fn load(path: &Path) -> Result<Self, ReferenceError> {
+        Self::load_for::<Params>(path)
+    }
+
+    /// Parses a load vehicle's table ([`Reference::parse_for`] with [`Params`]).
+    pub fn parse(text: &str, file: &str) -> Result<Self, ReferenceError> {
+        Self::parse_for::<Params>(text, file)
+    }
+}
+
+impl<const NX: usize, const NU: usize> Reference<NX, NU> {
     /// The reference of a plan with uniform step `h`: knots `states[0..=n]` at `k h`, inputs
     /// `inputs[0..n]` (the last knot repeats the last input).
-    pub fn from_uniform_knots(h: f64, states: &[State], inputs: &[Input]) -> Self {
+    pub fn from_uniform_knots(
+        h: f64,
+        states: &[SVector<f64, NX>],
+        inputs: &[SVector<f64, NU>],
+    ) -> Self {
         let n = inputs.len();
         Self {
             times: (0..states.len()).map(|k| h * k as f64).collect(),
@@ -124,26 +156,27 @@ impl Reference {
         }
     }
 
-    pub fn load(path: &Path) -> Result<Self, ReferenceError> {
+    /// Reads the `reference.csv` of vehicle `V`.
+    pub fn load_for<V: Vehicle<NX, NU>>(path: &Path) -> Result<Self, ReferenceError> {
         let file = path.display().to_string();
         let text = read_table(path).map_err(|message| ReferenceError::Io {
             file: file.clone(),
             message,
         })?;
-        Self::parse(&text, &file)
+        Self::parse_for::<V>(&text, &file)
     }
 
-    /// Parses the CSV text; `file` names it in errors.
-    pub fn parse(text: &str, file: &str) -> Result<Self, ReferenceError> {
+    /// Parses the CSV text of vehicle `V`'s table; `file` names it in errors.
+    pub fn parse_for<V: Vehicle<NX, NU>>(text: &str, file: &str) -> Result<Self, ReferenceError> {
         let f = || file.to_string();
         let mut lines = text
             .lines()
             .enumerate()
             .filter(|(_, l)| !l.trim().is_empty());
-        let (_, header) = lines
+        let (_, header_line) = lines
             .next()
             .ok_or_else(|| ReferenceError::Empty { file: f() })?;
-        let names: Vec<&str> = header.split(',').map(str::trim).collect();
+        let names: Vec<&str> = header_line.split(',').map(str::trim).collect();
         let column = |name: &str| {
             names
                 .iter()
@@ -151,14 +184,18 @@ impl Reference {
                 .ok_or_else(|| ReferenceError::MissingColumn {
                     file: f(),
                     column: name.to_string(),
+                    vehicle: V::NAME,
+                    expected: header::<V, NX, NU>(),
                 })
         };
         let time_col = column("time")?;
-        let state_cols = STATE_NAMES
-            .iter()
-            .map(|n| column(n))
-            .collect::<Result<Vec<_>, _>>()?;
-        let input_cols = [column("F1")?, column("F2")?];
+        let (mut state_cols, mut input_cols) = ([0; NX], [0; NU]);
+        for (c, name) in state_cols.iter_mut().zip(V::STATE_NAMES) {
+            *c = column(name)?;
+        }
+        for (c, name) in input_cols.iter_mut().zip(V::INPUT_NAMES) {
+            *c = column(name)?;
+        }
         let mut r = Reference {
             times: Vec::new(),
             states: Vec::new(),
@@ -199,14 +236,17 @@ impl Reference {
                     });
                 }
             }
-            let mut x = State::zeros();
+            let mut x = SVector::<f64, NX>::zeros();
             for (s, &c) in state_cols.iter().enumerate() {
                 x[s] = num(c)?;
             }
+            let mut u = SVector::<f64, NU>::zeros();
+            for (s, &c) in input_cols.iter().enumerate() {
+                u[s] = num(c)?;
+            }
             r.times.push(t);
             r.states.push(x);
-            r.inputs
-                .push(Input::new(num(input_cols[0])?, num(input_cols[1])?));
+            r.inputs.push(u);
         }
         if r.times.len() < 2 {
             return Err(ReferenceError::TooShort {
@@ -217,29 +257,28 @@ impl Reference {
         Ok(r)
     }
 
-    /// The rows of the table: time, state, held input, tension.
-    pub fn rows(&self, params: &Params) -> Vec<[f64; ROW_LEN]> {
+    /// The rows of the table: time, state, held input, the vehicle's derived columns.
+    pub fn rows<V: Vehicle<NX, NU>>(&self, vehicle: &V) -> Vec<Vec<f64>> {
         self.times
             .iter()
             .zip(&self.states)
             .zip(&self.inputs)
             .map(|((&t, x), u)| {
-                let mut row = [0.0; ROW_LEN];
-                row[0] = t;
-                row[1..9].copy_from_slice(x.as_slice());
-                row[9] = u[0];
-                row[10] = u[1];
-                row[11] = taut::tension(params, x, u);
+                let mut row = Vec::with_capacity(1 + NX + NU + V::DERIVED_NAMES.len());
+                row.push(t);
+                row.extend(x.iter());
+                row.extend(u.iter());
+                row.extend(vehicle.derived(x, u));
                 row
             })
             .collect()
     }
 
     /// `reference.csv` text; numbers with 17 significant digits so the table is exact.
-    pub fn to_csv(&self, params: &Params) -> String {
-        let mut s = String::from(HEADER);
+    pub fn to_csv<V: Vehicle<NX, NU>>(&self, vehicle: &V) -> String {
+        let mut s = header::<V, NX, NU>();
         s.push('\n');
-        for row in self.rows(params) {
+        for row in self.rows(vehicle) {
             let cells: Vec<String> = row.iter().map(|v| format!("{v:.17e}")).collect();
             s.push_str(&cells.join(","));
             s.push('\n');
@@ -250,11 +289,16 @@ impl Reference {
     /// The same table in the Modelica Standard Library's text format for `CombiTimeTable`
     /// (`tableName = "reference"`, columns as in `reference.csv`). Use `smoothness =
     /// Modelica.Blocks.Types.Smoothness.ConstantSegments` for the inputs, which are held.
-    pub fn to_combi_time_table(&self, params: &Params) -> String {
-        let rows = self.rows(params);
+    pub fn to_combi_time_table<V: Vehicle<NX, NU>>(&self, vehicle: &V) -> String {
+        let rows = self.rows(vehicle);
+        let columns = 1 + NX + NU + V::DERIVED_NAMES.len();
         let mut s = String::from("#1\n");
-        let _ = writeln!(s, "# quadload reference trajectory; columns: {HEADER}");
-        let _ = writeln!(s, "double reference({}, {ROW_LEN})", rows.len());
+        let _ = writeln!(
+            s,
+            "# quadload reference trajectory; columns: {}",
+            header::<V, NX, NU>()
+        );
+        let _ = writeln!(s, "double reference({}, {columns})", rows.len());
         for row in rows {
             let cells: Vec<String> = row.iter().map(|v| format!("{v:.17e}")).collect();
             let _ = writeln!(s, "{}", cells.join(" "));
@@ -271,13 +315,17 @@ impl Reference {
     }
 
     /// The reference state and input at `t`: the input held from the last knot, the state
-    /// the planner's discretization of its model (`params`) gives from that knot
+    /// the planner's discretization of its model (`vehicle`) gives from that knot
     /// ([`RK4_SUBSTEPS`] RK4 steps per interval, the last one partial); before the first knot
     /// the first row; after the last knot the final state with hover input.
-    pub fn at(&self, params: &Params, t: f64) -> (State, Input) {
+    pub fn at<V: Vehicle<NX, NU>>(
+        &self,
+        vehicle: &V,
+        t: f64,
+    ) -> (SVector<f64, NX>, SVector<f64, NU>) {
         let n = self.times.len();
         if t >= self.end_time() {
-            return (self.states[n - 1], taut::hover_input(params));
+            return (self.states[n - 1], vehicle.hover_input());
         }
         if t <= self.start_time() {
             return (self.states[0], self.inputs[0]);
@@ -289,8 +337,11 @@ impl Reference {
         let full = ((tau / dt).floor() as usize).min(RK4_SUBSTEPS - 1);
         let mut x = self.states[k];
         for _ in 0..full {
-            x = rk4::step(params, &x, &u, dt);
+            x = rk4::vehicle_step(vehicle, &x, &u, dt);
         }
-        (rk4::step(params, &x, &u, tau - full as f64 * dt), u)
+        (
+            rk4::vehicle_step(vehicle, &x, &u, tau - full as f64 * dt),
+            u,
+        )
     }
 }

@@ -17,9 +17,9 @@ fn sample() -> Corridor {
     };
     Corridor {
         half_extents: [
-            [0.25, 0.06, 0.25, 0.06],
-            [0.1, 0.1, 0.1, 0.1],
-            [0.01, 0.5, 0.01, 0.5],
+            Some([0.25, 0.06, 0.25, 0.06]),
+            Some([0.1, 0.1, 0.1, 0.1]),
+            Some([0.01, 0.5, 0.01, 0.5]),
         ],
         knots: vec![
             Knot {
@@ -83,11 +83,11 @@ fn columns_are_found_by_name() {
     let corridor = parse(text).unwrap();
     assert_eq!(
         corridor.half_extents(BodyKind::Link),
-        [0.01, 0.5, 0.01, 0.5]
+        Some([0.01, 0.5, 0.01, 0.5])
     );
     assert_eq!(
         corridor.half_extents(BodyKind::Quadrotor),
-        [0.25, 0.06, 0.25, 0.06]
+        Some([0.25, 0.06, 0.25, 0.06])
     );
     let lines: Vec<_> = corridor.at_knot(1, BodyKind::Load).collect();
     assert_eq!(lines.len(), 1);
@@ -139,7 +139,12 @@ fn vertices_come_from_the_physics_bodies() {
     for body in BodyKind::ALL {
         assert_eq!(
             corridor.vertices(body, &params, &x),
-            bodies::world_vertices(body, &corridor.half_extents(body), &params, &x)
+            Some(bodies::world_vertices(
+                body,
+                &corridor.half_extents(body).unwrap(),
+                &params,
+                &x
+            ))
         );
     }
 }
@@ -273,9 +278,49 @@ fn unknown_bodies_are_refused() {
     let text: Vec<&str> = csv.lines().filter(|l| !l.starts_with("link,")).collect();
     let e = parse(&text.join("\n")).unwrap_err();
     assert!(
-        matches!(e, CorridorError::MissingBody { body: "link", .. }),
+        matches!(
+            e,
+            CorridorError::UnlistedBody {
+                body: "link",
+                line: 10,
+                ..
+            }
+        ),
         "{e}"
     );
+    let none: Vec<&str> = csv
+        .lines()
+        .filter(|l| {
+            !["quadrotor,", "load,", "link,"]
+                .iter()
+                .any(|b| l.starts_with(b))
+        })
+        .collect();
+    let e = parse(&none.join("\n")).unwrap_err();
+    assert!(matches!(e, CorridorError::NoBodies { .. }), "{e}");
+}
+
+#[test]
+fn a_vehicle_with_one_body_lists_only_it() {
+    // The plain quadrotor's corridor: one body, as a point.
+    let mut corridor = sample();
+    corridor.half_extents = [Some([0.0; 4]), None, None];
+    for knot in &mut corridor.knots {
+        knot.lines.retain(|line| line.body == BodyKind::Quadrotor);
+    }
+    let text = corridor.to_csv();
+    assert!(!text.contains("load,") && !text.contains("link,"), "{text}");
+    let back = parse(&text).unwrap();
+    assert_eq!(back, corridor);
+    assert_eq!(back.bodies().collect::<Vec<_>>(), [BodyKind::Quadrotor]);
+    let vehicle = quadload_physics::quadrotor::QuadrotorParams::default();
+    let x = nalgebra::SVector::<f64, 6>::from_column_slice(&[0.4, -1.0, 0.3, 0.0, 0.0, 0.0]);
+    assert_eq!(
+        back.vertices(BodyKind::Quadrotor, &vehicle, &x),
+        Some([[0.4, -1.0]; 4]),
+        "a point body's vertices are its centre"
+    );
+    assert_eq!(back.vertices(BodyKind::Load, &vehicle, &x), None);
 }
 
 #[test]

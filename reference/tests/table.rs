@@ -123,7 +123,8 @@ fn a_written_table_reads_back_as_the_same_reference_to_the_last_bit() {
         "the last knot repeats the last input"
     );
     let text = reference.to_csv(&p);
-    assert!(text.starts_with(quadload_reference::HEADER));
+    assert!(text.starts_with(&quadload_reference::header::<Params, 8, 2>()));
+    assert_eq!(quadload_reference::header::<Params, 8, 2>(), HEADER);
     let read = Reference::parse(&text, "r.csv").unwrap();
     assert_eq!(read, reference);
     // The tension column is the taut model's tension under the held input.
@@ -150,4 +151,63 @@ fn only_regular_files_of_bounded_size_are_read() {
             quadload_reference::corridor::Corridor::load(std::path::Path::new(path)).unwrap_err();
         assert!(e.to_string().contains("not a regular file"), "{path}: {e}");
     }
+}
+
+/// The plain quadrotor's table: its own columns, an exact round trip, the reference between
+/// knots from the same generic code (landing on the next knot), and a load vehicle's table
+/// refused naming the first state column it lacks.
+#[test]
+fn a_plain_quadrotor_reference_has_its_own_columns() {
+    use nalgebra::SVector;
+    use quadload_physics::quadrotor::QuadrotorParams;
+    use quadload_physics::rk4;
+    use quadload_physics::Vehicle;
+    let vehicle = QuadrotorParams::default();
+    let hover = vehicle.hover_input();
+    let inputs: Vec<SVector<f64, 2>> = (0..5)
+        .map(|k| hover + SVector::<f64, 2>::new(0.05 * k as f64, -0.03 * k as f64))
+        .collect();
+    let h = 0.2;
+    let mut states = vec![vehicle.hover_state(0.5, -1.0)];
+    for u in &inputs {
+        let dt = h / quadload_reference::RK4_SUBSTEPS as f64;
+        let mut x = *states.last().unwrap();
+        for _ in 0..quadload_reference::RK4_SUBSTEPS {
+            x = rk4::vehicle_step(&vehicle, &x, u, dt);
+        }
+        states.push(x);
+    }
+    let reference = Reference::from_uniform_knots(h, &states, &inputs);
+    let text = reference.to_csv(&vehicle);
+    assert!(
+        text.starts_with("time,y,z,phi,dy,dz,dphi,F1,F2\n"),
+        "{text}"
+    );
+    let back = Reference::<6, 2>::parse_for::<QuadrotorParams>(&text, "q.csv").unwrap();
+    assert_eq!(back, reference);
+    for k in 0..inputs.len() {
+        let (x, u) = back.at(&vehicle, back.times[k + 1] - 1e-12);
+        assert!((x - states[k + 1]).amax() < 1e-9, "knot {}", k + 1);
+        assert_eq!(u, inputs[k]);
+    }
+    let (x, u) = back.at(&vehicle, 10.0);
+    assert_eq!(
+        (x, u),
+        (states[5], hover),
+        "after the end: hover at the last knot"
+    );
+
+    let load_table = table(&[
+        "0,0,0,0,0,0,0,0,0,2.8,2.8,0.78",
+        "1,0,0,0,0,0,0,0,0,2.8,2.8,0.78",
+    ]);
+    let e = Reference::<6, 2>::parse_for::<QuadrotorParams>(&load_table, "l.csv").unwrap_err();
+    assert!(
+        matches!(e, ReferenceError::MissingColumn { ref column, vehicle: "quadrotor", .. } if column == "y"),
+        "{e}"
+    );
+    assert!(
+        e.to_string().contains("time,y,z,phi,dy,dz,dphi,F1,F2"),
+        "{e}"
+    );
 }

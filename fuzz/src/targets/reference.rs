@@ -181,7 +181,7 @@ fn run_corridor(bytes: &[u8]) -> Outcome {
             assert!(line.offset.is_finite(), "offset {} accepted", line.offset);
         }
     }
-    for g in corridor.half_extents.iter().flatten() {
+    for g in corridor.half_extents.iter().flatten().flatten() {
         assert!(g.is_finite() && *g >= 0.0, "half extent {g} accepted");
     }
 

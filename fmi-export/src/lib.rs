@@ -21,12 +21,14 @@ pub mod logger;
 pub mod model;
 pub mod registry;
 pub mod state;
+pub mod tolerance;
 pub mod uri;
 
 pub use error::{CallError, LogCategoryError, ModelError, StateError, UriError};
 pub use logger::Logger;
 pub use model::{Environment, Model, StepError};
 pub use state::{Reader, StateFields, StateWriter};
+pub use tolerance::{first_non_finite, Tolerance};
 
 /// The number of FMI 2.0 Co-Simulation functions [`export_fmi2_cs!`] exports.
 pub const FMI2_CS_FUNCTION_COUNT: usize = 34;

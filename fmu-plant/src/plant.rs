@@ -7,7 +7,8 @@
 //! [`PlantModel::state_fields`], for writing and reading.
 
 use quadload_fmi_export::{
-    Environment, Logger, Model, ModelError, Reader, StateError, StateFields, StateWriter, StepError,
+    Environment, Logger, Model, ModelError, Reader, StateError, StateFields, StateWriter,
+    StepError, Tolerance,
 };
 use quadload_model_description::{ModelInfo, ValueType};
 use quadload_physics::hybrid::{Mode, Snapshot};
@@ -31,8 +32,7 @@ fn not_settable(value_type: ValueType, value_reference: u32) -> ModelError {
 #[derive(Clone, Debug)]
 pub struct PlantModel {
     params: Params,
-    rtol_parameter: f64,
-    experiment_tolerance: Option<f64>,
+    tolerance: Tolerance,
     start_time: f64,
     x0: State,
     u: Input,
@@ -57,8 +57,7 @@ impl PlantModel {
                     Link::Cable
                 },
             },
-            rtol_parameter: START.rtol,
-            experiment_tolerance: None,
+            tolerance: Tolerance::new(START.rtol),
             start_time: 0.0,
             x0: State::from([
                 START.y_L,
@@ -77,7 +76,7 @@ impl PlantModel {
 
     /// The integrator tolerance in force: the experiment's, else the `rtol` parameter.
     pub fn tolerance(&self) -> f64 {
-        self.experiment_tolerance.unwrap_or(self.rtol_parameter)
+        self.tolerance.in_force()
     }
 
     pub fn plant(&self) -> Option<&HybridPlant> {
@@ -132,7 +131,7 @@ impl PlantModel {
             &mut p.j_q,
             &mut p.l_q,
             &mut p.g,
-            &mut self.rtol_parameter,
+            &mut self.tolerance.parameter,
             &mut self.start_time,
         ] {
             fields.f64(value)?;
@@ -144,7 +143,7 @@ impl PlantModel {
         } else {
             Link::Cable
         };
-        fields.optional_f64(&mut self.experiment_tolerance)?;
+        fields.optional_f64(&mut self.tolerance.experiment)?;
         fields.f64s(self.x0.as_mut_slice())?;
         fields.f64s(self.u.as_mut_slice())?;
         let mut mode_byte = match snapshot {
@@ -217,7 +216,7 @@ impl Model for PlantModel {
             V::J_Q => self.params.j_q,
             V::L_Q => self.params.l_q,
             V::G => self.params.g,
-            V::RTOL => self.rtol_parameter,
+            V::RTOL => self.tolerance.parameter,
         })
     }
 
@@ -252,7 +251,7 @@ impl Model for PlantModel {
             V::J_Q => self.params.j_q = positive()?,
             V::L_Q => self.params.l_q = positive()?,
             V::G => self.params.g = value,
-            V::RTOL => self.rtol_parameter = value,
+            V::RTOL => self.tolerance.parameter = value,
             V::Y_Q | V::Z_Q | V::DY_Q | V::DZ_Q | V::T => {
                 return Err(not_settable(ValueType::Real, vr))
             }
@@ -298,7 +297,7 @@ impl Model for PlantModel {
         tolerance: Option<f64>,
         start_time: f64,
     ) -> Result<(), ModelError> {
-        self.experiment_tolerance = tolerance;
+        self.tolerance.set_experiment(tolerance)?;
         self.start_time = start_time;
         Ok(())
     }
@@ -307,17 +306,7 @@ impl Model for PlantModel {
         self.params
             .validate()
             .map_err(|e| ModelError::Invalid(e.to_string()))?;
-        let tol = self.tolerance();
-        if !(tol.is_finite() && tol > 0.0 && tol < 1.0) {
-            return Err(ModelError::Invalid(format!(
-                "integrator tolerance {tol} must be in (0, 1)"
-            )));
-        }
-        let settings = Settings {
-            rtol: tol,
-            atol: tol,
-            ..Settings::default()
-        };
+        let settings = Settings::with_tolerance(self.tolerance.checked()?);
         let mut plant = HybridPlant::new(self.params, self.x0, self.start_time, settings);
         plant.settle_mode(&self.u);
         if plant.is_slack() {
@@ -369,7 +358,6 @@ impl Model for PlantModel {
             m.params
                 .validate()
                 .map_err(|e| ModelError::Invalid(format!("serialized plant state: {e}")))?;
-            let tol = m.tolerance();
             let not_finite = |values: &[f64]| values.iter().copied().find(|v| !v.is_finite());
             let field = if !snapshot.time.is_finite() {
                 Some(format!("the time is {}", snapshot.time))
@@ -379,12 +367,8 @@ impl Model for PlantModel {
                 Some(format!("a slack-mode state is {v}"))
             } else if let Some(v) = not_finite(m.u.as_slice()) {
                 Some(format!("an input is {v}"))
-            } else if !(tol.is_finite() && tol > 0.0 && tol < 1.0) {
-                Some(format!(
-                    "the tolerance is {tol}, expected a number in (0, 1)"
-                ))
             } else {
-                None
+                m.tolerance.restored_error()
             };
             if let Some(field) = field {
                 return Err(ModelError::Invalid(format!(
@@ -393,11 +377,7 @@ impl Model for PlantModel {
             }
         }
         if let Some(snapshot) = snapshot {
-            let settings = Settings {
-                rtol: m.tolerance(),
-                atol: m.tolerance(),
-                ..Settings::default()
-            };
+            let settings = Settings::with_tolerance(m.tolerance());
             let mut plant = HybridPlant::new(m.params, snapshot.taut, snapshot.time, settings);
             plant.restore(&snapshot);
             m.plant = Some(plant);

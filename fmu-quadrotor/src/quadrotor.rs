@@ -19,7 +19,8 @@
 
 use nalgebra::Vector2;
 use quadload_fmi_export::{
-    Environment, Logger, Model, ModelError, Reader, StateError, StateFields, StateWriter, StepError,
+    first_non_finite, Environment, Logger, Model, ModelError, Reader, StateError, StateFields,
+    StateWriter, StepError, Tolerance,
 };
 use quadload_model_description::{ModelInfo, ValueType};
 use quadload_physics::integrator::{Dopri5, Settings, Stop};
@@ -38,34 +39,6 @@ fn not_settable(value_type: ValueType, value_reference: u32) -> ModelError {
         value_type,
         value_reference,
     }
-}
-
-/// The tolerance in force must be a number in (0, 1), as the load plant's.
-fn checked_tolerance(tolerance: f64) -> Result<f64, String> {
-    if tolerance.is_finite() && tolerance > 0.0 && tolerance < 1.0 {
-        Ok(tolerance)
-    } else {
-        Err(format!(
-            "integrator tolerance {tolerance} must be a number in (0, 1)"
-        ))
-    }
-}
-
-fn integrator_settings(tolerance: f64) -> Settings {
-    Settings {
-        rtol: tolerance,
-        atol: tolerance,
-        ..Settings::default()
-    }
-}
-
-/// The first of `values` that is not a finite number, with its name.
-fn first_non_finite<'a>(names: &[&'a str], values: &[f64]) -> Option<(&'a str, f64)> {
-    names
-        .iter()
-        .zip(values)
-        .find(|(_, v)| !v.is_finite())
-        .map(|(name, v)| (*name, *v))
 }
 
 /// A flight in progress, from `fmi2ExitInitializationMode` on.
@@ -96,8 +69,7 @@ impl Flight {
 #[derive(Clone, Debug)]
 pub struct QuadrotorModel {
     params: QuadrotorParams,
-    rtol_parameter: f64,
-    experiment_tolerance: Option<f64>,
+    tolerance: Tolerance,
     /// The initial state (the outputs with initial="exact").
     initial_state: QuadrotorState,
     thrusts: Thrusts,
@@ -115,8 +87,7 @@ impl QuadrotorModel {
                 l_q: START.l_Q,
                 g: START.g,
             },
-            rtol_parameter: START.rtol,
-            experiment_tolerance: None,
+            tolerance: Tolerance::new(START.rtol),
             initial_state: QuadrotorState::from([
                 START.y, START.z, START.phi, START.dy, START.dz, START.dphi,
             ]),
@@ -131,7 +102,7 @@ impl QuadrotorModel {
 
     /// The integrator tolerance in force: the experiment's, else the `rtol` parameter.
     pub fn tolerance(&self) -> f64 {
-        self.experiment_tolerance.unwrap_or(self.rtol_parameter)
+        self.tolerance.in_force()
     }
 
     /// The current state: the flight's once initialized, else the initial state.
@@ -174,11 +145,11 @@ impl QuadrotorModel {
             &mut p.j_q,
             &mut p.l_q,
             &mut p.g,
-            &mut self.rtol_parameter,
+            &mut self.tolerance.parameter,
         ] {
             fields.f64(value)?;
         }
-        fields.optional_f64(&mut self.experiment_tolerance)?;
+        fields.optional_f64(&mut self.tolerance.experiment)?;
         fields.f64s(self.initial_state.as_mut_slice())?;
         fields.f64s(self.thrusts.as_mut_slice())?;
         // A byte checked for both values rather than `StateFields::bool`, which reads any
@@ -210,13 +181,8 @@ impl QuadrotorModel {
         if let Err(e) = self.params.validate() {
             return Some(e.to_string());
         }
-        if let Some(tolerance) = self.experiment_tolerance {
-            if let Err(e) = checked_tolerance(tolerance) {
-                return Some(format!("the experiment's {e}"));
-            }
-        }
-        if let Err(e) = checked_tolerance(self.rtol_parameter) {
-            return Some(format!("rtol: {e}"));
+        if let Some(e) = self.tolerance.restored_error() {
+            return Some(e);
         }
         let states = QuadrotorParams::STATE_NAMES;
         if let Some((name, v)) = first_non_finite(&states, self.initial_state.as_slice()) {
@@ -266,7 +232,7 @@ impl Model for QuadrotorModel {
             V::J_Q => self.params.j_q,
             V::L_Q => self.params.l_q,
             V::G => self.params.g,
-            V::RTOL => self.rtol_parameter,
+            V::RTOL => self.tolerance.parameter,
         })
     }
 
@@ -287,7 +253,7 @@ impl Model for QuadrotorModel {
             V::L_Q => self.set_parameter(|p| p.l_q = value)?,
             V::G => self.set_parameter(|p| p.g = value)?,
             // The export layer has checked the declared range [1e-14, 0.1].
-            V::RTOL => self.rtol_parameter = value,
+            V::RTOL => self.tolerance.parameter = value,
             V::F | V::M => return Err(not_settable(ValueType::Real, vr)),
         }
         Ok(())
@@ -322,13 +288,7 @@ impl Model for QuadrotorModel {
         tolerance: Option<f64>,
         _start_time: f64,
     ) -> Result<(), ModelError> {
-        // Refused here, where the host gives it, rather than at initialization: the message
-        // then comes from the call that was wrong.
-        if let Some(tolerance) = tolerance {
-            checked_tolerance(tolerance).map_err(ModelError::Invalid)?;
-        }
-        self.experiment_tolerance = tolerance;
-        Ok(())
+        self.tolerance.set_experiment(tolerance)
     }
 
     fn exit_initialization(&mut self, log: &Logger) -> Result<(), ModelError> {
@@ -337,20 +297,16 @@ impl Model for QuadrotorModel {
         self.params
             .validate()
             .map_err(|e| ModelError::Invalid(e.to_string()))?;
-        let tolerance = checked_tolerance(self.tolerance()).map_err(ModelError::Invalid)?;
+        let tolerance = self.tolerance.checked()?;
         if log.events_enabled() {
-            let source = if self.experiment_tolerance.is_some() {
-                "fmi2SetupExperiment"
-            } else {
-                "the rtol parameter"
-            };
             log.event(&format!(
-                "initialized: Dormand-Prince 5(4) with rtol = atol = {tolerance:e} (from {source})"
+                "initialized: Dormand-Prince 5(4) with rtol = atol = {tolerance:e} (from {})",
+                self.tolerance.source()
             ));
         }
         self.flight = Some(Flight {
             state: self.initial_state,
-            solver: Dopri5::new(integrator_settings(tolerance)),
+            solver: Dopri5::new(Settings::with_tolerance(tolerance)),
         });
         Ok(())
     }
@@ -422,7 +378,7 @@ impl Model for QuadrotorModel {
             )));
         }
         m.flight = flight.map(|f| {
-            let mut solver = Dopri5::new(integrator_settings(m.tolerance()));
+            let mut solver = Dopri5::new(Settings::with_tolerance(m.tolerance()));
             solver.set_next_step_size(f.next_step);
             Flight {
                 state: f.state,
@@ -523,7 +479,7 @@ mod tests {
             (
                 {
                     let mut m = flying(|_| {});
-                    m.experiment_tolerance = Some(2.0);
+                    m.tolerance.experiment = Some(2.0);
                     m
                 },
                 "the experiment's integrator tolerance 2",
@@ -531,7 +487,7 @@ mod tests {
             (
                 {
                     let mut m = flying(|_| {});
-                    m.rtol_parameter = 0.0;
+                    m.tolerance.parameter = 0.0;
                     m
                 },
                 "rtol: integrator tolerance 0",
@@ -637,7 +593,7 @@ mod tests {
         assert_eq!(*m.params(), QuadrotorParams::default());
         let err = m.setup_experiment(Some(1.5), 0.0).unwrap_err().to_string();
         assert_eq!(err, "integrator tolerance 1.5 must be a number in (0, 1)");
-        assert_eq!(m.experiment_tolerance, None);
+        assert_eq!(m.tolerance.experiment, None);
         assert!(m.set_real(RealVariable::F.value_reference(), 1.0).is_err());
         assert!(m.do_step(0.0, 0.01, &Logger::silent()).is_err());
     }

@@ -32,6 +32,18 @@ impl Default for Settings {
     }
 }
 
+impl Settings {
+    /// The defaults with `rtol = atol = tolerance` (how the plant FMUs apply the tolerance
+    /// in force).
+    pub fn with_tolerance(tolerance: f64) -> Self {
+        Self {
+            rtol: tolerance,
+            atol: tolerance,
+            ..Self::default()
+        }
+    }
+}
+
 /// Counters, accumulated over the life of the integrator.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Stats {

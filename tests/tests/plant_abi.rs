@@ -282,21 +282,21 @@ fn bad_steps_and_communication_points_are_errors() {
 }
 
 #[test]
-fn an_inconsistent_parameter_set_fails_initialization_not_the_process() {
+fn a_refused_tolerance_changes_nothing_and_the_library_keeps_serving() {
     let fmu = plant();
     let md = md(&fmu);
     let inst = fmu.instantiate("bad-init");
-    assert_eq!(
-        inst.setup(Some(2.0), 0.0, None),
-        OK,
-        "tolerance is checked with the parameters"
-    );
-    assert_eq!(inst.enter_init(), OK);
-    assert_eq!(inst.exit_init(), ERROR);
+    // The host's tolerance is refused by the call that gives it (as the quadrotor's), and
+    // the instance keeps its own.
+    assert_eq!(inst.setup(Some(2.0), 0.0, None), ERROR);
     assert!(raw::logged_error(
         "bad-init",
-        "tolerance 2 must be in (0, 1)"
+        "integrator tolerance 2 must be a number in (0, 1)"
     ));
+    // Every parameter write is checked, so initialization finds a consistent set.
+    assert_eq!(inst.setup(None, 0.0, None), OK);
+    assert_eq!(inst.enter_init(), OK);
+    assert_eq!(inst.exit_init(), OK);
     // The same library keeps serving new instances.
     let ok = fmu.instantiate("after-bad-init");
     assert_eq!(ok.set_real(&[vr(&md, "m_L")], &[0.1]), OK);

@@ -22,6 +22,7 @@
 pub mod bodies;
 pub mod hybrid;
 pub mod integrator;
+pub mod link_coordinates;
 pub mod params;
 pub mod quadrotor;
 pub mod rk4;

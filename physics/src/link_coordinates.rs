@@ -1,0 +1,206 @@
+//! The load vehicle's state in link coordinates: one vector of 10 continuous states for
+//! both modes of the cable, for solvers that integrate the plant themselves (the plant FMU's
+//! Model Exchange interface).
+//!
+//! State `w = [y_L, z_L, phi_L, phi_Q, dy_L, dz_L, dphi_L, dphi_Q, r, dr]`: the taut state
+//! ([`crate::taut`]) followed by the load-to-quadrotor distance `r` and its rate. The
+//! quadrotor sits at `(y_L, z_L) + r q(phi_L)`, `q = (-sin phi_L, cos phi_L)`, so `phi_L`
+//! is the angle of the load-quadrotor line from the vertical in both modes.
+//!
+//! What must hold:
+//! - taut: `r = l`, `dr = 0` and the first 8 derivatives are the taut model's
+//!   ([`taut::derivative_generic`]), the last two zero, so the link's length cannot drift
+//!   under any integrator;
+//! - slack: the same free flight as [`slack::derivative`] (ballistic load, free quadrotor),
+//!   written in these coordinates (tests hold the two equal through the chain rule and
+//!   through integration);
+//! - the mode switches where [`crate::hybrid::HybridPlant`] switches: taut to slack when the
+//!   tension falls below `-`[`tension_trigger`], slack to taut when `r` exceeds
+//!   `l +` [`distance_trigger`], with the re-tautening jerk of [`slack::retauten`]; the
+//!   [`event_indicators`] cross zero exactly there.
+
+use nalgebra::{SVector, Vector2};
+use num_dual::DualNum;
+
+use crate::hybrid::Mode;
+use crate::slack::{self, fidx, FreeState};
+use crate::taut::{self, idx, Input, State};
+use crate::Params;
+
+/// The 10 continuous states.
+pub type LinkState = SVector<f64, 10>;
+
+/// Indices of the distance and its rate (the first 8 are [`taut::idx`]'s).
+pub mod lidx {
+    pub const R: usize = 8;
+    pub const DR: usize = 9;
+}
+
+/// The names of the 10 states, in order.
+pub const STATE_NAMES: [&str; 10] = [
+    "y_L", "z_L", "phi_L", "phi_Q", "dy_L", "dz_L", "dphi_L", "dphi_Q", "r", "dr",
+];
+
+/// The number of event indicators: the tension (taut) and the slack (slack).
+pub const EVENT_INDICATORS: usize = 2;
+
+/// The tension below which a taut cable goes slack (its negative): a hair below zero, so a
+/// switch exactly at zero tension does not trigger again at once.
+pub fn tension_trigger(p: &Params) -> f64 {
+    1e-12 * p.m_l * p.g.max(1.0)
+}
+
+/// How far beyond `l` the distance goes before a slack cable is taut again.
+pub fn distance_trigger(p: &Params) -> f64 {
+    1e-12 * p.l
+}
+
+/// A taut state in link coordinates (`r = l`, `dr = 0`).
+pub fn from_taut(p: &Params, x: &State) -> LinkState {
+    let mut w = LinkState::zeros();
+    w.fixed_rows_mut::<8>(0).copy_from(x);
+    w[lidx::R] = p.l;
+    w
+}
+
+/// The taut-state part (for a slack state: the angle and rate of the load-quadrotor line).
+pub fn taut_part(w: &LinkState) -> State {
+    w.fixed_rows::<8>(0).into_owned()
+}
+
+/// Two freely flying bodies in link coordinates.
+pub fn from_free(s: &FreeState) -> LinkState {
+    let view = slack::as_taut_view(s);
+    let d = slack::separation(s);
+    let r = d.norm();
+    let dr = if r > 0.0 {
+        slack::relative_velocity(s).dot(&d) / r
+    } else {
+        0.0
+    };
+    let mut w = LinkState::zeros();
+    w.fixed_rows_mut::<8>(0).copy_from(&view);
+    w[lidx::R] = r;
+    w[lidx::DR] = dr;
+    w
+}
+
+/// The quadrotor's position and velocity.
+pub fn quadrotor(w: &LinkState) -> (Vector2<f64>, Vector2<f64>) {
+    let (sin_l, cos_l) = w[idx::PHI_L].sin_cos();
+    let (q, q_perp) = (Vector2::new(-sin_l, cos_l), Vector2::new(-cos_l, -sin_l));
+    let (r, dr, dphi) = (w[lidx::R], w[lidx::DR], w[idx::DPHI_L]);
+    let load = Vector2::new(w[idx::Y_L], w[idx::Z_L]);
+    let load_velocity = Vector2::new(w[idx::DY_L], w[idx::DZ_L]);
+    (load + q * r, load_velocity + q * dr + q_perp * (r * dphi))
+}
+
+/// The two bodies' Cartesian free state.
+pub fn to_free(w: &LinkState) -> FreeState {
+    let (quad, quad_velocity) = quadrotor(w);
+    let mut s = FreeState::zeros();
+    s[fidx::Y_L] = w[idx::Y_L];
+    s[fidx::Z_L] = w[idx::Z_L];
+    s[fidx::Y_Q] = quad[0];
+    s[fidx::Z_Q] = quad[1];
+    s[fidx::PHI_Q] = w[idx::PHI_Q];
+    s[fidx::DY_L] = w[idx::DY_L];
+    s[fidx::DZ_L] = w[idx::DZ_L];
+    s[fidx::DY_Q] = quad_velocity[0];
+    s[fidx::DZ_Q] = quad_velocity[1];
+    s[fidx::DPHI_Q] = w[idx::DPHI_Q];
+    s
+}
+
+/// `dw/dt` in `mode`, over any number type (the directional derivatives are exact).
+///
+/// Slack: with `F` along `(-sin phi_Q, cos phi_Q)`, the separation `d = r q` accelerates by
+/// `F / m_Q` times that direction, so `ddr = (F / m_Q) cos(phi_Q - phi_L) + r dphi_L^2` and
+/// `ddphi_L = ((F / m_Q) sin(phi_Q - phi_L) - 2 dr dphi_L) / r`.
+pub fn derivative_generic<D: DualNum<Primitive = f64> + Copy>(
+    p: &Params,
+    mode: Mode,
+    w: &[D; 10],
+    u: &[D; 2],
+) -> [D; 10] {
+    let zero = D::from(0.0);
+    match mode {
+        Mode::Taut => {
+            let x: [D; 8] = std::array::from_fn(|i| w[i]);
+            let dx = taut::derivative_generic(p, &x, u);
+            std::array::from_fn(|i| if i < 8 { dx[i] } else { zero })
+        }
+        Mode::Slack => {
+            let f = u[0] + u[1];
+            let m = (u[1] - u[0]) * p.l_q;
+            let (sin_s, cos_s) = (w[idx::PHI_Q] - w[idx::PHI_L]).sin_cos();
+            let (r, dr, dphi) = (w[lidx::R], w[lidx::DR], w[idx::DPHI_L]);
+            let push = f / p.m_q;
+            [
+                w[idx::DY_L],
+                w[idx::DZ_L],
+                dphi,
+                w[idx::DPHI_Q],
+                zero,
+                zero - p.g,
+                (push * sin_s - dr * dphi * 2.0) / r,
+                m / p.j_q,
+                dr,
+                push * cos_s + r * dphi * dphi,
+            ]
+        }
+    }
+}
+
+/// `dw/dt` in `mode`.
+pub fn derivative(p: &Params, mode: Mode, w: &LinkState, u: &Input) -> LinkState {
+    LinkState::from(derivative_generic(p, mode, &(*w).into(), &(*u).into()))
+}
+
+/// The event indicators `[z_taut, z_slack]`, over any number type: taut, the tension plus
+/// [`tension_trigger`] (the cable goes slack where it falls through zero) and a constant 1;
+/// slack, a constant 1 and `l +` [`distance_trigger`] `- r` (taut again where it falls
+/// through zero). A rigid rod never switches: both are 1.
+pub fn event_indicators_generic<D: DualNum<Primitive = f64> + Copy>(
+    p: &Params,
+    mode: Mode,
+    w: &[D; 10],
+    u: &[D; 2],
+) -> [D; EVENT_INDICATORS] {
+    let one = D::from(1.0);
+    match (p.link, mode) {
+        (crate::Link::RigidRod, _) => [one, one],
+        (crate::Link::Cable, Mode::Taut) => {
+            let x: [D; 8] = std::array::from_fn(|i| w[i]);
+            [taut::tension_generic(p, &x, u) + tension_trigger(p), one]
+        }
+        (crate::Link::Cable, Mode::Slack) => [one, -w[lidx::R] + p.l + distance_trigger(p)],
+    }
+}
+
+/// The event indicators in `f64`.
+pub fn event_indicators(
+    p: &Params,
+    mode: Mode,
+    w: &LinkState,
+    u: &Input,
+) -> [f64; EVENT_INDICATORS] {
+    event_indicators_generic::<f64>(p, mode, &(*w).into(), &(*u).into())
+}
+
+/// What an event does at `w` in `mode`: the new mode and state, and the jerk's impulse
+/// (N s; zero when going slack). `None`: no indicator is at or below zero, nothing happens.
+pub fn switch(p: &Params, mode: Mode, w: &LinkState, u: &Input) -> Option<(Mode, LinkState, f64)> {
+    let z = event_indicators(p, mode, w, u);
+    match mode {
+        Mode::Taut if z[0] <= 0.0 => {
+            // Continuous: a taut cable has r = l and dr = 0, as the slack state starts.
+            Some((Mode::Slack, from_taut(p, &taut_part(w)), 0.0))
+        }
+        Mode::Slack if z[1] <= 0.0 => {
+            let jerk = slack::retauten(p, &to_free(w));
+            Some((Mode::Taut, from_taut(p, &jerk.state), jerk.impulse))
+        }
+        _ => None,
+    }
+}

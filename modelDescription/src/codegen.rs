@@ -264,6 +264,18 @@ pub fn rust_module(md: &ModelInfo, xml_path: &str) -> Result<String, CodegenErro
     .unwrap();
     writeln!(
         w,
+        "/// The number of continuous states (Model Exchange).\n#[allow(dead_code)]\npub const NUMBER_OF_CONTINUOUS_STATES: usize = {};",
+        md.continuous_states.len()
+    )
+    .unwrap();
+    writeln!(
+        w,
+        "/// `numberOfEventIndicators`.\n#[allow(dead_code)]\npub const NUMBER_OF_EVENT_INDICATORS: usize = {};",
+        md.number_of_event_indicators
+    )
+    .unwrap();
+    writeln!(
+        w,
         "/// Value references, one per variable.\n#[allow(dead_code)]\npub mod vr {{"
     )
     .unwrap();
@@ -288,6 +300,45 @@ pub fn rust_module(md: &ModelInfo, xml_path: &str) -> Result<String, CodegenErro
         w,
         "    model_identifier: {},",
         cow_str(&md.model_identifier)
+    )
+    .unwrap();
+    writeln!(w, "    co_simulation: {},", md.co_simulation).unwrap();
+    writeln!(
+        w,
+        "    provides_directional_derivative: {},",
+        md.provides_directional_derivative
+    )
+    .unwrap();
+    match &md.model_exchange {
+        Some(me) => writeln!(
+            w,
+            "    model_exchange: Some({krate}::ModelExchangeInfo {{ model_identifier: {}, provides_directional_derivative: {} }}),",
+            cow_str(&me.model_identifier),
+            me.provides_directional_derivative
+        ),
+        None => writeln!(w, "    model_exchange: None,"),
+    }
+    .unwrap();
+    writeln!(
+        w,
+        "    number_of_event_indicators: {},",
+        md.number_of_event_indicators
+    )
+    .unwrap();
+    let states: Vec<String> = md
+        .continuous_states
+        .iter()
+        .map(|s| {
+            format!(
+                "{krate}::ContinuousState {{ state: {}, derivative: {} }}",
+                s.state, s.derivative
+            )
+        })
+        .collect();
+    writeln!(
+        w,
+        "    continuous_states: ::std::borrow::Cow::Borrowed(&[{}]),",
+        states.join(", ")
     )
     .unwrap();
     writeln!(w, "    guid: {},", cow_str(&md.guid)).unwrap();

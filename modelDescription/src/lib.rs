@@ -132,11 +132,39 @@ pub struct Unit {
     pub name: Cow<'static, str>,
 }
 
+/// The `<ModelExchange>` element.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelExchangeInfo {
+    pub model_identifier: Cow<'static, str>,
+    pub provides_directional_derivative: bool,
+}
+
+/// One continuous state: the indices (0-based, into [`ModelInfo::variables`]) of the state
+/// variable and of its derivative.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ContinuousState {
+    pub state: usize,
+    pub derivative: usize,
+}
+
 /// What an FMU implementation needs to know of its model description.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModelInfo {
     pub model_name: Cow<'static, str>,
+    /// The `<CoSimulation>` element's identifier (the `<ModelExchange>` one's when the FMU has
+    /// no Co-Simulation interface).
     pub model_identifier: Cow<'static, str>,
+    /// Whether the FMU has a `<CoSimulation>` element.
+    pub co_simulation: bool,
+    /// `providesDirectionalDerivative` of `<CoSimulation>`.
+    pub provides_directional_derivative: bool,
+    /// The `<ModelExchange>` element, if any.
+    pub model_exchange: Option<ModelExchangeInfo>,
+    /// `numberOfEventIndicators`.
+    pub number_of_event_indicators: usize,
+    /// The continuous states, in the order of `ModelStructure/Derivatives` (the order of
+    /// `fmi2GetContinuousStates`).
+    pub continuous_states: Cow<'static, [ContinuousState]>,
     pub guid: Cow<'static, str>,
     pub description: Cow<'static, str>,
     pub version: Cow<'static, str>,

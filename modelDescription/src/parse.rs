@@ -5,7 +5,10 @@ use std::borrow::Cow;
 use serde::Deserialize;
 use thiserror::Error;
 
-use crate::{Causality, Initial, ModelInfo, Start, ValueType, Variability, Variable};
+use crate::{
+    Causality, ContinuousState, Initial, ModelExchangeInfo, ModelInfo, Start, ValueType,
+    Variability, Variable,
+};
 
 #[derive(Debug, Error)]
 pub enum ParseError {
@@ -13,8 +16,10 @@ pub enum ParseError {
     Xml(String),
     #[error("fmiVersion is \"{0}\", expected \"2.0\"")]
     Version(String),
-    #[error("the model description has no <CoSimulation> element")]
-    NoCoSimulation,
+    #[error("the model description has neither a <CoSimulation> nor a <ModelExchange> element")]
+    NoInterface,
+    #[error("ModelStructure/Derivatives: {0}")]
+    Derivatives(String),
     #[error("variable \"{name}\": {problem}")]
     Variable { name: String, problem: String },
 }
@@ -31,6 +36,10 @@ struct XmlDescription {
     description: String,
     #[serde(rename = "@version", default)]
     version: String,
+    #[serde(rename = "@numberOfEventIndicators", default)]
+    number_of_event_indicators: usize,
+    #[serde(rename = "ModelExchange")]
+    model_exchange: Option<XmlCoSimulation>,
     #[serde(rename = "CoSimulation")]
     co_simulation: Option<XmlCoSimulation>,
     #[serde(rename = "UnitDefinitions")]
@@ -41,6 +50,26 @@ struct XmlDescription {
     default_experiment: Option<XmlExperiment>,
     #[serde(rename = "ModelVariables")]
     model_variables: XmlVariables,
+    #[serde(rename = "ModelStructure")]
+    model_structure: Option<XmlStructure>,
+}
+
+#[derive(Deserialize)]
+struct XmlStructure {
+    #[serde(rename = "Derivatives")]
+    derivatives: Option<XmlUnknowns>,
+}
+
+#[derive(Deserialize)]
+struct XmlUnknowns {
+    #[serde(rename = "Unknown", default)]
+    unknowns: Vec<XmlUnknown>,
+}
+
+#[derive(Deserialize)]
+struct XmlUnknown {
+    #[serde(rename = "@index")]
+    index: usize,
 }
 
 #[derive(Deserialize)]
@@ -51,6 +80,8 @@ struct XmlCoSimulation {
     can_get_and_set_fmu_state: bool,
     #[serde(rename = "@canSerializeFMUstate", default)]
     can_serialize_fmu_state: bool,
+    #[serde(rename = "@providesDirectionalDerivative", default)]
+    provides_directional_derivative: bool,
 }
 
 #[derive(Deserialize)]
@@ -121,6 +152,8 @@ struct XmlTyped {
     max: Option<f64>,
     #[serde(rename = "@unit")]
     unit: Option<String>,
+    #[serde(rename = "@derivative")]
+    derivative: Option<usize>,
 }
 
 fn variable_error(name: &str, problem: impl Into<String>) -> ParseError {
@@ -191,7 +224,26 @@ pub fn parse(xml: &str) -> Result<ModelInfo, ParseError> {
     if d.fmi_version != "2.0" {
         return Err(ParseError::Version(d.fmi_version));
     }
-    let cs = d.co_simulation.ok_or(ParseError::NoCoSimulation)?;
+    let co_simulation = d.co_simulation.is_some();
+    let interface = d
+        .co_simulation
+        .as_ref()
+        .or(d.model_exchange.as_ref())
+        .ok_or(ParseError::NoInterface)?;
+    let (model_identifier, can_get_and_set_fmu_state, can_serialize_fmu_state) = (
+        interface.model_identifier.clone(),
+        interface.can_get_and_set_fmu_state,
+        interface.can_serialize_fmu_state,
+    );
+    let provides_directional_derivative = d
+        .co_simulation
+        .as_ref()
+        .is_some_and(|cs| cs.provides_directional_derivative);
+    let model_exchange = d.model_exchange.map(|me| ModelExchangeInfo {
+        model_identifier: Cow::Owned(me.model_identifier),
+        provides_directional_derivative: me.provides_directional_derivative,
+    });
+    let mut derivative_of = Vec::with_capacity(d.model_variables.variables.len());
     let mut variables = Vec::with_capacity(d.model_variables.variables.len());
     for v in d.model_variables.variables {
         let c = causality(&v.name, v.causality.as_deref())?;
@@ -231,6 +283,7 @@ pub fn parse(xml: &str) -> Result<ModelInfo, ParseError> {
             }),
             (Some(s), ValueType::String) => Start::String(Cow::Owned(s.clone())),
         };
+        derivative_of.push(typed.derivative);
         variables.push(Variable {
             name: Cow::Owned(v.name),
             value_reference: v.value_reference,
@@ -259,15 +312,25 @@ pub fn parse(xml: &str) -> Result<ModelInfo, ParseError> {
             ));
         }
     }
+    let continuous_states = continuous_states(
+        &variables,
+        &derivative_of,
+        d.model_structure.and_then(|s| s.derivatives),
+    )?;
     let experiment = d.default_experiment;
     Ok(ModelInfo {
         model_name: Cow::Owned(d.model_name),
-        model_identifier: Cow::Owned(cs.model_identifier),
+        model_identifier: Cow::Owned(model_identifier),
+        co_simulation,
+        provides_directional_derivative,
+        model_exchange,
+        number_of_event_indicators: d.number_of_event_indicators,
+        continuous_states: Cow::Owned(continuous_states),
         guid: Cow::Owned(d.guid),
         description: Cow::Owned(d.description),
         version: Cow::Owned(d.version),
-        can_get_and_set_fmu_state: cs.can_get_and_set_fmu_state,
-        can_serialize_fmu_state: cs.can_serialize_fmu_state,
+        can_get_and_set_fmu_state,
+        can_serialize_fmu_state,
         default_step_size: experiment.as_ref().and_then(|e| e.step_size),
         default_stop_time: experiment.as_ref().and_then(|e| e.stop_time),
         default_tolerance: experiment.as_ref().and_then(|e| e.tolerance),
@@ -288,4 +351,55 @@ pub fn parse(xml: &str) -> Result<ModelInfo, ParseError> {
         ),
         variables: Cow::Owned(variables),
     })
+}
+
+/// The continuous states from `ModelStructure/Derivatives` (1-based `index`) and the
+/// `derivative` attributes (1-based index of the state): each listed variable must be a Real
+/// declaring the state it is the derivative of, that state a Real, and no state listed twice.
+fn continuous_states(
+    variables: &[Variable],
+    derivative_of: &[Option<usize>],
+    derivatives: Option<XmlUnknowns>,
+) -> Result<Vec<ContinuousState>, ParseError> {
+    let mut states = Vec::new();
+    for unknown in derivatives.map(|d| d.unknowns).unwrap_or_default() {
+        let err = |problem: String| ParseError::Derivatives(problem);
+        let derivative = unknown
+            .index
+            .checked_sub(1)
+            .filter(|&i| i < variables.len())
+            .ok_or_else(|| {
+                err(format!(
+                    "index {} names no variable (1..={})",
+                    unknown.index,
+                    variables.len()
+                ))
+            })?;
+        let name = &variables[derivative].name;
+        let state = derivative_of[derivative]
+            .and_then(|i| i.checked_sub(1))
+            .filter(|&i| i < variables.len())
+            .ok_or_else(|| {
+                err(format!(
+                    "variable \"{name}\" (index {}) declares no valid derivative=\"state index\"",
+                    unknown.index
+                ))
+            })?;
+        if variables[derivative].value_type != ValueType::Real
+            || variables[state].value_type != ValueType::Real
+        {
+            return Err(err(format!(
+                "\"{name}\" and its state \"{}\" must both be Real",
+                variables[state].name
+            )));
+        }
+        if states.iter().any(|s: &ContinuousState| s.state == state) {
+            return Err(err(format!(
+                "state \"{}\" has two derivatives",
+                variables[state].name
+            )));
+        }
+        states.push(ContinuousState { state, derivative });
+    }
+    Ok(states)
 }

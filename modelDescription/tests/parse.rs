@@ -70,3 +70,79 @@ fn generated_code_has_typed_enums_and_start_values() {
     assert!(code.contains("pub m_Q: f64,"));
     assert!(code.contains("rigid_rod: false,"));
 }
+
+/// A Model Exchange description (a bouncing ball): the interface, the event indicators and
+/// the continuous states in the order of `ModelStructure/Derivatives`.
+const BALL: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="Ball" guid="{ball}" numberOfEventIndicators="1">
+  <ModelExchange modelIdentifier="Ball" providesDirectionalDerivative="true"/>
+  <ModelVariables>
+    <ScalarVariable name="h" valueReference="0" causality="output" variability="continuous" initial="exact"><Real start="1"/></ScalarVariable>
+    <ScalarVariable name="der(h)" valueReference="1" causality="local" variability="continuous" initial="calculated"><Real derivative="1"/></ScalarVariable>
+    <ScalarVariable name="v" valueReference="2" causality="output" variability="continuous" initial="exact"><Real start="0"/></ScalarVariable>
+    <ScalarVariable name="der(v)" valueReference="3" causality="local" variability="continuous" initial="calculated"><Real derivative="3"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs><Unknown index="1"/><Unknown index="3"/></Outputs>
+    <Derivatives><Unknown index="4"/><Unknown index="2"/></Derivatives>
+  </ModelStructure>
+</fmiModelDescription>"#;
+
+#[test]
+fn a_model_exchange_description_gives_its_states_in_derivative_order() {
+    use quadload_model_description::ContinuousState;
+    let md = parse(BALL).unwrap();
+    assert!(!md.co_simulation);
+    assert_eq!(md.model_identifier, "Ball");
+    let me = md.model_exchange.as_ref().unwrap();
+    assert!(me.provides_directional_derivative);
+    assert_eq!(md.number_of_event_indicators, 1);
+    assert_eq!(
+        &*md.continuous_states,
+        &[
+            ContinuousState {
+                state: 2,
+                derivative: 3
+            },
+            ContinuousState {
+                state: 0,
+                derivative: 1
+            }
+        ]
+    );
+    // The plant is Co-Simulation only today: no states.
+    let plant = parse(&plant_xml()).unwrap();
+    assert!(plant.co_simulation && plant.model_exchange.is_none());
+    assert!(plant.continuous_states.is_empty());
+
+    for (from, to, message) in [
+        (
+            "<Unknown index=\"4\"/>",
+            "<Unknown index=\"9\"/>",
+            "index 9 names no variable",
+        ),
+        (
+            "<Unknown index=\"4\"/>",
+            "<Unknown index=\"3\"/>",
+            "\"v\" (index 3) declares no valid derivative",
+        ),
+        (
+            "<Unknown index=\"4\"/>",
+            "<Unknown index=\"2\"/>",
+            "state \"h\" has two derivatives",
+        ),
+        (
+            "derivative=\"3\"",
+            "derivative=\"0\"",
+            "declares no valid derivative",
+        ),
+        (
+            "<ModelExchange modelIdentifier=\"Ball\" providesDirectionalDerivative=\"true\"/>",
+            "",
+            "neither a <CoSimulation> nor a <ModelExchange>",
+        ),
+    ] {
+        let err = parse(&BALL.replacen(from, to, 1)).unwrap_err().to_string();
+        assert!(err.contains(message), "{from} -> {to}: {err}");
+    }
+}

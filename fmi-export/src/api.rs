@@ -15,7 +15,7 @@ use crate::error::CallError;
 use crate::ffi::*;
 use crate::instance::{Instance, Phase, SavedState};
 use crate::logger::Logger;
-use crate::model::{Environment, Model, StepError};
+use crate::model::{Environment, Interface, Model, StepError};
 use crate::registry;
 use crate::uri::file_uri_to_path;
 
@@ -37,7 +37,7 @@ fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
 /// Runs `body` on the instance behind `c`: handles that are no live instance of this FMU
 /// ([`registry`]) and instances busy in another call are refused (there is no logger to
 /// tell), errors are logged, and a panic puts the instance into the error state.
-unsafe fn with_instance<M: Model>(
+pub(crate) unsafe fn with_instance<M: Model>(
     c: fmi2Component,
     function: &str,
     body: impl FnOnce(&mut Instance<M>) -> Result<fmi2Status, CallError>,
@@ -60,7 +60,7 @@ unsafe fn with_instance<M: Model>(
     registry::with::<Instance<M>, _>(c as usize, run).unwrap_or(fmi2Status::fmi2Error)
 }
 
-unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], CallError> {
+pub(crate) unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], CallError> {
     if n == 0 {
         Ok(&[])
     } else if p.is_null() {
@@ -70,7 +70,11 @@ unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], Cal
     }
 }
 
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], CallError> {
+pub(crate) unsafe fn slice_mut<'a, T>(
+    p: *mut T,
+    n: usize,
+    what: &str,
+) -> Result<&'a mut [T], CallError> {
     if n == 0 {
         Ok(&mut [])
     } else if p.is_null() {
@@ -138,13 +142,22 @@ pub unsafe fn instantiate<M: Model>(
                 .clone()
                 .filter(|n| !n.is_empty())
                 .ok_or("instanceName is NULL or empty")?;
-            if fmu_type != FMI2_CO_SIMULATION {
-                return Err(format!(
-                    "{} supports Co-Simulation only (fmuType = {fmu_type} requested)",
-                    info.model_identifier
-                )
-                .into());
-            }
+            let interface = match fmu_type {
+                FMI2_CO_SIMULATION if info.co_simulation => Interface::CoSimulation,
+                FMI2_MODEL_EXCHANGE if info.model_exchange.is_some() => Interface::ModelExchange,
+                _ => {
+                    let offered = match (info.co_simulation, info.model_exchange.is_some()) {
+                        (true, true) => "Co-Simulation (1) and Model Exchange (0)",
+                        (true, false) => "Co-Simulation (1) only",
+                        _ => "Model Exchange (0) only",
+                    };
+                    return Err(format!(
+                        "{} supports {offered}: fmuType = {fmu_type} requested",
+                        info.model_identifier
+                    )
+                    .into());
+                }
+            };
             let given_guid = c_str(guid).ok_or("fmuGUID is NULL")?;
             if given_guid != info.guid {
                 return Err(format!(
@@ -160,6 +173,7 @@ pub unsafe fn instantiate<M: Model>(
             let env = Environment {
                 instance_name: name,
                 resource_dir,
+                interface,
             };
             let model = M::instantiate(&env, &logger)?;
             Ok(Box::new(Instance {
@@ -257,14 +271,25 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status
     with_instance::<M>(c, "fmi2ExitInitializationMode", |inst| {
         inst.require("fmi2ExitInitializationMode", &[Phase::InitializationMode])?;
         inst.model.exit_initialization(&inst.logger)?;
-        inst.phase = Phase::StepComplete;
+        inst.phase = match inst.env.interface {
+            Interface::CoSimulation => Phase::StepComplete,
+            Interface::ModelExchange => Phase::EventMode,
+        };
         Ok(fmi2Status::fmi2OK)
     })
 }
 
 pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
     with_instance::<M>(c, "fmi2Terminate", |inst| {
-        inst.require("fmi2Terminate", &[Phase::StepComplete, Phase::StepFailed])?;
+        inst.require(
+            "fmi2Terminate",
+            &[
+                Phase::StepComplete,
+                Phase::StepFailed,
+                Phase::EventMode,
+                Phase::ContinuousTimeMode,
+            ],
+        )?;
         inst.phase = Phase::Terminated;
         Ok(fmi2Status::fmi2OK)
     })
@@ -289,12 +314,16 @@ const READABLE: &[Phase] = &[
     Phase::StepFailed,
     Phase::Terminated,
     Phase::Error,
+    Phase::EventMode,
+    Phase::ContinuousTimeMode,
 ];
 
 const WRITABLE: &[Phase] = &[
     Phase::Instantiated,
     Phase::InitializationMode,
     Phase::StepComplete,
+    Phase::EventMode,
+    Phase::ContinuousTimeMode,
 ];
 
 /// The shared body of the `fmi2Get*` functions.
@@ -524,6 +553,8 @@ const STATE_PHASES: &[Phase] = &[
     Phase::StepComplete,
     Phase::StepFailed,
     Phase::Terminated,
+    Phase::EventMode,
+    Phase::ContinuousTimeMode,
 ];
 
 /// The message for a state handle the registry refused.
@@ -567,10 +598,36 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
     })
 }
 
+/// A state saved in one interface's phases is refused by an instance of the other.
+fn check_interface(interface: Interface, phase: Phase) -> Result<(), CallError> {
+    let fits = match phase {
+        Phase::StepComplete | Phase::StepFailed => interface == Interface::CoSimulation,
+        Phase::EventMode | Phase::ContinuousTimeMode => interface == Interface::ModelExchange,
+        _ => true,
+    };
+    if fits {
+        return Ok(());
+    }
+    let (saved_by, this) = match interface {
+        Interface::CoSimulation => ("Model Exchange", "Co-Simulation"),
+        Interface::ModelExchange => ("Co-Simulation", "Model Exchange"),
+    };
+    Err(format!(
+        "the FMU state was saved in {} by a {saved_by} instance; this instance is {this}",
+        phase.name()
+    )
+    .into())
+}
+
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     with_instance::<M>(c, "fmi2SetFMUstate", |inst| {
         inst.require("fmi2SetFMUstate", STATE_PHASES)?;
-        with_state::<M, _>(state, |s| inst.restore(s))?;
+        let interface = inst.env.interface;
+        with_state::<M, _>(state, |s| {
+            check_interface(interface, s.phase)?;
+            inst.restore(s);
+            Ok::<(), CallError>(())
+        })??;
         Ok(fmi2Status::fmi2OK)
     })
 }
@@ -633,11 +690,64 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
         }
         let data = slice(bytes as *const u8, size, "serializedState")?;
         let restored = SavedState::<M>::from_bytes(data, &inst.model)?;
+        check_interface(inst.env.interface, restored.phase)?;
         if !(*state).is_null() {
             with_state::<M, _>(*state, |existing| *existing = restored)?;
         } else {
             *state = registry::insert(restored, Some(c as usize)) as fmi2FMUstate;
         }
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+/// `fmi2GetDirectionalDerivative`, when the interface in use declares
+/// `providesDirectionalDerivative`: every reference must name a Real variable, the seed
+/// finite; the model computes.
+pub unsafe fn get_directional_derivative<M: Model>(
+    c: fmi2Component,
+    unknown: *const fmi2ValueReference,
+    n_unknown: usize,
+    known: *const fmi2ValueReference,
+    n_known: usize,
+    seed: *const fmi2Real,
+    sensitivity: *mut fmi2Real,
+) -> fmi2Status {
+    const FUNCTION: &str = "fmi2GetDirectionalDerivative";
+    with_instance::<M>(c, FUNCTION, |inst| {
+        inst.require(
+            FUNCTION,
+            &[
+                Phase::InitializationMode,
+                Phase::StepComplete,
+                Phase::StepFailed,
+                Phase::EventMode,
+                Phase::ContinuousTimeMode,
+                Phase::Terminated,
+            ],
+        )?;
+        let info = M::info();
+        let provided = match inst.env.interface {
+            Interface::CoSimulation => info.provides_directional_derivative,
+            Interface::ModelExchange => info
+                .model_exchange
+                .as_ref()
+                .is_some_and(|me| me.provides_directional_derivative),
+        };
+        if !provided {
+            return Err("not supported: providesDirectionalDerivative is false".into());
+        }
+        let unknowns = slice(unknown, n_unknown, "vUnknown_ref")?;
+        let knowns = slice(known, n_known, "vKnown_ref")?;
+        let seed = slice(seed, n_known, "dvKnown")?;
+        let out = slice_mut(sensitivity, n_unknown, "dvUnknown")?;
+        for &r in unknowns.iter().chain(knowns) {
+            Instance::<M>::variable(ValueType::Real, r)?;
+        }
+        if let Some((i, v)) = seed.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(format!("dvKnown[{i}] = {v} is not a finite number").into());
+        }
+        inst.model
+            .directional_derivative(unknowns, knowns, seed, out)?;
         Ok(fmi2Status::fmi2OK)
     })
 }

@@ -9,7 +9,8 @@ use crate::logger::Logger;
 use crate::model::Model;
 use crate::state::Reader;
 
-/// States of the FMI 2.0 co-simulation state machine.
+/// States of the FMI 2.0 state machines: Co-Simulation (`StepComplete`, `StepFailed`) and
+/// Model Exchange (`EventMode`, `ContinuousTimeMode`) share the others.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Phase {
     Instantiated,
@@ -18,6 +19,8 @@ pub enum Phase {
     StepFailed,
     Terminated,
     Error,
+    EventMode,
+    ContinuousTimeMode,
 }
 
 impl Phase {
@@ -29,6 +32,8 @@ impl Phase {
             Phase::StepFailed => "step failed",
             Phase::Terminated => "terminated",
             Phase::Error => "error",
+            Phase::EventMode => "event mode",
+            Phase::ContinuousTimeMode => "continuous-time mode",
         }
     }
 
@@ -44,6 +49,8 @@ impl Phase {
             Phase::StepFailed,
             Phase::Terminated,
             Phase::Error,
+            Phase::EventMode,
+            Phase::ContinuousTimeMode,
         ]
         .get(b as usize)
         .copied()
@@ -108,7 +115,12 @@ impl<M: Model> Instance<M> {
         let ok = match self.phase {
             Phase::Instantiated => var.settable_when_instantiated(),
             Phase::InitializationMode => var.settable_in_initialization(),
-            Phase::StepComplete => var.settable_when_stepping(),
+            Phase::StepComplete | Phase::EventMode => var.settable_when_stepping(),
+            // Between integrator steps only inputs change (FMI 2.0, 3.2.3: tunable parameters
+            // wait for event mode).
+            Phase::ContinuousTimeMode => {
+                var.causality == quadload_model_description::Causality::Input
+            }
             _ => false,
         };
         if ok {

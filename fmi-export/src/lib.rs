@@ -18,6 +18,7 @@ pub mod error;
 pub mod ffi;
 pub mod instance;
 pub mod logger;
+pub mod me_api;
 pub mod model;
 pub mod registry;
 pub mod state;
@@ -26,7 +27,8 @@ pub mod uri;
 
 pub use error::{CallError, LogCategoryError, ModelError, StateError, UriError};
 pub use logger::Logger;
-pub use model::{Environment, Model, StepError};
+pub use me_api::FMI2_ME_FUNCTIONS;
+pub use model::{Environment, EventUpdate, Interface, Model, ModelExchange, StepError};
 pub use state::{Reader, StateFields, StateWriter};
 pub use tolerance::{first_non_finite, Tolerance};
 
@@ -264,17 +266,15 @@ macro_rules! export_fmi2_cs {
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
                 c: fmi2Component,
-                _unknown: *const fmi2ValueReference,
-                _n_unknown: usize,
-                _known: *const fmi2ValueReference,
-                _n_known: usize,
-                _dv_known: *const fmi2Real,
-                _dv_unknown: *mut fmi2Real,
+                unknown: *const fmi2ValueReference,
+                n_unknown: usize,
+                known: *const fmi2ValueReference,
+                n_known: usize,
+                dv_known: *const fmi2Real,
+                dv_unknown: *mut fmi2Real,
             ) -> fmi2Status {
-                api::unsupported::<M>(
-                    c,
-                    "fmi2GetDirectionalDerivative",
-                    "providesDirectionalDerivative is false",
+                api::get_directional_derivative::<M>(
+                    c, unknown, n_unknown, known, n_known, dv_known, dv_unknown,
                 )
             }
             #[no_mangle]
@@ -357,6 +357,90 @@ macro_rules! export_fmi2_cs {
                 v: *mut fmi2String,
             ) -> fmi2Status {
                 api::get_string_status::<M>(c, kind, v)
+            }
+        }
+    };
+}
+
+/// Exports the 10 FMI 2.0 Model Exchange functions for a [`ModelExchange`] model, beside
+/// [`export_fmi2_cs!`] of the same type (which exports the functions both interfaces share).
+#[macro_export]
+macro_rules! export_fmi2_me {
+    ($model:ty) => {
+        #[allow(non_snake_case, clippy::missing_safety_doc)]
+        mod fmi2_me_exports {
+            use super::*;
+            use $crate::ffi::*;
+            use $crate::me_api;
+            type M = $model;
+
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+                me_api::enter_event_mode::<M>(c)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2NewDiscreteStates(
+                c: fmi2Component,
+                info: *mut fmi2EventInfo,
+            ) -> fmi2Status {
+                me_api::new_discrete_states::<M>(c, info)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+                me_api::enter_continuous_time_mode::<M>(c)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+                c: fmi2Component,
+                no_prior: fmi2Boolean,
+                enter_event_mode: *mut fmi2Boolean,
+                terminate: *mut fmi2Boolean,
+            ) -> fmi2Status {
+                me_api::completed_integrator_step::<M>(c, no_prior, enter_event_mode, terminate)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+                me_api::set_time::<M>(c, time)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetContinuousStates(
+                c: fmi2Component,
+                x: *const fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                me_api::set_continuous_states::<M>(c, x, nx)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetDerivatives(
+                c: fmi2Component,
+                dx: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                me_api::get_derivatives::<M>(c, dx, nx)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetEventIndicators(
+                c: fmi2Component,
+                z: *mut fmi2Real,
+                nz: usize,
+            ) -> fmi2Status {
+                me_api::get_event_indicators::<M>(c, z, nz)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetContinuousStates(
+                c: fmi2Component,
+                x: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                me_api::get_continuous_states::<M>(c, x, nx)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+                c: fmi2Component,
+                x: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                me_api::get_nominals_of_continuous_states::<M>(c, x, nx)
             }
         }
     };

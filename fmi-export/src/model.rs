@@ -7,12 +7,64 @@ use quadload_model_description::{ModelInfo, UnknownValueReference, ValueType};
 use crate::error::ModelError;
 use crate::logger::Logger;
 
+/// Which FMI interface an instance serves (`fmuType` of `fmi2Instantiate`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interface {
+    CoSimulation,
+    ModelExchange,
+}
+
 /// What the host gave `fmi2Instantiate`, copied.
 #[derive(Clone, Debug)]
 pub struct Environment {
     pub instance_name: String,
     /// The FMU's `resources/` folder, when the host gave a resource location.
     pub resource_dir: Option<PathBuf>,
+    /// The interface the host instantiated.
+    pub interface: Interface,
+}
+
+/// What one event iteration (`fmi2NewDiscreteStates`) found.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EventUpdate {
+    /// Another iteration is needed before continuous time may resume.
+    pub new_discrete_states_needed: bool,
+    pub terminate_simulation: bool,
+    pub nominals_of_continuous_states_changed: bool,
+    /// The continuous states jumped: the host must read them again.
+    pub values_of_continuous_states_changed: bool,
+    /// The next time event, if any.
+    pub next_event_time: Option<f64>,
+}
+
+/// The Model Exchange side of a model: its continuous states, their derivatives, its event
+/// indicators and event iteration. The export layer has checked, before any call, that the
+/// instance is a Model Exchange one in a state that allows the call, that vector lengths
+/// are the model description's (`continuous_states`, `numberOfEventIndicators`) and that
+/// states and times given are finite.
+pub trait ModelExchange: Model {
+    /// `fmi2SetTime`.
+    fn set_time(&mut self, time: f64) -> Result<(), ModelError>;
+    /// `fmi2GetContinuousStates`, in the order of the description's derivatives.
+    fn continuous_states(&mut self, states: &mut [f64]) -> Result<(), ModelError>;
+    /// `fmi2SetContinuousStates`.
+    fn set_continuous_states(&mut self, states: &[f64]) -> Result<(), ModelError>;
+    /// `fmi2GetDerivatives`.
+    fn derivatives(&mut self, derivatives: &mut [f64]) -> Result<(), ModelError>;
+    /// `fmi2GetEventIndicators`.
+    fn event_indicators(&mut self, indicators: &mut [f64]) -> Result<(), ModelError>;
+    /// `fmi2GetNominalsOfContinuousStates` (default: all 1).
+    fn nominals(&mut self, nominals: &mut [f64]) -> Result<(), ModelError> {
+        nominals.fill(1.0);
+        Ok(())
+    }
+    /// `fmi2NewDiscreteStates`: one event iteration at the current time.
+    fn update_discrete_states(&mut self, log: &Logger) -> Result<EventUpdate, ModelError>;
+    /// `fmi2CompletedIntegratorStep`: whether the model asks for event mode now (a step
+    /// event; default: never).
+    fn completed_integrator_step(&mut self) -> Result<bool, ModelError> {
+        Ok(false)
+    }
 }
 
 /// How a step failed.
@@ -86,4 +138,20 @@ pub trait Model: Sized + Clone + 'static {
 
     /// Restores what [`Model::serialize`] wrote.
     fn deserialize(&mut self, bytes: &[u8]) -> Result<(), ModelError>;
+
+    /// `fmi2GetDirectionalDerivative`: `sensitivity = (d unknowns / d knowns) seed` at the
+    /// current point, for Real value references the layer has checked exist (`unknowns`
+    /// outputs or derivatives, `knowns` inputs or states, as the model defines). Models that
+    /// provide none keep this default, which refuses.
+    fn directional_derivative(
+        &mut self,
+        _unknowns: &[u32],
+        _knowns: &[u32],
+        _seed: &[f64],
+        _sensitivity: &mut [f64],
+    ) -> Result<(), ModelError> {
+        Err(ModelError::Invalid(
+            "not supported: providesDirectionalDerivative is false".into(),
+        ))
+    }
 }

@@ -192,6 +192,7 @@ fn round_trip<M: Model>(bytes: &[u8]) -> Vec<u8> {
     let env = quadload_fmi_export::Environment {
         instance_name: "test".into(),
         resource_dir: None,
+        interface: quadload_fmi_export::Interface::CoSimulation,
     };
     let log = quadload_fmi_export::Logger::silent();
     let mut model = M::instantiate(&env, &log).unwrap();

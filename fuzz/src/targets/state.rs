@@ -73,6 +73,7 @@ pub(crate) fn environment() -> Environment {
     Environment {
         instance_name: "fuzz".into(),
         resource_dir: None,
+        interface: quadload_fmi_export::Interface::CoSimulation,
     }
 }
 

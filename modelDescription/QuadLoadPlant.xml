@@ -8,7 +8,17 @@
   version="0.1.0"
   generationTool="quadload"
   variableNamingConvention="flat"
-  numberOfEventIndicators="0">
+  numberOfEventIndicators="2">
+
+  <ModelExchange
+    modelIdentifier="QuadLoadPlant"
+    needsExecutionTool="false"
+    completedIntegratorStepNotNeeded="true"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="true"/>
 
   <CoSimulation
     modelIdentifier="QuadLoadPlant"
@@ -21,7 +31,7 @@
     canNotUseMemoryManagementFunctions="true"
     canGetAndSetFMUstate="true"
     canSerializeFMUstate="true"
-    providesDirectionalDerivative="false"/>
+    providesDirectionalDerivative="true"/>
 
   <UnitDefinitions>
     <Unit name="kg"><BaseUnit kg="1"/></Unit>
@@ -32,6 +42,7 @@
     <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
     <Unit name="rad"><BaseUnit rad="1"/></Unit>
     <Unit name="rad/s"><BaseUnit rad="1" s="-1"/></Unit>
+    <Unit name="rad/s2"><BaseUnit rad="1" s="-2"/></Unit>
     <Unit name="1"><BaseUnit/></Unit>
   </UnitDefinitions>
 
@@ -68,6 +79,18 @@
     <!-- 22 --><ScalarVariable name="g" valueReference="35" causality="parameter" variability="fixed" initial="exact" description="Gravitational acceleration"><Real unit="m/s2" start="9.81" min="0"/></ScalarVariable>
     <!-- 23 --><ScalarVariable name="rtol" valueReference="36" causality="parameter" variability="fixed" initial="exact" description="Integrator relative tolerance (absolute tolerance is the same), used when fmi2SetupExperiment gives none"><Real unit="1" start="1e-06" min="1e-14" max="0.1"/></ScalarVariable>
     <!-- 24 --><ScalarVariable name="rigid_rod" valueReference="14" causality="parameter" variability="fixed" initial="exact" description="True: the link is a rigid rod (always taut, may be in compression); false: a cable"><Boolean start="false"/></ScalarVariable>
+    <!-- 25 --><ScalarVariable name="r" valueReference="15" causality="local" variability="continuous" initial="calculated" description="Load-to-quadrotor distance (= l while taut): with dr, the continuous states beside y_L .. dphi_Q that serve both cable modes"><Real unit="m"/></ScalarVariable>
+    <!-- 26 --><ScalarVariable name="dr" valueReference="16" causality="local" variability="continuous" initial="calculated" description="Rate of r (0 while taut)"><Real unit="m/s"/></ScalarVariable>
+    <!-- 27 --><ScalarVariable name="der(y_L)" valueReference="40" causality="local" variability="continuous" initial="calculated"><Real unit="m/s" derivative="1"/></ScalarVariable>
+    <!-- 28 --><ScalarVariable name="der(z_L)" valueReference="41" causality="local" variability="continuous" initial="calculated"><Real unit="m/s" derivative="2"/></ScalarVariable>
+    <!-- 29 --><ScalarVariable name="der(phi_L)" valueReference="42" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s" derivative="3"/></ScalarVariable>
+    <!-- 30 --><ScalarVariable name="der(phi_Q)" valueReference="43" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s" derivative="4"/></ScalarVariable>
+    <!-- 31 --><ScalarVariable name="der(dy_L)" valueReference="44" causality="local" variability="continuous" initial="calculated"><Real unit="m/s2" derivative="5"/></ScalarVariable>
+    <!-- 32 --><ScalarVariable name="der(dz_L)" valueReference="45" causality="local" variability="continuous" initial="calculated"><Real unit="m/s2" derivative="6"/></ScalarVariable>
+    <!-- 33 --><ScalarVariable name="der(dphi_L)" valueReference="46" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s2" derivative="7"/></ScalarVariable>
+    <!-- 34 --><ScalarVariable name="der(dphi_Q)" valueReference="47" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s2" derivative="8"/></ScalarVariable>
+    <!-- 35 --><ScalarVariable name="der(r)" valueReference="48" causality="local" variability="continuous" initial="calculated"><Real unit="m/s" derivative="25"/></ScalarVariable>
+    <!-- 36 --><ScalarVariable name="der(dr)" valueReference="49" causality="local" variability="continuous" initial="calculated"><Real unit="m/s2" derivative="26"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -87,6 +110,18 @@
       <Unknown index="13"/>
       <Unknown index="14"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="27"/>
+      <Unknown index="28"/>
+      <Unknown index="29"/>
+      <Unknown index="30"/>
+      <Unknown index="31"/>
+      <Unknown index="32"/>
+      <Unknown index="33"/>
+      <Unknown index="34"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="9"/>
       <Unknown index="10"/>
@@ -94,6 +129,18 @@
       <Unknown index="12"/>
       <Unknown index="13"/>
       <Unknown index="14"/>
+      <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="27"/>
+      <Unknown index="28"/>
+      <Unknown index="29"/>
+      <Unknown index="30"/>
+      <Unknown index="31"/>
+      <Unknown index="32"/>
+      <Unknown index="33"/>
+      <Unknown index="34"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
     </InitialUnknowns>
   </ModelStructure>
 

@@ -147,12 +147,13 @@ pub unsafe fn instantiate<M: Model>(
                 FMI2_MODEL_EXCHANGE if info.model_exchange.is_some() => Interface::ModelExchange,
                 _ => {
                     let offered = match (info.co_simulation, info.model_exchange.is_some()) {
-                        (true, true) => "Co-Simulation (1) and Model Exchange (0)",
-                        (true, false) => "Co-Simulation (1) only",
-                        _ => "Model Exchange (0) only",
+                        (true, true) => "Co-Simulation and Model Exchange",
+                        (true, false) => "Co-Simulation only",
+                        _ => "Model Exchange only",
                     };
                     return Err(format!(
-                        "{} supports {offered}: fmuType = {fmu_type} requested",
+                        "{} supports {offered} (fmuType = {fmu_type} requested; \
+                         0: Model Exchange, 1: Co-Simulation)",
                         info.model_identifier
                     )
                     .into());
@@ -608,13 +609,15 @@ fn check_interface(interface: Interface, phase: Phase) -> Result<(), CallError> 
     if fits {
         return Ok(());
     }
-    let (saved_by, this) = match interface {
-        Interface::CoSimulation => ("Model Exchange", "Co-Simulation"),
-        Interface::ModelExchange => ("Co-Simulation", "Model Exchange"),
+    let saved_by = match interface {
+        Interface::CoSimulation => Interface::ModelExchange,
+        Interface::ModelExchange => Interface::CoSimulation,
     };
     Err(format!(
-        "the FMU state was saved in {} by a {saved_by} instance; this instance is {this}",
-        phase.name()
+        "the FMU state was saved in {} by a {} instance; this instance was instantiated for {}",
+        phase.name(),
+        saved_by.name(),
+        interface.name()
     )
     .into())
 }

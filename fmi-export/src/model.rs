@@ -14,6 +14,16 @@ pub enum Interface {
     ModelExchange,
 }
 
+impl Interface {
+    /// The interface as the standard names it in messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Interface::CoSimulation => "Co-Simulation",
+            Interface::ModelExchange => "Model Exchange",
+        }
+    }
+}
+
 /// What the host gave `fmi2Instantiate`, copied.
 #[derive(Clone, Debug)]
 pub struct Environment {

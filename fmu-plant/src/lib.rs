@@ -1,15 +1,17 @@
 //! `QuadLoadPlant.fmu`: the nonlinear plant of `quadload-physics` behind the FMI 2.0
-//! Co-Simulation API of `quadload-fmi-export`.
+//! Co-Simulation and Model Exchange APIs of `quadload-fmi-export`.
 
 pub mod model_description {
     include!(concat!(env!("OUT_DIR"), "/model_description.rs"));
 }
 
+mod exchange;
 mod plant;
 
 pub use plant::PlantModel;
 
 quadload_fmi_export::export_fmi2_cs!(crate::PlantModel);
+quadload_fmi_export::export_fmi2_me!(crate::PlantModel);
 
 #[cfg(test)]
 mod tests {

@@ -1,4 +1,5 @@
-//! Mapping between the FMI variables of `QuadLoadPlant.xml` and the hybrid plant.
+//! Mapping between the FMI variables of `QuadLoadPlant.xml` and the hybrid plant (for
+//! Co-Simulation) or the link-coordinate flight (for Model Exchange, `crate::exchange`).
 //!
 //! What must hold: every `fmi2Get*`/`fmi2Set*` goes through the generated variable enums
 //! (`RealVariable`, `BooleanVariable`, ...) with an exhaustive `match` and no catch-all, so a
@@ -7,16 +8,18 @@
 //! [`PlantModel::state_fields`], for writing and reading.
 
 use quadload_fmi_export::{
-    Environment, Logger, Model, ModelError, Reader, StateError, StateFields, StateWriter,
-    StepError, Tolerance,
+    first_non_finite, Environment, Interface, Logger, Model, ModelError, Reader, StateError,
+    StateFields, StateWriter, StepError, Tolerance,
 };
 use quadload_model_description::{ModelInfo, ValueType};
 use quadload_physics::hybrid::{Mode, Snapshot};
 use quadload_physics::integrator::Settings;
+use quadload_physics::link_coordinates::{self as link, LinkState};
 use quadload_physics::slack::{self, FreeState};
 use quadload_physics::taut::{self, idx};
 use quadload_physics::{HybridPlant, Input, Link, Params, State};
 
+use crate::exchange::{self, LinkFlight};
 use crate::model_description::{
     BooleanVariable, IntegerVariable, RealVariable, StringVariable, MODEL, START,
 };
@@ -36,13 +39,21 @@ pub struct PlantModel {
     start_time: f64,
     x0: State,
     u: Input,
-    /// Exists from `fmi2ExitInitializationMode` on.
+    interface: Interface,
+    /// Exists from `fmi2ExitInitializationMode` on, for Co-Simulation.
     plant: Option<HybridPlant>,
+    /// Exists from `fmi2ExitInitializationMode` on, for Model Exchange.
+    flight: Option<LinkFlight>,
 }
 
 impl PlantModel {
-    /// A plant with the start values of the model description.
+    /// A plant with the start values of the model description, for Co-Simulation.
     pub fn with_start_values() -> Self {
+        Self::for_interface(Interface::CoSimulation)
+    }
+
+    /// A plant with the start values of the model description.
+    pub fn for_interface(interface: Interface) -> Self {
         Self {
             params: Params {
                 m_q: START.m_Q,
@@ -70,8 +81,34 @@ impl PlantModel {
                 START.dphi_Q,
             ]),
             u: Input::new(START.F1, START.F2),
+            interface,
             plant: None,
+            flight: None,
         }
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    pub fn input(&self) -> Input {
+        self.u
+    }
+
+    pub(crate) fn link_flight_mut(&mut self) -> Option<&mut LinkFlight> {
+        self.flight.as_mut()
+    }
+
+    /// The current point in link coordinates: mode, states, input. Before initialization the
+    /// initial state, taut.
+    pub fn link_point(&self) -> (Mode, LinkState, Input) {
+        let (mode, w) = match (&self.flight, &self.plant) {
+            (Some(f), _) => (f.mode, f.w),
+            (None, Some(p)) if p.is_slack() => (Mode::Slack, link::from_free(&p.free_state())),
+            (None, Some(p)) => (Mode::Taut, link::from_taut(&self.params, &p.state())),
+            (None, None) => (Mode::Taut, link::from_taut(&self.params, &self.x0)),
+        };
+        (mode, w, self.u)
     }
 
     /// The integrator tolerance in force: the experiment's, else the `rtol` parameter.
@@ -84,24 +121,43 @@ impl PlantModel {
     }
 
     fn free_state(&self) -> FreeState {
-        match &self.plant {
-            Some(p) => p.free_state(),
-            None => slack::from_taut(&self.params, &self.x0),
+        match (&self.flight, &self.plant) {
+            (Some(f), _) => link::to_free(&f.w),
+            (None, Some(p)) => p.free_state(),
+            (None, None) => slack::from_taut(&self.params, &self.x0),
         }
     }
 
     fn state(&self) -> State {
-        match &self.plant {
-            Some(p) => p.state(),
-            None => self.x0,
+        match (&self.flight, &self.plant) {
+            (Some(f), _) => link::taut_part(&f.w),
+            (None, Some(p)) => p.state(),
+            (None, None) => self.x0,
         }
     }
 
     fn tension(&self) -> f64 {
-        match &self.plant {
-            Some(p) => p.tension(&self.u),
-            None => taut::tension(&self.params, &self.x0, &self.u),
+        match (&self.flight, &self.plant) {
+            (Some(f), _) if f.mode == Mode::Slack => 0.0,
+            (Some(f), _) => taut::tension(&self.params, &link::taut_part(&f.w), &self.u),
+            (None, Some(p)) => p.tension(&self.u),
+            (None, None) => taut::tension(&self.params, &self.x0, &self.u),
         }
+    }
+
+    fn is_slack(&self) -> bool {
+        match (&self.flight, &self.plant) {
+            (Some(f), _) => f.mode == Mode::Slack,
+            (None, Some(p)) => p.is_slack(),
+            (None, None) => false,
+        }
+    }
+
+    /// A link-coordinate quantity (`r`, `dr`, a derivative) at the current point.
+    fn link_real(&self, v: RealVariable) -> f64 {
+        let (mode, w, u) = self.link_point();
+        exchange::real_generic::<f64>(&self.params, v, mode, &w.into(), &u.into())
+            .unwrap_or(f64::NAN)
     }
 
     fn set_input(&mut self, index: usize, value: f64) {
@@ -116,11 +172,12 @@ impl PlantModel {
 
 impl PlantModel {
     /// The FMU state's layout, listed once for writing and reading: the parameters, the
-    /// experiment, the initial state and inputs, then the integrator's `snapshot` when the
-    /// plant is initialized (after a mode byte: 0 none, 1 taut, 2 slack).
+    /// experiment, the initial state and inputs, then what runs when the plant is initialized
+    /// (after a mode byte: 0 none; 1 taut, 2 slack: the Co-Simulation integrator's snapshot;
+    /// 3 taut, 4 slack: the Model Exchange flight's time and continuous states).
     fn state_fields(
         &mut self,
-        snapshot: &mut Option<Snapshot>,
+        running: &mut Option<Running>,
         fields: &mut impl StateFields,
     ) -> Result<(), StateError> {
         let p = &mut self.params;
@@ -146,34 +203,55 @@ impl PlantModel {
         fields.optional_f64(&mut self.tolerance.experiment)?;
         fields.f64s(self.x0.as_mut_slice())?;
         fields.f64s(self.u.as_mut_slice())?;
-        let mut mode_byte = match snapshot {
+        let mut mode_byte = match running {
             None => 0,
-            Some(s) if s.mode == Mode::Taut => 1,
-            Some(_) => 2,
+            Some(Running::CoSimulation(s)) if s.mode == Mode::Taut => 1,
+            Some(Running::CoSimulation(_)) => 2,
+            Some(Running::ModelExchange(f)) if f.mode == Mode::Taut => 3,
+            Some(Running::ModelExchange(_)) => 4,
         };
         fields.u8(&mut mode_byte)?;
         let mode = match mode_byte {
-            0 => None,
-            1 => Some(Mode::Taut),
-            2 => Some(Mode::Slack),
+            0 => {
+                *running = None;
+                return Ok(());
+            }
+            1 | 3 => Mode::Taut,
+            2 | 4 => Mode::Slack,
             other => {
                 return Err(StateError::Invalid(format!(
                     "serialized plant has unknown mode {other}"
                 )))
             }
         };
-        let Some(mode) = mode else {
-            *snapshot = None;
-            return Ok(());
+        if mode_byte >= 3 {
+            if !matches!(running, Some(Running::ModelExchange(_))) {
+                *running = Some(Running::ModelExchange(LinkFlight {
+                    time: 0.0,
+                    mode,
+                    w: LinkState::zeros(),
+                }));
+            }
+            let Some(Running::ModelExchange(f)) = running else {
+                unreachable!("set just above")
+            };
+            f.mode = mode;
+            fields.f64(&mut f.time)?;
+            return fields.f64s(f.w.as_mut_slice());
+        }
+        if !matches!(running, Some(Running::CoSimulation(_))) {
+            *running = Some(Running::CoSimulation(Snapshot {
+                mode,
+                taut: State::zeros(),
+                free: FreeState::zeros(),
+                time: 0.0,
+                taut_step: None,
+                free_step: None,
+            }));
+        }
+        let Some(Running::CoSimulation(s)) = running else {
+            unreachable!("set just above")
         };
-        let s = snapshot.get_or_insert(Snapshot {
-            mode,
-            taut: State::zeros(),
-            free: FreeState::zeros(),
-            time: 0.0,
-            taut_step: None,
-            free_step: None,
-        });
         s.mode = mode;
         fields.f64s(s.taut.as_mut_slice())?;
         fields.f64s(s.free.as_mut_slice())?;
@@ -181,6 +259,55 @@ impl PlantModel {
         fields.optional_f64(&mut s.taut_step)?;
         fields.optional_f64(&mut s.free_step)
     }
+
+    /// What a restored running plant holds that initialization could not have made, named;
+    /// `None` when it holds nothing such.
+    fn restored_field_error(&self, running: &Running) -> Option<String> {
+        if let Err(e) = self.params.validate() {
+            return Some(e.to_string());
+        }
+        let not_finite = |values: &[f64]| values.iter().copied().find(|v| !v.is_finite());
+        let (time, interface) = match running {
+            Running::CoSimulation(s) => (s.time, Interface::CoSimulation),
+            Running::ModelExchange(f) => (f.time, Interface::ModelExchange),
+        };
+        if interface != self.interface {
+            return Some(format!(
+                "it was saved by a {} instance; this instance was instantiated for {}",
+                interface.name(),
+                self.interface.name()
+            ));
+        }
+        if !time.is_finite() {
+            return Some(format!("the time is {time}"));
+        }
+        if let Some(v) = not_finite(self.u.as_slice()) {
+            return Some(format!("an input is {v}"));
+        }
+        match running {
+            Running::CoSimulation(s) => {
+                if let Some(v) = not_finite(s.taut.as_slice()) {
+                    return Some(format!("a taut-mode state is {v}"));
+                }
+                if let Some(v) = not_finite(s.free.as_slice()) {
+                    return Some(format!("a slack-mode state is {v}"));
+                }
+            }
+            Running::ModelExchange(f) => {
+                if let Some((name, v)) = first_non_finite(&link::STATE_NAMES, f.w.as_slice()) {
+                    return Some(format!("the continuous state {name} is {v}"));
+                }
+            }
+        }
+        self.tolerance.restored_error()
+    }
+}
+
+/// What an FMU state keeps of a running plant: the Co-Simulation integrator's snapshot, or
+/// the Model Exchange flight.
+enum Running {
+    CoSimulation(Snapshot),
+    ModelExchange(LinkFlight),
 }
 
 impl Model for PlantModel {
@@ -188,8 +315,8 @@ impl Model for PlantModel {
         &MODEL
     }
 
-    fn instantiate(_env: &Environment, _log: &Logger) -> Result<Self, ModelError> {
-        Ok(Self::with_start_values())
+    fn instantiate(env: &Environment, _log: &Logger) -> Result<Self, ModelError> {
+        Ok(Self::for_interface(env.interface))
     }
 
     fn get_real(&mut self, vr: u32) -> Result<f64, ModelError> {
@@ -208,6 +335,18 @@ impl Model for PlantModel {
             V::DY_Q => self.free_state()[slack::fidx::DY_Q],
             V::DZ_Q => self.free_state()[slack::fidx::DZ_Q],
             V::T => self.tension(),
+            v @ (V::R
+            | V::DR
+            | V::DER_Y_L_
+            | V::DER_Z_L_
+            | V::DER_PHI_L_
+            | V::DER_PHI_Q_
+            | V::DER_DY_L_
+            | V::DER_DZ_L_
+            | V::DER_DPHI_L_
+            | V::DER_DPHI_Q_
+            | V::DER_R_
+            | V::DER_DR_) => self.link_real(v),
             V::F1 => self.u[0],
             V::F2 => self.u[1],
             V::M_Q => self.params.m_q,
@@ -252,9 +391,23 @@ impl Model for PlantModel {
             V::L_Q => self.params.l_q = positive()?,
             V::G => self.params.g = value,
             V::RTOL => self.tolerance.parameter = value,
-            V::Y_Q | V::Z_Q | V::DY_Q | V::DZ_Q | V::T => {
-                return Err(not_settable(ValueType::Real, vr))
-            }
+            V::Y_Q
+            | V::Z_Q
+            | V::DY_Q
+            | V::DZ_Q
+            | V::T
+            | V::R
+            | V::DR
+            | V::DER_Y_L_
+            | V::DER_Z_L_
+            | V::DER_PHI_L_
+            | V::DER_PHI_Q_
+            | V::DER_DY_L_
+            | V::DER_DZ_L_
+            | V::DER_DPHI_L_
+            | V::DER_DPHI_Q_
+            | V::DER_R_
+            | V::DER_DR_ => return Err(not_settable(ValueType::Real, vr)),
         }
         Ok(())
     }
@@ -269,7 +422,7 @@ impl Model for PlantModel {
 
     fn get_boolean(&mut self, vr: u32) -> Result<bool, ModelError> {
         Ok(match BooleanVariable::try_from(vr)? {
-            BooleanVariable::CABLE_SLACK => self.plant.as_ref().is_some_and(|p| p.is_slack()),
+            BooleanVariable::CABLE_SLACK => self.is_slack(),
             BooleanVariable::RIGID_ROD => self.params.link == Link::RigidRod,
         })
     }
@@ -306,14 +459,41 @@ impl Model for PlantModel {
         self.params
             .validate()
             .map_err(|e| ModelError::Invalid(e.to_string()))?;
-        let settings = Settings::with_tolerance(self.tolerance.checked()?);
-        let mut plant = HybridPlant::new(self.params, self.x0, self.start_time, settings);
-        plant.settle_mode(&self.u);
-        if plant.is_slack() {
+        match self.interface {
+            Interface::CoSimulation => {
+                let settings = Settings::with_tolerance(self.tolerance.checked()?);
+                let mut plant = HybridPlant::new(self.params, self.x0, self.start_time, settings);
+                plant.settle_mode(&self.u);
+                self.plant = Some(plant);
+            }
+            // The host's solver integrates; the tolerance is its own.
+            Interface::ModelExchange => {
+                let w = link::from_taut(&self.params, &self.x0);
+                self.flight = Some(LinkFlight::start(&self.params, w, self.start_time, &self.u));
+            }
+        }
+        if self.is_slack() {
             log.event("the cable is slack from the start: the initial input pushes the quadrotor toward the load");
         }
-        self.plant = Some(plant);
         Ok(())
+    }
+
+    fn directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        sensitivity: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let (mode, w, u) = self.link_point();
+        exchange::directional_derivative(
+            &self.params,
+            (mode, &w, &u),
+            unknowns,
+            knowns,
+            seed,
+            sensitivity,
+        )
     }
 
     fn do_step(&mut self, t: f64, h: f64, log: &Logger) -> Result<(), StepError> {
@@ -340,47 +520,40 @@ impl Model for PlantModel {
     }
 
     fn serialize(&self, out: &mut Vec<u8>) {
-        let mut snapshot = self.plant.as_ref().map(HybridPlant::snapshot);
+        let mut running = match (&self.plant, &self.flight) {
+            (Some(plant), _) => Some(Running::CoSimulation(plant.snapshot())),
+            (None, Some(flight)) => Some(Running::ModelExchange(*flight)),
+            (None, None) => None,
+        };
         // Writing never fails; the copy only lends its fields to the one field list.
         let _ = self
             .clone()
-            .state_fields(&mut snapshot, &mut StateWriter::new(out));
+            .state_fields(&mut running, &mut StateWriter::new(out));
     }
 
     fn deserialize(&mut self, bytes: &[u8]) -> Result<(), ModelError> {
         let mut reader = Reader::new(bytes);
-        let mut m = Self::with_start_values();
-        let mut snapshot = None;
-        m.state_fields(&mut snapshot, &mut reader)?;
-        if let Some(snapshot) = &snapshot {
+        let mut m = Self::for_interface(self.interface);
+        let mut running = None;
+        m.state_fields(&mut running, &mut reader)?;
+        if let Some(running) = &running {
             // A restored running plant must be one that initialization would have accepted,
             // and its time and states numbers: no later step may be the first to find out.
-            m.params
-                .validate()
-                .map_err(|e| ModelError::Invalid(format!("serialized plant state: {e}")))?;
-            let not_finite = |values: &[f64]| values.iter().copied().find(|v| !v.is_finite());
-            let field = if !snapshot.time.is_finite() {
-                Some(format!("the time is {}", snapshot.time))
-            } else if let Some(v) = not_finite(snapshot.taut.as_slice()) {
-                Some(format!("a taut-mode state is {v}"))
-            } else if let Some(v) = not_finite(snapshot.free.as_slice()) {
-                Some(format!("a slack-mode state is {v}"))
-            } else if let Some(v) = not_finite(m.u.as_slice()) {
-                Some(format!("an input is {v}"))
-            } else {
-                m.tolerance.restored_error()
-            };
-            if let Some(field) = field {
+            if let Some(field) = m.restored_field_error(running) {
                 return Err(ModelError::Invalid(format!(
                     "serialized plant state: {field}"
                 )));
             }
         }
-        if let Some(snapshot) = snapshot {
-            let settings = Settings::with_tolerance(m.tolerance());
-            let mut plant = HybridPlant::new(m.params, snapshot.taut, snapshot.time, settings);
-            plant.restore(&snapshot);
-            m.plant = Some(plant);
+        match running {
+            Some(Running::CoSimulation(snapshot)) => {
+                let settings = Settings::with_tolerance(m.tolerance());
+                let mut plant = HybridPlant::new(m.params, snapshot.taut, snapshot.time, settings);
+                plant.restore(&snapshot);
+                m.plant = Some(plant);
+            }
+            Some(Running::ModelExchange(flight)) => m.flight = Some(flight),
+            None => {}
         }
         if !reader.is_empty() {
             return Err(StateError::TrailingBytes("plant").into());

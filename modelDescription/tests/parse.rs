@@ -12,7 +12,8 @@ fn plant_xml() -> String {
 fn the_plant_description_parses_with_every_variable() {
     let md = parse(&plant_xml()).unwrap();
     assert_eq!(md.model_identifier, "QuadLoadPlant");
-    assert_eq!(md.variables.len(), 24);
+    // 24 of the Co-Simulation plant, r and dr, and the ten state derivatives.
+    assert_eq!(md.variables.len(), 36);
     let phi_l = md.variable_by_name("phi_L").unwrap();
     assert_eq!(phi_l.causality, Causality::Output);
     assert_eq!(phi_l.initial, Initial::Exact);
@@ -110,10 +111,29 @@ fn a_model_exchange_description_gives_its_states_in_derivative_order() {
             }
         ]
     );
-    // The plant is Co-Simulation only today: no states.
+    // The plant serves both interfaces; its ten states are the link coordinates in the
+    // physics core's order, each with its der().
     let plant = parse(&plant_xml()).unwrap();
-    assert!(plant.co_simulation && plant.model_exchange.is_none());
-    assert!(plant.continuous_states.is_empty());
+    let exchange = plant.model_exchange.as_ref().unwrap();
+    assert!(plant.co_simulation && exchange.provides_directional_derivative);
+    let names: Vec<(&str, &str)> = plant
+        .continuous_states
+        .iter()
+        .map(|c| {
+            (
+                &*plant.variables[c.state].name,
+                &*plant.variables[c.derivative].name,
+            )
+        })
+        .collect();
+    let expected = [
+        "y_L", "z_L", "phi_L", "phi_Q", "dy_L", "dz_L", "dphi_L", "dphi_Q", "r", "dr",
+    ];
+    assert_eq!(names.len(), expected.len());
+    for ((state, derivative), name) in names.iter().zip(expected) {
+        assert_eq!(*state, name);
+        assert_eq!(*derivative, format!("der({name})"));
+    }
 
     for (from, to, message) in [
         (

@@ -85,14 +85,23 @@ pub fn from_free(s: &FreeState) -> LinkState {
     w
 }
 
+/// The quadrotor's position and velocity `[y_Q, z_Q, dy_Q, dz_Q]`, over any number type.
+pub fn quadrotor_generic<D: DualNum<Primitive = f64> + Copy>(w: &[D; 10]) -> [D; 4] {
+    let (sin_l, cos_l) = w[idx::PHI_L].sin_cos();
+    let (r, dr, dphi) = (w[lidx::R], w[lidx::DR], w[idx::DPHI_L]);
+    // q = (-sin, cos), q_perp = dq/dphi_L = (-cos, -sin).
+    [
+        w[idx::Y_L] - sin_l * r,
+        w[idx::Z_L] + cos_l * r,
+        w[idx::DY_L] - sin_l * dr - cos_l * (r * dphi),
+        w[idx::DZ_L] + cos_l * dr - sin_l * (r * dphi),
+    ]
+}
+
 /// The quadrotor's position and velocity.
 pub fn quadrotor(w: &LinkState) -> (Vector2<f64>, Vector2<f64>) {
-    let (sin_l, cos_l) = w[idx::PHI_L].sin_cos();
-    let (q, q_perp) = (Vector2::new(-sin_l, cos_l), Vector2::new(-cos_l, -sin_l));
-    let (r, dr, dphi) = (w[lidx::R], w[lidx::DR], w[idx::DPHI_L]);
-    let load = Vector2::new(w[idx::Y_L], w[idx::Z_L]);
-    let load_velocity = Vector2::new(w[idx::DY_L], w[idx::DZ_L]);
-    (load + q * r, load_velocity + q * dr + q_perp * (r * dphi))
+    let q = quadrotor_generic::<f64>(&(*w).into());
+    (Vector2::new(q[0], q[1]), Vector2::new(q[2], q[3]))
 }
 
 /// The two bodies' Cartesian free state.

@@ -31,8 +31,9 @@ H = 0.01
 # Capabilities the load plant declares; the plain quadrotor must declare (and honour) the same.
 CAPABILITIES = ["needsExecutionTool", "canHandleVariableCommunicationStepSize", "canInterpolateInputs",
                 "maxOutputDerivativeOrder", "canRunAsynchronuously", "canBeInstantiatedOnlyOncePerProcess",
-                "canNotUseMemoryManagementFunctions", "canGetAndSetFMUstate", "canSerializeFMUstate",
-                "providesDirectionalDerivative"]
+                "canNotUseMemoryManagementFunctions", "canGetAndSetFMUstate", "canSerializeFMUstate"]
+# Directional derivatives and Model Exchange are the load plant's alone (issue 13): the plain
+# quadrotor declares neither.
 
 
 def grid(stop_time):
@@ -93,6 +94,7 @@ def test_model_description_interface(quadrotor_model_description, plant_model_de
     for name in CAPABILITIES:
         assert getattr(md.coSimulation, name) == getattr(plant.coSimulation, name), name
     assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
+    assert not md.coSimulation.providesDirectionalDerivative and md.modelExchange is None
     for name in ("startTime", "stopTime", "tolerance", "stepSize"):
         assert getattr(md.defaultExperiment, name) == getattr(plant.defaultExperiment, name), name
     assert [c.name for c in md.logCategories] == [c.name for c in plant.logCategories]

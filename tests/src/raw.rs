@@ -601,6 +601,178 @@ impl<'a> Instance<'a> {
     }
 }
 
+/// The 10 functions FMI 2.0 Model Exchange adds, spelled out independently of the export
+/// layer.
+pub const FMI2_ME_FUNCTIONS: [&str; 10] = [
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetNominalsOfContinuousStates",
+];
+
+/// `fmi2EventInfo`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EventInfo {
+    pub new_discrete_states_needed: c_int,
+    pub terminate_simulation: c_int,
+    pub nominals_of_continuous_states_changed: c_int,
+    pub values_of_continuous_states_changed: c_int,
+    pub next_event_time_defined: c_int,
+    pub next_event_time: f64,
+}
+
+impl RawFmu {
+    /// A Model Exchange instance with the right GUID and resource location.
+    pub fn instantiate_me(&self, name: &str) -> Instance<'_> {
+        let uri = self.resource_uri();
+        self.instantiate_with(Some(name), 0, Some(&self.guid.clone()), Some(&uri))
+            .expect("fmi2Instantiate (Model Exchange) returned NULL")
+    }
+}
+
+type VectorFunction = unsafe extern "C" fn(Component, *mut f64, usize) -> Status;
+
+impl Instance<'_> {
+    unsafe fn status_of(&self, name: &str) -> Status {
+        let c = format!("{name}\0");
+        let f: Symbol<unsafe extern "C" fn(Component) -> Status> =
+            self.fmu.lib.get(c.as_bytes()).expect("missing symbol");
+        f(self.c)
+    }
+
+    pub fn enter_event_mode(&self) -> Status {
+        unsafe { self.status_of("fmi2EnterEventMode") }
+    }
+
+    pub fn enter_continuous_time_mode(&self) -> Status {
+        unsafe { self.status_of("fmi2EnterContinuousTimeMode") }
+    }
+
+    pub fn new_discrete_states(&self) -> Result<EventInfo, Status> {
+        let mut info = EventInfo::default();
+        let s = unsafe {
+            sym!(
+                self.fmu,
+                "fmi2NewDiscreteStates",
+                unsafe extern "C" fn(Component, *mut EventInfo) -> Status
+            )(self.c, &mut info)
+        };
+        if s == OK {
+            Ok(info)
+        } else {
+            Err(s)
+        }
+    }
+
+    /// `fmi2CompletedIntegratorStep`: `(enterEventMode, terminateSimulation)`.
+    pub fn completed_integrator_step(&self) -> Result<(bool, bool), Status> {
+        let (mut enter, mut terminate) = (0, 0);
+        let s = unsafe {
+            sym!(
+                self.fmu,
+                "fmi2CompletedIntegratorStep",
+                unsafe extern "C" fn(Component, c_int, *mut c_int, *mut c_int) -> Status
+            )(self.c, 1, &mut enter, &mut terminate)
+        };
+        if s == OK {
+            Ok((enter != 0, terminate != 0))
+        } else {
+            Err(s)
+        }
+    }
+
+    pub fn set_time(&self, t: f64) -> Status {
+        unsafe {
+            sym!(
+                self.fmu,
+                "fmi2SetTime",
+                unsafe extern "C" fn(Component, f64) -> Status
+            )(self.c, t)
+        }
+    }
+
+    pub fn set_continuous_states(&self, x: &[f64]) -> Status {
+        unsafe {
+            sym!(
+                self.fmu,
+                "fmi2SetContinuousStates",
+                unsafe extern "C" fn(Component, *const f64, usize) -> Status
+            )(self.c, x.as_ptr(), x.len())
+        }
+    }
+
+    unsafe fn vector(&self, name: &str, n: usize) -> Result<Vec<f64>, Status> {
+        let c = format!("{name}\0");
+        let f: Symbol<VectorFunction> = self.fmu.lib.get(c.as_bytes()).expect("missing symbol");
+        let mut out = vec![0.0; n];
+        match f(self.c, out.as_mut_ptr(), n) {
+            OK => Ok(out),
+            s => Err(s),
+        }
+    }
+
+    pub fn get_derivatives(&self, n: usize) -> Result<Vec<f64>, Status> {
+        unsafe { self.vector("fmi2GetDerivatives", n) }
+    }
+
+    pub fn get_event_indicators(&self, n: usize) -> Result<Vec<f64>, Status> {
+        unsafe { self.vector("fmi2GetEventIndicators", n) }
+    }
+
+    pub fn get_continuous_states(&self, n: usize) -> Result<Vec<f64>, Status> {
+        unsafe { self.vector("fmi2GetContinuousStates", n) }
+    }
+
+    pub fn get_nominals(&self, n: usize) -> Result<Vec<f64>, Status> {
+        unsafe { self.vector("fmi2GetNominalsOfContinuousStates", n) }
+    }
+
+    /// `fmi2GetDirectionalDerivative` of `unknowns` with respect to `knowns` along `seed`.
+    pub fn directional_derivative_of(
+        &self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+    ) -> Result<Vec<f64>, Status> {
+        let mut out = vec![0.0; unknowns.len()];
+        let s = unsafe {
+            sym!(
+                self.fmu,
+                "fmi2GetDirectionalDerivative",
+                unsafe extern "C" fn(
+                    Component,
+                    *const u32,
+                    usize,
+                    *const u32,
+                    usize,
+                    *const f64,
+                    *mut f64,
+                ) -> Status
+            )(
+                self.c,
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                seed.as_ptr(),
+                out.as_mut_ptr(),
+            )
+        };
+        if s == OK {
+            Ok(out)
+        } else {
+            Err(s)
+        }
+    }
+}
+
 impl Drop for Instance<'_> {
     fn drop(&mut self) {
         unsafe {

@@ -1,7 +1,7 @@
 //! QuadLoadPlant.fmu through its real shared library: the symbol table, agreement between the
 //! shipped XML and the compiled value references, and every kind of bad input.
 
-use quadload_model_description::{parse, Causality, Initial, ModelInfo, Start, ValueType};
+use quadload_model_description::{parse, Initial, ModelInfo, Start, ValueType};
 use quadload_tests::raw::{self, RawFmu, ERROR, OK};
 
 fn plant() -> RawFmu {
@@ -88,8 +88,8 @@ fn shipped_xml_is_the_hand_written_file_and_matches_the_compiled_value_reference
         assert_eq!(inst.get_real(&[v.value_reference]).unwrap()[0], new_value);
         for (o, b) in others.iter().zip(&before) {
             let after = inst.get_real(&[o.value_reference]).unwrap()[0];
-            let derived =
-                matches!(o.causality, Causality::Output) && o.initial == Initial::Calculated;
+            // Calculated outputs and locals (the derivatives, r, dr) follow what they depend on.
+            let derived = o.initial == Initial::Calculated;
             if !derived {
                 assert_eq!(after, *b, "setting {} changed {}", v.name, o.name);
             }
@@ -117,7 +117,7 @@ fn value_references_of_no_variable_or_the_wrong_type_are_errors() {
 }
 
 #[test]
-fn instantiate_refuses_a_wrong_guid_model_exchange_and_a_bad_resource_location() {
+fn instantiate_refuses_a_wrong_guid_an_unknown_type_and_a_bad_resource_location() {
     let fmu = plant();
     let guid = fmu.guid.clone();
     let uri = fmu.resource_uri();
@@ -132,8 +132,14 @@ fn instantiate_refuses_a_wrong_guid_model_exchange_and_a_bad_resource_location()
     assert!(raw::logged_error("wrong-guid", "wrong GUID"));
     assert!(fmu
         .instantiate_with(Some("as-me"), 0, Some(&guid), Some(&uri))
+        .is_some());
+    assert!(fmu
+        .instantiate_with(Some("as-type-7"), 7, Some(&guid), Some(&uri))
         .is_none());
-    assert!(raw::logged_error("as-me", "Co-Simulation only"));
+    assert!(raw::logged_error(
+        "as-type-7",
+        "supports Co-Simulation and Model Exchange (fmuType = 7 requested"
+    ));
     assert!(fmu
         .instantiate_with(Some("bad-uri"), 1, Some(&guid), Some("http://example/x"))
         .is_none());
@@ -275,8 +281,8 @@ fn bad_steps_and_communication_points_are_errors() {
     );
     assert_eq!(inst.set_debug_logging(true, &["noSuchCategory"]), ERROR);
     assert_eq!(inst.set_debug_logging(true, &["logEvents"]), OK);
-    assert_eq!(inst.directional_derivative(), ERROR);
-    assert!(raw::logged_error("bad-steps", "not supported"));
+    // Asking for no derivatives is no error; bad requests are in plant_me_abi.rs.
+    assert_eq!(inst.directional_derivative(), OK);
     assert_eq!(inst.terminate(), OK);
     assert_eq!(inst.do_step(t, 0.01), ERROR, "doStep after terminate");
 }

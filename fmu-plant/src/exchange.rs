@@ -1,0 +1,235 @@
+//! The plant's Model Exchange interface and the exact directional derivatives of both
+//! interfaces.
+//!
+//! Continuous states: the 10 link coordinates of `quadload_physics::link_coordinates`
+//! (`y_L .. dphi_Q`, the distance `r` and its rate `dr`), the same vector in both cable
+//! modes; while taut `r = l` and `dr = 0` hold exactly (their derivatives are zero). The
+//! host's solver integrates them; the cable's mode is the discrete state, switched in event
+//! mode where an event indicator falls through zero: `z_0` is the tension (taut to slack),
+//! `z_1` the room `l - r` (slack to taut, with the re-tautening jerk, which changes the
+//! continuous states: `valuesOfContinuousStatesChanged`).
+//!
+//! What must hold: every Real value and every directional derivative comes from one
+//! function over dual numbers, [`real_generic`], so that a derivative is the exact
+//! derivative of the value the host reads (tests compare them with central differences
+//! through the C API).
+
+use num_dual::{Dual64, DualNum};
+use quadload_fmi_export::{EventUpdate, Logger, ModelError, ModelExchange};
+use quadload_physics::hybrid::Mode;
+use quadload_physics::link_coordinates::{self as link, lidx, LinkState};
+use quadload_physics::taut::{self, idx};
+use quadload_physics::{Input, Link, Params};
+
+use crate::model_description::RealVariable;
+use crate::plant::PlantModel;
+
+/// Event iterations in one `fmi2NewDiscreteStates` before the plant reports chattering: a
+/// jerk may leave the cable in compression under the input, which slackens it again at once.
+const MAX_SWITCHES_PER_EVENT: usize = 8;
+
+/// A Model Exchange flight: the host's time, the cable's mode and the continuous states.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinkFlight {
+    pub time: f64,
+    pub mode: Mode,
+    pub w: LinkState,
+}
+
+impl LinkFlight {
+    /// The flight that starts at rest in the taut state of `w`'s first 8 entries, slack at
+    /// once if the input would compress the cable (as the Co-Simulation plant starts).
+    pub fn start(p: &Params, w: LinkState, time: f64, u: &Input) -> Self {
+        let mut flight = Self {
+            time,
+            mode: Mode::Taut,
+            w,
+        };
+        if p.link == Link::Cable {
+            if let Some((mode, w, _)) = link::switch(p, flight.mode, &flight.w, u) {
+                (flight.mode, flight.w) = (mode, w);
+            }
+        }
+        flight
+    }
+}
+
+/// Real variable `v` at the link state `w` in `mode` with input `u`, over any number type;
+/// `None` for a parameter (a constant here).
+pub fn real_generic<D: DualNum<Primitive = f64> + Copy>(
+    p: &Params,
+    v: RealVariable,
+    mode: Mode,
+    w: &[D; 10],
+    u: &[D; 2],
+) -> Option<D> {
+    use RealVariable as V;
+    let derivative = |i: usize| link::derivative_generic(p, mode, w, u)[i];
+    let quadrotor = |i: usize| link::quadrotor_generic(w)[i];
+    Some(match v {
+        V::Y_L => w[idx::Y_L],
+        V::Z_L => w[idx::Z_L],
+        V::PHI_L => w[idx::PHI_L],
+        V::PHI_Q => w[idx::PHI_Q],
+        V::DY_L => w[idx::DY_L],
+        V::DZ_L => w[idx::DZ_L],
+        V::DPHI_L => w[idx::DPHI_L],
+        V::DPHI_Q => w[idx::DPHI_Q],
+        V::R => w[lidx::R],
+        V::DR => w[lidx::DR],
+        V::Y_Q => quadrotor(0),
+        V::Z_Q => quadrotor(1),
+        V::DY_Q => quadrotor(2),
+        V::DZ_Q => quadrotor(3),
+        V::T => match mode {
+            Mode::Taut => {
+                let x: [D; 8] = std::array::from_fn(|i| w[i]);
+                taut::tension_generic(p, &x, u)
+            }
+            Mode::Slack => D::from(0.0),
+        },
+        V::F1 => u[0],
+        V::F2 => u[1],
+        V::DER_Y_L_ => derivative(idx::Y_L),
+        V::DER_Z_L_ => derivative(idx::Z_L),
+        V::DER_PHI_L_ => derivative(idx::PHI_L),
+        V::DER_PHI_Q_ => derivative(idx::PHI_Q),
+        V::DER_DY_L_ => derivative(idx::DY_L),
+        V::DER_DZ_L_ => derivative(idx::DZ_L),
+        V::DER_DPHI_L_ => derivative(idx::DPHI_L),
+        V::DER_DPHI_Q_ => derivative(idx::DPHI_Q),
+        V::DER_R_ => derivative(lidx::R),
+        V::DER_DR_ => derivative(lidx::DR),
+        V::M_Q | V::M_L | V::L | V::J_Q | V::L_Q | V::G | V::RTOL => return None,
+    })
+}
+
+/// Which entry of `(w, u)` a known variable is: the 10 link states, then the 2 inputs.
+fn known_slot(v: RealVariable) -> Option<usize> {
+    use RealVariable as V;
+    Some(match v {
+        V::Y_L => idx::Y_L,
+        V::Z_L => idx::Z_L,
+        V::PHI_L => idx::PHI_L,
+        V::PHI_Q => idx::PHI_Q,
+        V::DY_L => idx::DY_L,
+        V::DZ_L => idx::DZ_L,
+        V::DPHI_L => idx::DPHI_L,
+        V::DPHI_Q => idx::DPHI_Q,
+        V::R => lidx::R,
+        V::DR => lidx::DR,
+        V::F1 => 10,
+        V::F2 => 11,
+        _ => return None,
+    })
+}
+
+/// `sensitivity = (d unknowns / d knowns) seed` at `(mode, w, u)`: one forward pass of dual
+/// numbers seeded along `seed` per unknown.
+pub fn directional_derivative(
+    p: &Params,
+    (mode, w, u): (Mode, &LinkState, &Input),
+    unknowns: &[u32],
+    knowns: &[u32],
+    seed: &[f64],
+    sensitivity: &mut [f64],
+) -> Result<(), ModelError> {
+    let mut direction = [0.0; 12];
+    for (&vr, &s) in knowns.iter().zip(seed) {
+        let v = RealVariable::try_from(vr)?;
+        let slot = known_slot(v).ok_or_else(|| {
+            ModelError::Invalid(format!(
+                "{} is no state or input: directional derivatives are taken with respect to \
+                 the continuous states (y_L .. dphi_Q, r, dr) and the inputs F1, F2",
+                v.name()
+            ))
+        })?;
+        direction[slot] += s;
+    }
+    let wd: [Dual64; 10] = std::array::from_fn(|i| Dual64::new(w[i], direction[i]));
+    let ud: [Dual64; 2] = std::array::from_fn(|i| Dual64::new(u[i], direction[10 + i]));
+    for (out, &vr) in sensitivity.iter_mut().zip(unknowns) {
+        let v = RealVariable::try_from(vr)?;
+        *out = real_generic(p, v, mode, &wd, &ud)
+            .ok_or_else(|| {
+                ModelError::Invalid(format!(
+                    "{} is a parameter: it has no derivative with respect to states or inputs",
+                    v.name()
+                ))
+            })?
+            .eps;
+    }
+    Ok(())
+}
+
+impl PlantModel {
+    fn flight_mut(&mut self) -> Result<&mut LinkFlight, ModelError> {
+        self.link_flight_mut().ok_or_else(|| {
+            ModelError::Invalid("the plant is not initialized for Model Exchange".into())
+        })
+    }
+}
+
+impl ModelExchange for PlantModel {
+    fn set_time(&mut self, time: f64) -> Result<(), ModelError> {
+        self.flight_mut()?.time = time;
+        Ok(())
+    }
+
+    fn continuous_states(&mut self, states: &mut [f64]) -> Result<(), ModelError> {
+        let (_, w, _) = self.link_point();
+        states.copy_from_slice(w.as_slice());
+        Ok(())
+    }
+
+    fn set_continuous_states(&mut self, states: &[f64]) -> Result<(), ModelError> {
+        let mode = self.flight_mut()?.mode;
+        let w = LinkState::from_column_slice(states);
+        if mode == Mode::Slack && (w[lidx::R].is_nan() || w[lidx::R] <= 0.0) {
+            return Err(ModelError::Invalid(format!(
+                "r = {}: the slack cable's bodies must be apart (r > 0)",
+                w[lidx::R]
+            )));
+        }
+        self.flight_mut()?.w = w;
+        Ok(())
+    }
+
+    fn derivatives(&mut self, derivatives: &mut [f64]) -> Result<(), ModelError> {
+        let (mode, w, u) = self.link_point();
+        derivatives.copy_from_slice(link::derivative(self.params(), mode, &w, &u).as_slice());
+        Ok(())
+    }
+
+    fn event_indicators(&mut self, indicators: &mut [f64]) -> Result<(), ModelError> {
+        let (mode, w, u) = self.link_point();
+        indicators.copy_from_slice(&link::event_indicators(self.params(), mode, &w, &u));
+        Ok(())
+    }
+
+    fn update_discrete_states(&mut self, log: &Logger) -> Result<EventUpdate, ModelError> {
+        let (p, u) = (*self.params(), self.input());
+        let flight = self.flight_mut()?;
+        let mut update = EventUpdate::default();
+        for _ in 0..MAX_SWITCHES_PER_EVENT {
+            let Some((mode, w, impulse)) = link::switch(&p, flight.mode, &flight.w, &u) else {
+                return Ok(update);
+            };
+            if log.events_enabled() {
+                log.event(&match mode {
+                    Mode::Slack => format!("t = {:.9}: the cable goes slack", flight.time),
+                    Mode::Taut => format!(
+                        "t = {:.9}: the cable becomes taut again, jerk impulse {impulse:.6e} N s",
+                        flight.time
+                    ),
+                });
+            }
+            update.values_of_continuous_states_changed |= w != flight.w || mode != flight.mode;
+            (flight.mode, flight.w) = (mode, w);
+        }
+        Err(ModelError::Invalid(format!(
+            "the cable switched {MAX_SWITCHES_PER_EVENT} times at t = {} without settling",
+            flight.time
+        )))
+    }
+}

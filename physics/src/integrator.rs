@@ -5,7 +5,8 @@
 //! Written here rather than taken from a crate because the hybrid plant needs event location
 //! on the dense output (switching times of the cable), which the available crates do not offer.
 
-use nalgebra::SVector;
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DefaultAllocator, Dim, Dyn, OVector};
 use thiserror::Error;
 
 /// Error-control and step-size settings.
@@ -69,22 +70,37 @@ pub enum IntegrateError {
 }
 
 /// Where an integration stopped.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Stop<const N: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub enum StopOf<D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
     /// The end of the interval was reached.
-    Reached(SVector<f64, N>),
-    /// The event function crossed zero at `t`, before the end of the interval.
-    Event { t: f64, y: SVector<f64, N> },
+    Reached(OVector<f64, D>),
+    /// The event function crossed zero at `t`, before the end of the interval, or the step
+    /// observer asked to stop after the step that ended at `t`.
+    Event { t: f64, y: OVector<f64, D> },
 }
+
+/// [`StopOf`] for a state of `N` components known at compile time.
+pub type Stop<const N: usize> = StopOf<Const<N>>;
+
+impl<const N: usize> Copy for StopOf<Const<N>> {}
 
 /// An event function and its trigger level: the integration stops at the located zero of
 /// `g(t, y)` once `g` has fallen below `-trigger` at the end of a step. The small trigger
 /// level keeps round-off around an exact zero (free fall: tension exactly zero) from
 /// firing events; the location itself is of the zero crossing.
-pub struct Event<'a, const N: usize> {
-    pub g: &'a mut dyn FnMut(f64, &SVector<f64, N>) -> f64,
+pub struct EventOf<'a, D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    pub g: &'a mut dyn FnMut(f64, &OVector<f64, D>) -> f64,
     pub trigger: f64,
 }
+
+/// [`EventOf`] for a state of `N` components known at compile time.
+pub type Event<'a, const N: usize> = EventOf<'a, Const<N>>;
 
 // Dormand-Prince 5(4) tableau.
 const C2: f64 = 1.0 / 5.0;
@@ -129,16 +145,22 @@ const FAC_MIN: f64 = 0.2;
 const FAC_MAX: f64 = 10.0;
 
 /// The order-4 continuous extension over one accepted step.
-#[derive(Clone, Copy, Debug)]
-pub struct DenseStep<const N: usize> {
+#[derive(Clone, Debug)]
+pub struct DenseStep<D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
     pub t0: f64,
     pub h: f64,
-    r: [SVector<f64, N>; 5],
+    r: [OVector<f64, D>; 5],
 }
 
-impl<const N: usize> DenseStep<N> {
+impl<D: Dim> DenseStep<D>
+where
+    DefaultAllocator: Allocator<D>,
+{
     /// The interpolated solution at `t` in `[t0, t0 + h]`.
-    pub fn eval(&self, t: f64) -> SVector<f64, N> {
+    pub fn eval(&self, t: f64) -> OVector<f64, D> {
         let theta = (t - self.t0) / self.h;
         let theta1 = 1.0 - theta;
         let [r1, r2, r3, r4, r5] = &self.r;
@@ -147,20 +169,32 @@ impl<const N: usize> DenseStep<N> {
 }
 
 /// One Dormand-Prince stepper. It remembers its last step size so that consecutive calls
-/// (one per communication step) start where the previous one left off.
+/// (one per communication step) start where the previous one left off. The state's size is
+/// a type (`Const<N>`: [`Dopri5`], the plants' hot path, on the stack) or known at run time
+/// (`Dyn`: [`Dopri5Dyn`], for the master's Model Exchange FMUs); the arithmetic is the same.
 #[derive(Clone, Debug)]
-pub struct Dopri5<const N: usize> {
+pub struct DormandPrince<D: Dim> {
     pub settings: Settings,
     pub stats: Stats,
     h_next: Option<f64>,
+    dim: std::marker::PhantomData<D>,
 }
 
-impl<const N: usize> Dopri5<N> {
+/// [`DormandPrince`] for a state of `N` components known at compile time.
+pub type Dopri5<const N: usize> = DormandPrince<Const<N>>;
+/// [`DormandPrince`] for a state whose size is known at run time.
+pub type Dopri5Dyn = DormandPrince<Dyn>;
+
+impl<D: Dim> DormandPrince<D>
+where
+    DefaultAllocator: Allocator<D>,
+{
     pub fn new(settings: Settings) -> Self {
         Self {
             settings,
             stats: Stats::default(),
             h_next: None,
+            dim: std::marker::PhantomData,
         }
     }
 
@@ -179,7 +213,7 @@ impl<const N: usize> Dopri5<N> {
         self.h_next = h.filter(|h| h.is_finite() && *h > 0.0);
     }
 
-    fn error_scale(&self, a: &SVector<f64, N>, b: &SVector<f64, N>) -> SVector<f64, N> {
+    fn error_scale(&self, a: &OVector<f64, D>, b: &OVector<f64, D>) -> OVector<f64, D> {
         a.zip_map(b, |x, y| {
             self.settings.atol + self.settings.rtol * x.abs().max(y.abs())
         })
@@ -190,15 +224,16 @@ impl<const N: usize> Dopri5<N> {
         &mut self,
         f: &mut F,
         t0: f64,
-        y0: &SVector<f64, N>,
-        k1: &SVector<f64, N>,
+        y0: &OVector<f64, D>,
+        k1: &OVector<f64, D>,
         span: f64,
     ) -> f64
     where
-        F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+        F: FnMut(f64, &OVector<f64, D>) -> OVector<f64, D>,
     {
         let sc = self.error_scale(y0, y0);
-        let rms = |v: &SVector<f64, N>| (v.component_div(&sc).norm_squared() / N as f64).sqrt();
+        let n = y0.len() as f64;
+        let rms = |v: &OVector<f64, D>| (v.component_div(&sc).norm_squared() / n).sqrt();
         let d0 = rms(y0);
         let d1 = rms(k1);
         let mut h0 = if d0 < 1e-5 || d1 < 1e-5 {
@@ -224,14 +259,33 @@ impl<const N: usize> Dopri5<N> {
     /// zero crossing of the event function if one is given.
     pub fn integrate<F>(
         &mut self,
+        f: F,
+        t0: f64,
+        y0: OVector<f64, D>,
+        t1: f64,
+        event: Option<EventOf<'_, D>>,
+    ) -> Result<StopOf<D>, IntegrateError>
+    where
+        F: FnMut(f64, &OVector<f64, D>) -> OVector<f64, D>,
+    {
+        self.integrate_observed(f, t0, y0, t1, event, &mut |_, _| false)
+    }
+
+    /// As [`DormandPrince::integrate`], calling `observer(t, y)` after every accepted step
+    /// that ends before `t1` and before an event; the integration stops there
+    /// ([`StopOf::Event`] at that step's end) when it returns `true`. A Model Exchange host
+    /// calls `fmi2CompletedIntegratorStep` here, which may ask for a step event.
+    pub fn integrate_observed<F>(
+        &mut self,
         mut f: F,
         t0: f64,
-        y0: SVector<f64, N>,
+        y0: OVector<f64, D>,
         t1: f64,
-        mut event: Option<Event<'_, N>>,
-    ) -> Result<Stop<N>, IntegrateError>
+        mut event: Option<EventOf<'_, D>>,
+        observer: &mut dyn FnMut(f64, &OVector<f64, D>) -> bool,
+    ) -> Result<StopOf<D>, IntegrateError>
     where
-        F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+        F: FnMut(f64, &OVector<f64, D>) -> OVector<f64, D>,
     {
         let s = self.settings;
         if !(s.rtol > 0.0 && s.atol > 0.0 && s.rtol.is_finite() && s.atol.is_finite()) {
@@ -251,8 +305,9 @@ impl<const N: usize> Dopri5<N> {
         }
         let mut h = match self.h_next {
             Some(h) => h.min(s.h_max),
-            None => self.initial_step(&mut f, t0, &y0, &k1, t1 - t0),
+            None => self.initial_step(&mut f, t0, &y, &k1, t1 - t0),
         };
+        let n = y.len() as f64;
         let mut g_prev = event.as_mut().map(|e| (e.g)(t, &y));
         let mut last_rejected = false;
         let mut steps = 0usize;
@@ -275,26 +330,26 @@ impl<const N: usize> Dopri5<N> {
             if h_try <= 1e-14 * t.abs().max(1.0) && !last {
                 return Err(IntegrateError::StepTooSmall { t, h: h_try });
             }
-            let k2 = f(t + C2 * h_try, &(y + k1 * (A21 * h_try)));
-            let k3 = f(t + C3 * h_try, &(y + (k1 * A31 + k2 * A32) * h_try));
+            let k2 = f(t + C2 * h_try, &(&y + &k1 * (A21 * h_try)));
+            let k3 = f(t + C3 * h_try, &(&y + (&k1 * A31 + &k2 * A32) * h_try));
             let k4 = f(
                 t + C4 * h_try,
-                &(y + (k1 * A41 + k2 * A42 + k3 * A43) * h_try),
+                &(&y + (&k1 * A41 + &k2 * A42 + &k3 * A43) * h_try),
             );
             let k5 = f(
                 t + C5 * h_try,
-                &(y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * h_try),
+                &(&y + (&k1 * A51 + &k2 * A52 + &k3 * A53 + &k4 * A54) * h_try),
             );
             let k6 = f(
                 t + h_try,
-                &(y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * h_try),
+                &(&y + (&k1 * A61 + &k2 * A62 + &k3 * A63 + &k4 * A64 + &k5 * A65) * h_try),
             );
-            let y_new = y + (k1 * A71 + k3 * A73 + k4 * A74 + k5 * A75 + k6 * A76) * h_try;
+            let y_new = &y + (&k1 * A71 + &k3 * A73 + &k4 * A74 + &k5 * A75 + &k6 * A76) * h_try;
             let k7 = f(t + h_try, &y_new);
             self.stats.evaluations += 6;
-            let err_vec = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * h_try;
+            let err_vec = (&k1 * E1 + &k3 * E3 + &k4 * E4 + &k5 * E5 + &k6 * E6 + &k7 * E7) * h_try;
             let sc = self.error_scale(&y, &y_new);
-            let err = (err_vec.component_div(&sc).norm_squared() / N as f64).sqrt();
+            let err = (err_vec.component_div(&sc).norm_squared() / n).sqrt();
             if !err.is_finite() {
                 if !y_new.iter().all(|v| v.is_finite()) && h_try < 1e-10 {
                     return Err(IntegrateError::NonFinite { t });
@@ -325,22 +380,19 @@ impl<const N: usize> Dopri5<N> {
             if let (Some(ev), Some(ga)) = (event.as_mut(), g_prev) {
                 let gb = (ev.g)(t_new, &y_new);
                 if gb < -ev.trigger {
-                    let ydiff = y_new - y;
-                    let bspl = k1 * h_try - ydiff;
+                    let ydiff = &y_new - &y;
+                    let bspl = &k1 * h_try - &ydiff;
+                    let r4 = &ydiff - &k7 * h_try - &bspl;
+                    let r5 =
+                        (&k1 * D1 + &k3 * D3 + &k4 * D4 + &k5 * D5 + &k6 * D6 + &k7 * D7) * h_try;
                     let dense = DenseStep {
                         t0: t,
                         h: h_try,
-                        r: [
-                            y,
-                            ydiff,
-                            bspl,
-                            ydiff - k7 * h_try - bspl,
-                            (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * h_try,
-                        ],
+                        r: [y, ydiff, bspl, r4, r5],
                     };
                     let (te, ye) = locate_zero(&mut *ev.g, &dense, t, ga, t_new, gb);
                     self.h_next = Some(h_proposed);
-                    return Ok(Stop::Event { t: te, y: ye });
+                    return Ok(StopOf::Event { t: te, y: ye });
                 }
                 g_prev = Some(gb);
             }
@@ -351,7 +403,11 @@ impl<const N: usize> Dopri5<N> {
             h = h_proposed;
             if last {
                 self.h_next = Some(h);
-                return Ok(Stop::Reached(y));
+                return Ok(StopOf::Reached(y));
+            }
+            if observer(t, &y) {
+                self.h_next = Some(h);
+                return Ok(StopOf::Event { t, y });
             }
         }
     }
@@ -359,14 +415,17 @@ impl<const N: usize> Dopri5<N> {
 
 /// Zero of the event function on the dense output of one step, by the Illinois variant of
 /// regula falsi, given `g(ta) >= -trigger` and `g(tb) < -trigger`.
-fn locate_zero<const N: usize>(
-    g: &mut dyn FnMut(f64, &SVector<f64, N>) -> f64,
-    dense: &DenseStep<N>,
+fn locate_zero<D: Dim>(
+    g: &mut dyn FnMut(f64, &OVector<f64, D>) -> f64,
+    dense: &DenseStep<D>,
     mut ta: f64,
     mut ga: f64,
     mut tb: f64,
     mut gb: f64,
-) -> (f64, SVector<f64, N>) {
+) -> (f64, OVector<f64, D>)
+where
+    DefaultAllocator: Allocator<D>,
+{
     if ga <= 0.0 {
         return (ta, dense.eval(ta));
     }

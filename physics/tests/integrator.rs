@@ -140,3 +140,90 @@ fn non_finite_dynamics_and_bad_settings_are_errors() {
         .integrate(oscillator, 1.0, Vector2::new(1.0, 0.0), 1.0, None)
         .is_err());
 }
+
+#[test]
+fn a_run_time_sized_state_takes_the_same_steps_bit_for_bit() {
+    use nalgebra::DVector;
+    use quadload_physics::integrator::{Dopri5Dyn, EventOf, StopOf};
+    let settings = Settings::with_tolerance(1e-9);
+    let mut fixed = Dopri5::<2>::new(settings);
+    let mut g2 = |_t: f64, y: &Vector2<f64>| y[0] + 0.5;
+    let stop = fixed
+        .integrate(
+            oscillator,
+            0.0,
+            Vector2::new(1.0, 0.0),
+            5.0,
+            Some(Event {
+                g: &mut g2,
+                trigger: 0.0,
+            }),
+        )
+        .unwrap();
+    let mut dynamic = Dopri5Dyn::new(settings);
+    let mut gd = |_t: f64, y: &DVector<f64>| y[0] + 0.5;
+    let stop_dyn = dynamic
+        .integrate(
+            |_t, y: &DVector<f64>| DVector::from_vec(vec![y[1], -y[0]]),
+            0.0,
+            DVector::from_vec(vec![1.0, 0.0]),
+            5.0,
+            Some(EventOf {
+                g: &mut gd,
+                trigger: 0.0,
+            }),
+        )
+        .unwrap();
+    let (Stop::Event { t, y }, StopOf::Event { t: td, y: yd }) = (stop, stop_dyn) else {
+        panic!("both must stop at y0 = -0.5")
+    };
+    // cos t = -1/2 first at t = 2 pi / 3.
+    assert!((t - 2.0 * std::f64::consts::PI / 3.0).abs() < 1e-8, "{t}");
+    assert_eq!(t.to_bits(), td.to_bits());
+    assert_eq!(y.as_slice(), yd.as_slice());
+    assert_eq!(fixed.stats, dynamic.stats);
+}
+
+#[test]
+fn the_step_observer_sees_every_inner_step_and_can_stop_after_one() {
+    let mut solver = Dopri5::<2>::new(Settings::with_tolerance(1e-8));
+    let mut seen = Vec::new();
+    let stop = solver
+        .integrate_observed(
+            oscillator,
+            0.0,
+            Vector2::new(1.0, 0.0),
+            3.0,
+            None,
+            &mut |t, _| {
+                seen.push(t);
+                false
+            },
+        )
+        .unwrap();
+    assert!(matches!(stop, Stop::Reached(_)));
+    // Every accepted step but the last one (which ends at t1) is observed, in order.
+    assert_eq!(seen.len() as u64, solver.stats.accepted - 1);
+    assert!(seen.windows(2).all(|w| w[0] < w[1]) && seen[seen.len() - 1] < 3.0);
+    // Stopping after the third step returns that step's end, on the solution.
+    let mut solver = Dopri5::<2>::new(Settings::with_tolerance(1e-8));
+    let mut count = 0;
+    let stop = solver
+        .integrate_observed(
+            oscillator,
+            0.0,
+            Vector2::new(1.0, 0.0),
+            3.0,
+            None,
+            &mut |_, _| {
+                count += 1;
+                count == 3
+            },
+        )
+        .unwrap();
+    let Stop::Event { t, y } = stop else {
+        panic!("the observer stopped the run")
+    };
+    assert_eq!(t, seen[2]);
+    assert!((y - Vector2::new(t.cos(), -t.sin())).norm() < 1e-7);
+}

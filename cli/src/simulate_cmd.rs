@@ -1,5 +1,8 @@
-//! `quadload simulate X.fmu`: one FMI 2.0 Co-Simulation FMU run by the project's own master
-//! (`quadload-master`), with options named and behaving like fmpy's `simulate`; and
+//! `quadload simulate X.fmu`: one FMI 2.0 FMU run by the project's own master
+//! (`quadload-master`), with options named and behaving like fmpy's `simulate`: as
+//! Co-Simulation when it has that interface, else (or with `--interface me`) as Model
+//! Exchange, integrated by the master (Dormand-Prince 5(4) with event location; tolerance
+//! `--relative-tolerance`, else the DefaultExperiment's, else 1e-4); and
 //! `quadload simulate X.ssp` (or an extracted `X.ssd`): a system of FMUs described by SSP 1.0,
 //! stepped with a fixed communication step, Jacobi as fmpy's `simulate_ssp` (default) or
 //! Gauss-Seidel (`--gauss-seidel`), results named `component.connector`.
@@ -15,7 +18,7 @@ use std::path::PathBuf;
 
 use quadload_master::single::{parse_start_value, simulate_with_progress, SimulateOptions};
 use quadload_master::system::{Stepping, System, SystemOptions};
-use quadload_master::{InputTable, MasterError, SimulationResult, StopReason};
+use quadload_master::{InputTable, Interface, MasterError, SimulationResult, StopReason};
 
 use crate::error::CliError;
 
@@ -60,6 +63,10 @@ pub struct SimulateArgs {
     /// No progress bar even on a terminal.
     #[arg(long, short)]
     pub quiet: bool,
+    /// The interface: `cs` (Co-Simulation) or `me` (Model Exchange, integrated by the
+    /// master). Default: Co-Simulation when the FMU has it, else Model Exchange.
+    #[arg(long, value_parser = ["cs", "me"])]
+    pub interface: Option<String>,
 }
 
 fn is_system(path: &std::path::Path) -> bool {
@@ -99,6 +106,11 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         debug_logging: args.debug_logging,
         instance_name: None,
         stream_to: Some(args.output.clone()),
+        interface: match args.interface.as_deref() {
+            Some("me") => Some(Interface::ModelExchange),
+            Some(_) => Some(Interface::CoSimulation),
+            None => None,
+        },
     };
     let show_progress = !args.quiet && std::io::stderr().is_terminal();
     let mut bar = ProgressBar::default();
@@ -121,6 +133,7 @@ fn run_system(args: &SimulateArgs) -> Result<(), CliError> {
         (args.input.is_some(), "--input"),
         (args.output_variables.is_some(), "--output-variables"),
         (args.relative_tolerance.is_some(), "--relative-tolerance"),
+        (args.interface.is_some(), "--interface"),
     ] {
         if given {
             return Err(CliError::NotApplicable {

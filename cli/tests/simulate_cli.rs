@@ -62,7 +62,17 @@ fn missing_corrupt_and_unsupported_fmus() {
 
     let me = common::counter_description(true).replace("<CoSimulation ", "<ModelExchange ");
     let me = common::counter_fmu_with(d, "me.fmu", &me);
-    cli_fails(&me, &[], "me.fmu does not support Co-Simulation");
+    cli_fails(
+        &me,
+        &["--interface", "cs"],
+        "me.fmu does not support Co-Simulation",
+    );
+    let counter = common::counter_fmu(d, true);
+    cli_fails(
+        &counter,
+        &["--interface", "me"],
+        "counter.fmu does not support Model Exchange",
+    );
 
     let broken =
         common::counter_description(true).replace("<ModelVariables>", "<ModelVariables><Bogus/>");
@@ -320,4 +330,45 @@ fn archives_that_unpack_too_far_are_refused_before_anything_runs() {
     // An entry climbing out of the folder.
     let escape = fmu_with("escape.fmu", ("../../escaped.txt", b"x".to_vec()));
     cli_fails(&escape, &[], "has a path outside the archive");
+}
+
+#[test]
+fn a_model_exchange_fmu_runs_from_the_command_line() {
+    use quadload_tests::exchange::{ball_bounce_times, MeModel};
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = MeModel::Ball.fmu(dir.path());
+    let out = dir.path().join("ball.csv");
+    let run = common::quadload_simulate()
+        .arg(&fmu)
+        .args(["--relative-tolerance", "1e-10", "--quiet", "--output"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let (header, rows) = common::read_csv(&out);
+    assert_eq!(header, ["time", "h", "v", "bounces"]);
+    let repeated: Vec<f64> = rows
+        .windows(2)
+        .filter(|w| w[0][0] == w[1][0])
+        .map(|w| w[0][0])
+        .collect();
+    let expected = ball_bounce_times(2.0);
+    assert_eq!(repeated.len(), expected.len());
+    for (t, e) in repeated.iter().zip(&expected) {
+        assert!((t - e).abs() < 1e-8, "bounce at {t}, expected {e}");
+    }
+    // --interface is refused for systems, as the other run options are.
+    let ssp = dir.path().join("x.ssp");
+    std::fs::write(&ssp, b"not a zip").unwrap();
+    let run = common::quadload_simulate()
+        .arg(&ssp)
+        .args(["--interface", "me"])
+        .output()
+        .unwrap();
+    assert!(!run.status.success());
+    assert!(String::from_utf8_lossy(&run.stderr).contains("--interface"));
 }

@@ -5,7 +5,7 @@
 //! Nothing here turns a failure into a [`crate::MasterError`]: that needs the component name,
 //! the time and the rows so far, which [`crate::instance`] has.
 
-use fmi::fmi2::instance::{Common, InstanceCS};
+use fmi::fmi2::instance::Common;
 use fmi::fmi2::Fmi2Error;
 
 use crate::value::Value;
@@ -15,7 +15,7 @@ use crate::variable::VarType;
 pub(crate) type CallError = (&'static str, Fmi2Error);
 
 /// Sets one variable of any type.
-pub(crate) fn set_value(inst: &mut InstanceCS, vr: u32, value: &Value) -> Result<(), CallError> {
+pub(crate) fn set_value<I: Common>(inst: &mut I, vr: u32, value: &Value) -> Result<(), CallError> {
     let vr = [vr];
     match value {
         Value::Real(x) => inst

@@ -34,6 +34,11 @@ pub enum MasterError {
     )]
     NoCoSimulation { path: PathBuf },
 
+    #[error(
+        "{path} does not support Model Exchange (no <ModelExchange> element in modelDescription.xml)"
+    )]
+    NoModelExchange { path: PathBuf },
+
     #[error("{path}: the binary {library} cannot be used: {message}")]
     Binary {
         path: PathBuf,
@@ -88,6 +93,15 @@ pub enum MasterError {
         partial: Option<Box<SimulationResult>>,
     },
 
+    #[error("{component}: the master's integrator stopped at t = {time}: {message}")]
+    Integrator {
+        component: String,
+        time: f64,
+        message: String,
+        /// The results recorded before it stopped.
+        partial: Option<Box<SimulationResult>>,
+    },
+
     #[error("{path}: {message}")]
     Ssd { path: PathBuf, message: String },
 
@@ -134,7 +148,9 @@ impl MasterError {
     /// The results recorded before an FMU call failed, if any.
     pub fn partial_result(&self) -> Option<&SimulationResult> {
         match self {
-            MasterError::Fmi { partial, .. } => partial.as_deref(),
+            MasterError::Fmi { partial, .. } | MasterError::Integrator { partial, .. } => {
+                partial.as_deref()
+            }
             _ => None,
         }
     }

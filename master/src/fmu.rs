@@ -13,12 +13,36 @@ use crate::archive;
 use crate::error::MasterError;
 use crate::variable::{default_initial, VarType, Variable};
 
+/// The FMI 2.0 interface a run uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interface {
+    CoSimulation,
+    ModelExchange,
+}
+
+impl Interface {
+    /// As the standard names it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Interface::CoSimulation => "Co-Simulation",
+            Interface::ModelExchange => "Model Exchange",
+        }
+    }
+}
+
 /// An opened FMU: extracted into a temporary folder (removed on drop), description parsed.
 pub struct Fmu {
     pub path: PathBuf,
     pub import: Fmi2Import,
     pub model_name: String,
+    /// The interface it was opened for; `model_identifier`, `library` and the symbols are
+    /// that interface's.
+    pub interface: Interface,
     pub model_identifier: String,
+    /// Model Exchange: `numberOfEventIndicators` (0 for Co-Simulation runs).
+    pub number_of_event_indicators: usize,
+    /// Model Exchange: the FMU needs no `fmi2CompletedIntegratorStep`.
+    pub completed_integrator_step_not_needed: bool,
     pub can_handle_variable_step: bool,
     pub can_get_and_set_fmu_state: bool,
     pub variables: Vec<Variable>,
@@ -54,6 +78,20 @@ const FMI2_CS_FUNCTIONS: &[&str] = &[
     "fmi2GetBooleanStatus",
 ];
 
+/// The FMI 2.0 Model Exchange functions the master may call, beside the common ones.
+const FMI2_ME_FUNCTIONS: &[&str] = &[
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetNominalsOfContinuousStates",
+];
+
 /// Attributes of FMI 2.0.x descriptions that the `fmi` crate's strict parser rejects although
 /// they are valid (schema namespaces on the root, FMI 2.0.4's ScalarVariable attribute).
 const TOLERATED_ATTRIBUTES: &[&str] = &[
@@ -74,8 +112,22 @@ impl Fmu {
         Fmu::open_within(path, archive::Limits::default()).map(|(fmu, _)| fmu)
     }
 
+    /// As [`Fmu::open`] for `interface`; `None`: Co-Simulation when the FMU has it, else
+    /// Model Exchange. For Model Exchange the binary must export the ME functions too.
+    pub fn open_as(path: &Path, interface: Option<Interface>) -> Result<Fmu, MasterError> {
+        Fmu::open_inner(path, archive::Limits::default(), interface).map(|(fmu, _)| fmu)
+    }
+
     /// As [`Fmu::open`], unpacking within `limits`; also returns the bytes unpacked.
     pub fn open_within(path: &Path, limits: archive::Limits) -> Result<(Fmu, u64), MasterError> {
+        Fmu::open_inner(path, limits, Some(Interface::CoSimulation))
+    }
+
+    fn open_inner(
+        path: &Path,
+        limits: archive::Limits,
+        wanted: Option<Interface>,
+    ) -> Result<(Fmu, u64), MasterError> {
         if !path.exists() {
             return Err(MasterError::FmuNotFound(path.to_path_buf()));
         }
@@ -107,10 +159,27 @@ impl Fmu {
                 version,
             });
         }
-        if !has_element(&xml, "CoSimulation") {
-            return Err(MasterError::NoCoSimulation {
-                path: path.to_path_buf(),
-            });
+        let interface = match wanted {
+            Some(i) => i,
+            None if has_element(&xml, "CoSimulation") => Interface::CoSimulation,
+            None if has_element(&xml, "ModelExchange") => Interface::ModelExchange,
+            None => Interface::CoSimulation,
+        };
+        let missing = match interface {
+            Interface::CoSimulation if !has_element(&xml, "CoSimulation") => {
+                Some(MasterError::NoCoSimulation {
+                    path: path.to_path_buf(),
+                })
+            }
+            Interface::ModelExchange if !has_element(&xml, "ModelExchange") => {
+                Some(MasterError::NoModelExchange {
+                    path: path.to_path_buf(),
+                })
+            }
+            _ => None,
+        };
+        if let Some(e) = missing {
+            return Err(e);
         }
         let dir = tempfile::Builder::new()
             .prefix("quadload-master")
@@ -135,15 +204,44 @@ impl Fmu {
             ))
         })?;
         let md = import.model_description();
-        let cs = md
-            .co_simulation
-            .as_ref()
-            .ok_or_else(|| MasterError::NoCoSimulation {
-                path: path.to_path_buf(),
-            })?;
-        let model_identifier = cs.model_identifier.clone();
-        let can_handle_variable_step = cs.can_handle_variable_communication_step_size == Some(true);
-        let can_get_and_set_fmu_state = cs.can_get_and_set_fmu_state == Some(true);
+        let (model_identifier, can_handle_variable_step, can_get_and_set_fmu_state) =
+            match interface {
+                Interface::CoSimulation => {
+                    let cs =
+                        md.co_simulation
+                            .as_ref()
+                            .ok_or_else(|| MasterError::NoCoSimulation {
+                                path: path.to_path_buf(),
+                            })?;
+                    (
+                        cs.model_identifier.clone(),
+                        cs.can_handle_variable_communication_step_size == Some(true),
+                        cs.can_get_and_set_fmu_state == Some(true),
+                    )
+                }
+                Interface::ModelExchange => {
+                    let me =
+                        md.model_exchange
+                            .as_ref()
+                            .ok_or_else(|| MasterError::NoModelExchange {
+                                path: path.to_path_buf(),
+                            })?;
+                    // The host chooses its own steps: any step size is fine.
+                    (
+                        me.model_identifier.clone(),
+                        true,
+                        me.can_get_and_set_fmu_state == Some(true),
+                    )
+                }
+            };
+        let (number_of_event_indicators, completed_integrator_step_not_needed) =
+            match (interface, md.model_exchange.as_ref()) {
+                (Interface::ModelExchange, Some(me)) => (
+                    md.number_of_event_indicators.unwrap_or(0) as usize,
+                    me.completed_integrator_step_not_needed == Some(true),
+                ),
+                _ => (0, false),
+            };
 
         let mut variables = Vec::new();
         for sv in md.get_model_variables() {
@@ -207,7 +305,11 @@ impl Fmu {
             // SAFETY: loading the FMU's library runs its initializers, as instantiating it would.
             let lib = unsafe { libloading::Library::new(&library) }
                 .map_err(|e| binary_error(e.to_string()))?;
-            for name in FMI2_CS_FUNCTIONS {
+            let interface_functions = match interface {
+                Interface::CoSimulation => &[][..],
+                Interface::ModelExchange => FMI2_ME_FUNCTIONS,
+            };
+            for name in FMI2_CS_FUNCTIONS.iter().chain(interface_functions) {
                 let cname = format!("{name}\0");
                 // SAFETY: the symbol is only looked up, never called through this handle.
                 if unsafe { lib.get::<unsafe extern "C" fn()>(cname.as_bytes()) }.is_ok() {
@@ -218,7 +320,10 @@ impl Fmu {
         let fmu = Fmu {
             path: path.to_path_buf(),
             model_name: md.model_name.clone(),
+            interface,
             model_identifier,
+            number_of_event_indicators,
+            completed_integrator_step_not_needed,
             can_handle_variable_step,
             can_get_and_set_fmu_state,
             variables,
@@ -231,14 +336,20 @@ impl Fmu {
             symbols,
             import,
         };
+        let required: &[&str] = match interface {
+            Interface::CoSimulation => &["fmi2DoStep"],
+            Interface::ModelExchange => FMI2_ME_FUNCTIONS,
+        };
         for f in [
             "fmi2Instantiate",
             "fmi2FreeInstance",
             "fmi2SetupExperiment",
             "fmi2EnterInitializationMode",
             "fmi2ExitInitializationMode",
-            "fmi2DoStep",
-        ] {
+        ]
+        .iter()
+        .chain(required)
+        {
             fmu.require(f)?;
         }
         Ok((fmu, unpacked))

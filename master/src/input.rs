@@ -11,6 +11,8 @@ use fmi::fmi2::schema::{Causality, Variability};
 use crate::calls::CallError;
 use crate::error::MasterError;
 use crate::fmu::Fmu;
+use fmi::fmi2::instance::Common;
+
 use crate::instance::{Boolean, Instance, Integer, Real, ValueRefs};
 use crate::variable::VarType;
 
@@ -381,9 +383,9 @@ impl Input {
 
     /// fmpy's `Input.apply(time, after_event=...)`: the continuous Reals, then each discrete
     /// group in the order of its first variable. Returns the failing setter's name.
-    pub fn apply(
+    pub fn apply<I: Common>(
         &mut self,
-        instance: &mut Instance,
+        instance: &mut Instance<I>,
         time: f64,
         after_event: bool,
     ) -> Result<(), CallError> {
@@ -452,7 +454,7 @@ impl Refs {
         }
     }
 
-    fn set(&self, instance: &mut Instance) -> Result<(), CallError> {
+    fn set<I: Common>(&self, instance: &mut Instance<I>) -> Result<(), CallError> {
         match self {
             Refs::Real(refs) => refs.set(instance),
             Refs::Integer(refs) => refs.set(instance),

@@ -15,7 +15,7 @@
 
 use std::mem::ManuallyDrop;
 
-use fmi::fmi2::instance::{Common, InstanceCS};
+use fmi::fmi2::instance::{Common, InstanceCS, InstanceME};
 use fmi::fmi2::{Fmi2Error, Fmi2Res};
 
 use crate::calls::{set_value, status_name, CallError};
@@ -25,32 +25,65 @@ use crate::result::SimulationResult;
 use crate::value::Value;
 use crate::variable::{VarType, Variable};
 
-/// An instantiated FMU with its instance name.
-pub(crate) struct Instance {
+/// An instantiated FMU with its instance name: a Co-Simulation slave (`InstanceCS`, the
+/// default) or a Model Exchange model (`InstanceME`); what they share is written once.
+pub(crate) struct Instance<I: Common = InstanceCS> {
     /// Dropped (fmi2FreeInstance) unless the FMU returned fmi2Fatal.
-    fmi: ManuallyDrop<InstanceCS>,
+    fmi: ManuallyDrop<I>,
     name: String,
     fatal: bool,
 }
 
-impl Instance {
+impl Instance<InstanceCS> {
     /// `fmi2Instantiate` as a Co-Simulation slave named `name`; a library that cannot be
     /// loaded names the binary, a null instance names the call.
     pub(crate) fn new(fmu: &Fmu, name: &str, debug_logging: bool) -> Result<Instance, MasterError> {
-        let fmi = fmu
-            .import
-            .instantiate_cs(name, false, debug_logging)
-            .map_err(|e| match e {
-                fmi::Error::LibLoading { source } => MasterError::Binary {
-                    path: fmu.path.clone(),
-                    library: fmu.library.clone(),
-                    message: source.to_string(),
-                },
-                _ => MasterError::Instantiate {
-                    component: name.to_string(),
-                    call: "fmi2Instantiate",
-                },
-            })?;
+        let made = fmu.import.instantiate_cs(name, false, debug_logging);
+        Instance::from_instantiated(fmu, name, made)
+    }
+
+    /// `fmi2DoStep(time, h, noSetFMUStatePriorToCurrentPoint = true)`; an asynchronous
+    /// (pending) step is refused as an error.
+    #[inline(always)]
+    pub(crate) fn do_step(&mut self, time: f64, h: f64) -> Result<(), CallError> {
+        use fmi::fmi2::instance::CoSimulation;
+        match self.fmi.do_step(time, h, true) {
+            Ok(Fmi2Res::OK) | Ok(Fmi2Res::Warning) => Ok(()),
+            Ok(Fmi2Res::Pending) => Err(("fmi2DoStep (asynchronous)", Fmi2Error::Error)),
+            Err(e) => Err(("fmi2DoStep", e)),
+        }
+    }
+}
+
+impl Instance<InstanceME> {
+    /// `fmi2Instantiate` as a Model Exchange model named `name`, errors as [`Instance::new`].
+    pub(crate) fn new_model_exchange(
+        fmu: &Fmu,
+        name: &str,
+        debug_logging: bool,
+    ) -> Result<Instance<InstanceME>, MasterError> {
+        let made = fmu.import.instantiate_me(name, false, debug_logging);
+        Instance::from_instantiated(fmu, name, made)
+    }
+}
+
+impl<I: Common> Instance<I> {
+    fn from_instantiated(
+        fmu: &Fmu,
+        name: &str,
+        made: Result<I, fmi::Error>,
+    ) -> Result<Instance<I>, MasterError> {
+        let fmi = made.map_err(|e| match e {
+            fmi::Error::LibLoading { source } => MasterError::Binary {
+                path: fmu.path.clone(),
+                library: fmu.library.clone(),
+                message: source.to_string(),
+            },
+            _ => MasterError::Instantiate {
+                component: name.to_string(),
+                call: "fmi2Instantiate",
+            },
+        })?;
         Ok(Instance {
             fmi: ManuallyDrop::new(fmi),
             name: name.to_string(),
@@ -60,7 +93,7 @@ impl Instance {
 
     /// The `fmi` crate's instance, for the calls this layer does not wrap.
     #[inline(always)]
-    pub(crate) fn fmi(&mut self) -> &mut InstanceCS {
+    pub(crate) fn fmi(&mut self) -> &mut I {
         &mut self.fmi
     }
 
@@ -87,8 +120,7 @@ impl Instance {
                 in_initialization_mode.push((variable.vr, value));
             }
         }
-        fmi.enter_initialization_mode()
-            .map_err(|e| ("fmi2EnterInitializationMode", e))?;
+        Common::enter_initialization_mode(fmi).map_err(|e| ("fmi2EnterInitializationMode", e))?;
         for (vr, value) in in_initialization_mode {
             set_value(fmi, vr, value)?;
         }
@@ -97,22 +129,9 @@ impl Instance {
 
     /// `fmi2ExitInitializationMode`.
     pub(crate) fn exit_initialization(&mut self) -> Result<(), CallError> {
-        self.fmi
-            .exit_initialization_mode()
+        Common::exit_initialization_mode(&mut *self.fmi)
             .map(|_| ())
             .map_err(|e| ("fmi2ExitInitializationMode", e))
-    }
-
-    /// `fmi2DoStep(time, h, noSetFMUStatePriorToCurrentPoint = true)`; an asynchronous
-    /// (pending) step is refused as an error.
-    #[inline(always)]
-    pub(crate) fn do_step(&mut self, time: f64, h: f64) -> Result<(), CallError> {
-        use fmi::fmi2::instance::CoSimulation;
-        match self.fmi.do_step(time, h, true) {
-            Ok(Fmi2Res::OK) | Ok(Fmi2Res::Warning) => Ok(()),
-            Ok(Fmi2Res::Pending) => Err(("fmi2DoStep (asynchronous)", Fmi2Error::Error)),
-            Err(e) => Err(("fmi2DoStep", e)),
-        }
     }
 
     /// `fmi2Terminate` at the end of a run; a failure carries a copy of the rows.
@@ -121,7 +140,7 @@ impl Instance {
         time: f64,
         rows: &SimulationResult,
     ) -> Result<(), MasterError> {
-        self.fmi.terminate().map_err(|e| MasterError::Fmi {
+        Common::terminate(&mut *self.fmi).map_err(|e| MasterError::Fmi {
             component: self.name.clone(),
             call: "fmi2Terminate",
             status: status_name(&e),
@@ -152,7 +171,7 @@ impl Instance {
     }
 }
 
-impl Drop for Instance {
+impl<I: Common> Drop for Instance<I> {
     fn drop(&mut self) {
         if !self.fatal {
             // SAFETY: `fmi` is dropped only here, once, and never used afterwards.
@@ -167,13 +186,13 @@ pub(crate) trait FmiType {
     type Element: Copy + Default;
     const GET: &'static str;
     const SET: &'static str;
-    fn get(
-        fmi: &mut InstanceCS,
+    fn get<I: Common>(
+        fmi: &mut I,
         vrs: &[u32],
         values: &mut [Self::Element],
     ) -> Result<Fmi2Res, Fmi2Error>;
-    fn set(
-        fmi: &mut InstanceCS,
+    fn set<I: Common>(
+        fmi: &mut I,
         vrs: &[u32],
         values: &[Self::Element],
     ) -> Result<Fmi2Res, Fmi2Error>;
@@ -191,11 +210,11 @@ impl FmiType for Real {
     const GET: &'static str = "fmi2GetReal";
     const SET: &'static str = "fmi2SetReal";
     #[inline(always)]
-    fn get(fmi: &mut InstanceCS, vrs: &[u32], values: &mut [f64]) -> Result<Fmi2Res, Fmi2Error> {
+    fn get<I: Common>(fmi: &mut I, vrs: &[u32], values: &mut [f64]) -> Result<Fmi2Res, Fmi2Error> {
         fmi.get_real(vrs, values)
     }
     #[inline(always)]
-    fn set(fmi: &mut InstanceCS, vrs: &[u32], values: &[f64]) -> Result<Fmi2Res, Fmi2Error> {
+    fn set<I: Common>(fmi: &mut I, vrs: &[u32], values: &[f64]) -> Result<Fmi2Res, Fmi2Error> {
         fmi.set_real(vrs, values)
     }
 }
@@ -205,11 +224,11 @@ impl FmiType for Integer {
     const GET: &'static str = "fmi2GetInteger";
     const SET: &'static str = "fmi2SetInteger";
     #[inline(always)]
-    fn get(fmi: &mut InstanceCS, vrs: &[u32], values: &mut [i32]) -> Result<Fmi2Res, Fmi2Error> {
+    fn get<I: Common>(fmi: &mut I, vrs: &[u32], values: &mut [i32]) -> Result<Fmi2Res, Fmi2Error> {
         fmi.get_integer(vrs, values)
     }
     #[inline(always)]
-    fn set(fmi: &mut InstanceCS, vrs: &[u32], values: &[i32]) -> Result<Fmi2Res, Fmi2Error> {
+    fn set<I: Common>(fmi: &mut I, vrs: &[u32], values: &[i32]) -> Result<Fmi2Res, Fmi2Error> {
         fmi.set_integer(vrs, values)
     }
 }
@@ -219,11 +238,11 @@ impl FmiType for Boolean {
     const GET: &'static str = "fmi2GetBoolean";
     const SET: &'static str = "fmi2SetBoolean";
     #[inline(always)]
-    fn get(fmi: &mut InstanceCS, vrs: &[u32], values: &mut [i32]) -> Result<Fmi2Res, Fmi2Error> {
+    fn get<I: Common>(fmi: &mut I, vrs: &[u32], values: &mut [i32]) -> Result<Fmi2Res, Fmi2Error> {
         fmi.get_boolean(vrs, values)
     }
     #[inline(always)]
-    fn set(fmi: &mut InstanceCS, vrs: &[u32], values: &[i32]) -> Result<Fmi2Res, Fmi2Error> {
+    fn set<I: Common>(fmi: &mut I, vrs: &[u32], values: &[i32]) -> Result<Fmi2Res, Fmi2Error> {
         fmi.set_boolean(vrs, values)
     }
 }
@@ -256,7 +275,7 @@ impl<T: FmiType> ValueRefs<T> {
 
     /// Reads every value into the buffer.
     #[inline(always)]
-    pub(crate) fn get(&mut self, instance: &mut Instance) -> Result<(), CallError> {
+    pub(crate) fn get<I: Common>(&mut self, instance: &mut Instance<I>) -> Result<(), CallError> {
         T::get(instance.fmi(), &self.vrs, &mut self.values)
             .map(|_| ())
             .map_err(|e| (T::GET, e))
@@ -264,7 +283,7 @@ impl<T: FmiType> ValueRefs<T> {
 
     /// Writes the buffer.
     #[inline(always)]
-    pub(crate) fn set(&self, instance: &mut Instance) -> Result<(), CallError> {
+    pub(crate) fn set<I: Common>(&self, instance: &mut Instance<I>) -> Result<(), CallError> {
         T::set(instance.fmi(), &self.vrs, &self.values)
             .map(|_| ())
             .map_err(|e| (T::SET, e))
@@ -298,7 +317,7 @@ impl TypedRefs {
 
     /// Reads the Reals, then the Integers, then the Booleans (a type without variables is not
     /// called).
-    pub(crate) fn get(&mut self, instance: &mut Instance) -> Result<(), CallError> {
+    pub(crate) fn get<I: Common>(&mut self, instance: &mut Instance<I>) -> Result<(), CallError> {
         if !self.real.is_empty() {
             self.real.get(instance)?;
         }

@@ -1,12 +1,15 @@
 //! # quadload-master
 //!
-//! The project's co-simulation master for FMI 2.0 Co-Simulation FMUs, built on the `fmi`
-//! crate. It runs any conformant FMU (not only this project's) and is meant to give the same
-//! trajectories as fmpy.
+//! The project's co-simulation master for FMI 2.0 FMUs, built on the `fmi` crate: Co-Simulation
+//! FMUs stepped, Model Exchange FMUs integrated by the master itself. It runs any conformant
+//! FMU (not only this project's) and is meant to give the same trajectories as fmpy.
 //!
 //! Runs:
 //! - [`single`]: one FMU, as `fmpy.simulate_fmu` runs it (start values, input tables, default
-//!   experiment, recorded outputs); `quadload simulate X.fmu` in the CLI.
+//!   experiment, recorded outputs); `quadload simulate X.fmu` in the CLI. One short loop per
+//!   interface: Co-Simulation steps, Model Exchange integrates with `exchange`
+//!   (crate-private: the physics core's Dormand-Prince over the FMU's states, state events
+//!   located on its dense output, step and time events, the event iteration).
 //! - [`system`]: systems of FMUs described by SSP 1.0 (`.ssp` / `.ssd`, read by [`ssd`]),
 //!   stepped with a fixed communication step, Jacobi (as fmpy's `simulate_ssp`) or
 //!   Gauss-Seidel; `quadload simulate X.ssp` in the CLI. A folder: the checked
@@ -30,7 +33,7 @@
 //!
 //! What must hold: the modules' `use crate::...` imports form no circle. From the bottom, each
 //! layer importing only from those below it: `variable`, `logger`, `archive`; `csv_format`;
-//! `result`; `error`; `value`, `fmu`, `ssd`, `csv`; `calls`; `instance`; `input`; `single`, `system`. Inside
+//! `result`; `error`; `value`, `fmu`, `ssd`, `csv`; `calls`; `instance`; `input`, `exchange`; `single`, `system`. Inside
 //! `system`: `options`, `structure` and `error` at the bottom, then the checks, then the
 //! folder's root and `run`.
 
@@ -39,6 +42,7 @@ mod calls;
 pub mod csv;
 mod csv_format;
 pub mod error;
+mod exchange;
 pub mod fmu;
 pub mod input;
 mod instance;
@@ -51,7 +55,8 @@ pub mod value;
 pub mod variable;
 
 pub use error::MasterError;
+pub use fmu::Interface;
 pub use input::InputTable;
 pub use result::{SimulationResult, StopReason};
-pub use single::{simulate, simulate_with_progress, SimulateOptions};
+pub use single::{simulate, simulate_with_progress, SimulateOptions, MODEL_EXCHANGE_TOLERANCE};
 pub use system::{simulate_system, Stepping, System, SystemOptions, Timing};

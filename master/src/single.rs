@@ -17,12 +17,13 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use fmi::fmi2::instance::CoSimulation;
+use fmi::fmi2::instance::{CoSimulation, Common};
 use fmi::fmi2::Fmi2Error;
 
 use crate::calls::{accessor_name, CallError};
 use crate::error::MasterError;
-use crate::fmu::Fmu;
+use crate::exchange::{Exchange, Reached, RunError};
+use crate::fmu::{Fmu, Interface};
 use crate::input::{isclose, Input, InputTable};
 use crate::instance::{Instance, TypedRefs};
 use crate::result::{SimulationResult, StopReason};
@@ -57,7 +58,13 @@ pub struct SimulateOptions {
     /// memory (the result then holds only their count): memory stays flat however long
     /// the run.
     pub stream_to: Option<std::path::PathBuf>,
+    /// The interface to run. Default: Co-Simulation when the FMU has it, else Model
+    /// Exchange.
+    pub interface: Option<Interface>,
 }
+
+/// The integrator tolerance of Model Exchange runs without one (fmpy's CVode default).
+pub const MODEL_EXCHANGE_TOLERANCE: f64 = 1e-4;
 
 /// fmpy's `auto_interval`: a round interval dividing `t` into 500 - 1000 steps.
 pub fn auto_interval(t: f64) -> f64 {
@@ -143,9 +150,12 @@ pub fn simulate_with_progress(
     options: &SimulateOptions,
     progress: &mut dyn FnMut(f64, f64),
 ) -> Result<SimulationResult, MasterError> {
-    let fmu = Fmu::open(path)?;
+    let fmu = Fmu::open_as(path, options.interface)?;
     let prepared = Prepared::new(&fmu, options)?;
-    prepared.run(&fmu, options, progress)
+    match fmu.interface {
+        Interface::CoSimulation => prepared.run(&fmu, options, progress),
+        Interface::ModelExchange => prepared.run_model_exchange(&fmu, options, progress),
+    }
 }
 
 /// Everything checked and resolved before the FMU is instantiated.
@@ -404,6 +414,136 @@ impl Prepared {
     }
 }
 
+impl Prepared {
+    fn run_model_exchange(
+        mut self,
+        fmu: &Fmu,
+        options: &SimulateOptions,
+        progress: &mut dyn FnMut(f64, f64),
+    ) -> Result<SimulationResult, MasterError> {
+        crate::logger::install();
+        let name = options
+            .instance_name
+            .clone()
+            .unwrap_or_else(|| fmu.model_identifier.clone());
+        let tolerance = self
+            .experiment
+            .tolerance
+            .unwrap_or(MODEL_EXCHANGE_TOLERANCE);
+        if !(tolerance > 0.0 && tolerance.is_finite()) {
+            return Err(MasterError::Experiment(format!(
+                "the tolerance {tolerance} must be positive and finite"
+            )));
+        }
+        let mut exchange = Exchange::new(fmu, &name, options.debug_logging, tolerance)?;
+        let mut recorder = Recorder::new(fmu, &self.recorded);
+        recorder.result.warnings = std::mem::take(&mut self.warnings);
+        if let Some(path) = &options.stream_to {
+            recorder.result.stream_to(path)?;
+        }
+        let mut time = self.experiment.start;
+        match self.steps_model_exchange(fmu, &mut exchange, &mut recorder, &mut time, progress) {
+            Ok(reason) => {
+                recorder.result.stop_reason = reason;
+                recorder.result.finish_stream()?;
+                exchange.instance.terminate(time, &recorder.result)?;
+                Ok(recorder.result)
+            }
+            Err(failed) => {
+                let _ = recorder.result.finish_stream();
+                match failed {
+                    RunError::Call(call) => {
+                        Err(exchange.instance.fail(call, time, recorder.result))
+                    }
+                    RunError::Integrate(e) => Err(MasterError::Integrator {
+                        component: name,
+                        time,
+                        message: e.to_string(),
+                        partial: Some(Box::new(recorder.result)),
+                    }),
+                }
+            }
+        }
+    }
+
+    /// The Model Exchange loop: after initialization and the event iteration at the start,
+    /// integrate to the next of (output point, time event, input event, stop), stopping
+    /// early at state and step events; a row at every output point and two at every event
+    /// (before and after it, as fmpy records events). Inputs are applied at the start of
+    /// each interval and held over it, as fmpy's Model Exchange run applies them.
+    fn steps_model_exchange(
+        &mut self,
+        fmu: &Fmu,
+        exchange: &mut Exchange,
+        recorder: &mut Recorder,
+        time: &mut f64,
+        progress: &mut dyn FnMut(f64, f64),
+    ) -> Result<StopReason, RunError> {
+        let Experiment {
+            start,
+            stop,
+            output_interval,
+            tolerance,
+        } = self.experiment;
+        exchange.instance.enter_initialization(
+            &fmu.variables,
+            tolerance,
+            start,
+            Some(stop),
+            &self.start_values,
+        )?;
+        if let Some(input) = &mut self.input {
+            input.apply(&mut exchange.instance, start, false)?;
+        }
+        exchange.instance.exit_initialization()?;
+        exchange.start()?;
+        recorder.sample(&mut exchange.instance, start)?;
+
+        let mut n_steps: u64 = 0;
+        while !(exchange.terminate
+            || *time > stop
+            || isclose(*time, stop)
+            || recorder.result.stream_failed())
+        {
+            let next_regular = start + (n_steps + 1) as f64 * output_interval;
+            let next_input = self
+                .input
+                .as_ref()
+                .map_or(f64::INFINITY, |i| i.next_event(*time));
+            let next_time_event = exchange.next_time_event.unwrap_or(f64::INFINITY);
+            let next = next_regular.min(next_input).min(next_time_event).min(stop);
+            if let Some(input) = &mut self.input {
+                input.apply(&mut exchange.instance, *time, true)?;
+            }
+            let reached = exchange.integrate(*time, next)?;
+            let (at, state_or_step_event) = match reached {
+                Reached::End => (next, false),
+                Reached::Event(t) => (t, true),
+            };
+            *time = at;
+            let time_event = isclose(at, next_time_event) || at > next_time_event;
+            let input_event = isclose(at, next_input);
+            let on_grid = isclose(at, next_regular);
+            if state_or_step_event || time_event || input_event {
+                recorder.sample(&mut exchange.instance, at)?;
+                let input = &mut self.input;
+                exchange.handle_event(&mut |instance| match input {
+                    Some(input) => input.apply(instance, at, true),
+                    None => Ok(()),
+                })?;
+                recorder.sample(&mut exchange.instance, at)?;
+            } else if on_grid || isclose(at, stop) {
+                recorder.sample(&mut exchange.instance, at)?;
+            }
+            if on_grid {
+                n_steps += 1;
+            }
+            progress(at, stop);
+        }
+        Ok(StopReason::Completed)
+    }
+}
+
 /// The recorded variables' value references and the rows read through them.
 struct Recorder {
     refs: TypedRefs,
@@ -424,7 +564,11 @@ impl Recorder {
         }
     }
 
-    fn sample(&mut self, instance: &mut Instance, time: f64) -> Result<(), CallError> {
+    fn sample<I: Common>(
+        &mut self,
+        instance: &mut Instance<I>,
+        time: f64,
+    ) -> Result<(), CallError> {
         self.refs.get(instance)?;
         let row = &mut self.row;
         row.clear();

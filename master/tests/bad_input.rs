@@ -57,7 +57,12 @@ fn missing_corrupt_and_unsupported_fmus() {
 
     let me = common::counter_description(true).replace("<CoSimulation ", "<ModelExchange ");
     let me = common::counter_fmu_with(d, "me.fmu", &me);
-    let e = fails(&me, &none, "me.fmu does not support Co-Simulation");
+    // Asked for Co-Simulation (without a choice the master would run it as Model Exchange).
+    let cs = SimulateOptions {
+        interface: Some(quadload_master::Interface::CoSimulation),
+        ..Default::default()
+    };
+    let e = fails(&me, &cs, "me.fmu does not support Co-Simulation");
     assert!(matches!(e, MasterError::NoCoSimulation { .. }));
 
     let no_binary = d.join("nobinary.fmu");

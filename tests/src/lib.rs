@@ -6,6 +6,7 @@
 //! [`counter`], an independent C FMU for the master's tests.
 
 pub mod counter;
+pub mod exchange;
 pub mod raw;
 
 use std::path::{Path, PathBuf};

@@ -1,5 +1,5 @@
-//! The corridor of a plan: at every knot, for every body (quadrotor, load, link) and every
-//! obstacle within [`NEARBY`] of it, the separating line of largest margin, recomputed
+//! The corridor of a plan: at every knot, for every body of the vehicle (for the load
+//! vehicle quadrotor, load, link) and every obstacle within [`NEARBY`] of it, the separating line of largest margin, recomputed
 //! exactly from the geometry of the knot state (not from the optimizer's duals).
 //!
 //! What must hold, for the knot state `x_k`, body `b` placed by
@@ -25,6 +25,7 @@ use thiserror::Error;
 use crate::geometry::{closest_points, signed_distance, ConvexPolygon};
 use crate::scenario::Scenario;
 use crate::trajectory::Trajectory;
+use crate::vehicle::PlannedVehicle;
 
 /// A body-obstacle pair gets a line at a knot when their distance there is below this (m).
 /// In the shipped plans no body vertex moves more than about 0.75 m over one knot interval
@@ -71,16 +72,19 @@ pub fn separating_line(
 }
 
 /// The corridor of `traj` in `scenario`'s world: every knot, with a line for every
-/// (body, obstacle) pair closer than [`NEARBY`] there, bodies in the order of
-/// [`BodyKind::ALL`], obstacles in the scenario's order.
-pub fn corridor(scenario: &Scenario, traj: &Trajectory) -> Result<Corridor, CorridorError> {
+/// (body, obstacle) pair closer than [`NEARBY`] there, bodies in the vehicle's order
+/// (for the load vehicle that of [`BodyKind::ALL`]), obstacles in the scenario's order.
+pub fn corridor<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+    scenario: &Scenario<V, NX, NU>,
+    traj: &Trajectory<NX, NU>,
+) -> Result<Corridor, CorridorError> {
     let world = scenario.world();
-    let half_extents = BodyKind::ALL.map(|body| Some(world.body_box(body).half_extents()));
+    let half_extents = BodyKind::ALL.map(|body| scenario.body(body).map(|b| b.half_extents()));
     let mut knots = Vec::with_capacity(traj.states.len());
     for (k, x) in traj.states.iter().enumerate() {
         let time = traj.time(k);
         let mut lines = Vec::new();
-        for body in BodyKind::ALL {
+        for &body in V::BODIES {
             let polygon = world.body_polygon(body, x);
             for (index, obstacle) in scenario.obstacles.iter().enumerate() {
                 let Some((normal, offset, distance)) = separating_line(&polygon, &obstacle.polygon)

@@ -443,11 +443,16 @@ fn vertex_edge_distance(a: &ConvexPolygon, b: &ConvexPolygon) -> f64 {
     one_way(a, b).min(one_way(b, a))
 }
 
-/// Edge normals of the polygons (the candidate separating axes).
+/// Edge normals of the polygons (the candidate separating axes); an edge of no length (a
+/// point body's polygon is four equal vertices) has none.
 fn axes(polys: &[&ConvexPolygon]) -> Vec<Point> {
     polys
         .iter()
-        .flat_map(|p| p.edges().map(|(a, b)| outward_normal(a, b)))
+        .flat_map(|p| {
+            p.edges()
+                .filter(|(a, b)| a != b)
+                .map(|(a, b)| outward_normal(a, b))
+        })
         .collect()
 }
 

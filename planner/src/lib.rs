@@ -35,6 +35,7 @@ pub mod scenario;
 pub mod search;
 pub mod solve;
 pub mod trajectory;
+pub mod vehicle;
 pub mod verify;
 pub mod warm;
 pub mod worker;

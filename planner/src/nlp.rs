@@ -1,5 +1,5 @@
 //! The OBCA nonlinear program (paper eq. 6 with `shared/physics.md`) and its exact
-//! derivatives.
+//! derivatives, for any vehicle ([`PlannedVehicle`]).
 //!
 //! Variables, in this order: the time step `h`; the states `x_0 .. x_N`; the inputs
 //! `u_0 .. u_{N-1}` (held over each interval); then, for every collision site, body and
@@ -7,28 +7,32 @@
 //!
 //! Constraints, in this order:
 //! - dynamics `x_{k+1} - Phi(x_k, u_k, h) = 0`, where `Phi` is [`SUBSTEPS`] classic
-//!   4th-order Runge-Kutta steps of `h / SUBSTEPS` of the taut model;
+//!   4th-order Runge-Kutta steps of `h / SUBSTEPS` of the vehicle (the taut model for the
+//!   load vehicle);
 //! - path rows of every interval, at the substep states of `Phi` (see `dynamics`): for a
 //!   cable the tension `T >= T_min` at every substep state (the knots included); the pitch's
 //!   Bezier control points within `+-phi_Q_max`, which bounds the pitch everywhere between
 //!   knots (the pitch is a quadratic in time over an interval);
-//! - every corner of the quadrotor's and the load's boxes inside the world box at every
-//!   interior knot (the link's corners lie inside those two boxes unless the link is wider
-//!   than a box; then its corners get rows as well);
-//! - OBCA, for every site, body (quadrotor, load, link) and obstacle:
+//! - every corner of every body's box inside the world box at every interior knot (the load
+//!   vehicle's link's corners lie inside the two other boxes unless the link is wider than a
+//!   box; then its corners get rows as well);
+//! - OBCA, for every site, body of the vehicle ([`quadload_physics::vehicle::Vehicle::BODIES`])
+//!   and obstacle (a point body has `g = 0`):
 //!   `-g'mu + (A t - b)'lambda >= d_min`, `G'mu + R' A' lambda = 0` (two rows) and
 //!   `||A' lambda||^2 <= 1`.
 //!
 //! Sites are the interior knots and, optionally ([`NlpSpec::midpoints`]), two points inside
 //! every interval ([`BETWEEN_KNOT_SITES`]: 1/3 and 2/3 of the way, the weighted means of the
 //! two knot states), which keeps fast bodies from cutting corners between knots.
-//! Start and goal are fixed through equal variable bounds; input, angle and load-position
-//! bounds are variable bounds. The cost is `q1 T + q2 T^2 + sum (u_k - u_hover)' R (u_k - u_hover)`
+//! Start and goal are fixed through equal variable bounds; input, pitch, pitch-rate, swing
+//! and position bounds are variable bounds. The cost is `q1 T + q2 T^2 + sum (u_k - u_hover)' R (u_k - u_hover)`
 //! with `T = N h`.
 //!
 //! Derivatives are exact: the substeps, the path rows and the world-box corners by automatic
-//! differentiation (`num-dual`) of the same equations the simulation uses, the OBCA rows by
-//! hand.
+//! differentiation (`num-dual`) of the same equations the simulation uses, over the
+//! statically sized `NR` nonlinear interval variables ([`PlannedVehicle::NONLINEAR`]; the
+//! linear position/velocity entries are added by hand), the OBCA rows by hand from the
+//! vehicle's [`PlannedVehicle::local_pose`].
 
 // Index loops mirror the formulas, which index several arrays in step.
 #![allow(clippy::needless_range_loop)]
@@ -42,16 +46,15 @@ mod spec;
 
 use std::collections::HashSet;
 
-use nalgebra::{Const, SVector};
-use num_dual::{Dual2Vec, DualNum, DualVec};
-use quadload_physics::bodies;
-use quadload_physics::taut::{self, idx};
-use quadload_physics::{Input, State};
+use nalgebra::{Const, SVector, U1};
+use num_dual::{Derivative, Dual2Vec, DualNum, DualVec};
+use quadload_physics::Params;
 
-use dynamics::{interval_packed, NONLINEAR, NR, NW, N_PATH, N_TENSION};
+use crate::vehicle::{check_layout, PlannedVehicle};
+use dynamics::{interval, with_nonlinear, N_PATH, N_TENSION};
 pub use layout::{Layout, Rows};
 use layout::{ObcaBlock, Site, WorldKnot};
-use obca::{ObcaLocal, STATE_OF_LOCAL};
+use obca::ObcaLocal;
 use pattern::Pattern;
 pub use spec::{body_pose, BodyKind, BodySpec, NlpSpec, ObstacleSpec, NU, NX, SUBSTEPS};
 
@@ -63,7 +66,7 @@ const MAX_WORLD_ROWS: usize = 24;
 pub const BETWEEN_KNOT_SITES: [f64; 2] = [1.0 / 3.0, 2.0 / 3.0];
 
 /// The first path row (of [`N_PATH`]) the NLP keeps: the tension rows only for a cable.
-fn path_first(spec: &NlpSpec) -> usize {
+fn path_first<V, const NX: usize, const NU: usize>(spec: &NlpSpec<V, NX, NU>) -> usize {
     if spec.t_min.is_some() {
         0
     } else {
@@ -71,27 +74,24 @@ fn path_first(spec: &NlpSpec) -> usize {
     }
 }
 
-/// The interval variables `w` with the [`NONLINEAR`] ones taken from `v` (in that order) and
-/// the others constant.
-fn with_nonlinear<D: DualNum<Primitive = f64> + Copy>(
-    w: &[f64; NW],
-    v: &SVector<D, NR>,
-) -> [D; NW] {
-    let mut full: [D; NW] = std::array::from_fn(|i| D::from(w[i]));
-    for (r, &i) in NONLINEAR.iter().enumerate() {
-        full[i] = v[r];
-    }
-    full
+/// `R` seeded dual numbers at `values`, direction `i` for variable `i` (as
+/// `num_dual::jacobian` seeds them).
+fn seeded<const R: usize>(values: &[f64; R]) -> [DualVec<f64, Const<R>>; R] {
+    std::array::from_fn(|i| {
+        let mut d = DualVec::from_re(values[i]);
+        d.eps = Derivative::derivative_generic(Const::<R>, U1, i);
+        d
+    })
 }
 
-/// The OBCA NLP of one scenario.
-pub struct ObcaNlp {
-    pub spec: NlpSpec,
+/// The OBCA NLP of one scenario of vehicle `V` (`NR` its nonlinear interval variables).
+pub struct ObcaNlp<V = Params, const NX: usize = 8, const NU: usize = 2, const NR: usize = 7> {
+    pub spec: NlpSpec<V, NX, NU>,
     pub layout: Layout,
     sites: Vec<Site>,
     blocks: Vec<ObcaBlock>,
     pub rows: Rows,
-    hover: Input,
+    hover: SVector<f64, NU>,
     /// The knots whose box corners are kept inside the world box, each with its bodies.
     world: Vec<WorldKnot>,
     initial: Vec<f64>,
@@ -99,10 +99,15 @@ pub struct ObcaNlp {
     hess: Pattern,
 }
 
-impl ObcaNlp {
+impl<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>
+    ObcaNlp<V, NX, NU, NR>
+{
+    /// The nonlinear variables and the position/velocity pairs cover the interval.
+    const NR_CHECKED: usize = check_layout(NX, NU, NR);
+
     /// Builds the NLP; `initial` is the warm start (length [`ObcaNlp::num_variables`], or
     /// shorter to be padded with zeros for the duals).
-    pub fn new(spec: NlpSpec) -> Self {
+    pub fn new(spec: NlpSpec<V, NX, NU>) -> Self {
         Self::with_blocks(spec, |_, _, _| true, |_, _| true)
     }
 
@@ -110,10 +115,11 @@ impl ObcaNlp {
     /// triples that `keep` accepts (a site is given as its knot weights), and world-box rows
     /// only for the (interior knot, body) pairs that `keep_world` accepts.
     pub fn with_blocks(
-        spec: NlpSpec,
+        spec: NlpSpec<V, NX, NU>,
         keep: impl Fn([(usize, f64); 2], usize, usize) -> bool,
         keep_world: impl Fn(usize, usize) -> bool,
     ) -> Self {
+        let _ = Self::NR_CHECKED;
         let n = spec.n;
         let x0 = 1;
         let u0 = x0 + NX * (n + 1);
@@ -201,12 +207,14 @@ impl ObcaNlp {
         };
         let layout = Layout {
             n,
+            nx: NX,
+            nu: NU,
             x0,
             u0,
             duals0,
             n_vars: var,
         };
-        let hover = taut::hover_input(&spec.params);
+        let hover = spec.params.hover_input();
         let mut nlp = Self {
             spec,
             layout,
@@ -278,8 +286,8 @@ impl ObcaNlp {
         })
     }
 
-    fn site_state(&self, z: &[f64], site: &Site) -> State {
-        let mut x = State::zeros();
+    fn site_state(&self, z: &[f64], site: &Site) -> SVector<f64, NX> {
+        let mut x = SVector::<f64, NX>::zeros();
         for &(k, w) in &site.knots {
             if w != 0.0 {
                 x += self.layout.state(z, k) * w;
@@ -291,52 +299,44 @@ impl ObcaNlp {
     /// Emits `(row, col, value)` for every Jacobian entry, in a fixed order.
     fn visit_jacobian(&self, z: &[f64], sink: &mut dyn FnMut(usize, usize, f64)) {
         let layout = &self.layout;
-        let params = &self.spec.params;
+        let vehicle = &self.spec.params;
         let n = layout.n;
+        let nc = V::CONFIGURATION.len();
         // Dynamics and path rows.
         let first = path_first(&self.spec);
         let per = N_PATH - first;
         for k in 0..n {
-            let w = self.interval_vars(z, k);
-            let cols = self.interval_cols(k);
-            // Positions and the velocities dy_L, dz_L enter Phi linearly (see the Hessian
-            // below) and the path rows not at all: the automatic differentiation runs over
-            // the other seven variables, and those entries are added by hand.
-            let reduced: [f64; NR] = std::array::from_fn(|i| w[NONLINEAR[i]]);
-            let (_, jac) = num_dual::jacobian(
-                |v: SVector<DualVec<f64, Const<NR>>, NR>| {
-                    let (phi, path) = interval_packed(params, &with_nonlinear(&w, &v));
-                    SVector::<_, { NX + N_PATH }>::from_fn(|i, _| {
-                        if i < NX {
-                            phi[i]
-                        } else {
-                            path[i - NX]
-                        }
-                    })
-                },
-                &SVector::from(reduced),
+            let (x, u, h) = self.interval_vars(z, k);
+            let cols = |j: usize| self.interval_col(k, j);
+            // The positions enter Phi linearly and their velocities only through
+            // h * velocity (see the Hessian below), the path rows not at all: the automatic
+            // differentiation runs over the NONLINEAR variables, and those entries are added
+            // by hand.
+            let reduced: [f64; NR] = std::array::from_fn(|i| packed(&x, &u, h, V::NONLINEAR[i]));
+            let (phi, path) = interval(
+                vehicle,
+                with_nonlinear::<V, _, NX, NU, NR>(&x, &u, h, &seeded(&reduced)),
             );
-            let h = w[NW - 1];
+            let eps = |d: &DualVec<f64, Const<NR>>| d.eps.clone().unwrap_generic(Const, U1);
             for i in 0..NX {
                 let row = self.rows.dynamics + NX * k + i;
+                let d = eps(&phi[i]);
                 sink(row, layout.x(k + 1, i), 1.0);
-                for (r, &j) in NONLINEAR.iter().enumerate() {
-                    sink(row, cols[j], -jac[(i, r)]);
+                for (r, &j) in V::NONLINEAR.iter().enumerate() {
+                    sink(row, cols(j), -d[r]);
                 }
-                match i {
-                    idx::Y_L | idx::Z_L | idx::DY_L | idx::DZ_L => sink(row, cols[i], -1.0),
-                    _ => {}
+                if V::POSITION.contains(&i) || V::VELOCITY.contains(&i) {
+                    sink(row, cols(i), -1.0);
                 }
-                match i {
-                    idx::Y_L => sink(row, cols[idx::DY_L], -h),
-                    idx::Z_L => sink(row, cols[idx::DZ_L], -h),
-                    _ => {}
+                if let Some(p) = V::POSITION.iter().position(|&p| p == i) {
+                    sink(row, cols(V::VELOCITY[p]), -h);
                 }
             }
             for r in 0..per {
                 let row = self.rows.path + per * k + r;
-                for (a, &j) in NONLINEAR.iter().enumerate() {
-                    sink(row, cols[j], jac[(NX + first + r, a)]);
+                let d = eps(&path[first + r]);
+                for (a, &j) in V::NONLINEAR.iter().enumerate() {
+                    sink(row, cols(j), d[a]);
                 }
             }
         }
@@ -356,7 +356,7 @@ impl ObcaNlp {
             );
             for r in 0..8 * wk.bodies.len() {
                 let row = wk.row + r;
-                for (a, &state) in STATE_OF_LOCAL.iter().enumerate() {
+                for (a, &state) in V::CONFIGURATION.iter().enumerate() {
                     sink(row, layout.x(k, state), jac[(r, a)]);
                 }
             }
@@ -370,10 +370,10 @@ impl ObcaNlp {
                     if w == 0.0 {
                         continue;
                     }
-                    for s in 0..4 {
+                    for s in 0..nc {
                         sink(
                             block.row + r,
-                            layout.x(k, STATE_OF_LOCAL[s]),
+                            layout.x(k, V::CONFIGURATION[s]),
                             w * d.grad_state[r][s],
                         );
                     }
@@ -397,9 +397,10 @@ impl ObcaNlp {
         sink: &mut dyn FnMut(usize, usize, f64),
     ) {
         let layout = &self.layout;
-        let params = &self.spec.params;
+        let vehicle = &self.spec.params;
         let n = layout.n;
         let spec = &self.spec;
+        let nc = V::CONFIGURATION.len();
         // Objective: q2 (N h)^2 and the input quadratic form.
         sink(
             Layout::H,
@@ -418,15 +419,15 @@ impl ObcaNlp {
             }
         }
         // Dynamics and path rows: the Hessian of
-        // `-sum lambda_i Phi_i + sum lambda_r path_r`. Positions enter Phi linearly and the
-        // velocities dy_L, dz_L only through h dy_L and h dz_L (the path rows not at all), so
-        // the automatic differentiation runs over the other seven variables and those two
-        // cross terms are added by hand.
+        // `-sum lambda_i Phi_i + sum lambda_r path_r`. The positions enter Phi linearly and
+        // their velocities only through h * velocity (the path rows not at all), so the
+        // automatic differentiation runs over the NONLINEAR variables and those cross terms
+        // are added by hand.
         let first = path_first(spec);
         let per = N_PATH - first;
         for k in 0..n {
-            let w = self.interval_vars(z, k);
-            let cols = self.interval_cols(k);
+            let (x, u, h) = self.interval_vars(z, k);
+            let cols = |j: usize| self.interval_col(k, j);
             let weights: [f64; NX] =
                 std::array::from_fn(|i| lambda[self.rows.dynamics + NX * k + i]);
             let path_weights: [f64; N_PATH] = std::array::from_fn(|i| {
@@ -436,10 +437,12 @@ impl ObcaNlp {
                     lambda[self.rows.path + per * k + i - first]
                 }
             });
-            let reduced: [f64; NR] = std::array::from_fn(|i| w[NONLINEAR[i]]);
+            let reduced: [f64; NR] = std::array::from_fn(|i| packed(&x, &u, h, V::NONLINEAR[i]));
             let (_, _, hess) = num_dual::hessian(
                 |v: SVector<Dual2Vec<f64, Const<NR>>, NR>| {
-                    let (phi, path) = interval_packed(params, &with_nonlinear(&w, &v));
+                    let v: [Dual2Vec<f64, Const<NR>>; NR] = std::array::from_fn(|i| v[i]);
+                    let (phi, path) =
+                        interval(vehicle, with_nonlinear::<V, _, NX, NU, NR>(&x, &u, h, &v));
                     let mut s = Dual2Vec::from_re(0.0);
                     for i in 0..NX {
                         s -= phi[i] * weights[i];
@@ -453,15 +456,16 @@ impl ObcaNlp {
             );
             for a in 0..NR {
                 for c in 0..=a {
-                    sink(cols[NONLINEAR[a]], cols[NONLINEAR[c]], hess[(a, c)]);
+                    sink(cols(V::NONLINEAR[a]), cols(V::NONLINEAR[c]), hess[(a, c)]);
                 }
             }
-            // d2 Phi_0 / dh d(dy_L) = 1 and d2 Phi_1 / dh d(dz_L) = 1.
-            sink(cols[idx::DY_L], cols[NW - 1], -weights[idx::Y_L]);
-            sink(cols[idx::DZ_L], cols[NW - 1], -weights[idx::Z_L]);
+            // d2 Phi_position / dh d(velocity) = 1.
+            for (p, v) in V::POSITION.iter().zip(V::VELOCITY) {
+                sink(cols(v), cols(NX + NU), -weights[*p]);
+            }
         }
         // Box corners inside the world box: the Hessian of the weighted corner coordinates
-        // over the knot's (y_L, z_L, phi_L, phi_Q).
+        // over the knot's configuration.
         for wk in &self.world {
             let k = wk.knot;
             let s = self.world_local(z, k);
@@ -476,11 +480,11 @@ impl ObcaNlp {
                 },
                 &SVector::from(s),
             );
-            for a in 0..4 {
-                for c in 0..4 {
+            for a in 0..nc {
+                for c in 0..nc {
                     let (ca, cc) = (
-                        layout.x(k, STATE_OF_LOCAL[a]),
-                        layout.x(k, STATE_OF_LOCAL[c]),
+                        layout.x(k, V::CONFIGURATION[a]),
+                        layout.x(k, V::CONFIGURATION[c]),
                     );
                     if ca >= cc {
                         sink(ca, cc, hess[(a, c)]);
@@ -499,12 +503,12 @@ impl ObcaNlp {
                     if wa == 0.0 || wb == 0.0 {
                         continue;
                     }
-                    for s in 0..4 {
-                        for t in 0..4 {
+                    for s in 0..nc {
+                        for t in 0..nc {
                             let v: f64 = (0..4).map(|r| mult[r] * d.hess_state[r][s][t]).sum();
                             let (ra, cb) = (
-                                layout.x(ka, STATE_OF_LOCAL[s]),
-                                layout.x(kb, STATE_OF_LOCAL[t]),
+                                layout.x(ka, V::CONFIGURATION[s]),
+                                layout.x(kb, V::CONFIGURATION[t]),
                             );
                             // Each unordered pair once, in the lower triangle.
                             if ra >= cb {
@@ -519,10 +523,10 @@ impl ObcaNlp {
                 if w == 0.0 {
                     continue;
                 }
-                for s in 0..4 {
+                for s in 0..nc {
                     for i in 0..d.n_lambda {
                         let v: f64 = (0..4).map(|r| mult[r] * d.hess_state_lambda[r][s][i]).sum();
-                        sink(block.lambda + i, layout.x(k, STATE_OF_LOCAL[s]), w * v);
+                        sink(block.lambda + i, layout.x(k, V::CONFIGURATION[s]), w * v);
                     }
                 }
             }
@@ -539,49 +543,59 @@ impl ObcaNlp {
         }
     }
 
-    fn interval_vars(&self, z: &[f64], k: usize) -> [f64; NW] {
-        let cols = self.interval_cols(k);
-        std::array::from_fn(|i| z[cols[i]])
+    /// `(x_k, u_k, h)`.
+    fn interval_vars(&self, z: &[f64], k: usize) -> ([f64; NX], [f64; NU], f64) {
+        let layout = &self.layout;
+        (
+            std::array::from_fn(|i| z[layout.x(k, i)]),
+            std::array::from_fn(|j| z[layout.u(k, j)]),
+            z[Layout::H],
+        )
     }
 
-    fn interval_cols(&self, k: usize) -> [usize; NW] {
-        let layout = &self.layout;
-        std::array::from_fn(|i| {
-            if i < NX {
-                layout.x(k, i)
-            } else if i < NX + NU {
-                layout.u(k, i - NX)
-            } else {
-                Layout::H
-            }
+    /// The column of packed interval variable `j` of `(x_k, u_k, h)`.
+    fn interval_col(&self, k: usize, j: usize) -> usize {
+        if j < NX {
+            self.layout.x(k, j)
+        } else if j < NX + NU {
+            self.layout.u(k, j - NX)
+        } else {
+            Layout::H
+        }
+    }
+
+    /// The configuration at knot `k` (unused coordinates zero).
+    fn world_local(&self, z: &[f64], k: usize) -> [f64; 4] {
+        std::array::from_fn(|a| {
+            V::CONFIGURATION
+                .get(a)
+                .map_or(0.0, |&state| z[self.layout.x(k, state)])
         })
     }
 
-    /// `(y_L, z_L, phi_L, phi_Q)` at knot `k`.
-    fn world_local(&self, z: &[f64], k: usize) -> [f64; 4] {
-        std::array::from_fn(|a| z[self.layout.x(k, STATE_OF_LOCAL[a])])
-    }
-
-    /// The corner coordinates `(y, z)` of `bodies` at local state
-    /// `s = (y_L, z_L, phi_L, phi_Q)`, in row order (8 rows per body).
+    /// The corner coordinates `(y, z)` of `bodies` at local configuration `s`, in row order
+    /// (8 rows per body), placed by [`Vehicle::body_vertices`].
     fn world_values<D: DualNum<Primitive = f64> + Copy>(
         &self,
         bodies: &[usize],
         s: &[D; 4],
     ) -> Vec<D> {
-        let l = self.spec.params.l;
+        let mut x = [D::from(0.0); NX];
+        for (a, &state) in V::CONFIGURATION.iter().enumerate() {
+            x[state] = s[a];
+        }
         let mut values = Vec::with_capacity(8 * bodies.len());
         for &b in bodies {
             let body = &self.spec.bodies[b];
-            for v in bodies::world_vertices_generic(body.kind, &body.g_vector, l, s) {
+            for v in self.spec.params.body_vertices(body.kind, &body.g_vector, &x) {
                 values.extend(v);
             }
         }
         values
     }
 
-    /// The four OBCA rows of a block and their derivatives in local coordinates
-    /// `s = (y_L, z_L, phi_L, phi_Q)`, `lambda`, `mu`.
+    /// The four OBCA rows of a block and their derivatives in the local configuration `s`,
+    /// `lambda`, `mu`.
     fn obca_local(&self, z: &[f64], block: &ObcaBlock) -> ObcaLocal {
         let x = self.site_state(z, &self.sites[block.site]);
         let body = &self.spec.bodies[block.body];
@@ -589,18 +603,14 @@ impl ObcaNlp {
         let n_lambda = obstacle.b.len();
         let lam = &z[block.lambda..block.lambda + n_lambda];
         let mu = &z[block.mu..block.mu + 4];
-        let params = &self.spec.params;
-        let (yl, zl, phil) = (x[idx::Y_L], x[idx::Z_L], x[idx::PHI_L]);
-        // Translation t(s) = (y_L - a sin phi_L, z_L + a cos phi_L), its first and second
-        // derivatives, and the rotation angle.
-        let (along, turns_with_quad) = body.kind.placement();
-        let a = along * params.l;
-        let (sl, cl) = phil.sin_cos();
-        let t = [yl - a * sl, zl + a * cl];
-        let dt = [[1.0, 0.0], [0.0, 1.0], [-a * cl, -a * sl], [0.0, 0.0]];
-        let ddt_phil = [a * sl, -a * cl];
-        let theta_local = if turns_with_quad { 3usize } else { 2 };
-        let theta = x[STATE_OF_LOCAL[theta_local]];
+        let nc = V::CONFIGURATION.len();
+        let s: [f64; 4] = std::array::from_fn(|a| V::CONFIGURATION.get(a).map_or(0.0, |&i| x[i]));
+        // Translation t(s), its first and second derivatives, and the rotation angle.
+        let pose = self.spec.params.local_pose(body.kind, &s);
+        let t = pose.centre;
+        let dt = pose.d_centre;
+        let theta_local = pose.angle;
+        let theta = s[theta_local];
         let (st, ct) = theta.sin_cos();
         let w = obstacle.a.iter().zip(lam).fold([0.0, 0.0], |acc, (a, li)| {
             [acc[0] + li * a[0], acc[1] + li * a[1]]
@@ -619,7 +629,13 @@ impl ObcaNlp {
         for s in 0..4 {
             d.grad_state[0][s] = dot(w, dt[s]);
         }
-        d.hess_state[0][2][2] = dot(w, ddt_phil);
+        for s in 0..nc {
+            for u in 0..nc {
+                if pose.dd_centre[s][u] != [0.0, 0.0] {
+                    d.hess_state[0][s][u] = dot(w, pose.dd_centre[s][u]);
+                }
+            }
+        }
         for i in 0..n_lambda {
             d.grad_lambda[0][i] = dot(obstacle.a[i], t) - obstacle.b[i];
             for s in 0..4 {
@@ -653,5 +669,16 @@ impl ObcaNlp {
             }
         }
         d
+    }
+}
+
+/// Packed interval variable `i` of `(x, u, h)`.
+fn packed<const NX: usize, const NU: usize>(x: &[f64; NX], u: &[f64; NU], h: f64, i: usize) -> f64 {
+    if i < NX {
+        x[i]
+    } else if i < NX + NU {
+        u[i - NX]
+    } else {
+        h
     }
 }

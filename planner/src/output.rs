@@ -10,6 +10,7 @@ use thiserror::Error;
 use crate::corridor::{corridor, CorridorError};
 use crate::plan::Plan;
 use crate::scenario::Scenario;
+use crate::vehicle::PlannedVehicle;
 
 /// Files written for a plan.
 pub struct Written {
@@ -60,10 +61,15 @@ fn write(path: &Path, text: &str) -> Result<(), OutputError> {
 /// no corridor: a rejected plan may come too close, and its lines would promise nothing).
 /// `plan.json` is always written. The corridor is computed before anything but `plan.json`
 /// is written, so a plan without one leaves no reference behind either.
-pub fn write_plan(
+pub fn write_plan<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
     dir: &Path,
-    scenario: &Scenario,
-    plan: &Plan,
+    scenario: &Scenario<V, NX, NU>,
+    plan: &Plan<NX, NU>,
     accepted: bool,
     keep_partial: bool,
 ) -> Result<Written, OutputError> {

@@ -15,6 +15,7 @@ use serde::Serialize;
 use quadload_physics::Link;
 
 use crate::scenario::Scenario;
+use crate::vehicle::{search_configuration, PlannedVehicle};
 use crate::search;
 use crate::solve::SolveSettings;
 pub use crate::solve::{
@@ -160,7 +161,8 @@ pub struct PlanSummary {
 /// knots and along the densely integrated trajectory between them.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Acceptance {
-    /// Least clearance of the quadrotor, load and link boxes at the knots (m): `d_min`.
+    /// Least clearance of every body (quadrotor, load and link boxes) at the knots (m):
+    /// `d_min`.
     pub min_clearance_at_knots: f64,
     /// Least clearance between knots (m): `d_min / 2`
     /// ([`crate::verify::between_knots_clearance`]).
@@ -169,7 +171,8 @@ pub struct Acceptance {
     pub phi_q_max: f64,
     /// `|dphi_Q|` bound, at and between knots (rad/s).
     pub dphi_q_max: f64,
-    /// Least cable tension at and between knots (N); `None` for a rod.
+    /// Least cable tension at and between knots (N); `None` for a rod and a vehicle without
+    /// a cable.
     pub t_min: Option<f64>,
     /// Every box corner inside `world_y x world_z`, at and between knots.
     pub world_y: [f64; 2],
@@ -180,14 +183,14 @@ pub struct Acceptance {
 
 impl Acceptance {
     /// The limits of a scenario.
-    pub fn of(scenario: &Scenario) -> Self {
+    pub fn of<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(scenario: &Scenario<V, NX, NU>) -> Self {
         let d_min = scenario.problem.d_min;
         Self {
             min_clearance_at_knots: d_min,
             min_clearance_between_knots: crate::verify::between_knots_clearance(d_min),
             phi_q_max: scenario.bounds.phi_q_max,
             dphi_q_max: scenario.bounds.dphi_q_max,
-            t_min: (scenario.params.link == Link::Cable).then_some(scenario.bounds.t_min),
+            t_min: scenario.params.t_min(scenario.bounds.t_min),
             world_y: scenario.bounds.world_y,
             world_z: scenario.bounds.world_z,
             tolerance: 1e-6,
@@ -196,8 +199,19 @@ impl Acceptance {
 }
 
 impl PlanSummary {
-    /// Why a solved plan is not accepted as a reference, if it is not.
+    /// Why a solved plan of the quadrotor with a load is not accepted as a reference, if it
+    /// is not.
     pub fn rejection(&self, link: Link) -> Option<String> {
+        self.rejection_with(link == Link::Cable)
+    }
+
+    /// Why a solved plan is not accepted as a reference, if it is not: the
+    /// [`Acceptance`] limits (a cable has a minimum tension there) and no slack cable.
+    pub fn rejection_of(&self) -> Option<String> {
+        self.rejection_with(self.acceptance.t_min.is_some())
+    }
+
+    fn rejection_with(&self, cable: bool) -> Option<String> {
         let verification = &self.verification;
         if !self.optimal {
             return Some(format!(
@@ -264,7 +278,7 @@ impl PlanSummary {
                 verification.goal_error
             ));
         }
-        if link == Link::Cable
+        if cable
             && (verification.slack_between_knots || verification.min_tension_between_knots <= 0.0)
         {
             return Some(format!(
@@ -276,15 +290,15 @@ impl PlanSummary {
     }
 }
 
-pub struct Plan {
+pub struct Plan<const NX: usize = 8, const NU: usize = 2> {
     pub summary: PlanSummary,
-    pub trajectory: Trajectory,
+    pub trajectory: Trajectory<NX, NU>,
     pub status: SolveStatus,
 }
 
-impl Plan {
+impl<const NX: usize, const NU: usize> Plan<NX, NU> {
     /// The planned reference, as the controllers take it.
-    pub fn reference(&self) -> quadload_reference::Reference {
+    pub fn reference(&self) -> quadload_reference::Reference<NX, NU> {
         self.trajectory.reference()
     }
 }
@@ -304,13 +318,16 @@ pub struct Start {
 /// the search (a failed search is an error only without waypoints), at most
 /// `options.starts`; a searched route longer than `start_length_ratio` times the shortest
 /// one found before it is marked skipped.
-pub fn starts(scenario: &Scenario, options: &PlanOptions) -> Result<Vec<Start>, PlanError> {
+pub fn starts<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+    scenario: &Scenario<V, NX, NU>,
+    options: &PlanOptions,
+) -> Result<Vec<Start>, PlanError> {
     starts_with(scenario, options, &mut |_, _| {})
 }
 
 /// As [`starts`], calling `on_start(index, start)` as soon as each start is known.
-pub fn starts_with(
-    scenario: &Scenario,
+pub fn starts_with<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+    scenario: &Scenario<V, NX, NU>,
     options: &PlanOptions,
     on_start: &mut dyn FnMut(usize, &Start),
 ) -> Result<Vec<Start>, PlanError> {
@@ -326,9 +343,10 @@ pub fn starts_with(
                 phi_l: None,
             })
             .collect();
-        let mut path = vec![[scenario.start[0], scenario.start[1]]];
+        let [py, pz] = V::POSITION;
+        let mut path = vec![[scenario.start[py], scenario.start[pz]]];
         path.extend(points.iter().copied());
-        path.push([scenario.goal[0], scenario.goal[1]]);
+        path.push([scenario.goal[py], scenario.goal[pz]]);
         let length = path
             .windows(2)
             .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
@@ -336,7 +354,11 @@ pub fn starts_with(
         // The path as configurations, the cable angle as the warm start sets it.
         let spec = nlp_spec(scenario, false);
         let initial = warm::initial_trajectory(&spec, &waypoints);
-        let configs: Vec<[f64; 3]> = initial.states.iter().map(|x| [x[0], x[1], x[2]]).collect();
+        let configs: Vec<[f64; 3]> = initial
+            .states
+            .iter()
+            .map(search_configuration::<V, NX, NU, NR>)
+            .collect();
         let start = Start {
             source: "waypoints".into(),
             signature: search::signature(scenario, &configs),
@@ -397,11 +419,14 @@ fn start_ipopt(options: &Options, index: usize) -> Options {
 
 /// Plans a scenario from every start and keeps the best accepted plan. IPOPT failures are
 /// not errors: they come back with their status, and the caller decides what to write.
-pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Plan, PlanError> {
+pub fn plan<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+    scenario: &Scenario<V, NX, NU>,
+    options: &PlanOptions,
+) -> Result<Plan<NX, NU>, PlanError> {
     let started = Instant::now();
     let spec = nlp_spec(scenario, options.midpoints);
     let name = &scenario.name;
-    let report = |i: usize, start: &Start, outcome: &Result<Plan, String>| {
+    let report = |i: usize, start: &Start, outcome: &Result<Plan<NX, NU>, String>| {
         if !options.report_starts {
             return;
         }
@@ -417,7 +442,7 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Plan, PlanErro
                     s.solve_seconds,
                     s.objective,
                     s.final_time,
-                    match s.rejection(scenario.params.link) {
+                    match s.rejection_of() {
                         None => String::new(),
                         Some(why) => format!("; rejected: {why}"),
                     }
@@ -429,7 +454,7 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Plan, PlanErro
             ),
         }
     };
-    let mut outcomes: Vec<Option<Result<Plan, String>>> = Vec::new();
+    let mut outcomes: Vec<Option<Result<Plan<NX, NU>, String>>> = Vec::new();
     let (starts, search_seconds, used_workers) = match &options.worker {
         Some(command) => {
             if !worker::text_matches(scenario, &command.scenario_text) {
@@ -443,8 +468,8 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Plan, PlanErro
             let searching = options.workers.saturating_sub(1).max(1);
             let mut pool = worker::Pool::new(command, searching, options.start_timeout);
             let mut known: Vec<Start> = Vec::new();
-            let mut finished: Vec<(usize, Outcome)> = Vec::new();
-            let mut collect = |i: usize, outcome: Outcome| finished.push((i, outcome));
+            let mut finished: Vec<(usize, Outcome<NX, NU>)> = Vec::new();
+            let mut collect = |i: usize, outcome: Outcome<NX, NU>| finished.push((i, outcome));
             let starts = starts_with(scenario, options, &mut |i, start| {
                 known.push(start.clone());
                 if start.skip.is_none() {
@@ -471,7 +496,7 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Plan, PlanErro
                 }
             };
             outcomes.resize_with(starts.len(), || None);
-            let mut record = |i: usize, outcome: Outcome| {
+            let mut record = |i: usize, outcome: Outcome<NX, NU>| {
                 let plan = match outcome {
                     Outcome::Solved(solved) => Ok(summarize(scenario, &solved)),
                     Outcome::Failed(message) => Err(message),
@@ -516,12 +541,11 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Plan, PlanErro
     };
     // The accepted plan of lowest objective (the first on ties); without one, the first
     // start that gave a trajectory.
-    let link = scenario.params.link;
     let best = outcomes
         .iter()
         .enumerate()
         .filter_map(|(i, o)| match o {
-            Some(Ok(p)) if p.summary.rejection(link).is_none() => Some((i, p.summary.objective)),
+            Some(Ok(p)) if p.summary.rejection_of().is_none() => Some((i, p.summary.objective)),
             _ => None,
         })
         .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
@@ -548,7 +572,7 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Plan, PlanErro
             match &outcomes[i] {
                 Some(Ok(p)) => {
                     let s = &p.summary;
-                    let why = s.rejection(link);
+                    let why = s.rejection_of();
                     r.status = s.status.clone();
                     r.accepted = why.is_none();
                     r.message = why;
@@ -591,7 +615,10 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Plan, PlanErro
 }
 
 /// The verified plan of a solved start (no starts listed yet).
-pub fn summarize(scenario: &Scenario, solved: &Solved) -> Plan {
+pub fn summarize<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+    scenario: &Scenario<V, NX, NU>,
+    solved: &Solved<NX, NU>,
+) -> Plan<NX, NU> {
     let verification = solved
         .verification
         .clone()

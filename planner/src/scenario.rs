@@ -28,7 +28,7 @@ mod validate;
 
 pub use error::ScenarioError;
 pub use model::{
-    Bounds, ProblemSettings, Scenario, SolverSettings, DEFAULT_LINK_DIAMETER, DEFAULT_MAX_ITER,
+    AnyScenario, Bounds, ForVehicle, ProblemSettings, Scenario, SolverSettings, DEFAULT_LINK_DIAMETER, DEFAULT_MAX_ITER,
     DEFAULT_PHI_Q_MAX, DEFAULT_PRINT_LEVEL, DEFAULT_TOL, DEFAULT_T_MIN_FRACTION,
 };
 pub use read::fnv1a64;

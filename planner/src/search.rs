@@ -1,8 +1,9 @@
-//! Warm-start path: A* over a grid of vehicle configurations `(y_L, z_L, phi_L)` (the vehicle
-//! as a rigid shape: quadrotor level, link at angle `phi_L`), keeping both bodies clear of
-//! every obstacle and inside the world box. The result is kinematically plausible: it passes
-//! gaps the hanging vehicle does not fit by swinging the load, and never cuts through an
-//! obstacle.
+//! Warm-start path: A* over a grid of vehicle configurations `(y, z, swing)`
+//! ([`crate::vehicle::search_state`]; for the load vehicle `(y_L, z_L, phi_L)`, the vehicle
+//! as a rigid shape: quadrotor level, link at angle `phi_L`; for the plain quadrotor its
+//! position, level, on a single angle cell), keeping every body clear of every obstacle and
+//! inside the world box. The result is kinematically plausible: it passes gaps the hanging
+//! vehicle does not fit by swinging the load, and never cuts through an obstacle.
 //!
 //! [`routes`] returns several such paths from distinct homotopy classes: after each path, the
 //! cells near it cost [`PENALTY`] times as much and A* runs again; a path whose
@@ -12,10 +13,11 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
-use quadload_physics::taut::idx;
-use quadload_physics::State;
+use nalgebra::SVector;
+use quadload_physics::bodies::BodyKind;
 
 use crate::scenario::Scenario;
+use crate::vehicle::{search_configuration, search_state, PlannedVehicle};
 use crate::warm::Waypoint;
 
 /// Grid resolution in position (m) and angle (rad).
@@ -109,17 +111,14 @@ impl PartialOrd for Entry {
     }
 }
 
-/// The hanging-shape state of configuration `q`.
-fn shape_state(q: [f64; 3]) -> State {
-    let mut x = State::zeros();
-    x[idx::Y_L] = q[0];
-    x[idx::Z_L] = q[1];
-    x[idx::PHI_L] = q[2];
-    x
-}
+/// The scenario of the search, with its vehicle's const parameters.
+type Sc<V, const NX: usize, const NU: usize> = Scenario<V, NX, NU>;
 
-fn free(scenario: &Scenario, q: [f64; 3]) -> bool {
-    let x = shape_state(q);
+fn free<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+    scenario: &Sc<V, NX, NU>,
+    q: [f64; 3],
+) -> bool {
+    let x: SVector<f64, NX> = search_state::<V, NX, NU, NR>(q);
     let margin = scenario.problem.d_min + SEARCH_MARGIN;
     let world = scenario.world();
     let inside = |polygon: &crate::geometry::ConvexPolygon| {
@@ -128,18 +127,17 @@ fn free(scenario: &Scenario, q: [f64; 3]) -> bool {
             .iter()
             .all(|vertex| scenario.bounds.world_contains(*vertex))
     };
-    if !(inside(&world.quad_polygon(&x)) && inside(&world.load_polygon(&x))) {
+    // The link lies between the other bodies.
+    let all_inside = V::BODIES
+        .iter()
+        .filter(|&&body| body != BodyKind::Link)
+        .all(|&body| inside(&world.body_polygon(body, &x)));
+    if !all_inside {
         return false;
     }
-    // A disc holds the whole vehicle (both boxes and the link between them): where it keeps
-    // the margin from every obstacle's bounding box, no exact distance is needed.
-    let l = scenario.params.l;
-    let center = [q[0] - 0.5 * l * q[2].sin(), q[1] + 0.5 * l * q[2].cos()];
-    let radius = 0.5 * l
-        + scenario
-            .quad_body
-            .half_diagonal()
-            .max(scenario.load_body.half_diagonal());
+    // A disc holds the whole vehicle: where it keeps the margin from every obstacle's
+    // bounding box, no exact distance is needed.
+    let (center, radius) = scenario.params.search_disc(q, &scenario.bodies);
     let far = scenario.obstacles.iter().all(|obstacle| {
         let (lo, hi) = obstacle.polygon.bounding_box();
         let dy = (lo[0] - center[0]).max(center[0] - hi[0]).max(0.0);
@@ -149,14 +147,20 @@ fn free(scenario: &Scenario, q: [f64; 3]) -> bool {
     far || world.clearance(&x).is_none_or(|c| c.distance >= margin)
 }
 
-/// Metric of the configuration space: the quadrotor moves `l` per radian of `phi_L`.
-fn cost(scenario: &Scenario, a: [f64; 3], b: [f64; 3]) -> f64 {
-    let dphi = (b[2] - a[2]) * scenario.params.l;
+/// Metric of the configuration space: the swinging part's far end moves
+/// [`PlannedVehicle::swing_arm`] per radian of the swing (the quadrotor `l` per radian of
+/// `phi_L`).
+fn cost<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+    scenario: &Sc<V, NX, NU>,
+    a: [f64; 3],
+    b: [f64; 3],
+) -> f64 {
+    let dphi = (b[2] - a[2]) * scenario.params.swing_arm();
     ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + dphi * dphi).sqrt()
 }
 
 /// Is the straight segment between two configurations collision-free (checked densely)?
-fn segment_free(scenario: &Scenario, a: [f64; 3], b: [f64; 3]) -> bool {
+fn segment_free<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(scenario: &Sc<V, NX, NU>, a: [f64; 3], b: [f64; 3]) -> bool {
     let steps = (cost(scenario, a, b) / (0.25 * POSITION_STEP))
         .ceil()
         .max(1.0) as usize;
@@ -181,8 +185,8 @@ pub struct Route {
     /// Length of the path in the configuration metric (m; the quadrotor moves `l` per radian
     /// of `phi_L`), start and goal included.
     pub length: f64,
-    /// The homotopy class: the crossings, in path order, of each body (`L` load, `Q`
-    /// quadrotor) with the vertical ray up from the top vertex of each obstacle (0-based
+    /// The homotopy class: the crossings, in path order, of each of the vehicle's
+    /// [`PlannedVehicle::route_points`] (`L` load, `Q` quadrotor) with the vertical ray up from the top vertex of each obstacle (0-based
     /// index), `+` in the `+y` direction and `-` against it; e.g. `"L0+ Q0+"` for the load
     /// passing over obstacle 0 before the quadrotor. Empty when no ray is crossed.
     pub signature: String,
@@ -190,21 +194,21 @@ pub struct Route {
 
 /// Waypoints (without the start and goal) from the start configuration to the goal one: the
 /// first of [`routes`].
-pub fn search(scenario: &Scenario) -> Result<Vec<Waypoint>, SearchError> {
+pub fn search<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(scenario: &Sc<V, NX, NU>) -> Result<Vec<Waypoint>, SearchError> {
     let mut found = routes(scenario, 1)?;
     Ok(found.swap_remove(0).waypoints)
 }
 
 /// Up to `count` (at least one) paths from the start configuration to the goal one, from
 /// distinct homotopy classes, the first the shortest on the grid.
-pub fn routes(scenario: &Scenario, count: usize) -> Result<Vec<Route>, SearchError> {
+pub fn routes<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(scenario: &Sc<V, NX, NU>, count: usize) -> Result<Vec<Route>, SearchError> {
     routes_besides(scenario, count, &[])
 }
 
 /// As [`routes`], but besides the `known` paths (configurations, start and goal included):
 /// their classes are not returned again and the search starts away from them.
-pub fn routes_besides(
-    scenario: &Scenario,
+pub fn routes_besides<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+    scenario: &Sc<V, NX, NU>,
     count: usize,
     known: &[Vec<[f64; 3]>],
 ) -> Result<Vec<Route>, SearchError> {
@@ -213,8 +217,8 @@ pub fn routes_besides(
 
 /// As [`routes_besides`], calling `on_route` with each route as soon as it is found (so that
 /// it can be solved while the search goes on).
-pub fn routes_with(
-    scenario: &Scenario,
+pub fn routes_with<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+    scenario: &Sc<V, NX, NU>,
     count: usize,
     known: &[Vec<[f64; 3]>],
     on_route: &mut dyn FnMut(&Route),
@@ -278,8 +282,8 @@ pub fn routes_with(
     Ok(found)
 }
 
-struct Searcher<'a> {
-    scenario: &'a Scenario,
+struct Searcher<'a, V, const NX: usize, const NU: usize, const NR: usize> {
+    scenario: &'a Sc<V, NX, NU>,
     grid: Grid,
     total: usize,
     start: usize,
@@ -290,16 +294,26 @@ struct Searcher<'a> {
     state: Vec<u8>,
 }
 
-impl<'a> Searcher<'a> {
-    fn new(scenario: &'a Scenario) -> Result<Self, SearchError> {
-        let (b, s, g) = (&scenario.bounds, &scenario.start, &scenario.goal);
-        let (lo, hi) = (
-            s[idx::PHI_L].min(g[idx::PHI_L]) - ANGLE_SLACK,
-            s[idx::PHI_L].max(g[idx::PHI_L]) + ANGLE_SLACK,
-        );
-        let (lo, hi) = match b.phi_l_max {
-            Some(m) => (lo.max(-m), hi.min(m)),
-            None => (lo, hi),
+impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>
+    Searcher<'a, V, NX, NU, NR>
+{
+    fn new(scenario: &'a Sc<V, NX, NU>) -> Result<Self, SearchError> {
+        let b = &scenario.bounds;
+        let q_start = search_configuration::<V, NX, NU, NR>(&scenario.start);
+        let q_goal = search_configuration::<V, NX, NU, NR>(&scenario.goal);
+        // A vehicle without a swing searches a single angle cell.
+        let (lo, hi) = match V::SWING {
+            Some(_) => {
+                let (lo, hi) = (
+                    q_start[2].min(q_goal[2]) - ANGLE_SLACK,
+                    q_start[2].max(q_goal[2]) + ANGLE_SLACK,
+                );
+                match b.phi_l_max {
+                    Some(m) => (lo.max(-m), hi.min(m)),
+                    None => (lo, hi),
+                }
+            }
+            None => (0.0, 0.0),
         };
         // Counted in f64 first: a world box of 1e308 m overflows any integer count.
         let cells = ((b.world_y[1] - b.world_y[0]) / POSITION_STEP + 1.0)
@@ -320,8 +334,6 @@ impl<'a> Searcher<'a> {
             nz: ((b.world_z[1] - b.world_z[0]) / POSITION_STEP) as usize + 1,
             nphi: ((hi - lo) / ANGLE_STEP).max(0.0) as usize + 1,
         };
-        let q_start = [s[idx::Y_L], s[idx::Z_L], s[idx::PHI_L]];
-        let q_goal = [g[idx::Y_L], g[idx::Z_L], g[idx::PHI_L]];
         let start = grid.index(grid.nearest(q_start));
         let goal = grid.index(grid.nearest(q_goal));
         let total = grid.ny * grid.nz * grid.nphi;
@@ -457,8 +469,7 @@ impl<'a> Searcher<'a> {
 
     /// Marks every cell within [`CORRIDOR`] of the polyline through `configs`.
     fn mark(&self, configs: &[[f64; 3]], penalized: &mut [bool]) {
-        #[allow(non_snake_case)]
-        let l = self.scenario.params.l.max(1e-9);
+        let l = self.scenario.params.swing_arm().max(1e-9);
         let reach = [
             (CORRIDOR / POSITION_STEP).ceil() as i64,
             (CORRIDOR / POSITION_STEP).ceil() as i64,
@@ -507,7 +518,7 @@ impl<'a> Searcher<'a> {
 
 /// Points along the polyline through `configs`, at most `step` (configuration metric) apart,
 /// the vertices included.
-fn dense(scenario: &Scenario, configs: &[[f64; 3]], step: f64) -> Vec<[f64; 3]> {
+fn dense<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(scenario: &Sc<V, NX, NU>, configs: &[[f64; 3]], step: f64) -> Vec<[f64; 3]> {
     let mut points = vec![configs[0]];
     for w in configs.windows(2) {
         let (a, b) = (w[0], w[1]);
@@ -525,12 +536,16 @@ fn dense(scenario: &Scenario, configs: &[[f64; 3]], step: f64) -> Vec<[f64; 3]> 
 }
 
 /// The homotopy signature of the path through `configs` (see [`Route::signature`]).
-pub fn signature(scenario: &Scenario, configs: &[[f64; 3]]) -> String {
-    let l = scenario.params.l;
+pub fn signature<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(scenario: &Sc<V, NX, NU>, configs: &[[f64; 3]]) -> String {
     let points = dense(scenario, configs, 0.25 * POSITION_STEP);
-    let bodies = |q: &[f64; 3]| -> [[f64; 2]; 2] {
-        [[q[0], q[1]], [q[0] - l * q[2].sin(), q[1] + l * q[2].cos()]]
-    };
+    let placed: Vec<Vec<(char, [f64; 2])>> = points
+        .iter()
+        .map(|q| scenario.params.route_points(*q))
+        .collect();
+    let labels: Vec<char> = placed
+        .first()
+        .map(|p| p.iter().map(|(label, _)| *label).collect())
+        .unwrap_or_default();
     // (position along the path, body, obstacle, direction)
     let mut events: Vec<(f64, usize, usize, bool)> = Vec::new();
     for (o, obstacle) in scenario.obstacles.iter().enumerate() {
@@ -538,11 +553,11 @@ pub fn signature(scenario: &Scenario, configs: &[[f64; 3]]) -> String {
             [0.0, f64::NEG_INFINITY],
             |best, v| if v[1] > best[1] { v } else { best },
         );
-        for body in 0..2 {
+        for body in 0..labels.len() {
             // Crossings of this body with this ray, each cancelled by an immediate return.
             let mut crossings: Vec<(f64, bool)> = Vec::new();
-            for (i, pair) in points.windows(2).enumerate() {
-                let (a, b) = (bodies(&pair[0])[body], bodies(&pair[1])[body]);
+            for (i, pair) in placed.windows(2).enumerate() {
+                let (a, b) = (pair[0][body].1, pair[1][body].1);
                 let (sa, sb) = (a[0] >= top[0], b[0] >= top[0]);
                 if sa == sb {
                     continue;
@@ -568,7 +583,7 @@ pub fn signature(scenario: &Scenario, configs: &[[f64; 3]]) -> String {
         .map(|&(_, body, o, forward)| {
             format!(
                 "{}{}{}",
-                if body == 0 { 'L' } else { 'Q' },
+                labels[body],
                 o,
                 if forward { '+' } else { '-' }
             )

@@ -5,14 +5,16 @@
 
 use std::time::Instant;
 
+use nalgebra::SVector;
+
 use crate::nlp::{BodyKind, BodySpec, NlpSpec, ObcaNlp, ObstacleSpec};
 use crate::scenario::Scenario;
+use crate::vehicle::PlannedVehicle;
 use crate::search;
 use crate::trajectory::Trajectory;
 use crate::verify::{verify, Verification};
 use crate::warm::{self, Waypoint};
 use quadload_ipopt::{self as ipopt, IterationInfo, Options, SolveStatus};
-use quadload_physics::Link;
 
 /// How one start is solved (the part of [`crate::plan::PlanOptions`] a worker needs).
 #[derive(Clone, Copy, Debug)]
@@ -43,7 +45,10 @@ pub enum PlanError {
 }
 
 /// The NLP data of a scenario.
-pub fn nlp_spec(scenario: &Scenario, midpoints: bool) -> NlpSpec {
+pub fn nlp_spec<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+    scenario: &Scenario<V, NX, NU>,
+    midpoints: bool,
+) -> NlpSpec<V, NX, NU> {
     let body = |kind, box_body: &crate::geometry::BoxBody| {
         let (g_matrix, g_vector) = box_body.g_h_representation();
         BodySpec {
@@ -52,12 +57,21 @@ pub fn nlp_spec(scenario: &Scenario, midpoints: bool) -> NlpSpec {
             g_vector,
         }
     };
+    // R is written for two inputs (problem.R); a vehicle with more gets its diagonal.
+    let r = scenario.problem.r;
+    let r = std::array::from_fn(|a| {
+        std::array::from_fn(|c| match (r.get(a), a == c) {
+            (Some(row), _) => row.get(c).copied().unwrap_or(0.0),
+            (None, true) => r[0][0],
+            (None, false) => 0.0,
+        })
+    });
     NlpSpec {
-        params: scenario.params,
+        params: scenario.params.clone(),
         n: scenario.problem.n,
         q1: scenario.problem.q1,
         q2: scenario.problem.q2,
-        r: scenario.problem.r,
+        r,
         d_min: scenario.problem.d_min,
         h_min: scenario.problem.h_min,
         h_max: scenario.problem.h_max,
@@ -66,17 +80,17 @@ pub fn nlp_spec(scenario: &Scenario, midpoints: bool) -> NlpSpec {
         phi_q_max: scenario.bounds.phi_q_max,
         dphi_q_max: scenario.bounds.dphi_q_max,
         phi_l_max: scenario.bounds.phi_l_max,
-        t_min: (scenario.params.link == Link::Cable).then_some(scenario.bounds.t_min),
+        t_min: scenario.params.t_min(scenario.bounds.t_min),
         world_y: scenario.bounds.world_y,
         world_z: scenario.bounds.world_z,
         world_margin: crate::verify::between_knots_clearance(scenario.problem.d_min),
         start: scenario.start,
         goal: scenario.goal,
-        bodies: vec![
-            body(BodyKind::Quadrotor, &scenario.quad_body),
-            body(BodyKind::Load, &scenario.load_body),
-            body(BodyKind::Link, &scenario.link_body),
-        ],
+        bodies: scenario
+            .bodies
+            .iter()
+            .map(|(kind, box_body)| body(*kind, box_body))
+            .collect(),
         obstacles: scenario
             .obstacles
             .iter()
@@ -95,8 +109,8 @@ pub fn nlp_spec(scenario: &Scenario, midpoints: bool) -> NlpSpec {
 /// One start's solve: the trajectory and IPOPT's figures, before verification. It is also
 /// what a worker process answers ([`crate::worker::JobResult`]).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Solved {
-    pub trajectory: Trajectory,
+pub struct Solved<const NX: usize = 8, const NU: usize = 2> {
+    pub trajectory: Trajectory<NX, NU>,
     pub status: SolveStatus,
     pub iterations: usize,
     pub solve_seconds: f64,
@@ -114,13 +128,13 @@ pub struct Solved {
 /// Solves one start from `initial`: with the collision constraints pruned to
 /// `options.prune_distance`, then again with every constraint if the verified result comes
 /// closer than `d_min` anywhere. `start` names the start in progress lines.
-pub fn solve_start(
-    scenario: &Scenario,
-    spec: &NlpSpec,
-    initial: &Trajectory,
+pub fn solve_start<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+    scenario: &Scenario<V, NX, NU>,
+    spec: &NlpSpec<V, NX, NU>,
+    initial: &Trajectory<NX, NU>,
     options: &SolveSettings<'_>,
     start: usize,
-) -> Result<Solved, PlanError> {
+) -> Result<Solved<NX, NU>, PlanError> {
     let started = Instant::now();
     let first = solve_once(
         scenario,
@@ -155,15 +169,15 @@ pub fn solve_start(
 
 /// One IPOPT solve from `initial`, with collision constraints pruned to `prune` (m) around
 /// the initial trajectory.
-fn solve_once(
-    scenario: &Scenario,
-    spec: &NlpSpec,
-    initial: &Trajectory,
+fn solve_once<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+    scenario: &Scenario<V, NX, NU>,
+    spec: &NlpSpec<V, NX, NU>,
+    initial: &Trajectory<NX, NU>,
     options: &SolveSettings<'_>,
     prune: Option<f64>,
     start: usize,
-) -> Result<Solved, PlanError> {
-    let nlp = build_nlp(scenario, spec, initial, prune);
+) -> Result<Solved<NX, NU>, PlanError> {
+    let nlp: ObcaNlp<V, NX, NU, NR> = build_nlp(scenario, spec, initial, prune);
     let mut ipopt_options = options.ipopt.clone();
     ipopt_options.max_iter = scenario.solver.max_iter.max(1) as usize;
     ipopt_options.tol = scenario.solver.tol;
@@ -207,14 +221,14 @@ pub const LINK_PRUNE_DISTANCE: f64 = 0.3;
 /// within `prune` (m) of an obstacle along `initial` (the link: see
 /// [`LINK_PRUNE_DISTANCE`]), and world-box rows only where a box
 /// corner comes within `prune` of the world box's walls (all of them for `None`).
-pub fn build_nlp(
-    scenario: &Scenario,
-    spec: &NlpSpec,
-    initial: &Trajectory,
+pub fn build_nlp<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+    scenario: &Scenario<V, NX, NU>,
+    spec: &NlpSpec<V, NX, NU>,
+    initial: &Trajectory<NX, NU>,
     prune: Option<f64>,
-) -> ObcaNlp {
+) -> ObcaNlp<V, NX, NU, NR> {
     let placed = |knots: [(usize, f64); 2], body: usize| {
-        let mut x = quadload_physics::State::zeros();
+        let mut x = SVector::<f64, NX>::zeros();
         for (k, weight) in knots {
             x += initial.states[k] * weight;
         }
@@ -256,7 +270,10 @@ pub fn build_nlp(
 }
 
 /// The initial trajectory of a scenario: along its waypoints, or along a grid search.
-pub fn initial_trajectory(scenario: &Scenario, spec: &NlpSpec) -> Result<Trajectory, PlanError> {
+pub fn initial_trajectory<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+    scenario: &Scenario<V, NX, NU>,
+    spec: &NlpSpec<V, NX, NU>,
+) -> Result<Trajectory<NX, NU>, PlanError> {
     let waypoints: Vec<Waypoint> = match &scenario.waypoints {
         Some(points) => points
             .iter()

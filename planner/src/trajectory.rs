@@ -1,21 +1,23 @@
 //! A planned trajectory: knot states, inputs held over each interval, and the time step.
 
-use quadload_physics::{Input, State};
+use nalgebra::SVector;
 use quadload_reference::Reference;
 
-use crate::nlp::{Layout, ObcaNlp, NU, NX};
+use crate::nlp::{Layout, ObcaNlp};
 
+/// A trajectory of a vehicle with `NX` states and `NU` inputs (by default the quadrotor
+/// with a load).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Trajectory {
+pub struct Trajectory<const NX: usize = 8, const NU: usize = 2> {
     /// Uniform time step `h = T / N`.
     pub h: f64,
     /// `x_0 .. x_N`.
-    pub states: Vec<State>,
+    pub states: Vec<SVector<f64, NX>>,
     /// `u_0 .. u_{N-1}`, `u_k` held over `[t_k, t_{k+1})`.
-    pub inputs: Vec<Input>,
+    pub inputs: Vec<SVector<f64, NU>>,
 }
 
-impl Trajectory {
+impl<const NX: usize, const NU: usize> Trajectory<NX, NU> {
     pub fn n(&self) -> usize {
         self.inputs.len()
     }
@@ -29,7 +31,7 @@ impl Trajectory {
     }
 
     /// The reference table of this trajectory (what the controllers track).
-    pub fn reference(&self) -> Reference {
+    pub fn reference(&self) -> Reference<NX, NU> {
         Reference::from_uniform_knots(self.h, &self.states, &self.inputs)
     }
 
@@ -45,7 +47,7 @@ impl Trajectory {
     }
 
     /// The trajectory held in an NLP variable vector.
-    pub fn from_variables(nlp: &ObcaNlp, z: &[f64]) -> Self {
+    pub fn from_variables<V, const NR: usize>(nlp: &ObcaNlp<V, NX, NU, NR>, z: &[f64]) -> Self {
         let l = &nlp.layout;
         Self {
             h: z[Layout::H],

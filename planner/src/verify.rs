@@ -1,16 +1,17 @@
 //! Independent verification of a plan, not using the optimizer's constraint values: exact
 //! polygon distances at every knot and densely between knots along the nonlinear model
-//! integrated with the planned inputs (all three bodies: quadrotor, load, link), every box
-//! vertex against the world box, pitch, pitch rate and tension along the way, the one-interval
-//! defects against the exact model, and the goal error.
+//! integrated with the planned inputs ([`crate::vehicle::PlannedVehicle::plant`]; every body
+//! of the vehicle: for the load vehicle quadrotor, load and link), every box vertex against
+//! the world box, pitch, pitch rate and (for a cable) tension along the way, the
+//! one-interval defects against the exact model, and the goal error.
 
 use serde::Serialize;
 
+use nalgebra::SVector;
 use quadload_physics::integrator::Settings;
-use quadload_physics::taut::{self, idx};
-use quadload_physics::{HybridPlant, Link};
 
 use crate::scenario::Scenario;
+use crate::vehicle::PlannedVehicle;
 use crate::trajectory::Trajectory;
 use crate::world::Body;
 
@@ -44,7 +45,8 @@ pub struct Verification {
     pub max_pitch_between_knots: f64,
     /// Largest `|dphi_Q|` along the integrated trajectory (rad/s).
     pub max_pitch_rate_between_knots: f64,
-    /// Minimum tension at the knots (with the input of the interval that starts there).
+    /// Minimum tension at the knots (with the input of the interval that starts there);
+    /// infinite (`null` in JSON) without a cable.
     pub min_tension_at_knots: f64,
     /// Minimum tension along the integrated trajectory.
     pub min_tension_between_knots: f64,
@@ -94,7 +96,11 @@ pub fn between_knots_clearance(d_min: f64) -> f64 {
 }
 
 /// The closest body-obstacle pair at `x` and the link's own least distance.
-fn closest(scenario: &Scenario, x: &quadload_physics::State, time: f64) -> (Option<Closest>, f64) {
+fn closest<V: quadload_physics::vehicle::Vehicle<NX, NU>, const NX: usize, const NU: usize>(
+    scenario: &Scenario<V, NX, NU>,
+    x: &SVector<f64, NX>,
+    time: f64,
+) -> (Option<Closest>, f64) {
     let per_body = scenario.world().body_clearances(x);
     let link = per_body
         .iter()
@@ -123,7 +129,10 @@ fn keep_min(best: &mut Option<Closest>, c: Option<Closest>) {
     }
 }
 
-pub fn verify(scenario: &Scenario, traj: &Trajectory) -> Verification {
+pub fn verify<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+    scenario: &Scenario<V, NX, NU>,
+    traj: &Trajectory<NX, NU>,
+) -> Verification {
     let params = &scenario.params;
     let world = scenario.world();
     let (world_y, world_z) = (scenario.bounds.world_y, scenario.bounds.world_z);
@@ -155,8 +164,9 @@ pub fn verify(scenario: &Scenario, traj: &Trajectory) -> Verification {
     for k in 0..n {
         let u = traj.inputs[k];
         thrust = [thrust[0].min(u.min()), thrust[1].max(u.max())];
-        min_t_knots = min_t_knots.min(taut::tension(params, &traj.states[k], &u));
-        let mut plant = HybridPlant::new(*params, traj.states[k], traj.time(k), settings);
+        let tension = params.cable_tension(&traj.states[k].into(), &u.into());
+        min_t_knots = min_t_knots.min(tension.unwrap_or(f64::INFINITY));
+        let mut plant = params.plant(traj.states[k], traj.time(k), settings);
         for j in 1..=DENSE_SUBSTEPS {
             if plant.advance(&u, dt).is_err() {
                 max_defect = f64::INFINITY;
@@ -168,16 +178,13 @@ pub fn verify(scenario: &Scenario, traj: &Trajectory) -> Verification {
             keep_min(&mut between, best);
             link = link.min(link_here);
             world_between = world_between.max(world.world_excess(&x, world_y, world_z).0);
-            pitch = pitch.max(x[idx::PHI_Q].abs());
-            pitch_rate = pitch_rate.max(x[idx::DPHI_Q].abs());
+            pitch = pitch.max(x[V::PITCH].abs());
+            pitch_rate = pitch_rate.max(x[V::PITCH_RATE].abs());
             slack |= plant.is_slack();
             min_t_dense = min_t_dense.min(plant.tension(&u));
         }
         let next = traj.states[k + 1];
         max_defect = max_defect.max((plant.state() - next).amax() / next.amax().max(1.0));
-    }
-    if scenario.params.link == Link::RigidRod {
-        slack = false;
     }
     Verification {
         clearance_at_knots: at_knots,

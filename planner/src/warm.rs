@@ -1,16 +1,16 @@
-//! Warm start: a kinematically plausible initial trajectory along a path for the load, and
-//! dual variables from a small dual (distance) problem per site, body and obstacle, solved
+//! Warm start: a kinematically plausible initial trajectory along a path for the vehicle's
+//! position (the load's, for the load vehicle), and dual variables from a small dual (distance) problem per site, body and obstacle, solved
 //! with Clarabel, as the OBCA authors do.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
-use quadload_physics::taut::{self, idx};
-use quadload_physics::State;
+use nalgebra::SVector;
 
-use crate::nlp::{body_pose, NlpSpec, ObcaNlp};
+use crate::nlp::{NlpSpec, ObcaNlp};
 use crate::trajectory::Trajectory;
+use crate::vehicle::{search_configuration, PlannedVehicle};
 
 /// Nominal speed of the warm-start path (m/s), which sets the initial final time.
 pub const NOMINAL_SPEED: f64 = 1.5;
@@ -62,8 +62,9 @@ fn angle_along(angles: &[f64], cumulative: &[f64], s: f64) -> (f64, f64) {
     )
 }
 
-/// A point of the warm-start path for the load, optionally with the cable angle there (to
-/// swing the load through a gap the hanging vehicle does not fit).
+/// A point of the warm-start path for the position (the load's, for the load vehicle),
+/// optionally with the swing angle there (the cable angle, to swing the load through a gap
+/// the hanging vehicle does not fit; ignored by a vehicle without a swing).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Waypoint {
     pub y: f64,
@@ -101,17 +102,27 @@ fn vertex_angles(given: &[Option<f64>], cumulative: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// A trajectory whose load follows the waypoints (from the start to the goal load position)
-/// with a smooth speed profile, the cable angle interpolated along the path, the pitch
-/// blended from start to goal, and hover thrust.
-pub fn initial_trajectory(spec: &NlpSpec, waypoints: &[Waypoint]) -> Trajectory {
+/// A trajectory whose position (the load's) follows the waypoints from the start to the
+/// goal with a smooth speed profile, the swing angle (the cable's) interpolated along the
+/// path, the pitch blended from start to goal, and hover thrust.
+pub fn initial_trajectory<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
+    spec: &NlpSpec<V, NX, NU>,
+    waypoints: &[Waypoint],
+) -> Trajectory<NX, NU> {
     let n = spec.n;
-    let mut path = vec![[spec.start[idx::Y_L], spec.start[idx::Z_L]]];
+    let [py, pz] = V::POSITION;
+    let mut path = vec![[spec.start[py], spec.start[pz]]];
     path.extend(waypoints.iter().map(|w| [w.y, w.z]));
-    path.push([spec.goal[idx::Y_L], spec.goal[idx::Z_L]]);
-    let mut given = vec![Some(spec.start[idx::PHI_L])];
+    path.push([spec.goal[py], spec.goal[pz]]);
+    let angle = |x: &SVector<f64, NX>| search_configuration::<V, NX, NU, NR>(x)[2];
+    let mut given = vec![Some(angle(&spec.start))];
     given.extend(waypoints.iter().map(|w| w.phi_l));
-    given.push(Some(spec.goal[idx::PHI_L]));
+    given.push(Some(angle(&spec.goal)));
     let mut cumulative = vec![0.0];
     for w in path.windows(2) {
         let d = ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt();
@@ -133,20 +144,22 @@ pub fn initial_trajectory(spec: &NlpSpec, waypoints: &[Waypoint]) -> Trajectory 
             let mut x = spec.start + (spec.goal - spec.start) * sigma;
             let rate = dsigma / t_final;
             let (phi, dphi_ds) = angle_along(&angles, &cumulative, sigma * length);
-            x[idx::Y_L] = pos[0];
-            x[idx::Z_L] = pos[1];
-            x[idx::DY_L] = tangent[0] * speed;
-            x[idx::DZ_L] = tangent[1] * speed;
-            x[idx::PHI_L] = phi;
-            x[idx::DPHI_L] = dphi_ds * speed;
-            x[idx::DPHI_Q] = (spec.goal[idx::PHI_Q] - spec.start[idx::PHI_Q]) * rate;
+            x[py] = pos[0];
+            x[pz] = pos[1];
+            x[V::VELOCITY[0]] = tangent[0] * speed;
+            x[V::VELOCITY[1]] = tangent[1] * speed;
+            if let Some((swing, swing_rate)) = V::SWING {
+                x[swing] = phi;
+                x[swing_rate] = dphi_ds * speed;
+            }
+            x[V::PITCH_RATE] = (spec.goal[V::PITCH] - spec.start[V::PITCH]) * rate;
             x
         })
-        .collect::<Vec<State>>();
+        .collect::<Vec<SVector<f64, NX>>>();
     Trajectory {
         h,
         states,
-        inputs: vec![taut::hover_input(&spec.params); n],
+        inputs: vec![spec.params.hover_input(); n],
     }
 }
 
@@ -218,19 +231,27 @@ pub fn distance_dual(
 
 /// The full warm-start vector: the trajectory and, for every OBCA block, the distance duals
 /// at the block's pose on that trajectory.
-pub fn initial_point(nlp: &ObcaNlp, traj: &Trajectory) -> Vec<f64> {
+pub fn initial_point<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
+    nlp: &ObcaNlp<V, NX, NU, NR>,
+    traj: &Trajectory<NX, NU>,
+) -> Vec<f64> {
     let mut z = vec![0.0; nlp.layout.n_vars];
     traj.write_into(&nlp.layout, &mut z);
     let spec = &nlp.spec;
     let blocks: Vec<_> = nlp.dual_blocks().collect();
     for (knots, body, obstacle, lambda, mu) in blocks {
-        let mut x = State::zeros();
+        let mut x = SVector::<f64, NX>::zeros();
         for (k, w) in knots {
             x += traj.states[k] * w;
         }
         let body_spec = &spec.bodies[body];
         let obstacle_spec = &spec.obstacles[obstacle];
-        let (center, angle) = body_pose(body_spec.kind, &spec.params, &x);
+        let (center, angle) = spec.params.body_pose(body_spec.kind, &x);
         if let Some((l, m)) = distance_dual(
             &obstacle_spec.a,
             &obstacle_spec.b,

@@ -20,8 +20,9 @@ use serde::{Deserialize, Serialize};
 
 use quadload_ipopt::Options;
 
-use crate::scenario::{fnv1a64, Scenario};
+use crate::scenario::{fnv1a64, AnyScenario, ForVehicle, Scenario};
 use crate::solve::{nlp_spec, solve_start, SolveSettings, Solved};
+use crate::vehicle::PlannedVehicle;
 use crate::warm::{self, Waypoint};
 
 /// Start of the result line on a worker's stdout.
@@ -55,10 +56,11 @@ pub struct Job {
     pub ipopt: Options,
 }
 
-/// A worker's answer to one job.
+/// A worker's answer to one job (the trajectory of a vehicle with `NX` states and `NU`
+/// inputs).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub enum JobResult {
-    Solved(Box<Solved>),
+pub enum JobResult<const NX: usize = 8, const NU: usize = 2> {
+    Solved(Box<Solved<NX, NU>>),
     /// The job could not be solved (bad job, IPOPT error); the message says why.
     Failed(String),
 }
@@ -76,23 +78,43 @@ pub enum WorkerError {
     Result(#[source] serde_json::Error),
 }
 
-/// Solves a job in this process.
+/// Solves a job of the quadrotor with a load in this process.
 pub fn solve_job(job: &Job) -> JobResult {
-    let scenario = match Scenario::from_str(&job.scenario_text, &job.origin) {
-        Ok(scenario) => scenario,
-        Err(e) => return JobResult::Failed(e.to_string()),
-    };
+    match Scenario::from_str(&job.scenario_text, &job.origin) {
+        Ok(scenario) => solve_job_for(&scenario, job),
+        Err(e) => JobResult::Failed(e.to_string()),
+    }
+}
+
+/// Solves a job for `scenario` (read from the job's text).
+pub fn solve_job_for<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+    scenario: &Scenario<V, NX, NU>,
+    job: &Job,
+) -> JobResult<NX, NU> {
     let settings = SolveSettings {
         midpoints: job.midpoints,
         ipopt: &job.ipopt,
         progress_every: job.progress_every,
         prune_distance: job.prune_distance,
     };
-    let spec = nlp_spec(&scenario, settings.midpoints);
+    let spec = nlp_spec(scenario, settings.midpoints);
     let initial = warm::initial_trajectory(&spec, &job.waypoints);
-    match solve_start(&scenario, &spec, &initial, &settings, job.start) {
+    match solve_start(scenario, &spec, &initial, &settings, job.start) {
         Ok(solved) => JobResult::Solved(Box::new(solved)),
         Err(e) => JobResult::Failed(e.to_string()),
+    }
+}
+
+/// The JSON of the answer to a job of any vehicle.
+struct Answer<'a>(&'a Job);
+
+impl ForVehicle for Answer<'_> {
+    type Output = Result<String, serde_json::Error>;
+    fn run<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+        self,
+        scenario: Scenario<V, NX, NU>,
+    ) -> Self::Output {
+        serde_json::to_string(&solve_job_for(&scenario, self.0))
     }
 }
 
@@ -104,15 +126,18 @@ pub fn run_worker(mut reader: impl Read, mut writer: impl Write) -> Result<(), W
         .read_to_string(&mut text)
         .map_err(WorkerError::Read)?;
     let job: Job = serde_json::from_str(&text).map_err(WorkerError::Job)?;
-    let result = solve_job(&job);
-    let json = serde_json::to_string(&result).map_err(WorkerError::Result)?;
+    let json = match AnyScenario::from_str(&job.scenario_text, &job.origin) {
+        Ok(scenario) => scenario.run(Answer(&job)),
+        Err(e) => serde_json::to_string(&JobResult::<8, 2>::Failed(e.to_string())),
+    }
+    .map_err(WorkerError::Result)?;
     writeln!(writer, "\n{RESULT_MARKER}{json}").map_err(WorkerError::Write)?;
     writer.flush().map_err(WorkerError::Write)
 }
 
 /// How a start solved in a worker ended.
-pub enum Outcome {
-    Solved(Box<Solved>),
+pub enum Outcome<const NX: usize = 8, const NU: usize = 2> {
+    Solved(Box<Solved<NX, NU>>),
     /// The worker failed, crashed, timed out or answered nonsense; the message says which.
     Failed(String),
 }
@@ -157,7 +182,11 @@ fn spawn(
     Ok((child, reader))
 }
 
-fn finish(mut running: Running, timed_out: bool, timeout: Duration) -> Outcome {
+fn finish<const NX: usize, const NU: usize>(
+    mut running: Running,
+    timed_out: bool,
+    timeout: Duration,
+) -> Outcome<NX, NU> {
     if timed_out {
         let _ = running.child.kill();
         let _ = running.child.wait();
@@ -171,7 +200,7 @@ fn finish(mut running: Running, timed_out: bool, timeout: Duration) -> Outcome {
     let line = running.reader.join().ok().flatten();
     match (status, line) {
         (Ok(status), Some(json)) if status.success() => {
-            match serde_json::from_str::<JobResult>(&json) {
+            match serde_json::from_str::<JobResult<NX, NU>>(&json) {
                 Ok(JobResult::Solved(solved)) => Outcome::Solved(solved),
                 Ok(JobResult::Failed(message)) => Outcome::Failed(message),
                 Err(e) => Outcome::Failed(format!("worker answered nonsense: {e}")),
@@ -184,7 +213,7 @@ fn finish(mut running: Running, timed_out: bool, timeout: Duration) -> Outcome {
 
 /// Child processes solving jobs, at most `workers` at a time, each killed after `timeout`.
 /// Jobs submitted while every worker is busy wait their turn.
-pub struct Pool<'a> {
+pub struct Pool<'a, const NX: usize = 8, const NU: usize = 2> {
     command: &'a WorkerCommand,
     workers: usize,
     timeout: Duration,
@@ -192,7 +221,7 @@ pub struct Pool<'a> {
     queue: std::collections::VecDeque<(usize, Job)>,
 }
 
-impl<'a> Pool<'a> {
+impl<'a, const NX: usize, const NU: usize> Pool<'a, NX, NU> {
     pub fn new(command: &'a WorkerCommand, workers: usize, timeout: Duration) -> Self {
         Self {
             command,
@@ -205,18 +234,18 @@ impl<'a> Pool<'a> {
 
     /// Runs at most `workers` (at least 1) jobs at a time from now on (running ones are not
     /// stopped).
-    pub fn set_workers(&mut self, workers: usize, done: &mut impl FnMut(usize, Outcome)) {
+    pub fn set_workers(&mut self, workers: usize, done: &mut impl FnMut(usize, Outcome<NX, NU>)) {
         self.workers = workers.max(1);
         self.start_queued(done);
     }
 
     /// Queues job `index`, starting it at once if a worker is free.
-    pub fn submit(&mut self, index: usize, job: Job, done: &mut impl FnMut(usize, Outcome)) {
+    pub fn submit(&mut self, index: usize, job: Job, done: &mut impl FnMut(usize, Outcome<NX, NU>)) {
         self.queue.push_back((index, job));
         self.start_queued(done);
     }
 
-    fn start_queued(&mut self, done: &mut impl FnMut(usize, Outcome)) {
+    fn start_queued(&mut self, done: &mut impl FnMut(usize, Outcome<NX, NU>)) {
         while self.running.len() < self.workers {
             let Some((index, job)) = self.queue.pop_front() else {
                 break;
@@ -235,7 +264,7 @@ impl<'a> Pool<'a> {
 
     /// Collects the jobs that have finished (or timed out) and starts queued ones; returns
     /// whether any finished.
-    pub fn poll(&mut self, done: &mut impl FnMut(usize, Outcome)) -> bool {
+    pub fn poll(&mut self, done: &mut impl FnMut(usize, Outcome<NX, NU>)) -> bool {
         let mut finished_any = false;
         let mut i = 0;
         while i < self.running.len() {
@@ -255,7 +284,7 @@ impl<'a> Pool<'a> {
     }
 
     /// Runs every submitted job to its end.
-    pub fn wait_all(&mut self, done: &mut impl FnMut(usize, Outcome)) {
+    pub fn wait_all(&mut self, done: &mut impl FnMut(usize, Outcome<NX, NU>)) {
         while !self.running.is_empty() || !self.queue.is_empty() {
             if !self.poll(done) {
                 std::thread::sleep(Duration::from_millis(2));
@@ -266,12 +295,12 @@ impl<'a> Pool<'a> {
 
 /// Solves `jobs` in at most `workers` child processes at a time, each killed after `timeout`;
 /// `done(index, outcome)` is called as each finishes.
-pub fn solve_in_workers(
+pub fn solve_in_workers<const NX: usize, const NU: usize>(
     command: &WorkerCommand,
     jobs: Vec<Job>,
     workers: usize,
     timeout: Duration,
-    mut done: impl FnMut(usize, Outcome),
+    mut done: impl FnMut(usize, Outcome<NX, NU>),
 ) {
     let mut pool = Pool::new(command, workers, timeout);
     for (index, job) in jobs.into_iter().enumerate() {
@@ -281,6 +310,9 @@ pub fn solve_in_workers(
 }
 
 /// Does `text` hash to the scenario's hash (is it the scenario's file text)?
-pub fn text_matches(scenario: &Scenario, text: &str) -> bool {
+pub fn text_matches<V, const NX: usize, const NU: usize>(
+    scenario: &Scenario<V, NX, NU>,
+    text: &str,
+) -> bool {
     fnv1a64(text.as_bytes()) == scenario.hash
 }

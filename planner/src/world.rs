@@ -1,17 +1,21 @@
-//! Where the bodies and the obstacles are: the quadrotor's, the load's and the link's boxes
-//! placed at a state, the link segment, the closest body-obstacle pair and how far a body
-//! sticks out of the world box.
+//! Where the bodies and the obstacles are: a vehicle's bodies (for the load vehicle the
+//! quadrotor's, the load's and the link's boxes, for the plain quadrotor its box or point)
+//! placed at a state, the closest body-obstacle pair and how far a body sticks out of the
+//! world box.
 //!
 //! A [`World`] borrows the pieces of a scenario that these questions need (vehicle
-//! parameters, the two boxes, the obstacles), so the scenario reader, the warm-start search,
-//! the verification and the figures all ask the same questions the same way. Distances are
-//! the exact ones of [`crate::geometry`], independent of the OBCA reformulation.
+//! parameters, the bodies, the obstacles), so the scenario reader, the warm-start search,
+//! the verification and the figures all ask the same questions the same way. Bodies are
+//! placed by the vehicle's [`Vehicle::body_vertices`]; distances are the exact ones of
+//! [`crate::geometry`], independent of the OBCA reformulation.
 
+use nalgebra::SVector;
 use quadload_physics::bodies;
-use quadload_physics::taut::{self, idx};
+use quadload_physics::vehicle::Vehicle;
 use quadload_physics::{Params, State};
 
 use crate::geometry::{segment_distance, signed_distance, BoxBody, ConvexPolygon, Point};
+use crate::vehicle::PlannedVehicle;
 
 /// A named convex obstacle.
 #[derive(Clone, Debug, PartialEq)]
@@ -37,68 +41,53 @@ pub struct Clearance {
     pub obstacle: usize,
 }
 
-/// The vehicle's bodies and the obstacles, borrowed from a scenario
-/// (`Scenario::world`).
+/// The vehicle's bodies and the obstacles, borrowed from a scenario (`Scenario::world`).
 #[derive(Clone, Copy, Debug)]
-pub struct World<'a> {
-    /// Vehicle parameters (they place the quadrotor relative to the load).
-    pub params: &'a Params,
-    /// Box centred at the quadrotor `(y_Q, z_Q)`, rotated by `phi_Q`.
-    pub quad_body: &'a BoxBody,
-    /// Box centred at the load `(y_L, z_L)`, rotated by `phi_L`.
-    pub load_body: &'a BoxBody,
-    /// The link's box (`width` the diameter, `height` the length `l`), centred halfway
-    /// between load and quadrotor, rotated by `phi_L`.
-    pub link_body: &'a BoxBody,
+pub struct World<'a, V = Params, const NX: usize = 8, const NU: usize = 2> {
+    /// Vehicle parameters (they place the bodies).
+    pub params: &'a V,
+    /// The vehicle's bodies in its order ([`Vehicle::BODIES`]), each with its box in its own
+    /// frame (a point is a box of no extent).
+    pub bodies: &'a [(Body, BoxBody)],
     /// Convex obstacles.
     pub obstacles: &'a [Obstacle],
 }
 
-impl World<'_> {
-    /// The box of `body` at state `x`, placed by [`quadload_physics::bodies`].
-    pub fn body_polygon(&self, body: Body, x: &State) -> ConvexPolygon {
-        let g = self.body_box(body).half_extents();
+impl<V: Vehicle<NX, NU>, const NX: usize, const NU: usize> World<'_, V, NX, NU> {
+    /// The box of `body` at state `x`, placed by the vehicle (a body the vehicle does not
+    /// have is a point).
+    pub fn body_polygon(&self, body: Body, x: &SVector<f64, NX>) -> ConvexPolygon {
+        let g = self.body_box(body).map_or([0.0; 4], BoxBody::half_extents);
         ConvexPolygon::from_box_corners(bodies::world_vertices(body, &g, self.params, x))
     }
 
-    /// The box of `body` in its own frame.
-    pub fn body_box(&self, body: Body) -> &BoxBody {
-        match body {
-            Body::Quadrotor => self.quad_body,
-            Body::Load => self.load_body,
-            Body::Link => self.link_body,
-        }
+    /// The box of `body` in its own frame, if the vehicle has that body.
+    pub fn body_box(&self, body: Body) -> Option<&BoxBody> {
+        self.bodies.iter().find(|(b, _)| *b == body).map(|(_, b)| b)
     }
 
-    /// The quadrotor's box at state `x`: centred at `(y_Q, z_Q)`, rotated by `phi_Q`.
-    pub fn quad_polygon(&self, x: &State) -> ConvexPolygon {
+    /// The quadrotor's box at state `x`.
+    pub fn quad_polygon(&self, x: &SVector<f64, NX>) -> ConvexPolygon {
         self.body_polygon(Body::Quadrotor, x)
     }
 
-    /// The load's box at state `x`: centred at `(y_L, z_L)`, rotated by `phi_L`.
-    pub fn load_polygon(&self, x: &State) -> ConvexPolygon {
-        self.body_polygon(Body::Load, x)
-    }
-
-    /// The link's box at state `x`: centred halfway between load and quadrotor, rotated by
-    /// `phi_L`, so that it covers the segment [`World::link_segment`].
-    pub fn link_polygon(&self, x: &State) -> ConvexPolygon {
-        self.body_polygon(Body::Link, x)
-    }
-
-    /// The three bodies at state `x`: quadrotor, load, link.
-    pub fn body_polygons(&self, x: &State) -> [(Body, ConvexPolygon); 3] {
-        [
-            (Body::Quadrotor, self.quad_polygon(x)),
-            (Body::Load, self.load_polygon(x)),
-            (Body::Link, self.link_polygon(x)),
-        ]
+    /// Every body at state `x`, in the vehicle's order.
+    pub fn body_polygons(&self, x: &SVector<f64, NX>) -> Vec<(Body, ConvexPolygon)> {
+        self.bodies
+            .iter()
+            .map(|(body, _)| (*body, self.body_polygon(*body, x)))
+            .collect()
     }
 
     /// How far the bodies stick out of the world box `y in world_y, z in world_z` at `x`:
     /// the largest distance of a box vertex outside it (m; `<= 0` when every vertex is
     /// inside), and the body.
-    pub fn world_excess(&self, x: &State, world_y: [f64; 2], world_z: [f64; 2]) -> (f64, Body) {
+    pub fn world_excess(
+        &self,
+        x: &SVector<f64, NX>,
+        world_y: [f64; 2],
+        world_z: [f64; 2],
+    ) -> (f64, Body) {
         let mut worst = (f64::NEG_INFINITY, Body::Quadrotor);
         for (body, polygon) in &self.body_polygons(x) {
             for v in polygon.vertices() {
@@ -114,45 +103,65 @@ impl World<'_> {
         worst
     }
 
-    /// The link (cable or rod) as a segment from the load to the quadrotor.
-    pub fn link_segment(&self, x: &State) -> (Point, Point) {
-        let quad = taut::quad_position(self.params, x);
-        ([x[idx::Y_L], x[idx::Z_L]], [quad[0], quad[1]])
-    }
-
-    /// For each body (quadrotor, load, link), its closest obstacle at `x` by exact signed
+    /// For each body (in the vehicle's order), its closest obstacle at `x` by exact signed
     /// distance; `None` without obstacles.
-    pub fn body_clearances(&self, x: &State) -> [Option<Clearance>; 3] {
-        self.body_polygons(x).map(|(body, polygon)| {
-            let mut closest: Option<Clearance> = None;
-            for (obstacle, candidate) in self.obstacles.iter().enumerate() {
-                let distance = signed_distance(&polygon, &candidate.polygon);
-                if closest.is_none_or(|c| distance < c.distance) {
-                    closest = Some(Clearance {
-                        distance,
-                        body,
-                        obstacle,
-                    });
+    pub fn body_clearances(&self, x: &SVector<f64, NX>) -> Vec<Option<Clearance>> {
+        self.body_polygons(x)
+            .into_iter()
+            .map(|(body, polygon)| {
+                let mut closest: Option<Clearance> = None;
+                for (obstacle, candidate) in self.obstacles.iter().enumerate() {
+                    let distance = signed_distance(&polygon, &candidate.polygon);
+                    if closest.is_none_or(|c| distance < c.distance) {
+                        closest = Some(Clearance {
+                            distance,
+                            body,
+                            obstacle,
+                        });
+                    }
                 }
-            }
-            closest
-        })
+                closest
+            })
+            .collect()
     }
 
     /// The closest body-obstacle pair at `x` by exact signed distance; `None` without
     /// obstacles.
-    pub fn clearance(&self, x: &State) -> Option<Clearance> {
+    pub fn clearance(&self, x: &SVector<f64, NX>) -> Option<Clearance> {
         self.body_clearances(x)
             .into_iter()
             .flatten()
             .min_by(|a, b| a.distance.total_cmp(&b.distance))
     }
 
-    /// The first obstacle (index) that the link segment at `x` touches or passes through.
-    pub fn link_blocked_by(&self, x: &State) -> Option<usize> {
-        let (load, quad) = self.link_segment(x);
+    /// The first obstacle (index) that the vehicle's link segment
+    /// ([`PlannedVehicle::link_segment`]) at `x` touches or passes through.
+    pub fn link_blocked_by<const NR: usize>(&self, x: &SVector<f64, NX>) -> Option<usize>
+    where
+        V: PlannedVehicle<NX, NU, NR>,
+    {
+        let (a, b) = self.params.link_segment(x)?;
         self.obstacles
             .iter()
-            .position(|obstacle| segment_distance(load, quad, &obstacle.polygon) <= 0.0)
+            .position(|obstacle| segment_distance(a, b, &obstacle.polygon) <= 0.0)
+    }
+}
+
+impl World<'_> {
+    /// The load's box at state `x`: centred at `(y_L, z_L)`, rotated by `phi_L`.
+    pub fn load_polygon(&self, x: &State) -> ConvexPolygon {
+        self.body_polygon(Body::Load, x)
+    }
+
+    /// The link's box at state `x`: centred halfway between load and quadrotor, rotated by
+    /// `phi_L`, so that it covers the segment [`World::link_segment`].
+    pub fn link_polygon(&self, x: &State) -> ConvexPolygon {
+        self.body_polygon(Body::Link, x)
+    }
+
+    /// The link (cable or rod) as a segment from the load to the quadrotor.
+    pub fn link_segment(&self, x: &State) -> (Point, Point) {
+        let quad = quadload_physics::taut::quad_position(self.params, x);
+        ([x[0], x[1]], [quad[0], quad[1]])
     }
 }

@@ -48,7 +48,7 @@ fn check(name: &str, scenario: &Scenario, result: &Plan) -> usize {
     for body in BodyKind::ALL {
         assert_eq!(
             corridor.half_extents(body),
-            Some(world.body_box(body).half_extents()),
+            world.body_box(body).map(|b| b.half_extents()),
             "{name}: {body:?}"
         );
     }

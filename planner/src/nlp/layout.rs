@@ -1,9 +1,7 @@
 //! Where things are in the NLP's vectors: the variable layout, the row offsets of the
 //! constraint groups, the collision sites and the OBCA blocks with their dual variables.
 
-use quadload_physics::{Input, State};
-
-use super::spec::{NU, NX};
+use nalgebra::SVector;
 
 /// A point where the collision constraints hold: a weighted mean of one or two knots.
 #[derive(Clone, Copy, Debug)]
@@ -35,6 +33,9 @@ pub(super) struct WorldKnot {
 #[derive(Clone, Copy, Debug)]
 pub struct Layout {
     pub n: usize,
+    /// States and inputs per knot.
+    pub nx: usize,
+    pub nu: usize,
     pub x0: usize,
     pub u0: usize,
     pub duals0: usize,
@@ -44,16 +45,20 @@ pub struct Layout {
 impl Layout {
     pub const H: usize = 0;
     pub fn x(&self, k: usize, i: usize) -> usize {
-        self.x0 + NX * k + i
+        self.x0 + self.nx * k + i
     }
     pub fn u(&self, k: usize, j: usize) -> usize {
-        self.u0 + NU * k + j
+        self.u0 + self.nu * k + j
     }
-    pub fn state(&self, z: &[f64], k: usize) -> State {
-        State::from_column_slice(&z[self.x(k, 0)..self.x(k, 0) + NX])
+    /// `x_k` (`NX` must be the layout's `nx`).
+    pub fn state<const NX: usize>(&self, z: &[f64], k: usize) -> SVector<f64, NX> {
+        debug_assert_eq!(NX, self.nx);
+        SVector::from_column_slice(&z[self.x(k, 0)..self.x(k, 0) + NX])
     }
-    pub fn input(&self, z: &[f64], k: usize) -> Input {
-        Input::from_column_slice(&z[self.u(k, 0)..self.u(k, 0) + NU])
+    /// `u_k` (`NU` must be the layout's `nu`).
+    pub fn input<const NU: usize>(&self, z: &[f64], k: usize) -> SVector<f64, NU> {
+        debug_assert_eq!(NU, self.nu);
+        SVector::from_column_slice(&z[self.u(k, 0)..self.u(k, 0) + NU])
     }
 }
 

@@ -1,10 +1,7 @@
 //! The OBCA rows of one (site, body, obstacle) block in local coordinates: values, gradients
-//! and Hessians with respect to the site state `(y_L, z_L, phi_L, phi_Q)`, `lambda` and `mu`.
-
-use quadload_physics::taut::idx;
-
-/// Map from local OBCA state coordinates to state indices.
-pub(super) const STATE_OF_LOCAL: [usize; 4] = [idx::Y_L, idx::Z_L, idx::PHI_L, idx::PHI_Q];
+//! and Hessians with respect to the site's configuration (the vehicle's
+//! [`crate::vehicle::PlannedVehicle::CONFIGURATION`], at most four states; unused
+//! coordinates have zero derivatives), `lambda` and `mu`.
 
 pub(super) struct ObcaLocal {
     pub(super) n_lambda: usize,

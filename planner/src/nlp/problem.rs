@@ -2,14 +2,15 @@
 //! exact derivatives in the fixed sparsity patterns.
 
 use quadload_ipopt::Problem;
-use quadload_physics::taut::idx;
 
-use super::dynamics::{interval_packed, N_PATH, N_TENSION, TENSION_MARGIN};
+use super::dynamics::{interval, N_PATH, N_TENSION, TENSION_MARGIN};
 use super::layout::Layout;
-use super::spec::{NU, NX};
 use super::{path_first, ObcaNlp};
+use crate::vehicle::PlannedVehicle;
 
-impl Problem for ObcaNlp {
+impl<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize> Problem
+    for ObcaNlp<V, NX, NU, NR>
+{
     fn num_variables(&self) -> usize {
         self.layout.n_vars
     }
@@ -27,17 +28,18 @@ impl Problem for ObcaNlp {
         xu[Layout::H] = spec.h_max;
         for k in 0..=layout.n {
             let i = |s| layout.x(k, s);
-            xl[i(idx::Y_L)] = spec.world_y[0];
-            xu[i(idx::Y_L)] = spec.world_y[1];
-            xl[i(idx::Z_L)] = spec.world_z[0];
-            xu[i(idx::Z_L)] = spec.world_z[1];
-            xl[i(idx::PHI_Q)] = -spec.phi_q_max;
-            xu[i(idx::PHI_Q)] = spec.phi_q_max;
-            xl[i(idx::DPHI_Q)] = -spec.dphi_q_max;
-            xu[i(idx::DPHI_Q)] = spec.dphi_q_max;
-            if let Some(m) = spec.phi_l_max {
-                xl[i(idx::PHI_L)] = -m;
-                xu[i(idx::PHI_L)] = m;
+            let [y, z] = V::POSITION;
+            xl[i(y)] = spec.world_y[0];
+            xu[i(y)] = spec.world_y[1];
+            xl[i(z)] = spec.world_z[0];
+            xu[i(z)] = spec.world_z[1];
+            xl[i(V::PITCH)] = -spec.phi_q_max;
+            xu[i(V::PITCH)] = spec.phi_q_max;
+            xl[i(V::PITCH_RATE)] = -spec.dphi_q_max;
+            xu[i(V::PITCH_RATE)] = spec.dphi_q_max;
+            if let (Some(m), Some((swing, _))) = (spec.phi_l_max, V::SWING) {
+                xl[i(swing)] = -m;
+                xu[i(swing)] = m;
             }
         }
         for (k, x) in [(0, &spec.start), (layout.n, &spec.goal)] {
@@ -94,7 +96,7 @@ impl Problem for ObcaNlp {
         let t = spec.n as f64 * z[Layout::H];
         let mut f = spec.q1 * t + spec.q2 * t * t;
         for k in 0..self.layout.n {
-            let du = self.layout.input(z, k) - self.hover;
+            let du = self.layout.input::<NU>(z, k) - self.hover;
             for a in 0..NU {
                 for c in 0..NU {
                     f += du[a] * spec.r[a][c] * du[c];
@@ -110,7 +112,7 @@ impl Problem for ObcaNlp {
         let n = spec.n as f64;
         grad[Layout::H] = spec.q1 * n + 2.0 * spec.q2 * n * n * z[Layout::H];
         for k in 0..self.layout.n {
-            let du = self.layout.input(z, k) - self.hover;
+            let du = self.layout.input::<NU>(z, k) - self.hover;
             for a in 0..NU {
                 grad[self.layout.u(k, a)] =
                     (0..NU).map(|c| (spec.r[a][c] + spec.r[c][a]) * du[c]).sum();
@@ -120,11 +122,12 @@ impl Problem for ObcaNlp {
 
     fn constraints(&self, z: &[f64], g: &mut [f64]) {
         let layout = &self.layout;
-        let params = &self.spec.params;
+        let vehicle = &self.spec.params;
         let first = path_first(&self.spec);
         let per = N_PATH - first;
         for k in 0..layout.n {
-            let (phi, path) = interval_packed(params, &self.interval_vars(z, k));
+            let (x, u, h) = self.interval_vars(z, k);
+            let (phi, path) = interval(vehicle, (x, u, h));
             for i in 0..NX {
                 g[self.rows.dynamics + NX * k + i] = z[layout.x(k + 1, i)] - phi[i];
             }

@@ -1,12 +1,13 @@
-//! The data of the NLP, independent of the scenario file format: vehicle parameters, bounds,
-//! cost weights, the bodies as `{y : G y <= g}` in their own frames and the obstacles as
+//! The data of the NLP, independent of the scenario file format: the vehicle, bounds, cost
+//! weights, the bodies as `{y : G y <= g}` in their own frames and the obstacles as
 //! `{y : A y <= b}`.
 
+use nalgebra::SVector;
 use quadload_physics::bodies;
 pub use quadload_physics::bodies::{body_pose, BodyKind};
-use quadload_physics::{Params, State};
+use quadload_physics::Params;
 
-/// Number of state components.
+/// Number of state components of the quadrotor with a load.
 pub const NX: usize = 8;
 /// Number of inputs (rotor thrusts).
 pub const NU: usize = 2;
@@ -34,14 +35,15 @@ pub struct ObstacleSpec {
     pub b: Vec<f64>,
 }
 
-/// Everything the NLP needs, independent of the scenario file format.
+/// Everything the NLP of vehicle `V` needs, independent of the scenario file format.
 #[derive(Clone, Debug)]
-pub struct NlpSpec {
-    pub params: Params,
+pub struct NlpSpec<V = Params, const NX: usize = 8, const NU: usize = 2> {
+    /// The vehicle.
+    pub params: V,
     pub n: usize,
     pub q1: f64,
     pub q2: f64,
-    pub r: [[f64; 2]; 2],
+    pub r: [[f64; NU]; NU],
     pub d_min: f64,
     pub h_min: f64,
     pub h_max: f64,
@@ -49,16 +51,17 @@ pub struct NlpSpec {
     pub f_max: f64,
     pub phi_q_max: f64,
     pub dphi_q_max: f64,
+    /// `|swing| <=` this ([`crate::vehicle::PlannedVehicle::SWING`]), when given.
     pub phi_l_max: Option<f64>,
-    /// Minimum tension; `None` for a rod.
+    /// Minimum tension; `None` for a rod or a vehicle without a cable.
     pub t_min: Option<f64>,
     pub world_y: [f64; 2],
     pub world_z: [f64; 2],
     /// The box corners' rows keep this far inside the world box at the knots (m), so that
     /// between knots, where the rows do not reach, the corners stay inside it.
     pub world_margin: f64,
-    pub start: State,
-    pub goal: State,
+    pub start: SVector<f64, NX>,
+    pub goal: SVector<f64, NX>,
     pub bodies: Vec<BodySpec>,
     pub obstacles: Vec<ObstacleSpec>,
     /// Also impose the collision constraints between knots (at

@@ -18,18 +18,21 @@ pub(super) struct ScenarioFile {
     pub vehicle: Option<VehicleFile>,
     pub bodies: Option<BodiesFile>,
     pub obstacles: Option<Vec<ObstacleFile>>,
-    pub start: Option<StateFile>,
-    pub goal: Option<StateFile>,
+    /// `[start]`, `[goal]`: state components by the vehicle's state names (checked by the
+    /// validation, which knows the vehicle).
+    pub start: Option<toml::Table>,
+    pub goal: Option<toml::Table>,
     pub bounds: Option<BoundsFile>,
     pub problem: Option<ProblemFile>,
     pub warm_start: Option<WarmStartFile>,
     pub solver: Option<SolverFile>,
 }
 
-/// `[vehicle]`: the physical parameters.
+/// `[vehicle]`: which vehicle and its physical parameters.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct VehicleFile {
+    pub kind: Option<Value>,
     #[serde(rename = "m_Q")]
     pub m_q: Option<Value>,
     #[serde(rename = "m_L")]
@@ -73,10 +76,11 @@ pub(super) struct LinkFile {
     pub diameter: Option<Value>,
 }
 
-/// `[bodies.quadrotor]`, `[bodies.load]`.
+/// `[bodies.quadrotor]`, `[bodies.load]`: a box (`width`, `height`) or `shape = "point"`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct BoxFile {
+    pub shape: Option<Value>,
     pub width: Option<Value>,
     pub height: Option<Value>,
 }
@@ -87,44 +91,6 @@ pub(super) struct BoxFile {
 pub(super) struct ObstacleFile {
     pub name: Option<Value>,
     pub vertices: Option<Value>,
-}
-
-/// `[start]`, `[goal]`: state components by their names (`STATE_NAMES`).
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct StateFile {
-    #[serde(rename = "y_L")]
-    pub y_l: Option<Value>,
-    #[serde(rename = "z_L")]
-    pub z_l: Option<Value>,
-    #[serde(rename = "phi_L")]
-    pub phi_l: Option<Value>,
-    #[serde(rename = "phi_Q")]
-    pub phi_q: Option<Value>,
-    #[serde(rename = "dy_L")]
-    pub dy_l: Option<Value>,
-    #[serde(rename = "dz_L")]
-    pub dz_l: Option<Value>,
-    #[serde(rename = "dphi_L")]
-    pub dphi_l: Option<Value>,
-    #[serde(rename = "dphi_Q")]
-    pub dphi_q: Option<Value>,
-}
-
-impl StateFile {
-    /// The components in state-vector order (the order of `STATE_NAMES`).
-    pub fn components(&self) -> [Option<&Value>; 8] {
-        [
-            self.y_l.as_ref(),
-            self.z_l.as_ref(),
-            self.phi_l.as_ref(),
-            self.phi_q.as_ref(),
-            self.dy_l.as_ref(),
-            self.dz_l.as_ref(),
-            self.dphi_l.as_ref(),
-            self.dphi_q.as_ref(),
-        ]
-    }
 }
 
 /// `[bounds]`.

@@ -1,9 +1,14 @@
 //! The validated scenario: what the planner works from, with the defaults of the omitted
 //! fields applied.
 
-use quadload_physics::{Link, Params, State};
+use nalgebra::SVector;
+use quadload_physics::bodies::BodyKind;
+use quadload_physics::quadrotor::QuadrotorParams;
+use quadload_physics::vehicle::Vehicle;
+use quadload_physics::{Link, Params};
 
 use crate::geometry::{BoxBody, Point};
+use crate::vehicle::PlannedVehicle;
 use crate::world::{Obstacle, World};
 
 /// Default `bounds.phi_Q_max` (rad).
@@ -19,34 +24,33 @@ pub const DEFAULT_TOL: f64 = 1e-8;
 /// Default `solver.print_level`.
 pub const DEFAULT_PRINT_LEVEL: i32 = 0;
 
-/// A validated planning scenario.
+/// A validated planning scenario of vehicle `V` (by default the quadrotor with a load).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Scenario {
+pub struct Scenario<V = Params, const NX: usize = 8, const NU: usize = 2> {
     /// Short name (`name`).
     pub name: String,
     /// Free text (`description`, empty when omitted).
     pub description: String,
-    /// Vehicle parameters (`[vehicle]`, defaults [`Params::default`]).
-    pub params: Params,
-    /// Box centred at the quadrotor `(y_Q, z_Q)`, rotated by `phi_Q`.
-    pub quad_body: BoxBody,
-    /// Box centred at the load `(y_L, z_L)`, rotated by `phi_L`.
-    pub load_body: BoxBody,
-    /// The link's collision box: `bodies.link.diameter` wide (default
+    /// Vehicle parameters (`[vehicle]`, defaults those of the vehicle's `Default`).
+    pub params: V,
+    /// The vehicle's bodies, in its order ([`Vehicle::BODIES`]), each a box in its own frame
+    /// (a point is a box of no extent). For the load vehicle: the quadrotor's box (centred
+    /// at `(y_Q, z_Q)`, rotated by `phi_Q`), the load's (at `(y_L, z_L)`, rotated by
+    /// `phi_L`) and the link's, `bodies.link.diameter` wide (default
     /// [`DEFAULT_LINK_DIAMETER`]) and `l` long, centred halfway between the load and the
-    /// quadrotor, along the link (rotated by `phi_L`).
-    pub link_body: BoxBody,
+    /// quadrotor, along the link.
+    pub bodies: Vec<(BodyKind, BoxBody)>,
     /// Convex obstacles, in file order.
     pub obstacles: Vec<Obstacle>,
     /// Initial state (omitted components are 0).
-    pub start: State,
+    pub start: SVector<f64, NX>,
     /// Final state (omitted components are 0).
-    pub goal: State,
+    pub goal: SVector<f64, NX>,
     /// State and input bounds.
     pub bounds: Bounds,
     /// Discretization, cost and clearance.
     pub problem: ProblemSettings,
-    /// Intermediate load positions `[y_L, z_L]` for the warm start, in order. The full
+    /// Intermediate positions (of the load, for the load vehicle) `[y, z]` for the warm start, in order. The full
     /// initial path is start load position, these points, goal load position. `None`: the
     /// planner searches a path itself.
     pub waypoints: Option<Vec<Point>>,
@@ -70,9 +74,10 @@ pub struct Bounds {
     /// `|phi_L| <= phi_l_max` (rad) when given.
     pub phi_l_max: Option<f64>,
     /// Minimum cable tension (N); default `0.05 m_L g`. Meaningless for a rod (the planner
-    /// ignores it when `params.link` is [`Link::RigidRod`]).
+    /// ignores it when `params.link` is [`Link::RigidRod`]) and for a vehicle without a
+    /// cable (0 there).
     pub t_min: f64,
-    /// `[y_min, y_max]` of the world box that both the load and the quadrotor stay inside.
+    /// `[y_min, y_max]` of the world box that every body stays inside.
     pub world_y: [f64; 2],
     /// `[z_min, z_max]` of the world box.
     pub world_z: [f64; 2],
@@ -126,15 +131,55 @@ impl Default for SolverSettings {
     }
 }
 
-impl Scenario {
-    /// Where the bodies and the obstacles are (placed boxes, link, clearance).
-    pub fn world(&self) -> World<'_> {
+impl<V: Vehicle<NX, NU>, const NX: usize, const NU: usize> Scenario<V, NX, NU> {
+    /// Where the bodies and the obstacles are (placed boxes, clearance).
+    pub fn world(&self) -> World<'_, V, NX, NU> {
         World {
             params: &self.params,
-            quad_body: &self.quad_body,
-            load_body: &self.load_body,
-            link_body: &self.link_body,
+            bodies: &self.bodies,
             obstacles: &self.obstacles,
+        }
+    }
+
+    /// The box of `body`, if the vehicle has it.
+    pub fn body(&self, body: BodyKind) -> Option<&BoxBody> {
+        self.bodies.iter().find(|(b, _)| *b == body).map(|(_, b)| b)
+    }
+}
+
+/// A scenario of any vehicle the planner knows, as `vehicle.kind` in the file chooses it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AnyScenario {
+    /// `kind = "load"` (the default): the quadrotor with a cable-suspended load.
+    Load(Scenario),
+    /// `kind = "quadrotor"`: the plain planar quadrotor.
+    Quadrotor(Scenario<QuadrotorParams, 6, 2>),
+}
+
+/// Something done with a scenario of whichever vehicle: the one place that turns the
+/// file's vehicle into a type ([`AnyScenario::run`]).
+pub trait ForVehicle {
+    type Output;
+    fn run<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+        self,
+        scenario: Scenario<V, NX, NU>,
+    ) -> Self::Output;
+}
+
+impl AnyScenario {
+    /// Runs `task` on the scenario, typed by its vehicle.
+    pub fn run<T: ForVehicle>(self, task: T) -> T::Output {
+        match self {
+            AnyScenario::Load(scenario) => task.run(scenario),
+            AnyScenario::Quadrotor(scenario) => task.run(scenario),
+        }
+    }
+
+    /// The scenario's `name`.
+    pub fn name(&self) -> &str {
+        match self {
+            AnyScenario::Load(scenario) => &scenario.name,
+            AnyScenario::Quadrotor(scenario) => &scenario.name,
         }
     }
 }

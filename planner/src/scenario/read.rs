@@ -10,7 +10,7 @@ use toml::{Table, Value};
 
 use super::error::ScenarioError;
 use super::file::ScenarioFile;
-use super::model::Scenario;
+use super::model::{AnyScenario, Scenario};
 use super::validate;
 
 /// 64-bit FNV-1a hash of `bytes` as 16 lowercase hex digits (the scenario hash).
@@ -24,8 +24,25 @@ pub fn fnv1a64(bytes: &[u8]) -> String {
 }
 
 impl Scenario {
-    /// Reads and validates a scenario file; errors are prefixed with `path` as given.
+    /// Reads and validates a scenario file of the quadrotor with a load; errors are
+    /// prefixed with `path` as given. ([`AnyScenario::load`] reads any vehicle's.)
     pub fn load(path: impl AsRef<Path>) -> Result<Scenario, ScenarioError> {
+        let origin = path.as_ref().display().to_string();
+        AnyScenario::load(path).and_then(|scenario| scenario.into_load(&origin))
+    }
+
+    /// Parses and validates scenario text of the quadrotor with a load; `origin` names it in
+    /// error messages.
+    #[allow(clippy::should_implement_trait)]
+    pub fn from_str(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
+        AnyScenario::from_str(text, origin).and_then(|scenario| scenario.into_load(origin))
+    }
+}
+
+impl AnyScenario {
+    /// Reads and validates a scenario file of any vehicle; errors are prefixed with `path`
+    /// as given.
+    pub fn load(path: impl AsRef<Path>) -> Result<AnyScenario, ScenarioError> {
         let path = path.as_ref();
         let origin = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
@@ -35,9 +52,24 @@ impl Scenario {
         Self::from_str(&text, &origin)
     }
 
-    /// Parses and validates scenario text; `origin` names it in error messages.
+    /// The scenario of the quadrotor with a load, or an error naming `vehicle.kind`.
+    fn into_load(self, origin: &str) -> Result<Scenario, ScenarioError> {
+        match self {
+            AnyScenario::Load(scenario) => Ok(scenario),
+            AnyScenario::Quadrotor(_) => Err(ScenarioError::Invalid {
+                origin: origin.to_string(),
+                path: "vehicle.kind".into(),
+                value: "\"quadrotor\"".into(),
+                expected: "\"load\" here (this caller plans the quadrotor with a load only)"
+                    .into(),
+            }),
+        }
+    }
+
+    /// Parses and validates scenario text of any vehicle; `origin` names it in error
+    /// messages.
     #[allow(clippy::should_implement_trait)]
-    pub fn from_str(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
+    pub fn from_str(text: &str, origin: &str) -> Result<AnyScenario, ScenarioError> {
         let table: Table = text
             .parse()
             .map_err(|error| syntax_error(origin, text, &error))?;

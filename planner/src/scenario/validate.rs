@@ -5,20 +5,24 @@
 //! that involve several fields (hover thrust, start and goal against bodies, obstacles, link
 //! and cable tension) come after the single fields they build on.
 
-use quadload_physics::taut::{self, idx, STATE_NAMES};
-use quadload_physics::{Link, Params, State};
+use nalgebra::SVector;
+use quadload_physics::bodies::BodyKind;
+use quadload_physics::quadrotor::QuadrotorParams;
+use quadload_physics::vehicle::Vehicle;
+use quadload_physics::{Link, Params};
 use toml::Value;
 
 use super::error::ScenarioError;
 use super::file::{
-    BoundsFile, BoxFile, ObstacleFile, ProblemFile, ScenarioFile, SolverFile, StateFile,
+    BodiesFile, BoundsFile, BoxFile, ObstacleFile, ProblemFile, ScenarioFile, SolverFile,
     VehicleFile, WarmStartFile,
 };
 use super::model::{
-    Bounds, ProblemSettings, Scenario, SolverSettings, DEFAULT_LINK_DIAMETER, DEFAULT_PHI_Q_MAX,
-    DEFAULT_T_MIN_FRACTION,
+    AnyScenario, Bounds, ProblemSettings, Scenario, SolverSettings, DEFAULT_LINK_DIAMETER,
+    DEFAULT_PHI_Q_MAX, DEFAULT_T_MIN_FRACTION,
 };
 use crate::geometry::{signed_distance, BoxBody, ConvexPolygon, Point};
+use crate::vehicle::PlannedVehicle;
 use crate::world::{Body, Obstacle};
 
 /// The most intervals `problem.N` may ask for: the shipped scenarios use 50 and 60, and the
@@ -28,8 +32,18 @@ pub const MAX_INTERVALS: usize = 1000;
 
 type Result<T> = std::result::Result<T, ScenarioError>;
 
-/// Checks `file` (read from `origin`) and builds the scenario; `hash` identifies the text.
-pub(super) fn scenario(file: &ScenarioFile, origin: &str, hash: String) -> Result<Scenario> {
+/// What the generic part of the validation needs to know of the file's vehicle besides
+/// its type: the link's length (its box is that long), how the hover thrust is written in
+/// messages, and the default `T_min`.
+struct VehicleFacts {
+    link_length: f64,
+    hover_formula: &'static str,
+    t_min_default: f64,
+}
+
+/// Checks `file` (read from `origin`) and builds the scenario of the vehicle it names;
+/// `hash` identifies the text.
+pub(super) fn scenario(file: &ScenarioFile, origin: &str, hash: String) -> Result<AnyScenario> {
     let check = Checker { origin };
 
     let name = check
@@ -43,73 +57,39 @@ pub(super) fn scenario(file: &ScenarioFile, origin: &str, hash: String) -> Resul
         .string("description", file.description.as_ref())?
         .unwrap_or_default()
         .to_string();
-
-    let params = match &file.vehicle {
-        Some(vehicle) => check.vehicle(vehicle)?,
-        None => Params::default(),
-    };
-
-    let bodies = check.section("bodies", &file.bodies)?;
-    let quad_body = check.box_body(
-        "bodies.quadrotor",
-        check.section("bodies.quadrotor", &bodies.quadrotor)?,
-    )?;
-    let load_body = check.box_body("bodies.load", check.section("bodies.load", &bodies.load)?)?;
-    let link_diameter = match &bodies.link {
-        Some(link) => check
-            .number_where(
-                "bodies.link.diameter",
-                link.diameter.as_ref(),
-                "a number > 0",
-                positive,
-            )?
-            .unwrap_or(DEFAULT_LINK_DIAMETER),
-        None => DEFAULT_LINK_DIAMETER,
-    };
-    let link_body = BoxBody {
-        width: link_diameter,
-        height: params.l,
-    };
-
-    let obstacles = match &file.obstacles {
-        Some(obstacles) => check.obstacles(obstacles)?,
-        None => Vec::new(),
-    };
-
-    let start = check.state("start", check.section("start", &file.start)?)?;
-    let goal = check.state("goal", check.section("goal", &file.goal)?)?;
-
-    let bounds = check.bounds(check.section("bounds", &file.bounds)?, &params)?;
-    let problem = check.problem(check.section("problem", &file.problem)?)?;
-    let waypoints = match &file.warm_start {
-        Some(warm_start) => check.waypoints(warm_start, &bounds)?,
+    let kind = match &file.vehicle {
+        Some(vehicle) => check.string("vehicle.kind", vehicle.kind.as_ref())?,
         None => None,
     };
-    let solver = match &file.solver {
-        Some(solver) => check.solver(solver)?,
-        None => SolverSettings::default(),
-    };
-
-    let scenario = Scenario {
-        name,
-        description,
-        params,
-        quad_body,
-        load_body,
-        link_body,
-        obstacles,
-        start,
-        goal,
-        bounds,
-        problem,
-        waypoints,
-        solver,
-        hash,
-    };
-    for (which, x) in [("start", &scenario.start), ("goal", &scenario.goal)] {
-        check.endpoint(&scenario, which, x)?;
+    let named = (name, description, hash);
+    match kind.unwrap_or(<Params as PlannedVehicle<8, 2, 7>>::KIND) {
+        "load" => {
+            let params = match &file.vehicle {
+                Some(vehicle) => check.vehicle(vehicle)?,
+                None => Params::default(),
+            };
+            let facts = VehicleFacts {
+                link_length: params.l,
+                hover_formula: "(m_Q + m_L) g / 2",
+                t_min_default: DEFAULT_T_MIN_FRACTION * params.m_l * params.g,
+            };
+            Ok(AnyScenario::Load(check.build(file, named, params, &facts)?))
+        }
+        "quadrotor" => {
+            let params = check.quadrotor(file)?;
+            let facts = VehicleFacts {
+                link_length: 0.0,
+                hover_formula: "m_Q g / 2",
+                t_min_default: 0.0,
+            };
+            Ok(AnyScenario::Quadrotor(check.build(file, named, params, &facts)?))
+        }
+        other => Err(check.invalid(
+            "vehicle.kind",
+            format!("{other:?}"),
+            "\"load\" (the quadrotor with a load, the default) or \"quadrotor\"",
+        )),
     }
-    Ok(scenario)
 }
 
 /// The origin every error names, and the checks of single values.
@@ -118,6 +98,159 @@ struct Checker<'a> {
 }
 
 impl Checker<'_> {
+    /// Everything but the vehicle's parameters, in file-format order, then the start and
+    /// the goal against the rest.
+    fn build<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+        &self,
+        file: &ScenarioFile,
+        (name, description, hash): (String, String, String),
+        params: V,
+        facts: &VehicleFacts,
+    ) -> Result<Scenario<V, NX, NU>> {
+        let bodies = self.bodies::<V, NX, NU>(self.section("bodies", &file.bodies)?, facts)?;
+        let obstacles = match &file.obstacles {
+            Some(obstacles) => self.obstacles(obstacles)?,
+            None => Vec::new(),
+        };
+        let start = self.state::<V, NX, NU>("start", self.section("start", &file.start)?)?;
+        let goal = self.state::<V, NX, NU>("goal", self.section("goal", &file.goal)?)?;
+        let bounds = self.bounds(self.section("bounds", &file.bounds)?, &params, facts)?;
+        let problem = self.problem(self.section("problem", &file.problem)?)?;
+        let waypoints = match &file.warm_start {
+            Some(warm_start) => self.waypoints(warm_start, &bounds)?,
+            None => None,
+        };
+        let solver = match &file.solver {
+            Some(solver) => self.solver(solver)?,
+            None => SolverSettings::default(),
+        };
+        let scenario = Scenario {
+            name,
+            description,
+            params,
+            bodies,
+            obstacles,
+            start,
+            goal,
+            bounds,
+            problem,
+            waypoints,
+            solver,
+            hash,
+        };
+        for (which, x) in [("start", &scenario.start), ("goal", &scenario.goal)] {
+            self.endpoint(&scenario, which, x)?;
+        }
+        Ok(scenario)
+    }
+
+    /// `[bodies]`: a table per body of the vehicle (the link's optional), no others.
+    fn bodies<V: Vehicle<NX, NU>, const NX: usize, const NU: usize>(
+        &self,
+        bodies: &BodiesFile,
+        facts: &VehicleFacts,
+    ) -> Result<Vec<(BodyKind, BoxBody)>> {
+        let has = |kind| V::BODIES.contains(&kind);
+        let names: Vec<&str> = V::BODIES.iter().map(|b| b.name()).collect();
+        for (kind, present) in [
+            (BodyKind::Quadrotor, bodies.quadrotor.is_some()),
+            (BodyKind::Load, bodies.load.is_some()),
+            (BodyKind::Link, bodies.link.is_some()),
+        ] {
+            if present && !has(kind) {
+                return Err(self.unknown(
+                    &format!("bodies.{}", kind.name()),
+                    &format!("{} (the bodies of the {})", names.join(", "), V::NAME),
+                ));
+            }
+        }
+        let mut checked = Vec::with_capacity(V::BODIES.len());
+        for &kind in V::BODIES {
+            let body = match kind {
+                BodyKind::Quadrotor => self.box_body(
+                    "bodies.quadrotor",
+                    self.section("bodies.quadrotor", &bodies.quadrotor)?,
+                )?,
+                BodyKind::Load => {
+                    self.box_body("bodies.load", self.section("bodies.load", &bodies.load)?)?
+                }
+                BodyKind::Link => {
+                    let diameter = match &bodies.link {
+                        Some(link) => self
+                            .number_where(
+                                "bodies.link.diameter",
+                                link.diameter.as_ref(),
+                                "a number > 0",
+                                positive,
+                            )?
+                            .unwrap_or(DEFAULT_LINK_DIAMETER),
+                        None => DEFAULT_LINK_DIAMETER,
+                    };
+                    BoxBody {
+                        width: diameter,
+                        height: facts.link_length,
+                    }
+                }
+            };
+            checked.push((kind, body));
+        }
+        Ok(checked)
+    }
+
+    /// `[vehicle]` of `kind = "quadrotor"`: `m_Q`, `J_Q`, `l_Q`, `g` (defaults those of
+    /// [`QuadrotorParams::default`]); the load's parameters and the load's bounds are refused.
+    fn quadrotor(&self, file: &ScenarioFile) -> Result<QuadrotorParams> {
+        let mut params = QuadrotorParams::default();
+        let expected = "kind, m_Q, J_Q, l_Q, g (the quadrotor has no load)";
+        if let Some(vehicle) = &file.vehicle {
+            for (key, value) in vehicle.numbers() {
+                let field = match key {
+                    "m_Q" => &mut params.m_q,
+                    "J_Q" => &mut params.j_q,
+                    "l_Q" => &mut params.l_q,
+                    "g" => &mut params.g,
+                    _ if value.is_some() => {
+                        return Err(self.unknown(&format!("vehicle.{key}"), expected))
+                    }
+                    _ => continue,
+                };
+                if let Some(number) = self.number(&format!("vehicle.{key}"), value)? {
+                    *field = number;
+                }
+            }
+            if vehicle.link.is_some() {
+                return Err(self.unknown("vehicle.link", expected));
+            }
+            params.validate().map_err(|error| {
+                let written = vehicle
+                    .numbers()
+                    .into_iter()
+                    .find(|(key, _)| *key == error.name)
+                    .and_then(|(_, value)| value);
+                let value = written.map_or_else(|| error.value.to_string(), Value::to_string);
+                self.invalid(&format!("vehicle.{}", error.name), value, error.expected)
+            })?;
+        }
+        if let Some(bounds) = &file.bounds {
+            let expected = "F_min, F_max, phi_Q_max, dphi_Q_max, world (the quadrotor has no load)";
+            if bounds.phi_l_max.is_some() {
+                return Err(self.unknown("bounds.phi_L_max", expected));
+            }
+            if bounds.t_min.is_some() {
+                return Err(self.unknown("bounds.T_min", expected));
+            }
+        }
+        Ok(params)
+    }
+
+    fn unknown(&self, path: &str, expected: &str) -> ScenarioError {
+        ScenarioError::Unknown {
+            origin: self.origin.to_string(),
+            path: path.to_string(),
+            expected: expected.to_string(),
+        }
+    }
+
     fn missing(&self, path: &str) -> ScenarioError {
         ScenarioError::Missing {
             origin: self.origin.to_string(),
@@ -252,7 +385,35 @@ impl Checker<'_> {
         Ok(params)
     }
 
+    /// A box (`width`, `height`, both > 0) or `shape = "point"` (a box of no extent; no
+    /// width or height then).
     fn box_body(&self, path: &str, body: &BoxFile) -> Result<BoxBody> {
+        let shape_path = format!("{path}.shape");
+        match self.string(&shape_path, body.shape.as_ref())? {
+            None | Some("box") => {}
+            Some("point") => {
+                for (key, value) in [("width", &body.width), ("height", &body.height)] {
+                    if let Some(value) = value {
+                        return Err(self.invalid(
+                            &format!("{path}.{key}"),
+                            value,
+                            "no width or height for shape = \"point\"",
+                        ));
+                    }
+                }
+                return Ok(BoxBody {
+                    width: 0.0,
+                    height: 0.0,
+                });
+            }
+            Some(other) => {
+                return Err(self.invalid(
+                    &shape_path,
+                    format!("{other:?}"),
+                    "\"box\" (the default: width and height) or \"point\"",
+                ))
+            }
+        }
         Ok(BoxBody {
             width: self.require_number_where(
                 &format!("{path}.width"),
@@ -302,12 +463,20 @@ impl Checker<'_> {
         Ok(checked)
     }
 
-    fn state(&self, path: &str, state: &StateFile) -> Result<State> {
-        let mut x = State::zeros();
-        for (i, value) in state.components().into_iter().enumerate() {
-            let key = format!("{path}.{}", STATE_NAMES[i]);
+    /// `[start]` or `[goal]`: any of the vehicle's state names, omitted ones 0.
+    fn state<V: Vehicle<NX, NU>, const NX: usize, const NU: usize>(
+        &self,
+        path: &str,
+        state: &toml::Table,
+    ) -> Result<SVector<f64, NX>> {
+        if let Some(key) = state.keys().find(|key| !V::STATE_NAMES.contains(&key.as_str())) {
+            return Err(self.unknown(&format!("{path}.{key}"), &V::STATE_NAMES.join(", ")));
+        }
+        let mut x = SVector::<f64, NX>::zeros();
+        for (i, name) in V::STATE_NAMES.iter().enumerate() {
+            let key = format!("{path}.{name}");
             if let Some(number) =
-                self.number_where(&key, value, "a finite number", f64::is_finite)?
+                self.number_where(&key, state.get(*name), "a finite number", f64::is_finite)?
             {
                 x[i] = number;
             }
@@ -315,7 +484,12 @@ impl Checker<'_> {
         Ok(x)
     }
 
-    fn bounds(&self, bounds: &BoundsFile, params: &Params) -> Result<Bounds> {
+    fn bounds<V: Vehicle<NX, NU>, const NX: usize, const NU: usize>(
+        &self,
+        bounds: &BoundsFile,
+        params: &V,
+        facts: &VehicleFacts,
+    ) -> Result<Bounds> {
         let f_min = self.require_number_where(
             "bounds.F_min",
             bounds.f_min.as_ref(),
@@ -328,17 +502,19 @@ impl Checker<'_> {
             &format!("a finite number > bounds.F_min = {f_min}"),
             |x| x.is_finite() && x > f_min,
         )?;
-        let hover = 0.5 * params.hover_thrust();
-        if hover > f_max || hover < f_min {
-            let (side, key, limit) = if hover > f_max {
-                ("more than", "F_max", f_max)
+        let hover_input = params.hover_input();
+        let (low, high) = (hover_input.min(), hover_input.max());
+        if high > f_max || low < f_min {
+            let (hover, side, key, limit) = if high > f_max {
+                (high, "more than", "F_max", f_max)
             } else {
-                ("less than", "F_min", f_min)
+                (low, "less than", "F_min", f_min)
             };
+            let formula = facts.hover_formula;
             return Err(self.rejected(
                 &format!("bounds.{key}"),
                 format!(
-                    "the vehicle cannot hover: it needs (m_Q + m_L) g / 2 = {hover:.4} N per \
+                    "the vehicle cannot hover: it needs {formula} = {hover:.4} N per \
                      rotor, {side} {key} = {limit} N"
                 ),
             ));
@@ -372,7 +548,7 @@ impl Checker<'_> {
                 "a number >= 0",
                 non_negative,
             )?
-            .unwrap_or(DEFAULT_T_MIN_FRACTION * params.m_l * params.g);
+            .unwrap_or(facts.t_min_default);
 
         let world = self.section("bounds.world", &bounds.world)?;
         let range = |path: &str, value: Option<&Value>| -> Result<[f64; 2]> {
@@ -553,36 +729,45 @@ impl Checker<'_> {
     /// The start or the goal: within the bounds, in tension at rest (for a cable), bodies
     /// inside the world box and clear of the obstacles by `d_min`, the link not through an
     /// obstacle.
-    fn endpoint(&self, scenario: &Scenario, which: &str, x: &State) -> Result<()> {
+    fn endpoint<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+        &self,
+        scenario: &Scenario<V, NX, NU>,
+        which: &str,
+        x: &SVector<f64, NX>,
+    ) -> Result<()> {
         let bounds = &scenario.bounds;
-        let field = |i: usize| format!("{which}.{}", STATE_NAMES[i]);
+        let names = V::STATE_NAMES;
+        let field = |i: usize| format!("{which}.{}", names[i]);
         let limits = [
-            (idx::PHI_Q, Some(bounds.phi_q_max), "bounds.phi_Q_max"),
-            (idx::DPHI_Q, Some(bounds.dphi_q_max), "bounds.dphi_Q_max"),
-            (idx::PHI_L, bounds.phi_l_max, "bounds.phi_L_max"),
+            (Some(V::PITCH), Some(bounds.phi_q_max), "bounds.phi_Q_max"),
+            (Some(V::PITCH_RATE), Some(bounds.dphi_q_max), "bounds.dphi_Q_max"),
+            (V::SWING.map(|(angle, _)| angle), bounds.phi_l_max, "bounds.phi_L_max"),
         ];
         for (i, limit, name) in limits {
-            if let Some(limit) = limit {
+            if let (Some(i), Some(limit)) = (i, limit) {
                 if x[i].abs() > limit {
                     return Err(self.invalid(
                         &field(i),
                         x[i],
-                        format!("|{}| <= {name} = {limit}", STATE_NAMES[i]),
+                        format!("|{}| <= {name} = {limit}", names[i]),
                     ));
                 }
             }
         }
 
-        if scenario.params.link == Link::Cable {
-            let tension = taut::tension(&scenario.params, x, &taut::hover_input(&scenario.params));
-            if tension < bounds.t_min {
+        if let Some(t_min) = scenario.params.t_min(bounds.t_min) {
+            let hover = scenario.params.hover_input();
+            let tension = scenario
+                .params
+                .cable_tension(&(*x).into(), &hover.into())
+                .unwrap_or(f64::INFINITY);
+            if tension < t_min {
                 return Err(self.rejected(
                     which,
                     format!(
                         "a cable cannot hold the load above the quadrotor at rest (tension at \
-                         the {which} would be {tension:.4} N < T_min = {:.4} N); declare \
-                         vehicle.link = \"rod\"",
-                        bounds.t_min
+                         the {which} would be {tension:.4} N < T_min = {t_min:.4} N); declare \
+                         vehicle.link = \"rod\""
                     ),
                 ));
             }

@@ -6,7 +6,8 @@ use std::time::Duration;
 use quadload_planner::ipopt::OptionValue;
 use quadload_planner::output::write_plan;
 use quadload_planner::plan::{plan, PlanOptions, DEFAULT_STARTS};
-use quadload_planner::scenario::Scenario;
+use quadload_planner::scenario::{AnyScenario, ForVehicle, Scenario};
+use quadload_planner::vehicle::PlannedVehicle;
 use quadload_planner::worker::WorkerCommand;
 
 use crate::error::CliError;
@@ -98,10 +99,13 @@ fn parse_option(text: &str) -> Result<(String, OptionValue), CliError> {
     Ok((name.to_string(), value))
 }
 
-/// Runs `quadload plan`: plans, verifies, writes; a plan that is not accepted is an error
-/// (after plan.json, and with `--keep-partial` the trajectory, are written).
+/// Runs `quadload plan` on a scenario of any vehicle (`vehicle.kind`): plans, verifies,
+/// writes; a plan that is not accepted is an error (after plan.json, and with
+/// `--keep-partial` the trajectory, are written).
 pub fn run(args: &PlanArgs) -> Result<(), CliError> {
-    let (scenario, text) = load_scenario(&args.scenario)?;
+    let path = &args.scenario;
+    let text = std::fs::read_to_string(path).map_err(|e| CliError::io(path, e))?;
+    let scenario = AnyScenario::from_str(&text, &path.display().to_string())?;
     if args.starts == 0 {
         return Err(CliError::BadOption {
             option: "--starts",
@@ -151,6 +155,51 @@ pub fn run(args: &PlanArgs) -> Result<(), CliError> {
         let (name, value) = parse_option(option)?;
         options.ipopt.extra.push((name, value));
     }
+    if let Some(path) = &args.export_nlp {
+        let AnyScenario::Load(scenario) = &scenario else {
+            return Err(CliError::BadOption {
+                option: "--export-nlp",
+                value: path.display().to_string(),
+                expected: "is only for the quadrotor with a load (vehicle.kind = \"load\")".into(),
+            });
+        };
+        let nlp =
+            quadload_planner::plan::export_nlp(scenario, &options).map_err(|e| plan_error(&e))?;
+        std::fs::write(path, nlp.to_string()).map_err(|e| CliError::io(path, e))?;
+    }
+    scenario.run(PlanTask { args, options })
+}
+
+/// `quadload plan` after the arguments: one code path for every vehicle.
+struct PlanTask<'a> {
+    args: &'a PlanArgs,
+    options: PlanOptions,
+}
+
+impl ForVehicle for PlanTask<'_> {
+    type Output = Result<(), CliError>;
+    fn run<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+        self,
+        scenario: Scenario<V, NX, NU>,
+    ) -> Self::Output {
+        plan_and_write(self.args, &scenario, &self.options)
+    }
+}
+
+fn plan_and_write<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
+    args: &PlanArgs,
+    scenario: &Scenario<V, NX, NU>,
+    options: &PlanOptions,
+) -> Result<(), CliError> {
+    let plan_error = |e: &dyn std::fmt::Display| CliError::Plan {
+        scenario: args.scenario.display().to_string(),
+        message: e.to_string(),
+    };
     if !args.quiet {
         eprintln!(
             "plan {}: {} knots, {} obstacles",
@@ -159,17 +208,12 @@ pub fn run(args: &PlanArgs) -> Result<(), CliError> {
             scenario.obstacles.len()
         );
     }
-    if let Some(path) = &args.export_nlp {
-        let nlp =
-            quadload_planner::plan::export_nlp(&scenario, &options).map_err(|e| plan_error(&e))?;
-        std::fs::write(path, nlp.to_string()).map_err(|e| CliError::io(path, e))?;
-    }
-    let result = plan(&scenario, &options).map_err(|e| plan_error(&e))?;
+    let result = plan(scenario, options).map_err(|e| plan_error(&e))?;
     let summary = &result.summary;
-    let why = summary.rejection(scenario.params.link);
+    let why = summary.rejection_of();
     let written = write_plan(
         &args.out,
-        &scenario,
+        scenario,
         &result,
         why.is_none(),
         args.keep_partial,

@@ -74,7 +74,12 @@ pub fn separating_line(
 /// The corridor of `traj` in `scenario`'s world: every knot, with a line for every
 /// (body, obstacle) pair closer than [`NEARBY`] there, bodies in the vehicle's order
 /// (for the load vehicle that of [`BodyKind::ALL`]), obstacles in the scenario's order.
-pub fn corridor<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+pub fn corridor<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
     scenario: &Scenario<V, NX, NU>,
     traj: &Trajectory<NX, NU>,
 ) -> Result<Corridor, CorridorError> {

@@ -587,7 +587,11 @@ impl<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: 
         let mut values = Vec::with_capacity(8 * bodies.len());
         for &b in bodies {
             let body = &self.spec.bodies[b];
-            for v in self.spec.params.body_vertices(body.kind, &body.g_vector, &x) {
+            for v in self
+                .spec
+                .params
+                .body_vertices(body.kind, &body.g_vector, &x)
+            {
                 values.extend(v);
             }
         }

@@ -15,13 +15,13 @@ use serde::Serialize;
 use quadload_physics::Link;
 
 use crate::scenario::Scenario;
-use crate::vehicle::{search_configuration, PlannedVehicle};
 use crate::search;
 use crate::solve::SolveSettings;
 pub use crate::solve::{
     build_nlp, initial_trajectory, nlp_spec, solve_start, PlanError, Solved, LINK_PRUNE_DISTANCE,
 };
 use crate::trajectory::Trajectory;
+use crate::vehicle::{search_configuration, PlannedVehicle};
 use crate::verify::{verify, Verification};
 use crate::warm::{self, Waypoint};
 use crate::worker::{self, Job, Outcome, WorkerCommand};
@@ -183,7 +183,9 @@ pub struct Acceptance {
 
 impl Acceptance {
     /// The limits of a scenario.
-    pub fn of<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(scenario: &Scenario<V, NX, NU>) -> Self {
+    pub fn of<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+        scenario: &Scenario<V, NX, NU>,
+    ) -> Self {
         let d_min = scenario.problem.d_min;
         Self {
             min_clearance_at_knots: d_min,
@@ -326,7 +328,12 @@ pub fn starts<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, c
 }
 
 /// As [`starts`], calling `on_start(index, start)` as soon as each start is known.
-pub fn starts_with<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+pub fn starts_with<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
     scenario: &Scenario<V, NX, NU>,
     options: &PlanOptions,
     on_start: &mut dyn FnMut(usize, &Start),
@@ -615,7 +622,12 @@ pub fn plan<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, con
 }
 
 /// The verified plan of a solved start (no starts listed yet).
-pub fn summarize<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+pub fn summarize<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
     scenario: &Scenario<V, NX, NU>,
     solved: &Solved<NX, NU>,
 ) -> Plan<NX, NU> {

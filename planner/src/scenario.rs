@@ -28,8 +28,9 @@ mod validate;
 
 pub use error::ScenarioError;
 pub use model::{
-    AnyScenario, Bounds, ForVehicle, ProblemSettings, Scenario, SolverSettings, DEFAULT_LINK_DIAMETER, DEFAULT_MAX_ITER,
-    DEFAULT_PHI_Q_MAX, DEFAULT_PRINT_LEVEL, DEFAULT_TOL, DEFAULT_T_MIN_FRACTION,
+    AnyScenario, Bounds, ForVehicle, ProblemSettings, Scenario, SolverSettings,
+    DEFAULT_LINK_DIAMETER, DEFAULT_MAX_ITER, DEFAULT_PHI_Q_MAX, DEFAULT_PRINT_LEVEL, DEFAULT_TOL,
+    DEFAULT_T_MIN_FRACTION,
 };
 pub use read::fnv1a64;
 pub use validate::MAX_INTERVALS;

@@ -160,7 +160,16 @@ fn cost<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const N
 }
 
 /// Is the straight segment between two configurations collision-free (checked densely)?
-fn segment_free<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(scenario: &Sc<V, NX, NU>, a: [f64; 3], b: [f64; 3]) -> bool {
+fn segment_free<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
+    scenario: &Sc<V, NX, NU>,
+    a: [f64; 3],
+    b: [f64; 3],
+) -> bool {
     let steps = (cost(scenario, a, b) / (0.25 * POSITION_STEP))
         .ceil()
         .max(1.0) as usize;
@@ -194,20 +203,30 @@ pub struct Route {
 
 /// Waypoints (without the start and goal) from the start configuration to the goal one: the
 /// first of [`routes`].
-pub fn search<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(scenario: &Sc<V, NX, NU>) -> Result<Vec<Waypoint>, SearchError> {
+pub fn search<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+    scenario: &Sc<V, NX, NU>,
+) -> Result<Vec<Waypoint>, SearchError> {
     let mut found = routes(scenario, 1)?;
     Ok(found.swap_remove(0).waypoints)
 }
 
 /// Up to `count` (at least one) paths from the start configuration to the goal one, from
 /// distinct homotopy classes, the first the shortest on the grid.
-pub fn routes<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(scenario: &Sc<V, NX, NU>, count: usize) -> Result<Vec<Route>, SearchError> {
+pub fn routes<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+    scenario: &Sc<V, NX, NU>,
+    count: usize,
+) -> Result<Vec<Route>, SearchError> {
     routes_besides(scenario, count, &[])
 }
 
 /// As [`routes`], but besides the `known` paths (configurations, start and goal included):
 /// their classes are not returned again and the search starts away from them.
-pub fn routes_besides<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+pub fn routes_besides<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
     scenario: &Sc<V, NX, NU>,
     count: usize,
     known: &[Vec<[f64; 3]>],
@@ -217,7 +236,12 @@ pub fn routes_besides<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: 
 
 /// As [`routes_besides`], calling `on_route` with each route as soon as it is found (so that
 /// it can be solved while the search goes on).
-pub fn routes_with<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+pub fn routes_with<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
     scenario: &Sc<V, NX, NU>,
     count: usize,
     known: &[Vec<[f64; 3]>],
@@ -518,7 +542,11 @@ impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const 
 
 /// Points along the polyline through `configs`, at most `step` (configuration metric) apart,
 /// the vertices included.
-fn dense<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(scenario: &Sc<V, NX, NU>, configs: &[[f64; 3]], step: f64) -> Vec<[f64; 3]> {
+fn dense<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+    scenario: &Sc<V, NX, NU>,
+    configs: &[[f64; 3]],
+    step: f64,
+) -> Vec<[f64; 3]> {
     let mut points = vec![configs[0]];
     for w in configs.windows(2) {
         let (a, b) = (w[0], w[1]);
@@ -536,7 +564,15 @@ fn dense<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const 
 }
 
 /// The homotopy signature of the path through `configs` (see [`Route::signature`]).
-pub fn signature<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(scenario: &Sc<V, NX, NU>, configs: &[[f64; 3]]) -> String {
+pub fn signature<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
+    scenario: &Sc<V, NX, NU>,
+    configs: &[[f64; 3]],
+) -> String {
     let points = dense(scenario, configs, 0.25 * POSITION_STEP);
     let placed: Vec<Vec<(char, [f64; 2])>> = points
         .iter()
@@ -581,12 +617,7 @@ pub fn signature<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize
     events
         .iter()
         .map(|&(_, body, o, forward)| {
-            format!(
-                "{}{}{}",
-                labels[body],
-                o,
-                if forward { '+' } else { '-' }
-            )
+            format!("{}{}{}", labels[body], o, if forward { '+' } else { '-' })
         })
         .collect::<Vec<_>>()
         .join(" ")

@@ -9,9 +9,9 @@ use nalgebra::SVector;
 
 use crate::nlp::{BodyKind, BodySpec, NlpSpec, ObcaNlp, ObstacleSpec};
 use crate::scenario::Scenario;
-use crate::vehicle::PlannedVehicle;
 use crate::search;
 use crate::trajectory::Trajectory;
+use crate::vehicle::PlannedVehicle;
 use crate::verify::{verify, Verification};
 use crate::warm::{self, Waypoint};
 use quadload_ipopt::{self as ipopt, IterationInfo, Options, SolveStatus};
@@ -45,7 +45,12 @@ pub enum PlanError {
 }
 
 /// The NLP data of a scenario.
-pub fn nlp_spec<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+pub fn nlp_spec<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
     scenario: &Scenario<V, NX, NU>,
     midpoints: bool,
 ) -> NlpSpec<V, NX, NU> {
@@ -128,7 +133,12 @@ pub struct Solved<const NX: usize = 8, const NU: usize = 2> {
 /// Solves one start from `initial`: with the collision constraints pruned to
 /// `options.prune_distance`, then again with every constraint if the verified result comes
 /// closer than `d_min` anywhere. `start` names the start in progress lines.
-pub fn solve_start<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+pub fn solve_start<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
     scenario: &Scenario<V, NX, NU>,
     spec: &NlpSpec<V, NX, NU>,
     initial: &Trajectory<NX, NU>,
@@ -221,7 +231,12 @@ pub const LINK_PRUNE_DISTANCE: f64 = 0.3;
 /// within `prune` (m) of an obstacle along `initial` (the link: see
 /// [`LINK_PRUNE_DISTANCE`]), and world-box rows only where a box
 /// corner comes within `prune` of the world box's walls (all of them for `None`).
-pub fn build_nlp<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+pub fn build_nlp<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
     scenario: &Scenario<V, NX, NU>,
     spec: &NlpSpec<V, NX, NU>,
     initial: &Trajectory<NX, NU>,
@@ -270,7 +285,12 @@ pub fn build_nlp<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize
 }
 
 /// The initial trajectory of a scenario: along its waypoints, or along a grid search.
-pub fn initial_trajectory<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+pub fn initial_trajectory<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
     scenario: &Scenario<V, NX, NU>,
     spec: &NlpSpec<V, NX, NU>,
 ) -> Result<Trajectory<NX, NU>, PlanError> {

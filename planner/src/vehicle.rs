@@ -121,13 +121,21 @@ pub trait PlannedVehicle<const NX: usize, const NU: usize, const NR: usize>:
 /// `NR + 4 == NX + NU + 1`: the nonlinear variables and the two position/velocity pairs
 /// make up the interval. Evaluated at compile time by every NLP of a vehicle.
 pub const fn check_layout(nx: usize, nu: usize, nr: usize) -> usize {
-    assert!(nr + 4 == nx + nu + 1, "NONLINEAR and the pairs must cover (x, u, h)");
+    assert!(
+        nr + 4 == nx + nu + 1,
+        "NONLINEAR and the pairs must cover (x, u, h)"
+    );
     nr
 }
 
 /// The hover-shaped state of search configuration `q`: position and swing angle set, the
 /// rest zero.
-pub fn search_state<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+pub fn search_state<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
     q: [f64; 3],
 ) -> SVector<f64, NX> {
     let mut x = SVector::<f64, NX>::zeros();

@@ -11,8 +11,8 @@ use nalgebra::SVector;
 use quadload_physics::integrator::Settings;
 
 use crate::scenario::Scenario;
-use crate::vehicle::PlannedVehicle;
 use crate::trajectory::Trajectory;
+use crate::vehicle::PlannedVehicle;
 use crate::world::Body;
 
 /// Sub-steps per interval for the dense check.

@@ -87,7 +87,12 @@ pub fn solve_job(job: &Job) -> JobResult {
 }
 
 /// Solves a job for `scenario` (read from the job's text).
-pub fn solve_job_for<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+pub fn solve_job_for<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
     scenario: &Scenario<V, NX, NU>,
     job: &Job,
 ) -> JobResult<NX, NU> {
@@ -240,7 +245,12 @@ impl<'a, const NX: usize, const NU: usize> Pool<'a, NX, NU> {
     }
 
     /// Queues job `index`, starting it at once if a worker is free.
-    pub fn submit(&mut self, index: usize, job: Job, done: &mut impl FnMut(usize, Outcome<NX, NU>)) {
+    pub fn submit(
+        &mut self,
+        index: usize,
+        job: Job,
+        done: &mut impl FnMut(usize, Outcome<NX, NU>),
+    ) {
         self.queue.push_back((index, job));
         self.start_queued(done);
     }

@@ -1,6 +1,10 @@
 //! Every constraint block's Jacobian and the Hessian of the Lagrangian against central finite
-//! differences, and the sparsity patterns against the dense finite-difference matrices.
+//! differences, and the sparsity patterns against the dense finite-difference matrices, for
+//! both vehicles (the quadrotor with a load, with a cable and a rod; the plain quadrotor as a
+//! box and as a point).
 
+use nalgebra::SVector;
+use quadload_physics::quadrotor::QuadrotorParams;
 use quadload_physics::{Link, Params, State};
 use quadload_planner::ipopt::Problem;
 use quadload_planner::nlp::{BodyKind, BodySpec, Layout, NlpSpec, ObcaNlp, ObstacleSpec, SUBSTEPS};
@@ -13,8 +17,50 @@ fn box_body(kind: BodyKind, w: f64, h: f64) -> BodySpec {
     }
 }
 
-fn spec(link: Link) -> NlpSpec {
+/// A square and a triangle with unit outward normals.
+fn obstacles() -> Vec<ObstacleSpec> {
     let s2 = std::f64::consts::FRAC_1_SQRT_2;
+    vec![
+        ObstacleSpec {
+            a: vec![[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]],
+            b: vec![1.5, -1.0, -0.5, 2.0],
+        },
+        ObstacleSpec {
+            a: vec![[0.0, -1.0], [s2, s2], [-s2, s2]],
+            b: vec![-2.0, 3.0 * s2, s2],
+        },
+    ]
+}
+
+/// The plain quadrotor's NLP with one body of `width` x `height` (0 x 0: a point).
+fn quadrotor_spec(width: f64, height: f64) -> NlpSpec<QuadrotorParams, 6, 2> {
+    NlpSpec {
+        params: QuadrotorParams::default(),
+        n: 4,
+        q1: 1.0,
+        q2: 0.3,
+        r: [[0.02, 0.005], [0.005, 0.03]],
+        d_min: 0.05,
+        h_min: 0.01,
+        h_max: 0.5,
+        f_min: 0.0,
+        f_max: 8.0,
+        phi_q_max: 1.2,
+        dphi_q_max: 10.0,
+        phi_l_max: None,
+        t_min: None,
+        world_y: [-5.0, 5.0],
+        world_z: [-5.0, 5.0],
+        world_margin: 0.025,
+        start: SVector::zeros(),
+        goal: SVector::from([2.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+        bodies: vec![box_body(BodyKind::Quadrotor, width, height)],
+        obstacles: obstacles(),
+        midpoints: true,
+    }
+}
+
+fn spec(link: Link) -> NlpSpec {
     NlpSpec {
         params: Params {
             link,
@@ -44,23 +90,13 @@ fn spec(link: Link) -> NlpSpec {
             // Wider than the quadrotor box is high, so its corners get world-box rows too.
             box_body(BodyKind::Link, 0.15, 1.0),
         ],
-        obstacles: vec![
-            // A square and a triangle with unit outward normals.
-            ObstacleSpec {
-                a: vec![[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]],
-                b: vec![1.5, -1.0, -0.5, 2.0],
-            },
-            ObstacleSpec {
-                a: vec![[0.0, -1.0], [s2, s2], [-s2, s2]],
-                b: vec![-2.0, 3.0 * s2, s2],
-            },
-        ],
+        obstacles: obstacles(),
         midpoints: true,
     }
 }
 
 /// A deterministic, generic point: every variable away from special values.
-fn point(nlp: &ObcaNlp) -> Vec<f64> {
+fn point(nlp: &impl Problem, l: Layout) -> Vec<f64> {
     let n = nlp.num_variables();
     let mut seed = 0x9e37_79b9_7f4a_7c15u64;
     let mut z: Vec<f64> = (0..n)
@@ -72,7 +108,6 @@ fn point(nlp: &ObcaNlp) -> Vec<f64> {
         })
         .collect();
     z[Layout::H] = 0.12;
-    let l = nlp.layout;
     for k in 0..l.n {
         z[l.u(k, 0)] = 2.5 + 0.5 * z[l.u(k, 0)];
         z[l.u(k, 1)] = 3.0 + 0.5 * z[l.u(k, 1)];
@@ -83,7 +118,7 @@ fn point(nlp: &ObcaNlp) -> Vec<f64> {
     z
 }
 
-fn dense_jacobian(nlp: &ObcaNlp, z: &[f64]) -> Vec<Vec<f64>> {
+fn dense_jacobian(nlp: &impl Problem, z: &[f64]) -> Vec<Vec<f64>> {
     let (m, n) = (nlp.num_constraints(), nlp.num_variables());
     let pattern = nlp.jacobian_structure();
     let mut values = vec![0.0; pattern.len()];
@@ -105,9 +140,16 @@ fn check(link: Link) {
     assert_eq!(nlp.rows.n_world, 3 * 8 * (n - 1));
     let sites = (n - 1) + quadload_planner::nlp::BETWEEN_KNOT_SITES.len() * n;
     assert_eq!(nlp.rows.n_obca, 4 * sites * 3 * 2);
-    let z = point(&nlp);
+    against_finite_differences(&nlp, nlp.layout, &format!("{link:?}"));
+}
+
+/// The Jacobian, the objective's gradient and the Hessian of the Lagrangian at a generic
+/// point against central finite differences.
+fn against_finite_differences(nlp: &impl Problem, layout: Layout, label: &str) {
+    let link = label;
+    let z = point(nlp, layout);
     let (m, n) = (nlp.num_constraints(), nlp.num_variables());
-    let jac = dense_jacobian(&nlp, &z);
+    let jac = dense_jacobian(nlp, &z);
     let eps = 1e-6;
     let mut g_plus = vec![0.0; m];
     let mut g_minus = vec![0.0; m];
@@ -123,7 +165,7 @@ fn check(link: Link) {
             let tol = 1e-6 * (1.0 + fd.abs());
             assert!(
                 (jac[r][c] - fd).abs() < tol,
-                "{link:?} Jacobian row {r} col {c}: {} vs fd {fd}",
+                "{link} Jacobian row {r} col {c}: {} vs fd {fd}",
                 jac[r][c]
             );
         }
@@ -150,7 +192,7 @@ fn check(link: Link) {
     let lagrangian_gradient = |z: &[f64]| -> Vec<f64> {
         let mut g = vec![0.0; n];
         nlp.gradient(z, &mut g);
-        let j = dense_jacobian(&nlp, z);
+        let j = dense_jacobian(nlp, z);
         (0..n)
             .map(|c| obj_factor * g[c] + (0..m).map(|r| lambda[r] * j[r][c]).sum::<f64>())
             .collect()
@@ -180,7 +222,7 @@ fn check(link: Link) {
             let tol = 2e-5 * (1.0 + fd.abs());
             assert!(
                 (h[r][c] - fd).abs() < tol,
-                "{link:?} Hessian ({r}, {c}): {} vs fd {fd}",
+                "{link} Hessian ({r}, {c}): {} vs fd {fd}",
                 h[r][c]
             );
         }
@@ -195,4 +237,25 @@ fn derivatives_match_finite_differences_with_a_cable() {
 #[test]
 fn derivatives_match_finite_differences_with_a_rod() {
     check(Link::RigidRod);
+}
+
+fn check_quadrotor(width: f64, height: f64) {
+    let nlp = ObcaNlp::new(quadrotor_spec(width, height));
+    // No tension rows (no cable), one body: its world-box corners and OBCA blocks.
+    let n = nlp.layout.n;
+    assert_eq!(nlp.rows.n_path, n * (2 * SUBSTEPS - 1));
+    assert_eq!(nlp.rows.n_world, 8 * (n - 1));
+    let sites = (n - 1) + quadload_planner::nlp::BETWEEN_KNOT_SITES.len() * n;
+    assert_eq!(nlp.rows.n_obca, 4 * sites * 2);
+    against_finite_differences(&nlp, nlp.layout, &format!("quadrotor {width} x {height}"));
+}
+
+#[test]
+fn quadrotor_derivatives_match_finite_differences_as_a_box() {
+    check_quadrotor(0.5, 0.12);
+}
+
+#[test]
+fn quadrotor_derivatives_match_finite_differences_as_a_point() {
+    check_quadrotor(0.0, 0.0);
 }

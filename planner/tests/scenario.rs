@@ -144,8 +144,20 @@ fn base_scenario_loads_with_defaults() {
     assert_eq!(scenario.name, "t");
     assert_eq!(scenario.description, "a small valid scenario");
     assert_eq!(scenario.params, Params::default());
-    assert_eq!(scenario.body(quadload_planner::world::Body::Quadrotor).unwrap().width, 0.5);
-    assert_eq!(scenario.body(quadload_planner::world::Body::Load).unwrap().height, 0.2);
+    assert_eq!(
+        scenario
+            .body(quadload_planner::world::Body::Quadrotor)
+            .unwrap()
+            .width,
+        0.5
+    );
+    assert_eq!(
+        scenario
+            .body(quadload_planner::world::Body::Load)
+            .unwrap()
+            .height,
+        0.2
+    );
     assert_eq!(scenario.obstacles.len(), 2);
     assert_eq!(scenario.obstacles[1].name, "wall");
     assert_eq!(scenario.start, State::zeros());
@@ -367,13 +379,32 @@ fn wrong_types_are_refused() {
 fn the_link_is_a_thin_box_along_the_cable() {
     // Default diameter 0.01 m, length l.
     let scenario = parse(&with("y_L = 0.0", "y_L = 0.0")).unwrap();
-    assert_eq!(scenario.body(quadload_planner::world::Body::Link).unwrap().width, 0.01);
-    assert_eq!(scenario.body(quadload_planner::world::Body::Link).unwrap().height, scenario.params.l);
+    assert_eq!(
+        scenario
+            .body(quadload_planner::world::Body::Link)
+            .unwrap()
+            .width,
+        0.01
+    );
+    assert_eq!(
+        scenario
+            .body(quadload_planner::world::Body::Link)
+            .unwrap()
+            .height,
+        scenario.params.l
+    );
     let wide = with(
         "[bodies.load]",
         "[bodies.link]\ndiameter = 0.03\n\n[bodies.load]",
     );
-    assert_eq!(parse(&wide).unwrap().body(quadload_planner::world::Body::Link).unwrap().width, 0.03);
+    assert_eq!(
+        parse(&wide)
+            .unwrap()
+            .body(quadload_planner::world::Body::Link)
+            .unwrap()
+            .width,
+        0.03
+    );
     for (bad, expected) in [
         ("-0.01", "a number > 0"),
         ("0", "a number > 0"),
@@ -811,7 +842,11 @@ fn warm_start_paths_keep_the_load_clear() {
     for name in ["inverted_pendulum", "triangles"] {
         let scenario = shipped(name);
         // Whatever the load's rotation, its box is inside the circle of its half diagonal.
-        let need = scenario.body(quadload_planner::world::Body::Load).unwrap().half_diagonal() + scenario.problem.d_min;
+        let need = scenario
+            .body(quadload_planner::world::Body::Load)
+            .unwrap()
+            .half_diagonal()
+            + scenario.problem.d_min;
         for p in warm_start_samples(&scenario, 0.01) {
             assert!(
                 scenario.bounds.world_contains(p),
@@ -874,8 +909,17 @@ fn window_cannot_be_passed_hanging_straight_but_can_with_a_swing() {
         let above = scenario.obstacles[1].polygon.bounding_box().0[1];
         above - below
     };
-    let upright =
-        scenario.params.l + 0.5 * scenario.body(quadload_planner::world::Body::Load).unwrap().height + 0.5 * scenario.body(quadload_planner::world::Body::Quadrotor).unwrap().height;
+    let upright = scenario.params.l
+        + 0.5
+            * scenario
+                .body(quadload_planner::world::Body::Load)
+                .unwrap()
+                .height
+        + 0.5
+            * scenario
+                .body(quadload_planner::world::Body::Quadrotor)
+                .unwrap()
+                .height;
     assert!(
         gap < upright + 2.0 * scenario.problem.d_min - 0.3,
         "gap {gap}, upright {upright}"

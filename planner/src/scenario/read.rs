@@ -60,8 +60,7 @@ impl AnyScenario {
                 origin: origin.to_string(),
                 path: "vehicle.kind".into(),
                 value: "\"quadrotor\"".into(),
-                expected: "\"load\" here (this caller plans the quadrotor with a load only)"
-                    .into(),
+                expected: "\"load\" here (this caller plans the quadrotor with a load only)".into(),
             }),
         }
     }

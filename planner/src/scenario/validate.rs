@@ -82,7 +82,9 @@ pub(super) fn scenario(file: &ScenarioFile, origin: &str, hash: String) -> Resul
                 hover_formula: "m_Q g / 2",
                 t_min_default: 0.0,
             };
-            Ok(AnyScenario::Quadrotor(check.build(file, named, params, &facts)?))
+            Ok(AnyScenario::Quadrotor(
+                check.build(file, named, params, &facts)?,
+            ))
         }
         other => Err(check.invalid(
             "vehicle.kind",
@@ -469,7 +471,10 @@ impl Checker<'_> {
         path: &str,
         state: &toml::Table,
     ) -> Result<SVector<f64, NX>> {
-        if let Some(key) = state.keys().find(|key| !V::STATE_NAMES.contains(&key.as_str())) {
+        if let Some(key) = state
+            .keys()
+            .find(|key| !V::STATE_NAMES.contains(&key.as_str()))
+        {
             return Err(self.unknown(&format!("{path}.{key}"), &V::STATE_NAMES.join(", ")));
         }
         let mut x = SVector::<f64, NX>::zeros();
@@ -729,7 +734,12 @@ impl Checker<'_> {
     /// The start or the goal: within the bounds, in tension at rest (for a cable), bodies
     /// inside the world box and clear of the obstacles by `d_min`, the link not through an
     /// obstacle.
-    fn endpoint<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+    fn endpoint<
+        V: PlannedVehicle<NX, NU, NR>,
+        const NX: usize,
+        const NU: usize,
+        const NR: usize,
+    >(
         &self,
         scenario: &Scenario<V, NX, NU>,
         which: &str,
@@ -740,8 +750,16 @@ impl Checker<'_> {
         let field = |i: usize| format!("{which}.{}", names[i]);
         let limits = [
             (Some(V::PITCH), Some(bounds.phi_q_max), "bounds.phi_Q_max"),
-            (Some(V::PITCH_RATE), Some(bounds.dphi_q_max), "bounds.dphi_Q_max"),
-            (V::SWING.map(|(angle, _)| angle), bounds.phi_l_max, "bounds.phi_L_max"),
+            (
+                Some(V::PITCH_RATE),
+                Some(bounds.dphi_q_max),
+                "bounds.dphi_Q_max",
+            ),
+            (
+                V::SWING.map(|(angle, _)| angle),
+                bounds.phi_l_max,
+                "bounds.phi_L_max",
+            ),
         ];
         for (i, limit, name) in limits {
             if let (Some(i), Some(limit)) = (i, limit) {

@@ -47,12 +47,7 @@ impl PlannedVehicle<6, 2, 5> for QuadrotorParams {
         vec![('Q', [q[0], q[1]])]
     }
 
-    fn plant(
-        &self,
-        x0: SVector<f64, 6>,
-        t0: f64,
-        settings: Settings,
-    ) -> Box<dyn Plant<6, 2> + '_> {
+    fn plant(&self, x0: SVector<f64, 6>, t0: f64, settings: Settings) -> Box<dyn Plant<6, 2> + '_> {
         Box::new(QuadrotorPlant {
             vehicle: self,
             solver: Dopri5::new(settings),

@@ -1,8 +1,16 @@
 //! # quadload-planner
 //!
-//! Plans a minimum-time, collision-free trajectory for the quadrotor and its load with the
+//! Plans a minimum-time, collision-free trajectory for a planar vehicle (the quadrotor with
+//! a cable-suspended load, or the plain quadrotor as a point or a box) with the
 //! optimization-based collision avoidance (OBCA) reformulation, solved by IPOPT.
 //!
+//! One pipeline for every vehicle: the NLP, the warm start, the search, the verification,
+//! the corridor and the output are generic over [`vehicle::PlannedVehicle`] (the physics'
+//! `Vehicle` and the planner's facts about it), the scenario file names the vehicle
+//! (`vehicle.kind`) and [`scenario::AnyScenario::run`] is the one place that turns it into a
+//! type.
+//!
+//! - [`vehicle`]: what the planner knows of a vehicle, one small file per vehicle;
 //! - [`scenario`]: scenario files (TOML) and their validation;
 //! - [`geometry`]: convex polygons, H-representations, exact distances (verification);
 //! - [`world`]: where the bodies and obstacles are (placed boxes, link, clearance);
@@ -20,11 +28,11 @@
 //! - [`output`]: `reference.csv`, `reference.txt`, `corridor.csv` and `plan.json`.
 //!
 //! Modules import each other in one direction only (`a <- b`: `b` imports `a`):
-//! `geometry` <- `world` <- `scenario`; `nlp` <- `trajectory` <- `warm` <- `search` (which also
-//! reads the `scenario`); `scenario`, `trajectory` <- `verify`; all of these <- `solve` <-
-//! `worker` <- `plan` <- `output`; `geometry`, `scenario`, `trajectory` <- `corridor` <-
-//! `output`. No circle: a worker runs `solve::solve_start`, the pipeline
-//! hands starts to workers or solves them itself.
+//! `geometry` <- `vehicle` <- `world` <- `scenario`; `vehicle` <- `nlp` <- `trajectory` <-
+//! `warm` <- `search` (which also reads the `scenario`); `scenario`, `trajectory` <- `verify`;
+//! all of these <- `solve` <- `worker` <- `plan` <- `output`; `geometry`, `scenario`,
+//! `trajectory` <- `corridor` <- `output`. No circle: a worker runs `solve::solve_start`, the
+//! pipeline hands starts to workers or solves them itself.
 
 pub mod corridor;
 pub mod geometry;

@@ -317,7 +317,7 @@ impl<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: 
                 vehicle,
                 with_nonlinear::<V, _, NX, NU, NR>(&x, &u, h, &seeded(&reduced)),
             );
-            let eps = |d: &DualVec<f64, Const<NR>>| d.eps.clone().unwrap_generic(Const, U1);
+            let eps = |d: &DualVec<f64, Const<NR>>| d.eps.unwrap_generic(Const, U1);
             for i in 0..NX {
                 let row = self.rows.dynamics + NX * k + i;
                 let d = eps(&phi[i]);

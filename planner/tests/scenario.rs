@@ -295,7 +295,7 @@ fn unknown_fields_are_refused() {
     );
     assert_error(
         &with("width = 0.5", "width = 0.5\nwidht = 0.5"),
-        "unknown field bodies.quadrotor.widht: expected one of width, height",
+        "unknown field bodies.quadrotor.widht: expected one of shape, width, height",
     );
     assert_error(
         &format!("{BASE}\n[extra]\nx = 1\n"),

@@ -743,9 +743,7 @@ pub unsafe fn get_directional_derivative<M: Model>(
         let knowns = slice(known, n_known, "vKnown_ref")?;
         let seed = slice(seed, n_known, "dvKnown")?;
         let out = slice_mut(sensitivity, n_unknown, "dvUnknown")?;
-        for &r in unknowns.iter().chain(knowns) {
-            Instance::<M>::variable(ValueType::Real, r)?;
-        }
+        // The value references are the model's to check (see Model::directional_derivative).
         if let Some((i, v)) = seed.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(format!("dvKnown[{i}] = {v} is not a finite number").into());
         }

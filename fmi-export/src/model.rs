@@ -150,9 +150,12 @@ pub trait Model: Sized + Clone + 'static {
     fn deserialize(&mut self, bytes: &[u8]) -> Result<(), ModelError>;
 
     /// `fmi2GetDirectionalDerivative`: `sensitivity = (d unknowns / d knowns) seed` at the
-    /// current point, for Real value references the layer has checked exist (`unknowns`
-    /// outputs or derivatives, `knowns` inputs or states, as the model defines). Models that
-    /// provide none keep this default, which refuses.
+    /// current point (`unknowns` outputs or derivatives, `knowns` inputs or states, as the
+    /// model defines). The model checks the value references itself, each against its
+    /// generated enum (O(1)): a host takes a Jacobian in one call per seed column, and the
+    /// layer's search of the description would cost more than the derivative. The layer has
+    /// checked the buffers and the seed. Models that provide none keep this default, which
+    /// refuses.
     fn directional_derivative(
         &mut self,
         _unknowns: &[u32],

@@ -14,7 +14,8 @@
 //! derivative of the value the host reads (tests compare them with central differences
 //! through the C API).
 
-use num_dual::{Dual64, DualNum};
+use nalgebra::{Const, SVector, U1};
+use num_dual::{Derivative, DualNum, DualSVec64};
 use quadload_fmi_export::{EventUpdate, Logger, ModelError, ModelExchange};
 use quadload_physics::hybrid::Mode;
 use quadload_physics::link_coordinates::{self as link, lidx, LinkState};
@@ -63,9 +64,43 @@ pub fn real_generic<D: DualNum<Primitive = f64> + Copy>(
     w: &[D; 10],
     u: &[D; 2],
 ) -> Option<D> {
+    pick(
+        v,
+        w,
+        u,
+        &|i| link::derivative_generic(p, mode, w, u)[i],
+        &|i| link::quadrotor_generic(w)[i],
+        &|| tension(p, mode, w, u),
+    )
+}
+
+fn tension<D: DualNum<Primitive = f64> + Copy>(
+    p: &Params,
+    mode: Mode,
+    w: &[D; 10],
+    u: &[D; 2],
+) -> D {
+    match mode {
+        Mode::Taut => {
+            let x: [D; 8] = std::array::from_fn(|i| w[i]);
+            taut::tension_generic(p, &x, u)
+        }
+        Mode::Slack => D::from(0.0),
+    }
+}
+
+/// Variable `v` from the states, the inputs and the three computed groups (the state
+/// derivatives, the quadrotor's position and velocity, the tension), each asked only if `v`
+/// needs it; `None` for a parameter.
+fn pick<D: Copy>(
+    v: RealVariable,
+    w: &[D; 10],
+    u: &[D; 2],
+    derivative: &dyn Fn(usize) -> D,
+    quadrotor: &dyn Fn(usize) -> D,
+    tension: &dyn Fn() -> D,
+) -> Option<D> {
     use RealVariable as V;
-    let derivative = |i: usize| link::derivative_generic(p, mode, w, u)[i];
-    let quadrotor = |i: usize| link::quadrotor_generic(w)[i];
     Some(match v {
         V::Y_L => w[idx::Y_L],
         V::Z_L => w[idx::Z_L],
@@ -81,13 +116,7 @@ pub fn real_generic<D: DualNum<Primitive = f64> + Copy>(
         V::Z_Q => quadrotor(1),
         V::DY_Q => quadrotor(2),
         V::DZ_Q => quadrotor(3),
-        V::T => match mode {
-            Mode::Taut => {
-                let x: [D; 8] = std::array::from_fn(|i| w[i]);
-                taut::tension_generic(p, &x, u)
-            }
-            Mode::Slack => D::from(0.0),
-        },
+        V::T => tension(),
         V::F1 => u[0],
         V::F2 => u[1],
         V::DER_Y_L_ => derivative(idx::Y_L),
@@ -102,6 +131,98 @@ pub fn real_generic<D: DualNum<Primitive = f64> + Copy>(
         V::DER_DR_ => derivative(lidx::DR),
         V::M_Q | V::M_L | V::L | V::J_Q | V::L_Q | V::G | V::RTOL => return None,
     })
+}
+
+/// Every derivative of every Real variable by the 10 link states and the 2 inputs at one
+/// point, from one forward pass of 12-direction dual numbers. A host takes a Jacobian one
+/// seed column per `fmi2GetDirectionalDerivative` call at the same point; the first call
+/// fills this and the others read it. It is keyed by the whole point (mode, states, inputs,
+/// parameters), so it can never be stale, only recomputed.
+#[derive(Clone, Debug, Default)]
+pub struct JacobianCache {
+    key: Option<(Mode, [f64; 10], [f64; 2], Params)>,
+    derivative: [[f64; 12]; 10],
+    quadrotor: [[f64; 12]; 4],
+    tension: [f64; 12],
+}
+
+/// One row of the identity: the derivatives of a state or input by all 12 knowns.
+fn unit_row(slot: usize) -> [f64; 12] {
+    let mut row = [0.0; 12];
+    row[slot] = 1.0;
+    row
+}
+
+impl JacobianCache {
+    fn refresh(&mut self, p: &Params, mode: Mode, w: &LinkState, u: &Input) {
+        let key = (mode, w.data.0[0], [u[0], u[1]], *p);
+        if self.key.as_ref() == Some(&key) {
+            return;
+        }
+        let seeded = |value: f64, slot: usize| {
+            DualSVec64::<12>::new(value, Derivative::some(SVector::from(unit_row(slot))))
+        };
+        let wd: [DualSVec64<12>; 10] = std::array::from_fn(|i| seeded(w[i], i));
+        let ud: [DualSVec64<12>; 2] = std::array::from_fn(|i| seeded(u[i], 10 + i));
+        let row = |d: &DualSVec64<12>| -> [f64; 12] {
+            let e = d.eps.unwrap_generic(Const, U1);
+            std::array::from_fn(|k| e[k])
+        };
+        let der = link::derivative_generic(p, mode, &wd, &ud);
+        let quad = link::quadrotor_generic(&wd);
+        self.derivative = std::array::from_fn(|i| row(&der[i]));
+        self.quadrotor = std::array::from_fn(|i| row(&quad[i]));
+        self.tension = row(&tension(p, mode, &wd, &ud));
+        self.key = Some(key);
+    }
+}
+
+/// `sensitivity = (d unknowns / d knowns) seed` at `(mode, w, u)`, read from `cache` (filled
+/// at this point first if it is not).
+pub fn directional_derivative(
+    p: &Params,
+    (mode, w, u): (Mode, &LinkState, &Input),
+    cache: &mut JacobianCache,
+    unknowns: &[u32],
+    knowns: &[u32],
+    seed: &[f64],
+    sensitivity: &mut [f64],
+) -> Result<(), ModelError> {
+    let mut direction = [0.0; 12];
+    for (&vr, &s) in knowns.iter().zip(seed) {
+        let v = RealVariable::try_from(vr)?;
+        let slot = known_slot(v).ok_or_else(|| {
+            ModelError::Invalid(format!(
+                "{} is no state or input: directional derivatives are taken with respect to \
+                 the continuous states (y_L .. dphi_Q, r, dr) and the inputs F1, F2",
+                v.name()
+            ))
+        })?;
+        direction[slot] += s;
+    }
+    cache.refresh(p, mode, w, u);
+    let along = |row: &[f64; 12]| row.iter().zip(&direction).map(|(a, b)| a * b).sum::<f64>();
+    let states: [[f64; 12]; 10] = std::array::from_fn(unit_row);
+    let inputs: [[f64; 12]; 2] = [unit_row(10), unit_row(11)];
+    for (out, &vr) in sensitivity.iter_mut().zip(unknowns) {
+        let v = RealVariable::try_from(vr)?;
+        let row = pick(
+            v,
+            &states,
+            &inputs,
+            &|i| cache.derivative[i],
+            &|i| cache.quadrotor[i],
+            &|| cache.tension,
+        )
+        .ok_or_else(|| {
+            ModelError::Invalid(format!(
+                "{} is a parameter: it has no derivative with respect to states or inputs",
+                v.name()
+            ))
+        })?;
+        *out = along(&row);
+    }
+    Ok(())
 }
 
 /// Which entry of `(w, u)` a known variable is: the 10 link states, then the 2 inputs.
@@ -122,44 +243,6 @@ fn known_slot(v: RealVariable) -> Option<usize> {
         V::F2 => 11,
         _ => return None,
     })
-}
-
-/// `sensitivity = (d unknowns / d knowns) seed` at `(mode, w, u)`: one forward pass of dual
-/// numbers seeded along `seed` per unknown.
-pub fn directional_derivative(
-    p: &Params,
-    (mode, w, u): (Mode, &LinkState, &Input),
-    unknowns: &[u32],
-    knowns: &[u32],
-    seed: &[f64],
-    sensitivity: &mut [f64],
-) -> Result<(), ModelError> {
-    let mut direction = [0.0; 12];
-    for (&vr, &s) in knowns.iter().zip(seed) {
-        let v = RealVariable::try_from(vr)?;
-        let slot = known_slot(v).ok_or_else(|| {
-            ModelError::Invalid(format!(
-                "{} is no state or input: directional derivatives are taken with respect to \
-                 the continuous states (y_L .. dphi_Q, r, dr) and the inputs F1, F2",
-                v.name()
-            ))
-        })?;
-        direction[slot] += s;
-    }
-    let wd: [Dual64; 10] = std::array::from_fn(|i| Dual64::new(w[i], direction[i]));
-    let ud: [Dual64; 2] = std::array::from_fn(|i| Dual64::new(u[i], direction[10 + i]));
-    for (out, &vr) in sensitivity.iter_mut().zip(unknowns) {
-        let v = RealVariable::try_from(vr)?;
-        *out = real_generic(p, v, mode, &wd, &ud)
-            .ok_or_else(|| {
-                ModelError::Invalid(format!(
-                    "{} is a parameter: it has no derivative with respect to states or inputs",
-                    v.name()
-                ))
-            })?
-            .eps;
-    }
-    Ok(())
 }
 
 impl PlantModel {

@@ -19,7 +19,7 @@ use quadload_physics::slack::{self, FreeState};
 use quadload_physics::taut::{self, idx};
 use quadload_physics::{HybridPlant, Input, Link, Params, State};
 
-use crate::exchange::{self, LinkFlight};
+use crate::exchange::{self, JacobianCache, LinkFlight};
 use crate::model_description::{
     BooleanVariable, IntegerVariable, RealVariable, StringVariable, MODEL, START,
 };
@@ -44,6 +44,8 @@ pub struct PlantModel {
     plant: Option<HybridPlant>,
     /// Exists from `fmi2ExitInitializationMode` on, for Model Exchange.
     flight: Option<LinkFlight>,
+    /// The Jacobian at the last point a directional derivative was asked for.
+    jacobian: JacobianCache,
 }
 
 impl PlantModel {
@@ -84,6 +86,7 @@ impl PlantModel {
             interface,
             plant: None,
             flight: None,
+            jacobian: JacobianCache::default(),
         }
     }
 
@@ -489,6 +492,7 @@ impl Model for PlantModel {
         exchange::directional_derivative(
             &self.params,
             (mode, &w, &u),
+            &mut self.jacobian,
             unknowns,
             knowns,
             seed,

@@ -421,6 +421,10 @@ fn ill_timed_ill_sized_and_unknown_requests_are_refused_with_a_message() {
             .unwrap_err(),
         ERROR
     );
+    assert!(raw::logged_error(
+        "me-bad",
+        "no Real variable with value reference 9999"
+    ));
     assert_eq!(
         me.directional_derivative_of(&[y_q], &[f1], &[f64::NAN])
             .unwrap_err(),

@@ -2,7 +2,7 @@
 //! (`quadload-master`), with options named and behaving like fmpy's `simulate`: as
 //! Co-Simulation when it has that interface, else (or with `--interface me`) as Model
 //! Exchange, integrated by the master (Dormand-Prince 5(4) with event location; tolerance
-//! `--relative-tolerance`, else the DefaultExperiment's, else 1e-4); and
+//! `--relative-tolerance`, else the DefaultExperiment's, else 1e-5 as fmpy); and
 //! `quadload simulate X.ssp` (or an extracted `X.ssd`): a system of FMUs described by SSP 1.0,
 //! stepped with a fixed communication step, Jacobi as fmpy's `simulate_ssp` (default) or
 //! Gauss-Seidel (`--gauss-seidel`), results named `component.connector`.

@@ -27,6 +27,7 @@ use quadload_physics::integrator::{Dopri5Dyn, EventOf, IntegrateError, Settings,
 use crate::calls::CallError;
 use crate::error::MasterError;
 use crate::fmu::Fmu;
+use crate::input::isclose;
 use crate::instance::Instance;
 
 /// Why an integration of the FMU could not continue.
@@ -282,6 +283,29 @@ impl Exchange {
             Reached::End if enter => Reached::Event(t),
             other => other,
         })
+    }
+
+    /// Integrates from `t0` to `t1` through every state, step and time event on the way (a
+    /// communication step of a system); an FMU that asks to terminate stays where it asked.
+    pub(crate) fn advance(&mut self, t0: f64, t1: f64) -> Result<(), RunError> {
+        let mut t = t0;
+        while !self.terminate && t < t1 && !isclose(t, t1) {
+            let time_event = self.next_time_event.unwrap_or(f64::INFINITY);
+            let end = if time_event < t1 && !isclose(time_event, t1) {
+                time_event
+            } else {
+                t1
+            };
+            let (reached, event) = match self.integrate(t, end)? {
+                Reached::End => (end, isclose(end, time_event) || end > time_event),
+                Reached::Event(te) => (te, true),
+            };
+            t = reached;
+            if event {
+                self.handle_event(&mut |_| Ok(()))?;
+            }
+        }
+        Ok(())
     }
 
     fn set_time(&mut self, t: f64) -> Result<(), CallError> {

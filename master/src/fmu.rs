@@ -123,6 +123,16 @@ impl Fmu {
         Fmu::open_inner(path, limits, Some(Interface::CoSimulation))
     }
 
+    /// As [`Fmu::open_within`] for `wanted` (`None`: Co-Simulation when the FMU has it,
+    /// else Model Exchange).
+    pub fn open_within_as(
+        path: &Path,
+        limits: archive::Limits,
+        wanted: Option<Interface>,
+    ) -> Result<(Fmu, u64), MasterError> {
+        Fmu::open_inner(path, limits, wanted)
+    }
+
     fn open_inner(
         path: &Path,
         limits: archive::Limits,

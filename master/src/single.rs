@@ -63,8 +63,9 @@ pub struct SimulateOptions {
     pub interface: Option<Interface>,
 }
 
-/// The integrator tolerance of Model Exchange runs without one (fmpy's CVode default).
-pub const MODEL_EXCHANGE_TOLERANCE: f64 = 1e-4;
+/// The integrator tolerance (relative and absolute) of Model Exchange runs when neither the
+/// options nor the DefaultExperiment give one: fmpy's default for its CVode runs.
+pub const MODEL_EXCHANGE_TOLERANCE: f64 = 1e-5;
 
 /// fmpy's `auto_interval`: a round interval dividing `t` into 500 - 1000 steps.
 pub fn auto_interval(t: f64) -> f64 {

@@ -85,7 +85,8 @@ pub(crate) fn open_components(
     let mut components = Vec::new();
     for c in elements {
         let source = resolve_source(path, base, &c.source, &c.name)?;
-        let (fmu, unpacked) = Fmu::open_within(&source, limits)?;
+        // Co-Simulation when the FMU has it, else Model Exchange (integrated by the master).
+        let (fmu, unpacked) = Fmu::open_within_as(&source, limits, None)?;
         limits = limits.after(unpacked);
         let connectors = bind_connectors(path, c, &fmu)?;
         components.push(Component {

@@ -10,12 +10,16 @@
 
 use std::time::{Duration, Instant};
 
+use fmi::fmi2::instance::{Common, InstanceME};
 use fmi::fmi2::Fmi2Error;
 
 use crate::calls::CallError;
 use crate::error::MasterError;
+use crate::exchange::{Exchange, RunError};
+use crate::fmu::Interface;
 use crate::instance::{Boolean, FmiType, Instance, Integer, Real, ValueRefs};
 use crate::result::{SimulationResult, StopReason};
+use crate::single::MODEL_EXCHANGE_TOLERANCE;
 use crate::system::options::{Stepping, SystemOptions, Timing};
 use crate::system::structure::{Component, ConnectorKind, System};
 use crate::variable::VarType;
@@ -97,13 +101,25 @@ impl System {
         let t_init = Instant::now();
         let mut runs: Vec<Run> = Vec::with_capacity(self.components.len());
         for (ci, comp) in self.components.iter().enumerate() {
-            let instance = Instance::new(&comp.fmu, &comp.name, options.debug_logging)?;
-            let mut run = Run::new(comp, instance, base[ci]);
-            if let Err(failed) = run
-                .initialize(comp, start)
-                .and_then(|()| run.read_outputs::<false>(&mut values, &mut timing.init_time))
-            {
-                return Err(run.instance.fail(failed, start, result));
+            let unit = match comp.fmu.interface {
+                Interface::CoSimulation => {
+                    Unit::CoSimulation(Instance::new(&comp.fmu, &comp.name, options.debug_logging)?)
+                }
+                Interface::ModelExchange => Unit::ModelExchange(Exchange::new(
+                    &comp.fmu,
+                    &comp.name,
+                    options.debug_logging,
+                    comp.fmu
+                        .default_tolerance
+                        .unwrap_or(MODEL_EXCHANGE_TOLERANCE),
+                )?),
+            };
+            let mut run = Run::new(comp, unit, base[ci]);
+            if let Err(failed) = run.initialize(comp, start).and_then(|()| {
+                run.read_outputs::<false>(&mut values, &mut timing.init_time)
+                    .map_err(RunError::Call)
+            }) {
+                return Err(run.fail(&comp.name, failed, start, result));
             }
             runs.push(run);
         }
@@ -162,7 +178,7 @@ impl System {
 
         let t_loop = Instant::now();
         let mut time = start;
-        let mut failure: Option<(usize, CallError)> = None;
+        let mut failure: Option<(usize, RunError)> = None;
         'steps: while time < stop && !result.stream_failed() {
             for &ci in &order {
                 let run = &mut runs[ci];
@@ -194,27 +210,41 @@ impl System {
         timing.loop_time = t_loop.elapsed();
 
         if let Some((ci, failed)) = failure {
-            if matches!(failed.1, Fmi2Error::Discard) {
+            if matches!(failed, RunError::Call((_, Fmi2Error::Discard))) {
                 result.stop_reason = StopReason::Discarded {
                     last_successful_time: time,
                 };
             } else {
                 // The rows so far stay in the file; a write error is secondary to the FMU's.
                 let _ = result.finish_stream();
-                return Err(runs[ci].instance.fail(failed, time, result));
+                let name = &self.components[ci].name;
+                return Err(runs[ci].fail(name, failed, time, result));
             }
         }
         result.finish_stream()?;
         for run in &mut runs {
-            run.instance.terminate(time, &result)?;
+            run.terminate(time, &result)?;
         }
         Ok((result, timing))
     }
 }
 
+/// How a component advances over a communication step.
+enum Unit {
+    /// `fmi2DoStep`.
+    CoSimulation(Instance),
+    /// Integrated by the master.
+    ModelExchange(Exchange),
+}
+
 /// One instantiated component with the value references of its input and output connectors.
 struct Run {
-    instance: Instance,
+    unit: Unit,
+    io: RunIo,
+}
+
+/// A component's connector value references.
+struct RunIo {
     real_in: Io<Real>,
     int_in: Io<Integer>,
     bool_in: Io<Boolean>,
@@ -260,33 +290,45 @@ fn timed<const TIMED: bool, R>(acc: &mut Duration, f: impl FnOnce() -> R) -> R {
 }
 
 impl Run {
-    fn new(comp: &Component, instance: Instance, base: usize) -> Run {
+    fn new(comp: &Component, unit: Unit, base: usize) -> Run {
         use ConnectorKind::{Input, Output};
         let ints = [VarType::Integer, VarType::Enumeration];
         Run {
-            instance,
-            real_in: Io::new(comp, base, Input, &[VarType::Real]),
-            int_in: Io::new(comp, base, Input, &ints),
-            bool_in: Io::new(comp, base, Input, &[VarType::Boolean]),
-            real_out: Io::new(comp, base, Output, &[VarType::Real]),
-            int_out: Io::new(comp, base, Output, &ints),
-            bool_out: Io::new(comp, base, Output, &[VarType::Boolean]),
+            unit,
+            io: RunIo {
+                real_in: Io::new(comp, base, Input, &[VarType::Real]),
+                int_in: Io::new(comp, base, Input, &ints),
+                bool_in: Io::new(comp, base, Input, &[VarType::Boolean]),
+                real_out: Io::new(comp, base, Output, &[VarType::Real]),
+                int_out: Io::new(comp, base, Output, &ints),
+                bool_out: Io::new(comp, base, Output, &[VarType::Boolean]),
+            },
         }
     }
 
     /// As fmpy: no tolerance and no stop time in fmi2SetupExperiment; the parameter values
-    /// are the start values.
-    fn initialize(&mut self, comp: &Component, start: f64) -> Result<(), CallError> {
-        self.instance.enter_initialization(
-            &comp.fmu.variables,
-            None,
-            start,
-            None,
-            &comp.parameters,
-        )?;
-        self.instance.exit_initialization()
+    /// are the start values. A Model Exchange component then iterates its first event and
+    /// enters continuous-time mode.
+    fn initialize(&mut self, comp: &Component, start: f64) -> Result<(), RunError> {
+        let variables = &comp.fmu.variables;
+        match &mut self.unit {
+            Unit::CoSimulation(instance) => {
+                instance.enter_initialization(variables, None, start, None, &comp.parameters)?;
+                instance.exit_initialization()?;
+            }
+            Unit::ModelExchange(exchange) => {
+                let instance = &mut exchange.instance;
+                instance.enter_initialization(variables, None, start, None, &comp.parameters)?;
+                instance.exit_initialization()?;
+                exchange.start()?;
+            }
+        }
+        Ok(())
     }
 
+    /// The connector inputs, then one communication step `[time, time + h]`: `fmi2DoStep`, or
+    /// the master's integration through the events on the way (discrete inputs set in event
+    /// mode, continuous ones held over the step).
     #[inline]
     fn step<const TIMED: bool>(
         &mut self,
@@ -294,8 +336,92 @@ impl Run {
         time: f64,
         h: f64,
         fmu_time: &mut Duration,
+    ) -> Result<(), RunError> {
+        let io = &mut self.io;
+        match &mut self.unit {
+            Unit::CoSimulation(instance) => {
+                io.set_real_inputs::<TIMED, _>(instance, values, fmu_time)?;
+                io.set_discrete_inputs::<TIMED, _>(instance, values, fmu_time)?;
+                timed::<TIMED, _>(fmu_time, || instance.do_step(time, h))?;
+            }
+            Unit::ModelExchange(exchange) => {
+                io.set_real_inputs::<TIMED, _>(&mut exchange.instance, values, fmu_time)?;
+                if io.has_discrete_inputs() {
+                    let mut elapsed = Duration::ZERO;
+                    exchange.handle_event(&mut |instance: &mut Instance<InstanceME>| {
+                        io.set_discrete_inputs::<TIMED, _>(instance, values, &mut elapsed)
+                    })?;
+                    *fmu_time += elapsed;
+                }
+                timed::<TIMED, _>(fmu_time, || exchange.advance(time, time + h))?;
+            }
+        }
+        self.read_outputs::<TIMED>(values, fmu_time)?;
+        Ok(())
+    }
+
+    /// The output connectors' values into `values`.
+    #[inline]
+    fn read_outputs<const TIMED: bool>(
+        &mut self,
+        values: &mut [f64],
+        fmu_time: &mut Duration,
     ) -> Result<(), CallError> {
-        let instance = &mut self.instance;
+        match &mut self.unit {
+            Unit::CoSimulation(instance) => {
+                self.io.read_outputs::<TIMED, _>(instance, values, fmu_time)
+            }
+            Unit::ModelExchange(exchange) => {
+                self.io
+                    .read_outputs::<TIMED, _>(&mut exchange.instance, values, fmu_time)
+            }
+        }
+    }
+
+    /// The error of a failed call or integration at `time`, carrying the rows so far.
+    fn fail(
+        &mut self,
+        name: &str,
+        failed: RunError,
+        time: f64,
+        result: SimulationResult,
+    ) -> MasterError {
+        match (&mut self.unit, failed) {
+            (Unit::CoSimulation(instance), RunError::Call(call)) => {
+                instance.fail(call, time, result)
+            }
+            (Unit::ModelExchange(exchange), RunError::Call(call)) => {
+                exchange.instance.fail(call, time, result)
+            }
+            (_, RunError::Integrate(e)) => MasterError::Integrator {
+                component: name.to_string(),
+                time,
+                message: e.to_string(),
+                partial: Some(Box::new(result)),
+            },
+        }
+    }
+
+    fn terminate(&mut self, time: f64, result: &SimulationResult) -> Result<(), MasterError> {
+        match &mut self.unit {
+            Unit::CoSimulation(instance) => instance.terminate(time, result),
+            Unit::ModelExchange(exchange) => exchange.instance.terminate(time, result),
+        }
+    }
+}
+
+impl RunIo {
+    fn has_discrete_inputs(&self) -> bool {
+        !(self.int_in.refs.is_empty() && self.bool_in.refs.is_empty())
+    }
+
+    #[inline]
+    fn set_real_inputs<const TIMED: bool, I: Common>(
+        &mut self,
+        instance: &mut Instance<I>,
+        values: &[f64],
+        fmu_time: &mut Duration,
+    ) -> Result<(), CallError> {
         if !self.real_in.refs.is_empty() {
             let io = &mut self.real_in;
             for (b, &s) in io.refs.values.iter_mut().zip(&io.slots) {
@@ -303,6 +429,16 @@ impl Run {
             }
             timed::<TIMED, _>(fmu_time, || io.refs.set(instance))?;
         }
+        Ok(())
+    }
+
+    #[inline]
+    fn set_discrete_inputs<const TIMED: bool, I: Common>(
+        &mut self,
+        instance: &mut Instance<I>,
+        values: &[f64],
+        fmu_time: &mut Duration,
+    ) -> Result<(), CallError> {
         if !self.int_in.refs.is_empty() {
             let io = &mut self.int_in;
             for (b, &s) in io.refs.values.iter_mut().zip(&io.slots) {
@@ -317,18 +453,16 @@ impl Run {
             }
             timed::<TIMED, _>(fmu_time, || io.refs.set(instance))?;
         }
-        timed::<TIMED, _>(fmu_time, || instance.do_step(time, h))?;
-        self.read_outputs::<TIMED>(values, fmu_time)
+        Ok(())
     }
 
-    /// The output connectors' values into `values`.
     #[inline]
-    fn read_outputs<const TIMED: bool>(
+    fn read_outputs<const TIMED: bool, I: Common>(
         &mut self,
+        instance: &mut Instance<I>,
         values: &mut [f64],
         fmu_time: &mut Duration,
     ) -> Result<(), CallError> {
-        let instance = &mut self.instance;
         if !self.real_out.refs.is_empty() {
             let io = &mut self.real_out;
             timed::<TIMED, _>(fmu_time, || io.refs.get(instance))?;

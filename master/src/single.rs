@@ -310,11 +310,7 @@ impl Prepared {
             .clone()
             .unwrap_or_else(|| fmu.model_identifier.clone());
         let mut instance = Instance::new(fmu, &name, options.debug_logging)?;
-        let mut recorder = Recorder::new(fmu, &self.recorded);
-        recorder.result.warnings = std::mem::take(&mut self.warnings);
-        if let Some(path) = &options.stream_to {
-            recorder.result.stream_to(path)?;
-        }
+        let mut recorder = self.recorder(fmu, options)?;
         let mut time = self.experiment.start;
         match self.steps(fmu, &mut instance, &mut recorder, &mut time, progress) {
             Ok(reason) => {
@@ -343,19 +339,9 @@ impl Prepared {
             start,
             stop,
             output_interval,
-            tolerance,
+            ..
         } = self.experiment;
-        instance.enter_initialization(
-            &fmu.variables,
-            tolerance,
-            start,
-            Some(stop),
-            &self.start_values,
-        )?;
-        if let Some(input) = &mut self.input {
-            input.apply(instance, start, false)?;
-        }
-        instance.exit_initialization()?;
+        self.initialize(fmu, instance)?;
         recorder.sample(instance, start)?;
 
         let variable_step = fmu.can_handle_variable_step;
@@ -416,6 +402,43 @@ impl Prepared {
 }
 
 impl Prepared {
+    /// The recorder of this run, with the warnings so far, streaming when asked.
+    fn recorder(&mut self, fmu: &Fmu, options: &SimulateOptions) -> Result<Recorder, MasterError> {
+        let mut recorder = Recorder::new(fmu, &self.recorded);
+        recorder.result.warnings = std::mem::take(&mut self.warnings);
+        if let Some(path) = &options.stream_to {
+            recorder.result.stream_to(path)?;
+        }
+        Ok(recorder)
+    }
+
+    /// Both interfaces: `fmi2SetupExperiment`, the start values around
+    /// `fmi2EnterInitializationMode`, the inputs at the start time (before any event there),
+    /// `fmi2ExitInitializationMode`.
+    fn initialize<I: Common>(
+        &mut self,
+        fmu: &Fmu,
+        instance: &mut Instance<I>,
+    ) -> Result<(), CallError> {
+        let Experiment {
+            start,
+            stop,
+            tolerance,
+            ..
+        } = self.experiment;
+        instance.enter_initialization(
+            &fmu.variables,
+            tolerance,
+            start,
+            Some(stop),
+            &self.start_values,
+        )?;
+        if let Some(input) = &mut self.input {
+            input.apply(instance, start, false)?;
+        }
+        instance.exit_initialization()
+    }
+
     fn run_model_exchange(
         mut self,
         fmu: &Fmu,
@@ -437,11 +460,7 @@ impl Prepared {
             )));
         }
         let mut exchange = Exchange::new(fmu, &name, options.debug_logging, tolerance)?;
-        let mut recorder = Recorder::new(fmu, &self.recorded);
-        recorder.result.warnings = std::mem::take(&mut self.warnings);
-        if let Some(path) = &options.stream_to {
-            recorder.result.stream_to(path)?;
-        }
+        let mut recorder = self.recorder(fmu, options)?;
         let mut time = self.experiment.start;
         match self.steps_model_exchange(fmu, &mut exchange, &mut recorder, &mut time, progress) {
             Ok(reason) => {
@@ -484,19 +503,9 @@ impl Prepared {
             start,
             stop,
             output_interval,
-            tolerance,
+            ..
         } = self.experiment;
-        exchange.instance.enter_initialization(
-            &fmu.variables,
-            tolerance,
-            start,
-            Some(stop),
-            &self.start_values,
-        )?;
-        if let Some(input) = &mut self.input {
-            input.apply(&mut exchange.instance, start, false)?;
-        }
-        exchange.instance.exit_initialization()?;
+        self.initialize(fmu, &mut exchange.instance)?;
         exchange.start()?;
         recorder.sample(&mut exchange.instance, start)?;
 

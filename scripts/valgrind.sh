@@ -2,7 +2,9 @@
 # Runs each of quadload's FMUs on its own under valgrind's memcheck, driven by the C host
 # tests/c/fmu_check.c (instantiate / initialize / step / FMU state / serialization / reset /
 # every refused call / free, in rounds; instances side by side in threads, compared bit for
-# bit). Fails on any invalid read or write, use of an uninitialised value, definite leak, or
+# bit), and QuadLoadPlant once more through its Model Exchange interface, driven by
+# tests/c/me_check.c (a flip flown with explicit Euler steps and its events, FMU states,
+# reset, directional derivatives, refused calls). Fails on any invalid read or write, use of an uninitialised value, definite leak, or
 # failed check of the driver; prints one line per FMU.
 #
 #   bash scripts/valgrind.sh                          # builds and packages the FMUs itself
@@ -100,5 +102,23 @@ for m in "${fmus[@]}"; do
       | head -n 80 >&2 || true
   fi
 done
-echo "valgrind.sh: $([ "$failed" -eq 0 ] && echo "all ${#fmus[@]} FMUs clean" || echo FAILED) ($(( $(date +%s) - started )) s)"
+me_driver="$work/me_check"
+cc -std=c11 -O1 -g -Wall -Wextra -Werror -o "$me_driver" tests/c/me_check.c -ldl -lm
+me_log="$work/QuadLoadPlant.me.log"
+set +e
+valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
+  --show-leak-kinds=definite --keep-debuginfo=yes --suppressions=tests/c/valgrind.supp \
+  "$me_driver" --rounds 2 --steps 10000 "$work/unpacked/QuadLoadPlant" >"$me_log" 2>&1
+me_status=$?
+set -e
+me_errors=$(sed -n 's/.*ERROR SUMMARY: \([0-9,]*\) errors.*/\1/p' "$me_log" | tail -n 1)
+me_rounds=$(grep -c '^me_check: round' "$me_log" || true)
+if [ "$me_status" -eq 0 ] && [ "${me_errors:-x}" = 0 ] && [ "$me_rounds" -eq 2 ]; then
+  echo "valgrind: QuadLoadPlant (Model Exchange) clean: 0 errors; $(grep '^me_check: round 2' "$me_log")"
+else
+  failed=1
+  echo "valgrind: QuadLoadPlant (Model Exchange) FAILED (exit status $me_status; errors: ${me_errors:-none reported}); log: $me_log" >&2
+  grep -vE '== (Memcheck, a memory|Copyright|Using Valgrind|Command:)|^==[0-9]+== $' "$me_log" | head -n 80 >&2 || true
+fi
+echo "valgrind.sh: $([ "$failed" -eq 0 ] && echo "all ${#fmus[@]} FMUs clean (the plant in both interfaces)" || echo FAILED) ($(( $(date +%s) - started )) s)"
 exit "$failed"

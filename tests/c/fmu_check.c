@@ -130,6 +130,10 @@ typedef struct {
   fmi2ValueReference in[16];
   int n_in;
   int is_controller;
+  /* It declares Model Exchange too (then fmi2ModelExchange instances are valid). */
+  int has_model_exchange;
+  /* Its Co-Simulation interface provides directional derivatives. */
+  int provides_directional_derivative;
   /* Recorded outputs; qp_solve_time (wall-clock time) is not among them. */
   fmi2ValueReference out_real[32], out_int[8], out_bool[8];
   int n_out_real, n_out_int, n_out_bool;
@@ -259,6 +263,9 @@ static void parse_description(Fmu *f) {
   const char *root = strstr(xml, "<fmiModelDescription");
   const char *cs = strstr(xml, "<CoSimulation");
   if (!root || !cs) die("%s: no fmiModelDescription or CoSimulation element", path);
+  f->has_model_exchange = strstr(xml, "<ModelExchange") != NULL;
+  if (attr(cs, strchr(cs, '>'), "providesDirectionalDerivative", buf, sizeof buf))
+    f->provides_directional_derivative = !strcmp(buf, "true");
   if (!attr(root, strchr(root, '>'), "guid", f->guid, sizeof f->guid)) die("%s: no guid", path);
   if (!attr(cs, strchr(cs, '>'), "modelIdentifier", f->model, sizeof f->model)) die("%s: no modelIdentifier", path);
   for (const char *p = xml; (p = strstr(p, "<ScalarVariable")); p++) {
@@ -607,6 +614,7 @@ static void bad_instantiations(const Fmu *f) {
       {"NULL callback functions", ctx.label, fmi2CoSimulation, f->guid, f->uri, NULL},
   };
   for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
+    if (bad[i].type == fmi2ModelExchange && f->has_model_exchange) continue;
     unsigned long e = ctx.errors;
     fmi2Component c = a->Instantiate(bad[i].name, bad[i].type, bad[i].guid, bad[i].uri, bad[i].cb, fmi2False, fmi2False);
     if (c) die("fmi2Instantiate with %s returned an instance", bad[i].what);
@@ -656,7 +664,12 @@ static void bad_calls(const Fmu *f, Ctx *ctx, fmi2Component c, int k) {
     }
   REFUSED(ctx, a->SetDebugLogging(c, fmi2True, 1, (fmi2String[]){"noSuchCategory"}));
   REFUSED(ctx, a->SetDebugLogging(c, fmi2True, 1, (fmi2String[]){NULL}));
-  REFUSED(ctx, a->GetDirectionalDerivative(c, f->out_real, 1, f->in, 1, r, r + 1));
+  if (f->provides_directional_derivative) {
+    OK(ctx, a->GetDirectionalDerivative(c, f->out_real, 1, f->in, 1, r, r + 1));
+    REFUSED(ctx, a->GetDirectionalDerivative(c, f->out_real, 1, &bad, 1, r, r + 1));
+  } else {
+    REFUSED(ctx, a->GetDirectionalDerivative(c, f->out_real, 1, f->in, 1, r, r + 1));
+  }
   REFUSED(ctx, a->SetRealInputDerivatives(c, f->in, 1, &order, r));
   REFUSED(ctx, a->GetRealOutputDerivatives(c, f->out_real, 1, &order, r));
   REFUSED(ctx, a->CancelStep(c));

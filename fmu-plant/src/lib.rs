@@ -7,6 +7,7 @@ pub mod model_description {
 
 mod exchange;
 mod plant;
+mod values;
 
 pub use plant::PlantModel;
 

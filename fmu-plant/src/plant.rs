@@ -19,10 +19,10 @@ use quadload_physics::slack::{self, FreeState};
 use quadload_physics::taut::{self, idx};
 use quadload_physics::{HybridPlant, Input, Link, Params, State};
 
-use crate::exchange::{self, JacobianCache, LinkFlight};
 use crate::model_description::{
     BooleanVariable, IntegerVariable, RealVariable, StringVariable, MODEL, START,
 };
+use crate::values::{self, JacobianCache, LinkFlight};
 
 fn not_settable(value_type: ValueType, value_reference: u32) -> ModelError {
     ModelError::NotSettable {
@@ -159,8 +159,7 @@ impl PlantModel {
     /// A link-coordinate quantity (`r`, `dr`, a derivative) at the current point.
     fn link_real(&self, v: RealVariable) -> f64 {
         let (mode, w, u) = self.link_point();
-        exchange::real_generic::<f64>(&self.params, v, mode, &w.into(), &u.into())
-            .unwrap_or(f64::NAN)
+        values::real_generic::<f64>(&self.params, v, mode, &w.into(), &u.into()).unwrap_or(f64::NAN)
     }
 
     fn set_input(&mut self, index: usize, value: f64) {
@@ -489,7 +488,7 @@ impl Model for PlantModel {
         sensitivity: &mut [f64],
     ) -> Result<(), ModelError> {
         let (mode, w, u) = self.link_point();
-        exchange::directional_derivative(
+        values::directional_derivative(
             &self.params,
             (mode, &w, &u),
             &mut self.jacobian,

@@ -1,0 +1,236 @@
+//! The plant's Real variables over the link coordinates (`quadload_physics::link_coordinates`:
+//! `y_L .. dphi_Q`, the distance `r` and its rate `dr`) and their exact directional
+//! derivatives in both interfaces; the Model Exchange flight ([`LinkFlight`]) they are read
+//! from. Pure functions of a point (mode, states, inputs, parameters): the FMU's instance
+//! lives in `plant`, its Model Exchange calls in `exchange`.
+//!
+//! What must hold: every Real value and every directional derivative comes from one
+//! function over dual numbers, [`real_generic`], so that a derivative is the exact
+//! derivative of the value the host reads (tests compare them with central differences
+//! through the C API).
+
+use nalgebra::{Const, SVector, U1};
+use num_dual::{Derivative, DualNum, DualSVec64};
+use quadload_fmi_export::ModelError;
+use quadload_physics::hybrid::Mode;
+use quadload_physics::link_coordinates::{self as link, lidx, LinkState};
+use quadload_physics::taut::{self, idx};
+use quadload_physics::{Input, Link, Params};
+
+use crate::model_description::RealVariable;
+
+/// A Model Exchange flight: the host's time, the cable's mode and the continuous states.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinkFlight {
+    pub time: f64,
+    pub mode: Mode,
+    pub w: LinkState,
+}
+
+impl LinkFlight {
+    /// The flight that starts at rest in the taut state of `w`'s first 8 entries, slack at
+    /// once if the input would compress the cable (as the Co-Simulation plant starts).
+    pub fn start(p: &Params, w: LinkState, time: f64, u: &Input) -> Self {
+        let mut flight = Self {
+            time,
+            mode: Mode::Taut,
+            w,
+        };
+        if p.link == Link::Cable {
+            if let Some((mode, w, _)) = link::switch(p, flight.mode, &flight.w, u) {
+                (flight.mode, flight.w) = (mode, w);
+            }
+        }
+        flight
+    }
+}
+
+/// Real variable `v` at the link state `w` in `mode` with input `u`, over any number type;
+/// `None` for a parameter (a constant here).
+pub fn real_generic<D: DualNum<Primitive = f64> + Copy>(
+    p: &Params,
+    v: RealVariable,
+    mode: Mode,
+    w: &[D; 10],
+    u: &[D; 2],
+) -> Option<D> {
+    pick(
+        v,
+        w,
+        u,
+        &|i| link::derivative_generic(p, mode, w, u)[i],
+        &|i| link::quadrotor_generic(w)[i],
+        &|| tension(p, mode, w, u),
+    )
+}
+
+fn tension<D: DualNum<Primitive = f64> + Copy>(
+    p: &Params,
+    mode: Mode,
+    w: &[D; 10],
+    u: &[D; 2],
+) -> D {
+    match mode {
+        Mode::Taut => {
+            let x: [D; 8] = std::array::from_fn(|i| w[i]);
+            taut::tension_generic(p, &x, u)
+        }
+        Mode::Slack => D::from(0.0),
+    }
+}
+
+/// Variable `v` from the states, the inputs and the three computed groups (the state
+/// derivatives, the quadrotor's position and velocity, the tension), each asked only if `v`
+/// needs it; `None` for a parameter.
+fn pick<D: Copy>(
+    v: RealVariable,
+    w: &[D; 10],
+    u: &[D; 2],
+    derivative: &dyn Fn(usize) -> D,
+    quadrotor: &dyn Fn(usize) -> D,
+    tension: &dyn Fn() -> D,
+) -> Option<D> {
+    use RealVariable as V;
+    Some(match v {
+        V::Y_L => w[idx::Y_L],
+        V::Z_L => w[idx::Z_L],
+        V::PHI_L => w[idx::PHI_L],
+        V::PHI_Q => w[idx::PHI_Q],
+        V::DY_L => w[idx::DY_L],
+        V::DZ_L => w[idx::DZ_L],
+        V::DPHI_L => w[idx::DPHI_L],
+        V::DPHI_Q => w[idx::DPHI_Q],
+        V::R => w[lidx::R],
+        V::DR => w[lidx::DR],
+        V::Y_Q => quadrotor(0),
+        V::Z_Q => quadrotor(1),
+        V::DY_Q => quadrotor(2),
+        V::DZ_Q => quadrotor(3),
+        V::T => tension(),
+        V::F1 => u[0],
+        V::F2 => u[1],
+        V::DER_Y_L_ => derivative(idx::Y_L),
+        V::DER_Z_L_ => derivative(idx::Z_L),
+        V::DER_PHI_L_ => derivative(idx::PHI_L),
+        V::DER_PHI_Q_ => derivative(idx::PHI_Q),
+        V::DER_DY_L_ => derivative(idx::DY_L),
+        V::DER_DZ_L_ => derivative(idx::DZ_L),
+        V::DER_DPHI_L_ => derivative(idx::DPHI_L),
+        V::DER_DPHI_Q_ => derivative(idx::DPHI_Q),
+        V::DER_R_ => derivative(lidx::R),
+        V::DER_DR_ => derivative(lidx::DR),
+        V::M_Q | V::M_L | V::L | V::J_Q | V::L_Q | V::G | V::RTOL => return None,
+    })
+}
+
+/// Every derivative of every Real variable by the 10 link states and the 2 inputs at one
+/// point, from one forward pass of 12-direction dual numbers. A host takes a Jacobian one
+/// seed column per `fmi2GetDirectionalDerivative` call at the same point; the first call
+/// fills this and the others read it. It is keyed by the whole point (mode, states, inputs,
+/// parameters), so it can never be stale, only recomputed.
+#[derive(Clone, Debug, Default)]
+pub struct JacobianCache {
+    key: Option<(Mode, [f64; 10], [f64; 2], Params)>,
+    derivative: [[f64; 12]; 10],
+    quadrotor: [[f64; 12]; 4],
+    tension: [f64; 12],
+}
+
+/// One row of the identity: the derivatives of a state or input by all 12 knowns.
+fn unit_row(slot: usize) -> [f64; 12] {
+    let mut row = [0.0; 12];
+    row[slot] = 1.0;
+    row
+}
+
+impl JacobianCache {
+    fn refresh(&mut self, p: &Params, mode: Mode, w: &LinkState, u: &Input) {
+        let key = (mode, w.data.0[0], [u[0], u[1]], *p);
+        if self.key.as_ref() == Some(&key) {
+            return;
+        }
+        let seeded = |value: f64, slot: usize| {
+            DualSVec64::<12>::new(value, Derivative::some(SVector::from(unit_row(slot))))
+        };
+        let wd: [DualSVec64<12>; 10] = std::array::from_fn(|i| seeded(w[i], i));
+        let ud: [DualSVec64<12>; 2] = std::array::from_fn(|i| seeded(u[i], 10 + i));
+        let row = |d: &DualSVec64<12>| -> [f64; 12] {
+            let e = d.eps.unwrap_generic(Const, U1);
+            std::array::from_fn(|k| e[k])
+        };
+        let der = link::derivative_generic(p, mode, &wd, &ud);
+        let quad = link::quadrotor_generic(&wd);
+        self.derivative = std::array::from_fn(|i| row(&der[i]));
+        self.quadrotor = std::array::from_fn(|i| row(&quad[i]));
+        self.tension = row(&tension(p, mode, &wd, &ud));
+        self.key = Some(key);
+    }
+}
+
+/// `sensitivity = (d unknowns / d knowns) seed` at `(mode, w, u)`, read from `cache` (filled
+/// at this point first if it is not).
+pub fn directional_derivative(
+    p: &Params,
+    (mode, w, u): (Mode, &LinkState, &Input),
+    cache: &mut JacobianCache,
+    unknowns: &[u32],
+    knowns: &[u32],
+    seed: &[f64],
+    sensitivity: &mut [f64],
+) -> Result<(), ModelError> {
+    let mut direction = [0.0; 12];
+    for (&vr, &s) in knowns.iter().zip(seed) {
+        let v = RealVariable::try_from(vr)?;
+        let slot = known_slot(v).ok_or_else(|| {
+            ModelError::Invalid(format!(
+                "{} is no state or input: directional derivatives are taken with respect to \
+                 the continuous states (y_L .. dphi_Q, r, dr) and the inputs F1, F2",
+                v.name()
+            ))
+        })?;
+        direction[slot] += s;
+    }
+    cache.refresh(p, mode, w, u);
+    let along = |row: &[f64; 12]| row.iter().zip(&direction).map(|(a, b)| a * b).sum::<f64>();
+    let states: [[f64; 12]; 10] = std::array::from_fn(unit_row);
+    let inputs: [[f64; 12]; 2] = [unit_row(10), unit_row(11)];
+    for (out, &vr) in sensitivity.iter_mut().zip(unknowns) {
+        let v = RealVariable::try_from(vr)?;
+        let row = pick(
+            v,
+            &states,
+            &inputs,
+            &|i| cache.derivative[i],
+            &|i| cache.quadrotor[i],
+            &|| cache.tension,
+        )
+        .ok_or_else(|| {
+            ModelError::Invalid(format!(
+                "{} is a parameter: it has no derivative with respect to states or inputs",
+                v.name()
+            ))
+        })?;
+        *out = along(&row);
+    }
+    Ok(())
+}
+
+/// Which entry of `(w, u)` a known variable is: the 10 link states, then the 2 inputs.
+fn known_slot(v: RealVariable) -> Option<usize> {
+    use RealVariable as V;
+    Some(match v {
+        V::Y_L => idx::Y_L,
+        V::Z_L => idx::Z_L,
+        V::PHI_L => idx::PHI_L,
+        V::PHI_Q => idx::PHI_Q,
+        V::DY_L => idx::DY_L,
+        V::DZ_L => idx::DZ_L,
+        V::DPHI_L => idx::DPHI_L,
+        V::DPHI_Q => idx::DPHI_Q,
+        V::R => lidx::R,
+        V::DR => lidx::DR,
+        V::F1 => 10,
+        V::F2 => 11,
+        _ => return None,
+    })
+}

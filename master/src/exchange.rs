@@ -235,15 +235,17 @@ impl Exchange {
         };
         let needed = self.completed_integrator_step_needed;
         let mut step_event = false;
+        let mut terminate = false;
         let mut observe = |t: f64, x: &DVector<f64>| -> bool {
             if !needed {
                 return false;
             }
             let got = set(t, x).and_then(|_| completed(instance.borrow_mut().fmi()));
             match got {
-                Ok(stop) => {
-                    step_event = stop;
-                    stop
+                Ok((enter, stop)) => {
+                    step_event = enter || stop;
+                    terminate = stop;
+                    step_event
                 }
                 Err(e) => {
                     note(e);
@@ -272,6 +274,7 @@ impl Exchange {
             .set_continuous_states(self.states.as_slice())
             .map_err(|e| ("fmi2SetContinuousStates", e))?;
         let stopped_by_step_event = step_event;
+        self.terminate |= terminate;
         let mut enter = false;
         if !stopped_by_step_event {
             self.completed_step(&mut enter)?;
@@ -319,20 +322,22 @@ impl Exchange {
     /// `fmi2CompletedIntegratorStep` when the FMU needs it; `enter` tells a step event.
     fn completed_step(&mut self, enter: &mut bool) -> Result<(), CallError> {
         if self.completed_integrator_step_needed {
-            *enter = completed(self.instance.fmi())?;
+            let (event, terminate) = completed(self.instance.fmi())?;
+            *enter = event || terminate;
+            self.terminate |= terminate;
         }
         Ok(())
     }
 }
 
 /// `fmi2CompletedIntegratorStep(noSetFMUStatePriorToCurrentPoint = true)`: whether the FMU
-/// asks for event mode (a step event) or to terminate (handled as an event, whose iteration
-/// then reports it).
-fn completed(fmi: &mut InstanceME) -> Result<bool, CallError> {
+/// asks for event mode (a step event) and whether it asks to terminate (the run then ends
+/// there, after the event's iteration).
+fn completed(fmi: &mut InstanceME) -> Result<(bool, bool), CallError> {
     let (mut enter, mut terminate) = (false, false);
     fmi.completed_integrator_step(true, &mut enter, &mut terminate)
         .map_err(|e| ("fmi2CompletedIntegratorStep", e))?;
-    Ok(enter || terminate)
+    Ok((enter, terminate))
 }
 
 /// `fmi2GetEventIndicators`; a discarded evaluation is an error here (the master has no

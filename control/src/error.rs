@@ -15,8 +15,8 @@ pub enum SettingsError {
     SamplePeriod(f64),
     #[error("Q weight {state} = {value}: expected a number >= 0")]
     StateWeight { state: &'static str, value: f64 },
-    #[error("R weight for F{rotor} = {value}: expected a number > 0")]
-    InputWeight { rotor: usize, value: f64 },
+    #[error("R weight for {input} = {value}: expected a number > 0")]
+    InputWeight { input: &'static str, value: f64 },
     #[error("F_min = {f_min} and F_max = {f_max}: expected finite numbers with F_min <= F_max")]
     Limits { f_min: f64, f_max: f64 },
     #[error("N = {value}: expected a horizon of 1 to {max} samples")]
@@ -42,6 +42,11 @@ pub enum ScheduleError {
     Riccati(#[from] RiccatiError),
     #[error("the controller's model linearized at the reference at t = {time:?} is out of range (not finite, or changing too fast for the sample period): check the model parameters, the reference and sample_period")]
     LinearizationOutOfRange { time: f64 },
+    #[error("the corridor lists the body {body}, which the {vehicle} does not have: use the corridor planned for this vehicle")]
+    CorridorBody {
+        body: &'static str,
+        vehicle: &'static str,
+    },
     #[error("the reference spans {span:.6} s: at sample_period = {dt:e} s with N = {horizon} the schedule would need {samples} samples, and at most {max} are built (about 1.6 kB each); use a longer sample_period or a shorter reference")]
     TooManySamples {
         span: f64,

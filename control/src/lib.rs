@@ -15,13 +15,39 @@
 //!   and how commands are brought inside the rotor limits ([`Saturation`]);
 //! - [`obstacles`]: the planner's corridor as linearized rows on the predicted body vertices
 //!   (the obstacle-aware MPC, softened with slacks under an exact penalty);
-//! - [`offset_free`]: the estimate of a force on the load and the shifted reference that
-//!   cancels it (offset-free tracking under model error).
+//! - [`offset_free`]: the estimate of a force on the tracked point (the load; the plain
+//!   quadrotor's centre) and the shifted reference that cancels it (offset-free tracking
+//!   under model error).
 //!
-//! The linearization and the Riccati numerics are written once over the vehicle's dimensions
-//! (`tests/vehicles.rs` stabilizes the plain quadrotor and the load vehicle with the same
-//! code); the schedule, the MPC, the obstacle rows and the force estimate still serve the
-//! load vehicle only (issue 15 continues there).
+//! ## One code path for every vehicle
+//!
+//! Everything here is written once over a vehicle `V: quadload_physics::Vehicle<NX, NU>`,
+//! with the state and input dimensions const generics (the hot matrices are `SMatrix`es):
+//! [`TrackerSettings<V, NX, NU>`], [`Schedule<V, NX, NU>`], [`mpc::Mpc<NX, NU>`],
+//! [`offset_free::LoadForceObserver<NX, NU>`], [`Target<NX, NU>`]. The defaults
+//! (`V = Params`, `NX = 8`, `NU = 2`) are the quadrotor with a load, so its callers write
+//! `Schedule`, `TrackerSettings::default()` as before; the plain planar quadrotor is
+//! `Schedule<QuadrotorParams, 6, 2>` with `TrackerSettings::new(params, q)`.
+//!
+//! What must hold: no module names a vehicle's states or parameters. What differs between
+//! vehicles comes from the trait: the equations and Jacobians (linearization, residuals, the
+//! observer's predictions), `PITCH` (the MPC's pitch bound), `TRACKED` and `KINEMATIC` (the
+//! offset-free target keeps the tracked point on the reference and gives the shifted
+//! coordinates their rates; the obstacle rows' lag search), `tracked_force_jacobian`,
+//! `tracked_mass`, `gravity` (the force estimate), `BODIES` and `body_vertices` (the
+//! obstacle rows), `STATE_NAMES`/`INPUT_NAMES` (messages). `tests/vehicles.rs` flies both
+//! vehicles through the same code with their nonlinear models, and checks the load
+//! vehicle's schedule and commands against an independent computation.
+//!
+//! ## Adding a third vehicle
+//!
+//! Write `impl quadload_physics::Vehicle<NX, NU> for MyVehicle` (its names, bodies,
+//! `PITCH`, `TRACKED`, `KINEMATIC`, `derivative` over dual numbers, `body_vertices`,
+//! `tracked_force_jacobian`, `tracked_mass`, `gravity`, hover input and state,
+//! `tracked_position`, `validate`), then use `Schedule::<MyVehicle, NX, NU>::new(&reference,
+//! TrackerSettings::new(my_params, q))` with `Mpc::<NX, NU>::new(horizon)` and
+//! `LoadForceObserver::<NX, NU>::default()`: nothing in this crate changes. (`KeepMoment`
+//! saturation keeps the rotors' deviations from their mean for any number of rotors.)
 
 pub mod error;
 pub mod linearize;

@@ -1,7 +1,11 @@
 //! Exact discretization of the linearized dynamics about a reference point, for any vehicle.
+//!
+//! What must hold: `(A_d, B_d)` and the force effect come from one exponential of the
+//! continuous-time Jacobians (`Vehicle::jacobians`), so that the tracked-force columns are
+//! consistent with the model's to rounding.
 
 use nalgebra::{DMatrix, SMatrix, SVector};
-use quadload_physics::taut::{self, InputJacobian, StateJacobian};
+use quadload_physics::taut::{InputJacobian, StateJacobian};
 use quadload_physics::{Input, Params, State, Vehicle};
 
 /// `(A_d, B_d)` with `A_d = exp(A dt)`, `B_d = int_0^dt exp(A s) ds B`, for continuous-time
@@ -13,14 +17,7 @@ pub fn discretize_linear<const NX: usize, const NU: usize>(
     b: &SMatrix<f64, NX, NU>,
     dt: f64,
 ) -> (SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>) {
-    let mut m = DMatrix::<f64>::zeros(NX + NU, NX + NU);
-    m.view_mut((0, 0), (NX, NX)).copy_from(&(a * dt));
-    m.view_mut((0, NX), (NX, NU)).copy_from(&(b * dt));
-    let e = if m.norm() <= MAX_EXPONENT_NORM {
-        m.exp()
-    } else {
-        DMatrix::from_element(NX + NU, NX + NU, f64::NAN)
-    };
+    let e = augmented_exponential(a, &[b.as_slice()], dt);
     (
         SMatrix::<f64, NX, NX>::from_fn(|i, j| e[(i, j)]),
         SMatrix::<f64, NX, NU>::from_fn(|i, j| e[(i, NX + j)]),
@@ -51,25 +48,54 @@ pub fn discretize(p: &Params, x: &State, u: &Input, dt: f64) -> (StateJacobian, 
     discretize_vehicle(p, x, u, dt)
 }
 
-/// [`discretize`] and, from the same exponential, `int_0^dt exp(A s) ds G` with `G` the
-/// load-force Jacobian at `(x, u)` (`taut::load_force_jacobian`): the effect over `dt` of a
-/// constant force on the load. One Jacobian evaluation and one exponential of
-/// `[[A, B, G], [0, 0, 0]] dt` serve both (the schedule needs both at every sample); NaN
-/// when out of range, as [`discretize`].
-pub fn discretize_with_load_force(
-    p: &Params,
-    x: &State,
-    u: &Input,
+/// [`discretize_vehicle`] and, from the same exponential, `int_0^dt exp(A s) ds G` with `G`
+/// the Jacobian of a force on the tracked point at `x` ([`Vehicle::tracked_force_jacobian`]):
+/// the effect over `dt` of a constant force there. One Jacobian evaluation and one
+/// exponential of `[[A, B, G], [0, 0, 0]] dt` serve both (the schedule needs both at every
+/// sample); NaN when out of range, as [`discretize_linear`].
+pub fn discretize_with_tracked_force<V: Vehicle<NX, NU>, const NX: usize, const NU: usize>(
+    vehicle: &V,
+    x: &SVector<f64, NX>,
+    u: &SVector<f64, NU>,
     dt: f64,
-) -> (StateJacobian, InputJacobian, InputJacobian) {
-    let (a, b) = taut::jacobians(p, x, u);
-    let g = taut::load_force_jacobian(p, x);
-    let inputs =
-        SMatrix::<f64, 8, 4>::from_fn(|i, j| if j < 2 { b[(i, j)] } else { g[(i, j - 2)] });
-    let (a_d, inputs_d) = discretize_linear(&a, &inputs, dt);
+) -> (
+    SMatrix<f64, NX, NX>,
+    SMatrix<f64, NX, NU>,
+    SMatrix<f64, NX, 2>,
+) {
+    let (a, b) = vehicle.jacobians(x, u);
+    let g = vehicle.tracked_force_jacobian(x);
+    let e = augmented_exponential(&a, &[b.as_slice(), g.as_slice()], dt);
     (
-        a_d,
-        inputs_d.fixed_columns::<2>(0).into_owned(),
-        inputs_d.fixed_columns::<2>(2).into_owned(),
+        SMatrix::<f64, NX, NX>::from_fn(|i, j| e[(i, j)]),
+        SMatrix::<f64, NX, NU>::from_fn(|i, j| e[(i, NX + j)]),
+        SMatrix::<f64, NX, 2>::from_fn(|i, j| e[(i, NX + NU + j)]),
     )
+}
+
+/// `exp([[A, B_1, B_2, ..], [0, 0, ..]] dt)` with the `B_k` given column-major (`NX` rows
+/// each), or a NaN matrix when the exponentiated matrix is out of range
+/// ([`MAX_EXPONENT_NORM`]). Its size is dynamic: `NX` plus the input columns is no const
+/// expression on stable Rust (this runs once per sample at set-up).
+fn augmented_exponential<const NX: usize>(
+    a: &SMatrix<f64, NX, NX>,
+    inputs: &[&[f64]],
+    dt: f64,
+) -> DMatrix<f64> {
+    let columns: usize = inputs.iter().map(|b| b.len() / NX).sum();
+    let n = NX + columns;
+    let mut m = DMatrix::<f64>::zeros(n, n);
+    m.view_mut((0, 0), (NX, NX)).copy_from(&(a * dt));
+    let mut column = NX;
+    for b in inputs {
+        for (k, v) in b.iter().enumerate() {
+            m[(k % NX, column + k / NX)] = v * dt;
+        }
+        column += b.len() / NX;
+    }
+    if m.norm() <= MAX_EXPONENT_NORM {
+        m.exp()
+    } else {
+        DMatrix::from_element(n, n, f64::NAN)
+    }
 }

@@ -3,7 +3,11 @@
 //! `e_{i+1} = A_i e_i + B_i du_i + r_i` are the linearization along the reference (with the
 //! residual `r_i` of the controller's model), the cost is `sum e' Q e + du' R du` with the
 //! infinite-horizon Riccati matrix as terminal weight, and the constraints are the rotor
-//! limits and, optionally, `|phi_Q| <= phi_Q_max`.
+//! limits and, optionally, the pitch bound `|x[V::PITCH]| <= phi_q_max` (`phi_Q` of the load
+//! vehicle, `phi` of the plain quadrotor).
+//!
+//! Written once for any vehicle (`Mpc<NX, NU>` over a `Schedule<V, NX, NU>`): the blocks are
+//! `NX x NU` matrices known at compile time; nothing here names a vehicle's states.
 //!
 //! Beyond the paper: with a [`Disturbance`] estimate (`crate::offset_free`) the error is
 //! taken from the reference shifted, at every predicted sample, to the equilibrium under the
@@ -14,7 +18,7 @@
 //! `g (e_i + dx_s(i)) - s_i <= room` on the predicted error; unused rows have zero
 //! coefficients, so the sparsity pattern stays fixed.
 //!
-//! Condensing keeps the QP at `2N` variables (issue 4 measured 0.34 ms condensed against
+//! Condensing keeps the QP at `NU N` variables (issue 4 measured 0.34 ms condensed against
 //! 0.84 ms sparse, states as variables, for N = 20; `benches/trackers.rs` measures ours). The Hessian is built in
 //! `O(N^2)` with the backward recursion `M_i = Q + A_i' M_{i+1} A_i`. Clarabel keeps its
 //! symbolic factorization between samples: the sparsity patterns are fixed at the first
@@ -27,9 +31,8 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
-use nalgebra::SMatrix;
-use quadload_physics::taut::idx;
-use quadload_physics::{Input, State};
+use nalgebra::{SMatrix, SVector};
+use quadload_physics::Vehicle;
 
 use crate::obstacles::{constrained_steps, row_sample, ROWS_PER_STEP};
 use crate::offset_free::{Disturbance, Target};
@@ -37,8 +40,8 @@ use crate::schedule::Schedule;
 
 /// What one MPC sample did.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MpcOutcome {
-    pub u: Input,
+pub struct MpcOutcome<const NU: usize = 2> {
+    pub u: SVector<f64, NU>,
     /// Clarabel iterations (0 when the QP was not solved).
     pub iterations: u32,
     /// Time to build and solve the QP (s).
@@ -50,14 +53,12 @@ pub struct MpcOutcome {
     pub obstacle_slack: f64,
 }
 
-type Block = SMatrix<f64, 8, 2>;
-
 /// The room `b` of an unused obstacle row (all its input coefficients zero): never binding
 /// (its slack is at least 0). Not larger: rows far from binding slow the interior-point
 /// iterations (1e6 took 11.6 iterations per QP on the window flight, 1 m 8.4 to 10).
 const INACTIVE_ROOM: f64 = 1.0;
 
-pub struct Mpc {
+pub struct Mpc<const NX: usize = 8, const NU: usize = 2> {
     n: usize,
     /// The predicted steps with obstacle rows (decided at the QP's first sample: empty unless
     /// the schedule has a corridor and the settings ask for it).
@@ -66,18 +67,18 @@ pub struct Mpc {
     settings: DefaultSettings<f64>,
     /// Count of samples where the QP failed.
     pub fallbacks: u64,
-    gamma: Vec<Block>,
+    gamma: Vec<SMatrix<f64, NX, NU>>,
     p_values: Vec<f64>,
     a_values: Vec<f64>,
     q: Vec<f64>,
     b: Vec<f64>,
     /// The shifted reference of each predicted sample (offset-free tracking).
-    targets: Vec<Target>,
+    targets: Vec<Target<NX, NU>>,
     /// The schedule sample whose obstacle rows each constrained step takes.
     row_samples: Vec<usize>,
 }
 
-impl Mpc {
+impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
     pub fn new(horizon: usize) -> Self {
         let settings = DefaultSettingsBuilder::default()
             .verbose(false)
@@ -92,7 +93,7 @@ impl Mpc {
             solver: None,
             settings,
             fallbacks: 0,
-            gamma: vec![Block::zeros(); horizon * horizon],
+            gamma: vec![SMatrix::zeros(); horizon * horizon],
             p_values: Vec::new(),
             a_values: Vec::new(),
             q: Vec::new(),
@@ -109,7 +110,13 @@ impl Mpc {
 
     /// Builds the QP data at sample `j` for measured state `x`, tracking the reference
     /// shifted to hold under the estimated disturbance.
-    fn build(&mut self, s: &Schedule, j: usize, x: &State, disturbance: &Disturbance) {
+    fn build<V: Vehicle<NX, NU>>(
+        &mut self,
+        s: &Schedule<V, NX, NU>,
+        j: usize,
+        x: &SVector<f64, NX>,
+        disturbance: &Disturbance,
+    ) {
         let n = self.n;
         let last = s.len() - 1;
         let at = |i: usize| (j + i).min(last);
@@ -151,8 +158,8 @@ impl Mpc {
         }
         // Backward recursions: M_i (cost-to-go of e_i) and lambda_i = M-weighted free response.
         let p_term = s.p[at(n)];
-        let mut m = vec![SMatrix::<f64, 8, 8>::zeros(); n + 1];
-        let mut lambda = vec![State::zeros(); n + 1];
+        let mut m = vec![SMatrix::<f64, NX, NX>::zeros(); n + 1];
+        let mut lambda = vec![SVector::<f64, NX>::zeros(); n + 1];
         m[n] = p_term;
         lambda[n] = p_term * e_free[n];
         for i in (1..n).rev() {
@@ -160,17 +167,17 @@ impl Mpc {
             lambda[i] = s.q * e_free[i] + s.a[at(i)].transpose() * lambda[i + 1];
         }
         // Hessian (upper triangle, column-major) and gradient of 0.5 du' P du + q' du.
-        let nv = 2 * n;
+        let nv = NU * n;
         self.p_values.clear();
-        let mb: Vec<Block> = (0..n).map(|mm| m[mm + 1] * s.b[at(mm)]).collect();
+        let mb: Vec<SMatrix<f64, NX, NU>> = (0..n).map(|mm| m[mm + 1] * s.b[at(mm)]).collect();
         for col in 0..nv {
-            let (mcol, ccol) = (col / 2, col % 2);
+            let (mcol, ccol) = (col / NU, col % NU);
             for row in 0..=col {
-                let (l, crow) = (row / 2, row % 2);
+                let (l, crow) = (row / NU, row % NU);
                 // H_{l, mcol} with l <= mcol: Gamma_{mcol+1, l}' M_{mcol+1} B_mcol.
                 let g = &self.gamma[self.gamma_index(mcol + 1, l)];
                 let mut v = 0.0;
-                for k in 0..8 {
+                for k in 0..NX {
                     v += g[(k, crow)] * mb[mcol][(k, ccol)];
                 }
                 if l == mcol && crow == ccol {
@@ -182,8 +189,7 @@ impl Mpc {
         self.q.clear();
         for l in 0..n {
             let g = s.b[at(l)].transpose() * lambda[l + 1];
-            self.q.push(2.0 * g[0]);
-            self.q.push(2.0 * g[1]);
+            self.q.extend(g.iter().map(|v| 2.0 * v));
         }
         let constrained = std::mem::take(&mut self.constrained);
         self.q.extend(std::iter::repeat_n(
@@ -194,13 +200,13 @@ impl Mpc {
         let set = &s.settings;
         self.b.clear();
         for i in 0..n {
-            for c in 0..2 {
+            for c in 0..NU {
                 self.b
                     .push(set.f_max - (s.u[at(i)][c] + self.targets[i].du[c]));
             }
         }
         for i in 0..n {
-            for c in 0..2 {
+            for c in 0..NU {
                 self.b
                     .push((s.u[at(i)][c] + self.targets[i].du[c]) - set.f_min);
             }
@@ -208,8 +214,7 @@ impl Mpc {
         self.a_values.clear();
         if let Some(phi_max) = set.phi_q_max {
             for (i, e) in e_free.iter().enumerate().skip(1) {
-                let phi_ref =
-                    s.x[at(i)][idx::PHI_Q] + self.targets[i].dx[idx::PHI_Q] + e[idx::PHI_Q];
+                let phi_ref = s.x[at(i)][V::PITCH] + self.targets[i].dx[V::PITCH] + e[V::PITCH];
                 self.b.push(phi_max - phi_ref);
                 self.b.push(phi_max + phi_ref);
             }
@@ -236,12 +241,12 @@ impl Mpc {
         // A in CSC order: column v has its +1 and -1 bound rows, then pitch rows i > l, then
         // obstacle rows i > l; a slack column its obstacle rows, then its own bound row.
         for col in 0..nv {
-            let (l, c) = (col / 2, col % 2);
+            let (l, c) = (col / NU, col % NU);
             self.a_values.push(1.0);
             self.a_values.push(-1.0);
             if set.phi_q_max.is_some() {
                 for i in l + 1..=n {
-                    let g = self.gamma[self.gamma_index(i, l)][(idx::PHI_Q, c)];
+                    let g = self.gamma[self.gamma_index(i, l)][(V::PITCH, c)];
                     self.a_values.push(g);
                     self.a_values.push(-g);
                 }
@@ -266,12 +271,12 @@ impl Mpc {
         self.constrained = constrained;
     }
 
-    fn structure(
+    fn structure<V: Vehicle<NX, NU>>(
         &self,
-        s: &Schedule,
+        s: &Schedule<V, NX, NU>,
     ) -> (CscMatrix<f64>, CscMatrix<f64>, Vec<SupportedConeT<f64>>) {
         let n = self.n;
-        let nu = 2 * n;
+        let nu = NU * n;
         let constrained = &self.constrained;
         let slacks = constrained.len();
         let nv = nu + slacks;
@@ -291,7 +296,7 @@ impl Mpc {
         let mut colptr = vec![0];
         let mut rowval = Vec::new();
         for col in 0..nu {
-            let l = col / 2;
+            let l = col / NU;
             rowval.push(col);
             rowval.push(nu + col);
             if pitch {
@@ -315,19 +320,24 @@ impl Mpc {
     }
 
     /// The MPC command at sample `j` for measured state `x` (the paper's MPC).
-    pub fn command(&mut self, s: &Schedule, j: usize, x: &State) -> MpcOutcome {
+    pub fn command<V: Vehicle<NX, NU>>(
+        &mut self,
+        s: &Schedule<V, NX, NU>,
+        j: usize,
+        x: &SVector<f64, NX>,
+    ) -> MpcOutcome<NU> {
         self.command_to(s, j, x, &Disturbance::none())
     }
 
     /// The MPC command at sample `j` for measured state `x`, with the prediction and the
     /// reference shifted to hold under `disturbance` (offset-free tracking).
-    pub fn command_to(
+    pub fn command_to<V: Vehicle<NX, NU>>(
         &mut self,
-        s: &Schedule,
+        s: &Schedule<V, NX, NU>,
         j: usize,
-        x: &State,
+        x: &SVector<f64, NX>,
         disturbance: &Disturbance,
-    ) -> MpcOutcome {
+    ) -> MpcOutcome<NU> {
         let started = Instant::now();
         let j = j.min(s.len() - 1);
         self.build(s, j, x, disturbance);
@@ -369,8 +379,8 @@ impl Mpc {
                 SolverStatus::Solved | SolverStatus::AlmostSolved
             ) && solver.solution.x.iter().all(|v| v.is_finite())
             {
-                let du = Input::new(solver.solution.x[0], solver.solution.x[1]);
-                outcome.obstacle_slack = solver.solution.x[2 * self.n..]
+                let du = SVector::<f64, NU>::from_fn(|i, _| solver.solution.x[i]);
+                outcome.obstacle_slack = solver.solution.x[NU * self.n..]
                     .iter()
                     .copied()
                     .fold(0.0, f64::max);

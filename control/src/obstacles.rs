@@ -1,5 +1,6 @@
 //! Obstacle-aware tracking: the planner's corridor (`quadload_reference::corridor`) as linear
-//! constraints on the predicted body vertices.
+//! constraints on the predicted body vertices, for any vehicle (its bodies,
+//! `Vehicle::BODIES`, placed by `Vehicle::body_vertices`).
 //!
 //! At every schedule sample `m`, every body, every corridor line of the knot nearest to `t_m`
 //! and each of the body's [`VERTICES_PER_LINE`] vertices farthest towards the line at the
@@ -19,22 +20,22 @@
 //! kept: the others are farther from their lines than all of those, and a fixed number of
 //! rows keeps the QP's sparsity pattern fixed from sample to sample.
 //!
-//! A predicted step takes the rows of the reference sample nearest to its predicted load
-//! position ([`row_sample`]), so that a vehicle that lags its reference keeps the lines of
+//! A predicted step takes the rows of the reference sample nearest to its predicted tracked
+//! point (the load; the plain quadrotor's centre) ([`row_sample`]), so that a vehicle that lags its reference keeps the lines of
 //! where it is.
 //!
 //! What must hold (tests): the reference satisfies every row (room >= 0); a state that moves
 //! the vertex towards the obstacle by more than the room violates the linearized row; rows
-//! are ordered by room.
+//! are ordered by room; a corridor listing a body the vehicle does not have is refused.
 
 use nalgebra::SVector;
-use quadload_physics::bodies;
+use quadload_physics::{bodies, Vehicle};
 use quadload_reference::corridor::Corridor;
+use quadload_reference::Reference;
 
 use crate::error::ScheduleError;
 pub use crate::schedule::ObstacleRow;
 use crate::schedule::{Schedule, TrackerSettings};
-use quadload_reference::Reference;
 
 /// Obstacle rows kept per constrained step. Measured on the window flight (N = 20, one run
 /// each, the shared 2-core machine): 6 rows at every step, 3.2 ms median per QP; 2 rows,
@@ -52,17 +53,19 @@ pub const STEP_STRIDE: usize = 2;
 pub const LAG_SEARCH: usize = 100;
 
 /// The schedule sample whose obstacle rows hold at a predicted step of sample `at` with
-/// predicted state `predicted`: the one among `at - LAG_SEARCH ..= at` whose reference load
-/// position is nearest to the predicted one (the latest on ties, so `at` itself while the
+/// predicted state `predicted`: the one among `at - LAG_SEARCH ..= at` whose reference
+/// tracked point (`Vehicle::TRACKED`) is nearest to the predicted one (the latest on ties, so `at` itself while the
 /// vehicle follows its reference). A line separates the reference's bodies near its own
 /// time; a vehicle that lags its reference (tighter limits than the plan's, a gust) is near
 /// an earlier part of the plan, and the lines of the reference's current time can lie behind
 /// it (a wall it has not passed yet, on the wrong side).
-pub fn row_sample(s: &Schedule, at: usize, predicted: &quadload_physics::State) -> usize {
-    use quadload_physics::taut::idx;
-    let distance = |m: usize| {
-        (s.x[m][idx::Y_L] - predicted[idx::Y_L]).hypot(s.x[m][idx::Z_L] - predicted[idx::Z_L])
-    };
+pub fn row_sample<V: Vehicle<NX, NU>, const NX: usize, const NU: usize>(
+    s: &Schedule<V, NX, NU>,
+    at: usize,
+    predicted: &SVector<f64, NX>,
+) -> usize {
+    let [y, z] = V::TRACKED;
+    let distance = |m: usize| (s.x[m][y] - predicted[y]).hypot(s.x[m][z] - predicted[z]);
     let mut best = (distance(at), at);
     for m in (at.saturating_sub(LAG_SEARCH)..at).rev() {
         let d = distance(m);
@@ -81,7 +84,11 @@ pub fn constrained_steps(horizon: usize) -> impl Iterator<Item = usize> {
 pub const VERTICES_PER_LINE: usize = 2;
 
 /// The rows of every schedule sample, at most [`ROWS_PER_STEP`] each, least room first.
-pub fn obstacle_rows(s: &Schedule, corridor: &Corridor, margin: f64) -> Vec<Vec<ObstacleRow>> {
+pub fn obstacle_rows<V: Vehicle<NX, NU>, const NX: usize, const NU: usize>(
+    s: &Schedule<V, NX, NU>,
+    corridor: &Corridor,
+    margin: f64,
+) -> Vec<Vec<ObstacleRow<NX>>> {
     let p = &s.settings.params;
     (0..s.len())
         .map(|m| {
@@ -102,7 +109,7 @@ pub fn obstacle_rows(s: &Schedule, corridor: &Corridor, margin: f64) -> Vec<Vec<
                         .collect();
                     reach.sort_by(|a, b| b.0.total_cmp(&a.0));
                     for &(along, v) in reach.iter().take(VERTICES_PER_LINE) {
-                        let gradient = SVector::<f64, 8>::from_fn(|state, _| {
+                        let gradient = SVector::<f64, NX>::from_fn(|state, _| {
                             n[0] * jacobian[(2 * v, state)] + n[1] * jacobian[(2 * v + 1, state)]
                         });
                         rows.push(ObstacleRow {
@@ -121,14 +128,21 @@ pub fn obstacle_rows(s: &Schedule, corridor: &Corridor, margin: f64) -> Vec<Vec<
         .collect()
 }
 
-impl Schedule {
+impl<V: Vehicle<NX, NU>, const NX: usize, const NU: usize> Schedule<V, NX, NU> {
     /// Like [`Schedule::new`], with the obstacle rows of `corridor` (the plan's corridor, for
-    /// the obstacle-aware MPC) when the settings ask for them.
+    /// the obstacle-aware MPC) when the settings ask for them; a corridor with a body the
+    /// vehicle does not have is refused.
     pub fn with_corridor(
-        reference: &Reference,
-        settings: TrackerSettings,
+        reference: &Reference<NX, NU>,
+        settings: TrackerSettings<V, NX, NU>,
         corridor: Option<&Corridor>,
     ) -> Result<Self, ScheduleError> {
+        if let Some(body) = corridor.and_then(|c| c.bodies().find(|b| !V::BODIES.contains(b))) {
+            return Err(ScheduleError::CorridorBody {
+                body: body.name(),
+                vehicle: V::NAME,
+            });
+        }
         let mut schedule = Self::new(reference, settings)?;
         if let (Some(corridor), true) = (corridor, schedule.settings.obstacle_constraints) {
             schedule.obstacles =

@@ -1,17 +1,21 @@
 //! Everything the trackers need at each controller sample, computed once at initialization:
 //! reference state and input, the discretized model, the model residual, LQR gains and
-//! Riccati matrices.
+//! Riccati matrices; for any vehicle (`Schedule<V, NX, NU>`, by default the quadrotor with a
+//! load).
+//!
+//! What must hold: nothing here names a vehicle's states; what differs between vehicles
+//! comes from `quadload_physics::Vehicle` (its equations and Jacobians, its tracked point
+//! and the force Jacobian there, its names for messages).
 
 use nalgebra::{SMatrix, SVector};
-use quadload_physics::taut::{InputJacobian, StateJacobian};
-use quadload_physics::{Input, Params, State};
+use quadload_physics::bodies::BodyKind;
+use quadload_physics::rk4::vehicle_step;
+use quadload_physics::{Params, Vehicle};
+use quadload_reference::Reference;
 
 use crate::error::{ScheduleError, SettingsError};
-use crate::linearize::discretize_with_load_force;
-use crate::lqr::{self, diag2, diag8, Gain, Mat2, Mat8, RiccatiError};
-use quadload_physics::bodies::BodyKind;
-use quadload_physics::rk4::step as rk4;
-use quadload_reference::Reference;
+use crate::linearize::discretize_with_tracked_force;
+use crate::lqr::{self, Gain, RiccatiError};
 
 /// Which LQR gains to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -42,27 +46,28 @@ pub enum Saturation {
 /// `min`/`max` check guards) must be refused before it is allocated.
 pub const MAX_HORIZON: usize = 500;
 
-/// Controller settings (SI units), with the controller's own model parameters.
+/// Controller settings (SI units), with the controller's own model of vehicle `V` (`NX`
+/// states, `NU` inputs; by default the quadrotor with a load).
 #[derive(Clone, Debug, PartialEq)]
-pub struct TrackerSettings {
+pub struct TrackerSettings<V = Params, const NX: usize = 8, const NU: usize = 2> {
     /// Nominal model of the controller (may differ from the plant).
-    pub params: Params,
+    pub params: V,
     /// Sample period (s).
     pub dt: f64,
     /// State weights (diagonal of `Q`).
-    pub q: [f64; 8],
+    pub q: [f64; NX],
     /// Input weights (diagonal of `R`).
-    pub r: [f64; 2],
+    pub r: [f64; NU],
     pub f_min: f64,
     pub f_max: f64,
     /// MPC horizon (samples).
     pub horizon: usize,
     pub lqr_mode: LqrMode,
-    /// MPC bound `|phi_Q| <= phi_q_max` (`None`: no state bound).
+    /// MPC bound on the pitch `|x[V::PITCH]| <= phi_q_max` (`None`: no state bound).
     pub phi_q_max: Option<f64>,
     /// How commands are brought inside the rotor limits (default: the moment first).
     pub saturation: Saturation,
-    /// Estimate a force on the load and track the reference shifted to cancel it
+    /// Estimate a force on the tracked point and track the reference shifted to cancel it
     /// ([`crate::offset_free`]; default true; false: the paper's controllers).
     pub offset_free: bool,
     /// Keep the bodies on the free side of the corridor lines when a corridor is given
@@ -80,12 +85,26 @@ pub struct TrackerSettings {
 }
 
 impl Default for TrackerSettings {
+    /// The load vehicle's settings: [`TrackerSettings::new`] with [`Params::default`] and
+    /// the load vehicle's weights.
     fn default() -> Self {
+        Self::new(
+            Params::default(),
+            [10.0, 10.0, 2.0, 1.0, 1.0, 1.0, 0.5, 0.1],
+        )
+    }
+}
+
+impl<V: Vehicle<NX, NU>, const NX: usize, const NU: usize> TrackerSettings<V, NX, NU> {
+    /// The settings for the controller's model `params` with state weights `q`, everything
+    /// else at its default (10 ms samples, `R = 0.1`, rotor limits 0 to 5.7 N, N = 20, the
+    /// per-point LQR, moment-first saturation, offset-free, obstacle rows on).
+    pub fn new(params: V, q: [f64; NX]) -> Self {
         Self {
-            params: Params::default(),
+            params,
             dt: 0.01,
-            q: [10.0, 10.0, 2.0, 1.0, 1.0, 1.0, 0.5, 0.1],
-            r: [0.1, 0.1],
+            q,
+            r: [0.1; NU],
             f_min: 0.0,
             f_max: 5.7,
             horizon: 20,
@@ -99,9 +118,7 @@ impl Default for TrackerSettings {
             obstacle_penalty: 1e3,
         }
     }
-}
 
-impl TrackerSettings {
     /// Checks the settings; the error names the setting and the allowed range.
     pub fn validate(&self) -> Result<(), SettingsError> {
         self.params.validate()?;
@@ -111,7 +128,7 @@ impl TrackerSettings {
         for (i, &value) in self.q.iter().enumerate() {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(SettingsError::StateWeight {
-                    state: quadload_physics::taut::STATE_NAMES[i],
+                    state: V::STATE_NAMES[i],
                     value,
                 });
             }
@@ -119,7 +136,7 @@ impl TrackerSettings {
         for (i, &value) in self.r.iter().enumerate() {
             if !(value.is_finite() && value > 0.0) {
                 return Err(SettingsError::InputWeight {
-                    rotor: i + 1,
+                    input: V::INPUT_NAMES[i],
                     value,
                 });
             }
@@ -154,28 +171,38 @@ impl TrackerSettings {
     }
 
     /// `u` brought inside the rotor limits by [`TrackerSettings::saturation`].
-    pub fn saturate(&self, u: Input) -> Input {
+    pub fn saturate(&self, u: SVector<f64, NU>) -> SVector<f64, NU> {
+        let clip = |u: SVector<f64, NU>| u.map(|v| v.clamp(self.f_min, self.f_max));
         match self.saturation {
-            Saturation::PerRotor => u.map(|v| v.clamp(self.f_min, self.f_max)),
+            Saturation::PerRotor => clip(u),
             Saturation::KeepMoment if u.iter().all(|v| (self.f_min..=self.f_max).contains(v)) => u,
             Saturation::KeepMoment => {
+                // The rotors' deviations from their mean (the moments), scaled to fit the
+                // span of the limits; the mean gets the range they leave. With two rotors
+                // this is `F2 - F1` clipped to +-span and `F1 + F2` to what is left.
+                let n = NU as f64;
+                let mean = u.sum() / n;
                 let span = self.f_max - self.f_min;
-                let difference = (u[1] - u[0]).clamp(-span, span);
-                let (low, high) = (
-                    2.0 * self.f_min + difference.abs(),
-                    2.0 * self.f_max - difference.abs(),
-                );
-                // A NaN command, or sums beyond f64's range, leave no moment to keep (and no
-                // ordered range to clamp to): each rotor is clipped on its own.
-                if low.is_nan() || high.is_nan() || low > high {
-                    return u.map(|v| v.clamp(self.f_min, self.f_max));
+                let mut deviation = u.map(|v| v - mean);
+                let spread = deviation.max() - deviation.min();
+                if spread > span {
+                    deviation *= span / spread;
                 }
-                let sum = (u[0] + u[1]).clamp(low, high);
-                // The midpoint form keeps both thrusts inside the limits despite rounding.
-                Input::new(
-                    (0.5 * (sum - difference)).clamp(self.f_min, self.f_max),
-                    (0.5 * (sum + difference)).clamp(self.f_min, self.f_max),
-                )
+                // A NaN command, or sums beyond f64's range, leave no moment to keep: each
+                // rotor is clipped on its own.
+                if !(mean.is_finite() && deviation.iter().all(|d| d.is_finite())) {
+                    return clip(u);
+                }
+                let low = self.f_min - deviation.min();
+                let high = self.f_max - deviation.max();
+                // A scaled spread can exceed the span by rounding: then the range is a point.
+                let mean = if low <= high {
+                    mean.clamp(low, high)
+                } else {
+                    0.5 * (low + high)
+                };
+                // Clamped again: rounding must not leave a thrust outside the limits.
+                clip(deviation.map(|d| mean + d))
             }
         }
     }
@@ -183,13 +210,22 @@ impl TrackerSettings {
 
 /// The shifted reference point of one sample (offsets to add to `x_ref`, `u_ref`): the
 /// equilibrium under an estimated disturbance (`crate::offset_free`).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Target {
-    pub dx: State,
-    pub du: Input,
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Target<const NX: usize = 8, const NU: usize = 2> {
+    pub dx: SVector<f64, NX>,
+    pub du: SVector<f64, NU>,
 }
 
-impl Target {
+impl<const NX: usize, const NU: usize> Default for Target<NX, NU> {
+    fn default() -> Self {
+        Self {
+            dx: SVector::zeros(),
+            du: SVector::zeros(),
+        }
+    }
+}
+
+impl<const NX: usize, const NU: usize> Target<NX, NU> {
     /// No shift: the paper's controllers, or no disturbance estimated.
     pub fn none() -> Self {
         Self::default()
@@ -198,49 +234,51 @@ impl Target {
 
 /// One linearized row `gradient . (x - x_ref) <= bound` of one schedule sample (`crate::obstacles`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ObstacleRow {
+pub struct ObstacleRow<const NX: usize = 8> {
     pub body: BodyKind,
     pub obstacle: usize,
     /// `n' dp_v/dx` at the reference.
-    pub gradient: SVector<f64, 8>,
+    pub gradient: SVector<f64, NX>,
     /// `c - margin - n . p_v(x_ref)`: the row's room at the reference (m).
     pub bound: f64,
 }
 
-/// The per-sample data.
-pub struct Schedule {
-    pub settings: TrackerSettings,
+/// The per-sample data of vehicle `V` (by default the quadrotor with a load).
+pub struct Schedule<V = Params, const NX: usize = 8, const NU: usize = 2> {
+    pub settings: TrackerSettings<V, NX, NU>,
     pub t0: f64,
-    pub x: Vec<State>,
-    pub u: Vec<Input>,
-    pub a: Vec<StateJacobian>,
-    pub b: Vec<InputJacobian>,
+    pub x: Vec<SVector<f64, NX>>,
+    pub u: Vec<SVector<f64, NU>>,
+    pub a: Vec<SMatrix<f64, NX, NX>>,
+    pub b: Vec<SMatrix<f64, NX, NU>>,
     /// `Phi_dt(x_j, u_j) - x_{j+1}`: what the controller's model says the reference misses.
-    pub residual: Vec<State>,
-    pub k: Vec<Gain>,
-    /// `int_0^dt exp(A s) ds G`: the effect over one sample of a constant force on the load
-    /// (columns `f_y`, `f_z`), for offset-free tracking.
-    pub load_force: Vec<InputJacobian>,
+    pub residual: Vec<SVector<f64, NX>>,
+    pub k: Vec<SMatrix<f64, NU, NX>>,
+    /// `int_0^dt exp(A s) ds G`: the effect over one sample of a constant force on the
+    /// tracked point (columns `f_y`, `f_z`; `G` is `Vehicle::tracked_force_jacobian`), for
+    /// offset-free tracking.
+    pub load_force: Vec<SMatrix<f64, NX, 2>>,
     /// The obstacle rows of each sample (empty without a corridor; see [`crate::obstacles`]).
-    pub obstacles: Vec<Vec<ObstacleRow>>,
+    pub obstacles: Vec<Vec<ObstacleRow<NX>>>,
     /// Infinite-horizon Riccati solution at each sample (MPC terminal cost).
-    pub p: Vec<Mat8>,
-    pub q: Mat8,
-    pub r: Mat2,
+    pub p: Vec<SMatrix<f64, NX, NX>>,
+    pub q: SMatrix<f64, NX, NX>,
+    pub r: SMatrix<f64, NU, NU>,
 }
 
 /// The most samples a schedule holds from the reference's start to its end: every sample
-/// holds its linearization, gain and Riccati matrix (about 1.6 kB) and costs a Riccati
-/// solution at initialization, so a reference of 10^9 s or a sample period of 10^-9 s must
-/// be refused before anything is allocated. 10^5 samples are 1000 s at the default 10 ms.
+/// holds its linearization, gain and Riccati matrix (about 1.6 kB for the load vehicle) and
+/// costs a Riccati solution at initialization, so a reference of 10^9 s or a sample period
+/// of 10^-9 s must be refused before anything is allocated. 10^5 samples are 1000 s at the
+/// default 10 ms.
 pub const MAX_SAMPLES: usize = 100_000;
 
-impl Schedule {
+impl<V: Vehicle<NX, NU>, const NX: usize, const NU: usize> Schedule<V, NX, NU> {
     /// The number of samples the schedule for `reference` needs, checked against
     /// [`MAX_SAMPLES`] in floating point (a span of 1e12 s must not wrap or saturate).
     pub fn sample_count(
-        reference: &Reference,
-        settings: &TrackerSettings,
+        reference: &Reference<NX, NU>,
+        settings: &TrackerSettings<V, NX, NU>,
     ) -> Result<usize, ScheduleError> {
         let span = reference.end_time() - reference.start_time();
         let samples = (span / settings.dt).ceil() + settings.horizon as f64 + 3.0;
@@ -257,26 +295,29 @@ impl Schedule {
     }
 
     /// Samples from the reference's start to its end plus one horizon (and a margin).
-    pub fn new(reference: &Reference, settings: TrackerSettings) -> Result<Self, ScheduleError> {
+    pub fn new(
+        reference: &Reference<NX, NU>,
+        settings: TrackerSettings<V, NX, NU>,
+    ) -> Result<Self, ScheduleError> {
         settings.validate()?;
         let dt = settings.dt;
-        let p = settings.params;
+        let p = &settings.params;
         let t0 = reference.start_time();
         let m = Self::sample_count(reference, &settings)? - 1;
         let (mut xs, mut us) = (Vec::with_capacity(m + 1), Vec::with_capacity(m + 1));
         for j in 0..=m {
-            let (x, u) = reference.at(&p, t0 + j as f64 * dt);
+            let (x, u) = reference.at(p, t0 + j as f64 * dt);
             xs.push(x);
             us.push(u);
         }
-        let q = diag8(&settings.q);
-        let r = diag2(&settings.r);
+        let q = lqr::diag(&settings.q);
+        let r = lqr::diag(&settings.r);
         let (mut a_all, mut b_all, mut res, mut p_all, mut k_all) =
             (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let mut force_all = Vec::with_capacity(m + 1);
-        let mut last: Option<(State, Input, Mat8)> = None;
+        let mut last: Option<(SVector<f64, NX>, SVector<f64, NU>, SMatrix<f64, NX, NX>)> = None;
         for j in 0..=m {
-            let (a, b, force) = discretize_with_load_force(&p, &xs[j], &us[j], dt);
+            let (a, b, force) = discretize_with_tracked_force(p, &xs[j], &us[j], dt);
             let finite = |m: &[f64]| m.iter().all(|v| v.is_finite());
             if !(finite(a.as_slice()) && finite(b.as_slice()) && finite(force.as_slice())) {
                 return Err(ScheduleError::LinearizationOutOfRange {
@@ -285,7 +326,7 @@ impl Schedule {
             }
             force_all.push(force);
             let next = if j < m { xs[j + 1] } else { xs[j] };
-            res.push(rk4(&p, &xs[j], &us[j], dt) - next);
+            res.push(vehicle_step(p, &xs[j], &us[j], dt) - next);
             // Points after the end repeat: reuse their Riccati solution.
             let pj = match &last {
                 Some((x, u, pj)) if *x == xs[j] && *u == us[j] => *pj,
@@ -359,20 +400,32 @@ impl Schedule {
     }
 
     /// The LQR command at sample `j` for measured state `x`, brought inside the input limits.
-    pub fn lqr(&self, j: usize, x: &State) -> Input {
+    pub fn lqr(&self, j: usize, x: &SVector<f64, NX>) -> SVector<f64, NU> {
         self.lqr_to(j, x, &Target::none())
     }
 
     /// The LQR command at sample `j` tracking the reference shifted by `target`.
-    pub fn lqr_to(&self, j: usize, x: &State, target: &Target) -> Input {
+    pub fn lqr_to(
+        &self,
+        j: usize,
+        x: &SVector<f64, NX>,
+        target: &Target<NX, NU>,
+    ) -> SVector<f64, NU> {
         let j = j.min(self.len() - 1);
         self.settings
             .saturate(self.u[j] + target.du - self.k[j] * (x - self.x[j] - target.dx))
     }
 
     /// Tracking error `|x - x_ref|_2` at sample `j`.
-    pub fn error(&self, j: usize, x: &State) -> f64 {
+    pub fn error(&self, j: usize, x: &SVector<f64, NX>) -> f64 {
         (x - self.x[j.min(self.len() - 1)]).norm()
+    }
+
+    /// The reference's tracked point at sample `j` (`Vehicle::tracked_position`).
+    pub fn tracked_reference(&self, j: usize) -> [f64; 2] {
+        self.settings
+            .params
+            .tracked_position(&self.x[j.min(self.len() - 1)])
     }
 }
 

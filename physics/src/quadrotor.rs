@@ -95,6 +95,17 @@ impl Vehicle<6, 2> for QuadrotorParams {
     const INPUT_NAMES: [&'static str; 2] = ["F1", "F2"];
     const BODIES: &'static [BodyKind] = &[BodyKind::Quadrotor];
     const PITCH: usize = idx::PHI;
+    const TRACKED: [usize; 2] = [idx::Y, idx::Z];
+    const KINEMATIC: &'static [(usize, usize)] =
+        &[(idx::Y, idx::DY), (idx::Z, idx::DZ), (idx::PHI, idx::DPHI)];
+
+    fn tracked_mass(&self) -> f64 {
+        self.m_q
+    }
+
+    fn gravity(&self) -> f64 {
+        self.g
+    }
 
     fn derivative<D: DualNum<Primitive = f64> + Copy>(&self, x: &[D; 6], u: &[D; 2]) -> [D; 6] {
         let (f, m) = self.thrust_and_moment(u);

@@ -226,6 +226,21 @@ impl crate::vehicle::Vehicle<8, 2> for Params {
     const BODIES: &'static [BodyKind] = &BodyKind::ALL;
     const PITCH: usize = idx::PHI_Q;
     const DERIVED_NAMES: &'static [&'static str] = &["T"];
+    const TRACKED: [usize; 2] = [idx::Y_L, idx::Z_L];
+    const KINEMATIC: &'static [(usize, usize)] = &[
+        (idx::Y_L, idx::DY_L),
+        (idx::Z_L, idx::DZ_L),
+        (idx::PHI_L, idx::DPHI_L),
+        (idx::PHI_Q, idx::DPHI_Q),
+    ];
+
+    fn tracked_mass(&self) -> f64 {
+        self.m_l
+    }
+
+    fn gravity(&self) -> f64 {
+        self.g
+    }
 
     fn derivative<D: DualNum<Primitive = f64> + Copy>(&self, x: &[D; 8], u: &[D; 2]) -> [D; 8] {
         derivative_generic(self, x, u)

@@ -31,6 +31,21 @@ pub trait Vehicle<const NX: usize, const NU: usize>: Clone + Send + Sync + 'stat
     /// Columns a reference table writes after the inputs, computed from a knot's state and
     /// input (the load vehicle's tension `T`): for people and plots; reading ignores them.
     const DERIVED_NAMES: &'static [&'static str] = &[];
+    /// The states holding the tracked point's position `(y, z)`
+    /// ([`Vehicle::tracked_position`] is `[x[TRACKED[0]], x[TRACKED[1]]]`): offset-free
+    /// tracking keeps them on the reference while it shifts the others.
+    const TRACKED: [usize; 2];
+    /// The pairs `(q, dq)` of states with `d x[q] / dt = x[dq]` (the configuration and its
+    /// rate), among them the tracked position's: a shifted reference whose coordinate moves
+    /// gets that rate too, and the tracked point's acceleration is `f(x, u)` at its rates.
+    const KINEMATIC: &'static [(usize, usize)];
+
+    /// The mass at the tracked point (kg): a force estimate there is bounded by its weight,
+    /// and a mass error there is what it means.
+    fn tracked_mass(&self) -> f64;
+
+    /// The gravitational acceleration of the model (m/s^2, along `-z`).
+    fn gravity(&self) -> f64;
 
     /// The values of [`Vehicle::DERIVED_NAMES`] at `(x, u)`.
     fn derived(&self, _x: &SVector<f64, NX>, _u: &SVector<f64, NU>) -> Vec<f64> {
@@ -90,6 +105,13 @@ pub trait Vehicle<const NX: usize, const NU: usize>: Clone + Send + Sync + 'stat
     ) -> (SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>) {
         ad_jacobians(self, x, u)
     }
+}
+
+/// The states of the tracked point's velocity: the rates of [`Vehicle::TRACKED`] in
+/// [`Vehicle::KINEMATIC`] (`None` if a vehicle lists no rate for them).
+pub fn tracked_rates<V: Vehicle<NX, NU>, const NX: usize, const NU: usize>() -> Option<[usize; 2]> {
+    let rate = |q: usize| V::KINEMATIC.iter().find(|(c, _)| *c == q).map(|(_, r)| *r);
+    Some([rate(V::TRACKED[0])?, rate(V::TRACKED[1])?])
 }
 
 /// `(df/dx, df/du)` of a vehicle at `(x, u)` by forward-mode dual numbers through

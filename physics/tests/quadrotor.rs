@@ -302,3 +302,40 @@ fn the_body_sits_on_the_centre_and_a_force_moves_only_it() {
         assert_eq!(w[idx::DPHI], 0.0, "a force on the centre does not turn it");
     }
 }
+
+/// `TRACKED` are the states `tracked_position` reads, `KINEMATIC` pairs a coordinate with
+/// the state that is its derivative (its Jacobian row is that unit vector, no input
+/// enters), and the mass and gravity the vehicle reports are its parameters'.
+fn tracked_point_and_kinematics_agree_with_the_model<V: Vehicle<NX, 2>, const NX: usize>(
+    vehicle: &V,
+    mass: f64,
+    g: f64,
+) {
+    let x = SVector::<f64, NX>::from_fn(|i, _| 0.1 + 0.37 * i as f64);
+    let [y, z] = vehicle.tracked_position(&x);
+    assert_eq!([x[V::TRACKED[0]], x[V::TRACKED[1]]], [y, z], "{}", V::NAME);
+    let u = vehicle.hover_input() * 1.1;
+    let (a, b) = vehicle.jacobians(&x, &u);
+    for &(q, dq) in V::KINEMATIC {
+        for j in 0..NX {
+            assert_eq!(
+                a[(q, j)],
+                if j == dq { 1.0 } else { 0.0 },
+                "{}: d{q}/d{j}",
+                V::NAME
+            );
+        }
+        assert_eq!(b.row(q).amax(), 0.0);
+    }
+    let rates = quadload_physics::vehicle::tracked_rates::<V, NX, 2>().expect("tracked rates");
+    assert!(V::TRACKED.iter().zip(rates).all(|(p, r)| p != &r));
+    assert_eq!((vehicle.tracked_mass(), vehicle.gravity()), (mass, g));
+}
+
+#[test]
+fn both_vehicles_name_their_tracked_point_and_kinematics_correctly() {
+    let plain = QuadrotorParams::default();
+    tracked_point_and_kinematics_agree_with_the_model(&plain, plain.m_q, plain.g);
+    let load = Params::default();
+    tracked_point_and_kinematics_agree_with_the_model(&load, load.m_l, load.g);
+}

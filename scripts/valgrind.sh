@@ -30,7 +30,7 @@ if [ -z "$fmu_dir" ]; then
   target/release/quadload fmu --out "$work/fmus" --reference "$work/plan-window/reference.csv" >/dev/null
   fmu_dir="$work/fmus"
 fi
-fmus=(QuadLoadPlant QuadrotorPlant LqrTracker MpcTracker)
+fmus=(QuadLoadPlant QuadrotorPlant LqrTracker MpcTracker QuadrotorLqr QuadrotorMpc)
 for m in "${fmus[@]}"; do
   [ -f "$fmu_dir/$m.fmu" ] || { echo "valgrind.sh: $fmu_dir/$m.fmu is missing" >&2; exit 1; }
 done
@@ -50,8 +50,8 @@ done
 args_of() {
   case "$1" in
     QuadLoadPlant | QuadrotorPlant) echo "--rounds 3 --steps 300 --threads 8 --thread-steps 300" ;;
-    LqrTracker) echo "--rounds 3 --steps 300 --threads 8 --thread-steps 100" ;;
-    MpcTracker) echo "--rounds 3 --steps 40 --threads 8 --thread-steps 10" ;;
+    LqrTracker | QuadrotorLqr) echo "--rounds 3 --steps 300 --threads 8 --thread-steps 100" ;;
+    MpcTracker | QuadrotorMpc) echo "--rounds 3 --steps 40 --threads 8 --thread-steps 10" ;;
   esac
 }
 

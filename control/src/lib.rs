@@ -15,6 +15,8 @@
 //!   and how commands are brought inside the rotor limits ([`Saturation`]);
 //! - [`obstacles`]: the planner's corridor as linearized rows on the predicted body vertices
 //!   (the obstacle-aware MPC, softened with slacks under an exact penalty);
+//! - [`pilot`]: a reference for any vehicle without a planner (its model flown by a
+//!   hover-LQR pilot along a smooth path), for tests and the quadrotor trackers' FMUs;
 //! - [`offset_free`]: the estimate of a force on the tracked point (the load; the plain
 //!   quadrotor's centre) and the shifted reference that cancels it (offset-free tracking
 //!   under model error).
@@ -55,6 +57,7 @@ pub mod lqr;
 pub mod mpc;
 pub mod obstacles;
 pub mod offset_free;
+pub mod pilot;
 pub mod schedule;
 
 pub use error::{ScheduleError, SettingsError};

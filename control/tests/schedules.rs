@@ -48,7 +48,7 @@ fn schedule_matches_an_independent_computation<V: Vehicle<NX, 2>, const NX: usiz
     from: [f64; 2],
     to: [f64; 2],
 ) {
-    let reference = pilot_reference(vehicle, from, to, 2.0, q);
+    let reference = pilot_reference(vehicle, from, to, 2.0, q).unwrap();
     let settings = TrackerSettings {
         f_max: 3.0 * vehicle.hover_input().max(),
         ..TrackerSettings::new(vehicle.clone(), q)

@@ -83,7 +83,7 @@ fn plain_settings(params: QuadrotorParams) -> TrackerSettings<QuadrotorParams, 6
 
 /// The plain quadrotor's maneuver: 1.5 m across and 1 m up in 3 s.
 fn plain_maneuver(p: &QuadrotorParams) -> quadload_reference::Reference<6, 2> {
-    pilot_reference(p, [0.0, 1.0], [1.5, 2.0], 3.0, PLAIN_Q)
+    pilot_reference(p, [0.0, 1.0], [1.5, 2.0], 3.0, PLAIN_Q).unwrap()
 }
 
 #[test]

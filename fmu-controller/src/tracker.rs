@@ -1,14 +1,17 @@
-//! The tracker model shared by both FMUs: parameters, the measured state, sampling and
-//! holding of commands, the reference table, and the FMU state.
+//! The tracker model shared by every tracker FMU: parameters, the measured state, sampling
+//! and holding of commands, the reference table, and the FMU state; for any vehicle (the
+//! law names it: [`Law::Vehicle`], with `NX` states and `NU` inputs).
 //!
 //! What must hold: every variable is reached through the law's roles ([`Law`]), never by a
-//! value reference of either description; the FMU state's fields are listed once, in
-//! `state_fields`, for writing and reading.
+//! value reference of any description, and nothing here names a vehicle's states or
+//! parameters (the vehicle's parameters come from [`crate::TrackerVehicle`]); the FMU
+//! state's fields are listed once, in `state_fields`, for writing and reading.
 
 use std::marker::PhantomData;
 use std::path::PathBuf;
 use std::sync::Arc;
 
+use nalgebra::SVector;
 use quadload_control::offset_free::LoadForceObserver;
 use quadload_control::schedule::{LqrMode, Saturation, Schedule, TrackerSettings, MAX_HORIZON};
 use quadload_fmi_export::uri::file_uri_to_path;
@@ -16,17 +19,26 @@ use quadload_fmi_export::{
     Environment, Logger, Model, ModelError, Reader, StateError, StateFields, StateWriter, StepError,
 };
 use quadload_model_description::{ModelInfo, ValueType};
-use quadload_physics::{Input, State};
 use quadload_reference::corridor::Corridor;
 use quadload_reference::Reference;
 
 use crate::law::{BooleanRole, IntegerRole, Law, QpSolver, RealRole, StringRole};
+use crate::vehicle::TrackerVehicle;
 
 fn not_settable(value_type: ValueType, value_reference: u32) -> ModelError {
     ModelError::NotSettable {
         value_type,
         value_reference,
     }
+}
+
+/// A role the law maps but the vehicle lacks (a law and vehicle that disagree; never for
+/// the shipped ones, whose test covers every variable).
+fn unknown(value_type: ValueType, value_reference: u32) -> ModelError {
+    ModelError::UnknownVariable(quadload_model_description::UnknownValueReference {
+        value_type,
+        value_reference,
+    })
 }
 
 /// The file a String parameter names: a `file:` URI or a path.
@@ -40,9 +52,9 @@ fn file_parameter(value: &str) -> Result<PathBuf, ModelError> {
 
 /// One controller instance.
 #[derive(Clone)]
-pub struct TrackerModel<L: Law> {
+pub struct TrackerModel<L: Law<NX, NU>, const NX: usize = 8, const NU: usize = 2> {
     law: PhantomData<L>,
-    settings: TrackerSettings,
+    settings: TrackerSettings<L::Vehicle, NX, NU>,
     lqr_mode: i32,
     horizon: i32,
     phi_q_max: f64,
@@ -50,12 +62,12 @@ pub struct TrackerModel<L: Law> {
     /// The corridor table parameter (MPC only; empty: see `corridor_path`).
     corridor: String,
     resource_dir: Option<PathBuf>,
-    x: State,
-    schedule: Option<Arc<Schedule>>,
-    qp_solver: Option<QpSolver>,
+    x: SVector<f64, NX>,
+    schedule: Option<Arc<Schedule<L::Vehicle, NX, NU>>>,
+    qp_solver: Option<QpSolver<NX, NU>>,
     time: f64,
     start_time: f64,
-    command: Input,
+    command: SVector<f64, NU>,
     last_sample: Option<usize>,
     error: f64,
     reference_position: [f64; 2],
@@ -66,14 +78,14 @@ pub struct TrackerModel<L: Law> {
     /// Inputs set since the last step (a new measurement at this instant).
     fresh_inputs: bool,
     /// The measurement the current command was computed from.
-    computed_with: State,
+    computed_with: SVector<f64, NX>,
     /// The force estimate (offset-free tracking), and as it was before the current sample
     /// (a sample computed again from a new measurement starts from it).
-    observer: LoadForceObserver,
-    observer_before: LoadForceObserver,
+    observer: LoadForceObserver<NX, NU>,
+    observer_before: LoadForceObserver<NX, NU>,
 }
 
-impl<L: Law> TrackerModel<L> {
+impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
     pub fn with_start_values(resource_dir: Option<PathBuf>) -> Self {
         let start = L::start();
         Self {
@@ -85,12 +97,12 @@ impl<L: Law> TrackerModel<L> {
             reference: start.reference.to_string(),
             corridor: start.corridor.to_string(),
             resource_dir,
-            x: State::zeros(),
+            x: SVector::zeros(),
             schedule: None,
             qp_solver: None,
             time: 0.0,
             start_time: 0.0,
-            command: Input::zeros(),
+            command: SVector::zeros(),
             last_sample: None,
             error: 0.0,
             reference_position: [0.0, 0.0],
@@ -99,7 +111,7 @@ impl<L: Law> TrackerModel<L> {
             obstacle_slack: 0.0,
             warned_multi_sample: false,
             fresh_inputs: false,
-            computed_with: State::zeros(),
+            computed_with: SVector::zeros(),
             observer: LoadForceObserver::default(),
             observer_before: LoadForceObserver::default(),
         }
@@ -131,7 +143,7 @@ impl<L: Law> TrackerModel<L> {
         file_parameter(&self.corridor).map(Some)
     }
 
-    fn sample_time(&self, s: &Schedule, j: usize) -> f64 {
+    fn sample_time(&self, s: &Schedule<L::Vehicle, NX, NU>, j: usize) -> f64 {
         s.t0 + j as f64 * s.settings.dt
     }
 
@@ -171,8 +183,7 @@ impl<L: Law> TrackerModel<L> {
         };
         self.observer.applied(j, &self.x, &self.command);
         self.error = s.error(j, &self.x);
-        let xr = s.x[j.min(s.len() - 1)];
-        self.reference_position = [xr[0], xr[1]];
+        self.reference_position = s.tracked_reference(j);
         self.last_sample = Some(j);
         self.computed_with = self.x;
     }
@@ -186,12 +197,12 @@ impl<L: Law> TrackerModel<L> {
 
 /// What `fmi2ExitInitializationMode` recomputes: an FMU state carries it, and
 /// [`TrackerModel::resume`] puts it back after the restored instance is initialized again.
-#[derive(Clone, Default)]
-struct Progress {
+#[derive(Clone)]
+struct Progress<const NX: usize, const NU: usize> {
     initialized: bool,
     time: f64,
     start_time: f64,
-    command: [f64; 2],
+    command: SVector<f64, NU>,
     error: f64,
     reference_position: [f64; 2],
     qp_seconds: f64,
@@ -201,18 +212,40 @@ struct Progress {
     /// `u32::MAX`: no sample yet.
     last_sample: u32,
     fresh_inputs: bool,
-    computed_with: State,
-    observer: LoadForceObserver,
-    observer_before: LoadForceObserver,
+    computed_with: SVector<f64, NX>,
+    observer: LoadForceObserver<NX, NU>,
+    observer_before: LoadForceObserver<NX, NU>,
 }
 
-impl<L: Law> TrackerModel<L> {
-    fn progress(&self) -> Progress {
+impl<const NX: usize, const NU: usize> Default for Progress<NX, NU> {
+    fn default() -> Self {
+        Self {
+            initialized: false,
+            time: 0.0,
+            start_time: 0.0,
+            command: SVector::zeros(),
+            error: 0.0,
+            reference_position: [0.0; 2],
+            qp_seconds: 0.0,
+            qp_iterations: 0,
+            obstacle_slack: 0.0,
+            fallbacks: 0,
+            last_sample: 0,
+            fresh_inputs: false,
+            computed_with: SVector::zeros(),
+            observer: LoadForceObserver::default(),
+            observer_before: LoadForceObserver::default(),
+        }
+    }
+}
+
+impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
+    fn progress(&self) -> Progress<NX, NU> {
         Progress {
             initialized: self.schedule.is_some(),
             time: self.time,
             start_time: self.start_time,
-            command: [self.command[0], self.command[1]],
+            command: self.command,
             error: self.error,
             reference_position: self.reference_position,
             qp_seconds: self.qp_seconds,
@@ -227,10 +260,10 @@ impl<L: Law> TrackerModel<L> {
         }
     }
 
-    fn resume(&mut self, progress: Progress) {
+    fn resume(&mut self, progress: Progress<NX, NU>) {
         self.time = progress.time;
         self.start_time = progress.start_time;
-        self.command = Input::new(progress.command[0], progress.command[1]);
+        self.command = progress.command;
         self.error = progress.error;
         self.reference_position = progress.reference_position;
         self.qp_seconds = progress.qp_seconds;
@@ -248,28 +281,20 @@ impl<L: Law> TrackerModel<L> {
     /// reference and resource folder, the measurement, then the `progress`.
     fn state_fields(
         &mut self,
-        progress: &mut Progress,
+        progress: &mut Progress<NX, NU>,
         fields: &mut impl StateFields,
     ) -> Result<(), StateError> {
         let settings = &mut self.settings;
-        let p = &mut settings.params;
-        let [r_f1, r_f2] = &mut settings.r;
-        for value in [
-            &mut p.m_q,
-            &mut p.m_l,
-            &mut p.l,
-            &mut p.j_q,
-            &mut p.l_q,
-            &mut p.g,
-            &mut settings.dt,
-            &mut settings.f_min,
-            &mut settings.f_max,
-            r_f1,
-            r_f2,
-            &mut self.phi_q_max,
-        ] {
+        for &which in L::Vehicle::PARAMETERS {
+            if let Some(value) = settings.params.parameter(which) {
+                fields.f64(value)?;
+            }
+        }
+        for value in [&mut settings.dt, &mut settings.f_min, &mut settings.f_max] {
             fields.f64(value)?;
         }
+        fields.f64s(&mut settings.r)?;
+        fields.f64(&mut self.phi_q_max)?;
         fields.f64(&mut settings.observer_forgetting)?;
         fields.f64(&mut settings.obstacle_margin)?;
         fields.f64(&mut settings.obstacle_penalty)?;
@@ -298,24 +323,17 @@ impl<L: Law> TrackerModel<L> {
         let Progress {
             time,
             start_time,
-            command: [f1, f2],
+            command,
             error,
-            reference_position: [y_l_ref, z_l_ref],
+            reference_position: [y_ref, z_ref],
             qp_seconds,
             obstacle_slack,
             ..
         } = progress;
-        for value in [
-            time,
-            start_time,
-            f1,
-            f2,
-            error,
-            y_l_ref,
-            z_l_ref,
-            qp_seconds,
-            obstacle_slack,
-        ] {
+        fields.f64(time)?;
+        fields.f64(start_time)?;
+        fields.f64s(command.as_mut_slice())?;
+        for value in [error, y_ref, z_ref, qp_seconds, obstacle_slack] {
             fields.f64(value)?;
         }
         fields.i32(&mut progress.qp_iterations)?;
@@ -337,7 +355,7 @@ impl<L: Law> TrackerModel<L> {
         Ok(())
     }
 }
-impl<L: Law> Model for TrackerModel<L> {
+impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L, NX, NU> {
     fn info() -> &'static ModelInfo {
         L::info()
     }
@@ -353,8 +371,8 @@ impl<L: Law> Model for TrackerModel<L> {
             RealRole::Command(_)
                 | RealRole::TrackingError
                 | RealRole::ReferencePosition(_)
-                | RealRole::LoadForce(_)
-                | RealRole::LoadMassError
+                | RealRole::Force(_)
+                | RealRole::MassError
                 | RealRole::ObstacleSlack
         ) {
             self.sample_if_due(true);
@@ -371,11 +389,14 @@ impl<L: Law> Model for TrackerModel<L> {
             RealRole::FMin => settings.f_min,
             RealRole::FMax => settings.f_max,
             RealRole::SamplePeriod => settings.dt,
-            RealRole::Model(parameter) => *parameter.of(&mut settings.params),
-            RealRole::PhiQMax => self.phi_q_max,
+            RealRole::Model(parameter) => *settings
+                .params
+                .parameter(parameter)
+                .ok_or_else(|| unknown(ValueType::Real, vr))?,
+            RealRole::PitchBound => self.phi_q_max,
             RealRole::ObserverForgetting => settings.observer_forgetting,
-            RealRole::LoadForce(i) => self.observer.estimate.force[i],
-            RealRole::LoadMassError => self.observer.estimate.mass_error,
+            RealRole::Force(i) => self.observer.estimate.force[i],
+            RealRole::MassError => self.observer.estimate.mass_error,
             RealRole::ObstacleMargin => settings.obstacle_margin,
             RealRole::ObstaclePenalty => settings.obstacle_penalty,
             RealRole::ObstacleSlack => self.obstacle_slack,
@@ -394,8 +415,13 @@ impl<L: Law> Model for TrackerModel<L> {
             RealRole::FMin => settings.f_min = value,
             RealRole::FMax => settings.f_max = value,
             RealRole::SamplePeriod => settings.dt = value,
-            RealRole::Model(parameter) => *parameter.of(&mut settings.params) = value,
-            RealRole::PhiQMax => self.phi_q_max = value,
+            RealRole::Model(parameter) => {
+                *settings
+                    .params
+                    .parameter(parameter)
+                    .ok_or_else(|| unknown(ValueType::Real, vr))? = value
+            }
+            RealRole::PitchBound => self.phi_q_max = value,
             RealRole::ObserverForgetting => settings.observer_forgetting = value,
             RealRole::ObstacleMargin => settings.obstacle_margin = value,
             RealRole::ObstaclePenalty => settings.obstacle_penalty = value,
@@ -403,8 +429,8 @@ impl<L: Law> Model for TrackerModel<L> {
             | RealRole::TrackingError
             | RealRole::ReferencePosition(_)
             | RealRole::QpSolveTime
-            | RealRole::LoadForce(_)
-            | RealRole::LoadMassError
+            | RealRole::Force(_)
+            | RealRole::MassError
             | RealRole::ObstacleSlack => return Err(not_settable(ValueType::Real, vr)),
         }
         Ok(())
@@ -499,7 +525,8 @@ impl<L: Law> Model for TrackerModel<L> {
             .validate()
             .map_err(|e| ModelError::Invalid(e.to_string()))?;
         let path = self.reference_path()?;
-        let reference = Reference::load(&path).map_err(|e| ModelError::Invalid(e.to_string()))?;
+        let reference = Reference::<NX, NU>::load_for::<L::Vehicle>(&path)
+            .map_err(|e| ModelError::Invalid(e.to_string()))?;
         let corridor = match self.corridor_path()? {
             Some(path) if self.settings.obstacle_constraints => {
                 Some(Corridor::load(&path).map_err(|e| ModelError::Invalid(e.to_string()))?)

@@ -84,7 +84,7 @@ fn plant_seeds() -> Result<Vec<Seed>, String> {
     Ok(seeds)
 }
 
-fn tracker_seeds<L: quadload_fmu_controller::Law>(
+fn tracker_seeds<L: quadload_fmu_controller::Law<8, 2>>(
     target: &'static str,
     variants: &[(&str, i32)],
 ) -> Result<Vec<Seed>, String> {

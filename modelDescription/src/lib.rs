@@ -173,4 +173,8 @@ pub mod files {
     pub const LQR: &str = include_str!("../LqrTracker.xml");
     /// `MpcTracker.xml`.
     pub const MPC: &str = include_str!("../MpcTracker.xml");
+    /// `QuadrotorLqr.xml`.
+    pub const QUADROTOR_LQR: &str = include_str!("../QuadrotorLqr.xml");
+    /// `QuadrotorMpc.xml`.
+    pub const QUADROTOR_MPC: &str = include_str!("../QuadrotorMpc.xml");
 }

@@ -21,9 +21,10 @@
  * The variables come from the FMU's own modelDescription.xml: every output is recorded,
  * every parameter is set to its start value. The plant gets rotor thrusts (a flip that makes
  * the cable go slack, then near-hover); a controller gets measured states near the embedded
- * reference (resources/reference.csv), slightly perturbed. QuadLoadPlant, QuadrotorPlant,
- * LqrTracker and MpcTracker are meant, but nothing here knows more of them than their
- * variable names.
+ * reference (resources/reference.csv, its columns found by the inputs' names), slightly
+ * perturbed. QuadLoadPlant, QuadrotorPlant, LqrTracker, MpcTracker, QuadrotorLqr and
+ * QuadrotorMpc are meant, but nothing here knows more of them than their variable names (a
+ * controller: an FMU without inputs F1, F2).
  *
  * Declares the FMI 2.0 types itself, as tests/data/counter.c does, so it needs no headers.
  * Any check that fails prints one line naming the call and exits with status 1. */
@@ -128,14 +129,16 @@ typedef struct {
   int n_vars;
   /* The measured states (controllers) or rotor thrusts (plant) set before each step. */
   fmi2ValueReference in[16];
+  const char *in_names[16];
   int n_in;
   int is_controller;
   /* Recorded outputs; qp_solve_time (wall-clock time) is not among them. */
   fmi2ValueReference out_real[32], out_int[8], out_bool[8];
   int n_out_real, n_out_int, n_out_bool;
   const char *out_names[48]; /* in the order recorded: Reals, Integers, Booleans */
-  /* The reference table: rows of time and the eight states. */
-  double (*ref)[9];
+  /* The reference table: rows of time and the measured states (the controller's Real inputs,
+   * in the description's order, found in the table by name). */
+  double (*ref)[17];
   int ref_rows;
 } Fmu;
 
@@ -291,27 +294,46 @@ static const Var *var(const Fmu *f, const char *name) {
   return NULL;
 }
 
-static const char *STATES[8] = {"y_L", "z_L", "phi_L", "phi_Q", "dy_L", "dz_L", "dphi_L", "dphi_Q"};
+#define MAX_COLUMNS 32
 
+/* resources/reference.csv: for each row, the time (column "time") and the column of each
+ * measured state, found by the input's name in the header. */
 static void read_reference(Fmu *f) {
   char path[PATH_MAX + 64];
   snprintf(path, sizeof path, "%s/resources/reference.csv", f->dir);
   char *text = read_file(path);
   if (!text) die("%s is missing: package the controllers with `quadload fmu --reference FILE`", path);
+  char *line = strchr(text, '\n');
+  if (!line) die("%s has no rows", path);
+  *line = 0;
+  /* column[0]: time; column[1 + s]: state s. */
+  int column[17], n_columns = 0;
+  for (int s = 0; s <= f->n_in; s++) column[s] = -1;
+  for (char *name = text, *end; name; name = end ? end + 1 : NULL, n_columns++) {
+    end = strchr(name, ',');
+    if (end) *end = 0;
+    if (!strcmp(name, "time")) column[0] = n_columns;
+    for (int s = 0; s < f->n_in; s++)
+      if (!strcmp(name, f->in_names[s])) column[1 + s] = n_columns;
+  }
+  if (n_columns > MAX_COLUMNS) die("%s: more than %d columns", path, MAX_COLUMNS);
+  for (int s = 0; s <= f->n_in; s++)
+    if (column[s] < 0) die("%s: no column %s", path, s ? f->in_names[s - 1] : "time");
   int cap = 0;
-  char *line = strchr(text, '\n'); /* skip the header */
   while (line && *++line) {
     if (f->ref_rows == cap) {
       cap = cap ? 2 * cap : 64;
       f->ref = realloc(f->ref, cap * sizeof *f->ref);
       if (!f->ref) die("out of memory");
     }
+    double row[MAX_COLUMNS];
     char *p = line;
-    for (int c = 0; c < 9; c++) {
-      f->ref[f->ref_rows][c] = strtod(p, &p);
-      if (*p != ',') die("%s: row %d is not time and eight states", path, f->ref_rows + 1);
+    for (int c = 0; c < n_columns; c++) {
+      row[c] = strtod(p, &p);
+      if (c + 1 < n_columns && *p != ',') die("%s: row %d has fewer than %d columns", path, f->ref_rows + 1, n_columns);
       p++;
     }
+    for (int s = 0; s <= f->n_in; s++) f->ref[f->ref_rows][s] = row[column[s]];
     f->ref_rows++;
     line = strchr(line, '\n');
   }
@@ -348,7 +370,8 @@ static void load(Fmu *f, const char *dir) {
   if (strcmp(f->api.GetVersion(), "2.0") || strcmp(f->api.GetTypesPlatform(), "default"))
     die("fmi2GetVersion/fmi2GetTypesPlatform: %s/%s", f->api.GetVersion(), f->api.GetTypesPlatform());
 
-  f->is_controller = var(f, "y_L") && var(f, "y_L")->causality == C_INPUT;
+  /* A controller's inputs are measured states; a plant's are the rotor thrusts. */
+  f->is_controller = !(var(f, "F1") && var(f, "F1")->causality == C_INPUT);
   for (int i = 0; i < f->n_vars; i++) {
     const Var *v = &f->vars[i];
     if (v->causality != C_OUTPUT || !strcmp(v->name, "qp_solve_time")) continue;
@@ -362,11 +385,14 @@ static void load(Fmu *f, const char *dir) {
       if (f->vars[i].causality == C_OUTPUT && f->vars[i].type == t && strcmp(f->vars[i].name, "qp_solve_time"))
         f->out_names[o++] = f->vars[i].name;
   if (f->is_controller) {
-    for (int s = 0; s < 8; s++) {
-      const Var *v = var(f, STATES[s]);
-      if (!v || v->type != T_REAL || v->causality != C_INPUT) die("no Real input %s", STATES[s]);
+    for (int i = 0; i < f->n_vars; i++) {
+      const Var *v = &f->vars[i];
+      if (v->causality != C_INPUT) continue;
+      if (v->type != T_REAL || f->n_in == 16) die("input %s: expected at most 16 Real inputs", v->name);
+      f->in_names[f->n_in] = v->name;
       f->in[f->n_in++] = v->vr;
     }
+    if (!f->n_in) die("a controller without inputs");
     read_reference(f);
   } else {
     const Var *a = var(f, "F1"), *b = var(f, "F2");
@@ -393,7 +419,7 @@ static void inputs_at(const Fmu *f, int k, double *x) {
   while (j + 2 < f->ref_rows && f->ref[j + 1][0] <= t) j++;
   double w = (t - f->ref[j][0]) / (f->ref[j + 1][0] - f->ref[j][0]);
   if (w > 1.0) w = 1.0;
-  for (int s = 0; s < 8; s++)
+  for (int s = 0; s < f->n_in; s++)
     x[s] = (1.0 - w) * f->ref[j][s + 1] + w * f->ref[j + 1][s + 1] + 0.005 * sin(0.3 * k + 1.7 * s);
 }
 

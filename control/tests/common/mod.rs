@@ -4,60 +4,13 @@
 #![allow(dead_code)]
 
 use nalgebra::SVector;
-use quadload_control::lqr::{dare, diag, gain};
 use quadload_control::mpc::Mpc;
 use quadload_control::offset_free::LoadForceObserver;
+pub use quadload_control::pilot::{pilot_reference, KNOT_STEP};
 use quadload_control::{Schedule, TrackerSettings};
 use quadload_physics::rk4::vehicle_step;
 use quadload_physics::Vehicle;
-use quadload_reference::{Reference, RK4_SUBSTEPS};
-
-/// Knot spacing of the test references (s).
-pub const KNOT_STEP: f64 = 0.05;
-
-/// `(1 - cos)`-shaped blend from 0 to 1 over `[0, 1]`, flat outside: smooth in velocity.
-fn blend(s: f64) -> f64 {
-    let s = s.clamp(0.0, 1.0);
-    0.5 * (1.0 - (std::f64::consts::PI * s).cos())
-}
-
-/// A reference of `vehicle` whose tracked point moves from `from` to `to` in `seconds`
-/// (then holds for three seconds, coming to rest): knots every [`KNOT_STEP`] of the nonlinear model flown by a
-/// hover-LQR pilot chasing the blended path, each knot's input held over the interval and
-/// integrated as `Reference::at` does (RK4_SUBSTEPS RK4 steps), so the table is exactly
-/// consistent with the model; the inputs are the pilot's commands, smooth in time.
-pub fn pilot_reference<V: Vehicle<NX, 2>, const NX: usize>(
-    vehicle: &V,
-    from: [f64; 2],
-    to: [f64; 2],
-    seconds: f64,
-    q: [f64; NX],
-) -> Reference<NX, 2> {
-    let u0 = vehicle.hover_input();
-    let hover = vehicle.hover_state(to[0], to[1]);
-    let (a, b) = quadload_control::linearize::discretize_vehicle(vehicle, &hover, &u0, KNOT_STEP);
-    let r = diag(&[1.0, 1.0]);
-    let p = dare(&a, &b, &diag(&q), &r).expect("a hover Riccati solution");
-    let k = gain(&a, &b, &p, &r).expect("a hover gain");
-    let knots = ((seconds + 3.0) / KNOT_STEP).round() as usize;
-    let mut x = vehicle.hover_state(from[0], from[1]);
-    let (mut states, mut inputs) = (vec![x], Vec::new());
-    for i in 0..knots {
-        let s = blend(i as f64 * KNOT_STEP / seconds);
-        let target = vehicle.hover_state(
-            from[0] + s * (to[0] - from[0]),
-            from[1] + s * (to[1] - from[1]),
-        );
-        let u = u0 - k * (x - target);
-        let h = KNOT_STEP / RK4_SUBSTEPS as f64;
-        for _ in 0..RK4_SUBSTEPS {
-            x = vehicle_step(vehicle, &x, &u, h);
-        }
-        states.push(x);
-        inputs.push(u);
-    }
-    Reference::from_uniform_knots(KNOT_STEP, &states, &inputs)
-}
+use quadload_reference::Reference;
 
 /// A reference holding `vehicle` at rest at `(y, z)` for `seconds`.
 pub fn hover_reference<V: Vehicle<NX, 2>, const NX: usize>(

@@ -1,0 +1,206 @@
+//! `LqrTracker` and `MpcTracker`: the laws of the quadrotor with a load
+//! (`quadload_physics::Params`, 8 states).
+
+use quadload_control::schedule::TrackerSettings;
+use quadload_fmi_export::ModelError;
+use quadload_model_description::{ModelInfo, UnknownValueReference};
+use quadload_physics::taut::idx;
+use quadload_physics::Params;
+
+use crate::law::{
+    lqr_configure, mpc_configure, mpc_solver, BooleanRole, IntegerRole, Law, ModelParameter,
+    QpSolver, RealRole, StringRole, TrackerStart, LQR_UNUSED_HORIZON, MPC_FALLBACK_LQR_MODE,
+};
+use crate::{lqr_description, mpc_description};
+
+#[derive(Clone, Copy, Debug)]
+pub struct Lqr;
+#[derive(Clone, Copy, Debug)]
+pub struct MpcLaw;
+
+/// The load vehicle's Real arms: its measured states, weights, reference position, model
+/// and force estimate; then the law's own.
+macro_rules! load_real_roles {
+    ($variable:expr, $V:ident { $($own:tt)* }) => {
+        real_roles!($variable, $V {
+            $V::Y_L => RealRole::Measured(idx::Y_L),
+            $V::Z_L => RealRole::Measured(idx::Z_L),
+            $V::PHI_L => RealRole::Measured(idx::PHI_L),
+            $V::PHI_Q => RealRole::Measured(idx::PHI_Q),
+            $V::DY_L => RealRole::Measured(idx::DY_L),
+            $V::DZ_L => RealRole::Measured(idx::DZ_L),
+            $V::DPHI_L => RealRole::Measured(idx::DPHI_L),
+            $V::DPHI_Q => RealRole::Measured(idx::DPHI_Q),
+            $V::Q_Y_L => RealRole::StateWeight(idx::Y_L),
+            $V::Q_Z_L => RealRole::StateWeight(idx::Z_L),
+            $V::Q_PHI_L => RealRole::StateWeight(idx::PHI_L),
+            $V::Q_PHI_Q => RealRole::StateWeight(idx::PHI_Q),
+            $V::Q_DY_L => RealRole::StateWeight(idx::DY_L),
+            $V::Q_DZ_L => RealRole::StateWeight(idx::DZ_L),
+            $V::Q_DPHI_L => RealRole::StateWeight(idx::DPHI_L),
+            $V::Q_DPHI_Q => RealRole::StateWeight(idx::DPHI_Q),
+            $V::Y_L_REF => RealRole::ReferencePosition(0),
+            $V::Z_L_REF => RealRole::ReferencePosition(1),
+            $V::M_L => RealRole::Model(ModelParameter::ML),
+            $V::L => RealRole::Model(ModelParameter::L),
+            $V::LOAD_FORCE_Y => RealRole::Force(0),
+            $V::LOAD_FORCE_Z => RealRole::Force(1),
+            $V::LOAD_MASS_ERROR => RealRole::MassError,
+            $($own)*
+        })
+    };
+}
+
+/// The load vehicle's start values from a generated `START`.
+macro_rules! load_start {
+    ($s:expr, lqr_mode: $lqr_mode:expr, horizon: $horizon:expr, phi_q_max: $phi_q_max:expr) => {{
+        let s = $s;
+        tracker_start!(
+            s,
+            params: Params {
+                m_q: s.m_Q,
+                m_l: s.m_L,
+                l: s.l,
+                j_q: s.J_Q,
+                l_q: s.l_Q,
+                g: s.g,
+                ..Params::default()
+            },
+            q: [
+                s.Q_y_L, s.Q_z_L, s.Q_phi_L, s.Q_phi_Q, s.Q_dy_L, s.Q_dz_L, s.Q_dphi_L,
+                s.Q_dphi_Q,
+            ],
+            lqr_mode: $lqr_mode,
+            horizon: $horizon,
+            phi_q_max: $phi_q_max
+        )
+    }};
+}
+
+impl Law<8, 2> for Lqr {
+    type Vehicle = Params;
+
+    fn info() -> &'static ModelInfo {
+        &lqr_description::MODEL
+    }
+
+    fn start() -> TrackerStart<Params, 8, 2> {
+        load_start!(
+            lqr_description::START,
+            lqr_mode: lqr_description::START.lqr_mode,
+            horizon: LQR_UNUSED_HORIZON,
+            phi_q_max: 0.0
+        )
+    }
+
+    fn real_role(vr: u32) -> Result<RealRole, UnknownValueReference> {
+        use lqr_description::RealVariable as V;
+        Ok(load_real_roles!(V::try_from(vr)?, V {}))
+    }
+
+    fn integer_role(vr: u32) -> Result<IntegerRole, UnknownValueReference> {
+        use lqr_description::IntegerVariable as V;
+        Ok(match V::try_from(vr)? {
+            V::LQR_MODE => IntegerRole::LqrMode,
+        })
+    }
+
+    fn boolean_role(vr: u32) -> Result<BooleanRole, UnknownValueReference> {
+        use lqr_description::BooleanVariable as V;
+        Ok(match V::try_from(vr)? {
+            V::KEEP_MOMENT => BooleanRole::KeepMoment,
+            V::OFFSET_FREE => BooleanRole::OffsetFree,
+        })
+    }
+
+    fn string_role(vr: u32) -> Result<StringRole, UnknownValueReference> {
+        use lqr_description::StringVariable as V;
+        Ok(match V::try_from(vr)? {
+            V::REFERENCE => StringRole::Reference,
+        })
+    }
+
+    fn configure(
+        settings: &mut TrackerSettings<Params, 8, 2>,
+        _horizon: i32,
+        _phi_q_max: f64,
+    ) -> Result<(), ModelError> {
+        lqr_configure(settings)
+    }
+
+    fn solver(_settings: &TrackerSettings<Params, 8, 2>) -> Option<QpSolver<8, 2>> {
+        None
+    }
+}
+
+impl Law<8, 2> for MpcLaw {
+    type Vehicle = Params;
+
+    fn info() -> &'static ModelInfo {
+        &mpc_description::MODEL
+    }
+
+    fn start() -> TrackerStart<Params, 8, 2> {
+        let s = mpc_description::START;
+        let mut start = load_start!(
+            s,
+            lqr_mode: MPC_FALLBACK_LQR_MODE,
+            horizon: s.N,
+            phi_q_max: s.phi_Q_max
+        );
+        start.settings.obstacle_constraints = s.obstacle_constraints;
+        start.settings.obstacle_margin = s.obstacle_margin;
+        start.settings.obstacle_penalty = s.obstacle_penalty;
+        start.corridor = s.corridor;
+        start
+    }
+
+    fn real_role(vr: u32) -> Result<RealRole, UnknownValueReference> {
+        use mpc_description::RealVariable as V;
+        Ok(load_real_roles!(V::try_from(vr)?, V {
+            V::PHI_Q_MAX => RealRole::PitchBound,
+            V::QP_SOLVE_TIME => RealRole::QpSolveTime,
+            V::OBSTACLE_MARGIN => RealRole::ObstacleMargin,
+            V::OBSTACLE_PENALTY => RealRole::ObstaclePenalty,
+            V::OBSTACLE_SLACK => RealRole::ObstacleSlack,
+        }))
+    }
+
+    fn integer_role(vr: u32) -> Result<IntegerRole, UnknownValueReference> {
+        use mpc_description::IntegerVariable as V;
+        Ok(match V::try_from(vr)? {
+            V::QP_ITERATIONS => IntegerRole::QpIterations,
+            V::FALLBACK_COUNT => IntegerRole::FallbackCount,
+            V::N => IntegerRole::Horizon,
+        })
+    }
+
+    fn boolean_role(vr: u32) -> Result<BooleanRole, UnknownValueReference> {
+        use mpc_description::BooleanVariable as V;
+        Ok(match V::try_from(vr)? {
+            V::KEEP_MOMENT => BooleanRole::KeepMoment,
+            V::OFFSET_FREE => BooleanRole::OffsetFree,
+            V::OBSTACLE_CONSTRAINTS => BooleanRole::ObstacleConstraints,
+        })
+    }
+
+    fn string_role(vr: u32) -> Result<StringRole, UnknownValueReference> {
+        use mpc_description::StringVariable as V;
+        Ok(match V::try_from(vr)? {
+            V::REFERENCE => StringRole::Reference,
+            V::CORRIDOR => StringRole::Corridor,
+        })
+    }
+
+    fn configure(
+        settings: &mut TrackerSettings<Params, 8, 2>,
+        horizon: i32,
+        phi_q_max: f64,
+    ) -> Result<(), ModelError> {
+        mpc_configure(settings, horizon, phi_q_max)
+    }
+
+    fn solver(settings: &TrackerSettings<Params, 8, 2>) -> Option<QpSolver<8, 2>> {
+        mpc_solver(settings)
+    }
+}

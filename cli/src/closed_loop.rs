@@ -18,11 +18,13 @@ use std::fmt::Write as _;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use quadload_fmu_controller::{lqr_description, mpc_description};
+use quadload_fmu_controller::{lqr_description, mpc_description, quadrotor_lqr_description};
+use quadload_fmu_quadrotor::model_description as quadrotor_description;
 use quadload_master::ssd::EXPERIMENT_ANNOTATION;
 use quadload_model_description::{Causality, ModelInfo, Start, ValueType};
+use quadload_physics::quadrotor::QuadrotorParams;
 use quadload_physics::taut::STATE_NAMES;
-use quadload_physics::{Link, Params};
+use quadload_physics::{Link, Params, Vehicle};
 use quadload_plant::model_description as plant_description;
 use quadload_reference::corridor::Corridor;
 use quadload_reference::Reference;
@@ -31,13 +33,13 @@ use zip::write::SimpleFileOptions;
 use crate::error::CliError;
 use crate::package::{self, FmuSpec};
 
-/// The tracking controllers the project ships.
+/// The tracking controllers the project ships, for each vehicle ([`Rig`]).
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Controller {
-    /// LqrTracker.fmu (paper eqs. 7-9).
+    /// LqrTracker.fmu (paper eqs. 7-9), QuadrotorLqr.fmu.
     Lqr,
-    /// MpcTracker.fmu (paper eq. 10).
+    /// MpcTracker.fmu (paper eq. 10), QuadrotorMpc.fmu.
     Mpc,
 }
 
@@ -52,72 +54,124 @@ impl Controller {
         }
     }
 
-    /// Its FMU.
-    pub fn fmu(self) -> FmuSpec {
+    fn index(self) -> usize {
         match self {
-            Controller::Lqr => package::LQR,
-            Controller::Mpc => package::MPC,
-        }
-    }
-
-    /// Its model description's generated table.
-    pub fn model(self) -> &'static ModelInfo {
-        self.fmu().model
-    }
-
-    /// Its declared thrust limits `(F_min, F_max)`.
-    pub fn default_limits(self) -> (f64, f64) {
-        match self {
-            Controller::Lqr => (lqr_description::START.F_min, lqr_description::START.F_max),
-            Controller::Mpc => (mpc_description::START.F_min, mpc_description::START.F_max),
-        }
-    }
-
-    /// Its parameters holding the thrust limits, `(F_min, F_max)`.
-    fn limit_names(self) -> (&'static str, &'static str) {
-        match self {
-            Controller::Lqr => (
-                lqr_description::RealVariable::F_MIN.name(),
-                lqr_description::RealVariable::F_MAX.name(),
-            ),
-            Controller::Mpc => (
-                mpc_description::RealVariable::F_MIN.name(),
-                mpc_description::RealVariable::F_MAX.name(),
-            ),
-        }
-    }
-
-    /// Outputs recorded beyond the connected commands: the reference's load position and
-    /// the tracking error.
-    pub fn recorded(self) -> [&'static str; 3] {
-        match self {
-            Controller::Lqr => {
-                use lqr_description::RealVariable as V;
-                [
-                    V::Y_L_REF.name(),
-                    V::Z_L_REF.name(),
-                    V::TRACKING_ERROR.name(),
-                ]
-            }
-            Controller::Mpc => {
-                use mpc_description::RealVariable as V;
-                [
-                    V::Y_L_REF.name(),
-                    V::Z_L_REF.name(),
-                    V::TRACKING_ERROR.name(),
-                ]
-            }
-        }
-    }
-
-    /// The closed loop's system name, also the `.ssp` file's stem (`QuadLoadLqr`).
-    pub fn system_name(self) -> &'static str {
-        match self {
-            Controller::Lqr => "QuadLoadLqr",
-            Controller::Mpc => "QuadLoadMpc",
+            Controller::Lqr => 0,
+            Controller::Mpc => 1,
         }
     }
 }
+
+/// One vehicle's closed loop as data: its plant FMU, its controller FMUs and what is
+/// recorded. Everything else about a closed loop (connections by name, bindings, the
+/// experiment) is written once for all rigs; a third vehicle adds a rig.
+#[derive(Debug)]
+pub struct Rig {
+    /// The vehicle (`Vehicle::NAME`) whose reference tables the controllers read.
+    pub vehicle: &'static str,
+    /// Its states in the reference's order, named as the plant's outputs.
+    pub states: &'static [&'static str],
+    pub plant: FmuSpec,
+    /// The LQR's and the MPC's FMU, in [`Controller::ALL`]'s order.
+    pub controllers: [FmuSpec; 2],
+    /// The closed loops' system names, the `.ssp` files' stems, in the same order.
+    pub system_names: [&'static str; 2],
+    /// Plant outputs recorded beyond the connected state (unconnected output connectors).
+    pub plant_recorded: &'static [&'static str],
+    /// Controller outputs recorded beyond the commands: the reference's tracked position
+    /// (`y`, `z`) and the tracking error; both controllers of a rig name them alike.
+    pub controller_recorded: [&'static str; 3],
+    /// The plant's load-mass parameter, when it has a load.
+    pub load_mass: Option<&'static str>,
+    /// The plant's Boolean choosing a rigid rod over a cable, when it has a link.
+    pub rigid_rod: Option<&'static str>,
+}
+
+/// The quadrotor with a load: QuadLoadPlant with LqrTracker or MpcTracker.
+pub static LOAD_RIG: Rig = Rig {
+    vehicle: <Params as Vehicle<8, 2>>::NAME,
+    states: &STATE_NAMES,
+    plant: package::PLANT,
+    controllers: [package::LQR, package::MPC],
+    system_names: ["QuadLoadLqr", "QuadLoadMpc"],
+    plant_recorded: &PLANT_RECORDED,
+    controller_recorded: {
+        use lqr_description::RealVariable as V;
+        [
+            V::Y_L_REF.name(),
+            V::Z_L_REF.name(),
+            V::TRACKING_ERROR.name(),
+        ]
+    },
+    load_mass: Some(plant_description::RealVariable::M_L.name()),
+    rigid_rod: Some(plant_description::BooleanVariable::RIGID_ROD.name()),
+};
+
+/// The plain quadrotor: QuadrotorPlant with QuadrotorLqr or QuadrotorMpc.
+pub static QUADROTOR_RIG: Rig = Rig {
+    vehicle: <QuadrotorParams as Vehicle<6, 2>>::NAME,
+    states: &<QuadrotorParams as Vehicle<6, 2>>::STATE_NAMES,
+    plant: package::QUADROTOR,
+    controllers: [package::QUADROTOR_LQR, package::QUADROTOR_MPC],
+    system_names: ["QuadrotorLqr", "QuadrotorMpc"],
+    plant_recorded: &[
+        quadrotor_description::RealVariable::F.name(),
+        quadrotor_description::RealVariable::M.name(),
+    ],
+    controller_recorded: {
+        use quadrotor_lqr_description::RealVariable as V;
+        [V::Y_REF.name(), V::Z_REF.name(), V::TRACKING_ERROR.name()]
+    },
+    load_mass: None,
+    rigid_rod: None,
+};
+
+/// A vehicle that flies in closed loops: its [`Rig`].
+pub trait RigVehicle<const NX: usize, const NU: usize>: Vehicle<NX, NU> {
+    fn rig() -> &'static Rig;
+}
+
+impl RigVehicle<8, 2> for Params {
+    fn rig() -> &'static Rig {
+        &LOAD_RIG
+    }
+}
+
+impl RigVehicle<6, 2> for QuadrotorParams {
+    fn rig() -> &'static Rig {
+        &QUADROTOR_RIG
+    }
+}
+
+impl Rig {
+    /// The FMU of `controller`.
+    pub fn controller(&self, controller: Controller) -> &FmuSpec {
+        &self.controllers[controller.index()]
+    }
+
+    /// The closed loop's system name (`QuadLoadLqr`), the stem of the `.ssp` file.
+    pub fn system_name(&self, controller: Controller) -> &'static str {
+        self.system_names[controller.index()]
+    }
+}
+
+/// The declared start value of `model`'s Real variable `name`.
+fn real_start(model: &ModelInfo, name: &str) -> Result<f64, CliError> {
+    match model.variable_by_name(name).map(|v| &v.start) {
+        Some(Start::Real(v)) => Ok(*v),
+        _ => Err(CliError::ModelDescription {
+            model: model.model_identifier.to_string(),
+            message: format!("no Real {name} with a start value"),
+        }),
+    }
+}
+
+/// The controllers' parameters holding the thrust limits (both vehicles' controllers name
+/// them alike).
+const LIMIT_NAMES: (&str, &str) = (
+    lqr_description::RealVariable::F_MIN.name(),
+    lqr_description::RealVariable::F_MAX.name(),
+);
 
 impl std::fmt::Display for Controller {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -125,11 +179,15 @@ impl std::fmt::Display for Controller {
     }
 }
 
-/// A reference parsed once, with the table text that the controller FMU embeds, and the
-/// plan's corridor (the MPC's obstacle rows) when there is one.
+/// A reference of vehicle `V` parsed once, with the table text that its controller FMUs
+/// embed, and the plan's corridor (the MPC's obstacle rows) when there is one. By default the
+/// load vehicle's.
 #[derive(Clone, Debug)]
-pub struct ReferenceTable {
-    pub reference: Reference,
+pub struct ReferenceTable<const NX: usize = 8, const NU: usize = 2> {
+    /// The closed loop of the vehicle whose states the table holds: only that vehicle's
+    /// controllers embed it.
+    pub rig: &'static Rig,
+    pub reference: Reference<NX, NU>,
     pub csv: String,
     /// The text of the plan's `corridor.csv` (checked), embedded in the MPC beside the
     /// reference.
@@ -137,13 +195,22 @@ pub struct ReferenceTable {
 }
 
 impl ReferenceTable {
-    /// A `reference.csv` file: parsed (and so checked) once; its text is embedded unchanged.
-    /// The `corridor.csv` that `quadload plan` writes beside it comes along when it exists.
+    /// A load vehicle's `reference.csv` ([`ReferenceTable::load_for`]).
     pub fn load(path: &Path) -> Result<Self, CliError> {
+        Self::load_for::<Params>(path)
+    }
+}
+
+impl<const NX: usize, const NU: usize> ReferenceTable<NX, NU> {
+    /// Vehicle `V`'s `reference.csv` file: parsed (and so checked) once; its text is embedded
+    /// unchanged. The `corridor.csv` that `quadload plan` writes beside it comes along when
+    /// it exists.
+    pub fn load_for<V: RigVehicle<NX, NU>>(path: &Path) -> Result<Self, CliError> {
         let csv = std::fs::read_to_string(path).map_err(|e| CliError::io(path, e))?;
-        let reference = Reference::parse(&csv, &path.display().to_string())?;
+        let reference = Reference::parse_for::<V>(&csv, &path.display().to_string())?;
         let beside = path.with_file_name(CORRIDOR_FILE);
         let table = Self {
+            rig: V::rig(),
             reference,
             csv,
             corridor: None,
@@ -155,11 +222,15 @@ impl ReferenceTable {
         }
     }
 
-    /// A reference held in memory (a plan just solved); `params` is the planner's model,
-    /// which gives the table's tension column.
-    pub fn from_reference(reference: Reference, params: &Params) -> Self {
-        let csv = reference.to_csv(params);
+    /// A reference held in memory (a plan just solved); `vehicle` is the planner's model,
+    /// which gives the table's derived columns (the load vehicle's tension).
+    pub fn from_reference<V: RigVehicle<NX, NU>>(
+        reference: Reference<NX, NU>,
+        vehicle: &V,
+    ) -> Self {
+        let csv = reference.to_csv(vehicle);
         Self {
+            rig: V::rig(),
             reference,
             csv,
             corridor: None,
@@ -174,9 +245,13 @@ impl ReferenceTable {
         Ok(self)
     }
 
-    /// The files a controller FMU embeds under `resources/`.
+    /// The files a controller FMU embeds under `resources/`: none for an FMU of another
+    /// vehicle, whose controllers could not read this table.
     pub fn resources(&self, spec: &FmuSpec) -> Vec<(String, Vec<u8>)> {
         let mut files = Vec::new();
+        if spec.vehicle != self.rig.vehicle {
+            return files;
+        }
         if spec.takes_reference {
             files.push(("reference.csv".to_string(), self.csv.as_bytes().to_vec()));
         }
@@ -190,7 +265,7 @@ impl ReferenceTable {
 /// The corridor's file name, beside the reference and in the MPC's resources.
 pub const CORRIDOR_FILE: &str = "corridor.csv";
 
-/// Plant outputs recorded beyond the connected state (unconnected output connectors).
+/// The load plant's outputs recorded beyond the connected state.
 pub const PLANT_RECORDED: [&str; 4] = [
     plant_description::RealVariable::Y_Q.name(),
     plant_description::RealVariable::Z_Q.name(),
@@ -200,13 +275,15 @@ pub const PLANT_RECORDED: [&str; 4] = [
 /// The MPC's solve-time output, recorded on request.
 pub const QP_SOLVE_TIME: &str = mpc_description::RealVariable::QP_SOLVE_TIME.name();
 
-/// A closed loop to package.
+/// A closed loop to package, of the vehicle whose reference it tracks (by default the load
+/// vehicle).
 #[derive(Clone, Debug)]
-pub struct ClosedLoop {
+pub struct ClosedLoop<const NX: usize = 8, const NU: usize = 2> {
     pub controller: Controller,
-    pub reference: ReferenceTable,
-    /// The plant's load mass (kg); the controllers' model keeps its own.
-    pub plant_m_l: f64,
+    pub reference: ReferenceTable<NX, NU>,
+    /// The plant's load mass (kg), bound when given (only a plant with a load has one); the
+    /// controllers' model keeps its own.
+    pub plant_m_l: Option<f64>,
     /// The controller's rotor thrust limits (N).
     pub f_min: f64,
     pub f_max: f64,
@@ -374,21 +451,36 @@ impl std::fmt::Display for Variant {
     }
 }
 
-impl ClosedLoop {
-    /// The closed loop with the plant's and the controller's own defaults (load mass, thrust
-    /// limits, a cable) and nothing extra recorded.
-    pub fn new(controller: Controller, reference: ReferenceTable) -> Self {
-        let (f_min, f_max) = controller.default_limits();
+impl<const NX: usize, const NU: usize> ClosedLoop<NX, NU> {
+    /// The closed loop with the plant's and the controller's own defaults (load mass when
+    /// the plant has a load, thrust limits, a cable) and nothing extra recorded; the rig is
+    /// the reference's vehicle's.
+    pub fn new(controller: Controller, reference: ReferenceTable<NX, NU>) -> Self {
+        let rig = reference.rig;
+        // The declared starts exist (the descriptions are the crate's own; a test checks
+        // them); a missing one would be refused by `validate` as non-finite.
+        let start = |model, name| real_start(model, name).unwrap_or(f64::NAN);
+        let tracker = rig.controller(controller).model;
         Self {
             controller,
+            plant_m_l: rig.load_mass.map(|name| start(rig.plant.model, name)),
+            f_min: start(tracker, LIMIT_NAMES.0),
+            f_max: start(tracker, LIMIT_NAMES.1),
             reference,
-            plant_m_l: plant_description::START.m_L,
-            f_min,
-            f_max,
             link: Link::Cable,
             extra_outputs: Vec::new(),
             variant: None,
         }
+    }
+
+    /// The vehicle's closed loop.
+    pub fn rig(&self) -> &'static Rig {
+        self.reference.rig
+    }
+
+    /// The controller's FMU.
+    pub fn controller_fmu(&self) -> &'static FmuSpec {
+        self.rig().controller(self.controller)
     }
 
     /// Checks the values a user gave; the message names the option.
@@ -398,31 +490,40 @@ impl ClosedLoop {
             value: value.to_string(),
             expected: expected.to_string(),
         };
-        for (option, value) in [
-            ("--plant-m-L", self.plant_m_l),
-            ("--f-max", self.f_max),
-            ("--f-min", self.f_min),
-        ] {
+        let rig = self.rig();
+        let plant = rig.plant.model;
+        let tracker = self.controller_fmu().model;
+        let mut bound = vec![
+            ("--f-min", tracker, LIMIT_NAMES.0, self.f_min),
+            ("--f-max", tracker, LIMIT_NAMES.1, self.f_max),
+        ];
+        if let Some(m) = self.plant_m_l {
+            let Some(name) = rig.load_mass else {
+                return Err(bad(
+                    "--plant-m-L",
+                    m,
+                    &format!("does not apply: {} has no load", plant.model_identifier),
+                ));
+            };
+            if !m.is_finite() || m <= 0.0 {
+                return Err(bad("--plant-m-L", m, "must be positive and finite"));
+            }
+            bound.push(("--plant-m-L", plant, name, m));
+        }
+        if self.link == Link::RigidRod && rig.rigid_rod.is_none() {
+            return Err(CliError::NotApplicable {
+                option: "--rigid-rod",
+                reason: "applies to a plant with a load only",
+            });
+        }
+        for (option, value) in [("--f-max", self.f_max), ("--f-min", self.f_min)] {
             if !value.is_finite() {
                 return Err(bad(option, value, "must be finite"));
             }
         }
-        if self.plant_m_l <= 0.0 {
-            return Err(bad("--plant-m-L", self.plant_m_l, "must be positive"));
-        }
         // The values bound in the package must lie in the ranges the FMUs declare, or the
         // package fails at t = 0 when the FMU refuses them.
-        let (f_min_name, f_max_name) = self.controller.limit_names();
-        for (option, model, name, value) in [
-            (
-                "--plant-m-L",
-                &plant_description::MODEL,
-                plant_description::RealVariable::M_L.name(),
-                self.plant_m_l,
-            ),
-            ("--f-min", self.controller.model(), f_min_name, self.f_min),
-            ("--f-max", self.controller.model(), f_max_name, self.f_max),
-        ] {
+        for (option, model, name, value) in bound {
             if let Some(variable) = model.variable_by_name(name) {
                 let below = variable.min.is_some_and(|min| value < min);
                 let above = variable.max.is_some_and(|max| value > max);
@@ -456,18 +557,23 @@ impl ClosedLoop {
 
     /// The system's name (`QuadLoadLqr`), the stem of the `.ssp` file.
     pub fn system_name(&self) -> &'static str {
-        self.controller.system_name()
+        self.rig().system_name(self.controller)
     }
 
     /// The text of `SystemStructure.ssd`.
     pub fn system_structure(&self) -> Result<String, CliError> {
-        let plant = &plant_description::MODEL;
-        let tracker = self.controller.model();
+        let rig = self.rig();
+        let plant = rig.plant.model;
+        let tracker = self.controller_fmu().model;
         let measured = names_with(tracker, Causality::Input);
         let commands = names_with(plant, Causality::Input);
 
         let mut plant_connectors = Vec::new();
-        for name in measured.iter().map(String::as_str).chain(PLANT_RECORDED) {
+        for name in measured
+            .iter()
+            .map(String::as_str)
+            .chain(rig.plant_recorded.iter().copied())
+        {
             plant_connectors.push(connector(plant, name)?);
         }
         for name in &commands {
@@ -477,9 +583,8 @@ impl ClosedLoop {
         for name in measured.iter().chain(&commands) {
             tracker_connectors.push(connector(tracker, name)?);
         }
-        for name in self
-            .controller
-            .recorded()
+        for name in rig
+            .controller_recorded
             .into_iter()
             .chain(self.extra_outputs.iter().map(String::as_str))
         {
@@ -487,14 +592,14 @@ impl ClosedLoop {
         }
 
         let x0 = &self.reference.reference.states[0];
-        let mut plant_values = vec![(
-            plant_description::RealVariable::M_L.name().to_string(),
-            Bound::Real(self.plant_m_l),
-        )];
+        let mut plant_values = Vec::new();
+        if let (Some(name), Some(m)) = (rig.load_mass, self.plant_m_l) {
+            plant_values.push((name.to_string(), Bound::Real(m)));
+        }
         // The plant's state outputs that the controller measures start at the reference's
         // first knot.
         for name in &measured {
-            let k = STATE_NAMES.iter().position(|s| s == name).ok_or_else(|| {
+            let k = rig.states.iter().position(|s| s == name).ok_or_else(|| {
                 CliError::ModelDescription {
                     model: tracker.model_identifier.to_string(),
                     message: format!("input {name} is not a state of the plant"),
@@ -502,16 +607,11 @@ impl ClosedLoop {
             })?;
             plant_values.push((name.clone(), Bound::Real(x0[k])));
         }
-        if self.link == Link::RigidRod {
-            plant_values.push((
-                plant_description::BooleanVariable::RIGID_ROD
-                    .name()
-                    .to_string(),
-                Bound::Boolean(true),
-            ));
+        if let (Link::RigidRod, Some(name)) = (self.link, rig.rigid_rod) {
+            plant_values.push((name.to_string(), Bound::Boolean(true)));
         }
         let tracker_id = &tracker.model_identifier;
-        let (f_min_name, f_max_name) = self.controller.limit_names();
+        let (f_min_name, f_max_name) = LIMIT_NAMES;
         let start = self.reference.reference.start_time();
         let stop = self.reference.reference.end_time() + AFTER_REFERENCE;
 
@@ -550,6 +650,16 @@ impl ClosedLoop {
         if let Some(variant) = self.variant {
             controller_values.extend(variant.bindings(self.controller));
         }
+        // The variants name their parameters once for both vehicles' controllers: each must
+        // be one of this controller's, or the master would refuse the package later.
+        for (name, _) in &controller_values {
+            if tracker.variable_by_name(name).is_none() {
+                return Err(CliError::ModelDescription {
+                    model: tracker_id.to_string(),
+                    message: format!("no parameter {name} to bind"),
+                });
+            }
+        }
         s.push_str(&binding_xml("controller", &controller_values));
         s.push_str("    </ssd:Component>\n    </ssd:Elements>\n    <ssd:Connections>\n");
         // The controller's connections first (see the module documentation).
@@ -568,15 +678,7 @@ impl ClosedLoop {
         s.push_str("    </ssd:Connections>\n  </ssd:System>\n");
         // The communication step is the controller's sample period, recorded where SSP 1.0
         // (as fmpy validates it) allows: an annotation of the DefaultExperiment.
-        let step = match tracker.variable_by_name("sample_period").map(|v| &v.start) {
-            Some(Start::Real(dt)) => *dt,
-            _ => {
-                return Err(CliError::ModelDescription {
-                    model: tracker.model_identifier.to_string(),
-                    message: "no Real sample_period with a start value".into(),
-                })
-            }
-        };
+        let step = real_start(tracker, "sample_period")?;
         let _ = writeln!(
             s,
             "  <ssd:DefaultExperiment startTime=\"{start:?}\" stopTime=\"{stop:?}\">\n    \
@@ -599,10 +701,10 @@ impl ClosedLoop {
             .prefix("quadload-ssp")
             .tempdir()
             .map_err(|e| CliError::io(&std::env::temp_dir(), e))?;
-        let spec = self.controller.fmu();
-        let embedded = self.reference.resources(&spec);
-        let plant_fmu = package::write_fmu(&package::PLANT, lib_dirs, scratch.path(), &[])?;
-        let tracker_fmu = package::write_fmu(&spec, lib_dirs, scratch.path(), &embedded)?;
+        let spec = self.controller_fmu();
+        let embedded = self.reference.resources(spec);
+        let plant_fmu = package::write_fmu(&self.rig().plant, lib_dirs, scratch.path(), &[])?;
+        let tracker_fmu = package::write_fmu(spec, lib_dirs, scratch.path(), &embedded)?;
 
         std::fs::create_dir_all(out).map_err(|e| CliError::io(out, e))?;
         let name = format!("{}.ssp", self.system_name());
@@ -694,5 +796,81 @@ mod tests {
             .starts_with("<ssd:Connection startElement=\"controller\" startConnector=\"F1\""));
         assert!(ssd.contains("<ssd:Connector name=\"cable_slack\" kind=\"output\"><ssc:Boolean/>"));
         assert!(ssd.contains("stopTime=\"5.0\""));
+    }
+
+    fn quadrotor_loop_of(controller: Controller) -> ClosedLoop<6, 2> {
+        let vehicle = QuadrotorParams::default();
+        let x = vehicle.hover_state(0.5, 1.0);
+        let u = vehicle.hover_input();
+        let reference = Reference {
+            times: vec![0.0, 3.0],
+            states: vec![x, x],
+            inputs: vec![u, u],
+        };
+        ClosedLoop::new(
+            controller,
+            ReferenceTable::from_reference(reference, &vehicle),
+        )
+    }
+
+    #[test]
+    fn the_plain_quadrotor_flies_its_own_plant_and_controllers_with_every_variant() {
+        for controller in Controller::ALL {
+            for variant in [None, Some(Variant::Paper), Some(Variant::Ours)] {
+                let mut closed_loop = quadrotor_loop_of(controller);
+                closed_loop.variant = variant;
+                closed_loop.validate().unwrap();
+                let ssd = closed_loop.system_structure().unwrap();
+                let tracker = &closed_loop.controller_fmu().model.model_identifier;
+                assert!(
+                    ssd.contains("source=\"resources/QuadrotorPlant.fmu\""),
+                    "{ssd}"
+                );
+                assert!(ssd.contains(&format!("source=\"resources/{tracker}.fmu\"")));
+                for state in <QuadrotorParams as Vehicle<6, 2>>::STATE_NAMES {
+                    assert!(ssd.contains(&format!(
+                        "startElement=\"plant\" startConnector=\"{state}\" endElement=\"controller\" endConnector=\"{state}\""
+                    )));
+                }
+                // The plant starts at the reference's first knot; it has no load to bind.
+                assert!(ssd.contains(
+                    "<ssv:Parameter name=\"y\"><ssv:Real value=\"0.5\"/></ssv:Parameter>"
+                ));
+                assert!(!ssd.contains("m_L") && !ssd.contains("rigid_rod"));
+                assert!(ssd.contains("<ssd:Connector name=\"y_ref\" kind=\"output\">"));
+            }
+        }
+        assert_eq!(
+            quadrotor_loop_of(Controller::Mpc).system_name(),
+            "QuadrotorMpc"
+        );
+    }
+
+    #[test]
+    fn a_load_mass_or_a_rod_for_the_plain_quadrotor_is_refused_naming_the_option() {
+        let mut closed_loop = quadrotor_loop_of(Controller::Lqr);
+        closed_loop.plant_m_l = Some(0.1);
+        let e = closed_loop.validate().unwrap_err().to_string();
+        assert!(
+            e.contains("--plant-m-L") && e.contains("QuadrotorPlant"),
+            "{e}"
+        );
+        let mut closed_loop = quadrotor_loop_of(Controller::Lqr);
+        closed_loop.link = Link::RigidRod;
+        let e = closed_loop.validate().unwrap_err().to_string();
+        assert!(e.contains("--rigid-rod"), "{e}");
+    }
+
+    #[test]
+    fn every_rig_declares_its_limits_and_sample_period() {
+        for rig in [&LOAD_RIG, &QUADROTOR_RIG] {
+            for spec in &rig.controllers {
+                for name in [LIMIT_NAMES.0, LIMIT_NAMES.1, "sample_period"] {
+                    real_start(spec.model, name).unwrap();
+                }
+                assert_eq!(spec.vehicle, rig.vehicle);
+            }
+            assert_eq!(rig.plant.vehicle, rig.vehicle);
+        }
     }
 }

@@ -495,7 +495,7 @@ fn run_scenario(
             };
             for controller in Controller::ALL {
                 let closed_loop = ClosedLoop {
-                    plant_m_l: spec.plant_m_l,
+                    plant_m_l: Some(spec.plant_m_l),
                     f_min: spec.f_min,
                     f_max: spec.f_max,
                     link,

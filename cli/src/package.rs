@@ -7,9 +7,13 @@ use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use quadload_fmu_controller::{lqr_description, mpc_description};
+use quadload_fmu_controller::{
+    lqr_description, mpc_description, quadrotor_lqr_description, quadrotor_mpc_description,
+};
 use quadload_fmu_quadrotor::model_description as quadrotor_description;
 use quadload_model_description::{files, ModelInfo, Start};
+use quadload_physics::quadrotor::QuadrotorParams;
+use quadload_physics::{Params, Vehicle};
 use quadload_plant::model_description as plant_description;
 use zip::write::SimpleFileOptions;
 
@@ -28,6 +32,9 @@ pub struct FmuSpec {
     pub takes_reference: bool,
     /// Does it read the plan's corridor (embedded as `resources/corridor.csv`)?
     pub takes_corridor: bool,
+    /// The vehicle it models or controls (`Vehicle::NAME`): a controller embeds only a
+    /// reference of its own vehicle.
+    pub vehicle: &'static str,
 }
 
 /// `QuadLoadPlant.fmu`.
@@ -37,6 +44,7 @@ pub const PLANT: FmuSpec = FmuSpec {
     library: "libquadload_plant.so",
     takes_reference: false,
     takes_corridor: false,
+    vehicle: Params::NAME,
 };
 /// `QuadrotorPlant.fmu`: the plain quadrotor, without a load.
 pub const QUADROTOR: FmuSpec = FmuSpec {
@@ -45,6 +53,7 @@ pub const QUADROTOR: FmuSpec = FmuSpec {
     library: "libquadload_quadrotor.so",
     takes_reference: false,
     takes_corridor: false,
+    vehicle: QuadrotorParams::NAME,
 };
 /// `LqrTracker.fmu`.
 pub const LQR: FmuSpec = FmuSpec {
@@ -53,6 +62,7 @@ pub const LQR: FmuSpec = FmuSpec {
     library: "libquadload_lqr.so",
     takes_reference: true,
     takes_corridor: false,
+    vehicle: Params::NAME,
 };
 /// `MpcTracker.fmu`.
 pub const MPC: FmuSpec = FmuSpec {
@@ -61,10 +71,29 @@ pub const MPC: FmuSpec = FmuSpec {
     library: "libquadload_mpc.so",
     takes_reference: true,
     takes_corridor: true,
+    vehicle: Params::NAME,
+};
+/// `QuadrotorLqr.fmu`: the LQR tracker of the plain quadrotor.
+pub const QUADROTOR_LQR: FmuSpec = FmuSpec {
+    xml: files::QUADROTOR_LQR,
+    model: &quadrotor_lqr_description::MODEL,
+    library: "libquadload_quadrotor_lqr.so",
+    takes_reference: true,
+    takes_corridor: false,
+    vehicle: QuadrotorParams::NAME,
+};
+/// `QuadrotorMpc.fmu`: the MPC tracker of the plain quadrotor.
+pub const QUADROTOR_MPC: FmuSpec = FmuSpec {
+    xml: files::QUADROTOR_MPC,
+    model: &quadrotor_mpc_description::MODEL,
+    library: "libquadload_quadrotor_mpc.so",
+    takes_reference: true,
+    takes_corridor: true,
+    vehicle: QuadrotorParams::NAME,
 };
 
 /// Every FMU of the project.
-pub const ALL: [FmuSpec; 4] = [PLANT, QUADROTOR, LQR, MPC];
+pub const ALL: [FmuSpec; 6] = [PLANT, QUADROTOR, LQR, MPC, QUADROTOR_LQR, QUADROTOR_MPC];
 
 /// Where to look for the compiled libraries: `--lib-dir`, `QUADLOAD_LIB_DIR`, then the folder
 /// of the running executable (cargo puts the workspace's cdylibs next to its binaries).

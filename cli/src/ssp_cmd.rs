@@ -69,7 +69,7 @@ pub fn closed_loop(args: &SspArgs) -> Result<ClosedLoop, CliError> {
     let reference = ReferenceTable::load(&args.reference)?;
     let mut closed_loop = ClosedLoop::new(args.controller, reference);
     if let Some(m) = args.plant_m_l {
-        closed_loop.plant_m_l = m;
+        closed_loop.plant_m_l = Some(m);
     }
     if let Some(f) = args.f_max {
         closed_loop.f_max = f;

@@ -16,7 +16,7 @@ fn stand_in(lib: &str) -> Vec<u8> {
 }
 
 #[test]
-fn fmu_packaging_writes_complete_archives_and_embeds_the_reference() {
+fn fmu_packaging_writes_complete_archives_and_embeds_each_vehicle_its_reference() {
     let dir = tempfile::tempdir().unwrap();
     let libs = dir.path().join("libs");
     std::fs::create_dir_all(&libs).unwrap();
@@ -27,21 +27,30 @@ fn fmu_packaging_writes_complete_archives_and_embeds_the_reference() {
         "libquadload_quadrotor.so",
         "libquadload_lqr.so",
         "libquadload_mpc.so",
+        "libquadload_quadrotor_lqr.so",
+        "libquadload_quadrotor_mpc.so",
     ] {
         std::fs::write(libs.join(lib), stand_in(lib)).unwrap();
     }
     let reference = dir.path().join("reference.csv");
-    std::fs::write(
-        &reference,
-        "time,y_L,z_L,phi_L,phi_Q,dy_L,dz_L,dphi_L,dphi_Q,F1,F2,T\n0,0,0,0,0,0,0,0,0,2.8449,2.8449,0.78\n1,0,0,0,0,0,0,0,0,2.8449,2.8449,0.78\n",
-    )
-    .unwrap();
+    let load_table = "time,y_L,z_L,phi_L,phi_Q,dy_L,dz_L,dphi_L,dphi_Q,F1,F2,T\n0,0,0,0,0,0,0,0,0,2.8449,2.8449,0.78\n1,0,0,0,0,0,0,0,0,2.8449,2.8449,0.78\n";
+    std::fs::write(&reference, load_table).unwrap();
+    // The plain quadrotor's table, in a folder of its own so that each table is checked
+    // with no corridor beside it.
+    let plain = dir.path().join("plain");
+    std::fs::create_dir_all(&plain).unwrap();
+    let plain_reference = plain.join("reference.csv");
+    let plain_table =
+        "time,y,z,phi,dy,dz,dphi,F1,F2\n0,0,0,0,0,0,0,2.4525,2.4525\n1,0,0,0,0,0,0,2.4525,2.4525\n";
+    std::fs::write(&plain_reference, plain_table).unwrap();
     let out = dir.path().join("fmus");
     let status = quadload()
         .args(["fmu", "--out"])
         .arg(&out)
         .arg("--lib-dir")
         .arg(&libs)
+        .arg("--reference")
+        .arg(&plain_reference)
         .arg("--reference")
         .arg(&reference)
         .output()
@@ -51,30 +60,38 @@ fn fmu_packaging_writes_complete_archives_and_embeds_the_reference() {
         "{}",
         String::from_utf8_lossy(&status.stderr)
     );
+    use quadload_model_description::files;
     for (id, lib, xml, embeds) in [
-        (
-            "QuadLoadPlant",
-            "libquadload_plant.so",
-            quadload_model_description::files::PLANT,
-            false,
-        ),
+        ("QuadLoadPlant", "libquadload_plant.so", files::PLANT, None),
         (
             "QuadrotorPlant",
             "libquadload_quadrotor.so",
-            quadload_model_description::files::QUADROTOR,
-            false,
+            files::QUADROTOR,
+            None,
         ),
         (
             "LqrTracker",
             "libquadload_lqr.so",
-            quadload_model_description::files::LQR,
-            true,
+            files::LQR,
+            Some(load_table),
         ),
         (
             "MpcTracker",
             "libquadload_mpc.so",
-            quadload_model_description::files::MPC,
-            true,
+            files::MPC,
+            Some(load_table),
+        ),
+        (
+            "QuadrotorLqr",
+            "libquadload_quadrotor_lqr.so",
+            files::QUADROTOR_LQR,
+            Some(plain_table),
+        ),
+        (
+            "QuadrotorMpc",
+            "libquadload_quadrotor_mpc.so",
+            files::QUADROTOR_MPC,
+            Some(plain_table),
         ),
     ] {
         let file = std::fs::File::open(out.join(format!("{id}.fmu"))).unwrap();
@@ -100,12 +117,18 @@ fn fmu_packaging_writes_complete_archives_and_embeds_the_reference() {
             doc.contains(id) && doc.contains("<table>"),
             "{id} documentation"
         );
-        assert_eq!(
-            zip.by_name("resources/reference.csv").is_ok(),
-            embeds,
-            "{id} reference"
-        );
+        let embedded = zip.by_name("resources/reference.csv").ok().map(|mut f| {
+            let mut text = String::new();
+            f.read_to_string(&mut text).unwrap();
+            text
+        });
+        assert_eq!(embedded.as_deref(), embeds, "{id} reference");
     }
+    assert_eq!(
+        std::fs::read_dir(&out).unwrap().count(),
+        6,
+        "six FMUs and nothing else"
+    );
     let file = std::fs::File::open(out.join("QuadLoadPlant.fmu")).unwrap();
     let mut zip = zip::ZipArchive::new(file).unwrap();
     let mut doc = String::new();
@@ -131,6 +154,26 @@ fn fmu_packaging_writes_complete_archives_and_embeds_the_reference() {
     assert!(!result.status.success());
     assert!(String::from_utf8_lossy(&result.stderr).contains("reference.csv"));
     assert!(!again.join("LqrTracker.fmu").exists());
+    // Two tables of one vehicle are refused, naming the second.
+    std::fs::write(&reference, plain_table).unwrap();
+    let result = quadload()
+        .args(["fmu", "--out"])
+        .arg(&again)
+        .arg("--lib-dir")
+        .arg(&libs)
+        .args(["--reference"])
+        .arg(&plain_reference)
+        .arg("--reference")
+        .arg(&reference)
+        .output()
+        .unwrap();
+    assert!(!result.status.success());
+    let err = String::from_utf8_lossy(&result.stderr);
+    assert!(
+        err.contains(&reference.display().to_string()) && err.contains("second table"),
+        "{err}"
+    );
+    assert!(!again.join("QuadrotorLqr.fmu").exists());
 }
 
 #[test]

@@ -21,9 +21,8 @@ cargo clippy --workspace --all-targets --quiet -- -D warnings
 stage "build (release) and package the FMUs"
 cargo build --release --workspace --quiet
 fmu_dir="$root/target/fmus"
-# The controller FMUs embed the window scenario's plan as their default reference.
-target/release/quadload plan scenarios/window.toml --out target/plan-window --quiet
-target/release/quadload fmu --out "$fmu_dir" --reference target/plan-window/reference.csv
+# The controller FMUs embed their vehicle's reference (scripts/package-fmus.sh).
+bash scripts/package-fmus.sh "$fmu_dir"
 export QUADLOAD_FMU_DIR="$fmu_dir"
 
 log="$(mktemp)"

@@ -26,8 +26,7 @@ if [ -z "$fmu_dir" ]; then
   # The same build and packaging as scripts/test.sh, into a folder of this script's own.
   echo "valgrind.sh: building the release FMUs"
   cargo build --release --workspace --quiet
-  target/release/quadload plan scenarios/window.toml --out "$work/plan-window" --quiet >/dev/null
-  target/release/quadload fmu --out "$work/fmus" --reference "$work/plan-window/reference.csv" >/dev/null
+  bash scripts/package-fmus.sh "$work/fmus" "$work"
   fmu_dir="$work/fmus"
 fi
 fmus=(QuadLoadPlant QuadrotorPlant LqrTracker MpcTracker QuadrotorLqr QuadrotorMpc)

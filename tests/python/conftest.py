@@ -1,6 +1,6 @@
 """Fixtures for the QuadLoadPlant FMU conformance and physics tests, for the QuadrotorPlant FMU
 (the plain quadrotor, no load) tests, and for the controller FMUs (LqrTracker.fmu,
-MpcTracker.fmu) tests.
+MpcTracker.fmu; the plain quadrotor's QuadrotorLqr.fmu, QuadrotorMpc.fmu) tests.
 
 The FMU is taken from the folder in the environment variable QUADLOAD_FMU_DIR, by default
 ``<repo>/target/fmus/``.  A missing FMU is a test failure (not a skip): build it first.
@@ -30,10 +30,8 @@ def built_fmu(file_name: str) -> Path:
     if not path.is_file():
         pytest.fail(
             f"{path} does not exist. Build the FMUs first: run `scripts/test.sh`, or "
-            f"`cargo build --release --workspace && target/release/quadload plan scenarios/window.toml "
-            f"--out target/plan-window --quiet && target/release/quadload fmu --out target/fmus "
-            f"--reference target/plan-window/reference.csv` (or point QUADLOAD_FMU_DIR at the folder "
-            f"holding {file_name}).",
+            f"`cargo build --release --workspace && bash scripts/package-fmus.sh target/fmus` (or "
+            f"point QUADLOAD_FMU_DIR at the folder holding {file_name}).",
             pytrace=False,
         )
     return path
@@ -131,6 +129,26 @@ def controller_model_descriptions(controller_fmus) -> dict:
 def controller_unzipdirs(controller_fmus, tmp_path_factory) -> dict:
     """Each controller FMU extracted once (outside the repository) for the whole session."""
     return {name: unzipped(path, tmp_path_factory) for name, path in controller_fmus.items()}
+
+
+# The plain quadrotor's controllers (QuadrotorLqr.fmu, QuadrotorMpc.fmu), with the same rule.
+QUADROTOR_CONTROLLER_NAMES = ("QuadrotorLqr", "QuadrotorMpc")
+
+
+@pytest.fixture(scope="session")
+def quadrotor_controller_fmus() -> dict:
+    """{"QuadrotorLqr": path, "QuadrotorMpc": path} (fails the test if one has not been built)."""
+    return {name: built_fmu(f"{name}.fmu") for name in QUADROTOR_CONTROLLER_NAMES}
+
+
+@pytest.fixture(scope="session")
+def quadrotor_controller_model_descriptions(quadrotor_controller_fmus) -> dict:
+    return {name: model_description_of(path) for name, path in quadrotor_controller_fmus.items()}
+
+
+@pytest.fixture(scope="session")
+def quadrotor_controller_unzipdirs(quadrotor_controller_fmus, tmp_path_factory) -> dict:
+    return {name: unzipped(path, tmp_path_factory) for name, path in quadrotor_controller_fmus.items()}
 
 
 def pytest_report_header(config):

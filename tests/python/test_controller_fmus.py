@@ -1,5 +1,7 @@
 """FMI 2.0 Co-Simulation tests for the tracking controllers LqrTracker.fmu and MpcTracker.fmu,
-alone and in closed loop with QuadLoadPlant.fmu, driven through fmpy's FMU2Slave.
+alone and in closed loop with QuadLoadPlant.fmu, driven through fmpy's FMU2Slave; and for the
+plain quadrotor's QuadrotorLqr.fmu and QuadrotorMpc.fmu with QuadrotorPlant.fmu (section 4:
+conformance, interface, closed loops judged against an independent reference model).
 
 The controllers embed the window scenario's planned reference (resources/reference.csv): a
 flight of about 3.2 s of the load from (y_L, z_L) = (0, 0) to (6, 0), at rest at both ends.
@@ -43,6 +45,7 @@ from fmpy.validation import validate_fmu
 # --------------------------------------------------------------------------------------------
 STATES = ["y_L", "z_L", "phi_L", "phi_Q", "dy_L", "dz_L", "dphi_L", "dphi_Q"]
 CONTROLLERS = ["LqrTracker", "MpcTracker"]
+QUADROTOR_CONTROLLERS = ["QuadrotorLqr", "QuadrotorMpc"]
 PARAMS = dict(m_Q=0.5, m_L=0.08, l=1.0, J_Q=2.32e-3, l_Q=0.2, g=9.81)
 
 H = 0.01  # communication step = default sample_period
@@ -192,8 +195,9 @@ def units(plant_unzipdir, plant_model_description, controller_unzipdirs, control
 class Flight:
     """Samples k = 0 .. n-1 at t_k (what the master saw at t_k) plus the final plant state."""
 
-    def __init__(self, name):
+    def __init__(self, name, goal=GOAL):
         self.name = name
+        self.goal = np.asarray(goal)
         self.t, self.x, self.u, self.ref, self.err = [], [], [], [], []
         self.qp_iterations, self.fallback_count, self.qp_solve_time = [], [], []
 
@@ -201,7 +205,7 @@ class Flight:
         for attr in ("t", "x", "u", "ref", "err", "qp_iterations", "fallback_count", "qp_solve_time"):
             setattr(self, attr, np.array(getattr(self, attr)))
         self.x_final = np.asarray(x_final)
-        self.final_error = float(np.hypot(*(self.x_final[:2] - GOAL)))
+        self.final_error = float(np.hypot(*(self.x_final[:2] - self.goal)))
         return self
 
     def rms_error(self):
@@ -211,28 +215,31 @@ class Flight:
         return float(np.sqrt(np.mean(e ** 2)))
 
     def describe(self):
-        return (f"{self.name}: final load position ({self.x_final[0]:.5f}, {self.x_final[1]:.5f}), "
+        return (f"{self.name}: final tracked position ({self.x_final[0]:.5f}, {self.x_final[1]:.5f}), "
                 f"error {self.final_error:.3e} m, thrusts in [{self.u.min():.4f}, {self.u.max():.4f}] N")
 
 
-def fly(plant, ctrl, seconds=FLIGHT, scheme="gauss-seidel", plant_params=None, ctrl_params=None):
+def fly(plant, ctrl, seconds=FLIGHT, scheme="gauss-seidel", plant_params=None, ctrl_params=None,
+        states=STATES, position_ref=("y_L_ref", "z_L_ref"), goal=GOAL):
     """Initializes plant and controller (the controller gets the plant's initial state as its
-    inputs) and flies the closed loop; returns a Flight."""
+    inputs) and flies the closed loop; returns a Flight. `states` are the measured states (the
+    first two the tracked position), `position_ref` the controller's outputs of the reference's
+    tracked position: the load vehicle's by default."""
     assert scheme in ("gauss-seidel", "jacobi")
     plant.initialize(plant_params)
-    ctrl.initialize(ctrl_params, inputs=dict(zip(STATES, plant.reals(STATES))))
+    ctrl.initialize(ctrl_params, inputs=dict(zip(states, plant.reals(states))))
     mpc = ctrl.has("qp_iterations")
-    f = Flight(f"{ctrl.md.modelName} ({scheme})")
+    f = Flight(f"{ctrl.md.modelName} ({scheme})", goal)
     for k in range(int(round(seconds / H))):
         t = k * H
-        x = plant.reals(STATES)
+        x = plant.reals(states)
         if scheme == "gauss-seidel":
-            ctrl.set_reals(STATES, x)
+            ctrl.set_reals(states, x)
             u = ctrl.reals(["F1", "F2"])
         else:
             u = ctrl.reals(["F1", "F2"])  # held command, computed at t_k-1 from x_k-1
-            ctrl.set_reals(STATES, x)
-        ref = ctrl.reals(["y_L_ref", "z_L_ref", "tracking_error"])
+            ctrl.set_reals(states, x)
+        ref = ctrl.reals([*position_ref, "tracking_error"])
         f.t.append(t)
         f.x.append(x)
         f.u.append(u)
@@ -246,7 +253,7 @@ def fly(plant, ctrl, seconds=FLIGHT, scheme="gauss-seidel", plant_params=None, c
         plant.set_reals(["F1", "F2"], u)
         ctrl.step(t)
         plant.step(t)
-    return f.finish(plant.reals(STATES))
+    return f.finish(plant.reals(states))
 
 
 def assert_thrusts_within(f, lo, hi):
@@ -286,24 +293,24 @@ def taut_derivative(x, F1, F2, p):
 RK4_SUBSTEPS = 3
 
 
-def rk4(x, F1, F2, h, p):
-    k1 = taut_derivative(x, F1, F2, p)
-    k2 = taut_derivative(x + k1 * (h / 2), F1, F2, p)
-    k3 = taut_derivative(x + k2 * (h / 2), F1, F2, p)
-    k4 = taut_derivative(x + k3 * h, F1, F2, p)
+def rk4(x, F1, F2, h, p, derivative=taut_derivative):
+    k1 = derivative(x, F1, F2, p)
+    k2 = derivative(x + k1 * (h / 2), F1, F2, p)
+    k3 = derivative(x + k2 * (h / 2), F1, F2, p)
+    k4 = derivative(x + k3 * h, F1, F2, p)
     return x + (k1 + 2 * k2 + 2 * k3 + k4) * (h / 6)
 
 
-def load_reference(path):
+def load_reference(path, states=STATES):
     with open(path, newline="") as fh:
         rows = list(csv.DictReader(fh))
     t = np.array([float(r["time"]) for r in rows])
-    x = np.array([[float(r[n]) for n in STATES] for r in rows])
+    x = np.array([[float(r[n]) for n in states] for r in rows])
     u = np.array([[float(r["F1"]), float(r["F2"])] for r in rows])
     return t, x, u
 
 
-def reference_state(ref, t, p=PARAMS):
+def reference_state(ref, t, p=PARAMS, derivative=taut_derivative):
     times, xs, us = ref
     if t >= times[-1]:
         return xs[-1]
@@ -317,8 +324,8 @@ def reference_state(ref, t, p=PARAMS):
     full = min(int(math.floor(tau / dt)), RK4_SUBSTEPS - 1)
     x = xs[k]
     for _ in range(full):
-        x = rk4(x, us[k, 0], us[k, 1], dt, p)
-    return rk4(x, us[k, 0], us[k, 1], tau - full * dt, p)
+        x = rk4(x, us[k, 0], us[k, 1], dt, p, derivative)
+    return rk4(x, us[k, 0], us[k, 1], tau - full * dt, p, derivative)
 
 
 @pytest.fixture(scope="module")
@@ -344,15 +351,21 @@ def embedded_reference(controller_unzipdirs):
 from fmu_checks import run_fmutool_check  # noqa: E402
 
 
-@pytest.mark.parametrize("name", CONTROLLERS)
-def test_validate_fmu(controller_fmus, name):
-    problems = validate_fmu(str(controller_fmus[name]))
+@pytest.fixture(scope="module")
+def every_controller_fmu(controller_fmus, quadrotor_controller_fmus):
+    """Both vehicles' controller FMUs by name."""
+    return dict(controller_fmus, **quadrotor_controller_fmus)
+
+
+@pytest.mark.parametrize("name", CONTROLLERS + QUADROTOR_CONTROLLERS)
+def test_validate_fmu(every_controller_fmu, name):
+    problems = validate_fmu(str(every_controller_fmu[name]))
     assert problems == [], f"fmpy.validate_fmu found problems in {name}.fmu:\n" + "\n".join(problems)
 
 
-@pytest.mark.parametrize("name", CONTROLLERS)
-def test_fmutool_check(fmutool_exe, controller_fmus, name, tmp_path):
-    rc, records, unparsed, text = run_fmutool_check(fmutool_exe, controller_fmus[name], tmp_path)
+@pytest.mark.parametrize("name", CONTROLLERS + QUADROTOR_CONTROLLERS)
+def test_fmutool_check(fmutool_exe, every_controller_fmu, name, tmp_path):
+    rc, records, unparsed, text = run_fmutool_check(fmutool_exe, every_controller_fmu[name], tmp_path)
     print(text)
     errors = [msg for level, msg in records if level in ("ERROR", "CRITICAL")]
     assert not errors, f"fmutool -check reported errors for {name}.fmu:\n" + "\n".join(errors)
@@ -786,3 +799,131 @@ def test_step_not_whole_samples_fails(units, name):
     with pytest.raises(Exception, match=FMI_ERROR):
         c.step(0.0, 0.015)
     assert any("0.015" in m for m in c.messages(min_status=3)), f"log: {LOG.get(c.name)}"
+
+
+# ============================================================================================
+# 4. The plain quadrotor's controllers (QuadrotorLqr.fmu, QuadrotorMpc.fmu) with QuadrotorPlant
+# ============================================================================================
+# They embed a plain quadrotor's reference (scripts/package-fmus.sh): the centre of mass from
+# hover at (0, 1) to hover at (1.5, 2) in 3 s, then 3 s at rest.
+QUADROTOR_STATES = ["y", "z", "phi", "dy", "dz", "dphi"]
+QUADROTOR_PARAMS = dict(m_Q=0.5, J_Q=2.32e-3, l_Q=0.2, g=9.81)
+QUADROTOR_FLIGHT = 7.0
+
+
+def quadrotor_derivative(x, F1, F2, p):
+    """m_Q ddy = -F sin(phi), m_Q ddz = F cos(phi) - m_Q g, J_Q ddphi = l_Q (F2 - F1)."""
+    y, z, phi, dy, dz, dphi = x
+    F = F1 + F2
+    return np.array([
+        dy, dz, dphi,
+        -F * math.sin(phi) / p["m_Q"],
+        F * math.cos(phi) / p["m_Q"] - p["g"],
+        p["l_Q"] * (F2 - F1) / p["J_Q"],
+    ])
+
+
+@pytest.fixture(scope="module")
+def quadrotor_reference(quadrotor_controller_unzipdirs):
+    """The reference both quadrotor controllers embed (identical files)."""
+    paths = {n: Path(d) / "resources" / "reference.csv" for n, d in quadrotor_controller_unzipdirs.items()}
+    for n, p in paths.items():
+        assert p.is_file(), f"{n}.fmu has no resources/reference.csv (package it with scripts/package-fmus.sh)"
+    texts = {n: p.read_text() for n, p in paths.items()}
+    assert texts["QuadrotorLqr"] == texts["QuadrotorMpc"], "the two controllers embed different references"
+    ref = load_reference(paths["QuadrotorLqr"], QUADROTOR_STATES)
+    times, xs, _ = ref
+    # test design: the tracked point moves by more than a metre and ends at rest
+    assert np.hypot(*(xs[-1][:2] - xs[0][:2])) > 1.0
+    np.testing.assert_allclose(xs[-1][2:], 0.0, atol=1e-3)
+    return ref
+
+
+@pytest.fixture(scope="module")
+def quadrotor_flights(quadrotor_unzipdir, quadrotor_model_description, quadrotor_controller_unzipdirs,
+                      quadrotor_controller_model_descriptions, quadrotor_reference):
+    """Gauss-Seidel and Jacobi flights of both quadrotor controllers, nominal parameters."""
+    goal = quadrotor_reference[1][-1][:2]
+    flights, made = {}, []
+    try:
+        for name in QUADROTOR_CONTROLLERS:
+            for scheme in ("gauss-seidel", "jacobi"):
+                plant = Unit(quadrotor_unzipdir, quadrotor_model_description, f"quadrotor-{name}-{scheme}")
+                ctrl = Unit(quadrotor_controller_unzipdirs[name], quadrotor_controller_model_descriptions[name],
+                            f"{name}-{scheme}")
+                made += [plant, ctrl]
+                x0 = quadrotor_reference[1][0]
+                flights[name, scheme] = fly(plant, ctrl, seconds=QUADROTOR_FLIGHT, scheme=scheme,
+                                            plant_params=dict(zip(QUADROTOR_STATES, x0)),
+                                            states=QUADROTOR_STATES, position_ref=("y_ref", "z_ref"), goal=goal)
+    finally:
+        for u in made:
+            u.free()
+    return flights
+
+
+@pytest.mark.parametrize("name", QUADROTOR_CONTROLLERS)
+def test_quadrotor_controller_interface(quadrotor_controller_model_descriptions, quadrotor_model_description,
+                                        name):
+    md = quadrotor_controller_model_descriptions[name]
+    assert md.fmiVersion == "2.0" and md.coSimulation.modelIdentifier == name
+    vars_ = {v.name: v for v in md.modelVariables}
+    plant_vars = {v.name: v for v in quadrotor_model_description.modelVariables}
+    inputs = [v.name for v in md.modelVariables if v.causality == "input"]
+    assert inputs == QUADROTOR_STATES  # connect by name: controller inputs = plant outputs
+    for s in QUADROTOR_STATES:
+        assert vars_[s].type == "Real" and plant_vars[s].causality == "output", s
+    outputs = {"F1", "F2", "tracking_error", "y_ref", "z_ref", "force_y", "force_z", "mass_error"}
+    if name == "QuadrotorMpc":
+        outputs |= {"qp_solve_time", "qp_iterations", "fallback_count", "obstacle_slack"}
+    assert {n for n, v in vars_.items() if v.causality == "output"} == outputs
+    for n, value in dict(QUADROTOR_PARAMS, F_min=F_MIN, F_max=F_MAX, sample_period=H).items():
+        assert (vars_[n].type, vars_[n].causality) == ("Real", "parameter"), n
+        assert float(vars_[n].start) == pytest.approx(value, rel=1e-12), n
+    # The plant's own parameters are declared alike (the same model by default).
+    for n in QUADROTOR_PARAMS:
+        assert float(plant_vars[n].start) == float(vars_[n].start), n
+
+
+@pytest.mark.parametrize("name", QUADROTOR_CONTROLLERS)
+def test_quadrotor_closed_loop_reaches_the_goal_on_the_reference(quadrotor_flights, quadrotor_reference, name):
+    f = quadrotor_flights[name, "gauss-seidel"]
+    print(f.describe(), f"; RMS tracking error {f.rms_error():.3e} m")
+    assert f.final_error < 2e-3, f.describe()
+    assert_thrusts_within(f, F_MIN, F_MAX)
+    # Judged on the flown states against the reference of an independent model.
+    xr = np.array([reference_state(quadrotor_reference, t, QUADROTOR_PARAMS, quadrotor_derivative) for t in f.t])
+    flown_error = np.hypot(f.x[:, 0] - xr[:, 0], f.x[:, 1] - xr[:, 1])
+    assert flown_error.max() < 0.02, f"{name}: flown position error {flown_error.max():.4f} m"
+    # The controller's reference outputs are that reference.
+    dev = np.abs(f.ref - xr[:, :2]).max()
+    assert dev <= 1e-9, f"{name}: (y_ref, z_ref) deviate from the embedded reference by {dev!r}"
+    err = np.linalg.norm(f.x - xr, axis=1)
+    assert np.abs(f.err - err).max() <= 1e-9, f"{name}: tracking_error is not |x - x_ref|"
+    assert np.ptp(f.u) > 0.1, "test design: the commands should vary during the maneuver"
+    if name == "QuadrotorMpc":
+        assert_mpc_healthy(f)
+
+
+@pytest.mark.parametrize("name", QUADROTOR_CONTROLLERS)
+def test_quadrotor_closed_loop_jacobi_still_converges(quadrotor_flights, name):
+    f, gs = quadrotor_flights[name, "jacobi"], quadrotor_flights[name, "gauss-seidel"]
+    print(f.describe())
+    assert f.final_error < 5e-3, f.describe()
+    assert_thrusts_within(f, F_MIN, F_MAX)
+    assert np.abs(f.u - gs.u).max() > 1e-4, "Jacobi and Gauss-Seidel flights gave the same commands"
+
+
+@pytest.mark.parametrize("name", QUADROTOR_CONTROLLERS)
+def test_quadrotor_controller_under_fmpy_simulate(quadrotor_controller_fmus, quadrotor_reference, name):
+    """fmpy's own master (simulate_fmu) runs the controller alone, its inputs held at the
+    reference's first state: it initializes from its embedded reference and commands finite
+    thrusts within the rotor limits at every step."""
+    from fmpy import simulate_fmu
+    x0 = quadrotor_reference[1][0]
+    result = simulate_fmu(str(quadrotor_controller_fmus[name]), stop_time=0.5, output_interval=H,
+                          start_values=dict(zip(QUADROTOR_STATES, x0)), output=["F1", "F2", "tracking_error"])
+    assert len(result) >= 50
+    assert np.isfinite(result["F1"]).all() and np.isfinite(result["F2"]).all()
+    for rotor in ("F1", "F2"):
+        assert (result[rotor] >= F_MIN).all() and (result[rotor] <= F_MAX).all(), rotor

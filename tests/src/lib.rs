@@ -21,8 +21,9 @@ pub fn repo_root() -> PathBuf {
 }
 
 /// The folder with the packaged FMUs: `QUADLOAD_FMU_DIR` when set (the test script sets
-/// it), else `target/test-fmus`, built once per test binary with the release profile. The
-/// controller FMUs embed the window scenario's plan as their reference.
+/// it), else `target/test-fmus`, built once per test binary with the release profile and
+/// packaged as `scripts/test.sh` packages them (`scripts/package-fmus.sh`: the controller
+/// FMUs embed their vehicle's reference).
 pub fn fmu_dir() -> PathBuf {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
@@ -38,24 +39,14 @@ pub fn fmu_dir() -> PathBuf {
             .expect("cannot run cargo to build the FMU libraries");
         assert!(status.success(), "building the FMU libraries failed");
         let out = root.join("target/test-fmus");
-        let plan = root.join("target/test-plan-window");
-        let quadload = root.join("target/release/quadload");
-        let status = Command::new(&quadload)
-            .args(["plan", "--quiet", "--out"])
-            .arg(&plan)
-            .arg(root.join("scenarios/window.toml"))
-            .stdout(std::process::Stdio::null())
-            .status()
-            .expect("cannot run target/release/quadload");
-        assert!(status.success(), "quadload plan failed");
-        let status = Command::new(&quadload)
-            .args(["fmu", "--out"])
+        let status = Command::new("bash")
+            .current_dir(&root)
+            .arg("scripts/package-fmus.sh")
             .arg(&out)
-            .arg("--reference")
-            .arg(plan.join("reference.csv"))
+            .arg(root.join("target/test-references"))
             .status()
-            .expect("cannot run target/release/quadload");
-        assert!(status.success(), "quadload fmu failed");
+            .expect("cannot run bash scripts/package-fmus.sh");
+        assert!(status.success(), "scripts/package-fmus.sh failed");
         out
     })
     .clone()

@@ -34,10 +34,13 @@ pub struct FmuArgs {
     pub reference: Vec<PathBuf>,
 }
 
+/// The files a table gives an FMU to embed under `resources/` (name, bytes).
+type FilesFor = Box<dyn Fn(&FmuSpec) -> Vec<(String, Vec<u8>)>>;
+
 /// A table to embed in the controllers of one vehicle.
 struct Embedded {
     vehicle: &'static str,
-    files: Box<dyn Fn(&FmuSpec) -> Vec<(String, Vec<u8>)>>,
+    files: FilesFor,
 }
 
 /// A vehicle whose controllers `quadload fmu` packages: its name and its table's state
@@ -97,14 +100,13 @@ fn vehicle_of(text: &str, path: &Path) -> Result<&'static str, CliError> {
 fn embedded(path: &Path) -> Result<Embedded, CliError> {
     let csv = std::fs::read_to_string(path).map_err(|e| CliError::io(path, e))?;
     let vehicle = vehicle_of(&csv, path)?;
-    let files: Box<dyn Fn(&FmuSpec) -> Vec<(String, Vec<u8>)>> =
-        if vehicle == <QuadrotorParams as Vehicle<6, 2>>::NAME {
-            let table = ReferenceTable::<6, 2>::load_for::<QuadrotorParams>(path)?;
-            Box::new(move |spec| table.resources(spec))
-        } else {
-            let table = ReferenceTable::load(path)?;
-            Box::new(move |spec| table.resources(spec))
-        };
+    let files: FilesFor = if vehicle == <QuadrotorParams as Vehicle<6, 2>>::NAME {
+        let table = ReferenceTable::<6, 2>::load_for::<QuadrotorParams>(path)?;
+        Box::new(move |spec| table.resources(spec))
+    } else {
+        let table = ReferenceTable::load(path)?;
+        Box::new(move |spec| table.resources(spec))
+    };
     Ok(Embedded { vehicle, files })
 }
 

@@ -9,7 +9,10 @@
 //! (the plant's load 10% heavier than the controllers' model). Every run is written as CSV
 //! (`DIR/NAME/runs/EXPERIMENT_CONTROLLER.csv`, the master's columns) next to a JSON of its
 //! inputs; metrics, figures (`DIR/NAME/figures/*.png`) and `DIR/report.md`,
-//! `DIR/report.html`, `DIR/report.json` follow.
+//! `DIR/report.html`, `DIR/report.json` follow. With the window scenario, the paper's
+//! progression ([`progression`]) follows: the plain quadrotor as a point and as a box, and the
+//! quadrotor with the load, on the window, planned and flown by one generic pipeline into
+//! `DIR/progression`.
 //!
 //! Row convention (the master's): row `k` at time `t_k` holds the plant's state at `t_k` and
 //! the controller's outputs of the sample before, computed at `t_{k-1}` (`y_L_ref(t_{k-1})`,
@@ -20,6 +23,7 @@
 pub mod experiments;
 pub mod figures;
 pub mod metrics;
+pub mod progression;
 pub mod report;
 
 use std::path::{Path, PathBuf};
@@ -130,6 +134,8 @@ pub struct ScenarioResult {
 pub struct DemoReport {
     pub out: PathBuf,
     pub scenarios: Vec<ScenarioResult>,
+    /// The paper's progression on the window scenario (when the window is run).
+    pub progression: Option<progression::Progression>,
     pub report_md: PathBuf,
     pub report_html: PathBuf,
     pub wall_seconds: f64,
@@ -181,11 +187,24 @@ pub fn run(args: &DemoArgs) -> Result<DemoReport, CliError> {
         scenarios.push(run_scenario(args, &lib_dirs, name)?);
     }
 
+    // The paper's progression (point, box, with load) is flown on the window scenario.
+    let progression = if names.iter().any(|n| n == "window") {
+        Some(progression::run(
+            &args.out,
+            &args.scenarios_dir,
+            &PlanOptions::default(),
+            &lib_dirs,
+        )?)
+    } else {
+        None
+    };
+
     let t0 = Instant::now();
-    let (report_md, report_html) = report::write(&args.out, &scenarios)?;
+    let (report_md, report_html) = report::write(&args.out, &scenarios, progression.as_ref())?;
     let mut out = DemoReport {
         out: args.out.clone(),
         scenarios,
+        progression,
         report_md,
         report_html,
         wall_seconds: 0.0,
@@ -199,25 +218,19 @@ pub fn run(args: &DemoArgs) -> Result<DemoReport, CliError> {
     Ok(out)
 }
 
-/// Flies one closed loop under the project's master and writes its CSV and inputs JSON.
-fn fly(
-    scenario: &Scenario,
-    closed_loop: &ClosedLoop,
-    experiment: &ExperimentSpec,
-    dirs: &ScenarioDirs,
-    reference_path: &Path,
+/// Flies `closed_loop` under the project's master as every flight of the demo flies:
+/// packaged into `ssp_dir`, Gauss-Seidel (controller first), [`STEP`], from the reference's
+/// start until [`crate::closed_loop::AFTER_REFERENCE`] after its end; the master's columns
+/// go to `csv`. Returns the run and the package's path.
+pub fn fly_closed_loop<const NX: usize, const NU: usize>(
+    closed_loop: &ClosedLoop<NX, NU>,
+    ssp_dir: &Path,
+    csv: &Path,
     lib_dirs: &[PathBuf],
-) -> Result<(RunResult, Flight), CliError> {
-    let t0 = Instant::now();
+) -> Result<(quadload_master::SimulationResult, PathBuf), CliError> {
     let reference = &closed_loop.reference.reference;
     let stop = reference.end_time() + crate::closed_loop::AFTER_REFERENCE;
-    let exp = experiment.kind.name();
-    let controller = closed_loop.controller;
-    let variant = closed_loop.variant.unwrap_or(Variant::Ours);
-    let ssp = closed_loop.write_ssp(
-        &dirs.root.join("ssp").join(exp).join(variant.name()),
-        lib_dirs,
-    )?;
+    let ssp = closed_loop.write_ssp(ssp_dir, lib_dirs)?;
     let simulation_error = |e: quadload_master::MasterError| CliError::Simulation {
         path: ssp.clone(),
         message: e.to_string(),
@@ -236,12 +249,36 @@ fn fly(
             &mut |_, _| {},
         )
         .map_err(simulation_error)?;
-    let run_name = format!("{exp}_{controller}_{variant}");
-    let csv = dirs.runs.join(format!("{run_name}.csv"));
-    let file = std::fs::File::create(&csv).map_err(|e| CliError::io(&csv, e))?;
+    let file = std::fs::File::create(csv).map_err(|e| CliError::io(csv, e))?;
     result
         .write_csv_to(std::io::BufWriter::new(file))
-        .map_err(|e| CliError::io(&csv, e))?;
+        .map_err(|e| CliError::io(csv, e))?;
+    Ok((result, ssp))
+}
+
+/// Flies one closed loop under the project's master and writes its CSV and inputs JSON.
+fn fly(
+    scenario: &Scenario,
+    closed_loop: &ClosedLoop,
+    experiment: &ExperimentSpec,
+    dirs: &ScenarioDirs,
+    reference_path: &Path,
+    lib_dirs: &[PathBuf],
+) -> Result<(RunResult, Flight), CliError> {
+    let t0 = Instant::now();
+    let reference = &closed_loop.reference.reference;
+    let stop = reference.end_time() + crate::closed_loop::AFTER_REFERENCE;
+    let exp = experiment.kind.name();
+    let controller = closed_loop.controller;
+    let variant = closed_loop.variant.unwrap_or(Variant::Ours);
+    let run_name = format!("{exp}_{controller}_{variant}");
+    let csv = dirs.runs.join(format!("{run_name}.csv"));
+    let (result, ssp) = fly_closed_loop(
+        closed_loop,
+        &dirs.root.join("ssp").join(exp).join(variant.name()),
+        &csv,
+        lib_dirs,
+    )?;
     let inputs = dirs.runs.join(format!("{run_name}.json"));
     write_json(
         &inputs,

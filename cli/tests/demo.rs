@@ -4,7 +4,10 @@
 //! targets, judged on the plant's flown states in the run files: the obstacle-aware MPC keeps
 //! every body, the link included, clear of every obstacle at every sample; our LQR keeps the
 //! load within 1 m under the tight limits; with the heavier load, offset-free tracking holds
-//! the RMS load error to 2 mm for both.
+//! the RMS load error to 2 mm for both. The paper's progression on the window (the plain
+//! quadrotor as a point and as a box, the quadrotor with the load) is judged from its run
+//! files too: the box's plan no faster than the point's, the point's centre closer to the
+//! obstacles, every flight clear and at the goal.
 
 use std::path::{Path, PathBuf};
 
@@ -92,6 +95,7 @@ fn demo_report_matches_csvs_the_papers_conclusions_hold_and_ours_meet_their_targ
         serde_json::from_str(&std::fs::read_to_string(tmp.path().join("report.json")).unwrap())
             .unwrap();
     assert_eq!(report.scenarios.len(), 3);
+    progression_holds(&json, tmp.path(), &root);
     for (si, sc) in report.scenarios.iter().enumerate() {
         let name = &sc.name;
         let scenario = Scenario::load(root.join(format!("scenarios/{name}.toml"))).unwrap();
@@ -193,4 +197,100 @@ fn demo_report_matches_csvs_the_papers_conclusions_hold_and_ours_meet_their_targ
             get("heavy", "lqr")
         );
     }
+}
+
+/// The progression's rows in report.json against the scenario files and the run CSVs.
+fn progression_holds(json: &serde_json::Value, out: &Path, root: &Path) {
+    use quadload_planner::geometry::point_distance;
+    use quadload_planner::scenario::AnyScenario;
+    let stages = json["progression"]["stages"]
+        .as_array()
+        .expect("report.json has the progression's stages");
+    let names: Vec<&str> = stages
+        .iter()
+        .map(|s| s["stage"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["point", "box", "with load"]);
+    let num = |v: &serde_json::Value, key: &str| {
+        v[key].as_f64().unwrap_or_else(|| panic!("{key} in {v}"))
+    };
+    for (stage, file) in stages.iter().zip([
+        "quadrotor/window_point.toml",
+        "quadrotor/window_box.toml",
+        "window.toml",
+    ]) {
+        let name = stage["stage"].as_str().unwrap();
+        assert!(stage["rejected"].is_null(), "{name}: {}", stage["rejected"]);
+        let scenario = AnyScenario::load(root.join("scenarios").join(file)).unwrap();
+        let (obstacles, d_min, centre_columns) = match &scenario {
+            AnyScenario::Quadrotor(s) => (&s.obstacles, s.problem.d_min, ["plant.y", "plant.z"]),
+            AnyScenario::Load(s) => (&s.obstacles, s.problem.d_min, ["plant.y_Q", "plant.z_Q"]),
+        };
+        // The planner keeps d_min at knots and d_min / 2 between them, by exact geometry.
+        assert!(
+            num(stage, "plan_clearance") >= d_min / 2.0,
+            "{name}: {stage}"
+        );
+        let flights = stage["flights"].as_array().unwrap();
+        assert_eq!(flights.len(), 2, "{name}: LQR and MPC");
+        for flight in flights {
+            let run = format!("{name} {}", flight["controller"]);
+            assert_eq!(flight["completed"], true, "{run}");
+            // Recomputed from the run: the quadrotor's centre against every obstacle.
+            let (h, rows) = read_csv(Path::new(flight["csv"].as_str().unwrap()));
+            assert!(Path::new(flight["csv"].as_str().unwrap()).starts_with(out));
+            let col = |n: &str| h.iter().position(|x| x == n).unwrap();
+            let (y, z) = (col(centre_columns[0]), col(centre_columns[1]));
+            let least = rows
+                .iter()
+                .flat_map(|r| {
+                    obstacles
+                        .iter()
+                        .map(move |o| point_distance([r[y], r[z]], &o.polygon))
+                })
+                .fold(f64::INFINITY, f64::min);
+            let reported = num(flight, "least_centre_clearance");
+            assert!(
+                (least - reported).abs() <= 1e-12,
+                "{run}: CSV {least} vs report {reported}"
+            );
+            assert!(
+                num(flight, "least_clearance") > 0.0,
+                "{run}: touches an obstacle"
+            );
+            assert!(
+                num(flight, "final_position_error") < 1e-3,
+                "{run}: {flight}"
+            );
+        }
+    }
+    let (point, boxed, load) = (&stages[0], &stages[1], &stages[2]);
+    assert!(
+        num(boxed, "final_time") >= num(point, "final_time") - 1e-6,
+        "the box plan is faster than the point's: {} vs {}",
+        num(boxed, "final_time"),
+        num(point, "final_time")
+    );
+    assert!(
+        num(point, "plan_centre_clearance") < num(boxed, "plan_centre_clearance"),
+        "the point's centre passes no closer than the box's: {} vs {}",
+        num(point, "plan_centre_clearance"),
+        num(boxed, "plan_centre_clearance")
+    );
+    // The last stage is the window scenario's plan, made again by the same pipeline.
+    let window = json["scenarios"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == "window")
+        .unwrap();
+    assert!((num(load, "final_time") - num(&window["plan"], "final_time")).abs() <= 1e-9);
+    let figure = out.join(json["progression"]["figure"].as_str().unwrap());
+    assert!(
+        std::fs::metadata(&figure).unwrap().len() > 1000,
+        "{}",
+        figure.display()
+    );
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("## The paper's progression"));
 }

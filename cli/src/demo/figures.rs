@@ -548,3 +548,102 @@ fn animation_inner(
     }
     Ok(())
 }
+
+/// Colours of the progression's stages, in [`super::progression::STAGES`]' order.
+const STAGE_COLORS: [RGBColor; 3] = [
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+];
+
+/// The progression: each stage's obstacles (outlined in its colour, filled once: the stages
+/// may narrow the window differently), its planned path of the quadrotor's centre (solid)
+/// and its flown ones (LQR dashed, MPC dotted), in a world box holding every stage's.
+pub fn progression_figure(
+    path: &Path,
+    stages: &[super::progression::StagePaths],
+) -> Result<(), CliError> {
+    progression_inner(path, stages).map_err(|e| figure_error(path, e))
+}
+
+fn progression_inner(path: &Path, stages: &[super::progression::StagePaths]) -> Res {
+    let union = |axis: usize| {
+        stages
+            .iter()
+            .fold([f64::INFINITY, f64::NEG_INFINITY], |r, s| {
+                [r[0].min(s.world[axis][0]), r[1].max(s.world[axis][1])]
+            })
+    };
+    let ([y0, y1], [z0, z1]) = (union(0), union(1));
+    if !(y0 < y1 && z0 < z1) {
+        return Err("no stage to draw".into());
+    }
+    let width = 1100u32;
+    let height = ((width as f64 - 90.0) * (z1 - z0) / (y1 - y0) + 110.0).clamp(300.0, 1100.0);
+    let root = BitMapBackend::new(path, (width, height as u32)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "The paper's progression on the window: planned (solid) and flown paths of the quadrotor",
+            (FONT, 22),
+        )
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(55)
+        .build_cartesian_2d(y0..y1, z0..z1)?;
+    chart
+        .configure_mesh()
+        .x_desc("y (m)")
+        .y_desc("z (m)")
+        .label_style((FONT, 16))
+        .draw()?;
+    for (i, stage) in stages.iter().enumerate() {
+        let color = STAGE_COLORS[i % STAGE_COLORS.len()];
+        for obstacle in &stage.obstacles {
+            let v: Vec<(f64, f64)> = obstacle.iter().map(|p| (p[0], p[1])).collect();
+            let mut closed = v.clone();
+            closed.extend(v.first().copied());
+            chart.draw_series(std::iter::once(Polygon::new(
+                v,
+                OBSTACLE.mix(0.25).filled(),
+            )))?;
+            chart.draw_series(std::iter::once(PathElement::new(
+                closed,
+                color.stroke_width(2),
+            )))?;
+        }
+    }
+    for (i, stage) in stages.iter().enumerate() {
+        let color = STAGE_COLORS[i % STAGE_COLORS.len()];
+        chart
+            .draw_series(LineSeries::new(
+                stage.planned.iter().map(|p| (p[0], p[1])),
+                color.stroke_width(3),
+            ))?
+            .label(format!("{}: planned", stage.stage))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(3))
+            });
+        for (controller, flown) in &stage.flown {
+            let points = flown.iter().map(|p| (p[0], p[1]));
+            let (dash, gap) = match controller {
+                Controller::Lqr => (8, 4),
+                Controller::Mpc => (2, 3),
+            };
+            chart
+                .draw_series(DashedLineSeries::new(
+                    points,
+                    dash,
+                    gap,
+                    color.mix(0.8).stroke_width(1),
+                ))?
+                .label(format!("{}: flown, {}", stage.stage, label(*controller)))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], color.mix(0.8).stroke_width(1))
+                });
+        }
+    }
+    draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+    root.present()?;
+    Ok(())
+}

@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 
 use base64::Engine as _;
 
+use super::progression::Progression;
 use super::{RunResult, ScenarioResult};
+use crate::closed_loop::Controller;
 use crate::error::CliError;
 
 /// Format of a length in the report (the test compares against this).
@@ -74,8 +76,135 @@ fn esc(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
+/// The figure at `rel` (under `out`) in Markdown and in HTML (embedded as a data URI).
+fn figure(md: &mut String, html: &mut String, out: &Path, title: &str, rel: &Path) {
+    let rel_s = rel.display().to_string();
+    let _ = writeln!(md, "![{title}]({rel_s})\n");
+    let mime = if rel_s.ends_with(".gif") {
+        "image/gif"
+    } else {
+        "image/png"
+    };
+    let src = match std::fs::read(out.join(rel)) {
+        Ok(bytes) => format!(
+            "data:{mime};base64,{}",
+            base64::engine::general_purpose::STANDARD.encode(bytes)
+        ),
+        Err(_) => rel_s.clone(),
+    };
+    let _ = writeln!(
+        html,
+        "<figure><img src=\"{src}\" alt=\"{}\"><figcaption>{}</figcaption></figure>",
+        esc(title),
+        esc(title)
+    );
+}
+
+const PROGRESSION_HEADER: [&str; 8] = [
+    "stage",
+    "vehicle (scenario)",
+    "plan",
+    "final time (s)",
+    "iterations",
+    "least clearance planned: bodies / quadrotor centre (m)",
+    "LQR (ours) flown: final error / least clearance bodies / centre (m)",
+    "MPC (ours) flown: final error / least clearance bodies / centre (m)",
+];
+
+fn progression_cells(stage: &super::progression::Stage) -> Vec<String> {
+    let flight = |controller| {
+        stage
+            .flights
+            .iter()
+            .find(|f| f.controller == controller)
+            .map(|f| {
+                format!(
+                    "{:.1e} / {} / {}{}",
+                    f.final_position_error,
+                    f.least_clearance.map_or("-".into(), fmt_m),
+                    f.least_centre_clearance.map_or("-".into(), fmt_m),
+                    if f.completed { "" } else { " (ended early)" }
+                )
+            })
+            .unwrap_or_else(|| "-".into())
+    };
+    vec![
+        stage.stage.clone(),
+        format!("{} ({})", stage.vehicle, stage.scenario),
+        stage.rejected.as_deref().map_or(stage.status.clone(), |w| {
+            format!("{}: REJECTED: {w}", stage.status)
+        }),
+        format!("{:.3}", stage.final_time),
+        stage.iterations.to_string(),
+        format!(
+            "{} / {}",
+            stage.plan_clearance.map_or("-".into(), fmt_m),
+            stage.plan_centre_clearance.map_or("-".into(), fmt_m)
+        ),
+        flight(Controller::Lqr),
+        flight(Controller::Mpc),
+    ]
+}
+
+/// The progression's section.
+fn progression_section(md: &mut String, html: &mut String, out: &Path, progression: &Progression) {
+    let title = "The paper's progression: point, box, with load";
+    let intro =
+        "The paper first tried its planner and trackers on the plain quadrotor as a point, \
+                 then as a box, and only then added the load. Each stage below is planned (OBCA \
+                 with IPOPT, verified by exact geometry at and between knots), packaged (the \
+                 vehicle's plant FMU with its LQR or MPC FMU, the plan embedded) and flown under \
+                 the project's master by one generic pipeline. The plain quadrotor flies a window \
+                 narrowed to 0.4 m (the load vehicle's 0.9 m window is no obstacle for it); the \
+                 last row is the window scenario above, planned again by the same pipeline. \
+                 Final error: the tracked point (the quadrotor's centre; the load for the load \
+                 vehicle) from the goal at the end of the flight. Clearances: the least signed \
+                 distance of any body to any obstacle, of the plan (exact geometry at and between \
+                 knots) and of every sample of the plant's flown states; and the least distance \
+                 of the quadrotor's centre to an obstacle: a point keeps d_min with its centre, \
+                 a box with its corners, so the point's plan passes closer and no slower.";
+    let _ = writeln!(md, "## {title}\n\n{intro}\n");
+    let _ = writeln!(html, "<h2>{}</h2>\n<p>{}</p>", esc(title), esc(intro));
+    let header = &PROGRESSION_HEADER;
+    let _ = writeln!(md, "| {} |", header.join(" | "));
+    let _ = writeln!(md, "|{}", "---|".repeat(header.len()));
+    let _ = writeln!(
+        html,
+        "<table><tr>{}</tr>",
+        header
+            .iter()
+            .map(|h| format!("<th>{}</th>", esc(h)))
+            .collect::<String>()
+    );
+    for stage in &progression.stages {
+        let cells = progression_cells(stage);
+        let _ = writeln!(md, "| {} |", cells.join(" | "));
+        let _ = writeln!(
+            html,
+            "<tr>{}</tr>",
+            cells
+                .iter()
+                .map(|c| format!("<td>{}</td>", esc(c)))
+                .collect::<String>()
+        );
+    }
+    let _ = writeln!(md);
+    let _ = writeln!(html, "</table>");
+    figure(
+        md,
+        html,
+        out,
+        "The progression: planned and flown paths of the quadrotor's centre with each stage's obstacles",
+        &progression.figure,
+    );
+}
+
 /// Writes `out/report.md` and `out/report.html`.
-pub fn write(out: &Path, scenarios: &[ScenarioResult]) -> Result<(PathBuf, PathBuf), CliError> {
+pub fn write(
+    out: &Path,
+    scenarios: &[ScenarioResult],
+    progression: Option<&Progression>,
+) -> Result<(PathBuf, PathBuf), CliError> {
     let mut md = String::from("# quadload demo: the paper's experiments\n\n");
     let mut html = String::from(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>quadload demo</title>\n<style>\
@@ -183,28 +312,11 @@ pub fn write(out: &Path, scenarios: &[ScenarioResult]) -> Result<(PathBuf, PathB
             let _ = writeln!(html, "</table>");
         }
         for (title, rel) in &scenario.figures {
-            let rel_s = rel.display().to_string();
-            let _ = writeln!(md, "![{title}]({rel_s})\n");
-            let path = out.join(rel);
-            let mime = if rel_s.ends_with(".gif") {
-                "image/gif"
-            } else {
-                "image/png"
-            };
-            let src = match std::fs::read(&path) {
-                Ok(bytes) => format!(
-                    "data:{mime};base64,{}",
-                    base64::engine::general_purpose::STANDARD.encode(bytes)
-                ),
-                Err(_) => rel_s.clone(),
-            };
-            let _ = writeln!(
-                html,
-                "<figure><img src=\"{src}\" alt=\"{}\"><figcaption>{}</figcaption></figure>",
-                esc(title),
-                esc(title)
-            );
+            figure(&mut md, &mut html, out, title, rel);
         }
+    }
+    if let Some(progression) = progression {
+        progression_section(&mut md, &mut html, out, progression);
     }
     let _ = writeln!(html, "</body></html>");
     let md_path = out.join("report.md");

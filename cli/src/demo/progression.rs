@@ -291,7 +291,10 @@ where
     if let Some(corridor) = &written.corridor {
         table = table.with_corridor_file(corridor)?;
     }
-    let goal = table.reference.states[table.reference.states.len() - 1];
+    // A plan's reference has its knots (at least two), the last one the goal.
+    let Some(goal) = table.reference.states.last().copied() else {
+        return Ok((result, paths));
+    };
     let runs = dir.join("runs");
     mkdir(&runs)?;
     for controller in Controller::ALL {

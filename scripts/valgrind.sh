@@ -28,11 +28,10 @@ if [ -z "$fmu_dir" ]; then
   # The same build and packaging as scripts/test.sh, into a folder of this script's own.
   echo "valgrind.sh: building the release FMUs"
   cargo build --release --workspace --quiet
-  target/release/quadload plan scenarios/window.toml --out "$work/plan-window" --quiet >/dev/null
-  target/release/quadload fmu --out "$work/fmus" --reference "$work/plan-window/reference.csv" >/dev/null
+  bash scripts/package-fmus.sh "$work/fmus" "$work"
   fmu_dir="$work/fmus"
 fi
-fmus=(QuadLoadPlant QuadrotorPlant LqrTracker MpcTracker)
+fmus=(QuadLoadPlant QuadrotorPlant LqrTracker MpcTracker QuadrotorLqr QuadrotorMpc)
 for m in "${fmus[@]}"; do
   [ -f "$fmu_dir/$m.fmu" ] || { echo "valgrind.sh: $fmu_dir/$m.fmu is missing" >&2; exit 1; }
 done
@@ -52,8 +51,8 @@ done
 args_of() {
   case "$1" in
     QuadLoadPlant | QuadrotorPlant) echo "--rounds 3 --steps 300 --threads 8 --thread-steps 300" ;;
-    LqrTracker) echo "--rounds 3 --steps 300 --threads 8 --thread-steps 100" ;;
-    MpcTracker) echo "--rounds 3 --steps 40 --threads 8 --thread-steps 10" ;;
+    LqrTracker | QuadrotorLqr) echo "--rounds 3 --steps 300 --threads 8 --thread-steps 100" ;;
+    MpcTracker | QuadrotorMpc) echo "--rounds 3 --steps 40 --threads 8 --thread-steps 10" ;;
   esac
 }
 

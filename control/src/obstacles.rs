@@ -29,7 +29,7 @@
 //! are ordered by room; a corridor listing a body the vehicle does not have is refused.
 
 use nalgebra::SVector;
-use quadload_physics::{bodies, Vehicle};
+use quadload_physics::Vehicle;
 use quadload_reference::corridor::Corridor;
 use quadload_reference::Reference;
 
@@ -99,7 +99,8 @@ pub fn obstacle_rows<V: Vehicle<NX, NU>, const NX: usize, const NU: usize>(
                 let Some(g) = corridor.half_extents(body) else {
                     continue;
                 };
-                let (vertices, jacobian) = bodies::vertices_jacobian(body, &g, p, x);
+                let (vertices, jacobian) =
+                    quadload_physics::vehicle::vertices_jacobian(body, &g, p, x);
                 for line in corridor.at_knot(corridor.nearest_knot(t), body) {
                     let n = line.normal;
                     let mut reach: Vec<(f64, usize)> = vertices

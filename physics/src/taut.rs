@@ -265,7 +265,7 @@ impl crate::vehicle::Vehicle<8, 2> for Params {
         x: &[D; 8],
     ) -> [[D; 2]; 4] {
         let configuration = [x[idx::Y_L], x[idx::Z_L], x[idx::PHI_L], x[idx::PHI_Q]];
-        crate::bodies::world_vertices_generic(kind, g, self.l, &configuration)
+        world_vertices_generic(kind, g, self.l, &configuration)
     }
 
     fn tracked_force_jacobian(&self, x: &State) -> InputJacobian {
@@ -297,4 +297,47 @@ impl crate::vehicle::Vehicle<8, 2> for Params {
     fn validate(&self) -> Result<(), crate::ParamError> {
         Params::validate(self)
     }
+}
+
+// The load vehicle's bodies: where each sits on the link (see `crate::bodies`).
+
+/// `(y_L, z_L, phi_L, phi_Q)` of a load vehicle's state: the part that places its bodies.
+pub fn configuration(x: &State) -> [f64; 4] {
+    [x[idx::Y_L], x[idx::Z_L], x[idx::PHI_L], x[idx::PHI_Q]]
+}
+
+/// The world vertices of the load vehicle's body `kind` with half extents `g` at
+/// configuration `s = (y_L, z_L, phi_L, phi_Q)` for link length `l`, over any number type,
+/// in the order of [`crate::bodies::corners`].
+pub fn world_vertices_generic<D: DualNum<Primitive = f64> + Copy>(
+    kind: BodyKind,
+    g: &[f64; 4],
+    l: f64,
+    s: &[D; 4],
+) -> [[D; 2]; 4] {
+    let (along, turns_with_quad) = kind.placement();
+    let (sl, cl) = (s[2].sin(), s[2].cos());
+    let centre = [s[0] - sl * (along * l), s[1] + cl * (along * l)];
+    let (st, ct) = if turns_with_quad {
+        (s[3].sin(), s[3].cos())
+    } else {
+        (sl, cl)
+    };
+    crate::bodies::box_vertices(centre, st, ct, g)
+}
+
+/// Centre and rotation angle of body `kind` at state `x`.
+pub fn body_pose(kind: BodyKind, params: &Params, x: &State) -> ([f64; 2], f64) {
+    let (along, turns_with_quad) = kind.placement();
+    let (s, c) = (x[idx::PHI_L].sin(), x[idx::PHI_L].cos());
+    let centre = [
+        x[idx::Y_L] - s * (along * params.l),
+        x[idx::Z_L] + c * (along * params.l),
+    ];
+    let angle = if turns_with_quad {
+        x[idx::PHI_Q]
+    } else {
+        x[idx::PHI_L]
+    };
+    (centre, angle)
 }

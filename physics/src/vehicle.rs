@@ -138,3 +138,39 @@ pub fn ad_jacobians<V: Vehicle<NX, NU>, const NX: usize, const NU: usize>(
     }
     (jx, ju)
 }
+
+/// The world vertices of any vehicle's body `kind` with half extents `g` at state `x`,
+/// counter-clockwise (for positive half extents), in the order of [`crate::bodies::corners`].
+pub fn world_vertices<V: Vehicle<NX, NU>, const NX: usize, const NU: usize>(
+    kind: BodyKind,
+    g: &[f64; 4],
+    vehicle: &V,
+    x: &SVector<f64, NX>,
+) -> [[f64; 2]; 4] {
+    vehicle.body_vertices(kind, g, &(*x).into())
+}
+
+/// The world vertices of any vehicle's body `kind` at `x` and their exact Jacobian with
+/// respect to the states: row `2 i + j` is coordinate `j` (`0`: y, `1`: z) of vertex `i`, by
+/// forward-mode dual numbers through [`Vehicle::body_vertices`], one direction per state
+/// (the columns of states that do not place the body come out zero).
+pub fn vertices_jacobian<V: Vehicle<NX, NU>, const NX: usize, const NU: usize>(
+    kind: BodyKind,
+    g: &[f64; 4],
+    vehicle: &V,
+    x: &SVector<f64, NX>,
+) -> ([[f64; 2]; 4], SMatrix<f64, 8, NX>) {
+    let vertices = world_vertices(kind, g, vehicle, x);
+    let mut jacobian = SMatrix::<f64, 8, NX>::zeros();
+    for state in 0..NX {
+        let seeded: [Dual64; NX] =
+            std::array::from_fn(|b| Dual64::new(x[b], if state == b { 1.0 } else { 0.0 }));
+        let v = vehicle.body_vertices(kind, g, &seeded);
+        for (i, vertex) in v.iter().enumerate() {
+            for (j, coordinate) in vertex.iter().enumerate() {
+                jacobian[(2 * i + j, state)] = coordinate.eps;
+            }
+        }
+    }
+    (vertices, jacobian)
+}

@@ -253,15 +253,15 @@ fn dual_number_jacobians_equal_the_hand_written_ones_and_finite_differences() {
 /// changing the momentum's rate by exactly the force (the disturbance Jacobian).
 #[test]
 fn the_body_sits_on_the_centre_and_a_force_moves_only_it() {
-    use quadload_physics::bodies::{self, BodyKind};
+    use quadload_physics::bodies::BodyKind;
     let p = QuadrotorParams::default();
     assert_eq!(QuadrotorParams::BODIES, &[BodyKind::Quadrotor]);
     let x = QuadrotorState::from_column_slice(&[0.3, -1.2, 0.4, 0.5, -0.2, 0.1]);
     let g = [0.3, 0.05, 0.25, 0.07];
     let (s, c) = x[idx::PHI].sin_cos();
-    for (v, corner) in bodies::world_vertices(BodyKind::Quadrotor, &g, &p, &x)
+    for (v, corner) in quadload_physics::vehicle::world_vertices(BodyKind::Quadrotor, &g, &p, &x)
         .iter()
-        .zip(bodies::corners(&g))
+        .zip(quadload_physics::bodies::corners(&g))
     {
         let expected = [
             x[idx::Y] + c * corner[0] - s * corner[1],
@@ -270,19 +270,20 @@ fn the_body_sits_on_the_centre_and_a_force_moves_only_it() {
         assert!((v[0] - expected[0]).abs() < 1e-15 && (v[1] - expected[1]).abs() < 1e-15);
     }
     assert_eq!(
-        bodies::world_vertices(BodyKind::Quadrotor, &[0.0; 4], &p, &x),
+        quadload_physics::vehicle::world_vertices(BodyKind::Quadrotor, &[0.0; 4], &p, &x),
         [[x[idx::Y], x[idx::Z]]; 4],
         "a point body is its centre"
     );
-    let (_, jacobian) = bodies::vertices_jacobian(BodyKind::Quadrotor, &g, &p, &x);
+    let (_, jacobian) =
+        quadload_physics::vehicle::vertices_jacobian(BodyKind::Quadrotor, &g, &p, &x);
     for state in 0..6 {
         let h = 1e-6;
         let (mut plus, mut minus) = (x, x);
         plus[state] += h;
         minus[state] -= h;
         let (a, b) = (
-            bodies::world_vertices(BodyKind::Quadrotor, &g, &p, &plus),
-            bodies::world_vertices(BodyKind::Quadrotor, &g, &p, &minus),
+            quadload_physics::vehicle::world_vertices(BodyKind::Quadrotor, &g, &p, &plus),
+            quadload_physics::vehicle::world_vertices(BodyKind::Quadrotor, &g, &p, &minus),
         );
         for r in 0..8 {
             let fd = (a[r / 2][r % 2] - b[r / 2][r % 2]) / (2.0 * h);

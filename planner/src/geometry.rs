@@ -323,7 +323,7 @@ impl BoxBody {
 
 impl ConvexPolygon {
     /// The polygon of a placed box's four corners, counter-clockwise (as
-    /// [`quadload_physics::bodies::world_vertices`] gives them for positive half extents);
+    /// [`quadload_physics::vehicle::world_vertices`] gives them for positive half extents);
     /// not checked.
     pub(crate) fn from_box_corners(corners: [Point; 4]) -> Self {
         Self {

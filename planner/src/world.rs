@@ -10,7 +10,6 @@
 //! [`crate::geometry`], independent of the OBCA reformulation.
 
 use nalgebra::SVector;
-use quadload_physics::bodies;
 use quadload_physics::vehicle::Vehicle;
 use quadload_physics::{Params, State};
 
@@ -58,7 +57,12 @@ impl<V: Vehicle<NX, NU>, const NX: usize, const NU: usize> World<'_, V, NX, NU> 
     /// have is a point).
     pub fn body_polygon(&self, body: Body, x: &SVector<f64, NX>) -> ConvexPolygon {
         let g = self.body_box(body).map_or([0.0; 4], BoxBody::half_extents);
-        ConvexPolygon::from_box_corners(bodies::world_vertices(body, &g, self.params, x))
+        ConvexPolygon::from_box_corners(quadload_physics::vehicle::world_vertices(
+            body,
+            &g,
+            self.params,
+            x,
+        ))
     }
 
     /// The box of `body` in its own frame, if the vehicle has that body.

@@ -5,7 +5,7 @@
 //! polygon distance, and every (knot, body, obstacle) pair within `NEARBY` has its line;
 //! the written file reads back as the same corridor.
 
-use quadload_physics::bodies::{self, BodyKind};
+use quadload_physics::bodies::BodyKind;
 use quadload_planner::corridor::{corridor, separating_line, CorridorError, NEARBY};
 use quadload_planner::geometry::{distance, ConvexPolygon};
 use quadload_planner::output::write_plan;
@@ -66,7 +66,8 @@ fn check(name: &str, scenario: &Scenario, result: &Plan) -> usize {
             let g = corridor
                 .half_extents(line.body)
                 .expect("a line's body is listed");
-            let vertices = bodies::world_vertices(line.body, &g, &scenario.params, x);
+            let vertices =
+                quadload_physics::vehicle::world_vertices(line.body, &g, &scenario.params, x);
             for v in vertices {
                 let slack = line.offset - line.distance - dot(line.normal, v);
                 assert!(slack >= -1e-9, "{what}: vertex {v:?} past c - d by {slack}");

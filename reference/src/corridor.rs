@@ -40,7 +40,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use nalgebra::SVector;
-use quadload_physics::bodies::{self, BodyKind};
+use quadload_physics::bodies::BodyKind;
 use quadload_physics::Vehicle;
 use thiserror::Error;
 
@@ -247,7 +247,9 @@ impl Corridor {
         x: &SVector<f64, NX>,
     ) -> Option<[[f64; 2]; 4]> {
         let g = self.half_extents(body)?;
-        Some(bodies::world_vertices(body, &g, vehicle, x))
+        Some(quadload_physics::vehicle::world_vertices(
+            body, &g, vehicle, x,
+        ))
     }
 
     /// The lines of `body` at knot `k` (none for a knot past the end).

@@ -2,7 +2,7 @@
 //! naming the file, the line and the field, and the lines around a time are those of the
 //! bracketing knots.
 
-use quadload_physics::bodies::{self, BodyKind};
+use quadload_physics::bodies::BodyKind;
 use quadload_physics::{Params, State};
 use quadload_reference::corridor::{Corridor, CorridorError, Knot, Line};
 
@@ -139,7 +139,7 @@ fn vertices_come_from_the_physics_bodies() {
     for body in BodyKind::ALL {
         assert_eq!(
             corridor.vertices(body, &params, &x),
-            Some(bodies::world_vertices(
+            Some(quadload_physics::vehicle::world_vertices(
                 body,
                 &corridor.half_extents(body).unwrap(),
                 &params,

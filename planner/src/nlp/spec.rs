@@ -4,7 +4,8 @@
 
 use nalgebra::SVector;
 use quadload_physics::bodies;
-pub use quadload_physics::bodies::{body_pose, BodyKind};
+pub use quadload_physics::bodies::BodyKind;
+pub use quadload_physics::taut::body_pose;
 use quadload_physics::Params;
 
 /// Number of state components of the quadrotor with a load.

@@ -1,6 +1,6 @@
 //! The quadrotor with a cable-suspended load ([`Params`], 8 states) in the planner.
 
-use quadload_physics::bodies::{self, BodyKind};
+use quadload_physics::bodies::BodyKind;
 use quadload_physics::integrator::Settings;
 use quadload_physics::taut::idx;
 use quadload_physics::{HybridPlant, Input, Link, Params, State};
@@ -46,7 +46,7 @@ impl PlannedVehicle<8, 2, 7> for Params {
     }
 
     fn body_pose(&self, kind: BodyKind, x: &State) -> ([f64; 2], f64) {
-        bodies::body_pose(kind, self, x)
+        quadload_physics::taut::body_pose(kind, self, x)
     }
 
     fn t_min(&self, t_min: f64) -> Option<f64> {

@@ -556,17 +556,24 @@ const STAGE_COLORS: [RGBColor; 3] = [
     RGBColor(255, 127, 14),
 ];
 
+/// What a stage gives the figure: every obstacle, the planned path and the flown paths of
+/// the quadrotor's centre.
+pub struct StagePaths {
+    pub stage: String,
+    pub obstacles: Vec<Vec<[f64; 2]>>,
+    pub world: [[f64; 2]; 2],
+    pub planned: Vec<[f64; 2]>,
+    pub flown: Vec<(Controller, Vec<[f64; 2]>)>,
+}
+
 /// The progression: each stage's obstacles (outlined in its colour, filled once: the stages
 /// may narrow the window differently), its planned path of the quadrotor's centre (solid)
 /// and its flown ones (LQR dashed, MPC dotted), in a world box holding every stage's.
-pub fn progression_figure(
-    path: &Path,
-    stages: &[super::progression::StagePaths],
-) -> Result<(), CliError> {
+pub fn progression_figure(path: &Path, stages: &[StagePaths]) -> Result<(), CliError> {
     progression_inner(path, stages).map_err(|e| figure_error(path, e))
 }
 
-fn progression_inner(path: &Path, stages: &[super::progression::StagePaths]) -> Res {
+fn progression_inner(path: &Path, stages: &[StagePaths]) -> Res {
     let union = |axis: usize| {
         stages
             .iter()

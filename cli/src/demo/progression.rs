@@ -32,6 +32,7 @@ use quadload_planner::scenario::{AnyScenario, Scenario};
 use quadload_planner::vehicle::PlannedVehicle;
 use quadload_planner::world::World;
 
+use super::figures::{progression_figure, StagePaths};
 use super::{column, fly_closed_loop, mkdir, stage as progress};
 use crate::closed_loop::{ClosedLoop, Controller, ReferenceTable, RigVehicle, Variant};
 use crate::error::CliError;
@@ -82,16 +83,6 @@ pub struct Stage {
     pub flights: Vec<StageFlight>,
 }
 
-/// What a stage gives the figure: every obstacle, the planned path and the flown paths of
-/// the quadrotor's centre.
-pub struct StagePaths {
-    pub stage: String,
-    pub obstacles: Vec<Vec<[f64; 2]>>,
-    pub world: [[f64; 2]; 2],
-    pub planned: Vec<[f64; 2]>,
-    pub flown: Vec<(Controller, Vec<[f64; 2]>)>,
-}
-
 /// The progression section of the report.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Progression {
@@ -126,7 +117,7 @@ pub fn run(
     }
     let t0 = Instant::now();
     let figure = PathBuf::from("progression").join("progression_paths.png");
-    super::figures::progression_figure(&out.join(&figure), &paths)?;
+    progression_figure(&out.join(&figure), &paths)?;
     progress(&format!("progression: drew {}", figure.display()), t0);
     Ok(Progression { stages, figure })
 }

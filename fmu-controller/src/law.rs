@@ -223,3 +223,145 @@ macro_rules! real_roles {
         }
     };
 }
+
+/// The two laws of one vehicle, LQR and MPC, bound to that vehicle's generated descriptions
+/// (each FMU's variables are its own enum types, so the binding is per FMU): written once,
+/// and each vehicle's file names its types, its descriptions, its Real arms and start
+/// values, and its pitch bound's names.
+macro_rules! vehicle_laws {
+    (
+        vehicle: $P:ty, states: $nx:literal,
+        lqr: $Lqr:ident in $lqr_md:ident,
+        mpc: $Mpc:ident in $mpc_md:ident,
+        real_roles: $roles:ident, start: $start:ident,
+        pitch_bound: $PITCH:ident, pitch_start: $pitch:ident $(,)?
+    ) => {
+        impl Law<$nx, 2> for $Lqr {
+            type Vehicle = $P;
+
+            fn info() -> &'static ModelInfo {
+                &$lqr_md::MODEL
+            }
+
+            fn start() -> TrackerStart<$P, $nx, 2> {
+                $start!(
+                    $lqr_md::START,
+                    lqr_mode: $lqr_md::START.lqr_mode,
+                    horizon: LQR_UNUSED_HORIZON,
+                    phi_q_max: 0.0
+                )
+            }
+
+            fn real_role(vr: u32) -> Result<RealRole, UnknownValueReference> {
+                use $lqr_md::RealVariable as V;
+                Ok($roles!(V::try_from(vr)?, V {}))
+            }
+
+            fn integer_role(vr: u32) -> Result<IntegerRole, UnknownValueReference> {
+                use $lqr_md::IntegerVariable as V;
+                Ok(match V::try_from(vr)? {
+                    V::LQR_MODE => IntegerRole::LqrMode,
+                })
+            }
+
+            fn boolean_role(vr: u32) -> Result<BooleanRole, UnknownValueReference> {
+                use $lqr_md::BooleanVariable as V;
+                Ok(match V::try_from(vr)? {
+                    V::KEEP_MOMENT => BooleanRole::KeepMoment,
+                    V::OFFSET_FREE => BooleanRole::OffsetFree,
+                })
+            }
+
+            fn string_role(vr: u32) -> Result<StringRole, UnknownValueReference> {
+                use $lqr_md::StringVariable as V;
+                Ok(match V::try_from(vr)? {
+                    V::REFERENCE => StringRole::Reference,
+                })
+            }
+
+            fn configure(
+                settings: &mut TrackerSettings<$P, $nx, 2>,
+                _horizon: i32,
+                _phi_q_max: f64,
+            ) -> Result<(), ModelError> {
+                lqr_configure(settings)
+            }
+
+            fn solver(_settings: &TrackerSettings<$P, $nx, 2>) -> Option<QpSolver<$nx, 2>> {
+                None
+            }
+        }
+
+        impl Law<$nx, 2> for $Mpc {
+            type Vehicle = $P;
+
+            fn info() -> &'static ModelInfo {
+                &$mpc_md::MODEL
+            }
+
+            fn start() -> TrackerStart<$P, $nx, 2> {
+                let s = $mpc_md::START;
+                let mut start = $start!(
+                    s,
+                    lqr_mode: MPC_FALLBACK_LQR_MODE,
+                    horizon: s.N,
+                    phi_q_max: s.$pitch
+                );
+                start.settings.obstacle_constraints = s.obstacle_constraints;
+                start.settings.obstacle_margin = s.obstacle_margin;
+                start.settings.obstacle_penalty = s.obstacle_penalty;
+                start.corridor = s.corridor;
+                start
+            }
+
+            fn real_role(vr: u32) -> Result<RealRole, UnknownValueReference> {
+                use $mpc_md::RealVariable as V;
+                Ok($roles!(V::try_from(vr)?, V {
+                    V::$PITCH => RealRole::PitchBound,
+                    V::QP_SOLVE_TIME => RealRole::QpSolveTime,
+                    V::OBSTACLE_MARGIN => RealRole::ObstacleMargin,
+                    V::OBSTACLE_PENALTY => RealRole::ObstaclePenalty,
+                    V::OBSTACLE_SLACK => RealRole::ObstacleSlack,
+                }))
+            }
+
+            fn integer_role(vr: u32) -> Result<IntegerRole, UnknownValueReference> {
+                use $mpc_md::IntegerVariable as V;
+                Ok(match V::try_from(vr)? {
+                    V::QP_ITERATIONS => IntegerRole::QpIterations,
+                    V::FALLBACK_COUNT => IntegerRole::FallbackCount,
+                    V::N => IntegerRole::Horizon,
+                })
+            }
+
+            fn boolean_role(vr: u32) -> Result<BooleanRole, UnknownValueReference> {
+                use $mpc_md::BooleanVariable as V;
+                Ok(match V::try_from(vr)? {
+                    V::KEEP_MOMENT => BooleanRole::KeepMoment,
+                    V::OFFSET_FREE => BooleanRole::OffsetFree,
+                    V::OBSTACLE_CONSTRAINTS => BooleanRole::ObstacleConstraints,
+                })
+            }
+
+            fn string_role(vr: u32) -> Result<StringRole, UnknownValueReference> {
+                use $mpc_md::StringVariable as V;
+                Ok(match V::try_from(vr)? {
+                    V::REFERENCE => StringRole::Reference,
+                    V::CORRIDOR => StringRole::Corridor,
+                })
+            }
+
+            fn configure(
+                settings: &mut TrackerSettings<$P, $nx, 2>,
+                horizon: i32,
+                phi_q_max: f64,
+            ) -> Result<(), ModelError> {
+                mpc_configure(settings, horizon, phi_q_max)
+            }
+
+            fn solver(settings: &TrackerSettings<$P, $nx, 2>) -> Option<QpSolver<$nx, 2>> {
+                mpc_solver(settings)
+            }
+        }
+    };
+}

@@ -59,6 +59,7 @@ pub mod obstacles;
 pub mod offset_free;
 pub mod pilot;
 pub mod schedule;
+pub mod unconstrained;
 
 pub use error::{ScheduleError, SettingsError};
 pub use offset_free::{Disturbance, LoadForceObserver, Target};

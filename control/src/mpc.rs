@@ -53,6 +53,21 @@ pub struct MpcOutcome<const NU: usize = 2> {
     pub obstacle_slack: f64,
 }
 
+/// One sample's QP as Clarabel gets it: minimize `0.5 x' P x + q' x` subject to
+/// `A x + s = b`, `s` in `cones` (`P` upper triangle). The first `NU N` variables are the
+/// input deviations, the rest the obstacle slacks. Recorded by [`Mpc::record`] to replay a
+/// flight's QPs (`benches/mpc_replay.rs`).
+#[derive(Clone)]
+pub struct Qp {
+    pub p: CscMatrix<f64>,
+    pub q: Vec<f64>,
+    pub a: CscMatrix<f64>,
+    pub b: Vec<f64>,
+    pub cones: Vec<SupportedConeT<f64>>,
+    /// The number of input-deviation variables (`NU N`).
+    pub inputs: usize,
+}
+
 /// The room `b` of an unused obstacle row (all its input coefficients zero): never binding
 /// (its slack is at least 0). Not larger: rows far from binding slow the interior-point
 /// iterations (1e6 took 11.6 iterations per QP on the window flight, 1 m 8.4 to 10).
@@ -76,17 +91,30 @@ pub struct Mpc<const NX: usize = 8, const NU: usize = 2> {
     targets: Vec<Target<NX, NU>>,
     /// The schedule sample whose obstacle rows each constrained step takes.
     row_samples: Vec<usize>,
+    /// Time of the last sample's QP build (s).
+    pub last_build_seconds: f64,
+    /// Time of the last sample's Clarabel data update and solve (s; the first sample's
+    /// includes the solver's set-up).
+    pub last_solve_seconds: f64,
+    /// When set, every sample's QP is appended to [`Mpc::recorded`].
+    pub record: bool,
+    pub recorded: Vec<Qp>,
+}
+
+/// The Clarabel settings the MPC solves with (`benches/mpc_replay.rs` measures others).
+pub fn clarabel_settings() -> DefaultSettings<f64> {
+    DefaultSettingsBuilder::default()
+        .verbose(false)
+        .presolve_enable(false)
+        .max_iter(100)
+        .equilibrate_enable(false)
+        .build()
+        .unwrap_or_default()
 }
 
 impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
     pub fn new(horizon: usize) -> Self {
-        let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
-            .presolve_enable(false)
-            .max_iter(100)
-            .equilibrate_enable(false)
-            .build()
-            .unwrap_or_default();
+        let settings = clarabel_settings();
         Self {
             n: horizon,
             constrained: Vec::new(),
@@ -100,6 +128,10 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
             b: Vec::new(),
             targets: Vec::new(),
             row_samples: Vec::new(),
+            last_build_seconds: 0.0,
+            last_solve_seconds: 0.0,
+            record: false,
+            recorded: Vec::new(),
         }
     }
 
@@ -341,6 +373,20 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
         let started = Instant::now();
         let j = j.min(s.len() - 1);
         self.build(s, j, x, disturbance);
+        let built = Instant::now();
+        self.last_build_seconds = (built - started).as_secs_f64();
+        if self.record {
+            let (p, a, cones) = self.structure(s);
+            self.recorded.push(Qp {
+                p,
+                q: self.q.clone(),
+                a,
+                b: self.b.clone(),
+                cones,
+                inputs: NU * self.n,
+            });
+        }
+        let solving = Instant::now();
         let target = self.targets[0];
         let solved = match &mut self.solver {
             Some(solver) => {
@@ -365,6 +411,7 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
                 }
             }
         };
+        self.last_solve_seconds = solving.elapsed().as_secs_f64();
         let mut outcome = MpcOutcome {
             u: s.lqr_to(j, x, &target),
             iterations: 0,

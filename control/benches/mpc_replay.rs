@@ -185,6 +185,14 @@ fn main() {
             }),
         ),
         (
+            "tol 1e-10 (a sharper reference)",
+            with(&|s| {
+                s.tol_gap_abs = 1e-10;
+                s.tol_gap_rel = 1e-10;
+                s.tol_feas = 1e-10;
+            }),
+        ),
+        (
             "Clarabel defaults (verbose off)",
             with(&|s| {
                 *s = DefaultSettings::<f64> {

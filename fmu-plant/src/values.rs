@@ -137,11 +137,24 @@ pub struct JacobianCache {
 }
 
 /// One row of the identity: the derivatives of a state or input by all 12 knowns.
-fn unit_row(slot: usize) -> [f64; 12] {
+const fn unit_row(slot: usize) -> [f64; 12] {
     let mut row = [0.0; 12];
     row[slot] = 1.0;
     row
 }
+
+/// The rows of the knowns themselves, the 10 states and the 2 inputs (the identity), built at
+/// compile time rather than on every `fmi2GetDirectionalDerivative` call.
+const STATE_ROWS: [[f64; 12]; 10] = {
+    let mut rows = [[0.0; 12]; 10];
+    let mut k = 0;
+    while k < 10 {
+        rows[k] = unit_row(k);
+        k += 1;
+    }
+    rows
+};
+const INPUT_ROWS: [[f64; 12]; 2] = [unit_row(10), unit_row(11)];
 
 impl JacobianCache {
     fn refresh(&mut self, p: &Params, mode: Mode, w: &LinkState, u: &Input) {
@@ -192,14 +205,12 @@ pub fn directional_derivative(
     }
     cache.refresh(p, mode, w, u);
     let along = |row: &[f64; 12]| row.iter().zip(&direction).map(|(a, b)| a * b).sum::<f64>();
-    let states: [[f64; 12]; 10] = std::array::from_fn(unit_row);
-    let inputs: [[f64; 12]; 2] = [unit_row(10), unit_row(11)];
     for (out, &vr) in sensitivity.iter_mut().zip(unknowns) {
         let v = RealVariable::try_from(vr)?;
         let row = pick(
             v,
-            &states,
-            &inputs,
+            &STATE_ROWS,
+            &INPUT_ROWS,
             &|i| cache.derivative[i],
             &|i| cache.quadrotor[i],
             &|| cache.tension,

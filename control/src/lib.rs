@@ -51,6 +51,7 @@
 //! `LoadForceObserver::<NX, NU>::default()`: nothing in this crate changes. (`KeepMoment`
 //! saturation keeps the rotors' deviations from their mean for any number of rotors.)
 
+pub mod active_set;
 pub mod error;
 pub mod linearize;
 pub mod lqr;
@@ -58,6 +59,8 @@ pub mod mpc;
 pub mod obstacles;
 pub mod offset_free;
 pub mod pilot;
+pub mod replay;
+pub mod riccati;
 pub mod schedule;
 pub mod unconstrained;
 

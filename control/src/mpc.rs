@@ -34,8 +34,10 @@ use clarabel::solver::{
 use nalgebra::{SMatrix, SVector};
 use quadload_physics::Vehicle;
 
+use crate::active_set::{ActiveSet, Rows, FEASIBILITY};
 use crate::obstacles::{constrained_steps, row_sample, ROWS_PER_STEP};
 use crate::offset_free::{Disturbance, Target};
+use crate::riccati::{Riccati, Step};
 use crate::schedule::Schedule;
 
 /// What one MPC sample did.
@@ -51,6 +53,45 @@ pub struct MpcOutcome<const NU: usize = 2> {
     /// The largest obstacle slack of the solution over the horizon (m; 0 without obstacle
     /// rows or when every row holds).
     pub obstacle_slack: f64,
+    /// Which path solved the QP.
+    pub path: QpPath,
+}
+
+/// How the MPC solves its QPs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum QpMethod {
+    /// The unconstrained optimum by a Riccati recursion when it satisfies every row, else the
+    /// dual active-set method on the condensed QP, else Clarabel: each exact at its optimum.
+    #[default]
+    Fast,
+    /// Clarabel on every sample (the reference the fast paths are tested against).
+    Clarabel,
+}
+
+/// The path that solved one sample's QP (the MPC FMU's output `qp_path`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum QpPath {
+    /// The unconstrained optimum (Riccati recursion) satisfied every row.
+    Unconstrained = 0,
+    /// The dual active-set method on the condensed QP.
+    ActiveSet = 1,
+    /// Clarabel's interior-point method.
+    Clarabel = 2,
+    /// Every path failed: the saturated LQR input was applied.
+    #[default]
+    Fallback = 3,
+}
+
+impl QpPath {
+    /// The path's name in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Unconstrained => "unconstrained",
+            Self::ActiveSet => "active set",
+            Self::Clarabel => "Clarabel",
+            Self::Fallback => "fallback",
+        }
+    }
 }
 
 /// One sample's QP as Clarabel gets it: minimize `0.5 x' P x + q' x` subject to
@@ -75,11 +116,29 @@ const INACTIVE_ROOM: f64 = 1.0;
 
 pub struct Mpc<const NX: usize = 8, const NU: usize = 2> {
     n: usize,
+    /// How the QPs are solved ([`QpMethod::Fast`] unless a caller wants Clarabel alone).
+    pub method: QpMethod,
+    riccati: Riccati<NX, NU>,
+    active_set: ActiveSet,
+    /// The condensed Hessian, dense with both triangles (active-set path).
+    hessian: Vec<f64>,
+    /// The rows with input entries, CSR (active-set path).
+    rows: Rows,
+    /// `A`'s CSC pattern, fixed once the constrained steps are known.
+    pattern: (Vec<usize>, Vec<usize>),
+    /// Scratch for the CSR transpose.
+    row_fill: Vec<usize>,
+    /// The previous sample's working set one step later (rows likely active now).
+    hint: Vec<usize>,
+    /// The free response `e_0 .. e_N` (no input deviation).
+    e_free: Vec<SVector<f64, NX>>,
     /// The predicted steps with obstacle rows (decided at the QP's first sample: empty unless
     /// the schedule has a corridor and the settings ask for it).
     constrained: Vec<usize>,
     solver: Option<DefaultSolver<f64>>,
-    settings: DefaultSettings<f64>,
+    /// Clarabel's settings ([`clarabel_settings`] unless a caller sets sharper ones: the
+    /// solver is set up with them at its first use).
+    pub clarabel: DefaultSettings<f64>,
     /// Count of samples where the QP failed.
     pub fallbacks: u64,
     gamma: Vec<SMatrix<f64, NX, NU>>,
@@ -96,13 +155,38 @@ pub struct Mpc<const NX: usize = 8, const NU: usize = 2> {
     /// Time of the last sample's Clarabel data update and solve (s; the first sample's
     /// includes the solver's set-up).
     pub last_solve_seconds: f64,
+    /// The last sample's solution: every input deviation `du_0 .. du_{N-1}` (empty after a
+    /// fallback).
+    pub solution: Vec<f64>,
     /// When set, every sample's QP is appended to [`Mpc::recorded`].
     pub record: bool,
     pub recorded: Vec<Qp>,
 }
 
-/// The Clarabel settings the MPC solves with (`benches/mpc_replay.rs` measures others).
+/// The Clarabel settings the MPC solves with: Clarabel is the fallback of the fast paths
+/// (samples where an obstacle slack is active or the active set fails) and the reference
+/// they are tested against, so it solves to sharp tolerances. At the former 1e-8 its inputs
+/// missed the optimum by up to 1.8e-3 on the tight-limit QPs of the window flight
+/// (`control/MPC_SPEED.md`); at these by at most about 1e-6. Presolve and equilibration stay
+/// off (no gain on these QPs, measured), iterative refinement on (off, the inputs moved by
+/// up to 9e-4).
 pub fn clarabel_settings() -> DefaultSettings<f64> {
+    DefaultSettingsBuilder::default()
+        .verbose(false)
+        .presolve_enable(false)
+        .max_iter(200)
+        .equilibrate_enable(false)
+        .tol_gap_abs(1e-12)
+        .tol_gap_rel(1e-12)
+        .tol_feas(1e-12)
+        .tol_ktratio(1e-10)
+        .build()
+        .unwrap_or_default()
+}
+
+/// The settings the MPC solved with before the fast paths (tolerances 1e-8), kept for
+/// the benchmark's and the tests' comparison.
+pub fn clarabel_settings_1e8() -> DefaultSettings<f64> {
     DefaultSettingsBuilder::default()
         .verbose(false)
         .presolve_enable(false)
@@ -117,9 +201,19 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
         let settings = clarabel_settings();
         Self {
             n: horizon,
+            method: QpMethod::Fast,
+            riccati: Riccati::default(),
+            active_set: ActiveSet::default(),
+            hessian: Vec::new(),
+            rows: Rows::default(),
+            pattern: (Vec::new(), Vec::new()),
+            row_fill: Vec::new(),
+            hint: Vec::new(),
+            e_free: Vec::with_capacity(horizon + 1),
+            solution: Vec::with_capacity(NU * horizon),
             constrained: Vec::new(),
             solver: None,
-            settings,
+            clarabel: settings,
             fallbacks: 0,
             gamma: vec![SMatrix::zeros(); horizon * horizon],
             p_values: Vec::new(),
@@ -140,9 +234,9 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
         (i - 1) * self.n + l
     }
 
-    /// Builds the QP data at sample `j` for measured state `x`, tracking the reference
-    /// shifted to hold under the estimated disturbance.
-    fn build<V: Vehicle<NX, NU>>(
+    /// The parts of sample `j`'s QP that every solution path needs: the shifted targets,
+    /// the free response, every row's bound `b` and the obstacle rows' samples.
+    fn prepare<V: Vehicle<NX, NU>>(
         &mut self,
         s: &Schedule<V, NX, NU>,
         j: usize,
@@ -152,13 +246,90 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
         let n = self.n;
         let last = s.len() - 1;
         let at = |i: usize| (j + i).min(last);
-        if self.solver.is_none() {
+        if self.solver.is_none() && self.constrained.is_empty() {
             self.constrained = if s.has_obstacle_rows() {
                 constrained_steps(n).collect()
             } else {
                 Vec::new()
             };
         }
+        // Free response e_free_i (no input deviation), i = 0..N.
+        // The error is taken from the reference shifted, at every predicted sample, to the
+        // equilibrium under the estimated force (`offset_free`): then the shifted error obeys
+        // the same dynamics with the residual `r_i + dx_s(i) - dx_s(i + 1)`.
+        self.targets.clear();
+        for i in 0..=n {
+            self.targets.push(disturbance.target(s, at(i)));
+        }
+        self.e_free.clear();
+        self.e_free.push(x - s.x[at(0)] - self.targets[0].dx);
+        for i in 0..n {
+            let next = s.a[at(i)] * self.e_free[i] + self.step_residual(s, j, i);
+            self.e_free.push(next);
+        }
+        // Bounds: input bounds, then the optional pitch bounds, the obstacle rows and the
+        // slacks' own rows.
+        let set = &s.settings;
+        self.b.clear();
+        for i in 0..n {
+            for c in 0..NU {
+                self.b
+                    .push(set.f_max - (s.u[at(i)][c] + self.targets[i].du[c]));
+            }
+        }
+        for i in 0..n {
+            for c in 0..NU {
+                self.b
+                    .push((s.u[at(i)][c] + self.targets[i].du[c]) - set.f_min);
+            }
+        }
+        if let Some(phi_max) = set.phi_q_max {
+            for (i, e) in self.e_free.iter().enumerate().skip(1) {
+                let phi_ref = s.x[at(i)][V::PITCH] + self.targets[i].dx[V::PITCH] + e[V::PITCH];
+                self.b.push(phi_max - phi_ref);
+                self.b.push(phi_max + phi_ref);
+            }
+        }
+        // The rows of each constrained step come from the reference sample nearest in space
+        // to the step's predicted load position (`obstacles::row_sample`): where the vehicle
+        // lags its reference, the rows of where it is, not of where the reference is.
+        self.row_samples.clear();
+        for &i in &self.constrained {
+            let predicted = s.x[at(i)] + self.e_free[i] + self.targets[i].dx;
+            let m = row_sample(s, at(i), &predicted);
+            self.row_samples.push(m);
+            let rows = &s.obstacles[m];
+            // The rows are linearized at x_ref(m): the error is taken from there.
+            let error = predicted - s.x[m];
+            for k in 0..ROWS_PER_STEP {
+                self.b.push(match rows.get(k) {
+                    Some(row) => row.bound - row.gradient.dot(&error),
+                    None => INACTIVE_ROOM,
+                });
+            }
+        }
+        self.b
+            .extend(std::iter::repeat_n(0.0, self.constrained.len()));
+    }
+
+    /// The affine term of predicted step `i` of sample `j`: the model's residual, and the
+    /// move of the shifted reference (offset-free tracking).
+    fn step_residual<V: Vehicle<NX, NU>>(
+        &self,
+        s: &Schedule<V, NX, NU>,
+        j: usize,
+        i: usize,
+    ) -> SVector<f64, NX> {
+        let at = (j + i).min(s.len() - 1);
+        s.residual[at] + self.targets[i].dx - self.targets[i + 1].dx
+    }
+
+    /// The condensed QP of sample `j` (after [`Mpc::prepare`]): Hessian, gradient and the
+    /// constraint matrix's values, as Clarabel and the active-set solver take them.
+    fn condense<V: Vehicle<NX, NU>>(&mut self, s: &Schedule<V, NX, NU>, j: usize) {
+        let n = self.n;
+        let last = s.len() - 1;
+        let at = |i: usize| (j + i).min(last);
         // Gamma blocks.
         for l in 0..n {
             let mut g = s.b[at(l)];
@@ -170,24 +341,7 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
                 }
             }
         }
-        // Free response e_free_i (no input deviation), i = 0..N.
-        // The error is taken from the reference shifted, at every predicted sample, to the
-        // equilibrium under the estimated force (`offset_free`): then the shifted error obeys
-        // the same dynamics with the residual `r_i + dx_s(i) - dx_s(i + 1)`.
-        let shifted = !disturbance.is_none();
-        self.targets.clear();
-        for i in 0..=n {
-            self.targets.push(disturbance.target(s, at(i)));
-        }
-        let mut e_free = Vec::with_capacity(n + 1);
-        e_free.push(x - s.x[at(0)] - self.targets[0].dx);
-        for i in 0..n {
-            let mut next = s.a[at(i)] * e_free[i] + s.residual[at(i)];
-            if shifted {
-                next += self.targets[i].dx - self.targets[i + 1].dx;
-            }
-            e_free.push(next);
-        }
+        let e_free = &self.e_free;
         // Backward recursions: M_i (cost-to-go of e_i) and lambda_i = M-weighted free response.
         let p_term = s.p[at(n)];
         let mut m = vec![SMatrix::<f64, NX, NX>::zeros(); n + 1];
@@ -228,50 +382,10 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
             s.settings.obstacle_penalty,
             constrained.len(),
         ));
-        // Constraints: input bounds, then the optional pitch bounds.
-        let set = &s.settings;
-        self.b.clear();
-        for i in 0..n {
-            for c in 0..NU {
-                self.b
-                    .push(set.f_max - (s.u[at(i)][c] + self.targets[i].du[c]));
-            }
-        }
-        for i in 0..n {
-            for c in 0..NU {
-                self.b
-                    .push((s.u[at(i)][c] + self.targets[i].du[c]) - set.f_min);
-            }
-        }
-        self.a_values.clear();
-        if let Some(phi_max) = set.phi_q_max {
-            for (i, e) in e_free.iter().enumerate().skip(1) {
-                let phi_ref = s.x[at(i)][V::PITCH] + self.targets[i].dx[V::PITCH] + e[V::PITCH];
-                self.b.push(phi_max - phi_ref);
-                self.b.push(phi_max + phi_ref);
-            }
-        }
-        // The rows of each constrained step come from the reference sample nearest in space
-        // to the step's predicted load position (`obstacles::row_sample`): where the vehicle
-        // lags its reference, the rows of where it is, not of where the reference is.
-        self.row_samples.clear();
-        for &i in &constrained {
-            let predicted = s.x[at(i)] + e_free[i] + self.targets[i].dx;
-            let m = row_sample(s, at(i), &predicted);
-            self.row_samples.push(m);
-            let rows = &s.obstacles[m];
-            // The rows are linearized at x_ref(m): the error is taken from there.
-            let error = predicted - s.x[m];
-            for k in 0..ROWS_PER_STEP {
-                self.b.push(match rows.get(k) {
-                    Some(row) => row.bound - row.gradient.dot(&error),
-                    None => INACTIVE_ROOM,
-                });
-            }
-        }
-        self.b.extend(std::iter::repeat_n(0.0, constrained.len()));
         // A in CSC order: column v has its +1 and -1 bound rows, then pitch rows i > l, then
         // obstacle rows i > l; a slack column its obstacle rows, then its own bound row.
+        let set = &s.settings;
+        self.a_values.clear();
         for col in 0..nv {
             let (l, c) = (col / NU, col % NU);
             self.a_values.push(1.0);
@@ -303,6 +417,55 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
         self.constrained = constrained;
     }
 
+    /// Where each kind of row starts in `A x <= b`.
+    fn layout<V: Vehicle<NX, NU>>(&self, s: &Schedule<V, NX, NU>) -> Layout {
+        let n = self.n;
+        let nu = NU * n;
+        let pitch = s.settings.phi_q_max.is_some();
+        let obstacle = 2 * nu + if pitch { 2 * n } else { 0 };
+        let slack = obstacle + ROWS_PER_STEP * self.constrained.len();
+        Layout {
+            pitch: pitch.then_some(2 * nu),
+            obstacle,
+            slack,
+            rows: slack + self.constrained.len(),
+        }
+    }
+
+    /// The CSC pattern (column pointers, row indices) of `A`, in the order of
+    /// [`Mpc::condense`]'s values.
+    fn constraint_pattern<V: Vehicle<NX, NU>>(
+        &self,
+        s: &Schedule<V, NX, NU>,
+    ) -> (Vec<usize>, Vec<usize>) {
+        let n = self.n;
+        let nu = NU * n;
+        let layout = self.layout(s);
+        let mut colptr = vec![0];
+        let mut rowval = Vec::new();
+        for col in 0..nu {
+            let l = col / NU;
+            rowval.push(col);
+            rowval.push(nu + col);
+            if let Some(pitch) = layout.pitch {
+                for i in l + 1..=n {
+                    rowval.push(pitch + 2 * (i - 1));
+                    rowval.push(pitch + 2 * (i - 1) + 1);
+                }
+            }
+            for (q, _) in self.constrained.iter().enumerate().filter(|(_, &i)| i > l) {
+                rowval.extend((0..ROWS_PER_STEP).map(|k| layout.obstacle + ROWS_PER_STEP * q + k));
+            }
+            colptr.push(rowval.len());
+        }
+        for q in 0..self.constrained.len() {
+            rowval.extend((0..ROWS_PER_STEP).map(|k| layout.obstacle + ROWS_PER_STEP * q + k));
+            rowval.push(layout.slack + q);
+            colptr.push(rowval.len());
+        }
+        (colptr, rowval)
+    }
+
     fn structure<V: Vehicle<NX, NU>>(
         &self,
         s: &Schedule<V, NX, NU>,
@@ -321,32 +484,8 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
         // The slacks enter the cost linearly only.
         colptr.extend(std::iter::repeat_n(rowval.len(), slacks));
         let p = CscMatrix::new(nv, nv, colptr, rowval, self.p_values.clone());
-        let pitch = s.settings.phi_q_max.is_some();
-        let obstacle_base = 2 * nu + if pitch { 2 * n } else { 0 };
-        let slack_base = obstacle_base + ROWS_PER_STEP * slacks;
-        let m = slack_base + slacks;
-        let mut colptr = vec![0];
-        let mut rowval = Vec::new();
-        for col in 0..nu {
-            let l = col / NU;
-            rowval.push(col);
-            rowval.push(nu + col);
-            if pitch {
-                for i in l + 1..=n {
-                    rowval.push(2 * nu + 2 * (i - 1));
-                    rowval.push(2 * nu + 2 * (i - 1) + 1);
-                }
-            }
-            for (q, _) in constrained.iter().enumerate().filter(|(_, &i)| i > l) {
-                rowval.extend((0..ROWS_PER_STEP).map(|k| obstacle_base + ROWS_PER_STEP * q + k));
-            }
-            colptr.push(rowval.len());
-        }
-        for q in 0..slacks {
-            rowval.extend((0..ROWS_PER_STEP).map(|k| obstacle_base + ROWS_PER_STEP * q + k));
-            rowval.push(slack_base + q);
-            colptr.push(rowval.len());
-        }
+        let Layout { rows: m, .. } = self.layout(s);
+        let (colptr, rowval) = self.constraint_pattern(s);
         let a = CscMatrix::new(m, nv, colptr, rowval, self.a_values.clone());
         (p, a, vec![SupportedConeT::NonnegativeConeT(m)])
     }
@@ -372,9 +511,30 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
     ) -> MpcOutcome<NU> {
         let started = Instant::now();
         let j = j.min(s.len() - 1);
-        self.build(s, j, x, disturbance);
-        let built = Instant::now();
-        self.last_build_seconds = (built - started).as_secs_f64();
+        self.prepare(s, j, x, disturbance);
+        let fast = self.method == QpMethod::Fast;
+        let mut solved = None;
+        let mut solving = Instant::now();
+        self.solution.clear();
+        if fast && self.riccati_accepts(s, j) {
+            self.solution
+                .extend(self.riccati.du.iter().flat_map(|d| d.iter().copied()));
+            solved = Some(Solved {
+                du: self.riccati.du[0],
+                path: QpPath::Unconstrained,
+                iterations: 0,
+                obstacle_slack: 0.0,
+            });
+            self.hint.clear();
+        }
+        if solved.is_none() || self.record {
+            let condensing = Instant::now();
+            self.condense(s, j);
+            solving = Instant::now();
+            self.last_build_seconds = (condensing - started).as_secs_f64();
+        } else {
+            self.last_build_seconds = (solving - started).as_secs_f64();
+        }
         if self.record {
             let (p, a, cones) = self.structure(s);
             self.recorded.push(Qp {
@@ -386,8 +546,197 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
                 inputs: NU * self.n,
             });
         }
-        let solving = Instant::now();
+        if solved.is_none() && fast {
+            solved = self.active_set_solution(s);
+        }
+        if solved.is_none() {
+            solved = self.clarabel_solution(s);
+        }
+        self.last_solve_seconds = solving.elapsed().as_secs_f64();
         let target = self.targets[0];
+        let mut outcome = MpcOutcome {
+            u: s.lqr_to(j, x, &target),
+            iterations: 0,
+            solve_seconds: 0.0,
+            fallback: true,
+            obstacle_slack: 0.0,
+            path: QpPath::Fallback,
+        };
+        match solved {
+            Some(solved) => {
+                outcome.u = s.settings.saturate(s.u[j] + target.du + solved.du);
+                outcome.iterations = solved.iterations;
+                outcome.obstacle_slack = solved.obstacle_slack;
+                outcome.path = solved.path;
+                outcome.fallback = false;
+            }
+            None => {
+                self.fallbacks += 1;
+                // A failed solver may hold a bad state: start the next sample afresh.
+                self.solver = None;
+            }
+        }
+        outcome.solve_seconds = started.elapsed().as_secs_f64();
+        outcome
+    }
+
+    /// The unconstrained optimum by the Riccati recursion (`crate::riccati`), kept in
+    /// `self.riccati` when it satisfies every row of the QP (then it is the QP's exact
+    /// optimum, with every slack zero).
+    fn riccati_accepts<V: Vehicle<NX, NU>>(&mut self, s: &Schedule<V, NX, NU>, j: usize) -> bool {
+        let n = self.n;
+        let last = s.len() - 1;
+        let at = |i: usize| (j + i).min(last);
+        let mut riccati = std::mem::take(&mut self.riccati);
+        let solved = riccati.solve(
+            n,
+            |i| Step {
+                a: &s.a[at(i)],
+                b: &s.b[at(i)],
+                c: self.step_residual(s, j, i),
+            },
+            &s.q,
+            &s.r,
+            &s.p[at(n)],
+            &self.e_free[0],
+        );
+        self.riccati = riccati;
+        if solved.is_none() {
+            return false;
+        }
+        let (du, e) = (&self.riccati.du, &self.riccati.e);
+        let b = &self.b;
+        let nu = NU * n;
+        let holds = |value: f64, row: usize| value <= b[row] + FEASIBILITY;
+        for (i, d) in du.iter().enumerate() {
+            for c in 0..NU {
+                if !(holds(d[c], i * NU + c) && holds(-d[c], nu + i * NU + c)) {
+                    return false;
+                }
+            }
+        }
+        let layout = self.layout(s);
+        if let Some(pitch) = layout.pitch {
+            for i in 1..=n {
+                let moved = e[i][V::PITCH] - self.e_free[i][V::PITCH];
+                let row = pitch + 2 * (i - 1);
+                if !(holds(moved, row) && holds(-moved, row + 1)) {
+                    return false;
+                }
+            }
+        }
+        for (q, (&i, &m)) in self.constrained.iter().zip(&self.row_samples).enumerate() {
+            let moved = e[i] - self.e_free[i];
+            for (k, row) in s.obstacles[m].iter().take(ROWS_PER_STEP).enumerate() {
+                if !holds(
+                    row.gradient.dot(&moved),
+                    layout.obstacle + ROWS_PER_STEP * q + k,
+                ) {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// The condensed QP's optimum by the dual active-set method (`crate::active_set`), with
+    /// the obstacle rows held hard: that is the optimum of the softened QP too when each
+    /// constrained step's multipliers sum to at most the slack's penalty (then a zero slack
+    /// satisfies the slack's KKT condition). `None` otherwise, or when the method fails.
+    fn active_set_solution<V: Vehicle<NX, NU>>(
+        &mut self,
+        s: &Schedule<V, NX, NU>,
+    ) -> Option<Solved<NU>> {
+        let nv = NU * self.n;
+        let layout = self.layout(s);
+        // The Hessian, both triangles (`p_values` is the upper one, column by column).
+        self.hessian.clear();
+        self.hessian.resize(nv * nv, 0.0);
+        let mut k = 0;
+        for col in 0..nv {
+            for row in 0..=col {
+                self.hessian[col * nv + row] = self.p_values[k];
+                self.hessian[row * nv + col] = self.p_values[k];
+                k += 1;
+            }
+        }
+        // The rows with input entries, CSR; the slacks' own rows (`-s <= 0`) drop out with
+        // the slacks held at zero.
+        if self.pattern.0.is_empty() {
+            self.pattern = self.constraint_pattern(s);
+        }
+        let (colptr, rowval) = &self.pattern;
+        let rows = &mut self.rows;
+        rows.clear();
+        let m = layout.slack;
+        let count = &mut self.row_fill;
+        count.clear();
+        count.resize(m + 1, 0);
+        for &r in &rowval[..colptr[nv]] {
+            count[r + 1] += 1;
+        }
+        for r in 0..m {
+            count[r + 1] += count[r];
+        }
+        rows.start.clone_from(count);
+        rows.column.resize(colptr[nv], 0);
+        rows.value.resize(colptr[nv], 0.0);
+        for col in 0..nv {
+            for e in colptr[col]..colptr[col + 1] {
+                let r = rowval[e];
+                let at = count[r];
+                rows.column[at] = col;
+                rows.value[at] = self.a_values[e];
+                count[r] += 1;
+            }
+        }
+        rows.bound.extend_from_slice(&self.b[..m]);
+        let solved = self
+            .active_set
+            .solve(&self.hessian, &self.q[..nv], rows, &self.hint);
+        // The next sample's hint: this working set one step later.
+        self.hint.clear();
+        if solved.is_err() {
+            return None;
+        }
+        let penalty = s.settings.obstacle_penalty;
+        for q in 0..self.constrained.len() {
+            let base = layout.obstacle + ROWS_PER_STEP * q;
+            let pull: f64 = (base..base + ROWS_PER_STEP)
+                .map(|r| self.active_set.multiplier(r))
+                .sum();
+            if pull > penalty {
+                return None;
+            }
+        }
+        let shift = |r: usize| -> Option<usize> {
+            let box_rows = 2 * nv;
+            if r < box_rows {
+                (r % nv >= NU).then(|| r - NU)
+            } else {
+                match layout.pitch {
+                    Some(pitch) if r < layout.obstacle && r >= pitch + 2 => Some(r - 2),
+                    _ => None,
+                }
+            }
+        };
+        self.hint
+            .extend(self.active_set.working.iter().filter_map(|&r| shift(r)));
+        self.solution.extend_from_slice(&self.active_set.x);
+        Some(Solved {
+            du: SVector::from_fn(|i, _| self.active_set.x[i]),
+            path: QpPath::ActiveSet,
+            iterations: self.active_set.iterations,
+            obstacle_slack: 0.0,
+        })
+    }
+
+    /// The QP by Clarabel (the robust path and the reference): its solver keeps the symbolic
+    /// factorization between samples.
+    fn clarabel_solution<V: Vehicle<NX, NU>>(
+        &mut self,
+        s: &Schedule<V, NX, NU>,
+    ) -> Option<Solved<NU>> {
         let solved = match &mut self.solver {
             Some(solver) => {
                 let ok = solver.update_P(&self.p_values).is_ok()
@@ -401,7 +750,7 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
             }
             None => {
                 let (p, a, cones) = self.structure(s);
-                match DefaultSolver::new(&p, &self.q, &a, &self.b, &cones, self.settings.clone()) {
+                match DefaultSolver::new(&p, &self.q, &a, &self.b, &cones, self.clarabel.clone()) {
                     Ok(mut solver) => {
                         solver.solve();
                         self.solver = Some(solver);
@@ -411,36 +760,40 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
                 }
             }
         };
-        self.last_solve_seconds = solving.elapsed().as_secs_f64();
-        let mut outcome = MpcOutcome {
-            u: s.lqr_to(j, x, &target),
-            iterations: 0,
-            solve_seconds: 0.0,
-            fallback: true,
-            obstacle_slack: 0.0,
-        };
-        if let (true, Some(solver)) = (solved, &self.solver) {
-            outcome.iterations = solver.info.iterations;
-            if matches!(
-                solver.solution.status,
-                SolverStatus::Solved | SolverStatus::AlmostSolved
-            ) && solver.solution.x.iter().all(|v| v.is_finite())
-            {
-                let du = SVector::<f64, NU>::from_fn(|i, _| solver.solution.x[i]);
-                outcome.obstacle_slack = solver.solution.x[NU * self.n..]
-                    .iter()
-                    .copied()
-                    .fold(0.0, f64::max);
-                outcome.u = s.settings.saturate(s.u[j] + target.du + du);
-                outcome.fallback = false;
-            }
+        let solver = self.solver.as_ref().filter(|_| solved)?;
+        let solution = &solver.solution;
+        let ok = matches!(
+            solution.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        ) && solution.x.iter().all(|v| v.is_finite());
+        if !ok {
+            return None;
         }
-        if outcome.fallback {
-            self.fallbacks += 1;
-            // A failed solver may hold a bad state: start the next sample afresh.
-            self.solver = None;
-        }
-        outcome.solve_seconds = started.elapsed().as_secs_f64();
-        outcome
+        self.solution.extend_from_slice(&solution.x[..NU * self.n]);
+        Some(Solved {
+            du: SVector::from_fn(|i, _| solution.x[i]),
+            path: QpPath::Clarabel,
+            iterations: solver.info.iterations,
+            obstacle_slack: solution.x[NU * self.n..]
+                .iter()
+                .copied()
+                .fold(0.0, f64::max),
+        })
     }
+}
+
+/// Where each kind of row starts in the QP's `A x <= b` (bound rows `+du`, `-du` first).
+struct Layout {
+    pitch: Option<usize>,
+    obstacle: usize,
+    slack: usize,
+    rows: usize,
+}
+
+/// A sample's solution from one path.
+struct Solved<const NU: usize> {
+    du: SVector<f64, NU>,
+    path: QpPath,
+    iterations: u32,
+    obstacle_slack: f64,
 }

@@ -1,0 +1,81 @@
+//! A closed-loop MPC flight of the load vehicle on the hybrid plant (`quadload_physics`),
+//! recording what the QP path benchmarks and tests replay: every sample's QP and solution,
+//! its path, and the build and solve times measured in flight.
+//!
+//! The plant integrates with DP5(4) at tolerances 1e-8 and holds each command over one
+//! controller sample, as the co-simulation does.
+
+use clarabel::solver::DefaultSettings;
+use nalgebra::SVector;
+use quadload_physics::integrator::{IntegrateError, Settings};
+use quadload_physics::HybridPlant;
+
+use crate::mpc::{Mpc, MpcOutcome, Qp, QpMethod};
+use crate::schedule::Schedule;
+
+/// What one flight recorded, one entry per sample.
+pub struct Flight {
+    /// Every sample's QP (only with `record`).
+    pub qps: Vec<Qp>,
+    /// Every sample's full solution (`du_0 .. du_{N-1}`; empty where the sample fell back).
+    pub solutions: Vec<Vec<f64>>,
+    pub outcomes: Vec<MpcOutcome>,
+    /// The plant's flown state at each sample, and after the last.
+    pub states: Vec<SVector<f64, 8>>,
+    /// QP build and solve time of each sample (s; the first sample's solve includes set-up).
+    pub build_seconds: Vec<f64>,
+    pub solve_seconds: Vec<f64>,
+    pub fallbacks: u64,
+}
+
+/// Flies `steps` samples from `x0` with `method` (and Clarabel's `clarabel` settings, the
+/// MPC's own when `None`), recording QPs when `record` is set.
+pub fn fly(
+    schedule: &Schedule,
+    x0: SVector<f64, 8>,
+    steps: usize,
+    method: QpMethod,
+    clarabel: Option<DefaultSettings<f64>>,
+    record: bool,
+) -> Result<Flight, IntegrateError> {
+    let settings = &schedule.settings;
+    let mut plant = HybridPlant::new(
+        settings.params,
+        x0,
+        schedule.t0,
+        Settings {
+            rtol: 1e-8,
+            atol: 1e-8,
+            ..Settings::default()
+        },
+    );
+    let mut mpc = Mpc::new(settings.horizon);
+    mpc.method = method;
+    if let Some(settings) = clarabel {
+        mpc.clarabel = settings;
+    }
+    mpc.record = record;
+    let mut flight = Flight {
+        qps: Vec::new(),
+        solutions: Vec::with_capacity(steps),
+        outcomes: Vec::with_capacity(steps),
+        states: Vec::with_capacity(steps + 1),
+        build_seconds: Vec::with_capacity(steps),
+        solve_seconds: Vec::with_capacity(steps),
+        fallbacks: 0,
+    };
+    for j in 0..steps {
+        let x = plant.state();
+        flight.states.push(x);
+        let outcome = mpc.command(schedule, j, &x);
+        flight.outcomes.push(outcome);
+        flight.solutions.push(mpc.solution.clone());
+        flight.build_seconds.push(mpc.last_build_seconds);
+        flight.solve_seconds.push(mpc.last_solve_seconds);
+        plant.advance(&outcome.u, settings.dt)?;
+    }
+    flight.states.push(plant.state());
+    flight.qps = std::mem::take(&mut mpc.recorded);
+    flight.fallbacks = mpc.fallbacks;
+    Ok(flight)
+}

@@ -1,24 +1,25 @@
-//! Where the MPC's time per sample goes, and Clarabel's settings on a real flight's QPs
-//! (issue 12, groundwork). Flies the window plan closed loop (the hybrid plant, the paper's
-//! MPC from a perturbed start), nominal and with tight rotor limits (`F_max` = 0.85 x the
-//! reference's peak), for N = 20 and N = 40, recording every sample's QP; then prints:
-//! - the QP build and the Clarabel update-and-solve time per sample of the flight itself;
-//! - in the same run, Clarabel on every recorded QP under several settings (one solver per
-//!   setting, data updated per QP as the MPC does): median and worst time, mean
-//!   iterations, the ratio of medians to the current settings, and the largest input
-//!   difference from the current settings' solution;
-//! - the exact unconstrained path (`quadload_control::unconstrained`): how many QPs it
-//!   solves and its median and worst time.
+//! The MPC's time per sample on the QPs of real flights (issue 12): flies the window plan
+//! closed loop (the hybrid plant, the paper's MPC from a perturbed start, the reference's
+//! span + 2 s) nominal and with tight rotor limits (`F_max` = 0.85 x the reference's peak),
+//! for N = 20 and 40, and the obstacle-aware MPC for N = 20; then prints, in the same run:
+//! - our time per sample in flight (the QP build and every path: Riccati, active set,
+//!   Clarabel fallback; the best of three identical flights per sample), median and worst,
+//!   and how many samples each path solved;
+//! - Clarabel on the same recorded QPs (update and solve, the best of three passes), at the
+//!   MPC's sharp tolerances and at the former 1e-8, and the ratio of medians;
+//! - OSQP (`bench/osqp_replay.py`, PyPI osqp, warm-started, eps 1e-3 and 1e-5) on the same
+//!   QPs when the venv's Python is there, with the ratio and its distance from the optimum.
 //!
-//! Run with `cargo bench -p quadload-control --bench mpc_replay`. Every figure is measured.
+//! `cargo bench -p quadload-control --bench mpc_replay` (add `-- --settings` for the study of
+//! Clarabel's settings, `control/MPC_SPEED.md`). Every figure is measured.
 
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus};
-use quadload_control::mpc::{clarabel_settings, Mpc, Qp};
+use nalgebra::SVector;
+use quadload_control::mpc::{clarabel_settings, clarabel_settings_1e8, Qp, QpMethod, QpPath};
+use quadload_control::replay;
 use quadload_control::schedule::{Saturation, Schedule, TrackerSettings};
 use quadload_control::unconstrained::unconstrained_optimum;
-use quadload_physics::integrator::Settings;
 use quadload_physics::taut::idx;
-use quadload_physics::HybridPlant;
 use quadload_planner::plan::{plan, PlanOptions};
 use quadload_planner::scenario::Scenario;
 use quadload_reference::Reference;
@@ -32,16 +33,9 @@ fn window() -> (Reference, Scenario) {
     (p.reference(), sc)
 }
 
-struct Flight {
-    qps: Vec<Qp>,
-    build: Vec<f64>,
-    solve: Vec<f64>,
-    fallbacks: u64,
-}
-
-/// The paper's MPC (no disturbance estimate, no obstacle rows) flown closed loop on the
-/// hybrid plant from a perturbed start, recording every QP.
-fn fly(reference: &Reference, sc: &Scenario, n: usize, f_max: f64) -> Flight {
+/// The MPC before the fast paths (Clarabel alone at 1e-8) flown closed loop on the hybrid
+/// plant from the perturbed start, recording every QP.
+fn fly(reference: &Reference, sc: &Scenario, n: usize, f_max: f64) -> replay::Flight {
     let settings = TrackerSettings {
         params: sc.params,
         f_min: sc.bounds.f_min,
@@ -57,37 +51,21 @@ fn fly(reference: &Reference, sc: &Scenario, n: usize, f_max: f64) -> Flight {
     x0[idx::Y_L] += 0.15;
     x0[idx::Z_L] -= 0.1;
     x0[idx::PHI_L] += 0.1;
-    let mut plant = HybridPlant::new(
-        sc.params,
-        x0,
-        reference.start_time(),
-        Settings {
-            rtol: 1e-8,
-            atol: 1e-8,
-            ..Settings::default()
-        },
-    );
     let steps =
         ((reference.end_time() - reference.start_time() + 2.0) / settings.dt).round() as usize;
-    let mut mpc = Mpc::new(n);
-    mpc.record = true;
-    let (mut build, mut solve) = (Vec::new(), Vec::new());
-    for j in 0..steps {
-        let x = plant.state();
-        let out = mpc.command(&schedule, j, &x);
-        // The first sample's solve includes the solver's set-up.
-        if j > 0 {
-            build.push(mpc.last_build_seconds);
-            solve.push(mpc.last_solve_seconds);
-        }
-        plant.advance(&out.u, settings.dt).unwrap();
-    }
-    Flight {
-        qps: std::mem::take(&mut mpc.recorded),
-        build,
-        solve,
-        fallbacks: mpc.fallbacks,
-    }
+    let mut flight = replay::fly(
+        &schedule,
+        x0,
+        steps,
+        QpMethod::Clarabel,
+        Some(clarabel_settings_1e8()),
+        true,
+    )
+    .unwrap();
+    // The first sample's solve includes the solver's set-up.
+    flight.build_seconds.remove(0);
+    flight.solve_seconds.remove(0);
+    flight
 }
 
 fn median(v: &[f64]) -> f64 {
@@ -153,11 +131,11 @@ fn replay(qps: &[Qp], settings: &DefaultSettings<f64>, passes: usize) -> Replay 
     }
 }
 
-fn main() {
+fn settings_study() {
     let (reference, sc) = window();
     let peak = reference.inputs.iter().map(|u| u.max()).fold(0.0, f64::max);
     let tight = (0.85 * peak * 100.0).round() / 100.0;
-    let current = clarabel_settings();
+    let current = clarabel_settings_1e8();
     let with = |f: &dyn Fn(&mut DefaultSettings<f64>)| {
         let mut s = current.clone();
         f(&mut s);
@@ -206,7 +184,7 @@ fn main() {
     for n in [20usize, 40] {
         for (name, f_max) in [("nominal", sc.bounds.f_max), ("tight", tight)] {
             let flight = fly(&reference, &sc, n, f_max);
-            let (b, s) = (&flight.build, &flight.solve);
+            let (b, s) = (&flight.build_seconds, &flight.solve_seconds);
             println!(
                 "\nN = {n}, {name} (F_max {f_max} N): {} samples, {} fallbacks",
                 flight.qps.len(),
@@ -266,4 +244,238 @@ fn main() {
             );
         }
     }
+}
+
+/// A flight's recorded QPs and our best time per sample over three identical flights.
+struct Timed {
+    flight: replay::Flight,
+    seconds: Vec<f64>,
+}
+
+fn fly_fast(schedule: &Schedule, x0: SVector<f64, 8>, steps: usize) -> Timed {
+    let mut flight = replay::fly(schedule, x0, steps, QpMethod::Fast, None, true).unwrap();
+    let mut seconds: Vec<f64> = flight.outcomes.iter().map(|o| o.solve_seconds).collect();
+    for _ in 0..2 {
+        let again = replay::fly(schedule, x0, steps, QpMethod::Fast, None, false).unwrap();
+        for (s, o) in seconds.iter_mut().zip(&again.outcomes) {
+            *s = s.min(o.solve_seconds);
+        }
+    }
+    // The first sample sets up the work space.
+    seconds.remove(0);
+    flight.qps.remove(0);
+    flight.solutions.remove(0);
+    flight.outcomes.remove(0);
+    Timed { flight, seconds }
+}
+
+/// The recorded QPs with our solutions as JSON for `bench/osqp_replay.py`.
+fn write_qps(path: &std::path::Path, flight: &replay::Flight) -> std::io::Result<()> {
+    use std::fmt::Write as _;
+    let list = |v: &[f64]| {
+        let mut s = String::from("[");
+        for (k, x) in v.iter().enumerate() {
+            if k > 0 {
+                s.push(',');
+            }
+            let _ = write!(s, "{x:?}");
+        }
+        s.push(']');
+        s
+    };
+    let index = |v: &[usize]| {
+        let parts: Vec<String> = v.iter().map(|x| x.to_string()).collect();
+        format!("[{}]", parts.join(","))
+    };
+    let mut out = String::from("{\"qps\": [");
+    for (k, (qp, exact)) in flight.qps.iter().zip(&flight.solutions).enumerate() {
+        if k > 0 {
+            out.push(',');
+        }
+        let _ = write!(
+            out,
+            "{{\"n\":{},\"m\":{},\"inputs\":{},\"P\":{{\"colptr\":{},\"rowval\":{},\"nzval\":{}}},\
+             \"q\":{},\"A\":{{\"colptr\":{},\"rowval\":{},\"nzval\":{}}},\"b\":{},\"exact\":{}}}",
+            qp.p.n,
+            qp.a.m,
+            qp.inputs,
+            index(&qp.p.colptr),
+            index(&qp.p.rowval),
+            list(&qp.p.nzval),
+            list(&qp.q),
+            index(&qp.a.colptr),
+            index(&qp.a.rowval),
+            list(&qp.a.nzval),
+            list(&qp.b),
+            list(exact),
+        );
+    }
+    out.push_str("]}");
+    std::fs::write(path, out)
+}
+
+/// OSQP's figures from the script: (eps, median s, worst s, iterations, unsolved, max diff).
+fn osqp(path: &std::path::Path) -> Vec<(f64, f64, f64, f64, f64, f64)> {
+    let root = format!("{}/..", env!("CARGO_MANIFEST_DIR"));
+    let python = format!("{root}/.venv/bin/python");
+    if !std::path::Path::new(&python).exists() {
+        println!("  OSQP: no {python} (run scripts/setup.sh): skipped");
+        return Vec::new();
+    }
+    let output = std::process::Command::new(&python)
+        .arg(format!("{root}/bench/osqp_replay.py"))
+        .arg(path)
+        .output();
+    let Some(output) = output.ok().filter(|o| o.status.success()) else {
+        println!("  OSQP: bench/osqp_replay.py failed");
+        return Vec::new();
+    };
+    let field = |line: &str, name: &str| -> f64 {
+        line.split(&format!("\"{name}\": "))
+            .nth(1)
+            .and_then(|rest| rest.split([',', '}']).next())
+            .and_then(|v| v.trim().parse().ok())
+            .unwrap_or(f64::NAN)
+    };
+    String::from_utf8_lossy(&output.stdout)
+        .lines()
+        .map(|l| {
+            (
+                field(l, "eps"),
+                field(l, "median"),
+                field(l, "worst"),
+                field(l, "iterations"),
+                field(l, "unsolved"),
+                field(l, "max_diff"),
+            )
+        })
+        .collect()
+}
+
+fn main() {
+    if std::env::args().any(|a| a == "--settings") {
+        settings_study();
+        return;
+    }
+    let path = format!("{}/../scenarios/window.toml", env!("CARGO_MANIFEST_DIR"));
+    let sc = Scenario::load(&path).unwrap();
+    let p = plan(&sc, &PlanOptions::default()).unwrap();
+    let reference = p.reference();
+    let corridor = quadload_planner::corridor::corridor(&sc, &p.trajectory).unwrap();
+    let peak = reference.inputs.iter().map(|u| u.max()).fold(0.0, f64::max);
+    let tight = (0.85 * peak * 100.0).round() / 100.0;
+    println!("window plan: reference peak rotor force {peak:.3} N, tight F_max {tight} N");
+    let dir = std::env::temp_dir().join(format!("quadload-mpc-replay-{}", std::process::id()));
+    let _ = std::fs::create_dir_all(&dir);
+    for (n, obstacles) in [(20usize, false), (40, false), (20, true)] {
+        for (name, f_max) in [("nominal", sc.bounds.f_max), ("tight", tight)] {
+            let settings = TrackerSettings {
+                params: sc.params,
+                f_min: sc.bounds.f_min,
+                f_max,
+                horizon: n,
+                saturation: Saturation::PerRotor,
+                offset_free: false,
+                obstacle_constraints: obstacles,
+                ..TrackerSettings::default()
+            };
+            let schedule = Schedule::with_corridor(
+                &reference,
+                settings.clone(),
+                obstacles.then_some(&corridor),
+            )
+            .unwrap();
+            let mut x0 = reference.states[0];
+            x0[idx::Y_L] += 0.15;
+            x0[idx::Z_L] -= 0.1;
+            x0[idx::PHI_L] += 0.1;
+            let steps = ((reference.end_time() - reference.start_time() + 2.0) / settings.dt)
+                .round() as usize;
+            let Timed { flight, seconds } = fly_fast(&schedule, x0, steps);
+            let mut paths = [0usize; 5];
+            let mut per_path: [Vec<f64>; 5] = Default::default();
+            for (o, s) in flight.outcomes.iter().zip(&seconds) {
+                paths[o.path as usize] += 1;
+                per_path[o.path as usize].push(*s);
+            }
+            let label = if obstacles { "obstacle-aware, " } else { "" };
+            println!(
+                "\nN = {n}, {label}{name} (F_max {f_max} N): {} samples, {} fallbacks",
+                seconds.len(),
+                flight.fallbacks
+            );
+            let ours = median(&seconds);
+            println!(
+                "  ours (build + solve) per sample: median {:.1} us, worst {:.1} us",
+                1e6 * ours,
+                1e6 * worst(&seconds)
+            );
+            for path in QpPath::ALL {
+                let t = &per_path[path as usize];
+                if !t.is_empty() {
+                    let on_path = |v: &[f64]| -> Vec<f64> {
+                        flight
+                            .outcomes
+                            .iter()
+                            .zip(v)
+                            .filter(|(o, _)| o.path == path)
+                            .map(|(_, s)| *s)
+                            .collect()
+                    };
+                    let iterations: f64 = flight
+                        .outcomes
+                        .iter()
+                        .filter(|o| o.path == path)
+                        .map(|o| f64::from(o.iterations))
+                        .sum::<f64>()
+                        / t.len() as f64;
+                    println!(
+                        "    {:<13} {:4} samples, median {:7.1} us, worst {:7.1} us \
+                         (first flight: build median {:6.1} us, solve median {:6.1} us; {iterations:.1} iterations)",
+                        path.name(),
+                        t.len(),
+                        1e6 * median(t),
+                        1e6 * worst(t),
+                        1e6 * median(&on_path(&flight.build_seconds[1..])),
+                        1e6 * median(&on_path(&flight.solve_seconds[1..])),
+                    );
+                }
+            }
+            for (what, settings) in [
+                ("Clarabel, sharp (the MPC's fallback)", clarabel_settings()),
+                (
+                    "Clarabel, tolerances 1e-8 (before)",
+                    clarabel_settings_1e8(),
+                ),
+            ] {
+                let r = replay(&flight.qps, &settings, 3);
+                let m = median(&r.seconds);
+                println!(
+                    "  {what:<38} solve only: median {:7.1} us, worst {:7.1} us, {:.2} iterations; \
+                     median ours / Clarabel {:.3} ({:.1}x faster)",
+                    1e6 * m,
+                    1e6 * worst(&r.seconds),
+                    r.iterations,
+                    ours / m,
+                    m / ours
+                );
+            }
+            let file = dir.join(format!("qps-{n}-{name}-{obstacles}.json"));
+            if write_qps(&file, &flight).is_ok() {
+                for (eps, m, w, it, unsolved, diff) in osqp(&file) {
+                    println!(
+                        "  OSQP eps {eps:.0e} warm-started, solve only: median {:7.1} us, worst {:7.1} us, \
+                         {it:.1} iterations, {unsolved} unsolved, max |du - exact| {diff:.1e}; \
+                         median ours / OSQP {:.3} ({:.1}x faster)",
+                        1e6 * m,
+                        1e6 * w,
+                        ours / m,
+                        m / ours
+                    );
+                }
+                let _ = std::fs::remove_file(&file);
+            }
+        }
+    }
+    let _ = std::fs::remove_dir(&dir);
 }

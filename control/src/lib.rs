@@ -52,6 +52,7 @@
 //! saturation keeps the rotors' deviations from their mean for any number of rotors.)
 
 pub mod active_set;
+pub mod bounded;
 pub mod error;
 pub mod linearize;
 pub mod lqr;

@@ -35,6 +35,7 @@ use nalgebra::{SMatrix, SVector};
 use quadload_physics::Vehicle;
 
 use crate::active_set::{ActiveSet, Rows, FEASIBILITY};
+use crate::bounded::Bounded;
 use crate::obstacles::{constrained_steps, row_sample, ROWS_PER_STEP};
 use crate::offset_free::{Disturbance, Target};
 use crate::riccati::{Riccati, Step};
@@ -68,25 +69,37 @@ pub enum QpMethod {
     Clarabel,
 }
 
-/// The path that solved one sample's QP (the MPC FMU's output `qp_path`).
+/// The path that solved one sample's QP (the MPC FMU's output `qp_path`), fastest first.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum QpPath {
     /// The unconstrained optimum (Riccati recursion) satisfied every row.
     Unconstrained = 0,
-    /// The dual active-set method on the condensed QP.
-    ActiveSet = 1,
+    /// A guess of the active input bounds, verified by the KKT conditions (`crate::bounded`).
+    GuessedBounds = 1,
+    /// The dual active-set method on the condensed QP (`crate::active_set`).
+    ActiveSet = 2,
     /// Clarabel's interior-point method.
-    Clarabel = 2,
+    Clarabel = 3,
     /// Every path failed: the saturated LQR input was applied.
     #[default]
-    Fallback = 3,
+    Fallback = 4,
 }
 
 impl QpPath {
+    /// Every path, in the order of their numbers.
+    pub const ALL: [QpPath; 5] = [
+        Self::Unconstrained,
+        Self::GuessedBounds,
+        Self::ActiveSet,
+        Self::Clarabel,
+        Self::Fallback,
+    ];
+
     /// The path's name in reports.
     pub fn name(self) -> &'static str {
         match self {
             Self::Unconstrained => "unconstrained",
+            Self::GuessedBounds => "guessed bounds",
             Self::ActiveSet => "active set",
             Self::Clarabel => "Clarabel",
             Self::Fallback => "fallback",
@@ -120,6 +133,9 @@ pub struct Mpc<const NX: usize = 8, const NU: usize = 2> {
     pub method: QpMethod,
     riccati: Riccati<NX, NU>,
     active_set: ActiveSet,
+    bounded: Bounded,
+    /// Scratch: the guessed bound rows.
+    guess: Vec<usize>,
     /// The condensed Hessian, dense with both triangles (active-set path).
     hessian: Vec<f64>,
     /// The rows with input entries, CSR (active-set path).
@@ -204,6 +220,8 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
             method: QpMethod::Fast,
             riccati: Riccati::default(),
             active_set: ActiveSet::default(),
+            bounded: Bounded::default(),
+            guess: Vec::new(),
             hessian: Vec::new(),
             rows: Rows::default(),
             pattern: (Vec::new(), Vec::new()),
@@ -691,9 +709,44 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
             }
         }
         rows.bound.extend_from_slice(&self.b[..m]);
+        // The guess: the previous working set's bound rows one step later, and the bounds the
+        // unconstrained optimum violates.
+        self.guess.clear();
+        self.guess
+            .extend(self.hint.iter().copied().filter(|&r| r < 2 * nv));
+        if self.riccati.du.len() == self.n {
+            for (i, du) in self.riccati.du.iter().flat_map(|d| d.iter()).enumerate() {
+                let taken = self.guess.contains(&i) || self.guess.contains(&(nv + i));
+                if !taken && *du > self.b[i] + FEASIBILITY {
+                    self.guess.push(i);
+                } else if !taken && -du > self.b[nv + i] + FEASIBILITY {
+                    self.guess.push(nv + i);
+                }
+            }
+        }
+        if self
+            .bounded
+            .solve(&self.hessian, &self.q[..nv], &self.rows, &self.guess)
+        {
+            self.hint.clear();
+            self.guess.clear();
+            self.bounded.active_rows(&mut self.guess);
+            self.hint.extend(
+                self.guess
+                    .iter()
+                    .filter_map(|&r| shift_row(r, nv, &layout, NU)),
+            );
+            self.solution.extend_from_slice(&self.bounded.x);
+            return Some(Solved {
+                du: SVector::from_fn(|i, _| self.bounded.x[i]),
+                path: QpPath::GuessedBounds,
+                iterations: self.bounded.guesses,
+                obstacle_slack: 0.0,
+            });
+        }
         let solved = self
             .active_set
-            .solve(&self.hessian, &self.q[..nv], rows, &self.hint);
+            .solve(&self.hessian, &self.q[..nv], &self.rows, &self.hint);
         // The next sample's hint: this working set one step later.
         self.hint.clear();
         if solved.is_err() {
@@ -709,19 +762,12 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
                 return None;
             }
         }
-        let shift = |r: usize| -> Option<usize> {
-            let box_rows = 2 * nv;
-            if r < box_rows {
-                (r % nv >= NU).then(|| r - NU)
-            } else {
-                match layout.pitch {
-                    Some(pitch) if r < layout.obstacle && r >= pitch + 2 => Some(r - 2),
-                    _ => None,
-                }
-            }
-        };
-        self.hint
-            .extend(self.active_set.working.iter().filter_map(|&r| shift(r)));
+        self.hint.extend(
+            self.active_set
+                .working
+                .iter()
+                .filter_map(|&r| shift_row(r, nv, &layout, NU)),
+        );
         self.solution.extend_from_slice(&self.active_set.x);
         Some(Solved {
             du: SVector::from_fn(|i, _| self.active_set.x[i]),
@@ -779,6 +825,19 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
                 .copied()
                 .fold(0.0, f64::max),
         })
+    }
+}
+
+/// Row `r` of a sample's QP one step later (the next sample's row for the same constraint),
+/// `None` for the first step's rows and the obstacle rows (they hold at every second step).
+fn shift_row(r: usize, nv: usize, layout: &Layout, nu: usize) -> Option<usize> {
+    if r < 2 * nv {
+        (r % nv >= nu).then(|| r - nu)
+    } else {
+        match layout.pitch {
+            Some(pitch) if r < layout.obstacle && r >= pitch + 2 => Some(r - 2),
+            _ => None,
+        }
     }
 }
 

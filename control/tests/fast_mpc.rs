@@ -135,7 +135,7 @@ struct Agreement {
     /// Largest input difference to Clarabel at sharp tolerances / at the MPC's (1e-8).
     sharp: f64,
     current: f64,
-    paths: [usize; 4],
+    paths: [usize; 5],
 }
 
 fn check(flight: &Flight, label: &str) -> Agreement {
@@ -143,7 +143,7 @@ fn check(flight: &Flight, label: &str) -> Agreement {
     let mut out = Agreement {
         sharp: 0.0,
         current: 0.0,
-        paths: [0; 4],
+        paths: [0; 5],
     };
     assert_eq!(flight.fallbacks, 0, "{label}");
     for (k, (qp, solution)) in flight.qps.iter().zip(&flight.solutions).enumerate() {
@@ -177,9 +177,9 @@ fn check(flight: &Flight, label: &str) -> Agreement {
         out.current = out.current.max(diff(&clarabel(qp, &current)));
     }
     eprintln!(
-        "{label}: paths unconstrained/active set/Clarabel {:?}; max |du - Clarabel sharp| {:.1e}, \
-         max |du - Clarabel 1e-8| {:.1e}",
-        &out.paths[..3],
+        "{label}: paths unconstrained/guessed bounds/active set/Clarabel {:?}; max |du - Clarabel \
+         sharp| {:.1e}, max |du - Clarabel 1e-8| {:.1e}",
+        &out.paths[..4],
         out.sharp,
         out.current
     );
@@ -199,9 +199,11 @@ fn the_fast_paths_solve_every_qp_of_the_nominal_and_tight_flights_exactly() {
     for a in [&nominal, &tight] {
         assert!(a.sharp <= 1e-6, "{:e}", a.sharp);
     }
-    // Both fast paths are exercised: the tight flight needs the active set.
+    // The fast paths are exercised: the tight flight needs the active bounds.
     assert!(nominal.paths[QpPath::Unconstrained as usize] > 400);
-    assert!(tight.paths[QpPath::ActiveSet as usize] > 100);
+    let active =
+        tight.paths[QpPath::GuessedBounds as usize] + tight.paths[QpPath::ActiveSet as usize];
+    assert!(active > 100, "{:?}", tight.paths);
 }
 
 #[test]

@@ -57,6 +57,8 @@ pub enum IntegerRole {
     Horizon,
     QpIterations,
     FallbackCount,
+    /// Which path solved the last sample's QP (`quadload_control::mpc::QpPath`).
+    QpPath,
 }
 
 /// What a String variable of a tracker description stands for.
@@ -330,6 +332,7 @@ macro_rules! vehicle_laws {
                 Ok(match V::try_from(vr)? {
                     V::QP_ITERATIONS => IntegerRole::QpIterations,
                     V::FALLBACK_COUNT => IntegerRole::FallbackCount,
+                    V::QP_PATH => IntegerRole::QpPath,
                     V::N => IntegerRole::Horizon,
                 })
             }

@@ -73,6 +73,8 @@ pub struct TrackerModel<L: Law<NX, NU>, const NX: usize = 8, const NU: usize = 2
     reference_position: [f64; 2],
     qp_seconds: f64,
     qp_iterations: i32,
+    /// `QpPath as i32` of the last sample (-1 before the first).
+    qp_path: i32,
     obstacle_slack: f64,
     warned_multi_sample: bool,
     /// Inputs set since the last step (a new measurement at this instant).
@@ -108,6 +110,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
             reference_position: [0.0, 0.0],
             qp_seconds: 0.0,
             qp_iterations: 0,
+            qp_path: -1,
             obstacle_slack: 0.0,
             warned_multi_sample: false,
             fresh_inputs: false,
@@ -176,6 +179,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
                 let out = solver.mpc.command_to(&s, j, &self.x, &disturbance);
                 self.qp_seconds = out.solve_seconds;
                 self.qp_iterations = out.iterations as i32;
+                self.qp_path = out.path as i32;
                 self.obstacle_slack = out.obstacle_slack;
                 out.u
             }
@@ -207,6 +211,7 @@ struct Progress<const NX: usize, const NU: usize> {
     reference_position: [f64; 2],
     qp_seconds: f64,
     qp_iterations: i32,
+    qp_path: i32,
     obstacle_slack: f64,
     fallbacks: u32,
     /// `u32::MAX`: no sample yet.
@@ -228,6 +233,7 @@ impl<const NX: usize, const NU: usize> Default for Progress<NX, NU> {
             reference_position: [0.0; 2],
             qp_seconds: 0.0,
             qp_iterations: 0,
+            qp_path: -1,
             obstacle_slack: 0.0,
             fallbacks: 0,
             last_sample: 0,
@@ -250,6 +256,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
             reference_position: self.reference_position,
             qp_seconds: self.qp_seconds,
             qp_iterations: self.qp_iterations,
+            qp_path: self.qp_path,
             obstacle_slack: self.obstacle_slack,
             fallbacks: self.fallbacks() as u32,
             last_sample: self.last_sample.map_or(u32::MAX, |j| j as u32),
@@ -268,6 +275,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
         self.reference_position = progress.reference_position;
         self.qp_seconds = progress.qp_seconds;
         self.qp_iterations = progress.qp_iterations;
+        self.qp_path = progress.qp_path;
         self.obstacle_slack = progress.obstacle_slack;
         self.last_sample =
             (progress.last_sample != u32::MAX).then_some(progress.last_sample as usize);
@@ -337,6 +345,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
             fields.f64(value)?;
         }
         fields.i32(&mut progress.qp_iterations)?;
+        fields.i32(&mut progress.qp_path)?;
         fields.u32(&mut progress.fallbacks)?;
         fields.bool(&mut progress.initialized)?;
         fields.u32(&mut progress.last_sample)?;
@@ -448,6 +457,10 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L,
                 self.sample_if_due(true);
                 self.fallbacks()
             }
+            IntegerRole::QpPath => {
+                self.sample_if_due(true);
+                self.qp_path
+            }
         })
     }
 
@@ -455,7 +468,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L,
         match L::integer_role(vr)? {
             IntegerRole::LqrMode => self.lqr_mode = value,
             IntegerRole::Horizon => self.horizon = value,
-            IntegerRole::QpIterations | IntegerRole::FallbackCount => {
+            IntegerRole::QpIterations | IntegerRole::FallbackCount | IntegerRole::QpPath => {
                 return Err(not_settable(ValueType::Integer, vr))
             }
         }

@@ -88,7 +88,7 @@
     <!-- 41 --><ScalarVariable name="obstacle_constraints" valueReference="2" causality="parameter" variability="fixed" initial="exact" description="true: keep the bodies' vertices on the free side of the corridor's lines at every second predicted step (softened by slacks under an exact penalty); false: the paper's obstacle-blind MPC"><Boolean start="true"/></ScalarVariable>
     <!-- 42 --><ScalarVariable name="obstacle_margin" valueReference="58" causality="parameter" variability="fixed" initial="exact" description="Distance the bodies' vertices keep from the corridor's lines"><Real unit="m" start="0.01" min="0"/></ScalarVariable>
     <!-- 43 --><ScalarVariable name="obstacle_penalty" valueReference="59" causality="parameter" variability="fixed" initial="exact" description="Exact (L1) penalty per metre of obstacle-row violation and constrained step"><Real unit="1" start="1000" min="0"/></ScalarVariable>
-    <!-- 44 --><ScalarVariable name="qp_path" valueReference="60" causality="output" variability="discrete" initial="calculated" description="Which path solved the last sample's QP: 0 unconstrained optimum (Riccati), 1 guessed input bounds, 2 dual active set, 3 Clarabel, 4 none (the clipped LQR input was applied); -1 before the first sample"><Integer/></ScalarVariable>
+    <!-- 44 --><ScalarVariable name="qp_path" valueReference="60" causality="output" variability="discrete" initial="calculated" description="Which path solved the last sample's QP: 0 unconstrained optimum (Riccati), 1 guessed input bounds, 2 dual active set, 3 softened obstacle rows (a slack active), 4 Clarabel, 5 none (the clipped LQR input was applied); -1 before the first sample"><Integer/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>

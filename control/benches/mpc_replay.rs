@@ -265,6 +265,7 @@ fn fly_fast(schedule: &Schedule, x0: SVector<f64, 8>, steps: usize) -> Timed {
     seconds.remove(0);
     flight.qps.remove(0);
     flight.solutions.remove(0);
+    flight.slacks.remove(0);
     flight.outcomes.remove(0);
     Timed { flight, seconds }
 }
@@ -393,7 +394,7 @@ fn main() {
                 .round() as usize;
             let Timed { flight, seconds } = fly_fast(&schedule, x0, steps);
             let mut paths = [0usize; 5];
-            let mut per_path: [Vec<f64>; 5] = Default::default();
+            let mut per_path: [Vec<f64>; 6] = Default::default();
             for (o, s) in flight.outcomes.iter().zip(&seconds) {
                 paths[o.path as usize] += 1;
                 per_path[o.path as usize].push(*s);

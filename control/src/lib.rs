@@ -63,6 +63,7 @@ pub mod pilot;
 pub mod replay;
 pub mod riccati;
 pub mod schedule;
+pub mod soft;
 pub mod unconstrained;
 
 pub use error::{ScheduleError, SettingsError};

@@ -34,12 +34,13 @@ use clarabel::solver::{
 use nalgebra::{SMatrix, SVector};
 use quadload_physics::Vehicle;
 
-use crate::active_set::{ActiveSet, Rows, FEASIBILITY};
+use crate::active_set::{ActiveSet, ActiveSetError, Rows, FEASIBILITY};
 use crate::bounded::Bounded;
 use crate::obstacles::{constrained_steps, row_sample, ROWS_PER_STEP};
 use crate::offset_free::{Disturbance, Target};
 use crate::riccati::{Riccati, Step};
 use crate::schedule::Schedule;
+use crate::soft::{self, Slacks};
 
 /// What one MPC sample did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -78,19 +79,22 @@ pub enum QpPath {
     GuessedBounds = 1,
     /// The dual active-set method on the condensed QP (`crate::active_set`).
     ActiveSet = 2,
+    /// The obstacle rows' slacks active: a working set on the softened QP (`crate::soft`).
+    Softened = 3,
     /// Clarabel's interior-point method.
-    Clarabel = 3,
+    Clarabel = 4,
     /// Every path failed: the saturated LQR input was applied.
     #[default]
-    Fallback = 4,
+    Fallback = 5,
 }
 
 impl QpPath {
     /// Every path, in the order of their numbers.
-    pub const ALL: [QpPath; 5] = [
+    pub const ALL: [QpPath; 6] = [
         Self::Unconstrained,
         Self::GuessedBounds,
         Self::ActiveSet,
+        Self::Softened,
         Self::Clarabel,
         Self::Fallback,
     ];
@@ -101,6 +105,7 @@ impl QpPath {
             Self::Unconstrained => "unconstrained",
             Self::GuessedBounds => "guessed bounds",
             Self::ActiveSet => "active set",
+            Self::Softened => "softened rows",
             Self::Clarabel => "Clarabel",
             Self::Fallback => "fallback",
         }
@@ -174,6 +179,9 @@ pub struct Mpc<const NX: usize = 8, const NU: usize = 2> {
     /// The last sample's solution: every input deviation `du_0 .. du_{N-1}` (empty after a
     /// fallback).
     pub solution: Vec<f64>,
+    /// The last sample's obstacle slacks, one per constrained step (zeros where every row
+    /// holds; empty without obstacle rows or after a fallback).
+    pub slacks: Vec<f64>,
     /// When set, every sample's QP is appended to [`Mpc::recorded`].
     pub record: bool,
     pub recorded: Vec<Qp>,
@@ -229,6 +237,7 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
             hint: Vec::new(),
             e_free: Vec::with_capacity(horizon + 1),
             solution: Vec::with_capacity(NU * horizon),
+            slacks: Vec::new(),
             constrained: Vec::new(),
             solver: None,
             clarabel: settings,
@@ -534,6 +543,7 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
         let mut solved = None;
         let mut solving = Instant::now();
         self.solution.clear();
+        self.slacks.clear();
         if fast && self.riccati_accepts(s, j) {
             self.solution
                 .extend(self.riccati.du.iter().flat_map(|d| d.iter().copied()));
@@ -582,6 +592,10 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
         };
         match solved {
             Some(solved) => {
+                // The fast paths other than the softened one hold every slack at zero.
+                if self.slacks.is_empty() {
+                    self.slacks.resize(self.constrained.len(), 0.0);
+                }
                 outcome.u = s.settings.saturate(s.u[j] + target.du + solved.du);
                 outcome.iterations = solved.iterations;
                 outcome.obstacle_slack = solved.obstacle_slack;
@@ -749,18 +763,23 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
             .solve(&self.hessian, &self.q[..nv], &self.rows, &self.hint);
         // The next sample's hint: this working set one step later.
         self.hint.clear();
-        if solved.is_err() {
-            return None;
-        }
         let penalty = s.settings.obstacle_penalty;
-        for q in 0..self.constrained.len() {
-            let base = layout.obstacle + ROWS_PER_STEP * q;
-            let pull: f64 = (base..base + ROWS_PER_STEP)
-                .map(|r| self.active_set.multiplier(r))
-                .sum();
-            if pull > penalty {
-                return None;
-            }
+        let steps = self.constrained.len();
+        // The hard rows' optimum is the softened QP's when each constrained step's
+        // multipliers sum to at most the penalty (a zero slack then meets its KKT condition).
+        let exceeded = match solved {
+            Ok(()) => (0..steps).any(|q| {
+                let base = layout.obstacle + ROWS_PER_STEP * q;
+                let pull: f64 = (base..base + ROWS_PER_STEP)
+                    .map(|r| self.active_set.multiplier(r))
+                    .sum();
+                pull > penalty
+            }),
+            Err(ActiveSetError::Infeasible { .. }) if steps > 0 => true,
+            Err(_) => return None,
+        };
+        if exceeded {
+            return self.soft_solution(&layout, nv, penalty, steps);
         }
         self.hint.extend(
             self.active_set
@@ -774,6 +793,51 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
             path: QpPath::ActiveSet,
             iterations: self.active_set.iterations,
             obstacle_slack: 0.0,
+        })
+    }
+
+    /// The softened QP with some slack active (`crate::soft`), `steps` slacks.
+    fn soft_solution(
+        &mut self,
+        layout: &Layout,
+        nv: usize,
+        penalty: f64,
+        steps: usize,
+    ) -> Option<Solved<NU>> {
+        let of_row: Vec<Option<usize>> = (0..self.rows.len())
+            .map(|r| {
+                (layout.obstacle..layout.slack)
+                    .contains(&r)
+                    .then(|| (r - layout.obstacle) / ROWS_PER_STEP)
+            })
+            .collect();
+        let slacks = Slacks {
+            of_row: &of_row,
+            count: steps,
+            penalty,
+        };
+        let (held, free) = soft::guess(
+            &self.hessian,
+            &self.q[..nv],
+            &self.rows,
+            &slacks,
+            &mut self.active_set,
+        )?;
+        let solution = soft::solve(
+            &self.hessian,
+            &self.q[..nv],
+            &self.rows,
+            &slacks,
+            &held,
+            &free,
+        )?;
+        self.solution.extend_from_slice(&solution.x);
+        self.slacks.extend_from_slice(&solution.s);
+        Some(Solved {
+            du: SVector::from_fn(|i, _| solution.x[i]),
+            path: QpPath::Softened,
+            iterations: solution.updates,
+            obstacle_slack: solution.s.iter().copied().fold(0.0, f64::max),
         })
     }
 
@@ -816,6 +880,7 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
             return None;
         }
         self.solution.extend_from_slice(&solution.x[..NU * self.n]);
+        self.slacks.extend_from_slice(&solution.x[NU * self.n..]);
         Some(Solved {
             du: SVector::from_fn(|i, _| solution.x[i]),
             path: QpPath::Clarabel,

@@ -19,6 +19,8 @@ pub struct Flight {
     pub qps: Vec<Qp>,
     /// Every sample's full solution (`du_0 .. du_{N-1}`; empty where the sample fell back).
     pub solutions: Vec<Vec<f64>>,
+    /// Every sample's obstacle slacks (empty without obstacle rows).
+    pub slacks: Vec<Vec<f64>>,
     pub outcomes: Vec<MpcOutcome>,
     /// The plant's flown state at each sample, and after the last.
     pub states: Vec<SVector<f64, 8>>,
@@ -58,6 +60,7 @@ pub fn fly(
     let mut flight = Flight {
         qps: Vec::new(),
         solutions: Vec::with_capacity(steps),
+        slacks: Vec::with_capacity(steps),
         outcomes: Vec::with_capacity(steps),
         states: Vec::with_capacity(steps + 1),
         build_seconds: Vec::with_capacity(steps),
@@ -70,6 +73,7 @@ pub fn fly(
         let outcome = mpc.command(schedule, j, &x);
         flight.outcomes.push(outcome);
         flight.solutions.push(mpc.solution.clone());
+        flight.slacks.push(mpc.slacks.clone());
         flight.build_seconds.push(mpc.last_build_seconds);
         flight.solve_seconds.push(mpc.last_solve_seconds);
         plant.advance(&outcome.u, settings.dt)?;

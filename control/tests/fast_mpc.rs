@@ -135,7 +135,7 @@ struct Agreement {
     /// Largest input difference to Clarabel at sharp tolerances / at the MPC's (1e-8).
     sharp: f64,
     current: f64,
-    paths: [usize; 5],
+    paths: [usize; 6],
 }
 
 fn check(flight: &Flight, label: &str) -> Agreement {
@@ -143,18 +143,18 @@ fn check(flight: &Flight, label: &str) -> Agreement {
     let mut out = Agreement {
         sharp: 0.0,
         current: 0.0,
-        paths: [0; 5],
+        paths: [0; 6],
     };
     assert_eq!(flight.fallbacks, 0, "{label}");
     for (k, (qp, solution)) in flight.qps.iter().zip(&flight.solutions).enumerate() {
         let path = flight.outcomes[k].path;
         out.paths[path as usize] += 1;
-        // The fast paths hold the slacks at zero.
-        let mut x = solution.clone();
         if path == QpPath::Clarabel {
             continue;
         }
-        x.resize(qp.p.n, 0.0);
+        let mut x = solution.clone();
+        x.extend_from_slice(&flight.slacks[k]);
+        assert_eq!(x.len(), qp.p.n, "{label} QP {k}");
         let reference = clarabel(qp, &sharp);
         let v = violation(qp, &x);
         assert!(
@@ -177,9 +177,9 @@ fn check(flight: &Flight, label: &str) -> Agreement {
         out.current = out.current.max(diff(&clarabel(qp, &current)));
     }
     eprintln!(
-        "{label}: paths unconstrained/guessed bounds/active set/Clarabel {:?}; max |du - Clarabel \
+        "{label}: paths unconstrained/guessed bounds/active set/softened/Clarabel {:?}; max |du - Clarabel \
          sharp| {:.1e}, max |du - Clarabel 1e-8| {:.1e}",
-        &out.paths[..4],
+        &out.paths[..5],
         out.sharp,
         out.current
     );

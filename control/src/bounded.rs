@@ -19,7 +19,7 @@
 use crate::active_set::{Rows, FEASIBILITY};
 
 /// Guesses (primal-dual steps) before the caller falls back to the dual active-set method.
-pub const MAX_GUESSES: usize = 6;
+pub const MAX_GUESSES: usize = 12;
 /// A bound's multiplier counts as negative below this (the gradient's units: the cost per
 /// newton), so that round-off at a degenerate bound does not cycle the guess.
 const MULTIPLIER: f64 = 1e-10;

@@ -38,6 +38,9 @@ enum Limits {
     Nominal,
     /// `F_max` = 0.85 x the reference's peak rotor force (as the demo's tight case).
     Tight,
+    /// The tight rotor limits and the pitch bound at 0.8 x the reference's largest pitch
+    /// (general rows beside the bounds: the dual active set's case).
+    TightPitch,
 }
 
 /// A flight of the paper's MPC (per-rotor clipping, no force estimate) from the tests'
@@ -57,8 +60,13 @@ fn flight_with(
     let peak = reference.inputs.iter().map(|u| u.max()).fold(0.0, f64::max);
     let f_max = match limits {
         Limits::Nominal => sc.bounds.f_max,
-        Limits::Tight => (0.85 * peak * 100.0).round() / 100.0,
+        Limits::Tight | Limits::TightPitch => (0.85 * peak * 100.0).round() / 100.0,
     };
+    let pitch = reference
+        .states
+        .iter()
+        .map(|x| x[idx::PHI_Q].abs())
+        .fold(0.0, f64::max);
     let settings = TrackerSettings {
         params: sc.params,
         f_min: sc.bounds.f_min,
@@ -67,6 +75,7 @@ fn flight_with(
         saturation: Saturation::PerRotor,
         offset_free: false,
         obstacle_constraints: obstacles,
+        phi_q_max: matches!(limits, Limits::TightPitch).then_some(0.8 * pitch),
         ..TrackerSettings::default()
     };
     let schedule =
@@ -220,7 +229,17 @@ fn the_fast_paths_solve_every_qp_of_the_obstacle_aware_and_long_horizon_flights(
         &flight(Limits::Tight, 40, false, QpMethod::Fast),
         "N=40 tight",
     );
-    for a in [&obstacles, &obstacles_tight, &long] {
+    let pitch = check(
+        &flight(Limits::TightPitch, 20, false, QpMethod::Fast),
+        "N=20 tight with the pitch bound",
+    );
+    assert!(
+        pitch.paths[QpPath::ActiveSet as usize] > 0,
+        "{:?}",
+        pitch.paths
+    );
+    assert!(obstacles_tight.paths[QpPath::Softened as usize] > 0);
+    for a in [&obstacles, &obstacles_tight, &long, &pitch] {
         assert!(a.sharp <= 1e-6, "{:e}", a.sharp);
     }
 }
@@ -274,6 +293,7 @@ fn flights_with_the_fast_paths_equal_flights_with_clarabel_alone() {
         (Limits::Tight, false),
         (Limits::Nominal, true),
         (Limits::Tight, true),
+        (Limits::TightPitch, false),
     ] {
         let fast = flight(limits, 20, obstacles, QpMethod::Fast);
         let exact = flight(limits, 20, obstacles, QpMethod::Clarabel);

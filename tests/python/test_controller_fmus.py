@@ -199,10 +199,10 @@ class Flight:
         self.name = name
         self.goal = np.asarray(goal)
         self.t, self.x, self.u, self.ref, self.err = [], [], [], [], []
-        self.qp_iterations, self.fallback_count, self.qp_solve_time = [], [], []
+        self.qp_iterations, self.fallback_count, self.qp_solve_time, self.qp_path = [], [], [], []
 
     def finish(self, x_final):
-        for attr in ("t", "x", "u", "ref", "err", "qp_iterations", "fallback_count", "qp_solve_time"):
+        for attr in ("t", "x", "u", "ref", "err", "qp_iterations", "fallback_count", "qp_solve_time", "qp_path"):
             setattr(self, attr, np.array(getattr(self, attr)))
         self.x_final = np.asarray(x_final)
         self.final_error = float(np.hypot(*(self.x_final[:2] - self.goal)))
@@ -246,9 +246,10 @@ def fly(plant, ctrl, seconds=FLIGHT, scheme="gauss-seidel", plant_params=None, c
         f.ref.append(ref[:2])
         f.err.append(ref[2])
         if mpc:
-            it, fb = ctrl.integers(["qp_iterations", "fallback_count"])
+            it, fb, path = ctrl.integers(["qp_iterations", "fallback_count", "qp_path"])
             f.qp_iterations.append(it)
             f.fallback_count.append(fb)
+            f.qp_path.append(path)
             f.qp_solve_time.append(ctrl.reals(["qp_solve_time"])[0])
         plant.set_reals(["F1", "F2"], u)
         ctrl.step(t)
@@ -267,8 +268,13 @@ def assert_mpc_healthy(f):
     fb = f.fallback_count
     assert fb.max() == 0, (f"{f.name}: the QP failed (fallback_count = {fb.max()}, first at "
                            f"t={f.t[np.argmax(fb > 0)]:.2f})")
-    it = f.qp_iterations
-    assert it.min() > 0, f"{f.name}: qp_iterations = {it.min()} at t={f.t[np.argmin(it)]:.2f} (no QP solved?)"
+    # qp_path: 0 unconstrained optimum (no iterations), 1 guessed bounds, 2 dual active set,
+    # 3 softened rows, 4 Clarabel; 5 would be a fallback.
+    path, it = f.qp_path, f.qp_iterations
+    assert ((path >= 0) & (path <= 4)).all(), f"{f.name}: qp_path outside 0..4: {sorted(set(path.tolist()))}"
+    iterative = path > 0
+    assert (it[iterative] > 0).all(), f"{f.name}: an iterative QP path reported 0 iterations"
+    assert (it[~iterative] == 0).all(), f"{f.name}: the unconstrained path reported iterations"
     assert (f.qp_solve_time > 0).all() and np.isfinite(f.qp_solve_time).all(), \
         f"{f.name}: qp_solve_time not positive/finite: range [{f.qp_solve_time.min()}, {f.qp_solve_time.max()}]"
 
@@ -395,7 +401,7 @@ def test_model_description_interface(controller_model_descriptions, plant_model_
     assert vars_["observer_forgetting"].type == "Real" and float(vars_["observer_forgetting"].start) == 0.98
     if name == "MpcTracker":
         outputs.update(qp_solve_time="Real", qp_iterations="Integer", fallback_count="Integer",
-                       obstacle_slack="Real")
+                       obstacle_slack="Real", qp_path="Integer")
     assert {n for n, v in vars_.items() if v.causality == "output"} == set(outputs)
     for n, kind in outputs.items():
         assert vars_[n].type == kind, n
@@ -652,17 +658,17 @@ def test_mpc_qp_iterations_survive_deserialization(units):
     mismatches = []
     for k in range(0, 200):
         step_loop(plant, ctrl, k, k + 1)
-        saved = ctrl.integers(["qp_iterations"])[0]  # of the sample at t_k, held until t_k+1
+        saved = ctrl.integers(["qp_iterations", "qp_path"])  # of the sample at t_k, held until t_k+1
         st = ctrl.fmu.getFMUstate()
         blob = ctrl.fmu.serializeFMUstate(st)
         ctrl.fmu.freeFMUstate(st)
         st = other.fmu.deSerializeFMUstate(blob)
         other.fmu.setFMUstate(st)
         other.fmu.freeFMUstate(st)
-        restored = other.integers(["qp_iterations"])[0]
-        if restored != saved:
+        restored = other.integers(["qp_iterations", "qp_path"])
+        if list(restored) != list(saved):
             mismatches.append((round((k + 1) * H, 2), saved, restored))
-    assert not mismatches, f"qp_iterations (t, saved, after deSerializeFMUstate): {mismatches[:8]} ({len(mismatches)} of 200)"
+    assert not mismatches, f"qp_iterations, qp_path (t, saved, after deSerializeFMUstate): {mismatches[:8]} ({len(mismatches)} of 200)"
 
 
 @pytest.mark.parametrize("name", CONTROLLERS)
@@ -875,7 +881,7 @@ def test_quadrotor_controller_interface(quadrotor_controller_model_descriptions,
         assert vars_[s].type == "Real" and plant_vars[s].causality == "output", s
     outputs = {"F1", "F2", "tracking_error", "y_ref", "z_ref", "force_y", "force_z", "mass_error"}
     if name == "QuadrotorMpc":
-        outputs |= {"qp_solve_time", "qp_iterations", "fallback_count", "obstacle_slack"}
+        outputs |= {"qp_solve_time", "qp_iterations", "fallback_count", "obstacle_slack", "qp_path"}
     assert {n for n, v in vars_.items() if v.causality == "output"} == outputs
     for n, value in dict(QUADROTOR_PARAMS, F_min=F_MIN, F_max=F_MAX, sample_period=H).items():
         assert (vars_[n].type, vars_[n].causality) == ("Real", "parameter"), n

@@ -503,8 +503,16 @@ fn reset_restore_side_by_side(mpc: &str, state_names: &[&str]) {
             .copied()
             .collect::<Vec<_>>()[..]
     );
-    // MPC diagnostics are there.
-    assert!(c.get_integers(&[vr(&m, "qp_iterations")]).unwrap()[0] > 0);
+    // MPC diagnostics are there: a path that solved the QP (0 unconstrained, no iterations;
+    // 1 to 4 iterative), no fallback.
+    let path = c.get_integers(&[vr(&m, "qp_path")]).unwrap()[0];
+    let iterations = c.get_integers(&[vr(&m, "qp_iterations")]).unwrap()[0];
+    assert!((0..=4).contains(&path), "qp_path {path}");
+    assert_eq!(
+        iterations > 0,
+        path > 0,
+        "qp_path {path}, qp_iterations {iterations}"
+    );
     assert_eq!(c.get_integers(&[vr(&m, "fallback_count")]).unwrap()[0], 0);
     let _ = ValueType::Real;
 }

@@ -9,8 +9,13 @@
 //!   (`quadload_physics::Vehicle`) along the reference, sampled at the controller's period;
 //! - [`lqr`]: the discrete Riccati equation (doubling algorithm), per-point infinite-horizon
 //!   gains (paper eqs. 7-9) and the finite-horizon time-varying LQR, for any dimensions;
-//! - [`mpc`]: the MPC of paper eq. 10 as a condensed QP solved by Clarabel, reusing the
-//!   solver's symbolic factorization between samples;
+//! - [`mpc`]: the MPC of paper eq. 10 as a condensed QP, solved exactly by the fastest path
+//!   that can: the unconstrained optimum by a Riccati recursion ([`riccati`]), a guess of the
+//!   active input bounds ([`bounded`]), the dual active-set method ([`active_set`]), the
+//!   softened obstacle rows ([`soft`]), and Clarabel as the robust fallback and the tests'
+//!   reference (`control/MPC_SPEED.md` has the figures);
+//! - [`replay`]: a closed-loop MPC flight on the hybrid plant that records every QP, for the
+//!   benchmarks and tests of the QP paths;
 //! - [`schedule`]: the reference, models and gains precomputed at every controller sample,
 //!   and how commands are brought inside the rotor limits ([`Saturation`]);
 //! - [`obstacles`]: the planner's corridor as linearized rows on the predicted body vertices

@@ -18,6 +18,26 @@
 //! `g (e_i + dx_s(i)) - s_i <= room` on the predicted error; unused rows have zero
 //! coefficients, so the sparsity pattern stays fixed.
 //!
+//! ## Solving it: the fastest exact path first
+//!
+//! [`QpMethod::Fast`] (the default) tries, per sample, and reports in [`MpcOutcome::path`]:
+//! 1. the unconstrained optimum by a Riccati recursion on the `NX x NX` blocks
+//!    (`crate::riccati`, no condensing), accepted when every row holds: then it is the QP's
+//!    optimum (the constraints are inactive, the problem strictly convex);
+//! 2. otherwise the condensed QP, and a guess of the active input bounds (the previous
+//!    sample's working set one step later, and the bounds the unconstrained optimum violates)
+//!    improved by primal-dual steps (`crate::bounded`), accepted by the KKT conditions;
+//! 3. otherwise the dual active-set method of Goldfarb and Idnani (`crate::active_set`) with
+//!    the obstacle rows hard, accepted when each constrained step's multipliers stay within
+//!    the slack's penalty;
+//! 4. otherwise the softened QP with its slacks from a working set (`crate::soft`);
+//! 5. otherwise Clarabel at sharp tolerances; only if that fails too, the saturated LQR.
+//!
+//! Each accepted path meets the KKT conditions of the whole QP, so every path gives the same
+//! optimum (`tests/fast_mpc.rs` checks every QP of seven flights against Clarabel at sharp
+//! tolerances, and flights flown with each). [`QpMethod::Clarabel`] solves every sample with
+//! Clarabel (the reference).
+//!
 //! Condensing keeps the QP at `NU N` variables (issue 4 measured 0.34 ms condensed against
 //! 0.84 ms sparse, states as variables, for N = 20; `benches/trackers.rs` measures ours). The Hessian is built in
 //! `O(N^2)` with the backward recursion `M_i = Q + A_i' M_{i+1} A_i`. Clarabel keeps its

@@ -3,14 +3,18 @@
 //! its path, and the build and solve times measured in flight.
 //!
 //! The plant integrates with DP5(4) at tolerances 1e-8 and holds each command over one
-//! controller sample, as the co-simulation does.
+//! controller sample, as the co-simulation does. With `offset_free` in the schedule's
+//! settings the MPC tracks the reference shifted by the force estimate, as the MPC FMU does
+//! (`LoadForceObserver`); the plant's parameters may differ from the controller's (model
+//! error, a heavier load).
 
 use clarabel::solver::DefaultSettings;
 use nalgebra::SVector;
 use quadload_physics::integrator::{IntegrateError, Settings};
-use quadload_physics::HybridPlant;
+use quadload_physics::{HybridPlant, Params};
 
 use crate::mpc::{Mpc, MpcOutcome, Qp, QpMethod};
+use crate::offset_free::{Disturbance, LoadForceObserver};
 use crate::schedule::Schedule;
 
 /// What one flight recorded, one entry per sample.
@@ -31,7 +35,8 @@ pub struct Flight {
 }
 
 /// Flies `steps` samples from `x0` with `method` (and Clarabel's `clarabel` settings, the
-/// MPC's own when `None`), recording QPs when `record` is set.
+/// MPC's own when `None`), recording QPs when `record` is set; the plant has the schedule's
+/// parameters.
 pub fn fly(
     schedule: &Schedule,
     x0: SVector<f64, 8>,
@@ -40,9 +45,30 @@ pub fn fly(
     clarabel: Option<DefaultSettings<f64>>,
     record: bool,
 ) -> Result<Flight, IntegrateError> {
+    fly_plant(
+        schedule,
+        schedule.settings.params,
+        x0,
+        steps,
+        method,
+        clarabel,
+        record,
+    )
+}
+
+/// [`fly`] with the plant's own parameters `plant_params`.
+pub fn fly_plant(
+    schedule: &Schedule,
+    plant_params: Params,
+    x0: SVector<f64, 8>,
+    steps: usize,
+    method: QpMethod,
+    clarabel: Option<DefaultSettings<f64>>,
+    record: bool,
+) -> Result<Flight, IntegrateError> {
     let settings = &schedule.settings;
     let mut plant = HybridPlant::new(
-        settings.params,
+        plant_params,
         x0,
         schedule.t0,
         Settings {
@@ -67,10 +93,19 @@ pub fn fly(
         solve_seconds: Vec::with_capacity(steps),
         fallbacks: 0,
     };
+    let mut observer = LoadForceObserver::default();
     for j in 0..steps {
         let x = plant.state();
         flight.states.push(x);
-        let outcome = mpc.command(schedule, j, &x);
+        let disturbance = if settings.offset_free {
+            observer.disturbance(schedule, j, &x)
+        } else {
+            Disturbance::none()
+        };
+        let outcome = mpc.command_to(schedule, j, &x, &disturbance);
+        if settings.offset_free {
+            observer.applied(j, &x, &outcome.u);
+        }
         flight.outcomes.push(outcome);
         flight.solutions.push(mpc.solution.clone());
         flight.slacks.push(mpc.slacks.clone());

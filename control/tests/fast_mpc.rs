@@ -6,7 +6,7 @@
 
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus};
 use quadload_control::mpc::{clarabel_settings, clarabel_settings_1e8, Qp, QpMethod, QpPath};
-use quadload_control::replay::{fly, Flight};
+use quadload_control::replay::{fly, fly_plant, Flight};
 use quadload_control::schedule::{Saturation, Schedule, TrackerSettings};
 use quadload_control::unconstrained::unconstrained_optimum;
 use quadload_physics::taut::idx;
@@ -318,4 +318,41 @@ fn flights_with_the_fast_paths_equal_flights_with_clarabel_alone() {
             assert!(state_current <= 1e-6 && input_current <= 1e-6);
         }
     }
+}
+
+/// The MPC FMU's defaults (offset-free tracking, the moment kept when clipping) with the
+/// obstacle rows and the tight limits, flying a plant whose load is 10 % heavier than the
+/// controller's model: the disturbance estimate shifts every predicted sample's target, and
+/// the fast paths must still give Clarabel's optimum on every QP and the same flight.
+#[test]
+fn the_fast_paths_under_model_error_with_offset_free_tracking() {
+    let (reference, sc, corridor) = window_plan();
+    let peak = reference.inputs.iter().map(|u| u.max()).fold(0.0, f64::max);
+    let settings = TrackerSettings {
+        params: sc.params,
+        f_min: sc.bounds.f_min,
+        f_max: (0.85 * peak * 100.0).round() / 100.0,
+        horizon: 20,
+        saturation: Saturation::KeepMoment,
+        offset_free: true,
+        obstacle_constraints: true,
+        ..TrackerSettings::default()
+    };
+    let schedule = Schedule::with_corridor(&reference, settings.clone(), Some(&corridor)).unwrap();
+    let plant = quadload_physics::Params {
+        m_l: 1.1 * sc.params.m_l,
+        ..sc.params
+    };
+    let steps =
+        ((reference.end_time() - reference.start_time() + 2.0) / settings.dt).round() as usize;
+    let x0 = reference.states[0];
+    let fast = fly_plant(&schedule, plant, x0, steps, QpMethod::Fast, None, true).unwrap();
+    let agreement = check(&fast, "N=20 offset-free, obstacles, tight, load +10 %");
+    assert!(agreement.sharp <= 1e-6, "{:e}", agreement.sharp);
+    let exact = fly_plant(&schedule, plant, x0, steps, QpMethod::Clarabel, None, false).unwrap();
+    let (state, input) = flight_difference(&fast, &exact);
+    eprintln!(
+        "offset-free under model error: vs Clarabel sharp: state {state:.1e} input {input:.1e}"
+    );
+    assert!(state <= 1e-6 && input <= 1e-6, "{state:e} {input:e}");
 }

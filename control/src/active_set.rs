@@ -106,6 +106,8 @@ pub struct ActiveSet {
     slack: Vec<f64>,
     /// The working set (row indices) and its multipliers, in the order of `R`'s columns.
     pub working: Vec<usize>,
+    /// Per row: in the working set.
+    held: Vec<bool>,
     multipliers: Vec<f64>,
     /// The solution.
     pub x: Vec<f64>,
@@ -144,6 +146,8 @@ impl ActiveSet {
         self.start(h, q)?;
         let m = rows.len();
         self.slack.resize(m, 0.0);
+        self.held.clear();
+        self.held.resize(m, false);
         self.iterations = 0;
         let limit = 5 * (n + m) as u32 + 10;
         loop {
@@ -277,7 +281,7 @@ impl ActiveSet {
     fn most_violated(&self, hint: &[usize]) -> Option<usize> {
         let worst = |candidates: &mut dyn Iterator<Item = usize>| {
             candidates
-                .filter(|&k| self.slack[k] < -FEASIBILITY && !self.working.contains(&k))
+                .filter(|&k| self.slack[k] < -FEASIBILITY && !self.held[k])
                 .min_by(|&a, &b| self.slack[a].total_cmp(&self.slack[b]))
         };
         worst(&mut hint.iter().copied().filter(|&k| k < self.slack.len()))
@@ -332,6 +336,7 @@ impl ActiveSet {
         }
         self.working.push(p);
         self.multipliers.push(u);
+        self.held[p] = true;
     }
 
     /// Drops the working set's row at position `l`: removes `R`'s column and restores its
@@ -361,7 +366,8 @@ impl ActiveSet {
             }
             rotate_columns(&mut self.j, n, c, cs, sn);
         }
-        self.working.remove(l);
+        let row = self.working.remove(l);
+        self.held[row] = false;
         self.multipliers.remove(l);
     }
 }

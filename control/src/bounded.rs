@@ -34,6 +34,9 @@ pub struct Bounded {
     rhs: Vec<f64>,
     /// The solution.
     pub x: Vec<f64>,
+    /// The general rows (beyond the bounds) the last bound-optimal point violates, when it
+    /// was refused for them.
+    pub violated: Vec<usize>,
     /// Factorizations in the last solve.
     pub guesses: u32,
 }
@@ -52,7 +55,9 @@ impl Bounded {
 
     /// Solves `min 0.5 x' h x + q' x` s.t. `rows` (whose first `n` rows are `x_i <= hi_i`
     /// and next `n` rows `-x_i <= -lo_i`), from the guess `rows_guess` (bound row indices).
-    /// `false` when no guess of [`MAX_GUESSES`] met the KKT conditions.
+    /// `false` when no guess of [`MAX_GUESSES`] met the KKT conditions (with
+    /// [`Bounded::violated`] the general rows that the bounds' optimum violates, if it got
+    /// that far).
     pub fn solve(&mut self, h: &[f64], q: &[f64], rows: &Rows, rows_guess: &[usize]) -> bool {
         let n = q.len();
         self.state.clear();
@@ -67,6 +72,7 @@ impl Bounded {
         let hi = |i: usize| rows.bound[i];
         let lo = |i: usize| -rows.bound[n + i];
         self.x.resize(n, 0.0);
+        self.violated.clear();
         self.guesses = 0;
         for _ in 0..MAX_GUESSES {
             self.guesses += 1;
@@ -107,8 +113,12 @@ impl Bounded {
             if !changed {
                 // Every multiplier is nonnegative and every bound holds: the general rows
                 // decide.
-                return (2 * n..rows.len())
-                    .all(|k| rows.dot(k, &self.x) <= rows.bound[k] + FEASIBILITY);
+                self.violated.clear();
+                self.violated.extend(
+                    (2 * n..rows.len())
+                        .filter(|&k| rows.dot(k, &self.x) > rows.bound[k] + FEASIBILITY),
+                );
+                return self.violated.is_empty();
             }
         }
         false

@@ -147,6 +147,11 @@ pub struct Qp {
     pub inputs: usize,
 }
 
+/// Working-set updates of the softened QP from the bounds' optimum (`soft::solve`) before
+/// the better but dearer guess of the dual method: on the window flight with tight limits
+/// the updates that succeed take 1 to 15, and 8 more cost about 80 us.
+const FIRST_SOFT_UPDATES: usize = 8;
+
 /// The room `b` of an unused obstacle row (all its input coefficients zero): never binding
 /// (its slack is at least 0). Not larger: rows far from binding slow the interior-point
 /// iterations (1e6 took 11.6 iterations per QP on the window flight, 1 m 8.4 to 10).
@@ -778,13 +783,58 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
                 obstacle_slack: 0.0,
             });
         }
+        // The bounds' optimum violates only obstacle rows: the softened QP from the bounds'
+        // working set with those rows held (slacks at zero to start).
+        let steps = self.constrained.len();
+        let obstacle_rows = layout.obstacle..layout.slack;
+        if steps > 0
+            && !self.bounded.violated.is_empty()
+            && self
+                .bounded
+                .violated
+                .iter()
+                .all(|r| obstacle_rows.contains(r))
+        {
+            self.guess.clear();
+            self.bounded.active_rows(&mut self.guess);
+            // The most violated row only: the updates add the others where needed (all at
+            // once can leave the working set without a solution).
+            let rows = &self.rows;
+            let x = &self.bounded.x;
+            let excess = |r: usize| rows.dot(r, x) - rows.bound[r];
+            if let Some(&worst) = self
+                .bounded
+                .violated
+                .iter()
+                .max_by(|&&a, &&b| excess(a).total_cmp(&excess(b)))
+            {
+                self.guess.push(worst);
+            }
+            let guess = std::mem::take(&mut self.guess);
+            let no_free = vec![false; steps];
+            let solved = self.soft_solution(
+                &layout,
+                nv,
+                s.settings.obstacle_penalty,
+                &guess,
+                &no_free,
+                FIRST_SOFT_UPDATES,
+            );
+            self.guess = guess;
+            self.hint.clear();
+            if solved.is_some() {
+                return solved;
+            }
+            // The softened QP from the dual method's working set on it (the hard rows cannot
+            // be the answer: the bounds' optimum already violates them).
+            return self.softened_from_regularized(&layout, nv, s.settings.obstacle_penalty);
+        }
         let solved = self
             .active_set
             .solve(&self.hessian, &self.q[..nv], &self.rows, &self.hint);
         // The next sample's hint: this working set one step later.
         self.hint.clear();
         let penalty = s.settings.obstacle_penalty;
-        let steps = self.constrained.len();
         // The hard rows' optimum is the softened QP's when each constrained step's
         // multipliers sum to at most the penalty (a zero slack then meets its KKT condition).
         let exceeded = match solved {
@@ -799,7 +849,7 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
             Err(_) => return None,
         };
         if exceeded {
-            return self.soft_solution(&layout, nv, penalty, steps);
+            return self.softened_from_regularized(&layout, nv, penalty);
         }
         self.hint.extend(
             self.active_set
@@ -816,24 +866,18 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
         })
     }
 
-    /// The softened QP with some slack active (`crate::soft`), `steps` slacks.
-    fn soft_solution(
+    /// The softened QP from the working set of the dual method on it with a tiny slack
+    /// curvature (`soft::guess`).
+    fn softened_from_regularized(
         &mut self,
         layout: &Layout,
         nv: usize,
         penalty: f64,
-        steps: usize,
     ) -> Option<Solved<NU>> {
-        let of_row: Vec<Option<usize>> = (0..self.rows.len())
-            .map(|r| {
-                (layout.obstacle..layout.slack)
-                    .contains(&r)
-                    .then(|| (r - layout.obstacle) / ROWS_PER_STEP)
-            })
-            .collect();
+        let of_row = self.slack_of_row(layout);
         let slacks = Slacks {
             of_row: &of_row,
-            count: steps,
+            count: self.constrained.len(),
             penalty,
         };
         let (held, free) = soft::guess(
@@ -843,13 +887,45 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
             &slacks,
             &mut self.active_set,
         )?;
+        self.soft_solution(layout, nv, penalty, &held, &free, soft::MAX_UPDATES)
+    }
+
+    /// For each row of the QP (CSR, without the slacks' own rows), the slack it has.
+    fn slack_of_row(&self, layout: &Layout) -> Vec<Option<usize>> {
+        (0..self.rows.len())
+            .map(|r| {
+                (layout.obstacle..layout.slack)
+                    .contains(&r)
+                    .then(|| (r - layout.obstacle) / ROWS_PER_STEP)
+            })
+            .collect()
+    }
+
+    /// The softened QP (`crate::soft`) from the working set `held` with the slacks of `free`
+    /// off their bounds.
+    fn soft_solution(
+        &mut self,
+        layout: &Layout,
+        nv: usize,
+        penalty: f64,
+        held: &[usize],
+        free: &[bool],
+        max_updates: usize,
+    ) -> Option<Solved<NU>> {
+        let of_row = self.slack_of_row(layout);
+        let slacks = Slacks {
+            of_row: &of_row,
+            count: free.len(),
+            penalty,
+        };
         let solution = soft::solve(
             &self.hessian,
             &self.q[..nv],
             &self.rows,
             &slacks,
-            &held,
-            &free,
+            held,
+            free,
+            max_updates,
         )?;
         self.solution.extend_from_slice(&solution.x);
         self.slacks.extend_from_slice(&solution.s);

@@ -33,8 +33,9 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::active_set::{ActiveSet, Rows, FEASIBILITY};
 
-/// Working-set updates before the caller falls back to Clarabel.
-pub const MAX_UPDATES: usize = 12;
+/// Working-set updates from the dual method's guess (`guess`) before the caller falls back
+/// to Clarabel; from a rougher guess the caller gives fewer (it has a better one to try).
+pub const MAX_UPDATES: usize = 30;
 /// A multiplier counts as negative below this.
 const MULTIPLIER: f64 = 1e-10;
 /// The slacks' curvature for the guess, relative to the Hessian's largest diagonal entry.
@@ -108,8 +109,8 @@ pub fn guess(
 }
 
 /// Solves the softened QP from the guess `rows_guess` (rows held with equality) and
-/// `free_slacks` (slacks not held at zero); `None` when no working set of
-/// [`MAX_UPDATES`] met the KKT conditions or a KKT system was singular.
+/// `free_slacks` (slacks not held at zero); `None` when no working set of `max_updates`
+/// met the KKT conditions or a KKT system was singular.
 pub fn solve(
     h: &[f64],
     q: &[f64],
@@ -117,8 +118,8 @@ pub fn solve(
     slacks: &Slacks<'_>,
     rows_guess: &[usize],
     free_slacks: &[bool],
+    max_updates: usize,
 ) -> Option<SoftSolution> {
-    let n = q.len();
     let m = rows.len();
     let ns = slacks.count;
     // Working set: rows `0..m`, slack bounds `m..m + ns`.
@@ -130,57 +131,39 @@ pub fn solve(
         working[m + i] = !free_slacks.get(i).copied().unwrap_or(false);
     }
     let mut out = SoftSolution::default();
-    for update in 0..MAX_UPDATES {
+    // The last row that entered (at first the guess's last row with a slack).
+    let mut entered = rows_guess
+        .iter()
+        .rev()
+        .find(|&&k| k < m && slacks.of_row[k].is_some())
+        .copied();
+    for update in 0..max_updates {
         out.updates = update as u32 + 1;
         let active: Vec<usize> = (0..m + ns).filter(|&k| working[k]).collect();
-        let size = n + ns + active.len();
-        let mut kkt = DMatrix::<f64>::zeros(size, size);
-        let mut rhs = DVector::<f64>::zeros(size);
-        for col in 0..n {
-            for row in 0..n {
-                kkt[(row, col)] = h[col * n + row];
-            }
-            rhs[col] = -q[col];
-        }
-        for i in 0..ns {
-            rhs[n + i] = -slacks.penalty;
-        }
-        for (w, &k) in active.iter().enumerate() {
-            let at = n + ns + w;
-            if k < m {
-                for e in rows.start[k]..rows.start[k + 1] {
-                    let c = rows.column[e];
-                    kkt[(at, c)] = rows.value[e];
-                    kkt[(c, at)] = rows.value[e];
+        let Some((x, slack, multipliers)) = solve_working_set(h, q, rows, slacks, &active) else {
+            // The row that entered depends on the working set (its inputs are all held by
+            // bounds, say): with its slack off the bound the slack meets it.
+            match entered.and_then(|k| slacks.of_row[k]) {
+                Some(i) if working[m + i] => {
+                    working[m + i] = false;
+                    entered = None;
+                    continue;
                 }
-                if let Some(i) = slacks.of_row[k] {
-                    kkt[(at, n + i)] = -1.0;
-                    kkt[(n + i, at)] = -1.0;
-                }
-                rhs[at] = rows.bound[k];
-            } else {
-                let i = k - m;
-                kkt[(at, n + i)] = -1.0;
-                kkt[(n + i, at)] = -1.0;
+                _ => return None,
             }
-        }
-        let z = kkt.clone().lu().solve(&rhs)?;
-        // A nearly singular system solves inaccurately: stationarity must hold to round-off.
-        let residual = (&kkt * &z - &rhs).amax();
-        if !(residual <= 1e-9 * (1.0 + rhs.amax())) {
-            return None;
-        }
-        out.x = z.as_slice()[..n].to_vec();
-        out.s = z.as_slice()[n..n + ns].to_vec();
-        let multipliers = &z.as_slice()[n + ns..];
+        };
+        out.x = x;
+        out.s = slack;
         // One change per update (the most negative multiplier leaves, else the most
         // violated row enters): several at once can leave the system without a solution.
         let mut changed = false;
+        let multipliers = &multipliers;
         let leaving = (0..active.len())
             .filter(|&w| multipliers[w] < -MULTIPLIER)
             .min_by(|&a, &b| multipliers[a].total_cmp(&multipliers[b]));
         if let Some(w) = leaving {
             working[active[w]] = false;
+            entered = None;
             changed = true;
         } else {
             let violation = |k: usize| -> f64 {
@@ -196,6 +179,7 @@ pub fn solve(
                 .max_by(|&a, &b| violation(a).total_cmp(&violation(b)));
             if let Some(k) = entering {
                 working[k] = true;
+                entered = Some(k);
                 changed = true;
             }
         }
@@ -212,4 +196,127 @@ pub fn solve(
         }
     }
     None
+}
+
+/// The KKT system of the working set `active` (rows `0..m`, slack bounds `m..`): the inputs
+/// that a bound row holds are fixed and eliminated (on the tight flights most of the set are
+/// bounds, so the system left is small), the rest solved by a dense LU. Returns the inputs,
+/// the slacks and the multipliers in the order of `active`; `None` when the system is
+/// singular or solves inaccurately.
+fn solve_working_set(
+    h: &[f64],
+    q: &[f64],
+    rows: &Rows,
+    slacks: &Slacks<'_>,
+    active: &[usize],
+) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    let n = q.len();
+    let m = rows.len();
+    let ns = slacks.count;
+    // A bound row: one entry and no slack, on an input no other row fixes.
+    let mut fixed: Vec<Option<(usize, f64)>> = vec![None; n];
+    let mut general = Vec::new();
+    for (w, &k) in active.iter().enumerate() {
+        if k < m && slacks.of_row[k].is_none() && rows.start[k + 1] - rows.start[k] == 1 {
+            let e = rows.start[k];
+            let (c, v) = (rows.column[e], rows.value[e]);
+            if v != 0.0 && fixed[c].is_none() {
+                fixed[c] = Some((w, v));
+                continue;
+            }
+        }
+        general.push(w);
+    }
+    let mut x = vec![0.0; n];
+    for c in 0..n {
+        if let Some((w, v)) = fixed[c] {
+            x[c] = rows.bound[active[w]] / v;
+        }
+    }
+    let free: Vec<usize> = (0..n).filter(|&c| fixed[c].is_none()).collect();
+    let mut position = vec![None; n];
+    for (a, &c) in free.iter().enumerate() {
+        position[c] = Some(a);
+    }
+    let nf = free.len();
+    let size = nf + ns + general.len();
+    let mut kkt = DMatrix::<f64>::zeros(size, size);
+    let mut rhs = DVector::<f64>::zeros(size);
+    for (a, &i) in free.iter().enumerate() {
+        let col = &h[i * n..(i + 1) * n];
+        for (b, &j) in free.iter().enumerate() {
+            kkt[(a, b)] = col[j];
+        }
+        let fixed_part: f64 = (0..n)
+            .filter(|&c| fixed[c].is_some())
+            .map(|c| col[c] * x[c])
+            .sum();
+        rhs[a] = -(q[i] + fixed_part);
+    }
+    for i in 0..ns {
+        rhs[nf + i] = -slacks.penalty;
+    }
+    for (g, &w) in general.iter().enumerate() {
+        let (k, at) = (active[w], nf + ns + g);
+        let slack = if k < m {
+            rhs[at] = rows.bound[k];
+            for e in rows.start[k]..rows.start[k + 1] {
+                let (c, v) = (rows.column[e], rows.value[e]);
+                match position[c] {
+                    Some(a) => {
+                        kkt[(at, a)] = v;
+                        kkt[(a, at)] = v;
+                    }
+                    None => rhs[at] -= v * x[c],
+                }
+            }
+            slacks.of_row[k]
+        } else {
+            Some(k - m)
+        };
+        if let Some(i) = slack {
+            kkt[(at, nf + i)] = -1.0;
+            kkt[(nf + i, at)] = -1.0;
+        }
+    }
+    let z = kkt.clone().lu().solve(&rhs)?;
+    // A nearly singular system solves inaccurately: stationarity must hold to round-off.
+    let residual = (&kkt * &z - &rhs).amax();
+    if !(residual <= 1e-9 * (1.0 + rhs.amax())) {
+        return None;
+    }
+    for (a, &c) in free.iter().enumerate() {
+        x[c] = z[a];
+    }
+    let slack_values = z.as_slice()[nf..nf + ns].to_vec();
+    let mut multipliers = vec![0.0; active.len()];
+    for (g, &w) in general.iter().enumerate() {
+        multipliers[w] = z[nf + ns + g];
+    }
+    // A bound row's multiplier from its input's stationarity:
+    // (H x + q)_c + sum_g a_gc l_g + v l = 0.
+    let mut gradient: Vec<f64> = (0..n)
+        .map(|c| {
+            h[c * n..(c + 1) * n]
+                .iter()
+                .zip(&x)
+                .map(|(a, b)| a * b)
+                .sum::<f64>()
+                + q[c]
+        })
+        .collect();
+    for &w in &general {
+        let k = active[w];
+        if k < m {
+            for e in rows.start[k]..rows.start[k + 1] {
+                gradient[rows.column[e]] += rows.value[e] * multipliers[w];
+            }
+        }
+    }
+    for c in 0..n {
+        if let Some((w, v)) = fixed[c] {
+            multipliers[w] = -gradient[c] / v;
+        }
+    }
+    Some((x, slack_values, multipliers))
 }

@@ -222,7 +222,8 @@ fn the_softened_rows_minimize_the_exact_penalty() {
         };
         let mut work = ActiveSet::default();
         let (held, free) = soft::guess(&h, &q, &rows, &slacks, &mut work).unwrap();
-        let solution = soft::solve(&h, &q, &rows, &slacks, &held, &free).unwrap();
+        let solution =
+            soft::solve(&h, &q, &rows, &slacks, &held, &free, soft::MAX_UPDATES).unwrap();
         assert!(
             (solution.x[0] - x0).abs() < 1e-9,
             "rho {rho}: {:?}",

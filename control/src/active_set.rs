@@ -226,7 +226,8 @@ impl ActiveSet {
             for k in 0..c {
                 diag -= l[k * n + c] * l[k * n + c];
             }
-            if !(diag > 0.0) {
+            // Also refuses NaN.
+            if diag.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
                 return Err(ActiveSetError::NotConvex);
             }
             let diag = diag.sqrt();

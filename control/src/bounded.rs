@@ -163,7 +163,8 @@ impl Bounded {
             for k in 0..c {
                 diag -= l[k * f + c] * l[k * f + c];
             }
-            if !(diag > 0.0) {
+            // Also refuses NaN.
+            if diag.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
                 return false;
             }
             let diag = diag.sqrt();

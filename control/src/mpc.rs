@@ -674,8 +674,8 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
         }
         let layout = self.layout(s);
         if let Some(pitch) = layout.pitch {
-            for i in 1..=n {
-                let moved = e[i][V::PITCH] - self.e_free[i][V::PITCH];
+            for (i, (e, free)) in e.iter().zip(&self.e_free).enumerate().skip(1) {
+                let moved = e[V::PITCH] - free[V::PITCH];
                 let row = pitch + 2 * (i - 1);
                 if !(holds(moved, row) && holds(-moved, row + 1)) {
                     return false;
@@ -739,11 +739,11 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
         rows.column.resize(colptr[nv], 0);
         rows.value.resize(colptr[nv], 0.0);
         for col in 0..nv {
-            for e in colptr[col]..colptr[col + 1] {
-                let r = rowval[e];
+            let entries = colptr[col]..colptr[col + 1];
+            for (&r, &value) in rowval[entries.clone()].iter().zip(&self.a_values[entries]) {
                 let at = count[r];
                 rows.column[at] = col;
-                rows.value[at] = self.a_values[e];
+                rows.value[at] = value;
                 count[r] += 1;
             }
         }

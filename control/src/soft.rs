@@ -282,7 +282,7 @@ fn solve_working_set(
     let z = kkt.clone().lu().solve(&rhs)?;
     // A nearly singular system solves inaccurately: stationarity must hold to round-off.
     let residual = (&kkt * &z - &rhs).amax();
-    if !(residual <= 1e-9 * (1.0 + rhs.amax())) {
+    if residual.is_nan() || residual > 1e-9 * (1.0 + rhs.amax()) {
         return None;
     }
     for (a, &c) in free.iter().enumerate() {

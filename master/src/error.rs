@@ -83,12 +83,14 @@ pub enum MasterError {
         call: &'static str,
     },
 
-    #[error("{component}: {call} returned {status} at t = {time}")]
+    #[error("{component}: {call} returned {status} at t = {time}{}", logged.as_ref().map(|m| format!(" ({m})")).unwrap_or_default())]
     Fmi {
         component: String,
         call: &'static str,
         status: String,
         time: f64,
+        /// The last error or warning the instance logged before the call returned, if any.
+        logged: Option<Box<str>>,
         /// The results recorded before the failing call (write them to disk).
         partial: Option<Box<SimulationResult>>,
     },

@@ -127,6 +127,16 @@ impl<I: Common> Instance<I> {
         Ok(())
     }
 
+    /// `fmi2Reset`, refused without a call after the instance returned fmi2Fatal.
+    pub(crate) fn reset(&mut self) -> Result<(), CallError> {
+        if self.fatal {
+            return Err(("fmi2Reset", Fmi2Error::Fatal));
+        }
+        Common::reset(&mut *self.fmi)
+            .map(|_| ())
+            .map_err(|e| ("fmi2Reset", e))
+    }
+
     /// `fmi2ExitInitializationMode`.
     pub(crate) fn exit_initialization(&mut self) -> Result<(), CallError> {
         Common::exit_initialization_mode(&mut *self.fmi)
@@ -141,6 +151,7 @@ impl<I: Common> Instance<I> {
         rows: &SimulationResult,
     ) -> Result<(), MasterError> {
         Common::terminate(&mut *self.fmi).map_err(|e| MasterError::Fmi {
+            logged: crate::logger::take_last_message(&self.name).map(String::into_boxed_str),
             component: self.name.clone(),
             call: "fmi2Terminate",
             status: status_name(&e),
@@ -162,6 +173,7 @@ impl<I: Common> Instance<I> {
             self.fatal = true;
         }
         MasterError::Fmi {
+            logged: crate::logger::take_last_message(&self.name).map(String::into_boxed_str),
             component: self.name.clone(),
             call,
             status: status_name(&status),

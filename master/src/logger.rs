@@ -4,6 +4,9 @@
 //! crate, with the instance name as the record's target and module path `logger`. This logger
 //! prints those, and warnings and errors of other crates; it is installed once per process and
 //! leaves an application's own logger alone if one is installed already.
+//!
+//! It also keeps, per thread, the last error or warning an FMU logged, so that a failed call's
+//! [`crate::MasterError::Fmi`] can say why (the FMU calls back on the calling thread).
 
 use log::{Level, LevelFilter, Log, Metadata, Record};
 
@@ -27,12 +30,35 @@ impl Log for FmuLogger {
                 Level::Trace => "discard",
             };
             eprintln!("[{}] {}: {}", record.target(), status, record.args());
+            if record.level() <= Level::Warn {
+                LAST_MESSAGE.with(|last| {
+                    *last.borrow_mut() =
+                        Some((record.target().to_string(), record.args().to_string()));
+                });
+            }
         } else if self.enabled(record.metadata()) {
             eprintln!("quadload-master: {}: {}", record.target(), record.args());
         }
     }
 
     fn flush(&self) {}
+}
+
+thread_local! {
+    /// The last error or warning logged on this thread: (instance name, message).
+    static LAST_MESSAGE: std::cell::RefCell<Option<(String, String)>> = const { std::cell::RefCell::new(None) };
+}
+
+/// The last error or warning instance `name` logged on this thread (taken: a second call
+/// returns `None`); messages of other instances are left.
+pub(crate) fn take_last_message(name: &str) -> Option<String> {
+    LAST_MESSAGE.with(|last| {
+        let mut last = last.borrow_mut();
+        match last.as_ref() {
+            Some((instance, _)) if instance == name => last.take().map(|(_, m)| m),
+            _ => None,
+        }
+    })
 }
 
 /// Installs the logger unless the process already has one (then FMU messages go there).

@@ -505,3 +505,73 @@ fn discard_ends_the_run_and_error_keeps_the_rows() {
         "the initial row and 0.1"
     );
 }
+
+/// A session (instantiated once, reset between runs) gives each run exactly what a fresh
+/// system gives with the same parameter values, whatever ran before it: another value, a run
+/// that failed with fmi2Error.
+#[test]
+fn a_session_runs_like_fresh_systems_whatever_ran_before() {
+    let options = SystemOptions {
+        step: Some(0.1),
+        stepping: Stepping::GaussSeidel,
+        ..Default::default()
+    };
+    let fresh = |extra_a: &str| {
+        let (_dir, path) = extracted(&pair_ssd(extra_a, &default_connections()));
+        let r = System::open(&path)
+            .unwrap()
+            .simulate(&options, &mut |_, _| {});
+        r.map(|r| r.data).map_err(|e| e.to_string())
+    };
+    let x5 = binding(r#"<ssv:Parameter name="x"><ssv:Real value="5"/></ssv:Parameter>"#);
+    let failing =
+        binding(r#"<ssv:Parameter name="error_at"><ssv:Real value="0.15"/></ssv:Parameter>"#);
+    let (plain, five, fails) = (fresh(""), fresh(&x5), fresh(&failing));
+    assert!(plain.is_ok() && five.is_ok() && fails.is_err());
+    assert_ne!(plain, five);
+
+    let (_dir, path) = extracted(&pair_ssd("", &default_connections()));
+    let system = System::open(&path).unwrap();
+    let mut session = system.session(false).unwrap();
+    let x = system.parameter_override("a", "x", "5").unwrap();
+    let error_at = system.parameter_override("a", "error_at", "0.15").unwrap();
+    let mut run = |overrides: &[quadload_master::system::Override]| {
+        session
+            .simulate(&options, overrides)
+            .map(|r| r.data)
+            .map_err(|e| e.to_string())
+    };
+    for (overrides, want) in [
+        (vec![], &plain),
+        (vec![x.clone()], &five),
+        (vec![error_at.clone()], &fails),
+        (vec![], &plain),
+        (vec![x.clone(), error_at], &fails),
+        (vec![x], &five),
+    ] {
+        assert_eq!(&run(&overrides), want, "overrides {overrides:?}");
+    }
+    assert_eq!((session.runs, session.reinstantiated), (6, 0));
+}
+
+#[test]
+fn parameter_overrides_name_what_is_wrong() {
+    let (_dir, path) = extracted(&pair_ssd("", &default_connections()));
+    let system = System::open(&path).unwrap();
+    let err = |c: &str, v: &str, t: &str| {
+        system
+            .parameter_override(c, v, t)
+            .err()
+            .unwrap()
+            .to_string()
+    };
+    let e = err("c", "x", "1");
+    assert!(e.contains("component") && e.contains("\"c\""), "{e}");
+    let e = err("a", "nope", "1");
+    assert!(e.contains("nope"), "{e}");
+    let e = err("a", "x", "one");
+    assert!(e.contains("one") && e.contains("x"), "{e}");
+    // An output cannot be set.
+    let e = err("a", "n", "1");
+    assert!(e.contains("n") && e.contains("causality"), "{e}");
+}

@@ -49,6 +49,11 @@ EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
 EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cats[]) {
   (void)n; (void)cats; ((M *)c)->log = on; return fmi2OK;
 }
+/* The state after fmi2Instantiate, which fmi2Reset restores. */
+static void set_defaults(M *m) {
+  m->x = 1.0; m->u = 0.0; m->t = 0.0; m->last_ok = 0.0; m->enable = 1; m->gain = 1; m->n = 0;
+  m->terminated = 0; m->discard_at = 1e300; m->error_at = 1e300; strcpy(m->label, "abc");
+}
 EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type t, fmi2String guid, fmi2String res,
                                      const fmi2CallbackFunctions *f, fmi2Boolean vis, fmi2Boolean log) {
   (void)res; (void)vis;
@@ -56,8 +61,7 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type t, fmi2String gui
   M *m = (M *)f->allocateMemory(1, sizeof(M));
   if (!m) return NULL;
   m->cb = *f; strncpy(m->name, name, sizeof m->name - 1); m->log = log;
-  m->x = 1.0; m->u = 0.0; m->enable = 1; m->gain = 1; m->n = 0;
-  m->discard_at = 1e300; m->error_at = 1e300; strcpy(m->label, "abc");
+  set_defaults(m);
   LOG(m, fmi2OK, "instantiated");
   return m;
 }
@@ -68,7 +72,7 @@ EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDef, fmi2R
 EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
 EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
 EXPORT fmi2Status fmi2Terminate(fmi2Component c) { LOG((M *)c, fmi2OK, "terminated"); return fmi2OK; }
-EXPORT fmi2Status fmi2Reset(fmi2Component c) { (void)c; return fmi2OK; }
+EXPORT fmi2Status fmi2Reset(fmi2Component c) { M *m = (M *)c; set_defaults(m); LOG(m, fmi2OK, "reset"); return fmi2OK; }
 
 EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]) {
   M *m = (M *)c;

@@ -44,6 +44,7 @@ mod error;
 pub mod options;
 mod parameters;
 mod run;
+pub mod session;
 pub mod structure;
 
 use std::collections::HashMap;
@@ -59,6 +60,7 @@ use crate::system::error::ssd_error;
 use crate::system::parameters::bind_parameters;
 
 pub use crate::system::options::{Stepping, SystemOptions, Timing};
+pub use crate::system::session::{Override, Session};
 pub use crate::system::structure::{Component, Connection, Connector, ConnectorKind, System};
 
 /// The largest SystemStructure.ssd read from an archive.

@@ -68,63 +68,55 @@ impl System {
         let (start, stop, h) = self.experiment(options)?;
         crate::logger::install();
         let mut timing = Timing::default();
-        let names = self.column_names();
-        let mut types = vec![VarType::Real; self.system_connectors.len()];
-        for c in &self.components {
-            types.extend(c.connectors.iter().map(|k| k.ty));
-        }
-        let mut result = SimulationResult::new(names, types);
-        result.warnings = self.warnings.clone();
-        if options.stream_to.is_none() {
-            let expected_rows = ((stop - start) / h).ceil().max(0.0) as usize + 2;
-            result
-                .data
-                .reserve(expected_rows.min(1_000_000) * result.width());
-        }
-
-        // Global connector indices (into `values`).
-        let mut offset = self.system_connectors.len();
-        let mut base = Vec::with_capacity(self.components.len());
-        for c in &self.components {
-            base.push(offset);
-            offset += c.connectors.len();
-        }
-        let mut values = vec![0.0f64; offset];
-        let global = |(ci, ki): (usize, usize)| base[ci] + ki;
-        let links: Vec<(usize, usize)> = self
-            .connections
-            .iter()
-            .map(|c| (global(c.from), global(c.to)))
-            .collect();
-
+        let mut frame = Frame::new(self, options, start, stop, h);
         // Instantiate and initialize each component in turn (as fmpy).
         let t_init = Instant::now();
         let mut runs: Vec<Run> = Vec::with_capacity(self.components.len());
         for (ci, comp) in self.components.iter().enumerate() {
-            let unit = match comp.fmu.interface {
-                Interface::CoSimulation => {
-                    Unit::CoSimulation(Instance::new(&comp.fmu, &comp.name, options.debug_logging)?)
-                }
-                Interface::ModelExchange => Unit::ModelExchange(Exchange::new(
-                    &comp.fmu,
-                    &comp.name,
-                    options.debug_logging,
-                    comp.fmu
-                        .default_tolerance
-                        .unwrap_or(MODEL_EXCHANGE_TOLERANCE),
-                )?),
-            };
-            let mut run = Run::new(comp, unit, base[ci]);
-            if let Err(failed) = run.initialize(comp, start).and_then(|()| {
-                run.read_outputs::<false>(&mut values, &mut timing.init_time)
-                    .map_err(RunError::Call)
-            }) {
-                return Err(run.fail(&comp.name, failed, start, result));
+            let mut run = Run::new(
+                comp,
+                Unit::instantiate(comp, options.debug_logging)?,
+                frame.base[ci],
+            );
+            if let Err(failed) = run
+                .initialize(comp, start, &comp.parameters)
+                .and_then(|()| {
+                    run.read_outputs::<false>(&mut frame.values, &mut timing.init_time)
+                        .map_err(RunError::Call)
+                })
+            {
+                return Err(run.fail(&comp.name, failed, start, frame.result));
             }
             runs.push(run);
         }
         timing.init_time = t_init.elapsed();
+        self.advance::<TIMED>(
+            &mut runs,
+            frame,
+            options,
+            (start, stop, h),
+            timing,
+            progress,
+        )
+    }
 
+    /// The communication steps from `start` to `stop` of initialized components, recording
+    /// every row, then `fmi2Terminate` (shared by [`System::simulate`] and the sessions).
+    pub(crate) fn advance<const TIMED: bool>(
+        &self,
+        runs: &mut [Run],
+        frame: Frame,
+        options: &SystemOptions,
+        (start, stop, h): (f64, f64, f64),
+        mut timing: Timing,
+        progress: &mut dyn FnMut(f64, f64),
+    ) -> Result<(SimulationResult, Timing), MasterError> {
+        let Frame {
+            mut result,
+            mut values,
+            links,
+            ..
+        } = frame;
         // Step order and, for Gauss-Seidel, the connections leaving each component.
         let order: Vec<usize> = match options.stepping {
             Stepping::Jacobi => (0..runs.len()).collect(),
@@ -222,23 +214,102 @@ impl System {
             }
         }
         result.finish_stream()?;
-        for run in &mut runs {
+        for run in runs.iter_mut() {
             run.terminate(time, &result)?;
         }
         Ok((result, timing))
     }
 }
 
+/// What a run records into and copies between: the result table, the connector values, each
+/// component's first connector index, and the connections as pairs of connector indices.
+pub(crate) struct Frame {
+    pub(crate) result: SimulationResult,
+    pub(crate) values: Vec<f64>,
+    pub(crate) base: Vec<usize>,
+    links: Vec<(usize, usize)>,
+}
+
+impl Frame {
+    pub(crate) fn new(
+        system: &System,
+        options: &SystemOptions,
+        start: f64,
+        stop: f64,
+        h: f64,
+    ) -> Frame {
+        let names = system.column_names();
+        let mut types = vec![VarType::Real; system.system_connectors.len()];
+        for c in &system.components {
+            types.extend(c.connectors.iter().map(|k| k.ty));
+        }
+        let mut result = SimulationResult::new(names, types);
+        result.warnings = system.warnings.clone();
+        if options.stream_to.is_none() {
+            let expected_rows = ((stop - start) / h).ceil().max(0.0) as usize + 2;
+            result
+                .data
+                .reserve(expected_rows.min(1_000_000) * result.width());
+        }
+        // Global connector indices (into `values`).
+        let mut offset = system.system_connectors.len();
+        let mut base = Vec::with_capacity(system.components.len());
+        for c in &system.components {
+            base.push(offset);
+            offset += c.connectors.len();
+        }
+        let global = |(ci, ki): (usize, usize)| base[ci] + ki;
+        let links = system
+            .connections
+            .iter()
+            .map(|c| (global(c.from), global(c.to)))
+            .collect();
+        Frame {
+            result,
+            values: vec![0.0f64; offset],
+            base,
+            links,
+        }
+    }
+}
+
 /// How a component advances over a communication step.
-enum Unit {
+pub(crate) enum Unit {
     /// `fmi2DoStep`.
     CoSimulation(Instance),
     /// Integrated by the master.
     ModelExchange(Exchange),
 }
 
+impl Unit {
+    /// `fmi2Reset`: back to the state after instantiation (refused after fmi2Fatal).
+    pub(crate) fn reset(&mut self) -> Result<(), CallError> {
+        match self {
+            Unit::CoSimulation(instance) => instance.reset(),
+            Unit::ModelExchange(exchange) => exchange.instance.reset(),
+        }
+    }
+
+    /// `fmi2Instantiate` for the component's interface.
+    pub(crate) fn instantiate(comp: &Component, debug_logging: bool) -> Result<Unit, MasterError> {
+        Ok(match comp.fmu.interface {
+            Interface::CoSimulation => {
+                Unit::CoSimulation(Instance::new(&comp.fmu, &comp.name, debug_logging)?)
+            }
+            Interface::ModelExchange => Unit::ModelExchange(Exchange::new(
+                &comp.fmu,
+                &comp.name,
+                debug_logging,
+                comp.fmu
+                    .default_tolerance
+                    .unwrap_or(MODEL_EXCHANGE_TOLERANCE),
+            )?),
+        })
+    }
+}
+
 /// One instantiated component with the value references of its input and output connectors.
-struct Run {
+pub(crate) struct Run {
     unit: Unit,
     io: RunIo,
 }
@@ -290,7 +361,12 @@ fn timed<const TIMED: bool, R>(acc: &mut Duration, f: impl FnOnce() -> R) -> R {
 }
 
 impl Run {
-    fn new(comp: &Component, unit: Unit, base: usize) -> Run {
+    /// The instance, for the next run of a session.
+    pub(crate) fn into_unit(self) -> Unit {
+        self.unit
+    }
+
+    pub(crate) fn new(comp: &Component, unit: Unit, base: usize) -> Run {
         use ConnectorKind::{Input, Output};
         let ints = [VarType::Integer, VarType::Enumeration];
         Run {
@@ -306,19 +382,25 @@ impl Run {
         }
     }
 
-    /// As fmpy: no tolerance and no stop time in fmi2SetupExperiment; the parameter values
-    /// are the start values. A Model Exchange component then iterates its first event and
-    /// enters continuous-time mode.
-    fn initialize(&mut self, comp: &Component, start: f64) -> Result<(), RunError> {
+    /// As fmpy: no tolerance and no stop time in fmi2SetupExperiment; `parameters` (index
+    /// into the FMU's variables, value; set in order, so a later one wins) are the start
+    /// values. A Model Exchange component then iterates its first event and enters
+    /// continuous-time mode.
+    pub(crate) fn initialize(
+        &mut self,
+        comp: &Component,
+        start: f64,
+        parameters: &[(usize, crate::value::Value)],
+    ) -> Result<(), RunError> {
         let variables = &comp.fmu.variables;
         match &mut self.unit {
             Unit::CoSimulation(instance) => {
-                instance.enter_initialization(variables, None, start, None, &comp.parameters)?;
+                instance.enter_initialization(variables, None, start, None, parameters)?;
                 instance.exit_initialization()?;
             }
             Unit::ModelExchange(exchange) => {
                 let instance = &mut exchange.instance;
-                instance.enter_initialization(variables, None, start, None, &comp.parameters)?;
+                instance.enter_initialization(variables, None, start, None, parameters)?;
                 instance.exit_initialization()?;
                 exchange.start()?;
             }
@@ -362,7 +444,7 @@ impl Run {
 
     /// The output connectors' values into `values`.
     #[inline]
-    fn read_outputs<const TIMED: bool>(
+    pub(crate) fn read_outputs<const TIMED: bool>(
         &mut self,
         values: &mut [f64],
         fmu_time: &mut Duration,
@@ -379,7 +461,7 @@ impl Run {
     }
 
     /// The error of a failed call or integration at `time`, carrying the rows so far.
-    fn fail(
+    pub(crate) fn fail(
         &mut self,
         name: &str,
         failed: RunError,

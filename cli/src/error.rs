@@ -73,6 +73,14 @@ pub enum CliError {
     /// A run's result lacks a column the command needs.
     #[error("the run did not record {column}")]
     MissingColumn { column: String },
+    /// A field of an input file (a sweep file) that is missing, of the wrong kind or out of
+    /// range.
+    #[error("{}: {field}: expected {expected}", path.display())]
+    BadField {
+        path: PathBuf,
+        field: String,
+        expected: String,
+    },
     /// A figure could not be drawn.
     #[error("{}: {message}", path.display())]
     Figure { path: PathBuf, message: String },

@@ -25,5 +25,6 @@ pub mod package;
 pub mod plan_cmd;
 pub mod simulate_cmd;
 pub mod ssp_cmd;
+pub mod sweep;
 
 pub use error::CliError;

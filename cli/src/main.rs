@@ -28,6 +28,9 @@ enum Command {
     Demo(quadload_cli::demo::DemoArgs),
     /// Plan a minimum-time, collision-free trajectory (OBCA + IPOPT) and write reference.csv.
     Plan(quadload_cli::plan_cmd::PlanArgs),
+    /// A robustness campaign: many closed-loop flights with varied load mass, rotor limits and
+    /// start offsets on every core (sweep file: scenarios/sweeps/README.md).
+    Sweep(quadload_cli::sweep::SweepArgs),
     /// Solve one warm start of a plan: a job (JSON) on stdin, the result on stdout. `quadload
     /// plan` and `quadload demo` run it as child processes, two starts at a time.
     #[command(hide = true)]
@@ -39,6 +42,16 @@ fn main() -> ExitCode {
     // Starts of a plan are solved in child processes running this executable.
     let me = std::env::current_exe().ok();
     let result = match cli.command {
+        Command::Sweep(args) => quadload_cli::sweep::run(&args).map(|r| {
+            println!("wrote {}", r.results_csv.display());
+            println!("wrote {}", r.summary_md.display());
+            let ok = r.rows.iter().filter(|row| row.success).count();
+            eprintln!(
+                "sweep: {ok} of {} runs succeeded; wall time {:.2} s",
+                r.rows.len(),
+                r.wall_seconds
+            );
+        }),
         Command::Demo(mut args) => {
             args.worker_program = me;
             quadload_cli::demo::run(&args).map(|r| {

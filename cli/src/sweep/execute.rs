@@ -1,0 +1,260 @@
+//! Flying a sweep's runs: one closed-loop package per controller (written once), and on
+//! every thread one session per controller (the package opened and its FMUs instantiated
+//! once, reset between runs: `quadload_master::system::Session`), the runs handed out one at
+//! a time; a progress line with the time left on stderr.
+//!
+//! What must hold: the rows come back in run order whatever the threads did; a run whose
+//! FMU fails is a row with its message (never dropped), and the session instantiates that
+//! component again if its reset fails; the deterministic columns of a run do not depend on
+//! the thread or on the runs before it in the session (tests/sweep.rs).
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use quadload_master::system::{Override, Session, Stepping, System, SystemOptions};
+use quadload_master::SimulationResult;
+use quadload_physics::taut::idx;
+use quadload_planner::scenario::Scenario;
+
+use crate::closed_loop::{Controller, ReferenceTable};
+use crate::demo::metrics::{column, metrics, Metrics};
+use crate::error::CliError;
+use crate::sweep::design::RunSpec;
+use crate::sweep::file::{Quantity, Success, SweepFile};
+
+/// What one run gave.
+#[derive(Clone, Debug)]
+pub struct RunOutcome {
+    pub spec: RunSpec,
+    /// The metrics and the load's final distance from the reference's end (m), or the
+    /// master's message.
+    pub flown: Result<(Metrics, f64), String>,
+    pub success: bool,
+    /// Wall time of the run (s).
+    pub seconds: f64,
+}
+
+/// The closed loops a sweep flies: the scenario (obstacles, limits, model), the reference
+/// table and each controller's package.
+pub struct Prepared {
+    pub scenario: Scenario,
+    pub table: ReferenceTable,
+    pub packages: Vec<(Controller, PathBuf)>,
+}
+
+impl Prepared {
+    fn package(&self, controller: Controller) -> &Path {
+        self.packages
+            .iter()
+            .find(|(c, _)| *c == controller)
+            .map(|(_, p)| p.as_path())
+            .unwrap_or(Path::new(""))
+    }
+}
+
+/// The overrides of run `spec` in `system` (the closed loop's plant and controller).
+fn overrides(
+    system: &System,
+    prepared: &Prepared,
+    spec: &RunSpec,
+) -> Result<Vec<Override>, quadload_master::MasterError> {
+    let sc = &prepared.scenario;
+    let x0 = &prepared.table.reference.states[0];
+    let real = |v: f64| format!("{v:?}");
+    Ok(vec![
+        system.parameter_override(
+            "plant",
+            "m_L",
+            &real(sc.params.m_l * spec.value(Quantity::LoadMassFactor)),
+        )?,
+        system.parameter_override(
+            "controller",
+            "F_max",
+            &real(sc.bounds.f_max * spec.value(Quantity::RotorLimitFactor)),
+        )?,
+        system.parameter_override(
+            "plant",
+            "y_L",
+            &real(x0[idx::Y_L] + spec.value(Quantity::StartOffsetY)),
+        )?,
+        system.parameter_override(
+            "plant",
+            "z_L",
+            &real(x0[idx::Z_L] + spec.value(Quantity::StartOffsetZ)),
+        )?,
+    ])
+}
+
+/// The load's distance from the reference's last point at the end of the run.
+fn goal_distance(prepared: &Prepared, r: &SimulationResult) -> Result<f64, CliError> {
+    let last = prepared
+        .table
+        .reference
+        .states
+        .last()
+        .copied()
+        .unwrap_or_default();
+    let y = column(r, "plant.y_L")?;
+    let z = column(r, "plant.z_L")?;
+    match (y.last(), z.last()) {
+        (Some(y), Some(z)) => Ok((y - last[idx::Y_L]).hypot(z - last[idx::Z_L])),
+        _ => Err(CliError::MissingColumn {
+            column: "plant.y_L".into(),
+        }),
+    }
+}
+
+/// Whether `m` (with the final distance `goal`) meets `success`.
+pub fn succeeded(success: &Success, m: &Metrics, goal: f64) -> bool {
+    let clear = m
+        .clearance_by_body
+        .is_none_or(|c| c.iter().all(|&d| d > success.min_clearance));
+    m.completed && goal <= success.goal_tolerance && clear && m.slack_time <= success.max_slack_time
+}
+
+/// Flies every run of `runs` on `threads` threads (at least 1); rows in run order.
+pub fn execute(
+    file: &SweepFile,
+    prepared: &Prepared,
+    runs: &[RunSpec],
+    threads: usize,
+    progress: bool,
+) -> Result<Vec<RunOutcome>, CliError> {
+    let reference = &prepared.table.reference;
+    let options = SystemOptions {
+        start_time: Some(reference.start_time()),
+        stop_time: Some(reference.end_time() + file.after_reference),
+        step: Some(file.step),
+        stepping: Stepping::GaussSeidel,
+        debug_logging: false,
+        stream_to: None,
+    };
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let rows: Mutex<Vec<Option<RunOutcome>>> = Mutex::new(vec![None; runs.len()]);
+    let started = Instant::now();
+    let last_report = Mutex::new(Instant::now());
+    let failure: Mutex<Option<CliError>> = Mutex::new(None);
+    let threads = threads.clamp(1, runs.len().max(1));
+    std::thread::scope(|scope| {
+        for _ in 0..threads {
+            scope.spawn(|| {
+                // Every controller's package opened and instantiated once on this thread.
+                let opened: Result<Vec<(Controller, System)>, CliError> = prepared
+                    .packages
+                    .iter()
+                    .map(|(c, path)| {
+                        System::open(path)
+                            .map(|s| (*c, s))
+                            .map_err(|e| CliError::Simulation {
+                                path: path.clone(),
+                                message: e.to_string(),
+                            })
+                    })
+                    .collect();
+                let systems = match opened {
+                    Ok(systems) => systems,
+                    Err(e) => {
+                        failure
+                            .lock()
+                            .unwrap_or_else(|e| e.into_inner())
+                            .get_or_insert(e);
+                        return;
+                    }
+                };
+                let mut sessions = Vec::with_capacity(systems.len());
+                for (c, system) in &systems {
+                    match system.session(false) {
+                        Ok(session) => sessions.push((*c, session)),
+                        Err(e) => {
+                            failure
+                                .lock()
+                                .unwrap_or_else(|e| e.into_inner())
+                                .get_or_insert(CliError::Simulation {
+                                    path: prepared.package(*c).to_path_buf(),
+                                    message: e.to_string(),
+                                });
+                            return;
+                        }
+                    }
+                }
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(spec) = runs.get(i) else { break };
+                    let Some(k) = systems.iter().position(|(c, _)| *c == spec.controller) else {
+                        break;
+                    };
+                    let outcome = fly_one(
+                        &systems[k].1,
+                        &mut sessions[k].1,
+                        prepared,
+                        file,
+                        spec,
+                        &options,
+                    );
+                    rows.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(outcome);
+                    let finished = done.fetch_add(1, Ordering::Relaxed) + 1;
+                    if progress {
+                        report(&last_report, started, finished, runs.len());
+                    }
+                }
+            });
+        }
+    });
+    if let Some(e) = failure.into_inner().unwrap_or_else(|e| e.into_inner()) {
+        return Err(e);
+    }
+    let rows = rows.into_inner().unwrap_or_else(|e| e.into_inner());
+    Ok(rows.into_iter().flatten().collect())
+}
+
+/// One run in `session` (of `system`).
+fn fly_one(
+    system: &System,
+    session: &mut Session<'_>,
+    prepared: &Prepared,
+    file: &SweepFile,
+    spec: &RunSpec,
+    options: &SystemOptions,
+) -> RunOutcome {
+    let t0 = Instant::now();
+    let flown = (|| {
+        let overrides = overrides(system, prepared, spec).map_err(|e| e.to_string())?;
+        let result = session
+            .simulate(options, &overrides)
+            .map_err(|e| e.to_string())?;
+        let sc = &prepared.scenario;
+        let f_max = sc.bounds.f_max * spec.value(Quantity::RotorLimitFactor);
+        let m = metrics(sc, &result, sc.bounds.f_min, f_max).map_err(|e| e.to_string())?;
+        let goal = goal_distance(prepared, &result).map_err(|e| e.to_string())?;
+        Ok((m, goal))
+    })();
+    let success = match &flown {
+        Ok((m, goal)) => succeeded(&file.success, m, *goal),
+        Err(_) => false,
+    };
+    RunOutcome {
+        spec: spec.clone(),
+        flown,
+        success,
+        seconds: t0.elapsed().as_secs_f64(),
+    }
+}
+
+/// A progress line at most every second: runs done, rate, time left.
+fn report(last: &Mutex<Instant>, started: Instant, done: usize, total: usize) {
+    let mut last = last.lock().unwrap_or_else(|e| e.into_inner());
+    if done < total && last.elapsed().as_secs_f64() < 1.0 {
+        return;
+    }
+    *last = Instant::now();
+    let elapsed = started.elapsed().as_secs_f64();
+    let rate = done as f64 / elapsed.max(1e-9);
+    let left = (total - done) as f64 / rate.max(1e-9);
+    eprintln!(
+        "sweep: {done}/{total} runs ({:.0} %), {rate:.1} runs/s, about {left:.0} s left",
+        100.0 * done as f64 / total as f64
+    );
+}

@@ -1,0 +1,215 @@
+//! `quadload sweep`: the sweep file's checks, the run design, and real sweeps of the window
+//! plan through the binary: the same table with one thread and with two, each row equal to
+//! the run flown alone in a fresh session, and a run whose FMU refuses its parameters kept
+//! as a failed row while the runs after it in the same session are unchanged.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use quadload_cli::closed_loop::Controller;
+use quadload_cli::package::library_search_dirs;
+use quadload_cli::sweep::design::{runs, uniform};
+use quadload_cli::sweep::execute::execute;
+use quadload_cli::sweep::file::{Quantity, SweepFile};
+use quadload_cli::sweep::prepare;
+use quadload_planner::plan::{plan, PlanOptions};
+use quadload_planner::scenario::Scenario;
+
+fn scenarios() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios")
+}
+
+fn parse(text: &str) -> Result<SweepFile, String> {
+    SweepFile::parse(text, &scenarios().join("sweeps/test.toml")).map_err(|e| e.to_string())
+}
+
+#[test]
+fn a_bad_sweep_file_is_refused_naming_the_field() {
+    let head = "scenario = \"../window.toml\"\n";
+    for (body, field, expected) in [
+        ("[grid]\nload_mass_factor = [1.0, -1.0]\n", "grid.load_mass_factor", "positive"),
+        ("[grid]\nload_mass_factor = []\n", "grid.load_mass_factor", "at least one"),
+        ("[random]\nruns = 3\nseed = 1\nstart_offset_y = [0.1, -0.1]\n", "random.start_offset_y", "low <= high"),
+        ("[random]\nruns = 0\nseed = 1\nstart_offset_y = [0.0, 0.1]\n", "random.runs", "at least 1"),
+        ("[random]\nruns = 2\nseed = 1\n", "random", "at least one range"),
+        (
+            "[grid]\nstart_offset_y = [0.0]\n[random]\nruns = 2\nseed = 1\nstart_offset_y = [0.0, 0.1]\n",
+            "random.start_offset_y",
+            "not both",
+        ),
+        ("controllers = [\"pid\"]\n", "controllers", "\"pid\""),
+        ("step = 0\n", "step", "(0, 1]"),
+        ("[success]\ngoal_tolerance = -1\n", "success.goal_tolerance", ">= 0"),
+        ("[grid]\nwind = [1.0]\n", "(file)", "wind"),
+        ("[grid]\nload_mass_factor = [1.0]\nrotor_limit_factor = [1.0]\nstart_offset_y = [0.0]\n\
+          [random]\nruns = 100000000\nseed = 1\nstart_offset_z = [0.0, 0.1]\n", "grid", "at most"),
+    ] {
+        let e = parse(&format!("{head}{body}")).err().unwrap_or_default();
+        assert!(
+            e.contains("test.toml") && e.contains(field) && e.contains(expected),
+            "{body:?}: {e}"
+        );
+    }
+    let e = parse("controllers = [\"lqr\"]\n").err().unwrap_or_default();
+    assert!(e.contains("scenario"), "{e}");
+}
+
+#[test]
+fn the_design_is_every_controller_grid_point_and_sample_with_samples_in_range() {
+    let file = parse(
+        "scenario = \"../window.toml\"\n[grid]\nload_mass_factor = [1.0, 1.2]\n\
+         rotor_limit_factor = [1.0, 0.9, 0.8]\n[random]\nruns = 50\nseed = 3\n\
+         start_offset_y = [-0.1, 0.2]\n",
+    )
+    .unwrap();
+    let all = runs(&file);
+    assert_eq!(all.len(), 2 * 2 * 3 * 50);
+    for (i, r) in all.iter().enumerate() {
+        assert_eq!(r.index, i);
+        let y = r.value(Quantity::StartOffsetY);
+        assert!((-0.1..0.2).contains(&y), "{y}");
+        assert_eq!(r.value(Quantity::StartOffsetZ), 0.0);
+        // Common random numbers: sample k has the same offset at every grid point.
+        let k = r.sample.unwrap();
+        assert_eq!(
+            y,
+            -0.1 + (0.2 - -0.1) * uniform(3, k, Quantity::StartOffsetY)
+        );
+    }
+    assert_eq!(all[0].controller, Controller::Lqr);
+    assert_eq!(all[300].controller, Controller::Mpc);
+    // The samples spread over the range (not a constant, not clustered).
+    let ys: Vec<f64> = all[..50]
+        .iter()
+        .map(|r| r.value(Quantity::StartOffsetY))
+        .collect();
+    let mean = ys.iter().sum::<f64>() / 50.0;
+    assert!((mean - 0.05).abs() < 0.03, "{mean}");
+    // Another seed, other samples.
+    assert_ne!(
+        uniform(3, 0, Quantity::StartOffsetY),
+        uniform(4, 0, Quantity::StartOffsetY)
+    );
+}
+
+/// The window plan's reference and corridor in `dir` (planned once per test).
+fn plan_into(dir: &Path) -> PathBuf {
+    let sc = Scenario::load(scenarios().join("window.toml")).unwrap();
+    let p = plan(&sc, &PlanOptions::default()).unwrap();
+    let reference = dir.join("reference.csv");
+    std::fs::write(&reference, p.reference().to_csv(&sc.params)).unwrap();
+    let corridor = quadload_planner::corridor::corridor(&sc, &p.trajectory).unwrap();
+    std::fs::write(dir.join("corridor.csv"), corridor.to_csv()).unwrap();
+    reference
+}
+
+fn sweep_file(dir: &Path, name: &str, reference: &Path, body: &str) -> PathBuf {
+    sweep_file_of(&scenarios().join("window.toml"), dir, name, reference, body)
+}
+
+fn sweep_file_of(scenario: &Path, dir: &Path, name: &str, reference: &Path, body: &str) -> PathBuf {
+    let path = dir.join(name);
+    let text = format!(
+        "scenario = \"{}\"\nreference = \"{}\"\n{body}",
+        scenario.display(),
+        reference.display()
+    );
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn quadload_sweep(file: &Path, out: &Path, threads: usize) -> String {
+    let output = Command::new(env!("CARGO_BIN_EXE_quadload"))
+        .arg("sweep")
+        .arg(file)
+        .arg("--out")
+        .arg(out)
+        .args(["--threads", &threads.to_string(), "--quiet"])
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    std::fs::read_to_string(out.join("results.csv")).unwrap()
+}
+
+#[test]
+fn a_sweep_gives_the_same_table_on_one_thread_and_on_two_and_each_row_as_flown_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let reference = plan_into(dir.path());
+    let file = sweep_file(
+        dir.path(),
+        "sweep.toml",
+        &reference,
+        "[grid]\nload_mass_factor = [1.0, 1.2]\n[random]\nruns = 3\nseed = 11\n\
+         start_offset_y = [-0.05, 0.05]\nstart_offset_z = [-0.03, 0.03]\n",
+    );
+    let one = quadload_sweep(&file, &dir.path().join("one"), 1);
+    let two = quadload_sweep(&file, &dir.path().join("two"), 2);
+    assert_eq!(one, two, "the table depends on the threads");
+    let lines: Vec<&str> = one.lines().collect();
+    assert_eq!(lines.len(), 1 + 2 * 2 * 3, "{one}");
+    // Nominal-mass runs succeed; the table says so.
+    let success = lines[0].split(',').position(|c| c == "success").unwrap();
+    assert!(
+        lines[1..]
+            .iter()
+            .filter(|l| l.split(',').nth(success) == Some("true"))
+            .count()
+            >= 6,
+        "{one}"
+    );
+    for name in ["timings.csv", "summary.json", "summary.md"] {
+        assert!(dir.path().join("one").join(name).is_file(), "{name}");
+    }
+
+    // Rows 4 and 10 flown alone, each in a fresh session: the same rows.
+    let sweep = SweepFile::load(&file).unwrap();
+    let prepared = prepare(
+        &sweep,
+        &dir.path().join("alone"),
+        &library_search_dirs(None),
+        true,
+    )
+    .unwrap();
+    let all = runs(&sweep);
+    for k in [4usize, 10] {
+        let alone = execute(&sweep, &prepared, &all[k..=k], 1, false).unwrap();
+        let row = quadload_cli::sweep::table::results_csv(&alone);
+        let row = row.lines().nth(1).unwrap();
+        assert_eq!(row, lines[1 + k], "run {k}");
+    }
+}
+
+#[test]
+fn a_run_whose_fmu_refuses_its_parameters_is_a_failed_row_and_the_session_goes_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let reference = plan_into(dir.path());
+    // The window scenario with F_min = 1 N: F_max = 0.1 x 5.7 N is below it, and the
+    // controller refuses the limits at initialization.
+    let window = std::fs::read_to_string(scenarios().join("window.toml")).unwrap();
+    assert!(window.contains("F_min = 0.0"));
+    let scenario = dir.path().join("window_f_min.toml");
+    std::fs::write(&scenario, window.replace("F_min = 0.0", "F_min = 1.0")).unwrap();
+    let file = sweep_file_of(
+        &scenario,
+        dir.path(),
+        "refused.toml",
+        &reference,
+        "controllers = [\"lqr\"]\n[grid]\nrotor_limit_factor = [1.0, 0.1, 1.0]\n",
+    );
+    let table = quadload_sweep(&file, &dir.path().join("out"), 1);
+    let lines: Vec<&str> = table.lines().collect();
+    assert_eq!(lines.len(), 4, "{table}");
+    assert!(
+        lines[2].contains(",false,") && lines[2].contains("F_max"),
+        "{}",
+        lines[2]
+    );
+    // The runs before and after the failed one in the same session are the same flight.
+    let strip = |l: &str| l.split_once(',').map(|(_, rest)| rest.to_string()).unwrap();
+    assert_eq!(strip(lines[1]), strip(lines[3]));
+    assert!(lines[1].contains(",true,"), "{}", lines[1]);
+}

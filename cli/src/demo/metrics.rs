@@ -135,15 +135,23 @@ pub fn metrics(
         .count();
     let mut best: Option<(f64, f64, String, String)> = None;
     let mut by_body: Option<[f64; 3]> = None;
+    let world = scenario.world();
     for (k, x) in flown_states(r)?.iter().enumerate() {
-        let world = scenario.world();
-        for (b, c) in world.body_clearances(x).iter().enumerate() {
+        // Each body's closest obstacle, once per state (the signed distances are most of a
+        // judged run's cost); the state's clearance is the least of them, as
+        // `World::clearance` gives it.
+        let bodies = world.body_clearances(x);
+        for (b, c) in bodies.iter().enumerate() {
             if let Some(c) = c {
                 let least = by_body.get_or_insert([f64::INFINITY; 3]);
                 least[b] = least[b].min(c.distance);
             }
         }
-        if let Some(c) = scenario.world().clearance(x) {
+        let closest = bodies
+            .into_iter()
+            .flatten()
+            .min_by(|a, b| a.distance.total_cmp(&b.distance));
+        if let Some(c) = closest {
             if best.as_ref().is_none_or(|b| c.distance < b.0) {
                 // Row k holds the state at time[k].
                 best = Some((

@@ -6,7 +6,7 @@
 //! loop is packaged once (`DIR/packages/*.ssp`, ours: offset-free tracking, the MPC with the
 //! plan's corridor), and every thread flies its share of the runs through sessions of our
 //! master that instantiate the FMUs once and reset them between runs. Results: see
-//! [`table`]; the file format: see [`file`]; the run list: see [`design`].
+//! [`table`] and [`figures`]; the file format: see [`file`]; the run list: see [`design`].
 //!
 //! What must hold (cli/tests/sweep.rs): the same file gives the same `results.csv`, byte for
 //! byte, with 1 and with several threads; each run's row equals a run of the same closed loop
@@ -14,6 +14,7 @@
 
 pub mod design;
 pub mod execute;
+pub mod figures;
 pub mod file;
 pub mod table;
 
@@ -158,6 +159,7 @@ pub fn run(args: &SweepArgs) -> Result<SweepOutput, CliError> {
     write(&summary_md, &md)?;
     let text = serde_json::to_string_pretty(&json).unwrap_or_default();
     write(&args.out.join("summary.json"), &text)?;
+    figures::write(&file, &rows, &args.out.join("figures"))?;
     Ok(SweepOutput {
         rows,
         results_csv,

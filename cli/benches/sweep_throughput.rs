@@ -16,10 +16,10 @@ use std::time::Instant;
 use quadload_cli::closed_loop::Controller;
 use quadload_cli::package::library_search_dirs;
 use quadload_cli::sweep::design::runs;
-use quadload_cli::sweep::execute::execute;
+use quadload_cli::sweep::execute::{execute, run_options};
 use quadload_cli::sweep::file::SweepFile;
 use quadload_cli::sweep::prepare;
-use quadload_master::system::{Stepping, System, SystemOptions};
+use quadload_master::system::System;
 
 fn main() {
     let per_controller: usize = std::env::args()
@@ -41,14 +41,7 @@ fn main() {
         .expect("the plan and the packages");
     let all = runs(&file);
     let reference = &prepared.table.reference;
-    let options = SystemOptions {
-        start_time: Some(reference.start_time()),
-        stop_time: Some(reference.end_time() + file.after_reference),
-        step: Some(file.step),
-        stepping: Stepping::GaussSeidel,
-        debug_logging: false,
-        stream_to: None,
-    };
+    let options = run_options(&file, &prepared);
     println!(
         "window plan, {:.2} s flown per run at 10 ms; {cores} cores; {samples} runs per controller",
         reference.end_time() - reference.start_time() + file.after_reference

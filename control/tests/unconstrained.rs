@@ -5,16 +5,17 @@
 //! with a margin, the path accepts.
 
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus};
-use quadload_control::mpc::{Mpc, Qp};
+use quadload_control::mpc::{Qp, QpMethod};
+use quadload_control::replay::fly;
 use quadload_control::schedule::{Saturation, Schedule, TrackerSettings};
 use quadload_control::unconstrained::unconstrained_optimum;
-use quadload_physics::integrator::Settings;
 use quadload_physics::taut::idx;
-use quadload_physics::HybridPlant;
 use quadload_planner::plan::{plan, PlanOptions};
 use quadload_planner::scenario::Scenario;
 use quadload_reference::Reference;
 
+/// The QPs of the paper's MPC flown closed loop (`replay::fly`) from the tests' perturbed
+/// start, with Clarabel on every sample.
 fn flight_qps(reference: &Reference, sc: &Scenario, f_max: f64) -> Vec<Qp> {
     let settings = TrackerSettings {
         params: sc.params,
@@ -31,27 +32,11 @@ fn flight_qps(reference: &Reference, sc: &Scenario, f_max: f64) -> Vec<Qp> {
     x0[idx::Y_L] += 0.15;
     x0[idx::Z_L] -= 0.1;
     x0[idx::PHI_L] += 0.1;
-    let mut plant = HybridPlant::new(
-        sc.params,
-        x0,
-        reference.start_time(),
-        Settings {
-            rtol: 1e-8,
-            atol: 1e-8,
-            ..Settings::default()
-        },
-    );
     let steps =
         ((reference.end_time() - reference.start_time() + 2.0) / settings.dt).round() as usize;
-    let mut mpc = Mpc::new(20);
-    mpc.record = true;
-    for j in 0..steps {
-        let x = plant.state();
-        let out = mpc.command(&schedule, j, &x);
-        plant.advance(&out.u, settings.dt).unwrap();
-    }
-    assert_eq!(mpc.fallbacks, 0);
-    mpc.recorded
+    let flight = fly(&schedule, x0, steps, QpMethod::Clarabel, None, true).unwrap();
+    assert_eq!(flight.fallbacks, 0);
+    flight.qps
 }
 
 #[test]

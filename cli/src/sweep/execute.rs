@@ -114,6 +114,20 @@ pub fn succeeded(success: &Success, m: &Metrics, goal: f64) -> bool {
     m.completed && goal <= success.goal_tolerance && clear && m.slack_time <= success.max_slack_time
 }
 
+/// How every run of the sweep is stepped: Gauss-Seidel (the controller first) at the file's
+/// step, from the reference's start until `after_reference` past its end.
+pub fn run_options(file: &SweepFile, prepared: &Prepared) -> SystemOptions {
+    let reference = &prepared.table.reference;
+    SystemOptions {
+        start_time: Some(reference.start_time()),
+        stop_time: Some(reference.end_time() + file.after_reference),
+        step: Some(file.step),
+        stepping: Stepping::GaussSeidel,
+        debug_logging: false,
+        stream_to: None,
+    }
+}
+
 /// Flies every run of `runs` on `threads` threads (at least 1); rows in run order.
 pub fn execute(
     file: &SweepFile,
@@ -122,15 +136,7 @@ pub fn execute(
     threads: usize,
     progress: bool,
 ) -> Result<Vec<RunOutcome>, CliError> {
-    let reference = &prepared.table.reference;
-    let options = SystemOptions {
-        start_time: Some(reference.start_time()),
-        stop_time: Some(reference.end_time() + file.after_reference),
-        step: Some(file.step),
-        stepping: Stepping::GaussSeidel,
-        debug_logging: false,
-        stream_to: None,
-    };
+    let options = run_options(file, prepared);
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let rows: Mutex<Vec<Option<RunOutcome>>> = Mutex::new(vec![None; runs.len()]);

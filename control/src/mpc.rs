@@ -178,6 +178,8 @@ pub struct Mpc<const NX: usize = 8, const NU: usize = 2> {
     hint: Vec<usize>,
     /// The free response `e_0 .. e_N` (no input deviation).
     e_free: Vec<SVector<f64, NX>>,
+    /// The condensing recursions' vectors, kept between samples.
+    recursion: Recursion<NX, NU>,
     /// The predicted steps with obstacle rows (decided at the QP's first sample: empty unless
     /// the schedule has a corridor and the settings ask for it).
     constrained: Vec<usize>,
@@ -261,6 +263,7 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
             row_fill: Vec::new(),
             hint: Vec::new(),
             e_free: Vec::with_capacity(horizon + 1),
+            recursion: Recursion::default(),
             solution: Vec::with_capacity(NU * horizon),
             slacks: Vec::new(),
             constrained: Vec::new(),
@@ -396,8 +399,14 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
         let e_free = &self.e_free;
         // Backward recursions: M_i (cost-to-go of e_i) and lambda_i = M-weighted free response.
         let p_term = s.p[at(n)];
-        let mut m = vec![SMatrix::<f64, NX, NX>::zeros(); n + 1];
-        let mut lambda = vec![SVector::<f64, NX>::zeros(); n + 1];
+        // The recursions' vectors are kept between samples (no allocation per sample).
+        let Recursion {
+            mut m,
+            mut lambda,
+            mut mb,
+        } = std::mem::take(&mut self.recursion);
+        m.resize(n + 1, SMatrix::zeros());
+        lambda.resize(n + 1, SVector::zeros());
         m[n] = p_term;
         lambda[n] = p_term * e_free[n];
         for i in (1..n).rev() {
@@ -407,7 +416,8 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
         // Hessian (upper triangle, column-major) and gradient of 0.5 du' P du + q' du.
         let nv = NU * n;
         self.p_values.clear();
-        let mb: Vec<SMatrix<f64, NX, NU>> = (0..n).map(|mm| m[mm + 1] * s.b[at(mm)]).collect();
+        mb.clear();
+        mb.extend((0..n).map(|mm| m[mm + 1] * s.b[at(mm)]));
         for col in 0..nv {
             let (mcol, ccol) = (col / NU, col % NU);
             for row in 0..=col {
@@ -429,6 +439,7 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
             let g = s.b[at(l)].transpose() * lambda[l + 1];
             self.q.extend(g.iter().map(|v| 2.0 * v));
         }
+        self.recursion = Recursion { m, lambda, mb };
         let constrained = std::mem::take(&mut self.constrained);
         self.q.extend(std::iter::repeat_n(
             s.settings.obstacle_penalty,
@@ -998,6 +1009,24 @@ fn shift_row(r: usize, nv: usize, layout: &Layout, nu: usize) -> Option<usize> {
         match layout.pitch {
             Some(pitch) if r < layout.obstacle && r >= pitch + 2 => Some(r - 2),
             _ => None,
+        }
+    }
+}
+
+/// The condensing recursions' `M_i` (cost-to-go of `e_i`), `lambda_i` (the `M`-weighted free
+/// response) and `M_{i+1} B_i`.
+struct Recursion<const NX: usize, const NU: usize> {
+    m: Vec<SMatrix<f64, NX, NX>>,
+    lambda: Vec<SVector<f64, NX>>,
+    mb: Vec<SMatrix<f64, NX, NU>>,
+}
+
+impl<const NX: usize, const NU: usize> Default for Recursion<NX, NU> {
+    fn default() -> Self {
+        Self {
+            m: Vec::new(),
+            lambda: Vec::new(),
+            mb: Vec::new(),
         }
     }
 }

@@ -17,9 +17,8 @@ use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus};
 use nalgebra::SVector;
 use quadload_control::mpc::{clarabel_settings, clarabel_settings_1e8, Qp, QpMethod, QpPath};
 use quadload_control::replay;
-use quadload_control::schedule::{Saturation, Schedule, TrackerSettings};
+use quadload_control::schedule::Schedule;
 use quadload_control::unconstrained::unconstrained_optimum;
-use quadload_physics::taut::idx;
 use quadload_planner::plan::{plan, PlanOptions};
 use quadload_planner::scenario::Scenario;
 use quadload_reference::Reference;
@@ -36,23 +35,10 @@ fn window() -> (Reference, Scenario) {
 /// The MPC before the fast paths (Clarabel alone at 1e-8) flown closed loop on the hybrid
 /// plant from the perturbed start, recording every QP.
 fn fly(reference: &Reference, sc: &Scenario, n: usize, f_max: f64) -> replay::Flight {
-    let settings = TrackerSettings {
-        params: sc.params,
-        f_min: sc.bounds.f_min,
-        f_max,
-        horizon: n,
-        saturation: Saturation::PerRotor,
-        offset_free: false,
-        obstacle_constraints: false,
-        ..TrackerSettings::default()
-    };
+    let settings = replay::paper_settings(sc.params, sc.bounds.f_min, f_max, n, false);
     let schedule = Schedule::new(reference, settings.clone()).unwrap();
-    let mut x0 = reference.states[0];
-    x0[idx::Y_L] += 0.15;
-    x0[idx::Z_L] -= 0.1;
-    x0[idx::PHI_L] += 0.1;
-    let steps =
-        ((reference.end_time() - reference.start_time() + 2.0) / settings.dt).round() as usize;
+    let x0 = replay::perturbed_start(reference);
+    let steps = replay::samples(reference, settings.dt, 2.0);
     let mut flight = replay::fly(
         &schedule,
         x0,
@@ -370,28 +356,15 @@ fn main() {
     let _ = std::fs::create_dir_all(&dir);
     for (n, obstacles) in [(20usize, false), (40, false), (20, true)] {
         for (name, f_max) in [("nominal", sc.bounds.f_max), ("tight", tight)] {
-            let settings = TrackerSettings {
-                params: sc.params,
-                f_min: sc.bounds.f_min,
-                f_max,
-                horizon: n,
-                saturation: Saturation::PerRotor,
-                offset_free: false,
-                obstacle_constraints: obstacles,
-                ..TrackerSettings::default()
-            };
+            let settings = replay::paper_settings(sc.params, sc.bounds.f_min, f_max, n, obstacles);
             let schedule = Schedule::with_corridor(
                 &reference,
                 settings.clone(),
                 obstacles.then_some(&corridor),
             )
             .unwrap();
-            let mut x0 = reference.states[0];
-            x0[idx::Y_L] += 0.15;
-            x0[idx::Z_L] -= 0.1;
-            x0[idx::PHI_L] += 0.1;
-            let steps = ((reference.end_time() - reference.start_time() + 2.0) / settings.dt)
-                .round() as usize;
+            let x0 = replay::perturbed_start(&reference);
+            let steps = replay::samples(&reference, settings.dt, 2.0);
             let Timed { flight, seconds } = fly_fast(&schedule, x0, steps);
             let mut paths = [0usize; 5];
             let mut per_path: [Vec<f64>; 6] = Default::default();

@@ -11,11 +11,13 @@
 use clarabel::solver::DefaultSettings;
 use nalgebra::SVector;
 use quadload_physics::integrator::{IntegrateError, Settings};
+use quadload_physics::taut::idx;
 use quadload_physics::{HybridPlant, Params};
+use quadload_reference::Reference;
 
 use crate::mpc::{Mpc, MpcOutcome, Qp, QpMethod};
 use crate::offset_free::{Disturbance, LoadForceObserver};
-use crate::schedule::Schedule;
+use crate::schedule::{Saturation, Schedule, TrackerSettings};
 
 /// What one flight recorded, one entry per sample.
 pub struct Flight {
@@ -117,4 +119,40 @@ pub fn fly_plant(
     flight.qps = std::mem::take(&mut mpc.recorded);
     flight.fallbacks = mpc.fallbacks;
     Ok(flight)
+}
+
+/// The paper's MPC as the replayed flights fly it: per-rotor clipping, no force estimate,
+/// the corridor's rows when `obstacles` is set.
+pub fn paper_settings(
+    params: Params,
+    f_min: f64,
+    f_max: f64,
+    horizon: usize,
+    obstacles: bool,
+) -> TrackerSettings {
+    TrackerSettings {
+        params,
+        f_min,
+        f_max,
+        horizon,
+        saturation: Saturation::PerRotor,
+        offset_free: false,
+        obstacle_constraints: obstacles,
+        ..TrackerSettings::default()
+    }
+}
+
+/// The replayed flights' start: the reference's first state with the load 0.15 m aside, 0.1 m
+/// lower and its link 0.1 rad off.
+pub fn perturbed_start(reference: &Reference) -> SVector<f64, 8> {
+    let mut x0 = reference.states[0];
+    x0[idx::Y_L] += 0.15;
+    x0[idx::Z_L] -= 0.1;
+    x0[idx::PHI_L] += 0.1;
+    x0
+}
+
+/// Samples of period `dt` over the reference's span and `after` seconds more.
+pub fn samples(reference: &Reference, dt: f64, after: f64) -> usize {
+    ((reference.end_time() - reference.start_time() + after) / dt).round() as usize
 }

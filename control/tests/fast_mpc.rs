@@ -6,7 +6,7 @@
 
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus};
 use quadload_control::mpc::{clarabel_settings, clarabel_settings_1e8, Qp, QpMethod, QpPath};
-use quadload_control::replay::{fly, fly_plant, Flight};
+use quadload_control::replay::{self, fly, fly_plant, Flight};
 use quadload_control::schedule::{Saturation, Schedule, TrackerSettings};
 use quadload_control::unconstrained::unconstrained_optimum;
 use quadload_physics::taut::idx;
@@ -68,25 +68,14 @@ fn flight_with(
         .map(|x| x[idx::PHI_Q].abs())
         .fold(0.0, f64::max);
     let settings = TrackerSettings {
-        params: sc.params,
-        f_min: sc.bounds.f_min,
-        f_max,
-        horizon,
-        saturation: Saturation::PerRotor,
-        offset_free: false,
-        obstacle_constraints: obstacles,
         phi_q_max: matches!(limits, Limits::TightPitch).then_some(0.8 * pitch),
-        ..TrackerSettings::default()
+        ..replay::paper_settings(sc.params, sc.bounds.f_min, f_max, horizon, obstacles)
     };
     let schedule =
         Schedule::with_corridor(&reference, settings.clone(), obstacles.then_some(&corridor))
             .unwrap();
-    let mut x0 = reference.states[0];
-    x0[idx::Y_L] += 0.15;
-    x0[idx::Z_L] -= 0.1;
-    x0[idx::PHI_L] += 0.1;
-    let steps =
-        ((reference.end_time() - reference.start_time() + 2.0) / settings.dt).round() as usize;
+    let x0 = replay::perturbed_start(&reference);
+    let steps = replay::samples(&reference, settings.dt, 2.0);
     fly(
         &schedule,
         x0,
@@ -343,8 +332,7 @@ fn the_fast_paths_under_model_error_with_offset_free_tracking() {
         m_l: 1.1 * sc.params.m_l,
         ..sc.params
     };
-    let steps =
-        ((reference.end_time() - reference.start_time() + 2.0) / settings.dt).round() as usize;
+    let steps = replay::samples(&reference, settings.dt, 2.0);
     let x0 = reference.states[0];
     let fast = fly_plant(&schedule, plant, x0, steps, QpMethod::Fast, None, true).unwrap();
     let agreement = check(&fast, "N=20 offset-free, obstacles, tight, load +10 %");

@@ -6,10 +6,9 @@
 
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus};
 use quadload_control::mpc::{Qp, QpMethod};
-use quadload_control::replay::fly;
-use quadload_control::schedule::{Saturation, Schedule, TrackerSettings};
+use quadload_control::replay::{self, fly};
+use quadload_control::schedule::Schedule;
 use quadload_control::unconstrained::unconstrained_optimum;
-use quadload_physics::taut::idx;
 use quadload_planner::plan::{plan, PlanOptions};
 use quadload_planner::scenario::Scenario;
 use quadload_reference::Reference;
@@ -17,23 +16,10 @@ use quadload_reference::Reference;
 /// The QPs of the paper's MPC flown closed loop (`replay::fly`) from the tests' perturbed
 /// start, with Clarabel on every sample.
 fn flight_qps(reference: &Reference, sc: &Scenario, f_max: f64) -> Vec<Qp> {
-    let settings = TrackerSettings {
-        params: sc.params,
-        f_min: sc.bounds.f_min,
-        f_max,
-        horizon: 20,
-        saturation: Saturation::PerRotor,
-        offset_free: false,
-        obstacle_constraints: false,
-        ..TrackerSettings::default()
-    };
+    let settings = replay::paper_settings(sc.params, sc.bounds.f_min, f_max, 20, false);
     let schedule = Schedule::new(reference, settings.clone()).unwrap();
-    let mut x0 = reference.states[0];
-    x0[idx::Y_L] += 0.15;
-    x0[idx::Z_L] -= 0.1;
-    x0[idx::PHI_L] += 0.1;
-    let steps =
-        ((reference.end_time() - reference.start_time() + 2.0) / settings.dt).round() as usize;
+    let x0 = replay::perturbed_start(reference);
+    let steps = replay::samples(reference, settings.dt, 2.0);
     let flight = fly(&schedule, x0, steps, QpMethod::Clarabel, None, true).unwrap();
     assert_eq!(flight.fallbacks, 0);
     flight.qps

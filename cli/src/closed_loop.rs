@@ -34,7 +34,9 @@ use crate::error::CliError;
 use crate::package::{self, FmuSpec};
 
 /// The tracking controllers the project ships, for each vehicle ([`Rig`]).
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(
+    clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Controller {
     /// LqrTracker.fmu (paper eqs. 7-9), QuadrotorLqr.fmu.

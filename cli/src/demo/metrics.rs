@@ -14,7 +14,7 @@ use crate::closed_loop::{Controller, Variant, QP_SOLVE_TIME};
 use crate::error::CliError;
 
 /// Metrics of one closed-loop run.
-#[derive(Clone, Debug, serde::Serialize)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Metrics {
     pub rms_load_error: f64,
     pub max_load_error: f64,

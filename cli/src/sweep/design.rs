@@ -10,7 +10,7 @@ use crate::closed_loop::Controller;
 use crate::sweep::file::{Quantity, SweepFile};
 
 /// One run of a sweep.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RunSpec {
     /// Its row in the table (0-based, the order of [`runs`]).
     pub index: usize,

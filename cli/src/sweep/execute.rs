@@ -25,7 +25,7 @@ use crate::sweep::design::RunSpec;
 use crate::sweep::file::{Quantity, Success, SweepFile};
 
 /// What one run gave.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct RunOutcome {
     pub spec: RunSpec,
     /// The metrics and the load's final distance from the reference's end (m), or the
@@ -128,6 +128,68 @@ pub fn run_options(file: &SweepFile, prepared: &Prepared) -> SystemOptions {
     }
 }
 
+/// Every controller's closed-loop package of a sweep opened once (unpacked, its libraries
+/// loaded): what one thread flies its runs with.
+pub struct Systems(Vec<(Controller, System)>);
+
+impl Systems {
+    pub fn open(prepared: &Prepared) -> Result<Systems, CliError> {
+        prepared
+            .packages
+            .iter()
+            .map(|(c, path)| {
+                System::open(path)
+                    .map(|s| (*c, s))
+                    .map_err(|e| CliError::Simulation {
+                        path: path.clone(),
+                        message: e.to_string(),
+                    })
+            })
+            .collect::<Result<_, _>>()
+            .map(Systems)
+    }
+
+    /// Flies `specs` one after the other in one session per controller (instantiated once,
+    /// reset between runs), handing each outcome to `done`.
+    pub fn fly<'r>(
+        &self,
+        file: &SweepFile,
+        prepared: &Prepared,
+        specs: impl Iterator<Item = &'r RunSpec>,
+        mut done: impl FnMut(RunOutcome),
+    ) -> Result<(), CliError> {
+        let options = run_options(file, prepared);
+        let mut sessions = Vec::with_capacity(self.0.len());
+        for (c, system) in &self.0 {
+            let session = system.session(false).map_err(|e| CliError::Simulation {
+                path: prepared.package(*c).to_path_buf(),
+                message: e.to_string(),
+            })?;
+            sessions.push(session);
+        }
+        for spec in specs {
+            let Some(k) = self.0.iter().position(|(c, _)| *c == spec.controller) else {
+                return Err(CliError::Simulation {
+                    path: PathBuf::from(spec.controller.name()),
+                    message: format!(
+                        "run {} asks for a controller the sweep has no package of",
+                        spec.index
+                    ),
+                });
+            };
+            done(fly_one(
+                &self.0[k].1,
+                &mut sessions[k],
+                prepared,
+                file,
+                spec,
+                &options,
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Flies every run of `runs` on `threads` threads (at least 1); rows in run order.
 pub fn execute(
     file: &SweepFile,
@@ -136,7 +198,6 @@ pub fn execute(
     threads: usize,
     progress: bool,
 ) -> Result<Vec<RunOutcome>, CliError> {
-    let options = run_options(file, prepared);
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let rows: Mutex<Vec<Option<RunOutcome>>> = Mutex::new(vec![None; runs.len()]);
@@ -147,64 +208,27 @@ pub fn execute(
     std::thread::scope(|scope| {
         for _ in 0..threads {
             scope.spawn(|| {
-                // Every controller's package opened and instantiated once on this thread.
-                let opened: Result<Vec<(Controller, System)>, CliError> = prepared
-                    .packages
-                    .iter()
-                    .map(|(c, path)| {
-                        System::open(path)
-                            .map(|s| (*c, s))
-                            .map_err(|e| CliError::Simulation {
-                                path: path.clone(),
-                                message: e.to_string(),
-                            })
-                    })
-                    .collect();
-                let systems = match opened {
-                    Ok(systems) => systems,
-                    Err(e) => {
-                        failure
-                            .lock()
-                            .unwrap_or_else(|e| e.into_inner())
-                            .get_or_insert(e);
-                        return;
-                    }
-                };
-                let mut sessions = Vec::with_capacity(systems.len());
-                for (c, system) in &systems {
-                    match system.session(false) {
-                        Ok(session) => sessions.push((*c, session)),
-                        Err(e) => {
-                            failure
-                                .lock()
-                                .unwrap_or_else(|e| e.into_inner())
-                                .get_or_insert(CliError::Simulation {
-                                    path: prepared.package(*c).to_path_buf(),
-                                    message: e.to_string(),
-                                });
-                            return;
+                let flown = Systems::open(prepared).and_then(|systems| {
+                    let handed_out =
+                        std::iter::from_fn(|| runs.get(next.fetch_add(1, Ordering::Relaxed)));
+                    systems.fly(file, prepared, handed_out, |outcome| {
+                        let i = outcome.spec.index;
+                        if let Some(slot) =
+                            rows.lock().unwrap_or_else(|e| e.into_inner()).get_mut(i)
+                        {
+                            *slot = Some(outcome);
                         }
-                    }
-                }
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(spec) = runs.get(i) else { break };
-                    let Some(k) = systems.iter().position(|(c, _)| *c == spec.controller) else {
-                        break;
-                    };
-                    let outcome = fly_one(
-                        &systems[k].1,
-                        &mut sessions[k].1,
-                        prepared,
-                        file,
-                        spec,
-                        &options,
-                    );
-                    rows.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(outcome);
-                    let finished = done.fetch_add(1, Ordering::Relaxed) + 1;
-                    if progress {
-                        report(&last_report, started, finished, runs.len());
-                    }
+                        let finished = done.fetch_add(1, Ordering::Relaxed) + 1;
+                        if progress {
+                            report(&last_report, started, finished, runs.len());
+                        }
+                    })
+                });
+                if let Err(e) = flown {
+                    failure
+                        .lock()
+                        .unwrap_or_else(|e| e.into_inner())
+                        .get_or_insert(e);
                 }
             });
         }

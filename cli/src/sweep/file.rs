@@ -167,6 +167,8 @@ pub struct Random {
 #[derive(Clone, Debug, PartialEq)]
 pub struct SweepFile {
     pub path: PathBuf,
+    /// The file as written (a bundle carries it to other machines: [`super::bundle`]).
+    pub text: String,
     /// Paths resolved against the file's folder.
     pub scenario: PathBuf,
     pub reference: Option<PathBuf>,
@@ -338,6 +340,7 @@ impl SweepFile {
         }
         Ok(SweepFile {
             path: path.to_path_buf(),
+            text: text.to_string(),
             scenario: dir.join(raw.scenario),
             reference: raw.reference.map(|r| dir.join(r)),
             controllers,

@@ -12,6 +12,8 @@
 //! byte, with 1 and with several threads; each run's row equals a run of the same closed loop
 //! flown alone; a bad file is refused naming the field.
 
+pub mod bundle;
+mod cluster;
 pub mod design;
 pub mod execute;
 pub mod figures;
@@ -28,6 +30,7 @@ use quadload_planner::scenario::Scenario;
 use crate::closed_loop::{ClosedLoop, Controller, ReferenceTable, Variant, QP_SOLVE_TIME};
 use crate::error::CliError;
 use crate::package;
+use design::RunSpec;
 use execute::{Prepared, RunOutcome};
 use file::SweepFile;
 
@@ -48,6 +51,15 @@ pub struct SweepArgs {
     /// No progress lines.
     #[arg(long)]
     pub quiet: bool,
+    /// Fly the runs on the dask.distributed cluster whose scheduler is at ADDRESS
+    /// (`tcp://host:8786`) instead of this machine's cores: the Python package's driver
+    /// (`python -m quadload.dask_sweep`, from `QUADLOAD_PYTHON`, else the `.venv` beside the
+    /// working folder, else `python3`) hands the workers chunks of runs.
+    #[arg(long, value_name = "ADDRESS")]
+    pub dask: Option<String>,
+    /// Runs per dask task (default: about four tasks per worker thread, at most 50 runs).
+    #[arg(long, requires = "dask")]
+    pub chunk: Option<usize>,
 }
 
 /// What a sweep wrote.
@@ -127,10 +139,77 @@ pub fn prepare(
     })
 }
 
+/// A sweep ready to fly: the checked file, its prepared closed loops and its run list, with
+/// the folder its outputs go to.
+pub struct Campaign {
+    pub file: SweepFile,
+    pub prepared: Prepared,
+    pub runs: Vec<RunSpec>,
+    pub out: PathBuf,
+}
+
+impl Campaign {
+    /// Reads the sweep file, plans its scenario (or reads its reference) and packages each
+    /// controller's closed loop into `out` (`plan/`, `packages/`).
+    pub fn prepare(
+        sweep: &Path,
+        out: &Path,
+        lib_dir: Option<&Path>,
+        quiet: bool,
+    ) -> Result<Campaign, CliError> {
+        let file = SweepFile::load(sweep)?;
+        std::fs::create_dir_all(out).map_err(|e| CliError::io(out, e))?;
+        let lib_dirs = package::library_search_dirs(lib_dir);
+        let prepared = prepare(&file, out, &lib_dirs, quiet)?;
+        Ok(Campaign {
+            runs: design::runs(&file),
+            file,
+            prepared,
+            out: out.to_path_buf(),
+        })
+    }
+
+    /// Flies every run on `threads` threads of this process.
+    pub fn fly_here(&self, threads: usize, progress: bool) -> Result<Vec<RunOutcome>, CliError> {
+        if progress {
+            eprintln!("sweep: {} runs on {threads} threads", self.runs.len());
+        }
+        execute::execute(&self.file, &self.prepared, &self.runs, threads, progress)
+    }
+
+    /// Everything another process needs to fly the runs ([`bundle`]).
+    pub fn bundle(&self) -> Result<Vec<u8>, CliError> {
+        bundle::write(&self.file, &self.prepared)
+    }
+
+    /// Writes the outputs of `rows` (every run, in run order), flown in `flying_seconds`.
+    pub fn finish(
+        &self,
+        rows: Vec<RunOutcome>,
+        flying_seconds: f64,
+    ) -> Result<SweepOutput, CliError> {
+        let out = &self.out;
+        let results_csv = out.join("results.csv");
+        write(&results_csv, &table::results_csv(&rows))?;
+        write(&out.join("timings.csv"), &table::timings_csv(&rows))?;
+        let (json, md) = table::summary(&self.file, &rows, flying_seconds);
+        let summary_md = out.join("summary.md");
+        write(&summary_md, &md)?;
+        let text = serde_json::to_string_pretty(&json).unwrap_or_default();
+        write(&out.join("summary.json"), &text)?;
+        figures::write(&self.file, &rows, &out.join("figures"))?;
+        Ok(SweepOutput {
+            rows,
+            results_csv,
+            summary_md,
+            wall_seconds: flying_seconds,
+        })
+    }
+}
+
 /// Runs the sweep of `args` (see the module documentation).
 pub fn run(args: &SweepArgs) -> Result<SweepOutput, CliError> {
     let t0 = Instant::now();
-    let file = SweepFile::load(&args.sweep)?;
     if args.threads == Some(0) {
         return Err(CliError::BadOption {
             option: "--threads",
@@ -138,32 +217,25 @@ pub fn run(args: &SweepArgs) -> Result<SweepOutput, CliError> {
             expected: "must be at least 1".into(),
         });
     }
-    std::fs::create_dir_all(&args.out).map_err(|e| CliError::io(&args.out, e))?;
-    let lib_dirs = package::library_search_dirs(args.lib_dir.as_deref());
-    let prepared = prepare(&file, &args.out, &lib_dirs, args.quiet)?;
-    let runs = design::runs(&file);
-    let threads = args
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    if !args.quiet {
-        eprintln!("sweep: {} runs on {threads} threads", runs.len());
+    if args.chunk == Some(0) {
+        return Err(CliError::BadOption {
+            option: "--chunk",
+            value: "0".into(),
+            expected: "must be at least 1 run".into(),
+        });
     }
+    let campaign = Campaign::prepare(&args.sweep, &args.out, args.lib_dir.as_deref(), args.quiet)?;
     let flying = Instant::now();
-    let rows = execute::execute(&file, &prepared, &runs, threads, !args.quiet)?;
-    let flying_seconds = flying.elapsed().as_secs_f64();
-    let results_csv = args.out.join("results.csv");
-    write(&results_csv, &table::results_csv(&rows))?;
-    write(&args.out.join("timings.csv"), &table::timings_csv(&rows))?;
-    let (json, md) = table::summary(&file, &rows, flying_seconds);
-    let summary_md = args.out.join("summary.md");
-    write(&summary_md, &md)?;
-    let text = serde_json::to_string_pretty(&json).unwrap_or_default();
-    write(&args.out.join("summary.json"), &text)?;
-    figures::write(&file, &rows, &args.out.join("figures"))?;
-    Ok(SweepOutput {
-        rows,
-        results_csv,
-        summary_md,
-        wall_seconds: t0.elapsed().as_secs_f64(),
-    })
+    let rows = match &args.dask {
+        None => {
+            let threads = args
+                .threads
+                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            campaign.fly_here(threads, !args.quiet)?
+        }
+        Some(address) => cluster::fly(&campaign, address, args.chunk, args.quiet)?,
+    };
+    let mut output = campaign.finish(rows, flying.elapsed().as_secs_f64())?;
+    output.wall_seconds = t0.elapsed().as_secs_f64();
+    Ok(output)
 }

@@ -1,0 +1,208 @@
+//! A sweep's work carried to other processes and machines (dask workers): the bundle, one
+//! zip archive with everything a run needs, and the crew that flies runs from it.
+//!
+//! The bundle holds the sweep file's text, the scenario's text, the reference table and its
+//! corridor as they were flown locally, and each controller's closed-loop package (stored,
+//! not compressed again: the packages are zip archives already). A [`Crew`] unpacks it once
+//! per process, rebuilds the run list from the sweep file, and flies any runs asked of it by
+//! index, one set of opened systems per concurrent caller; the outcomes travel back as
+//! [`encode`]d bytes (postcard: every `f64` bit for bit, NaN included, which JSON cannot).
+//!
+//! What must hold (python/tests/test_dask.py, cli/tests/sweep.rs): a run flown by a crew
+//! equals the same run flown locally, row for row in `results.csv`; a bundle that is not
+//! one, or records of another sweep, are refused with a message, never flown.
+
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use quadload_planner::scenario::Scenario;
+use zip::write::SimpleFileOptions;
+
+use crate::closed_loop::{Controller, ReferenceTable, CORRIDOR_FILE};
+use crate::error::CliError;
+use crate::sweep::design::{self, RunSpec};
+use crate::sweep::execute::{Prepared, RunOutcome, Systems};
+use crate::sweep::file::SweepFile;
+
+const SWEEP: &str = "sweep.toml";
+const SCENARIO: &str = "scenario.toml";
+const REFERENCE: &str = "reference.csv";
+
+fn package_entry(controller: Controller) -> String {
+    format!("packages/{}.ssp", controller.name())
+}
+
+/// The bundle of a prepared sweep (see the module documentation).
+pub fn write(file: &SweepFile, prepared: &Prepared) -> Result<Vec<u8>, CliError> {
+    let scenario_text =
+        std::fs::read_to_string(&file.scenario).map_err(|e| CliError::io(&file.scenario, e))?;
+    let mut entries: Vec<(String, Vec<u8>)> = vec![
+        (SWEEP.into(), file.text.clone().into_bytes()),
+        (SCENARIO.into(), scenario_text.into_bytes()),
+        (REFERENCE.into(), prepared.table.csv.clone().into_bytes()),
+    ];
+    if let Some(corridor) = &prepared.table.corridor {
+        entries.push((CORRIDOR_FILE.into(), corridor.clone().into_bytes()));
+    }
+    for (controller, path) in &prepared.packages {
+        let bytes = std::fs::read(path).map_err(|e| CliError::io(path, e))?;
+        entries.push((package_entry(*controller), bytes));
+    }
+    let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    let stored = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
+    let here = Path::new("(bundle)");
+    for (name, bytes) in entries {
+        zip.start_file(name, stored)
+            .map_err(|e| CliError::io(here, e))?;
+        zip.write_all(&bytes).map_err(|e| CliError::io(here, e))?;
+    }
+    let cursor = zip.finish().map_err(|e| CliError::io(here, e))?;
+    Ok(cursor.into_inner())
+}
+
+/// A bundle unpacked once: the sweep, its runs, and idle opened systems to fly them with.
+pub struct Crew {
+    file: SweepFile,
+    prepared: Prepared,
+    runs: Vec<RunSpec>,
+    idle: Mutex<Vec<Systems>>,
+    /// Holds the packages the systems were opened from.
+    _dir: tempfile::TempDir,
+}
+
+fn bad_bundle(message: impl std::fmt::Display) -> CliError {
+    CliError::BadField {
+        path: PathBuf::from("(sweep bundle)"),
+        field: "(bundle)".into(),
+        expected: format!("a sweep bundle written by quadload: {message}"),
+    }
+}
+
+impl Crew {
+    /// Unpacks `bundle` into a scratch folder and opens one set of systems.
+    pub fn open(bundle: &[u8]) -> Result<Crew, CliError> {
+        let mut zip = zip::ZipArchive::new(std::io::Cursor::new(bundle)).map_err(bad_bundle)?;
+        let dir = tempfile::Builder::new()
+            .prefix("quadload-crew-")
+            .tempdir()
+            .map_err(|e| CliError::io(Path::new("(temporary folder)"), e))?;
+        let mut read = |name: &str| -> Result<Vec<u8>, CliError> {
+            let mut entry = zip
+                .by_name(name)
+                .map_err(|e| bad_bundle(format!("{name}: {e}")))?;
+            let mut bytes = Vec::new();
+            entry
+                .read_to_end(&mut bytes)
+                .map_err(|e| bad_bundle(format!("{name}: {e}")))?;
+            Ok(bytes)
+        };
+        let text = |bytes: Vec<u8>, name: &str| {
+            String::from_utf8(bytes).map_err(|_| bad_bundle(format!("{name} is not UTF-8")))
+        };
+        let sweep_text = text(read(SWEEP)?, SWEEP)?;
+        let scenario_text = text(read(SCENARIO)?, SCENARIO)?;
+        let reference = read(REFERENCE)?;
+        let corridor = read(CORRIDOR_FILE).ok();
+        let file = SweepFile::parse(&sweep_text, &dir.path().join(SWEEP))?;
+        let scenario = Scenario::from_str(&scenario_text, SCENARIO)?;
+        let reference_path = dir.path().join(REFERENCE);
+        std::fs::write(&reference_path, reference).map_err(|e| CliError::io(&reference_path, e))?;
+        if let Some(corridor) = corridor {
+            let path = dir.path().join(CORRIDOR_FILE);
+            std::fs::write(&path, corridor).map_err(|e| CliError::io(&path, e))?;
+        }
+        let table = ReferenceTable::load(&reference_path)?;
+        let mut packages = Vec::new();
+        for &controller in &file.controllers {
+            let path = dir.path().join(format!("{}.ssp", controller.name()));
+            let bytes = read(&package_entry(controller))?;
+            std::fs::write(&path, bytes).map_err(|e| CliError::io(&path, e))?;
+            packages.push((controller, path));
+        }
+        let prepared = Prepared {
+            scenario,
+            table,
+            packages,
+        };
+        let systems = Systems::open(&prepared)?;
+        Ok(Crew {
+            runs: design::runs(&file),
+            file,
+            prepared,
+            idle: Mutex::new(vec![systems]),
+            _dir: dir,
+        })
+    }
+
+    /// How many runs the sweep has.
+    pub fn runs(&self) -> usize {
+        self.runs.len()
+    }
+
+    /// Flies the runs `indices` (in that order) and returns their outcomes; an index past
+    /// the run list is an error before anything flies. Callers at the same time each get a
+    /// set of systems of their own.
+    pub fn fly(&self, indices: &[usize]) -> Result<Vec<RunOutcome>, CliError> {
+        let specs = indices
+            .iter()
+            .map(|&i| {
+                self.runs.get(i).ok_or_else(|| CliError::BadOption {
+                    option: "run index",
+                    value: i.to_string(),
+                    expected: format!("below the sweep's {} runs", self.runs.len()),
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let taken = self.idle.lock().unwrap_or_else(|e| e.into_inner()).pop();
+        let systems = match taken {
+            Some(systems) => systems,
+            None => Systems::open(&self.prepared)?,
+        };
+        let mut outcomes = Vec::with_capacity(specs.len());
+        let flown = systems.fly(&self.file, &self.prepared, specs.into_iter(), |outcome| {
+            outcomes.push(outcome)
+        });
+        self.idle
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push(systems);
+        flown.map(|()| outcomes)
+    }
+}
+
+/// Outcomes as bytes for the trip back to the driver.
+pub fn encode(outcomes: &[RunOutcome]) -> Result<Vec<u8>, CliError> {
+    postcard::to_allocvec(outcomes).map_err(|e| bad_bundle(format!("encoding outcomes: {e}")))
+}
+
+/// The outcomes of [`encode`]d records, each checked against run list `runs` (a record of
+/// another sweep, or a run twice, is refused); the rows in run order, every run present.
+pub fn collect(runs: &[RunSpec], records: &[&[u8]]) -> Result<Vec<RunOutcome>, CliError> {
+    let mut rows: Vec<Option<RunOutcome>> = vec![None; runs.len()];
+    for bytes in records {
+        let outcomes: Vec<RunOutcome> =
+            postcard::from_bytes(bytes).map_err(|e| bad_bundle(format!("records of runs: {e}")))?;
+        for outcome in outcomes {
+            let i = outcome.spec.index;
+            match (runs.get(i), rows.get_mut(i)) {
+                (Some(spec), Some(slot)) if *spec == outcome.spec && slot.is_none() => {
+                    *slot = Some(outcome)
+                }
+                _ => {
+                    return Err(bad_bundle(format!(
+                        "run {i} came back twice or is not a run of this sweep"
+                    )))
+                }
+            }
+        }
+    }
+    let missing: Vec<usize> = (0..runs.len()).filter(|&i| rows[i].is_none()).collect();
+    if let Some(first) = missing.first() {
+        return Err(bad_bundle(format!(
+            "{} runs never came back (the first: run {first})",
+            missing.len()
+        )));
+    }
+    Ok(rows.into_iter().flatten().collect())
+}

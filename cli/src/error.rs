@@ -81,6 +81,9 @@ pub enum CliError {
         field: String,
         expected: String,
     },
+    /// A table could not be encoded as Parquet (the rows are in memory: a bug, not the input).
+    #[error("{file}: cannot encode as Parquet: {message}")]
+    Parquet { file: &'static str, message: String },
     /// A figure could not be drawn.
     #[error("{}: {message}", path.display())]
     Figure { path: PathBuf, message: String },

@@ -149,6 +149,11 @@ fn a_sweep_gives_the_same_table_on_one_thread_and_on_two_and_each_row_as_flown_a
     let one = quadload_sweep(&file, &dir.path().join("one"), 1);
     let two = quadload_sweep(&file, &dir.path().join("two"), 2);
     assert_eq!(one, two, "the table depends on the threads");
+    let parquet = |run: &str| std::fs::read(dir.path().join(run).join("results.parquet")).unwrap();
+    assert!(
+        parquet("one") == parquet("two"),
+        "results.parquet depends on the threads"
+    );
     let lines: Vec<&str> = one.lines().collect();
     assert_eq!(lines.len(), 1 + 2 * 2 * 3, "{one}");
     // Nominal-mass runs succeed; the table says so.
@@ -161,7 +166,12 @@ fn a_sweep_gives_the_same_table_on_one_thread_and_on_two_and_each_row_as_flown_a
             >= 6,
         "{one}"
     );
-    for name in ["timings.csv", "summary.json", "summary.md"] {
+    for name in [
+        "timings.csv",
+        "timings.parquet",
+        "summary.json",
+        "summary.md",
+    ] {
         assert!(dir.path().join("one").join(name).is_file(), "{name}");
     }
 

@@ -16,6 +16,7 @@ pub mod design;
 pub mod execute;
 pub mod figures;
 pub mod file;
+pub mod parquet;
 pub mod table;
 
 use std::path::{Path, PathBuf};
@@ -154,6 +155,13 @@ pub fn run(args: &SweepArgs) -> Result<SweepOutput, CliError> {
     let results_csv = args.out.join("results.csv");
     write(&results_csv, &table::results_csv(&rows))?;
     write(&args.out.join("timings.csv"), &table::timings_csv(&rows))?;
+    for (name, bytes) in [
+        ("results.parquet", parquet::results_parquet(&rows)?),
+        ("timings.parquet", parquet::timings_parquet(&rows)?),
+    ] {
+        let path = args.out.join(name);
+        std::fs::write(&path, bytes).map_err(|e| CliError::io(&path, e))?;
+    }
     let (json, md) = table::summary(&file, &rows, flying_seconds);
     let summary_md = args.out.join("summary.md");
     write(&summary_md, &md)?;

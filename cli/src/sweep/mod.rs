@@ -18,6 +18,7 @@ pub mod design;
 pub mod execute;
 pub mod figures;
 pub mod file;
+pub mod parquet;
 pub mod table;
 
 use std::path::{Path, PathBuf};
@@ -192,6 +193,13 @@ impl Campaign {
         let results_csv = out.join("results.csv");
         write(&results_csv, &table::results_csv(&rows))?;
         write(&out.join("timings.csv"), &table::timings_csv(&rows))?;
+        for (name, bytes) in [
+            ("results.parquet", parquet::results_parquet(&rows)?),
+            ("timings.parquet", parquet::timings_parquet(&rows)?),
+        ] {
+            let path = out.join(name);
+            std::fs::write(&path, bytes).map_err(|e| CliError::io(&path, e))?;
+        }
         let (json, md) = table::summary(&self.file, &rows, flying_seconds);
         let summary_md = out.join("summary.md");
         write(&summary_md, &md)?;

@@ -31,4 +31,26 @@ if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
   "$venv/bin/pip" install -q --disable-pip-version-check -r "$root/scripts/requirements.txt"
   echo "$want" > "$stamp"
 fi
+# The quadload Python package (python/: PyO3 bindings built with maturin), installed into the
+# venv with the FMU libraries it packages (quadload.build_fmus works from the wheel alone).
+# Cargo rebuilds only what changed, so this is quick after the first time.
+target="${CARGO_TARGET_DIR:-$root/target}"
+echo "setup: building the quadload Python package (cargo build --release, maturin)"
+cargo build --release --workspace --quiet
+libs="$root/python/quadload/_fmu_libs"
+rm -rf "$libs" && mkdir -p "$libs"
+for lib in plant quadrotor lqr mpc quadrotor_lqr quadrotor_mpc; do
+  cp "$target/release/libquadload_$lib.so" "$libs/"
+done
+rm -f "$target"/wheels/quadload-*.whl
+maturin_log="$(mktemp)"
+if ! (cd "$root/python" && "$venv/bin/maturin" build --release --compatibility linux \
+      --out "$target/wheels") >"$maturin_log" 2>&1; then
+  cat "$maturin_log"; rm -f "$maturin_log"
+  echo "setup: maturin could not build the quadload Python package" >&2
+  exit 1
+fi
+rm -f "$maturin_log"
+"$venv/bin/pip" install -q --disable-pip-version-check --force-reinstall --no-deps \
+  "$target"/wheels/quadload-*.whl
 echo "setup: done"

@@ -34,9 +34,9 @@ cargo test --release --workspace --no-fail-fast 2>&1 | tee "$log"
 rust_status=${PIPESTATUS[0]}
 set -e
 
-stage "Python tests (fmpy, fmutool, scipy)"
+stage "Python tests (fmpy, fmutool, scipy; the quadload package, dask)"
 set +e
-.venv/bin/python -m pytest -p no:cacheprovider -q tests/python 2>&1 | tee -a "$log"
+.venv/bin/python -m pytest -p no:cacheprovider -q tests/python python/tests 2>&1 | tee -a "$log"
 py_status=${PIPESTATUS[0]}
 set -e
 

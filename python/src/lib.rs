@@ -26,7 +26,7 @@ use quadload_master::{
 };
 
 create_exception!(
-    _native,
+    quadload,
     QuadloadError,
     PyRuntimeError,
     "A quadload error: a bad file, option or value, or an FMU or solver that failed (the message says which)."

@@ -575,3 +575,39 @@ fn parameter_overrides_name_what_is_wrong() {
     let e = err("a", "n", "1");
     assert!(e.contains("n") && e.contains("causality"), "{e}");
 }
+
+/// A driven input: the session writes the signal's value at each step's start into the
+/// connector, held over the step (the counter integrates it exactly: x += u h); a connected
+/// input, an output or an unknown name cannot be driven.
+#[test]
+fn a_driven_input_follows_its_signal_and_only_free_inputs_are_driven() {
+    let (_dir, path) = extracted(&pair_ssd("", &[connection("a", "x", "b", "u")]));
+    let system = System::open(&path).unwrap();
+    let ramp = |t: f64| 1.0 + t;
+    let drive = system.drive("a", "u", &ramp).unwrap();
+    let options = SystemOptions {
+        step: Some(0.1),
+        stepping: Stepping::GaussSeidel,
+        ..Default::default()
+    };
+    let mut session = system.session(false).unwrap();
+    let r = session.simulate_driven(&options, &[], &[drive]).unwrap();
+    let x = r.column("a.x").unwrap();
+    let u = r.column("a.u").unwrap();
+    let mut want = 1.0;
+    for k in 0..3 {
+        assert!((u[k] - ramp(0.1 * k as f64)).abs() < 1e-12, "{u:?}");
+        assert!((r.time()[k] - 0.1 * k as f64).abs() < 1e-12);
+        want += ramp(0.1 * k as f64) * 0.1;
+        assert!((x[k + 1] - want).abs() < 1e-12, "{x:?}");
+    }
+    // The same session without the drive: the free input is 0 again.
+    let plain = session.simulate(&options, &[]).unwrap();
+    assert!(plain.column("a.x").unwrap().iter().all(|&v| v == 1.0));
+
+    let err = |c: &str, k: &str| system.drive(c, k, &ramp).err().unwrap().to_string();
+    assert!(err("b", "u").contains("a connection drives it"));
+    assert!(err("a", "x").contains("not a Real input"));
+    assert!(err("c", "u").contains("\"c\""));
+    assert!(err("a", "v").contains("a.v"));
+}

@@ -21,6 +21,7 @@ use crate::instance::{Boolean, FmiType, Instance, Integer, Real, ValueRefs};
 use crate::result::{SimulationResult, StopReason};
 use crate::single::MODEL_EXCHANGE_TOLERANCE;
 use crate::system::options::{Stepping, SystemOptions, Timing};
+use crate::system::session::Drive;
 use crate::system::structure::{Component, ConnectorKind, System};
 use crate::variable::VarType;
 
@@ -97,6 +98,7 @@ impl System {
             (start, stop, h),
             timing,
             progress,
+            &[],
         )
     }
 
@@ -110,6 +112,7 @@ impl System {
         (start, stop, h): (f64, f64, f64),
         mut timing: Timing,
         progress: &mut dyn FnMut(f64, f64),
+        drives: &[Drive<'_>],
     ) -> Result<(SimulationResult, Timing), MasterError> {
         let Frame {
             mut result,
@@ -160,6 +163,9 @@ impl System {
         if let Some(path) = &options.stream_to {
             result.stream_to(path)?;
         }
+        for d in drives {
+            values[d.connector] = (d.signal)(start);
+        }
         // The first row is the initial state: the outputs after initialization at the start
         // time, and the inputs as they were then (Gauss-Seidel: the initial outputs they are
         // connected to; Jacobi: zero).
@@ -190,6 +196,11 @@ impl System {
                 }
             }
             time += h;
+            // A driven input holds its value at a step's start over the step; the row shows
+            // it at the row's time.
+            for d in drives {
+                values[d.connector] = (d.signal)(time);
+            }
             // Labelled with the time of the state it holds: the end of the step (fmpy's
             // simulate_ssp labels it with the step's start).
             row.clear();

@@ -294,6 +294,10 @@ pub struct ClosedLoop<const NX: usize = 8, const NU: usize = 2> {
     /// Further controller outputs to record (e.g. the MPC's `qp_solve_time`); each must be an
     /// output of the controller's model description.
     pub extra_outputs: Vec<String>,
+    /// Plant inputs that no connection drives, declared as connectors so that the master
+    /// can drive them (a sweep's disturbance forces, `F_Ly`...); each must be an input of
+    /// the plant that the controller does not command.
+    pub free_inputs: Vec<String>,
     /// The paper's controller or ours (their parameters bound); `None`: the FMU's own start
     /// values, and nothing bound.
     pub variant: Option<Variant>,
@@ -471,6 +475,7 @@ impl<const NX: usize, const NU: usize> ClosedLoop<NX, NU> {
             reference,
             link: Link::Cable,
             extra_outputs: Vec::new(),
+            free_inputs: Vec::new(),
             variant: None,
         }
     }
@@ -568,7 +573,13 @@ impl<const NX: usize, const NU: usize> ClosedLoop<NX, NU> {
         let plant = rig.plant.model;
         let tracker = self.controller_fmu().model;
         let measured = names_with(tracker, Causality::Input);
-        let commands = names_with(plant, Causality::Input);
+        // The plant's inputs the controller commands (the rotor thrusts; not the
+        // disturbance forces, which stay at their start values unless driven).
+        let tracker_outputs = names_with(tracker, Causality::Output);
+        let commands: Vec<String> = names_with(plant, Causality::Input)
+            .into_iter()
+            .filter(|name| tracker_outputs.contains(name))
+            .collect();
 
         let mut plant_connectors = Vec::new();
         for name in measured
@@ -579,6 +590,15 @@ impl<const NX: usize, const NU: usize> ClosedLoop<NX, NU> {
             plant_connectors.push(connector(plant, name)?);
         }
         for name in &commands {
+            plant_connectors.push(connector(plant, name)?);
+        }
+        for name in &self.free_inputs {
+            if commands.contains(name) || !names_with(plant, Causality::Input).contains(name) {
+                return Err(CliError::ModelDescription {
+                    model: plant.model_identifier.to_string(),
+                    message: format!("{name} is not an input the controller leaves free"),
+                });
+            }
             plant_connectors.push(connector(plant, name)?);
         }
         let mut tracker_connectors = Vec::new();

@@ -41,6 +41,13 @@ fn a_bad_sweep_file_is_refused_naming_the_field() {
         ("step = 0\n", "step", "(0, 1]"),
         ("[success]\ngoal_tolerance = -1\n", "success.goal_tolerance", ">= 0"),
         ("[grid]\nwind = [1.0]\n", "(file)", "wind"),
+        ("[grid]\nnoise_level = [-0.5]\n", "grid.noise_level", "[0, 100]"),
+        ("[grid]\ngust_amplitude = [1e3]\n", "grid.gust_amplitude", "100 N"),
+        ("[grid]\ngust_time = [1.0]\n", "gust_time", "[gust] table"),
+        ("[gust]\nbody = \"link\"\n", "gust.body", "\"link\""),
+        ("[gust]\nduration = 0\n", "gust.duration", "(0, 100]"),
+        ("[noise]\nangle = -1\n", "noise.angle", ">= 0"),
+        ("[noise]\nspeed = 1\n", "(file)", "speed"),
         ("[grid]\nload_mass_factor = [1.0]\nrotor_limit_factor = [1.0]\nstart_offset_y = [0.0]\n\
           [random]\nruns = 100000000\nseed = 1\nstart_offset_z = [0.0, 0.1]\n", "grid", "at most"),
     ] {
@@ -222,4 +229,63 @@ fn a_run_whose_fmu_refuses_its_parameters_is_a_failed_row_and_the_session_goes_o
     let strip = |l: &str| l.split_once(',').map(|(_, rest)| rest.to_string()).unwrap();
     assert_eq!(strip(lines[1]), strip(lines[3]));
     assert!(lines[1].contains(",true,"), "{}", lines[1]);
+}
+
+/// Gusts (the plant's force inputs driven by the master) and sensor noise (the controllers'
+/// `sigma_*`): a zero gust and zero noise fly exactly the plain closed loop, bit for bit; a
+/// gust on the load and noise change the flight; the table does not depend on the threads.
+#[test]
+fn gusts_and_sensor_noise_change_the_flight_and_zero_ones_change_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let reference = plan_into(dir.path());
+    let random = "[random]\nruns = 2\nseed = 5\nstart_offset_y = [-0.05, 0.05]\n";
+    let plain = sweep_file(dir.path(), "plain.toml", &reference, random);
+    let disturbed = sweep_file(
+        dir.path(),
+        "disturbed.toml",
+        &reference,
+        &format!(
+            "[grid]\ngust_amplitude = [0.0, 0.4]\nnoise_level = [0.0, 1.0]\ngust_time = [1.0]\n\
+             {random}[gust]\nbody = \"load\"\nduration = 0.5\n"
+        ),
+    );
+    let plain = quadload_sweep(&plain, &dir.path().join("plain"), 2);
+    let one = quadload_sweep(&disturbed, &dir.path().join("one"), 1);
+    let two = quadload_sweep(&disturbed, &dir.path().join("two"), 2);
+    assert_eq!(one, two, "the table depends on the threads");
+    let rows = |t: &str| -> Vec<Vec<String>> {
+        t.lines()
+            .skip(1)
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect()
+    };
+    let header: Vec<&str> = one.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|c| *c == name).unwrap();
+    let (success, rms, max) = (col("success"), col("rms_load_error"), col("max_load_error"));
+    let (plain, disturbed) = (rows(&plain), rows(&one));
+    assert_eq!((plain.len(), disturbed.len()), (4, 16));
+    let metric = |r: &[String], k: usize| r[k].parse::<f64>().unwrap();
+    for c in 0..2 {
+        for sample in 0..2 {
+            // Grid order: gust amplitude slowest, then noise level.
+            let at = |gust: usize, noise: usize| &disturbed[c * 8 + gust * 4 + noise * 2 + sample];
+            let nominal = &plain[c * 2 + sample];
+            assert_eq!(at(0, 0)[success..], nominal[success..], "controller {c} sample {sample}");
+            assert!(
+                metric(at(1, 0), max) > metric(nominal, max) + 1e-3,
+                "a 0.4 N gust on the load moves it off the reference: {:?} vs {:?}",
+                at(1, 0),
+                nominal
+            );
+            assert_ne!(metric(at(0, 1), rms), metric(nominal, rms), "noise changes the flight");
+            assert_ne!(metric(at(1, 1), rms), metric(at(1, 0), rms));
+        }
+    }
+    // Noise of one sample is the same for both controllers' flights of it, and a sample's
+    // noise differs from the other's (the seeds of design::noise_seed).
+    let sweep = SweepFile::load(&disturbed).unwrap();
+    let all = runs(&sweep);
+    let seed = |k: usize| quadload_cli::sweep::design::noise_seed(&sweep, &all[k]);
+    assert_eq!(seed(2), seed(10));
+    assert_ne!(seed(2), seed(3));
 }

@@ -7,7 +7,7 @@
 //! value does not move the samples; every sample lies in its range.
 
 use crate::closed_loop::Controller;
-use crate::sweep::file::{Quantity, SweepFile};
+use crate::sweep::file::{Quantity, SweepFile, QUANTITIES};
 
 /// One run of a sweep.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -18,7 +18,7 @@ pub struct RunSpec {
     /// The random sample it takes (None without `[random]`).
     pub sample: Option<usize>,
     /// The value of each quantity, in [`Quantity::ALL`]'s order.
-    pub values: [f64; 4],
+    pub values: [f64; QUANTITIES],
 }
 
 impl RunSpec {
@@ -41,10 +41,20 @@ pub fn uniform(seed: u64, sample: usize, quantity: Quantity) -> f64 {
     (key >> 11) as f64 / (1u64 << 53) as f64
 }
 
+/// The seed of a run's measurement noise (the controllers' `noise_seed`): the same for
+/// every controller and grid point of one random sample (common random numbers), different
+/// between samples; a non-negative FMI Integer.
+pub fn noise_seed(file: &SweepFile, spec: &RunSpec) -> i32 {
+    let seed = file.random.as_ref().map_or(0, |r| r.seed);
+    let sample = spec.sample.unwrap_or(0) as u64;
+    let key = splitmix64(seed ^ splitmix64(sample.wrapping_mul(0x100) ^ 0xC0FF_EE00));
+    (key >> 33) as i32
+}
+
 /// Every run of `file`, in table order: controllers outermost, then the grid (the first
 /// quantity slowest), then the random samples.
 pub fn runs(file: &SweepFile) -> Vec<RunSpec> {
-    let mut points: Vec<[f64; 4]> = vec![Quantity::ALL.map(Quantity::nominal)];
+    let mut points: Vec<[f64; QUANTITIES]> = vec![Quantity::ALL.map(Quantity::nominal)];
     for (q, values) in &file.grid {
         points = points
             .iter()

@@ -21,8 +21,8 @@ use quadload_planner::scenario::Scenario;
 use crate::closed_loop::{Controller, ReferenceTable};
 use crate::demo::metrics::{column, metrics, Metrics};
 use crate::error::CliError;
-use crate::sweep::design::RunSpec;
-use crate::sweep::file::{Quantity, Success, SweepFile};
+use crate::sweep::design::{self, RunSpec};
+use crate::sweep::file::{Gust, GustBody, Quantity, Success, SweepFile};
 
 /// What one run gave.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
@@ -58,12 +58,13 @@ impl Prepared {
 fn overrides(
     system: &System,
     prepared: &Prepared,
+    file: &SweepFile,
     spec: &RunSpec,
 ) -> Result<Vec<Override>, quadload_master::MasterError> {
     let sc = &prepared.scenario;
     let x0 = &prepared.table.reference.states[0];
     let real = |v: f64| format!("{v:?}");
-    Ok(vec![
+    let mut out = vec![
         system.parameter_override(
             "plant",
             "m_L",
@@ -84,7 +85,31 @@ fn overrides(
             "z_L",
             &real(x0[idx::Z_L] + spec.value(Quantity::StartOffsetZ)),
         )?,
-    ])
+    ];
+    // Without noise the controllers' own defaults (no noise) stand.
+    let level = spec.value(Quantity::NoiseLevel);
+    if level > 0.0 {
+        let n = &file.noise;
+        for (name, sigma) in [
+            ("sigma_position", n.position),
+            ("sigma_angle", n.angle),
+            ("sigma_velocity", n.velocity),
+            ("sigma_rate", n.rate),
+        ] {
+            out.push(system.parameter_override("controller", name, &real(level * sigma))?);
+        }
+        let seed = design::noise_seed(file, spec).to_string();
+        out.push(system.parameter_override("controller", "noise_seed", &seed)?);
+    }
+    Ok(out)
+}
+
+/// The plant's disturbance inputs of `gust` on its body (y, z).
+pub fn gust_inputs(gust: &Gust) -> [&'static str; 2] {
+    match gust.body {
+        GustBody::Load => ["F_Ly", "F_Lz"],
+        GustBody::Quadrotor => ["F_Qy", "F_Qz"],
+    }
 }
 
 /// The load's distance from the reference's last point at the end of the run.
@@ -251,9 +276,36 @@ fn fly_one(
 ) -> RunOutcome {
     let t0 = Instant::now();
     let flown = (|| {
-        let overrides = overrides(system, prepared, spec).map_err(|e| e.to_string())?;
+        let overrides = overrides(system, prepared, file, spec).map_err(|e| e.to_string())?;
+        let start = prepared.table.reference.start_time();
+        let (amplitude, at) = (
+            spec.value(Quantity::GustAmplitude),
+            spec.value(Quantity::GustTime),
+        );
+        let forces: Vec<Box<dyn Fn(f64) -> f64 + Sync>> = match &file.gust {
+            None => Vec::new(),
+            Some(gust) => {
+                let gust = *gust;
+                gust.unit()
+                    .into_iter()
+                    .map(|u| {
+                        Box::new(move |t: f64| u * gust.magnitude(amplitude, at, t - start))
+                            as Box<dyn Fn(f64) -> f64 + Sync>
+                    })
+                    .collect()
+            }
+        };
+        let drives = match &file.gust {
+            None => Vec::new(),
+            Some(gust) => gust_inputs(gust)
+                .into_iter()
+                .zip(&forces)
+                .map(|(name, f)| system.drive("plant", name, f.as_ref()))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| e.to_string())?,
+        };
         let result = session
-            .simulate(options, &overrides)
+            .simulate_driven(options, &overrides, &drives)
             .map_err(|e| e.to_string())?;
         let sc = &prepared.scenario;
         let f_max = sc.bounds.f_max * spec.value(Quantity::RotorLimitFactor);

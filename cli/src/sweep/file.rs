@@ -17,6 +17,20 @@
 //! start_offset_y = [-0.1, 0.1]       # m, added to the load's start
 //! start_offset_z = [-0.05, 0.05]
 //!
+//! # noise_level, gust_amplitude (N), gust_time (s) may be varied too
+//!
+//! [noise]                            # the controllers' sensor noise at noise_level = 1
+//! position = 0.01                    # m, standard deviations (these are the defaults)
+//! angle = 0.01                       # rad
+//! velocity = 0.05                    # m/s
+//! rate = 0.05                        # rad/s
+//!
+//! [gust]                             # a disturbance force on the plant
+//! body = "load"                      # or "quadrotor"
+//! direction = 0.0                    # degrees from +y towards +z
+//! duration = 0.5                     # s, of the 1 - cos gust (peak: gust_amplitude)
+//! steady = 0.0                       # N, a steady wind for the whole run
+//!
 //! [success]                          # every criterion must hold
 //! goal_tolerance = 0.05              # m: the load's final distance from the reference's end
 //! min_clearance = 0.0                # m: every body's least clearance above this
@@ -46,14 +60,23 @@ pub enum Quantity {
     RotorLimitFactor,
     StartOffsetY,
     StartOffsetZ,
+    NoiseLevel,
+    GustAmplitude,
+    GustTime,
 }
 
+/// How many quantities a sweep can vary.
+pub const QUANTITIES: usize = 7;
+
 impl Quantity {
-    pub const ALL: [Quantity; 4] = [
+    pub const ALL: [Quantity; QUANTITIES] = [
         Quantity::LoadMassFactor,
         Quantity::RotorLimitFactor,
         Quantity::StartOffsetY,
         Quantity::StartOffsetZ,
+        Quantity::NoiseLevel,
+        Quantity::GustAmplitude,
+        Quantity::GustTime,
     ];
 
     /// The key in the sweep file and the column in the table.
@@ -63,6 +86,9 @@ impl Quantity {
             Quantity::RotorLimitFactor => "rotor_limit_factor",
             Quantity::StartOffsetY => "start_offset_y",
             Quantity::StartOffsetZ => "start_offset_z",
+            Quantity::NoiseLevel => "noise_level",
+            Quantity::GustAmplitude => "gust_amplitude",
+            Quantity::GustTime => "gust_time",
         }
     }
 
@@ -70,12 +96,37 @@ impl Quantity {
     pub fn nominal(self) -> f64 {
         match self {
             Quantity::LoadMassFactor | Quantity::RotorLimitFactor => 1.0,
-            Quantity::StartOffsetY | Quantity::StartOffsetZ => 0.0,
+            Quantity::StartOffsetY
+            | Quantity::StartOffsetZ
+            | Quantity::NoiseLevel
+            | Quantity::GustAmplitude
+            | Quantity::GustTime => 0.0,
         }
     }
 
-    fn is_factor(self) -> bool {
-        matches!(self, Quantity::LoadMassFactor | Quantity::RotorLimitFactor)
+    /// `None` when `v` is a value the quantity can take, else what was expected.
+    fn refuses(self, v: f64) -> Option<String> {
+        let (ok, expected) = match self {
+            Quantity::LoadMassFactor | Quantity::RotorLimitFactor => {
+                (v.is_finite() && v > 0.0, "positive finite factors")
+            }
+            Quantity::StartOffsetY | Quantity::StartOffsetZ => {
+                (v.is_finite() && v.abs() <= 10.0, "finite offsets of at most 10 m")
+            }
+            Quantity::NoiseLevel => (
+                v.is_finite() && (0.0..=100.0).contains(&v),
+                "noise levels in [0, 100] (multiples of the [noise] standard deviations)",
+            ),
+            Quantity::GustAmplitude => (
+                v.is_finite() && v.abs() <= 100.0,
+                "gust amplitudes of at most 100 N",
+            ),
+            Quantity::GustTime => (
+                v.is_finite() && (0.0..=1e4).contains(&v),
+                "gust start times in [0, 10000] s after the reference's start",
+            ),
+        };
+        (!ok).then(|| format!("{expected}, not {v}"))
     }
 }
 
@@ -90,6 +141,26 @@ struct Raw {
     grid: Option<RawQuantities<Vec<f64>>>,
     random: Option<RawRandom>,
     success: Option<RawSuccess>,
+    noise: Option<RawNoise>,
+    gust: Option<RawGust>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawNoise {
+    position: Option<f64>,
+    angle: Option<f64>,
+    velocity: Option<f64>,
+    rate: Option<f64>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawGust {
+    body: Option<String>,
+    direction: Option<f64>,
+    duration: Option<f64>,
+    steady: Option<f64>,
 }
 
 #[derive(Deserialize, Default)]
@@ -99,6 +170,9 @@ struct RawQuantities<T> {
     rotor_limit_factor: Option<T>,
     start_offset_y: Option<T>,
     start_offset_z: Option<T>,
+    noise_level: Option<T>,
+    gust_amplitude: Option<T>,
+    gust_time: Option<T>,
 }
 
 impl<T> RawQuantities<T> {
@@ -108,6 +182,9 @@ impl<T> RawQuantities<T> {
             (Quantity::RotorLimitFactor, self.rotor_limit_factor),
             (Quantity::StartOffsetY, self.start_offset_y),
             (Quantity::StartOffsetZ, self.start_offset_z),
+            (Quantity::NoiseLevel, self.noise_level),
+            (Quantity::GustAmplitude, self.gust_amplitude),
+            (Quantity::GustTime, self.gust_time),
         ]
         .into_iter()
         .filter_map(|(q, v)| v.map(|v| (q, v)))
@@ -124,6 +201,9 @@ struct RawRandom {
     rotor_limit_factor: Option<[f64; 2]>,
     start_offset_y: Option<[f64; 2]>,
     start_offset_z: Option<[f64; 2]>,
+    noise_level: Option<[f64; 2]>,
+    gust_amplitude: Option<[f64; 2]>,
+    gust_time: Option<[f64; 2]>,
 }
 
 #[derive(Deserialize, Default)]
@@ -155,6 +235,85 @@ impl Default for Success {
     }
 }
 
+/// The controllers' measurement noise at `noise_level` 1: the standard deviation of the
+/// zero-mean Gaussian noise on each measured state, by kind (the controller FMUs' `sigma_*`
+/// parameters; the level multiplies them).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Noise {
+    /// m (positions).
+    pub position: f64,
+    /// rad (angles).
+    pub angle: f64,
+    /// m/s.
+    pub velocity: f64,
+    /// rad/s.
+    pub rate: f64,
+}
+
+impl Default for Noise {
+    fn default() -> Self {
+        Self {
+            position: 0.01,
+            angle: 0.01,
+            velocity: 0.05,
+            rate: 0.05,
+        }
+    }
+}
+
+/// The body a gust pushes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GustBody {
+    Load,
+    Quadrotor,
+}
+
+/// The disturbance force of every run: a steady wind plus a `1 - cos` gust of
+/// `gust_amplitude` (N, the peak) starting `gust_time` after the reference's start, both
+/// along `direction`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Gust {
+    pub body: GustBody,
+    /// Degrees from the +y axis towards +z (0: horizontal, along +y).
+    pub direction: f64,
+    /// s.
+    pub duration: f64,
+    /// N, for the whole run.
+    pub steady: f64,
+}
+
+impl Default for Gust {
+    fn default() -> Self {
+        Self {
+            body: GustBody::Load,
+            direction: 0.0,
+            duration: 0.5,
+            steady: 0.0,
+        }
+    }
+}
+
+impl Gust {
+    /// The force's magnitude along the direction at time `since_start` after the
+    /// reference's start, for a gust of `amplitude` starting at `at`.
+    pub fn magnitude(&self, amplitude: f64, at: f64, since_start: f64) -> f64 {
+        let s = (since_start - at) / self.duration;
+        let gust = if (0.0..=1.0).contains(&s) {
+            0.5 * amplitude * (1.0 - (2.0 * std::f64::consts::PI * s).cos())
+        } else {
+            0.0
+        };
+        self.steady + gust
+    }
+
+    /// The unit vector of the force, (y, z).
+    pub fn unit(&self) -> [f64; 2] {
+        let (sin, cos) = self.direction.to_radians().sin_cos();
+        [cos, sin]
+    }
+}
+
 /// Random samples of some quantities.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Random {
@@ -178,6 +337,10 @@ pub struct SweepFile {
     pub grid: Vec<(Quantity, Vec<f64>)>,
     pub random: Option<Random>,
     pub success: Success,
+    pub noise: Noise,
+    /// `None`: no disturbance (the closed loops are packaged without the plant's force
+    /// inputs); `Some` when the file has `[gust]` or varies `gust_amplitude`.
+    pub gust: Option<Gust>,
 }
 
 /// The most runs one sweep file may ask for (a typo of 10^9 must not allocate for hours).
@@ -234,24 +397,9 @@ impl SweepFile {
         if !(step.is_finite() && step > 0.0 && step <= 1.0) {
             return Err(bad("step", format!("a step in (0, 1] s, not {step}")));
         }
-        let check_value = |field: String, q: Quantity, v: f64| {
-            let ok = if q.is_factor() {
-                v.is_finite() && v > 0.0
-            } else {
-                v.is_finite() && v.abs() <= 10.0
-            };
-            if ok {
-                Ok(())
-            } else {
-                Err(bad(
-                    &field,
-                    if q.is_factor() {
-                        format!("positive finite factors, not {v}")
-                    } else {
-                        format!("finite offsets of at most 10 m, not {v}")
-                    },
-                ))
-            }
+        let check_value = |field: String, q: Quantity, v: f64| match q.refuses(v) {
+            None => Ok(()),
+            Some(expected) => Err(bad(&field, expected)),
         };
         let grid = raw.grid.unwrap_or_default().take();
         for (q, values) in &grid {
@@ -274,6 +422,9 @@ impl SweepFile {
                     rotor_limit_factor: r.rotor_limit_factor,
                     start_offset_y: r.start_offset_y,
                     start_offset_z: r.start_offset_z,
+                    noise_level: r.noise_level,
+                    gust_amplitude: r.gust_amplitude,
+                    gust_time: r.gust_time,
                 }
                 .take();
                 if ranges.is_empty() {
@@ -338,6 +489,80 @@ impl SweepFile {
                 format!("a finite distance (m), not {}", success.min_clearance),
             ));
         }
+        let noise = {
+            let n = raw.noise.unwrap_or_default();
+            let d = Noise::default();
+            let noise = Noise {
+                position: n.position.unwrap_or(d.position),
+                angle: n.angle.unwrap_or(d.angle),
+                velocity: n.velocity.unwrap_or(d.velocity),
+                rate: n.rate.unwrap_or(d.rate),
+            };
+            for (field, v) in [
+                ("noise.position", noise.position),
+                ("noise.angle", noise.angle),
+                ("noise.velocity", noise.velocity),
+                ("noise.rate", noise.rate),
+            ] {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(bad(field, format!("a standard deviation >= 0, not {v}")));
+                }
+            }
+            noise
+        };
+        let varies = |q: Quantity| {
+            grid.iter().any(|(g, _)| *g == q)
+                || random.as_ref().is_some_and(|r| r.ranges.iter().any(|(g, _)| *g == q))
+        };
+        let gust = match raw.gust {
+            None if !varies(Quantity::GustAmplitude) => None,
+            given => {
+                let g = given.unwrap_or_default();
+                let d = Gust::default();
+                let body = match g.body.as_deref() {
+                    None | Some("load") => GustBody::Load,
+                    Some("quadrotor") => GustBody::Quadrotor,
+                    Some(other) => {
+                        return Err(bad(
+                            "gust.body",
+                            format!("\"load\" or \"quadrotor\", not \"{other}\""),
+                        ))
+                    }
+                };
+                let gust = Gust {
+                    body,
+                    direction: g.direction.unwrap_or(d.direction),
+                    duration: g.duration.unwrap_or(d.duration),
+                    steady: g.steady.unwrap_or(d.steady),
+                };
+                if !(gust.direction.is_finite() && gust.direction.abs() <= 360.0) {
+                    return Err(bad(
+                        "gust.direction",
+                        format!("degrees in [-360, 360], not {}", gust.direction),
+                    ));
+                }
+                if !(gust.duration.is_finite() && gust.duration > 0.0 && gust.duration <= 100.0) {
+                    return Err(bad(
+                        "gust.duration",
+                        format!("seconds in (0, 100], not {}", gust.duration),
+                    ));
+                }
+                if !(gust.steady.is_finite() && gust.steady.abs() <= 100.0) {
+                    return Err(bad(
+                        "gust.steady",
+                        format!("a force of at most 100 N, not {}", gust.steady),
+                    ));
+                }
+                Some(gust)
+            }
+        };
+        if gust.is_none() && varies(Quantity::GustTime) {
+            return Err(bad(
+                "gust_time",
+                "a [gust] table or a varied gust_amplitude (a gust time alone moves nothing)"
+                    .into(),
+            ));
+        }
         Ok(SweepFile {
             path: path.to_path_buf(),
             text: text.to_string(),
@@ -349,6 +574,8 @@ impl SweepFile {
             grid,
             random,
             success,
+            noise,
+            gust,
         })
     }
 }

@@ -128,6 +128,10 @@ pub fn prepare(
                 Controller::Mpc => vec![QP_SOLVE_TIME.to_string()],
                 Controller::Lqr => Vec::new(),
             },
+            free_inputs: match &file.gust {
+                Some(gust) => execute::gust_inputs(gust).map(String::from).to_vec(),
+                None => Vec::new(),
+            },
             variant: Some(Variant::Ours),
             ..ClosedLoop::new(controller, table.clone())
         };

@@ -116,15 +116,6 @@ pub struct ActiveSet {
 }
 
 impl ActiveSet {
-    /// The multiplier of every row at the last solution (zero off the working set).
-    pub fn multipliers_into(&self, out: &mut Vec<f64>, rows: usize) {
-        out.clear();
-        out.resize(rows, 0.0);
-        for (&k, &u) in self.working.iter().zip(&self.multipliers) {
-            out[k] = u;
-        }
-    }
-
     /// The multiplier of row `k` at the last solution.
     pub fn multiplier(&self, k: usize) -> f64 {
         self.working

@@ -44,6 +44,10 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Sweep(args) => quadload_cli::sweep::run(&args).map(|r| {
             println!("wrote {}", r.results_csv.display());
+            println!(
+                "wrote {}",
+                r.results_csv.with_file_name("results.parquet").display()
+            );
             println!("wrote {}", r.summary_md.display());
             let ok = r.rows.iter().filter(|row| row.success).count();
             eprintln!(

@@ -1,12 +1,13 @@
 //! `quadload sweep SWEEP.toml --out DIR`: a robustness campaign, thousands of closed-loop
-//! flights of one plan with varied load mass, rotor limits and start offsets, on every core of
-//! one machine (issue 14; the disturbances, the Python package and dask are still to come).
+//! flights of one plan with varied load mass, rotor limits, start offsets, sensor noise and
+//! gusts, on every core of one machine or on a dask cluster (issue 14).
 //!
 //! The scenario is planned once (or its `reference` table read), each controller's closed
 //! loop is packaged once (`DIR/packages/*.ssp`, ours: offset-free tracking, the MPC with the
 //! plan's corridor), and every thread flies its share of the runs through sessions of our
 //! master that instantiate the FMUs once and reset them between runs. Results: see
-//! [`table`] and [`figures`]; the file format: see [`file`]; the run list: see [`design`].
+//! [`table`], [`parquet`] and [`figures`]; the file format: see [`file`]; the run list: see
+//! [`design`]; runs flown by other processes (dask workers): see [`bundle`] and `cluster`.
 //!
 //! What must hold (cli/tests/sweep.rs): the same file gives the same `results.csv`, byte for
 //! byte, with 1 and with several threads; each run's row equals a run of the same closed loop
@@ -39,8 +40,8 @@ use file::SweepFile;
 pub struct SweepArgs {
     /// The sweep file (TOML; see `scenarios/sweeps/README.md`).
     pub sweep: PathBuf,
-    /// Output folder: results.csv, timings.csv, summary.json, summary.md, the plan and the
-    /// packages.
+    /// Output folder: results.csv and .parquet, timings.csv and .parquet, summary.json,
+    /// summary.md, figures/, the plan and the packages.
     #[arg(long, default_value = "out/sweep")]
     pub out: PathBuf,
     /// Threads (default: every core).

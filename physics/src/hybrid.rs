@@ -2,12 +2,16 @@
 //!
 //! Taut to slack when the tension falls below zero; slack to taut when the load-quadrotor
 //! distance reaches `l`, with an inelastic jerk. A rigid rod stays in the taut mode.
+//!
+//! The external forces ([`Forces`], zero unless [`HybridPlant::set_forces`] says otherwise)
+//! are held over each [`HybridPlant::advance`] as the thrusts are, and the tension that
+//! decides the mode is the one under them.
 
 use nalgebra::Vector2;
 
 use crate::integrator::{Dopri5, Event, IntegrateError, Settings, Stop};
 use crate::slack::{self, FreeState};
-use crate::taut::{self, Input, State};
+use crate::taut::{self, Forces, Input, State};
 use crate::{Link, Params};
 
 /// Which equations hold.
@@ -52,6 +56,7 @@ pub struct HybridPlant {
     taut_solver: Dopri5<8>,
     free_solver: Dopri5<10>,
     switches: Vec<Switch>,
+    forces: Forces,
 }
 
 impl HybridPlant {
@@ -67,11 +72,22 @@ impl HybridPlant {
             taut_solver: Dopri5::new(settings),
             free_solver: Dopri5::new(settings),
             switches: Vec::new(),
+            forces: Forces::zeros(),
         }
     }
 
     pub fn params(&self) -> &Params {
         &self.params
+    }
+
+    /// The external forces held from now on (an input like the thrusts: not part of a
+    /// [`Snapshot`]). Call [`Self::settle_mode`] after a change if the mode must follow at once.
+    pub fn set_forces(&mut self, forces: Forces) {
+        self.forces = forces;
+    }
+
+    pub fn forces(&self) -> &Forces {
+        &self.forces
     }
 
     pub fn time(&self) -> f64 {
@@ -141,7 +157,7 @@ impl HybridPlant {
     /// Link tension under input `u`; zero while the cable is slack.
     pub fn tension(&self, u: &Input) -> f64 {
         match self.mode {
-            Mode::Taut => taut::tension(&self.params, &self.taut, u),
+            Mode::Taut => taut::forced_tension(&self.params, &self.taut, u, &self.forces),
             Mode::Slack => 0.0,
         }
     }
@@ -194,11 +210,13 @@ impl HybridPlant {
         1e-12 * self.params.l
     }
 
-    /// With a cable, goes slack at once if input `u` would put the cable in compression.
+    /// With a cable, goes slack at once if input `u` (and the forces held) would put the
+    /// cable in compression.
     pub fn settle_mode(&mut self, u: &Input) {
         if self.params.link == Link::Cable
             && self.mode == Mode::Taut
-            && taut::tension(&self.params, &self.taut, u) < -self.tension_trigger()
+            && taut::forced_tension(&self.params, &self.taut, u, &self.forces)
+                < -self.tension_trigger()
         {
             self.go_slack();
         }
@@ -215,10 +233,12 @@ impl HybridPlant {
         });
     }
 
-    /// Advances by `h` with the input `u` held constant, locating every mode switch.
+    /// Advances by `h` with the input `u` and the forces held constant, locating every mode
+    /// switch.
     pub fn advance(&mut self, u: &Input, h: f64) -> Result<(), IntegrateError> {
         self.switches.clear();
         let p = self.params;
+        let w = self.forces;
         let t_start = self.time;
         let t_end = self.time + h;
         self.settle_mode(u);
@@ -237,9 +257,9 @@ impl HybridPlant {
             }
             match self.mode {
                 Mode::Taut => {
-                    let f = |_t: f64, x: &State| taut::derivative(&p, x, u);
+                    let f = |_t: f64, x: &State| taut::forced_derivative(&p, x, u, &w);
                     let stop = if p.link == Link::Cable {
-                        let mut g = |_t: f64, x: &State| taut::tension(&p, x, u);
+                        let mut g = |_t: f64, x: &State| taut::forced_tension(&p, x, u, &w);
                         let trigger = self.tension_trigger();
                         self.taut_solver.integrate(
                             f,
@@ -266,7 +286,7 @@ impl HybridPlant {
                     }
                 }
                 Mode::Slack => {
-                    let f = |_t: f64, s: &FreeState| slack::derivative(&p, s, u);
+                    let f = |_t: f64, s: &FreeState| slack::derivative(&p, s, u, &w);
                     let mut g = |_t: f64, s: &FreeState| p.l - slack::separation(s).norm();
                     let trigger = self.distance_trigger();
                     let stop = self.free_solver.integrate(

@@ -32,5 +32,5 @@ pub mod vehicle;
 
 pub use hybrid::{HybridPlant, Mode};
 pub use params::{Link, ParamError, Params};
-pub use taut::{Input, State};
+pub use taut::{Forces, Input, State};
 pub use vehicle::Vehicle;

@@ -14,6 +14,8 @@
 //! - slack: the same free flight as [`slack::derivative`] (ballistic load, free quadrotor),
 //!   written in these coordinates (tests hold the two equal through the chain rule and
 //!   through integration);
+//! - the external forces `f` ([`taut::Forces`]) enter as in the hybrid plant: taut through
+//!   [`taut::forced_derivative_generic`] and the tension under them, slack on each body alone;
 //! - the mode switches where [`crate::hybrid::HybridPlant`] switches: taut to slack when the
 //!   tension falls below `-`[`tension_trigger`], slack to taut when `r` exceeds
 //!   `l +` [`distance_trigger`], with the re-tautening jerk of [`slack::retauten`]; the
@@ -24,7 +26,7 @@ use num_dual::DualNum;
 
 use crate::hybrid::Mode;
 use crate::slack::{self, fidx, FreeState};
-use crate::taut::{self, idx, Input, State};
+use crate::taut::{self, add_exact, idx, Forces, Input, State};
 use crate::Params;
 
 /// The 10 continuous states.
@@ -121,52 +123,67 @@ pub fn to_free(w: &LinkState) -> FreeState {
     s
 }
 
-/// `dw/dt` in `mode`, over any number type (the directional derivatives are exact).
+/// `dw/dt` in `mode` under the external forces `f`, over any number type (the directional
+/// derivatives are exact).
 ///
 /// Slack: with `F` along `(-sin phi_Q, cos phi_Q)`, the separation `d = r q` accelerates by
-/// `F / m_Q` times that direction, so `ddr = (F / m_Q) cos(phi_Q - phi_L) + r dphi_L^2` and
-/// `ddphi_L = ((F / m_Q) sin(phi_Q - phi_L) - 2 dr dphi_L) / r`.
+/// `a = F / m_Q` times that direction plus `F_Q / m_Q - F_L / m_L`, so
+/// `ddr = a.q + r dphi_L^2` and `ddphi_L = (a.q_perp - 2 dr dphi_L) / r`
+/// (`a.q = (F / m_Q) cos(phi_Q - phi_L) + ...`, `a.q_perp = (F / m_Q) sin(phi_Q - phi_L) + ...`).
 pub fn derivative_generic<D: DualNum<Primitive = f64> + Copy>(
     p: &Params,
     mode: Mode,
     w: &[D; 10],
     u: &[D; 2],
+    f: &[D; 4],
 ) -> [D; 10] {
     let zero = D::from(0.0);
     match mode {
         Mode::Taut => {
             let x: [D; 8] = std::array::from_fn(|i| w[i]);
-            let dx = taut::derivative_generic(p, &x, u);
+            let dx = taut::forced_derivative_generic(p, &x, u, f);
             std::array::from_fn(|i| if i < 8 { dx[i] } else { zero })
         }
         Mode::Slack => {
-            let f = u[0] + u[1];
+            let thrust = u[0] + u[1];
             let m = (u[1] - u[0]) * p.l_q;
             let (sin_s, cos_s) = (w[idx::PHI_Q] - w[idx::PHI_L]).sin_cos();
+            let (sin_l, cos_l) = w[idx::PHI_L].sin_cos();
             let (r, dr, dphi) = (w[lidx::R], w[lidx::DR], w[idx::DPHI_L]);
-            let push = f / p.m_q;
+            let push = thrust / p.m_q;
+            // The forces' part of the separation's acceleration, along q and q_perp.
+            let relative = [f[2] / p.m_q - f[0] / p.m_l, f[3] / p.m_q - f[1] / p.m_l];
+            let along = relative[1] * cos_l - relative[0] * sin_l;
+            let across = -(relative[0] * cos_l) - relative[1] * sin_l;
             [
                 w[idx::DY_L],
                 w[idx::DZ_L],
                 dphi,
                 w[idx::DPHI_Q],
-                zero,
-                zero - p.g,
-                (push * sin_s - dr * dphi * 2.0) / r,
+                add_exact(zero, f[0] / p.m_l),
+                add_exact(zero - p.g, f[1] / p.m_l),
+                (add_exact(push * sin_s, across) - dr * dphi * 2.0) / r,
                 m / p.j_q,
                 dr,
-                push * cos_s + r * dphi * dphi,
+                add_exact(push * cos_s, along) + r * dphi * dphi,
             ]
         }
     }
 }
 
-/// `dw/dt` in `mode`.
-pub fn derivative(p: &Params, mode: Mode, w: &LinkState, u: &Input) -> LinkState {
-    LinkState::from(derivative_generic(p, mode, &(*w).into(), &(*u).into()))
+/// `dw/dt` in `mode` under the external forces `f`.
+pub fn derivative(p: &Params, mode: Mode, w: &LinkState, u: &Input, f: &Forces) -> LinkState {
+    LinkState::from(derivative_generic(
+        p,
+        mode,
+        &(*w).into(),
+        &(*u).into(),
+        &(*f).into(),
+    ))
 }
 
-/// The event indicators `[z_taut, z_slack]`, over any number type: taut, the tension plus
+/// The event indicators `[z_taut, z_slack]`, over any number type: taut, the tension (under
+/// the forces `f`) plus
 /// [`tension_trigger`] (the cable goes slack where it falls through zero) and a constant 1;
 /// slack, a constant 1 and `l +` [`distance_trigger`] `- r` (taut again where it falls
 /// through zero). A rigid rod never switches: both are 1.
@@ -175,13 +192,17 @@ pub fn event_indicators_generic<D: DualNum<Primitive = f64> + Copy>(
     mode: Mode,
     w: &[D; 10],
     u: &[D; 2],
+    f: &[D; 4],
 ) -> [D; EVENT_INDICATORS] {
     let one = D::from(1.0);
     match (p.link, mode) {
         (crate::Link::RigidRod, _) => [one, one],
         (crate::Link::Cable, Mode::Taut) => {
             let x: [D; 8] = std::array::from_fn(|i| w[i]);
-            [taut::tension_generic(p, &x, u) + tension_trigger(p), one]
+            [
+                taut::forced_tension_generic(p, &x, u, f) + tension_trigger(p),
+                one,
+            ]
         }
         (crate::Link::Cable, Mode::Slack) => [one, -w[lidx::R] + p.l + distance_trigger(p)],
     }
@@ -193,14 +214,21 @@ pub fn event_indicators(
     mode: Mode,
     w: &LinkState,
     u: &Input,
+    f: &Forces,
 ) -> [f64; EVENT_INDICATORS] {
-    event_indicators_generic::<f64>(p, mode, &(*w).into(), &(*u).into())
+    event_indicators_generic::<f64>(p, mode, &(*w).into(), &(*u).into(), &(*f).into())
 }
 
 /// What an event does at `w` in `mode`: the new mode and state, and the jerk's impulse
 /// (N s; zero when going slack). `None`: no indicator is at or below zero, nothing happens.
-pub fn switch(p: &Params, mode: Mode, w: &LinkState, u: &Input) -> Option<(Mode, LinkState, f64)> {
-    let z = event_indicators(p, mode, w, u);
+pub fn switch(
+    p: &Params,
+    mode: Mode,
+    w: &LinkState,
+    u: &Input,
+    f: &Forces,
+) -> Option<(Mode, LinkState, f64)> {
+    let z = event_indicators(p, mode, w, u, f);
     match mode {
         Mode::Taut if z[0] <= 0.0 => {
             // Continuous: a taut cable has r = l and dr = 0, as the slack state starts.

@@ -2,10 +2,13 @@
 //! inelastic, momentum-conserving jerk that makes the cable taut again.
 //!
 //! Free state `s = [y_L, z_L, y_Q, z_Q, phi_Q, dy_L, dz_L, dy_Q, dz_Q, dphi_Q]`.
+//!
+//! The external forces ([`taut::Forces`]) act on each body alone while the cable is slack:
+//! `F_L / m_L` on the load, `F_Q / m_Q` on the quadrotor; the jerk does not depend on them.
 
 use nalgebra::{SVector, Vector2};
 
-use crate::taut::{self, idx, Input, State};
+use crate::taut::{self, add_exact, idx, Forces, Input, State};
 use crate::Params;
 
 /// The 10-dimensional state of two separately flying bodies.
@@ -25,8 +28,8 @@ pub mod fidx {
     pub const DPHI_Q: usize = 9;
 }
 
-/// `ds/dt` with a slack cable.
-pub fn derivative(p: &Params, s: &FreeState, u: &Input) -> FreeState {
+/// `ds/dt` with a slack cable under the external forces `w`.
+pub fn derivative(p: &Params, s: &FreeState, u: &Input, w: &Forces) -> FreeState {
     let (f, m) = taut::thrust_and_moment(p, u);
     let (sin_q, cos_q) = s[fidx::PHI_Q].sin_cos();
     FreeState::from([
@@ -35,10 +38,10 @@ pub fn derivative(p: &Params, s: &FreeState, u: &Input) -> FreeState {
         s[fidx::DY_Q],
         s[fidx::DZ_Q],
         s[fidx::DPHI_Q],
-        0.0,
-        -p.g,
-        -sin_q * f / p.m_q,
-        cos_q * f / p.m_q - p.g,
+        add_exact(0.0, w[0] / p.m_l),
+        add_exact(-p.g, w[1] / p.m_l),
+        add_exact(-sin_q * f / p.m_q, w[2] / p.m_q),
+        add_exact(cos_q * f / p.m_q - p.g, w[3] / p.m_q),
         m / p.j_q,
     ])
 }

@@ -2,6 +2,18 @@
 //! the link tension and the exact Jacobians used by the planner and the controllers.
 //!
 //! State `x = [y_L, z_L, phi_L, phi_Q, dy_L, dz_L, dphi_L, dphi_Q]`, input `u = [F1, F2]`.
+//!
+//! External forces (disturbances) `w = [F_Ly, F_Lz, F_Qy, F_Qz]` ([`Forces`], world frame):
+//! `F_L` on the load, `F_Q` on the quadrotor at its centre of mass (no moment). The
+//! derivative is affine in them: [`forced_derivative_generic`] is [`derivative_generic`]
+//! plus the force part of [`force_response_generic`], the one place the forces enter (the
+//! hybrid plant, the link coordinates and the plant FMU all go through it). What must hold:
+//! - zero forces give [`derivative_generic`] and [`tension_generic`] to the last bit (the
+//!   force part is added by [`add_exact`]), so the planner and the controllers, which use
+//!   the undisturbed functions, and a plant with no disturbance fly exactly as before;
+//! - the total momentum's rate changes by exactly `F_L + F_Q`, the link's constraint is kept
+//!   (the relative acceleration along the link stays `-l dphi_L^2`) and the pitch is
+//!   unaffected (tests).
 
 use nalgebra::{SMatrix, SVector, Vector2};
 use num_dual::DualNum;
@@ -17,6 +29,23 @@ pub type Input = SVector<f64, 2>;
 pub type StateJacobian = SMatrix<f64, 8, 8>;
 /// `df/du`.
 pub type InputJacobian = SMatrix<f64, 8, 2>;
+
+/// External forces `[F_Ly, F_Lz, F_Qy, F_Qz]` (N, world frame): on the load, and on the
+/// quadrotor at its centre of mass.
+pub type Forces = SVector<f64, 4>;
+/// `d(dx/dt) / dw` of the external forces.
+pub type ForceJacobian = SMatrix<f64, 8, 4>;
+
+/// Names of the external forces, in the order of [`Forces`] (as in the plant FMU).
+pub const FORCE_NAMES: [&str; 4] = ["F_Ly", "F_Lz", "F_Qy", "F_Qz"];
+
+/// `x + d`, except that a zero `d` of either sign leaves `x` as it is to the bit (`x + 0.0`
+/// would turn a `-0.0` into `0.0`): a disturbance that is zero must not change a result.
+/// `x - (0 - d)` is `x + d` rounded the same way for any other `d`.
+#[inline]
+pub fn add_exact<D: DualNum<Primitive = f64> + Copy>(x: D, d: D) -> D {
+    x - (D::from(0.0) - d)
+}
 
 /// Indices into [`State`].
 pub mod idx {
@@ -101,6 +130,94 @@ pub fn derivative(p: &Params, x: &State, u: &Input) -> State {
     State::from(derivative_generic(p, &(*x).into(), &(*u).into()))
 }
 
+/// What the external forces `w` add to the taut derivative at `x`, and the tension change
+/// they cause, over any number type: `(d(dx/dt), dT)`.
+///
+/// With `q` the link direction (load to quadrotor) and `q_perp = dq/dphi_L`, Newton's law
+/// for both bodies and the link constraint give `dT = (m_L F_Q.q - m_Q F_L.q) / (m_Q + m_L)`,
+/// the load's acceleration `(dT q + F_L) / m_L` and
+/// `d ddphi_L = (F_Q.q_perp) / (m_Q l) - (F_L.q_perp) / (m_L l)`; the pitch is unaffected.
+pub fn force_response_generic<D: DualNum<Primitive = f64> + Copy>(
+    p: &Params,
+    x: &[D; 8],
+    w: &[D; 4],
+) -> ([D; 8], D) {
+    let zero = D::from(0.0);
+    let (sin_l, cos_l) = x[idx::PHI_L].sin_cos();
+    let q = [-sin_l, cos_l];
+    let q_perp = [-cos_l, -sin_l];
+    let dot = |f: [D; 2], v: [D; 2]| f[0] * v[0] + f[1] * v[1];
+    let (f_l, f_q) = ([w[0], w[1]], [w[2], w[3]]);
+    let mt = p.total_mass();
+    let d_tension = dot(f_q, q) * (p.m_l / mt) - dot(f_l, q) * (p.m_q / mt);
+    let d_derivative = [
+        zero,
+        zero,
+        zero,
+        zero,
+        (q[0] * d_tension + f_l[0]) / p.m_l,
+        (q[1] * d_tension + f_l[1]) / p.m_l,
+        dot(f_q, q_perp) / (p.m_q * p.l) - dot(f_l, q_perp) / (p.m_l * p.l),
+        zero,
+    ];
+    (d_derivative, d_tension)
+}
+
+/// `dx/dt = f(x, u, w)` for a taut link under the external forces `w`, over any number type.
+pub fn forced_derivative_generic<D: DualNum<Primitive = f64> + Copy>(
+    p: &Params,
+    x: &[D; 8],
+    u: &[D; 2],
+    w: &[D; 4],
+) -> [D; 8] {
+    let free = derivative_generic(p, x, u);
+    let (forced, _) = force_response_generic(p, x, w);
+    std::array::from_fn(|i| add_exact(free[i], forced[i]))
+}
+
+/// Link tension under the external forces `w`, over any number type: what decides whether a
+/// cable is taut.
+pub fn forced_tension_generic<D: DualNum<Primitive = f64> + Copy>(
+    p: &Params,
+    x: &[D; 8],
+    u: &[D; 2],
+    w: &[D; 4],
+) -> D {
+    add_exact(tension_generic(p, x, u), force_response_generic(p, x, w).1)
+}
+
+/// `dx/dt = f(x, u, w)` for a taut link under the external forces `w`.
+#[inline]
+pub fn forced_derivative(p: &Params, x: &State, u: &Input, w: &Forces) -> State {
+    State::from(forced_derivative_generic(
+        p,
+        &(*x).into(),
+        &(*u).into(),
+        &(*w).into(),
+    ))
+}
+
+/// Link tension under the external forces `w` (N).
+#[inline]
+pub fn forced_tension(p: &Params, x: &State, u: &Input, w: &Forces) -> f64 {
+    forced_tension_generic(p, &(*x).into(), &(*u).into(), &(*w).into())
+}
+
+/// `d(dx/dt) / dw`, the columns of [`force_response_generic`] for unit forces (the derivative
+/// is affine in `w`, so this is exact and does not depend on `u`).
+pub fn force_jacobian(p: &Params, x: &State) -> ForceJacobian {
+    let xs: [f64; 8] = (*x).into();
+    let mut g = ForceJacobian::zeros();
+    for column in 0..4 {
+        let unit: [f64; 4] = std::array::from_fn(|i| (i == column) as u8 as f64);
+        let (d, _) = force_response_generic(p, &xs, &unit);
+        for (row, value) in d.into_iter().enumerate() {
+            g[(row, column)] = value;
+        }
+    }
+    g
+}
+
 /// Exact Jacobians `(df/dx, df/du)` of [`derivative`].
 pub fn jacobians(p: &Params, x: &State, u: &Input) -> (StateJacobian, InputJacobian) {
     let (f, _) = thrust_and_moment(p, u);
@@ -142,30 +259,11 @@ pub fn jacobians(p: &Params, x: &State, u: &Input) -> (StateJacobian, InputJacob
 }
 
 /// `d(dx/dt) / dF_e`: how an external force `F_e = (f_y, f_z)` acting on the load changes the
-/// taut model's state derivative (columns `f_y`, `f_z`; the derivative is affine in `F_e`).
-///
-/// With `q` the link direction and `q_perp = dq/dphi_L`, Newton's law for both bodies and the
-/// link constraint give the tension change `dT = -m_Q / (m_Q + m_L) (F_e . q)`, the load's
-/// acceleration change `(dT q + F_e) / m_L` and `d ddphi_L = -(F_e . q_perp) / (m_L l)`; the
-/// quadrotor's pitch is unaffected. What must hold (tests): the total momentum's rate changes
-/// by exactly `F_e`, and the quadrotor's own acceleration changes only along the link.
+/// taut model's state derivative (columns `f_y`, `f_z`): the `F_L` columns of
+/// [`force_jacobian`]. What must hold (tests): the total momentum's rate changes by exactly
+/// `F_e`, and the quadrotor's own acceleration changes only along the link.
 pub fn load_force_jacobian(p: &Params, x: &State) -> InputJacobian {
-    let (sin_l, cos_l) = x[idx::PHI_L].sin_cos();
-    let q = Vector2::new(-sin_l, cos_l);
-    let q_perp = Vector2::new(-cos_l, -sin_l);
-    let share = p.m_q / p.total_mass();
-    let mut g = InputJacobian::zeros();
-    for (column, force) in [Vector2::new(1.0, 0.0), Vector2::new(0.0, 1.0)]
-        .into_iter()
-        .enumerate()
-    {
-        let d_tension = -share * force.dot(&q);
-        let d_acceleration = (q * d_tension + force) / p.m_l;
-        g[(idx::DY_L, column)] = d_acceleration[0];
-        g[(idx::DZ_L, column)] = d_acceleration[1];
-        g[(idx::DPHI_L, column)] = -force.dot(&q_perp) / (p.m_l * p.l);
-    }
-    g
+    force_jacobian(p, x).fixed_columns::<2>(0).into_owned()
 }
 
 /// Unit vector along the link from the load to the quadrotor, `q = (-sin phi_L, cos phi_L)`.

@@ -3,7 +3,7 @@
   fmiVersion="2.0"
   modelName="QuadLoadPlant"
   guid="{5d0c6a57-9e2b-4c1a-8f3e-2a7d4b6c9e10}"
-  description="Planar quadrotor carrying a cable-suspended load: taut and slack cable (hybrid), or a rigid rod. Integrated with adaptive Dormand-Prince 5(4) and located cable switching times."
+  description="Planar quadrotor carrying a cable-suspended load: taut and slack cable (hybrid), or a rigid rod; external forces on the load and on the quadrotor as inputs (disturbances). Integrated with adaptive Dormand-Prince 5(4) and located cable switching times."
   author="quadload developers"
   version="0.1.0"
   generationTool="quadload"
@@ -71,26 +71,30 @@
     <!-- 14 --><ScalarVariable name="cable_slack" valueReference="13" causality="output" variability="discrete" initial="calculated" description="True while the cable is slack"><Boolean/></ScalarVariable>
     <!-- 15 --><ScalarVariable name="F1" valueReference="20" causality="input" variability="continuous" description="Thrust of rotor 1 (moment M = l_Q (F2 - F1))"><Real unit="N" start="2.8449"/></ScalarVariable>
     <!-- 16 --><ScalarVariable name="F2" valueReference="21" causality="input" variability="continuous" description="Thrust of rotor 2"><Real unit="N" start="2.8449"/></ScalarVariable>
-    <!-- 17 --><ScalarVariable name="m_Q" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="Quadrotor mass (&gt; 0)"><Real unit="kg" start="0.5" min="0"/></ScalarVariable>
-    <!-- 18 --><ScalarVariable name="m_L" valueReference="31" causality="parameter" variability="fixed" initial="exact" description="Load mass (&gt; 0)"><Real unit="kg" start="0.08" min="0"/></ScalarVariable>
-    <!-- 19 --><ScalarVariable name="l" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="Cable (or rod) length (&gt; 0)"><Real unit="m" start="1" min="0"/></ScalarVariable>
-    <!-- 20 --><ScalarVariable name="J_Q" valueReference="33" causality="parameter" variability="fixed" initial="exact" description="Quadrotor pitch moment of inertia (&gt; 0)"><Real unit="kg.m2" start="0.00232" min="0"/></ScalarVariable>
-    <!-- 21 --><ScalarVariable name="l_Q" valueReference="34" causality="parameter" variability="fixed" initial="exact" description="Quadrotor arm length, centre to rotor (&gt; 0)"><Real unit="m" start="0.2" min="0"/></ScalarVariable>
-    <!-- 22 --><ScalarVariable name="g" valueReference="35" causality="parameter" variability="fixed" initial="exact" description="Gravitational acceleration"><Real unit="m/s2" start="9.81" min="0"/></ScalarVariable>
-    <!-- 23 --><ScalarVariable name="rtol" valueReference="36" causality="parameter" variability="fixed" initial="exact" description="Integrator relative tolerance (absolute tolerance is the same), used when fmi2SetupExperiment gives none"><Real unit="1" start="1e-06" min="1e-14" max="0.1"/></ScalarVariable>
-    <!-- 24 --><ScalarVariable name="rigid_rod" valueReference="14" causality="parameter" variability="fixed" initial="exact" description="True: the link is a rigid rod (always taut, may be in compression); false: a cable"><Boolean start="false"/></ScalarVariable>
-    <!-- 25 --><ScalarVariable name="r" valueReference="15" causality="local" variability="continuous" initial="calculated" description="Load-to-quadrotor distance (= l while taut): with dr, the continuous states beside y_L .. dphi_Q that serve both cable modes"><Real unit="m"/></ScalarVariable>
-    <!-- 26 --><ScalarVariable name="dr" valueReference="16" causality="local" variability="continuous" initial="calculated" description="Rate of r (0 while taut)"><Real unit="m/s"/></ScalarVariable>
-    <!-- 27 --><ScalarVariable name="der(y_L)" valueReference="40" causality="local" variability="continuous" initial="calculated"><Real unit="m/s" derivative="1"/></ScalarVariable>
-    <!-- 28 --><ScalarVariable name="der(z_L)" valueReference="41" causality="local" variability="continuous" initial="calculated"><Real unit="m/s" derivative="2"/></ScalarVariable>
-    <!-- 29 --><ScalarVariable name="der(phi_L)" valueReference="42" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s" derivative="3"/></ScalarVariable>
-    <!-- 30 --><ScalarVariable name="der(phi_Q)" valueReference="43" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s" derivative="4"/></ScalarVariable>
-    <!-- 31 --><ScalarVariable name="der(dy_L)" valueReference="44" causality="local" variability="continuous" initial="calculated"><Real unit="m/s2" derivative="5"/></ScalarVariable>
-    <!-- 32 --><ScalarVariable name="der(dz_L)" valueReference="45" causality="local" variability="continuous" initial="calculated"><Real unit="m/s2" derivative="6"/></ScalarVariable>
-    <!-- 33 --><ScalarVariable name="der(dphi_L)" valueReference="46" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s2" derivative="7"/></ScalarVariable>
-    <!-- 34 --><ScalarVariable name="der(dphi_Q)" valueReference="47" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s2" derivative="8"/></ScalarVariable>
-    <!-- 35 --><ScalarVariable name="der(r)" valueReference="48" causality="local" variability="continuous" initial="calculated"><Real unit="m/s" derivative="25"/></ScalarVariable>
-    <!-- 36 --><ScalarVariable name="der(dr)" valueReference="49" causality="local" variability="continuous" initial="calculated"><Real unit="m/s2" derivative="26"/></ScalarVariable>
+    <!-- 17 --><ScalarVariable name="F_Ly" valueReference="22" causality="input" variability="continuous" description="External force on the load, horizontal (world frame; a disturbance such as a gust)"><Real unit="N" start="0"/></ScalarVariable>
+    <!-- 18 --><ScalarVariable name="F_Lz" valueReference="23" causality="input" variability="continuous" description="External force on the load, vertical (world frame, z up)"><Real unit="N" start="0"/></ScalarVariable>
+    <!-- 19 --><ScalarVariable name="F_Qy" valueReference="24" causality="input" variability="continuous" description="External force on the quadrotor at its centre of mass, horizontal (no moment)"><Real unit="N" start="0"/></ScalarVariable>
+    <!-- 20 --><ScalarVariable name="F_Qz" valueReference="25" causality="input" variability="continuous" description="External force on the quadrotor at its centre of mass, vertical"><Real unit="N" start="0"/></ScalarVariable>
+    <!-- 21 --><ScalarVariable name="m_Q" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="Quadrotor mass (&gt; 0)"><Real unit="kg" start="0.5" min="0"/></ScalarVariable>
+    <!-- 22 --><ScalarVariable name="m_L" valueReference="31" causality="parameter" variability="fixed" initial="exact" description="Load mass (&gt; 0)"><Real unit="kg" start="0.08" min="0"/></ScalarVariable>
+    <!-- 23 --><ScalarVariable name="l" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="Cable (or rod) length (&gt; 0)"><Real unit="m" start="1" min="0"/></ScalarVariable>
+    <!-- 24 --><ScalarVariable name="J_Q" valueReference="33" causality="parameter" variability="fixed" initial="exact" description="Quadrotor pitch moment of inertia (&gt; 0)"><Real unit="kg.m2" start="0.00232" min="0"/></ScalarVariable>
+    <!-- 25 --><ScalarVariable name="l_Q" valueReference="34" causality="parameter" variability="fixed" initial="exact" description="Quadrotor arm length, centre to rotor (&gt; 0)"><Real unit="m" start="0.2" min="0"/></ScalarVariable>
+    <!-- 26 --><ScalarVariable name="g" valueReference="35" causality="parameter" variability="fixed" initial="exact" description="Gravitational acceleration"><Real unit="m/s2" start="9.81" min="0"/></ScalarVariable>
+    <!-- 27 --><ScalarVariable name="rtol" valueReference="36" causality="parameter" variability="fixed" initial="exact" description="Integrator relative tolerance (absolute tolerance is the same), used when fmi2SetupExperiment gives none"><Real unit="1" start="1e-06" min="1e-14" max="0.1"/></ScalarVariable>
+    <!-- 28 --><ScalarVariable name="rigid_rod" valueReference="14" causality="parameter" variability="fixed" initial="exact" description="True: the link is a rigid rod (always taut, may be in compression); false: a cable"><Boolean start="false"/></ScalarVariable>
+    <!-- 29 --><ScalarVariable name="r" valueReference="15" causality="local" variability="continuous" initial="calculated" description="Load-to-quadrotor distance (= l while taut): with dr, the continuous states beside y_L .. dphi_Q that serve both cable modes"><Real unit="m"/></ScalarVariable>
+    <!-- 30 --><ScalarVariable name="dr" valueReference="16" causality="local" variability="continuous" initial="calculated" description="Rate of r (0 while taut)"><Real unit="m/s"/></ScalarVariable>
+    <!-- 31 --><ScalarVariable name="der(y_L)" valueReference="40" causality="local" variability="continuous" initial="calculated"><Real unit="m/s" derivative="1"/></ScalarVariable>
+    <!-- 32 --><ScalarVariable name="der(z_L)" valueReference="41" causality="local" variability="continuous" initial="calculated"><Real unit="m/s" derivative="2"/></ScalarVariable>
+    <!-- 33 --><ScalarVariable name="der(phi_L)" valueReference="42" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s" derivative="3"/></ScalarVariable>
+    <!-- 34 --><ScalarVariable name="der(phi_Q)" valueReference="43" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s" derivative="4"/></ScalarVariable>
+    <!-- 35 --><ScalarVariable name="der(dy_L)" valueReference="44" causality="local" variability="continuous" initial="calculated"><Real unit="m/s2" derivative="5"/></ScalarVariable>
+    <!-- 36 --><ScalarVariable name="der(dz_L)" valueReference="45" causality="local" variability="continuous" initial="calculated"><Real unit="m/s2" derivative="6"/></ScalarVariable>
+    <!-- 37 --><ScalarVariable name="der(dphi_L)" valueReference="46" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s2" derivative="7"/></ScalarVariable>
+    <!-- 38 --><ScalarVariable name="der(dphi_Q)" valueReference="47" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s2" derivative="8"/></ScalarVariable>
+    <!-- 39 --><ScalarVariable name="der(r)" valueReference="48" causality="local" variability="continuous" initial="calculated"><Real unit="m/s" derivative="29"/></ScalarVariable>
+    <!-- 40 --><ScalarVariable name="der(dr)" valueReference="49" causality="local" variability="continuous" initial="calculated"><Real unit="m/s2" derivative="30"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -111,16 +115,16 @@
       <Unknown index="14"/>
     </Outputs>
     <Derivatives>
-      <Unknown index="27"/>
-      <Unknown index="28"/>
-      <Unknown index="29"/>
-      <Unknown index="30"/>
       <Unknown index="31"/>
       <Unknown index="32"/>
       <Unknown index="33"/>
       <Unknown index="34"/>
       <Unknown index="35"/>
       <Unknown index="36"/>
+      <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
     </Derivatives>
     <InitialUnknowns>
       <Unknown index="9"/>
@@ -129,10 +133,6 @@
       <Unknown index="12"/>
       <Unknown index="13"/>
       <Unknown index="14"/>
-      <Unknown index="25"/>
-      <Unknown index="26"/>
-      <Unknown index="27"/>
-      <Unknown index="28"/>
       <Unknown index="29"/>
       <Unknown index="30"/>
       <Unknown index="31"/>
@@ -141,6 +141,10 @@
       <Unknown index="34"/>
       <Unknown index="35"/>
       <Unknown index="36"/>
+      <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
     </InitialUnknowns>
   </ModelStructure>
 

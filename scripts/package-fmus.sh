@@ -12,8 +12,10 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 out="${1:?usage: package-fmus.sh OUT [WORK]}"
 work="${2:-$root/target}"
-target/release/quadload plan scenarios/window.toml --out "$work/plan-window" --quiet >/dev/null
+# The release build's binary (and the FMU libraries next to it), wherever cargo puts it.
+quadload="${CARGO_TARGET_DIR:-target}/release/quadload"
+"$quadload" plan scenarios/window.toml --out "$work/plan-window" --quiet >/dev/null
 cargo run --release --quiet -p quadload-control --example pilot_reference -- \
   "$work/pilot-quadrotor/reference.csv"
-target/release/quadload fmu --out "$out" --reference "$work/plan-window/reference.csv" \
+"$quadload" fmu --out "$out" --reference "$work/plan-window/reference.csv" \
   --reference "$work/pilot-quadrotor/reference.csv" >/dev/null

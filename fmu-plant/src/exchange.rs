@@ -35,7 +35,7 @@ impl ModelExchange for PlantModel {
     }
 
     fn continuous_states(&mut self, states: &mut [f64]) -> Result<(), ModelError> {
-        let (_, w, _) = self.link_point();
+        let (_, w, _, _) = self.link_point();
         states.copy_from_slice(w.as_slice());
         Ok(())
     }
@@ -54,23 +54,23 @@ impl ModelExchange for PlantModel {
     }
 
     fn derivatives(&mut self, derivatives: &mut [f64]) -> Result<(), ModelError> {
-        let (mode, w, u) = self.link_point();
-        derivatives.copy_from_slice(link::derivative(self.params(), mode, &w, &u).as_slice());
+        let (mode, w, u, f) = self.link_point();
+        derivatives.copy_from_slice(link::derivative(self.params(), mode, &w, &u, &f).as_slice());
         Ok(())
     }
 
     fn event_indicators(&mut self, indicators: &mut [f64]) -> Result<(), ModelError> {
-        let (mode, w, u) = self.link_point();
-        indicators.copy_from_slice(&link::event_indicators(self.params(), mode, &w, &u));
+        let (mode, w, u, f) = self.link_point();
+        indicators.copy_from_slice(&link::event_indicators(self.params(), mode, &w, &u, &f));
         Ok(())
     }
 
     fn update_discrete_states(&mut self, log: &Logger) -> Result<EventUpdate, ModelError> {
-        let (p, u) = (*self.params(), self.input());
+        let (p, u, f) = (*self.params(), self.input(), self.forces());
         let flight = self.flight_mut()?;
         let mut update = EventUpdate::default();
         for _ in 0..MAX_SWITCHES_PER_EVENT {
-            let Some((mode, w, impulse)) = link::switch(&p, flight.mode, &flight.w, &u) else {
+            let Some((mode, w, impulse)) = link::switch(&p, flight.mode, &flight.w, &u, &f) else {
                 return Ok(update);
             };
             if log.events_enabled() {

@@ -17,7 +17,7 @@ use quadload_physics::integrator::Settings;
 use quadload_physics::link_coordinates::{self as link, LinkState};
 use quadload_physics::slack::{self, FreeState};
 use quadload_physics::taut::{self, idx};
-use quadload_physics::{HybridPlant, Input, Link, Params, State};
+use quadload_physics::{Forces, HybridPlant, Input, Link, Params, State};
 
 use crate::model_description::{
     BooleanVariable, IntegerVariable, RealVariable, StringVariable, MODEL, START,
@@ -39,6 +39,8 @@ pub struct PlantModel {
     start_time: f64,
     x0: State,
     u: Input,
+    /// The external forces `F_Ly, F_Lz, F_Qy, F_Qz`: inputs, held as the thrusts are.
+    forces: Forces,
     interface: Interface,
     /// Exists from `fmi2ExitInitializationMode` on, for Co-Simulation.
     plant: Option<HybridPlant>,
@@ -83,6 +85,7 @@ impl PlantModel {
                 START.dphi_Q,
             ]),
             u: Input::new(START.F1, START.F2),
+            forces: Forces::new(START.F_Ly, START.F_Lz, START.F_Qy, START.F_Qz),
             interface,
             plant: None,
             flight: None,
@@ -98,20 +101,25 @@ impl PlantModel {
         self.u
     }
 
+    /// The external forces held now.
+    pub fn forces(&self) -> Forces {
+        self.forces
+    }
+
     pub(crate) fn link_flight_mut(&mut self) -> Option<&mut LinkFlight> {
         self.flight.as_mut()
     }
 
-    /// The current point in link coordinates: mode, states, input. Before initialization the
-    /// initial state, taut.
-    pub fn link_point(&self) -> (Mode, LinkState, Input) {
+    /// The current point in link coordinates: mode, states, inputs (thrusts and forces).
+    /// Before initialization the initial state, taut.
+    pub fn link_point(&self) -> (Mode, LinkState, Input, Forces) {
         let (mode, w) = match (&self.flight, &self.plant) {
             (Some(f), _) => (f.mode, f.w),
             (None, Some(p)) if p.is_slack() => (Mode::Slack, link::from_free(&p.free_state())),
             (None, Some(p)) => (Mode::Taut, link::from_taut(&self.params, &p.state())),
             (None, None) => (Mode::Taut, link::from_taut(&self.params, &self.x0)),
         };
-        (mode, w, self.u)
+        (mode, w, self.u, self.forces)
     }
 
     /// The integrator tolerance in force: the experiment's, else the `rtol` parameter.
@@ -142,9 +150,11 @@ impl PlantModel {
     fn tension(&self) -> f64 {
         match (&self.flight, &self.plant) {
             (Some(f), _) if f.mode == Mode::Slack => 0.0,
-            (Some(f), _) => taut::tension(&self.params, &link::taut_part(&f.w), &self.u),
+            (Some(f), _) => {
+                taut::forced_tension(&self.params, &link::taut_part(&f.w), &self.u, &self.forces)
+            }
             (None, Some(p)) => p.tension(&self.u),
-            (None, None) => taut::tension(&self.params, &self.x0, &self.u),
+            (None, None) => taut::forced_tension(&self.params, &self.x0, &self.u, &self.forces),
         }
     }
 
@@ -158,14 +168,27 @@ impl PlantModel {
 
     /// A link-coordinate quantity (`r`, `dr`, a derivative) at the current point.
     fn link_real(&self, v: RealVariable) -> f64 {
-        let (mode, w, u) = self.link_point();
-        values::real_generic::<f64>(&self.params, v, mode, &w.into(), &u.into()).unwrap_or(f64::NAN)
+        let (mode, w, u, f) = self.link_point();
+        values::real_generic::<f64>(&self.params, v, mode, &w.into(), &u.into(), &f.into())
+            .unwrap_or(f64::NAN)
     }
 
     fn set_input(&mut self, index: usize, value: f64) {
         self.u[index] = value;
-        // The mode follows the input at once, so that T and cable_slack are consistent
-        // with what the master reads before the next step.
+        self.settle_mode();
+    }
+
+    fn set_force(&mut self, index: usize, value: f64) {
+        self.forces[index] = value;
+        if let Some(p) = &mut self.plant {
+            p.set_forces(self.forces);
+        }
+        self.settle_mode();
+    }
+
+    /// The mode follows the inputs at once, so that T and cable_slack are consistent with
+    /// what the master reads before the next step.
+    fn settle_mode(&mut self) {
         if let Some(p) = &mut self.plant {
             p.settle_mode(&self.u);
         }
@@ -174,7 +197,7 @@ impl PlantModel {
 
 impl PlantModel {
     /// The FMU state's layout, listed once for writing and reading: the parameters, the
-    /// experiment, the initial state and inputs, then what runs when the plant is initialized
+    /// experiment, the initial state and inputs (thrusts, then forces), then what runs when the plant is initialized
     /// (after a mode byte: 0 none; 1 taut, 2 slack: the Co-Simulation integrator's snapshot;
     /// 3 taut, 4 slack: the Model Exchange flight's time and continuous states).
     fn state_fields(
@@ -205,6 +228,7 @@ impl PlantModel {
         fields.optional_f64(&mut self.tolerance.experiment)?;
         fields.f64s(self.x0.as_mut_slice())?;
         fields.f64s(self.u.as_mut_slice())?;
+        fields.f64s(self.forces.as_mut_slice())?;
         let mut mode_byte = match running {
             None => 0,
             Some(Running::CoSimulation(s)) if s.mode == Mode::Taut => 1,
@@ -286,6 +310,9 @@ impl PlantModel {
         if let Some(v) = not_finite(self.u.as_slice()) {
             return Some(format!("an input is {v}"));
         }
+        if let Some((name, v)) = first_non_finite(&taut::FORCE_NAMES, self.forces.as_slice()) {
+            return Some(format!("the input {name} is {v}"));
+        }
         match running {
             Running::CoSimulation(s) => {
                 if let Some(v) = not_finite(s.taut.as_slice()) {
@@ -351,6 +378,10 @@ impl Model for PlantModel {
             | V::DER_DR_) => self.link_real(v),
             V::F1 => self.u[0],
             V::F2 => self.u[1],
+            V::F_LY => self.forces[0],
+            V::F_LZ => self.forces[1],
+            V::F_QY => self.forces[2],
+            V::F_QZ => self.forces[3],
             V::M_Q => self.params.m_q,
             V::M_L => self.params.m_l,
             V::L => self.params.l,
@@ -386,6 +417,10 @@ impl Model for PlantModel {
             V::DPHI_Q => self.x0[idx::DPHI_Q] = value,
             V::F1 => self.set_input(0, value),
             V::F2 => self.set_input(1, value),
+            V::F_LY => self.set_force(0, value),
+            V::F_LZ => self.set_force(1, value),
+            V::F_QY => self.set_force(2, value),
+            V::F_QZ => self.set_force(3, value),
             V::M_Q => self.params.m_q = positive()?,
             V::M_L => self.params.m_l = positive()?,
             V::L => self.params.l = positive()?,
@@ -465,17 +500,23 @@ impl Model for PlantModel {
             Interface::CoSimulation => {
                 let settings = Settings::with_tolerance(self.tolerance.checked()?);
                 let mut plant = HybridPlant::new(self.params, self.x0, self.start_time, settings);
+                plant.set_forces(self.forces);
                 plant.settle_mode(&self.u);
                 self.plant = Some(plant);
             }
             // The host's solver integrates; the tolerance is its own.
             Interface::ModelExchange => {
                 let w = link::from_taut(&self.params, &self.x0);
-                self.flight = Some(LinkFlight::start(&self.params, w, self.start_time, &self.u));
+                self.flight = Some(LinkFlight::start(
+                    &self.params,
+                    w,
+                    self.start_time,
+                    (&self.u, &self.forces),
+                ));
             }
         }
         if self.is_slack() {
-            log.event("the cable is slack from the start: the initial input pushes the quadrotor toward the load");
+            log.event("the cable is slack from the start: the initial inputs push the quadrotor toward the load");
         }
         Ok(())
     }
@@ -487,10 +528,10 @@ impl Model for PlantModel {
         seed: &[f64],
         sensitivity: &mut [f64],
     ) -> Result<(), ModelError> {
-        let (mode, w, u) = self.link_point();
+        let (mode, w, u, f) = self.link_point();
         values::directional_derivative(
             &self.params,
-            (mode, &w, &u),
+            (mode, &w, &u, &f),
             &mut self.jacobian,
             unknowns,
             knowns,
@@ -553,6 +594,7 @@ impl Model for PlantModel {
                 let settings = Settings::with_tolerance(m.tolerance());
                 let mut plant = HybridPlant::new(m.params, snapshot.taut, snapshot.time, settings);
                 plant.restore(&snapshot);
+                plant.set_forces(m.forces);
                 m.plant = Some(plant);
             }
             Some(Running::ModelExchange(flight)) => m.flight = Some(flight),

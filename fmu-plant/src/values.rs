@@ -1,7 +1,8 @@
 //! The plant's Real variables over the link coordinates (`quadload_physics::link_coordinates`:
 //! `y_L .. dphi_Q`, the distance `r` and its rate `dr`) and their exact directional
 //! derivatives in both interfaces; the Model Exchange flight ([`LinkFlight`]) they are read
-//! from. Pure functions of a point (mode, states, inputs, parameters): the FMU's instance
+//! from. Pure functions of a point (mode, states, inputs: the thrusts `F1, F2` and the
+//! external forces `F_Ly .. F_Qz`, parameters): the FMU's instance
 //! lives in `plant`, its Model Exchange calls in `exchange`.
 //!
 //! What must hold: every Real value and every directional derivative comes from one
@@ -15,7 +16,7 @@ use quadload_fmi_export::ModelError;
 use quadload_physics::hybrid::Mode;
 use quadload_physics::link_coordinates::{self as link, lidx, LinkState};
 use quadload_physics::taut::{self, idx};
-use quadload_physics::{Input, Link, Params};
+use quadload_physics::{Forces, Input, Link, Params};
 
 use crate::model_description::RealVariable;
 
@@ -29,15 +30,16 @@ pub struct LinkFlight {
 
 impl LinkFlight {
     /// The flight that starts at rest in the taut state of `w`'s first 8 entries, slack at
-    /// once if the input would compress the cable (as the Co-Simulation plant starts).
-    pub fn start(p: &Params, w: LinkState, time: f64, u: &Input) -> Self {
+    /// once if the inputs (thrusts `u`, forces `f`) would compress the cable (as the
+    /// Co-Simulation plant starts).
+    pub fn start(p: &Params, w: LinkState, time: f64, (u, f): (&Input, &Forces)) -> Self {
         let mut flight = Self {
             time,
             mode: Mode::Taut,
             w,
         };
         if p.link == Link::Cable {
-            if let Some((mode, w, _)) = link::switch(p, flight.mode, &flight.w, u) {
+            if let Some((mode, w, _)) = link::switch(p, flight.mode, &flight.w, u, f) {
                 (flight.mode, flight.w) = (mode, w);
             }
         }
@@ -45,22 +47,23 @@ impl LinkFlight {
     }
 }
 
-/// Real variable `v` at the link state `w` in `mode` with input `u`, over any number type;
-/// `None` for a parameter (a constant here).
+/// Real variable `v` at the link state `w` in `mode` with thrusts `u` and external forces
+/// `f`, over any number type; `None` for a parameter (a constant here).
 pub fn real_generic<D: DualNum<Primitive = f64> + Copy>(
     p: &Params,
     v: RealVariable,
     mode: Mode,
     w: &[D; 10],
     u: &[D; 2],
+    f: &[D; 4],
 ) -> Option<D> {
     pick(
         v,
         w,
-        u,
-        &|i| link::derivative_generic(p, mode, w, u)[i],
+        (u, f),
+        &|i| link::derivative_generic(p, mode, w, u, f)[i],
         &|i| link::quadrotor_generic(w)[i],
-        &|| tension(p, mode, w, u),
+        &|| tension(p, mode, w, u, f),
     )
 }
 
@@ -69,11 +72,12 @@ fn tension<D: DualNum<Primitive = f64> + Copy>(
     mode: Mode,
     w: &[D; 10],
     u: &[D; 2],
+    f: &[D; 4],
 ) -> D {
     match mode {
         Mode::Taut => {
             let x: [D; 8] = std::array::from_fn(|i| w[i]);
-            taut::tension_generic(p, &x, u)
+            taut::forced_tension_generic(p, &x, u, f)
         }
         Mode::Slack => D::from(0.0),
     }
@@ -85,7 +89,7 @@ fn tension<D: DualNum<Primitive = f64> + Copy>(
 fn pick<D: Copy>(
     v: RealVariable,
     w: &[D; 10],
-    u: &[D; 2],
+    (u, f): (&[D; 2], &[D; 4]),
     derivative: &dyn Fn(usize) -> D,
     quadrotor: &dyn Fn(usize) -> D,
     tension: &dyn Fn() -> D,
@@ -109,6 +113,10 @@ fn pick<D: Copy>(
         V::T => tension(),
         V::F1 => u[0],
         V::F2 => u[1],
+        V::F_LY => f[0],
+        V::F_LZ => f[1],
+        V::F_QY => f[2],
+        V::F_QZ => f[3],
         V::DER_Y_L_ => derivative(idx::Y_L),
         V::DER_Z_L_ => derivative(idx::Z_L),
         V::DER_PHI_L_ => derivative(idx::PHI_L),
@@ -123,30 +131,33 @@ fn pick<D: Copy>(
     })
 }
 
-/// Every derivative of every Real variable by the 10 link states and the 2 inputs at one
-/// point, from one forward pass of 12-direction dual numbers. A host takes a Jacobian one
+/// The knowns: the 10 link states, the 2 thrusts and the 4 external forces.
+const KNOWNS: usize = 16;
+
+/// Every derivative of every Real variable by the 10 link states and the 6 inputs at one
+/// point, from one forward pass of 16-direction dual numbers. A host takes a Jacobian one
 /// seed column per `fmi2GetDirectionalDerivative` call at the same point; the first call
 /// fills this and the others read it. It is keyed by the whole point (mode, states, inputs,
 /// parameters), so it can never be stale, only recomputed.
 #[derive(Clone, Debug, Default)]
 pub struct JacobianCache {
-    key: Option<(Mode, [f64; 10], [f64; 2], Params)>,
-    derivative: [[f64; 12]; 10],
-    quadrotor: [[f64; 12]; 4],
-    tension: [f64; 12],
+    key: Option<(Mode, [f64; 10], [f64; 6], Params)>,
+    derivative: [[f64; KNOWNS]; 10],
+    quadrotor: [[f64; KNOWNS]; 4],
+    tension: [f64; KNOWNS],
 }
 
-/// One row of the identity: the derivatives of a state or input by all 12 knowns.
-const fn unit_row(slot: usize) -> [f64; 12] {
-    let mut row = [0.0; 12];
+/// One row of the identity: the derivatives of a state or input by all knowns.
+const fn unit_row(slot: usize) -> [f64; KNOWNS] {
+    let mut row = [0.0; KNOWNS];
     row[slot] = 1.0;
     row
 }
 
-/// The rows of the knowns themselves, the 10 states and the 2 inputs (the identity), built at
-/// compile time rather than on every `fmi2GetDirectionalDerivative` call.
-const STATE_ROWS: [[f64; 12]; 10] = {
-    let mut rows = [[0.0; 12]; 10];
+/// The rows of the knowns themselves, the 10 states and the 6 inputs (the identity), built
+/// at compile time rather than on every `fmi2GetDirectionalDerivative` call.
+const STATE_ROWS: [[f64; KNOWNS]; 10] = {
+    let mut rows = [[0.0; KNOWNS]; 10];
     let mut k = 0;
     while k < 10 {
         rows[k] = unit_row(k);
@@ -154,28 +165,30 @@ const STATE_ROWS: [[f64; 12]; 10] = {
     }
     rows
 };
-const INPUT_ROWS: [[f64; 12]; 2] = [unit_row(10), unit_row(11)];
+const INPUT_ROWS: [[f64; KNOWNS]; 2] = [unit_row(10), unit_row(11)];
+const FORCE_ROWS: [[f64; KNOWNS]; 4] = [unit_row(12), unit_row(13), unit_row(14), unit_row(15)];
 
 impl JacobianCache {
-    fn refresh(&mut self, p: &Params, mode: Mode, w: &LinkState, u: &Input) {
-        let key = (mode, w.data.0[0], [u[0], u[1]], *p);
+    fn refresh(&mut self, p: &Params, mode: Mode, w: &LinkState, u: &Input, f: &Forces) {
+        let key = (mode, w.data.0[0], [u[0], u[1], f[0], f[1], f[2], f[3]], *p);
         if self.key.as_ref() == Some(&key) {
             return;
         }
         let seeded = |value: f64, slot: usize| {
-            DualSVec64::<12>::new(value, Derivative::some(SVector::from(unit_row(slot))))
+            DualSVec64::<KNOWNS>::new(value, Derivative::some(SVector::from(unit_row(slot))))
         };
-        let wd: [DualSVec64<12>; 10] = std::array::from_fn(|i| seeded(w[i], i));
-        let ud: [DualSVec64<12>; 2] = std::array::from_fn(|i| seeded(u[i], 10 + i));
-        let row = |d: &DualSVec64<12>| -> [f64; 12] {
+        let wd: [DualSVec64<KNOWNS>; 10] = std::array::from_fn(|i| seeded(w[i], i));
+        let ud: [DualSVec64<KNOWNS>; 2] = std::array::from_fn(|i| seeded(u[i], 10 + i));
+        let fd: [DualSVec64<KNOWNS>; 4] = std::array::from_fn(|i| seeded(f[i], 12 + i));
+        let row = |d: &DualSVec64<KNOWNS>| -> [f64; KNOWNS] {
             let e = d.eps.unwrap_generic(Const, U1);
             std::array::from_fn(|k| e[k])
         };
-        let der = link::derivative_generic(p, mode, &wd, &ud);
+        let der = link::derivative_generic(p, mode, &wd, &ud, &fd);
         let quad = link::quadrotor_generic(&wd);
         self.derivative = std::array::from_fn(|i| row(&der[i]));
         self.quadrotor = std::array::from_fn(|i| row(&quad[i]));
-        self.tension = row(&tension(p, mode, &wd, &ud));
+        self.tension = row(&tension(p, mode, &wd, &ud, &fd));
         self.key = Some(key);
     }
 }
@@ -184,33 +197,34 @@ impl JacobianCache {
 /// at this point first if it is not).
 pub fn directional_derivative(
     p: &Params,
-    (mode, w, u): (Mode, &LinkState, &Input),
+    (mode, w, u, f): (Mode, &LinkState, &Input, &Forces),
     cache: &mut JacobianCache,
     unknowns: &[u32],
     knowns: &[u32],
     seed: &[f64],
     sensitivity: &mut [f64],
 ) -> Result<(), ModelError> {
-    let mut direction = [0.0; 12];
+    let mut direction = [0.0; KNOWNS];
     for (&vr, &s) in knowns.iter().zip(seed) {
         let v = RealVariable::try_from(vr)?;
         let slot = known_slot(v).ok_or_else(|| {
             ModelError::Invalid(format!(
                 "{} is no state or input: directional derivatives are taken with respect to \
-                 the continuous states (y_L .. dphi_Q, r, dr) and the inputs F1, F2",
+                 the continuous states (y_L .. dphi_Q, r, dr) and the inputs F1, F2, F_Ly, \
+                 F_Lz, F_Qy, F_Qz",
                 v.name()
             ))
         })?;
         direction[slot] += s;
     }
-    cache.refresh(p, mode, w, u);
-    let along = |row: &[f64; 12]| row.iter().zip(&direction).map(|(a, b)| a * b).sum::<f64>();
+    cache.refresh(p, mode, w, u, f);
+    let along = |row: &[f64; KNOWNS]| row.iter().zip(&direction).map(|(a, b)| a * b).sum::<f64>();
     for (out, &vr) in sensitivity.iter_mut().zip(unknowns) {
         let v = RealVariable::try_from(vr)?;
         let row = pick(
             v,
             &STATE_ROWS,
-            &INPUT_ROWS,
+            (&INPUT_ROWS, &FORCE_ROWS),
             &|i| cache.derivative[i],
             &|i| cache.quadrotor[i],
             &|| cache.tension,
@@ -226,7 +240,8 @@ pub fn directional_derivative(
     Ok(())
 }
 
-/// Which entry of `(w, u)` a known variable is: the 10 link states, then the 2 inputs.
+/// Which entry of `(w, u, f)` a known variable is: the 10 link states, the 2 thrusts, the 4
+/// external forces.
 fn known_slot(v: RealVariable) -> Option<usize> {
     use RealVariable as V;
     Some(match v {
@@ -242,6 +257,10 @@ fn known_slot(v: RealVariable) -> Option<usize> {
         V::DR => lidx::DR,
         V::F1 => 10,
         V::F2 => 11,
+        V::F_LY => 12,
+        V::F_LZ => 13,
+        V::F_QY => 14,
+        V::F_QZ => 15,
         _ => return None,
     })
 }

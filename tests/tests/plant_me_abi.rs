@@ -238,6 +238,27 @@ fn random_point(seed: u64) -> ([f64; 8], [f64; 2]) {
     (x, u)
 }
 
+/// The inputs: the thrusts, then the external forces on the load and on the quadrotor.
+fn input_vrs(md: &ModelInfo) -> Vec<u32> {
+    ["F1", "F2", "F_Ly", "F_Lz", "F_Qy", "F_Qz"]
+        .iter()
+        .map(|n| vr(md, n))
+        .collect()
+}
+
+/// The thrusts and some external forces (different for each case, a tenth of the weights).
+fn with_forces(thrusts: [f64; 2], case: u64) -> [f64; 6] {
+    let c = case as f64;
+    [
+        thrusts[0],
+        thrusts[1],
+        0.05 * c,
+        -0.03 * c,
+        0.1 - 0.04 * c,
+        0.02 * c,
+    ]
+}
+
 /// Central differences of `read` along each known, against the directional derivatives with
 /// unit seeds and with one mixed seed.
 fn check_against_differences(
@@ -287,16 +308,18 @@ fn model_exchange_derivatives_equal_central_differences_in_both_modes() {
         .map(|n| vr(&md, n))
         .collect();
     let unknowns: Vec<u32> = derivative_vrs(&md).into_iter().chain(outputs).collect();
-    let inputs = [vr(&md, "F1"), vr(&md, "F2")];
-    let knowns: Vec<u32> = states.iter().copied().chain(inputs).collect();
+    let inputs = input_vrs(&md);
+    let knowns: Vec<u32> = states.iter().copied().chain(inputs.clone()).collect();
     let cable_slack = md.variable_by_name("cable_slack").unwrap().value_reference;
     for (case, upside_down) in [(1, false), (2, true), (3, false), (4, true)] {
-        let (mut x0, u) = random_point(case);
+        let (mut x0, thrusts) = random_point(case);
+        let u = with_forces(thrusts, case);
         // Upside down, the thrust pushes the quadrotor toward the load: slack from the start.
         if upside_down {
             x0[3] = 3.0;
         }
-        let inst = me_instance(&fmu, &md, "me-derivatives", &x0, u);
+        let inst = me_instance(&fmu, &md, "me-derivatives", &x0, thrusts);
+        assert_eq!(inst.set_real(&inputs, &u), OK);
         assert_eq!(inst.get_boolean(&[cable_slack]).unwrap()[0], upside_down);
         let mut x = inst.get_continuous_states(NX).unwrap();
         if upside_down {
@@ -338,18 +361,19 @@ fn co_simulation_derivatives_equal_central_differences_in_both_modes() {
         "y_L", "z_L", "phi_L", "phi_Q", "dy_L", "dz_L", "dphi_L", "dphi_Q",
     ];
     let states: Vec<u32> = names.iter().map(|n| vr(&md, n)).collect();
-    let inputs = [vr(&md, "F1"), vr(&md, "F2")];
+    let inputs = input_vrs(&md);
     let unknowns: Vec<u32> = ["y_Q", "z_Q", "dy_Q", "dz_Q", "T", "y_L", "dphi_L"]
         .iter()
         .map(|n| vr(&md, n))
         .collect();
-    let knowns: Vec<u32> = states.iter().copied().chain(inputs).collect();
+    let knowns: Vec<u32> = states.iter().copied().chain(inputs.clone()).collect();
     for (case, upside_down) in [(5, false), (6, true)] {
-        let (mut x0, u) = random_point(case);
+        let (mut x0, thrusts) = random_point(case);
+        let u = with_forces(thrusts, case);
         if upside_down {
             x0[3] = 3.0;
         }
-        let initialized = |name: &str, x0: &[f64; 8], u: &[f64; 2]| {
+        let initialized = |name: &str, x0: &[f64; 8], u: &[f64; 6]| {
             let inst = fmu.instantiate(name);
             assert_eq!(inst.set_real(&states, x0), OK);
             assert_eq!(inst.set_real(&inputs, u), OK);

@@ -48,6 +48,8 @@ pub enum RealRole {
     ObstaclePenalty,
     /// The largest obstacle slack of the last sample's QP (an output).
     ObstacleSlack,
+    /// The standard deviation of the measurement noise on the states of a kind.
+    NoiseSigma(crate::noise::Kind),
 }
 
 /// What an Integer variable of a tracker description stands for.
@@ -59,6 +61,8 @@ pub enum IntegerRole {
     FallbackCount,
     /// Which path solved the last sample's QP (`quadload_control::mpc::QpPath`).
     QpPath,
+    /// The measurement noise's seed.
+    NoiseSeed,
 }
 
 /// What a String variable of a tracker description stands for.
@@ -86,6 +90,7 @@ pub struct TrackerStart<V, const NX: usize, const NU: usize> {
     pub reference: &'static str,
     /// The corridor table's start value (the LQR has none: empty).
     pub corridor: &'static str,
+    pub noise: crate::noise::MeasurementNoise,
 }
 
 /// The MPC's QP solver; a clone starts with a fresh Clarabel solver (which is not `Clone`):
@@ -199,6 +204,15 @@ macro_rules! tracker_start {
             phi_q_max: $phi_q_max,
             reference: s.reference,
             corridor: "",
+            noise: $crate::noise::MeasurementNoise {
+                sigma: [
+                    s.sigma_position,
+                    s.sigma_angle,
+                    s.sigma_velocity,
+                    s.sigma_rate,
+                ],
+                seed: s.noise_seed,
+            },
         }
     }};
 }
@@ -221,6 +235,10 @@ macro_rules! real_roles {
             $V::L_Q => RealRole::Model($crate::ModelParameter::LQ),
             $V::G => RealRole::Model($crate::ModelParameter::G),
             $V::OBSERVER_FORGETTING => RealRole::ObserverForgetting,
+            $V::SIGMA_POSITION => RealRole::NoiseSigma($crate::noise::Kind::Position),
+            $V::SIGMA_ANGLE => RealRole::NoiseSigma($crate::noise::Kind::Angle),
+            $V::SIGMA_VELOCITY => RealRole::NoiseSigma($crate::noise::Kind::Velocity),
+            $V::SIGMA_RATE => RealRole::NoiseSigma($crate::noise::Kind::Rate),
             $($own)*
         }
     };
@@ -263,6 +281,7 @@ macro_rules! vehicle_laws {
                 use $lqr_md::IntegerVariable as V;
                 Ok(match V::try_from(vr)? {
                     V::LQR_MODE => IntegerRole::LqrMode,
+                    V::NOISE_SEED => IntegerRole::NoiseSeed,
                 })
             }
 
@@ -334,6 +353,7 @@ macro_rules! vehicle_laws {
                     V::FALLBACK_COUNT => IntegerRole::FallbackCount,
                     V::QP_PATH => IntegerRole::QpPath,
                     V::N => IntegerRole::Horizon,
+                    V::NOISE_SEED => IntegerRole::NoiseSeed,
                 })
             }
 

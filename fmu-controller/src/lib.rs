@@ -15,7 +15,9 @@
 //!   `quadrotor_laws` ([`QuadrotorLqr`], [`QuadrotorMpcLaw`]), each mapping its own
 //!   description's variables onto the tracker's roles;
 //! - `vehicle`: [`TrackerVehicle`], a vehicle's model parameters as FMU variables;
-//! - `tracker`: [`TrackerModel`], the FMI model over a law.
+//! - `tracker`: [`TrackerModel`], the FMI model over a law;
+//! - [`noise`]: the measurement noise a tracker adds to what it measures (a pure function of
+//!   seed, sample and state).
 
 pub mod lqr_description {
     include!(concat!(env!("OUT_DIR"), "/lqr_description.rs"));
@@ -33,6 +35,7 @@ pub mod quadrotor_mpc_description {
 #[macro_use]
 mod law;
 mod load_laws;
+pub mod noise;
 mod quadrotor_laws;
 mod tracker;
 mod vehicle;

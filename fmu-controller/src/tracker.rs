@@ -6,6 +6,12 @@
 //! value reference of any description, and nothing here names a vehicle's states or
 //! parameters (the vehicle's parameters come from [`crate::TrackerVehicle`]); the FMU
 //! state's fields are listed once, in `state_fields`, for writing and reading.
+//!
+//! At each sample the controller takes the measured state with its noise
+//! ([`crate::noise`]: a function of the seed, the sample index and the state) and both the
+//! observer and the control law see that; the `tracking_error` output is of the state as
+//! given (the true one: sweeps read it as a metric), and a new measurement is recognized by
+//! the state as given too.
 
 use std::marker::PhantomData;
 use std::path::PathBuf;
@@ -23,6 +29,7 @@ use quadload_reference::corridor::Corridor;
 use quadload_reference::Reference;
 
 use crate::law::{BooleanRole, IntegerRole, Law, QpSolver, RealRole, StringRole};
+use crate::noise::MeasurementNoise;
 use crate::vehicle::TrackerVehicle;
 
 fn not_settable(value_type: ValueType, value_reference: u32) -> ModelError {
@@ -62,6 +69,7 @@ pub struct TrackerModel<L: Law<NX, NU>, const NX: usize = 8, const NU: usize = 2
     /// The corridor table parameter (MPC only; empty: see `corridor_path`).
     corridor: String,
     resource_dir: Option<PathBuf>,
+    noise: MeasurementNoise,
     x: SVector<f64, NX>,
     schedule: Option<Arc<Schedule<L::Vehicle, NX, NU>>>,
     qp_solver: Option<QpSolver<NX, NU>>,
@@ -99,6 +107,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
             reference: start.reference.to_string(),
             corridor: start.corridor.to_string(),
             resource_dir,
+            noise: start.noise,
             x: SVector::zeros(),
             schedule: None,
             qp_solver: None,
@@ -173,19 +182,20 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
         } else {
             self.observer_before = self.observer;
         }
-        let disturbance = self.observer.disturbance(&s, j, &self.x);
+        let measured = self.noise.measured::<L::Vehicle, NX, NU>(j, &self.x);
+        let disturbance = self.observer.disturbance(&s, j, &measured);
         self.command = match &mut self.qp_solver {
             Some(solver) => {
-                let out = solver.mpc.command_to(&s, j, &self.x, &disturbance);
+                let out = solver.mpc.command_to(&s, j, &measured, &disturbance);
                 self.qp_seconds = out.solve_seconds;
                 self.qp_iterations = out.iterations as i32;
                 self.qp_path = out.path as i32;
                 self.obstacle_slack = out.obstacle_slack;
                 out.u
             }
-            None => s.lqr_to(j, &self.x, &disturbance.moving_target(&s, j)),
+            None => s.lqr_to(j, &measured, &disturbance.moving_target(&s, j)),
         };
-        self.observer.applied(j, &self.x, &self.command);
+        self.observer.applied(j, &measured, &self.command);
         self.error = s.error(j, &self.x);
         self.reference_position = s.tracked_reference(j);
         self.last_sample = Some(j);
@@ -316,6 +326,8 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
             Saturation::PerRotor
         };
         fields.bool(&mut settings.offset_free)?;
+        fields.f64s(&mut self.noise.sigma)?;
+        fields.i32(&mut self.noise.seed)?;
         fields.i32(&mut self.lqr_mode)?;
         fields.i32(&mut self.horizon)?;
         fields.string(&mut self.reference)?;
@@ -409,6 +421,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L,
             RealRole::ObstacleMargin => settings.obstacle_margin,
             RealRole::ObstaclePenalty => settings.obstacle_penalty,
             RealRole::ObstacleSlack => self.obstacle_slack,
+            RealRole::NoiseSigma(kind) => self.noise.sigma(kind),
         })
     }
 
@@ -434,6 +447,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L,
             RealRole::ObserverForgetting => settings.observer_forgetting = value,
             RealRole::ObstacleMargin => settings.obstacle_margin = value,
             RealRole::ObstaclePenalty => settings.obstacle_penalty = value,
+            RealRole::NoiseSigma(kind) => *self.noise.sigma_mut(kind) = value,
             RealRole::Command(_)
             | RealRole::TrackingError
             | RealRole::ReferencePosition(_)
@@ -461,6 +475,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L,
                 self.sample_if_due(true);
                 self.qp_path
             }
+            IntegerRole::NoiseSeed => self.noise.seed,
         })
     }
 
@@ -468,6 +483,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L,
         match L::integer_role(vr)? {
             IntegerRole::LqrMode => self.lqr_mode = value,
             IntegerRole::Horizon => self.horizon = value,
+            IntegerRole::NoiseSeed => self.noise.seed = value,
             IntegerRole::QpIterations | IntegerRole::FallbackCount | IntegerRole::QpPath => {
                 return Err(not_settable(ValueType::Integer, vr))
             }
@@ -534,6 +550,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L,
             }
         };
         L::configure(&mut self.settings, self.horizon, self.phi_q_max)?;
+        self.noise.validate().map_err(ModelError::Invalid)?;
         self.settings
             .validate()
             .map_err(|e| ModelError::Invalid(e.to_string()))?;

@@ -4,9 +4,10 @@
 //!
 //! What must hold:
 //! - the connectors, their kinds and types come from the model descriptions: every controller
-//!   input is connected from the plant output of the same name, every plant input from the
-//!   controller output of the same name; a name that is not in a description is an error
-//!   here, never a connector the master would refuse later;
+//!   input is connected from the plant output of the same name, every plant input but the
+//!   disturbances (`taut::FORCE_NAMES`, left at their start values, 0) from the controller
+//!   output of the same name; a name that is not in a description is an error here, never a
+//!   connector the master would refuse later;
 //! - the controller's connections come first, so that Gauss-Seidel (connection order) steps
 //!   the controller first and its command reaches the plant without delay;
 //! - the reference is parsed once ([`ReferenceTable`]) and written once, into the controller
@@ -23,7 +24,7 @@ use quadload_fmu_quadrotor::model_description as quadrotor_description;
 use quadload_master::ssd::EXPERIMENT_ANNOTATION;
 use quadload_model_description::{Causality, ModelInfo, Start, ValueType};
 use quadload_physics::quadrotor::QuadrotorParams;
-use quadload_physics::taut::STATE_NAMES;
+use quadload_physics::taut::{FORCE_NAMES, STATE_NAMES};
 use quadload_physics::{Link, Params, Vehicle};
 use quadload_plant::model_description as plant_description;
 use quadload_reference::corridor::Corridor;
@@ -566,7 +567,11 @@ impl<const NX: usize, const NU: usize> ClosedLoop<NX, NU> {
         let plant = rig.plant.model;
         let tracker = self.controller_fmu().model;
         let measured = names_with(tracker, Causality::Input);
-        let commands = names_with(plant, Causality::Input);
+        // The external forces are the plant's inputs too, but no controller's command.
+        let commands: Vec<String> = names_with(plant, Causality::Input)
+            .into_iter()
+            .filter(|name| !FORCE_NAMES.contains(&name.as_str()))
+            .collect();
 
         let mut plant_connectors = Vec::new();
         for name in measured

@@ -7,7 +7,9 @@
 //! - [`bodies`]: the collision bodies (quadrotor, load, link boxes): where they sit at a
 //!   state, their world vertices and the vertices' exact Jacobian in the state;
 //! - [`taut`]: taut-link equations of motion, tension, exact Jacobians, energy and momentum;
-//! - [`slack`]: slack-cable free flight and the re-tautening jerk;
+//!   the external forces on the load and the quadrotor ([`Forces`]: disturbances, zero
+//!   giving the undisturbed equations to the bit);
+//! - [`slack`]: slack-cable free flight (under the same forces) and the re-tautening jerk;
 //! - [`hybrid`]: the hybrid plant that switches between them at located event times;
 //! - [`integrator`]: adaptive Dormand-Prince 5(4) with dense output and event location;
 //! - [`rk4`]: the classic RK4 step of the taut model and of any vehicle, generic over dual

@@ -12,8 +12,14 @@ fn plant_xml() -> String {
 fn the_plant_description_parses_with_every_variable() {
     let md = parse(&plant_xml()).unwrap();
     assert_eq!(md.model_identifier, "QuadLoadPlant");
-    // 24 of the Co-Simulation plant, r and dr, and the ten state derivatives.
-    assert_eq!(md.variables.len(), 36);
+    // 28 of the Co-Simulation plant (among them the four external forces), r and dr, and the
+    // ten state derivatives.
+    assert_eq!(md.variables.len(), 40);
+    for name in ["F_Ly", "F_Lz", "F_Qy", "F_Qz"] {
+        let force = md.variable_by_name(name).unwrap();
+        assert_eq!(force.causality, Causality::Input, "{name}");
+        assert_eq!(force.start, Start::Real(0.0), "{name}");
+    }
     let phi_l = md.variable_by_name("phi_L").unwrap();
     assert_eq!(phi_l.causality, Causality::Output);
     assert_eq!(phi_l.initial, Initial::Exact);

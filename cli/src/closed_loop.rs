@@ -4,9 +4,11 @@
 //!
 //! What must hold:
 //! - the connectors, their kinds and types come from the model descriptions: every controller
-//!   input is connected from the plant output of the same name, every plant input from the
-//!   controller output of the same name; a name that is not in a description is an error
-//!   here, never a connector the master would refuse later;
+//!   input is connected from the plant output of the same name, every plant input the
+//!   controller outputs from that output; the others (the disturbance forces) are left at
+//!   their start values, 0, or declared free connectors for the master to drive
+//!   ([`ClosedLoop::free_inputs`]); a name that is not in a description is an error here,
+//!   never a connector the master would refuse later;
 //! - the controller's connections come first, so that Gauss-Seidel (connection order) steps
 //!   the controller first and its command reaches the plant without delay;
 //! - the reference is parsed once ([`ReferenceTable`]) and written once, into the controller

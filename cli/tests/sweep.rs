@@ -240,18 +240,18 @@ fn gusts_and_sensor_noise_change_the_flight_and_zero_ones_change_nothing() {
     let reference = plan_into(dir.path());
     let random = "[random]\nruns = 2\nseed = 5\nstart_offset_y = [-0.05, 0.05]\n";
     let plain = sweep_file(dir.path(), "plain.toml", &reference, random);
-    let disturbed = sweep_file(
+    let disturbed_file = sweep_file(
         dir.path(),
         "disturbed.toml",
         &reference,
         &format!(
-            "[grid]\ngust_amplitude = [0.0, 0.4]\nnoise_level = [0.0, 1.0]\ngust_time = [1.0]\n\
+            "[grid]\ngust_amplitude = [0.0, 0.2]\nnoise_level = [0.0, 1.0]\ngust_time = [1.0]\n\
              {random}[gust]\nbody = \"load\"\nduration = 0.5\n"
         ),
     );
     let plain = quadload_sweep(&plain, &dir.path().join("plain"), 2);
-    let one = quadload_sweep(&disturbed, &dir.path().join("one"), 1);
-    let two = quadload_sweep(&disturbed, &dir.path().join("two"), 2);
+    let one = quadload_sweep(&disturbed_file, &dir.path().join("one"), 1);
+    let two = quadload_sweep(&disturbed_file, &dir.path().join("two"), 2);
     assert_eq!(one, two, "the table depends on the threads");
     let rows = |t: &str| -> Vec<Vec<String>> {
         t.lines()
@@ -270,20 +270,28 @@ fn gusts_and_sensor_noise_change_the_flight_and_zero_ones_change_nothing() {
             // Grid order: gust amplitude slowest, then noise level.
             let at = |gust: usize, noise: usize| &disturbed[c * 8 + gust * 4 + noise * 2 + sample];
             let nominal = &plain[c * 2 + sample];
-            assert_eq!(at(0, 0)[success..], nominal[success..], "controller {c} sample {sample}");
+            assert_eq!(
+                at(0, 0)[success..],
+                nominal[success..],
+                "controller {c} sample {sample}"
+            );
             assert!(
                 metric(at(1, 0), max) > metric(nominal, max) + 1e-3,
-                "a 0.4 N gust on the load moves it off the reference: {:?} vs {:?}",
+                "a 0.2 N gust on the load moves it off the reference: {:?} vs {:?}",
                 at(1, 0),
                 nominal
             );
-            assert_ne!(metric(at(0, 1), rms), metric(nominal, rms), "noise changes the flight");
+            assert_ne!(
+                metric(at(0, 1), rms),
+                metric(nominal, rms),
+                "noise changes the flight"
+            );
             assert_ne!(metric(at(1, 1), rms), metric(at(1, 0), rms));
         }
     }
     // Noise of one sample is the same for both controllers' flights of it, and a sample's
     // noise differs from the other's (the seeds of design::noise_seed).
-    let sweep = SweepFile::load(&disturbed).unwrap();
+    let sweep = SweepFile::load(&disturbed_file).unwrap();
     let all = runs(&sweep);
     let seed = |k: usize| quadload_cli::sweep::design::noise_seed(&sweep, &all[k]);
     assert_eq!(seed(2), seed(10));

@@ -160,9 +160,12 @@ impl Crew {
             None => Systems::open(&self.prepared)?,
         };
         let mut outcomes = Vec::with_capacity(specs.len());
-        let flown = systems.fly(&self.file, &self.prepared, specs.into_iter(), |outcome| {
-            outcomes.push(outcome)
-        });
+        let flown = systems.fly(
+            &self.file,
+            &self.prepared,
+            specs.into_iter().enumerate(),
+            |_, outcome| outcomes.push(outcome),
+        );
         self.idle
             .lock()
             .unwrap_or_else(|e| e.into_inner())

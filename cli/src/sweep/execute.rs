@@ -180,8 +180,8 @@ impl Systems {
         &self,
         file: &SweepFile,
         prepared: &Prepared,
-        specs: impl Iterator<Item = &'r RunSpec>,
-        mut done: impl FnMut(RunOutcome),
+        specs: impl Iterator<Item = (usize, &'r RunSpec)>,
+        mut done: impl FnMut(usize, RunOutcome),
     ) -> Result<(), CliError> {
         let options = run_options(file, prepared);
         let mut sessions = Vec::with_capacity(self.0.len());
@@ -192,7 +192,7 @@ impl Systems {
             })?;
             sessions.push(session);
         }
-        for spec in specs {
+        for (slot, spec) in specs {
             let Some(k) = self.0.iter().position(|(c, _)| *c == spec.controller) else {
                 return Err(CliError::Simulation {
                     path: PathBuf::from(spec.controller.name()),
@@ -202,14 +202,17 @@ impl Systems {
                     ),
                 });
             };
-            done(fly_one(
-                &self.0[k].1,
-                &mut sessions[k],
-                prepared,
-                file,
-                spec,
-                &options,
-            ));
+            done(
+                slot,
+                fly_one(
+                    &self.0[k].1,
+                    &mut sessions[k],
+                    prepared,
+                    file,
+                    spec,
+                    &options,
+                ),
+            );
         }
         Ok(())
     }
@@ -234,15 +237,12 @@ pub fn execute(
         for _ in 0..threads {
             scope.spawn(|| {
                 let flown = Systems::open(prepared).and_then(|systems| {
-                    let handed_out =
-                        std::iter::from_fn(|| runs.get(next.fetch_add(1, Ordering::Relaxed)));
-                    systems.fly(file, prepared, handed_out, |outcome| {
-                        let i = outcome.spec.index;
-                        if let Some(slot) =
-                            rows.lock().unwrap_or_else(|e| e.into_inner()).get_mut(i)
-                        {
-                            *slot = Some(outcome);
-                        }
+                    let handed_out = std::iter::from_fn(|| {
+                        let i = next.fetch_add(1, Ordering::Relaxed);
+                        runs.get(i).map(|spec| (i, spec))
+                    });
+                    systems.fly(file, prepared, handed_out, |i, outcome| {
+                        rows.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(outcome);
                         let finished = done.fetch_add(1, Ordering::Relaxed) + 1;
                         if progress {
                             report(&last_report, started, finished, runs.len());
@@ -262,7 +262,17 @@ pub fn execute(
         return Err(e);
     }
     let rows = rows.into_inner().unwrap_or_else(|e| e.into_inner());
-    Ok(rows.into_iter().flatten().collect())
+    // Every run was handed out once and every flown one stored: a hole is a bug, not a row
+    // to leave out.
+    rows.into_iter()
+        .enumerate()
+        .map(|(i, row)| {
+            row.ok_or_else(|| CliError::Simulation {
+                path: PathBuf::from(runs[i].controller.name()),
+                message: format!("run {} was never flown", runs[i].index),
+            })
+        })
+        .collect()
 }
 
 /// One run in `session` (of `system`).

@@ -110,9 +110,10 @@ impl Quantity {
             Quantity::LoadMassFactor | Quantity::RotorLimitFactor => {
                 (v.is_finite() && v > 0.0, "positive finite factors")
             }
-            Quantity::StartOffsetY | Quantity::StartOffsetZ => {
-                (v.is_finite() && v.abs() <= 10.0, "finite offsets of at most 10 m")
-            }
+            Quantity::StartOffsetY | Quantity::StartOffsetZ => (
+                v.is_finite() && v.abs() <= 10.0,
+                "finite offsets of at most 10 m",
+            ),
             Quantity::NoiseLevel => (
                 v.is_finite() && (0.0..=100.0).contains(&v),
                 "noise levels in [0, 100] (multiples of the [noise] standard deviations)",
@@ -512,7 +513,9 @@ impl SweepFile {
         };
         let varies = |q: Quantity| {
             grid.iter().any(|(g, _)| *g == q)
-                || random.as_ref().is_some_and(|r| r.ranges.iter().any(|(g, _)| *g == q))
+                || random
+                    .as_ref()
+                    .is_some_and(|r| r.ranges.iter().any(|(g, _)| *g == q))
         };
         let gust = match raw.gust {
             None if !varies(Quantity::GustAmplitude) => None,

@@ -46,7 +46,8 @@ fn a_bad_sweep_file_is_refused_naming_the_field() {
         ("[grid]\ngust_time = [1.0]\n", "gust_time", "[gust] table"),
         ("[gust]\nbody = \"link\"\n", "gust.body", "\"link\""),
         ("[gust]\nduration = 0\n", "gust.duration", "(0, 100]"),
-        ("[noise]\nangle = -1\n", "noise.angle", ">= 0"),
+        ("[grid]\nnoise_level = [1.0]\n[noise]\nangle = -1\n", "noise.angle", ">= 0"),
+        ("[noise]\nangle = 0.1\n", "noise", "a varied noise_level"),
         ("[noise]\nspeed = 1\n", "(file)", "speed"),
         ("[grid]\nload_mass_factor = [1.0]\nrotor_limit_factor = [1.0]\nstart_offset_y = [0.0]\n\
           [random]\nruns = 100000000\nseed = 1\nstart_offset_z = [0.0, 0.1]\n", "grid", "at most"),
@@ -265,28 +266,45 @@ fn gusts_and_sensor_noise_change_the_flight_and_zero_ones_change_nothing() {
     let (plain, disturbed) = (rows(&plain), rows(&one));
     assert_eq!((plain.len(), disturbed.len()), (4, 16));
     let metric = |r: &[String], k: usize| r[k].parse::<f64>().unwrap();
-    for c in 0..2 {
-        for sample in 0..2 {
-            // Grid order: gust amplitude slowest, then noise level.
-            let at = |gust: usize, noise: usize| &disturbed[c * 8 + gust * 4 + noise * 2 + sample];
-            let nominal = &plain[c * 2 + sample];
-            assert_eq!(
-                at(0, 0)[success..],
-                nominal[success..],
-                "controller {c} sample {sample}"
+    let (controller, sample_col) = (col("controller"), col("sample"));
+    let (gust_col, noise_col) = (col("gust_amplitude"), col("noise_level"));
+    for c in ["lqr", "mpc"] {
+        for sample in ["0", "1"] {
+            let at = |gust: &str, noise: &str| {
+                let found: Vec<&Vec<String>> = disturbed
+                    .iter()
+                    .filter(|r| r[controller] == c && r[sample_col] == sample)
+                    .filter(|r| r[gust_col] == gust && r[noise_col] == noise)
+                    .collect();
+                assert_eq!(
+                    found.len(),
+                    1,
+                    "{c} sample {sample} gust {gust} noise {noise}"
+                );
+                found[0].clone()
+            };
+            let nominal = plain
+                .iter()
+                .find(|r| r[controller] == c && r[sample_col] == sample)
+                .unwrap();
+            let (calm, gust, noisy, both) = (
+                at("0.0", "0.0"),
+                at("0.2", "0.0"),
+                at("0.0", "1.0"),
+                at("0.2", "1.0"),
             );
+            assert_eq!(calm[success..], nominal[success..], "{c} sample {sample}");
             assert!(
-                metric(at(1, 0), max) > metric(nominal, max) + 1e-3,
-                "a 0.2 N gust on the load moves it off the reference: {:?} vs {:?}",
-                at(1, 0),
-                nominal
+                metric(&gust, max) > metric(nominal, max) + 1e-3,
+                "a 0.2 N gust on the load moves it off the reference: {gust:?} vs {nominal:?}"
             );
             assert_ne!(
-                metric(at(0, 1), rms),
+                metric(&noisy, rms),
                 metric(nominal, rms),
                 "noise changes the flight"
             );
-            assert_ne!(metric(at(1, 1), rms), metric(at(1, 0), rms));
+            assert_ne!(metric(&both, rms), metric(&gust, rms));
+            assert_ne!(metric(&both, rms), metric(&noisy, rms));
         }
     }
     // Noise of one sample is the same for both controllers' flights of it, and a sample's

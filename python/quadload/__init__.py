@@ -233,25 +233,36 @@ def sweep(
     Without ``client`` the runs fly in this process on ``threads`` threads (default: every
     core). With ``client`` (a ``dask.distributed.Client``, or a scheduler address) they fly on
     that cluster in chunks of ``chunk`` runs, each worker unpacking the FMUs once; a lost
-    worker's chunks are run again (``retries``), and the table equals the local one row for
-    row."""
-    campaign = _native.Campaign(
-        os.fspath(sweep_file), os.fspath(out), lib_dir=_lib_dir(lib_dir), quiet=quiet
-    )
-    started = time.perf_counter()
-    if client is None:
-        n = threads or os.cpu_count() or 1
-        records = [campaign.fly_here(n, progress=not quiet)]
-    else:
+    worker's chunks are run again by the scheduler, a chunk that raises is retried
+    ``retries`` times, and the table equals the local one row for row."""
+    if threads is not None and (not isinstance(threads, int) or threads < 1):
+        raise QuadloadError(f"threads: a whole number >= 1, not {threads!r}")
+    own = isinstance(client, str)
+    if client is not None:
         from . import dask_sweep
 
-        records = dask_sweep.fly(
-            client,
-            campaign.bundle(),
-            campaign.runs,
-            chunk=chunk,
-            retries=retries,
-            progress=not quiet,
+        # Before planning: a scheduler that cannot be reached fails at once.
+        dask_sweep._check_chunk(chunk)
+        client = dask_sweep.connect(client)
+    try:
+        campaign = _native.Campaign(
+            os.fspath(sweep_file), os.fspath(out), lib_dir=_lib_dir(lib_dir), quiet=quiet
         )
-    results = campaign.finish(records, time.perf_counter() - started)
+        started = time.perf_counter()
+        if client is None:
+            n = threads or os.cpu_count() or 1
+            records = [campaign.fly_here(n, progress=not quiet)]
+        else:
+            records = dask_sweep.fly(
+                client,
+                campaign.bundle(),
+                campaign.runs,
+                chunk=chunk,
+                retries=retries,
+                progress=not quiet,
+            )
+        results = campaign.finish(records, time.perf_counter() - started)
+    finally:
+        if own:
+            client.close()
     return read_results(results)

@@ -6,9 +6,11 @@ closed-loop packages) goes to every worker once (``Client.scatter(..., broadcast
 the run indices are cut into chunks, about four per worker thread so the scheduler handles
 few tasks and a slow chunk does not hold the end; each task flies its chunk with the
 worker's :class:`quadload._native.Crew`, made once per worker process from the bundle (the
-FMUs unpacked once, instantiated once per thread and reset between runs). A chunk whose
-worker dies is run again by the scheduler; one that raises is retried ``retries`` times. A
-run whose FMU fails is not an exception: it is an outcome with its message.
+FMUs unpacked once per thread that flies; instantiated once per chunk, reset between its
+runs). A chunk whose
+worker dies is run again by the scheduler (up to its ``allowed-failures``, 3 by default);
+one that raises is retried ``retries`` times. A run whose FMU fails is not an exception: it
+is an outcome with its message.
 
 Command line (what ``quadload sweep --dask`` runs)::
 
@@ -27,21 +29,27 @@ import math
 import sys
 import threading
 import time
+import uuid
 from typing import List, Optional
 
 from . import _native
 
 _crews = {}
 _crews_lock = threading.Lock()
+# Crews kept per worker process: the sweep at hand and the one before (two clients may
+# share a cluster); an older one is dropped, freeing its FMUs and its scratch folder.
+_KEEP = 2
 
 
 def _crew(bundle: bytes, digest: str) -> "_native.Crew":
     """This process's crew for the bundle ``digest`` (made on first use)."""
     with _crews_lock:
-        crew = _crews.get(digest)
+        crew = _crews.pop(digest, None)
         if crew is None:
             crew = _native.Crew(bundle)
-            _crews[digest] = crew
+        _crews[digest] = crew  # the most recently used last
+        while len(_crews) > _KEEP:
+            _crews.pop(next(iter(_crews)))
         return crew
 
 
@@ -50,13 +58,39 @@ def fly_chunk(indices: List[int], bundle: bytes, digest: str) -> bytes:
     return _crew(bundle, digest).fly(indices)
 
 
+def _check_chunk(chunk) -> None:
+    if chunk is not None and (not isinstance(chunk, int) or chunk < 1):
+        raise _native.QuadloadError(f"chunk: a whole number of runs >= 1, not {chunk!r}")
+
+
+def connect(client):
+    """``client``, or a new ``distributed.Client`` of the scheduler address ``client`` (a
+    :class:`QuadloadError` naming the address when it cannot be reached), with a worker."""
+    from distributed import Client
+
+    if isinstance(client, str):
+        try:
+            client = Client(client, timeout="30s")
+        except (OSError, TimeoutError) as e:
+            raise _native.QuadloadError(
+                f"dask scheduler {client}: not reachable within 30 s ({e})"
+            ) from None
+    if not client.nthreads():
+        try:
+            client.wait_for_workers(1, timeout=60)
+        except TimeoutError:
+            raise _native.QuadloadError(
+                f"dask scheduler {client.scheduler.address}: no worker joined within 60 s"
+            ) from None
+    return client
+
+
 def chunks_of(runs: int, chunk: Optional[int], threads: int) -> List[List[int]]:
     """Run indices ``0..runs`` cut into chunks of ``chunk`` (default: about four chunks per
     worker thread, at most 50 runs each)."""
     if chunk is None:
         chunk = max(1, min(50, math.ceil(runs / (4 * max(1, threads)))))
-    if chunk < 1:
-        raise _native.QuadloadError(f"chunk: at least 1 run, not {chunk}")
+    _check_chunk(chunk)
     return [list(range(i, min(i + chunk, runs))) for i in range(0, runs, chunk)]
 
 
@@ -72,18 +106,18 @@ def fly(
     """Flies the ``runs`` runs of ``bundle`` on the cluster of ``client`` (a
     ``distributed.Client`` or a scheduler address); the chunks' encoded outcomes in run
     order."""
-    from distributed import Client, as_completed
+    from distributed import as_completed
 
+    _check_chunk(chunk)
+    if runs == 0:
+        return []
     own = isinstance(client, str)
-    if own:
-        client = Client(client, timeout="30s")
+    client = connect(client)
     try:
         threads = sum(client.nthreads().values())
-        if threads == 0:
-            client.wait_for_workers(1, timeout=60)
-            threads = sum(client.nthreads().values())
         chunks = chunks_of(runs, chunk, threads)
         digest = hashlib.sha256(bundle).hexdigest()[:20]
+        call = uuid.uuid4().hex[:12]
         [shared] = client.scatter([bundle], broadcast=True)
         if progress:
             print(
@@ -96,7 +130,9 @@ def fly(
             chunks,
             bundle=shared,
             digest=digest,
-            key=[f"quadload-sweep-{digest}-{k}" for k in range(len(chunks))],
+            # Unique to this call: the scheduler merges tasks of equal keys, and another
+            # sweep of the same bundle may be running with other chunks.
+            key=[f"quadload-sweep-{digest}-{call}-{k}" for k in range(len(chunks))],
             retries=retries,
             pure=False,
         )
@@ -151,7 +187,7 @@ def main(argv: Optional[List[str]] = None) -> int:
                 f.write(r)
     except (OSError, _native.QuadloadError) as e:
         print(f"quadload.dask_sweep: {e}", file=sys.stderr)
-        return 1
+        return 2 if "dask scheduler" in str(e) else 1
     except Exception as e:  # the cluster's errors (timeouts, killed workers) as one line
         print(f"quadload.dask_sweep: {type(e).__name__}: {e}", file=sys.stderr)
         return 1

@@ -124,6 +124,10 @@ fn columns(py: Python<'_>, r: SimulationResult) -> Columns {
     )
 }
 
+/// An input table as fmpy's structured array gives it: the input names, the times, one
+/// column of values per input.
+type InputColumns = (Vec<String>, Vec<f64>, Vec<Vec<f64>>);
+
 fn is_system(path: &Path) -> bool {
     path.extension()
         .and_then(|e| e.to_str())
@@ -146,7 +150,7 @@ fn simulate(
     step: Option<f64>,
     relative_tolerance: Option<f64>,
     start_values: Vec<(String, String)>,
-    input: Option<(Vec<String>, Vec<f64>, Vec<Vec<f64>>)>,
+    input: Option<InputColumns>,
     output: Option<Vec<String>>,
     interface: Option<String>,
     gauss_seidel: bool,

@@ -46,30 +46,41 @@ class Cluster:
         port = free_port()
         self.address = f"tcp://127.0.0.1:{port}"
         self.logs = []
+        self.workers = []
+        self.client = None
+        # Scratch space (dask's, the crews' folders) inside the test's folder: a killed
+        # worker leaves nothing in /tmp.
+        self.env = dict(os.environ, TMPDIR=str(folder))
         self.scheduler = self._start(folder, "scheduler",
                                      [dask, "scheduler", "--host", "127.0.0.1", "--port",
                                       str(port), "--no-dashboard"])
-        self.workers = [
-            self._start(folder, f"worker{k}",
-                        [dask, "worker", self.address, "--nthreads", "1", "--nworkers", "1",
-                         "--no-dashboard", "--name", f"w{k}"])
-            for k in range(workers)
-        ]
-        self.client = distributed.Client(self.address, timeout="60s")
-        self.client.wait_for_workers(workers, timeout=120)
+        try:
+            self.workers = [
+                self._start(folder, f"worker{k}",
+                            [dask, "worker", self.address, "--nthreads", "1", "--nworkers",
+                             "1", "--no-dashboard", "--name", f"w{k}",
+                             "--local-directory", str(folder / f"worker{k}")])
+                for k in range(workers)
+            ]
+            self.client = distributed.Client(self.address, timeout="60s")
+            self.client.wait_for_workers(workers, timeout=120)
+        except BaseException:
+            self.close()
+            raise
 
     def _start(self, folder, name, command):
         log = open(folder / f"{name}.log", "w")
         self.logs.append(log)
         return subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT,
-                                start_new_session=True)
+                                start_new_session=True, env=self.env)
 
     def kill(self, process):
         os.killpg(process.pid, signal.SIGKILL)
         process.wait()
 
     def close(self):
-        self.client.close()
+        if self.client is not None:
+            self.client.close()
         for p in self.workers + [self.scheduler]:
             if p.poll() is None:
                 self.kill(p)
@@ -122,6 +133,19 @@ def test_a_200_run_sweep_on_dask_equals_the_local_one(local, cluster, tmp_path):
     assert_same_outputs(local_out, tmp_path / "cli")
 
 
+def test_an_unreachable_scheduler_is_an_error_naming_it_before_anything_is_planned(local,
+                                                                                 tmp_path):
+    sweep, _, _ = local
+    address = f"tcp://127.0.0.1:{free_port()}"
+    with pytest.raises(quadload.QuadloadError, match=address):
+        quadload.sweep(sweep, tmp_path / "out", client=address, quiet=True)
+    assert not (tmp_path / "out").exists()
+    with pytest.raises(quadload.QuadloadError, match="chunk"):
+        quadload.sweep(sweep, tmp_path / "out", client=address, chunk=0, quiet=True)
+    with pytest.raises(quadload.QuadloadError, match="threads"):
+        quadload.sweep(sweep, tmp_path / "out", threads=0, quiet=True)
+
+
 def test_a_worker_killed_mid_sweep_loses_no_row(local, cluster, tmp_path):
     sweep, local_out, _ = local
     outcome = {}
@@ -133,7 +157,7 @@ def test_a_worker_killed_mid_sweep_loses_no_row(local, cluster, tmp_path):
         except BaseException as e:  # reported by the assertion below
             outcome["error"] = e
 
-    flying = threading.Thread(target=fly)
+    flying = threading.Thread(target=fly, daemon=True)
     flying.start()
 
     def finished_chunks(dask_scheduler):

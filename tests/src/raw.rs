@@ -159,7 +159,25 @@ macro_rules! sym {
     }};
 }
 
+/// The value reference of variable `name` of `md` (a test failure naming it when it is not
+/// there).
+pub fn value_reference(md: &quadload_model_description::ModelInfo, name: &str) -> u32 {
+    md.variable_by_name(name)
+        .unwrap_or_else(|| panic!("no {name}"))
+        .value_reference
+}
+
 impl RawFmu {
+    /// The packaged FMU `model_identifier` of [`crate::fmu_dir`].
+    pub fn packaged(model_identifier: &str) -> Self {
+        RawFmu::load(&crate::fmu_path(model_identifier))
+    }
+
+    /// Its model description, parsed.
+    pub fn description(&self) -> quadload_model_description::ModelInfo {
+        quadload_model_description::parse(&self.xml).expect("parse modelDescription.xml")
+    }
+
     pub fn load(fmu: &Path) -> Self {
         let dir = tempfile::tempdir().expect("temp dir");
         extract(fmu, dir.path()).expect("extract FMU");

@@ -7,17 +7,15 @@ use quadload_model_description::{files, parse, ModelInfo, ValueType};
 use quadload_tests::raw::{self, RawFmu, ERROR, OK};
 
 fn load(name: &str) -> RawFmu {
-    RawFmu::load(&quadload_tests::fmu_path(name))
+    RawFmu::packaged(name)
 }
 
 fn md(f: &RawFmu) -> ModelInfo {
-    parse(&f.xml).unwrap()
+    f.description()
 }
 
 fn vr(m: &ModelInfo, name: &str) -> u32 {
-    m.variable_by_name(name)
-        .unwrap_or_else(|| panic!("no {name}"))
-        .value_reference
+    raw::value_reference(m, name)
 }
 
 /// One vehicle's plant and controller FMUs, and the names the tests use.

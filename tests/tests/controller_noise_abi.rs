@@ -4,7 +4,7 @@
 //! by a restored FMU state, seeds that differ, zero deviations that change nothing, and bad
 //! deviations refused with the parameter's name.
 
-use quadload_model_description::{parse, ModelInfo};
+use quadload_model_description::ModelInfo;
 use quadload_tests::raw::{self, Instance, RawFmu, ERROR, OK};
 
 const SIGMAS: [&str; 4] = [
@@ -15,17 +15,15 @@ const SIGMAS: [&str; 4] = [
 ];
 
 fn load(name: &str) -> RawFmu {
-    RawFmu::load(&quadload_tests::fmu_path(name))
+    RawFmu::packaged(name)
 }
 
 fn md(f: &RawFmu) -> ModelInfo {
-    parse(&f.xml).unwrap()
+    f.description()
 }
 
 fn vr(m: &ModelInfo, name: &str) -> u32 {
-    m.variable_by_name(name)
-        .unwrap_or_else(|| panic!("no {name}"))
-        .value_reference
+    raw::value_reference(m, name)
 }
 
 /// The plant, the controllers, the states the controllers measure (the tracked position first).

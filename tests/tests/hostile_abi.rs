@@ -10,13 +10,11 @@ use quadload_tests::raw::{self, RawFmu, ERROR, OK};
 use quadload_tests::{reseal_state, unique_position};
 
 fn load(name: &str) -> RawFmu {
-    RawFmu::load(&quadload_tests::fmu_path(name))
+    RawFmu::packaged(name)
 }
 
 fn vr(m: &ModelInfo, name: &str) -> u32 {
-    m.variable_by_name(name)
-        .unwrap_or_else(|| panic!("no {name}"))
-        .value_reference
+    raw::value_reference(m, name)
 }
 
 fn initialized<'a>(fmu: &'a RawFmu, name: &str) -> raw::Instance<'a> {

@@ -5,12 +5,14 @@
 //! corridor as they were flown locally, and each controller's closed-loop package (stored,
 //! not compressed again: the packages are zip archives already). A [`Crew`] unpacks it once
 //! per process, rebuilds the run list from the sweep file, and flies any runs asked of it by
-//! index, one set of opened systems per concurrent caller; the outcomes travel back as
+//! index, one set of opened systems per concurrent caller (each call instantiates the FMUs
+//! of the controllers it flies once and resets them between its runs); the outcomes travel
+//! back as
 //! [`encode`]d bytes (postcard: every `f64` bit for bit, NaN included, which JSON cannot).
 //!
-//! What must hold (python/tests/test_dask.py, cli/tests/sweep.rs): a run flown by a crew
+//! What must hold (python/tests/test_dask.py; the unit tests below): a run flown by a crew
 //! equals the same run flown locally, row for row in `results.csv`; a bundle that is not
-//! one, or records of another sweep, are refused with a message, never flown.
+//! one, or records of another sweep, twice or missing, are refused with a message.
 
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -35,11 +37,9 @@ fn package_entry(controller: Controller) -> String {
 
 /// The bundle of a prepared sweep (see the module documentation).
 pub fn write(file: &SweepFile, prepared: &Prepared) -> Result<Vec<u8>, CliError> {
-    let scenario_text =
-        std::fs::read_to_string(&file.scenario).map_err(|e| CliError::io(&file.scenario, e))?;
     let mut entries: Vec<(String, Vec<u8>)> = vec![
         (SWEEP.into(), file.text.clone().into_bytes()),
-        (SCENARIO.into(), scenario_text.into_bytes()),
+        (SCENARIO.into(), prepared.scenario_text.clone().into_bytes()),
         (REFERENCE.into(), prepared.table.csv.clone().into_bytes()),
     ];
     if let Some(corridor) = &prepared.table.corridor {
@@ -122,6 +122,7 @@ impl Crew {
         }
         let prepared = Prepared {
             scenario,
+            scenario_text,
             table,
             packages,
         };
@@ -182,30 +183,106 @@ pub fn encode(outcomes: &[RunOutcome]) -> Result<Vec<u8>, CliError> {
 /// The outcomes of [`encode`]d records, each checked against run list `runs` (a record of
 /// another sweep, or a run twice, is refused); the rows in run order, every run present.
 pub fn collect(runs: &[RunSpec], records: &[&[u8]]) -> Result<Vec<RunOutcome>, CliError> {
+    let bad = |expected: String| CliError::BadField {
+        path: PathBuf::from("(records of the sweep's runs)"),
+        field: "(records)".into(),
+        expected,
+    };
     let mut rows: Vec<Option<RunOutcome>> = vec![None; runs.len()];
-    for bytes in records {
-        let outcomes: Vec<RunOutcome> =
-            postcard::from_bytes(bytes).map_err(|e| bad_bundle(format!("records of runs: {e}")))?;
+    for (k, bytes) in records.iter().enumerate() {
+        let outcomes: Vec<RunOutcome> = postcard::from_bytes(bytes)
+            .map_err(|e| bad(format!("record {k}: encoded outcomes of runs ({e})")))?;
         for outcome in outcomes {
             let i = outcome.spec.index;
-            match (runs.get(i), rows.get_mut(i)) {
-                (Some(spec), Some(slot)) if *spec == outcome.spec && slot.is_none() => {
-                    *slot = Some(outcome)
-                }
-                _ => {
-                    return Err(bad_bundle(format!(
-                        "run {i} came back twice or is not a run of this sweep"
-                    )))
-                }
+            let (Some(spec), Some(slot)) = (runs.get(i), rows.get_mut(i)) else {
+                return Err(bad(format!(
+                    "record {k}: runs of this sweep (0 to {}), not run {i}",
+                    runs.len().saturating_sub(1)
+                )));
+            };
+            if *spec != outcome.spec {
+                return Err(bad(format!(
+                    "record {k}: run {i} as this sweep has it ({spec:?}), not {:?}",
+                    outcome.spec
+                )));
             }
+            if slot.is_some() {
+                return Err(bad(format!("record {k}: run {i} once, not twice")));
+            }
+            *slot = Some(outcome);
         }
     }
     let missing: Vec<usize> = (0..runs.len()).filter(|&i| rows[i].is_none()).collect();
     if let Some(first) = missing.first() {
-        return Err(bad_bundle(format!(
-            "{} runs never came back (the first: run {first})",
+        return Err(bad(format!(
+            "every run; {} never came back (the first: run {first})",
             missing.len()
         )));
     }
     Ok(rows.into_iter().flatten().collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::closed_loop::Controller;
+
+    fn outcome(index: usize) -> RunOutcome {
+        RunOutcome {
+            spec: RunSpec {
+                index,
+                controller: Controller::Lqr,
+                sample: Some(index),
+                values: [1.0, 1.0, 0.01 * index as f64, 0.0, 0.0, 0.0, 0.0],
+            },
+            flown: Err(format!("run {index} refused")),
+            success: false,
+            seconds: f64::NAN,
+        }
+    }
+
+    #[test]
+    fn records_come_back_in_run_order_bit_for_bit_and_anything_else_is_refused() {
+        let all: Vec<RunOutcome> = (0..5).map(outcome).collect();
+        let runs: Vec<RunSpec> = all.iter().map(|o| o.spec.clone()).collect();
+        let a = encode(&[all[3].clone(), all[0].clone()]).unwrap();
+        let b = encode(&all[1..3]).unwrap();
+        let c = encode(&all[4..]).unwrap();
+        let rows = collect(&runs, &[&b, &a, &c]).unwrap();
+        assert_eq!(
+            rows.iter().map(|r| r.spec.index).collect::<Vec<_>>(),
+            [0, 1, 2, 3, 4]
+        );
+        assert!(
+            rows.iter().all(|r| r.seconds.is_nan()),
+            "NaN travels as NaN"
+        );
+        assert_eq!(
+            rows[2].flown.as_ref().err().map(String::as_str),
+            Some("run 2 refused")
+        );
+
+        let refused = |records: &[&[u8]]| collect(&runs, records).err().unwrap().to_string();
+        assert!(refused(&[&a, &b]).contains("never came back (the first: run 4)"));
+        assert!(refused(&[&a, &b, &c, &c]).contains("run 4 once, not twice"));
+        assert!(refused(&[&a, &b, &c[..c.len() - 1]]).contains("record 2"));
+        let mut foreign = all[4].clone();
+        foreign.spec.values[0] = 2.0;
+        let f = encode(&[foreign]).unwrap();
+        assert!(refused(&[&a, &b, &f]).contains("as this sweep has it"));
+        let g = encode(&[outcome(9)]).unwrap();
+        assert!(refused(&[&g]).contains("not run 9"));
+    }
+
+    #[test]
+    fn a_bundle_that_is_not_one_is_refused_naming_what_is_missing() {
+        let e = Crew::open(b"not a zip").err().unwrap().to_string();
+        assert!(e.contains("sweep bundle"), "{e}");
+        let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+        zip.start_file(SWEEP, SimpleFileOptions::default()).unwrap();
+        zip.write_all(b"scenario = \"x.toml\"\n").unwrap();
+        let bytes = zip.finish().unwrap().into_inner();
+        let e = Crew::open(&bytes).err().unwrap().to_string();
+        assert!(e.contains(SCENARIO), "{e}");
+    }
 }

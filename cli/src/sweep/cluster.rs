@@ -85,11 +85,17 @@ pub fn fly(
         expected: format!("needs {needed}: could not start {}: {e}", python.display()),
     })?;
     if !status.success() {
+        // The driver printed its reason just above (its stderr is ours).
+        let cause = if status.code() == Some(2) {
+            "a dask scheduler that answers at this address".to_string()
+        } else {
+            format!("{needed}, and runs the driver to its end")
+        };
         return Err(CliError::BadOption {
             option: "--dask",
             value: address.to_string(),
             expected: format!(
-                "needs a reachable dask scheduler and {needed}: {} -m quadload.dask_sweep failed ({status})",
+                "needs {cause}: {} -m quadload.dask_sweep failed ({status}; its message above)",
                 python.display()
             ),
         });
@@ -100,7 +106,9 @@ pub fn fly(
         field: "(records)".into(),
         expected: "length-prefixed records of runs".into(),
     })?;
-    bundle::collect(&campaign.runs, &records)
+    let rows = bundle::collect(&campaign.runs, &records)?;
+    let _ = std::fs::remove_file(&records_path);
+    Ok(rows)
 }
 
 #[cfg(test)]

@@ -40,6 +40,8 @@ pub struct RunOutcome {
 /// table and each controller's package.
 pub struct Prepared {
     pub scenario: Scenario,
+    /// The scenario file's text as it was read (what a bundle carries).
+    pub scenario_text: String,
     pub table: ReferenceTable,
     pub packages: Vec<(Controller, PathBuf)>,
 }
@@ -174,8 +176,8 @@ impl Systems {
             .map(Systems)
     }
 
-    /// Flies `specs` one after the other in one session per controller (instantiated once,
-    /// reset between runs), handing each outcome to `done`.
+    /// Flies `specs` one after the other in one session per controller (instantiated at its
+    /// first run, reset between runs), handing each outcome and its slot to `done`.
     pub fn fly<'r>(
         &self,
         file: &SweepFile,
@@ -184,14 +186,8 @@ impl Systems {
         mut done: impl FnMut(usize, RunOutcome),
     ) -> Result<(), CliError> {
         let options = run_options(file, prepared);
-        let mut sessions = Vec::with_capacity(self.0.len());
-        for (c, system) in &self.0 {
-            let session = system.session(false).map_err(|e| CliError::Simulation {
-                path: prepared.package(*c).to_path_buf(),
-                message: e.to_string(),
-            })?;
-            sessions.push(session);
-        }
+        // Each controller's session is made when its first run comes.
+        let mut sessions: Vec<Option<Session<'_>>> = self.0.iter().map(|_| None).collect();
         for (slot, spec) in specs {
             let Some(k) = self.0.iter().position(|(c, _)| *c == spec.controller) else {
                 return Err(CliError::Simulation {
@@ -202,16 +198,17 @@ impl Systems {
                     ),
                 });
             };
+            let (controller, system) = &self.0[k];
+            let session = match &mut sessions[k] {
+                Some(session) => session,
+                empty => empty.insert(system.session(false).map_err(|e| CliError::Simulation {
+                    path: prepared.package(*controller).to_path_buf(),
+                    message: e.to_string(),
+                })?),
+            };
             done(
                 slot,
-                fly_one(
-                    &self.0[k].1,
-                    &mut sessions[k],
-                    prepared,
-                    file,
-                    spec,
-                    &options,
-                ),
+                fly_one(system, session, prepared, file, spec, &options),
             );
         }
         Ok(())
@@ -275,6 +272,9 @@ pub fn execute(
         .collect()
 }
 
+/// A plant input as a function of time (a gust's force component).
+type Signal = Box<dyn Fn(f64) -> f64 + Sync>;
+
 /// One run in `session` (of `system`).
 fn fly_one(
     system: &System,
@@ -292,28 +292,23 @@ fn fly_one(
             spec.value(Quantity::GustAmplitude),
             spec.value(Quantity::GustTime),
         );
-        let forces: Vec<Box<dyn Fn(f64) -> f64 + Sync>> = match &file.gust {
+        // The gust's force along y and z, and the plant inputs they drive.
+        let forces: Vec<(&str, Signal)> = match file.gust {
             None => Vec::new(),
-            Some(gust) => {
-                let gust = *gust;
-                gust.unit()
-                    .into_iter()
-                    .map(|u| {
-                        Box::new(move |t: f64| u * gust.magnitude(amplitude, at, t - start))
-                            as Box<dyn Fn(f64) -> f64 + Sync>
-                    })
-                    .collect()
-            }
-        };
-        let drives = match &file.gust {
-            None => Vec::new(),
-            Some(gust) => gust_inputs(gust)
+            Some(gust) => gust_inputs(&gust)
                 .into_iter()
-                .zip(&forces)
-                .map(|(name, f)| system.drive("plant", name, f.as_ref()))
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(|e| e.to_string())?,
+                .zip(gust.unit())
+                .map(|(name, u)| {
+                    let force = move |t: f64| u * gust.magnitude(amplitude, at, t - start);
+                    (name, Box::new(force) as Signal)
+                })
+                .collect(),
         };
+        let drives = forces
+            .iter()
+            .map(|(name, f)| system.drive("plant", name, f.as_ref()))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| e.to_string())?;
         let result = session
             .simulate_driven(options, &overrides, &drives)
             .map_err(|e| e.to_string())?;

@@ -490,6 +490,7 @@ impl SweepFile {
                 format!("a finite distance (m), not {}", success.min_clearance),
             ));
         }
+        let raw_noise_given = raw.noise.is_some();
         let noise = {
             let n = raw.noise.unwrap_or_default();
             let d = Noise::default();
@@ -559,6 +560,14 @@ impl SweepFile {
                 Some(gust)
             }
         };
+        if raw_noise_given && !varies(Quantity::NoiseLevel) {
+            return Err(bad(
+                "noise",
+                "a varied noise_level with the [noise] table (the level multiplies its \
+                 deviations; without one every run is noise-free)"
+                    .into(),
+            ));
+        }
         if gust.is_none() && varies(Quantity::GustTime) {
             return Err(bad(
                 "gust_time",

@@ -84,7 +84,9 @@ pub fn prepare(
     lib_dirs: &[PathBuf],
     quiet: bool,
 ) -> Result<Prepared, CliError> {
-    let scenario = Scenario::load(&file.scenario)?;
+    let scenario_text =
+        std::fs::read_to_string(&file.scenario).map_err(|e| CliError::io(&file.scenario, e))?;
+    let scenario = Scenario::from_str(&scenario_text, &file.scenario.display().to_string())?;
     let table = match &file.reference {
         Some(path) => ReferenceTable::load(path)?,
         None => {
@@ -140,6 +142,7 @@ pub fn prepare(
     }
     Ok(Prepared {
         scenario,
+        scenario_text,
         table,
         packages,
     })

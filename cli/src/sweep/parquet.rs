@@ -311,7 +311,7 @@ mod tests {
             index,
             controller,
             sample,
-            values: [1.1, 0.9, -0.031_25, 1.0 / 3.0],
+            values: [1.1, 0.9, -0.031_25, 1.0 / 3.0, 2.0, 0.25, 1.5],
         };
         vec![
             RunOutcome {

@@ -40,6 +40,7 @@
 
 mod components;
 mod connections;
+pub mod drive;
 mod error;
 pub mod options;
 mod parameters;

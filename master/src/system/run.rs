@@ -20,8 +20,8 @@ use crate::fmu::Interface;
 use crate::instance::{Boolean, FmiType, Instance, Integer, Real, ValueRefs};
 use crate::result::{SimulationResult, StopReason};
 use crate::single::MODEL_EXCHANGE_TOLERANCE;
+use crate::system::drive::Drive;
 use crate::system::options::{Stepping, SystemOptions, Timing};
-use crate::system::session::Drive;
 use crate::system::structure::{Component, ConnectorKind, System};
 use crate::variable::VarType;
 
@@ -91,15 +91,7 @@ impl System {
             runs.push(run);
         }
         timing.init_time = t_init.elapsed();
-        self.advance::<TIMED>(
-            &mut runs,
-            frame,
-            options,
-            (start, stop, h),
-            timing,
-            progress,
-            &[],
-        )
+        self.advance::<TIMED>(&mut runs, frame, options, timing, progress, &[])
     }
 
     /// The communication steps from `start` to `stop` of initialized components, recording
@@ -109,7 +101,6 @@ impl System {
         runs: &mut [Run],
         frame: Frame,
         options: &SystemOptions,
-        (start, stop, h): (f64, f64, f64),
         mut timing: Timing,
         progress: &mut dyn FnMut(f64, f64),
         drives: &[Drive<'_>],
@@ -118,6 +109,7 @@ impl System {
             mut result,
             mut values,
             links,
+            span: (start, stop, h),
             ..
         } = frame;
         // Step order and, for Gauss-Seidel, the connections leaving each component.
@@ -239,6 +231,8 @@ pub(crate) struct Frame {
     pub(crate) values: Vec<f64>,
     pub(crate) base: Vec<usize>,
     links: Vec<(usize, usize)>,
+    /// Start, stop and communication step of the run.
+    span: (f64, f64, f64),
 }
 
 impl Frame {
@@ -280,6 +274,7 @@ impl Frame {
             values: vec![0.0f64; offset],
             base,
             links,
+            span: (start, stop, h),
         }
     }
 }

@@ -12,11 +12,11 @@
 
 use crate::error::MasterError;
 use crate::result::SimulationResult;
+use crate::system::drive::Drive;
 use crate::system::options::{SystemOptions, Timing};
 use crate::system::run::{Frame, Run, Unit};
-use crate::system::structure::{ConnectorKind, System};
+use crate::system::structure::System;
 use crate::value::{convert_value, Value};
-use crate::variable::VarType;
 use std::time::Instant;
 
 /// One parameter value for one run: component and variable (indices into the system's
@@ -96,67 +96,6 @@ impl System {
     }
 }
 
-/// A signal of time the master writes into an input connector before every communication
-/// step (held over the step, as a connected value is) and into the first row: an input
-/// that no connection drives, such as a disturbance force. Made by [`System::drive`].
-pub struct Drive<'f> {
-    /// The connector's index into the run's values (the recorded columns after `time`).
-    pub(crate) connector: usize,
-    pub(crate) signal: &'f (dyn Fn(f64) -> f64 + Sync),
-}
-
-impl System {
-    /// The drive of input connector `connector` of component `component` by `signal`; a
-    /// name that is not there, a connector that is not a Real input, or one a connection
-    /// already drives is an error naming it.
-    pub fn drive<'f>(
-        &self,
-        component: &str,
-        connector: &str,
-        signal: &'f (dyn Fn(f64) -> f64 + Sync),
-    ) -> Result<Drive<'f>, MasterError> {
-        let unknown = |role, name: &str| MasterError::UnknownVariable {
-            model: "system".to_string(),
-            role,
-            name: name.to_string(),
-        };
-        let ci = self
-            .components
-            .iter()
-            .position(|c| c.name == component)
-            .ok_or_else(|| unknown("component", component))?;
-        let comp = &self.components[ci];
-        let ki = comp
-            .connectors
-            .iter()
-            .position(|k| k.name == connector)
-            .ok_or_else(|| unknown("input connector", &format!("{component}.{connector}")))?;
-        let k = &comp.connectors[ki];
-        let reason = if k.kind != ConnectorKind::Input || k.ty != VarType::Real {
-            Some("it is not a Real input connector".to_string())
-        } else if self.connections.iter().any(|c| c.to == (ci, ki)) {
-            Some("a connection drives it".to_string())
-        } else {
-            None
-        };
-        if let Some(reason) = reason {
-            return Err(MasterError::NotSettable {
-                model: comp.fmu.model_name.clone(),
-                name: format!("{component}.{connector}"),
-                reason,
-            });
-        }
-        let before: usize = self.components[..ci]
-            .iter()
-            .map(|c| c.connectors.len())
-            .sum();
-        Ok(Drive {
-            connector: self.system_connectors.len() + before + ki,
-            signal,
-        })
-    }
-}
-
 /// Instantiated components of one system, reused run after run.
 pub struct Session<'s> {
     system: &'s System,
@@ -232,15 +171,8 @@ impl Session<'_> {
             runs.push(run);
         }
         timing.init_time = t_init.elapsed();
-        let outcome = system.advance::<false>(
-            &mut runs,
-            frame,
-            options,
-            (start, stop, h),
-            timing,
-            &mut |_, _| {},
-            drives,
-        );
+        let outcome =
+            system.advance::<false>(&mut runs, frame, options, timing, &mut |_, _| {}, drives);
         self.give_back(runs);
         outcome.map(|(result, _)| result)
     }

@@ -3,7 +3,7 @@
 //! Fuzzing, on the stable toolchain and without coverage instrumentation, of every parser of
 //! outside input: scenario TOML, `reference.csv`, `corridor.csv`, the master's input tables,
 //! the model-description XML (ours, and the master's reading of a foreign FMU's), the SSD and
-//! SSV XML, and the FMU-state bytes of the plant and of both trackers.
+//! SSV XML, the FMU-state bytes of the plant and of both trackers, and sweep files.
 //!
 //! - [`targets`]: one [`Target`] per parser. A target feeds the bytes to the real parser and,
 //!   when parsing succeeds, does what a user does next (a reference is evaluated and tracked,

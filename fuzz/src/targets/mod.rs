@@ -15,6 +15,7 @@ mod reference;
 mod scenario;
 mod ssd;
 pub(crate) mod state;
+mod sweep;
 mod table;
 
 pub(crate) use reference::fixture_reference;
@@ -103,6 +104,7 @@ pub const TARGETS: &[Target] = &[
     state::PLANT,
     state::LQR,
     state::MPC,
+    sweep::TARGET,
 ];
 
 /// The target of a name.

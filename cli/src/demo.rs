@@ -22,7 +22,6 @@
 
 pub mod experiments;
 pub mod figures;
-pub mod metrics;
 pub mod progression;
 pub mod report;
 
@@ -39,18 +38,18 @@ use serde_json::json;
 use crate::closed_loop::{ClosedLoop, Controller, ReferenceTable, Variant, QP_SOLVE_TIME};
 
 use crate::error::CliError;
+pub use crate::metrics::{
+    column, flown_states, load_errors, metrics, rms, Flight, Metrics, LIMIT_TOL,
+};
 use crate::package;
 pub use experiments::{
     experiments, tight_limit, ExperimentKind, ExperimentSpec, HEAVY_FACTOR, TIGHT_SHARE,
 };
-pub use metrics::{column, flown_states, load_errors, metrics, rms, Flight, Metrics};
 
 /// The scenarios of the paper, in order.
 pub const SCENARIOS: [&str; 3] = ["window", "inverted_pendulum", "triangles"];
 /// Communication step of every run (s).
 pub const STEP: f64 = 0.01;
-/// How far from a limit a thrust still counts as "at the limit" (N).
-pub const LIMIT_TOL: f64 = 1e-6;
 
 /// Arguments of `quadload demo`.
 #[derive(clap::Args, Debug, Clone)]

@@ -8,6 +8,9 @@
 //!   parameters, limits, link, recorded outputs) that writes the SSP 1.0 package;
 //! - [`package`]: the `.fmu` archives from the compiled shared libraries and the hand-written
 //!   model descriptions;
+//! - [`metrics`]: what a flight is judged by (load error, time at a limit, slack time, every
+//!   body's least clearance of the flown states, the MPC's solve times), for the demo and
+//!   the sweeps;
 //! - [`error`]: the one error type, whose messages name the file, the option or field and
 //!   what was expected;
 //! - [`fmu_cmd`]: `quadload fmu` builds the FMUs, optionally embedding a reference;
@@ -21,6 +24,7 @@ pub mod closed_loop;
 pub mod demo;
 pub mod error;
 pub mod fmu_cmd;
+pub mod metrics;
 pub mod package;
 pub mod plan_cmd;
 pub mod simulate_cmd;

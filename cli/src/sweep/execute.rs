@@ -19,8 +19,8 @@ use quadload_physics::taut::idx;
 use quadload_planner::scenario::Scenario;
 
 use crate::closed_loop::{Controller, ReferenceTable};
-use crate::demo::metrics::{column, metrics, Metrics};
 use crate::error::CliError;
+use crate::metrics::{column, metrics, Metrics};
 use crate::sweep::design::{self, RunSpec};
 use crate::sweep::file::{Gust, GustBody, Quantity, Success, SweepFile};
 

@@ -250,7 +250,7 @@ pub fn results_parquet(rows: &[RunOutcome]) -> Result<Vec<u8>, CliError> {
 
 /// `timings.parquet`: the columns of [`super::table::timings_csv`].
 pub fn timings_parquet(rows: &[RunOutcome]) -> Result<Vec<u8>, CliError> {
-    let solve = |f: fn(&crate::demo::metrics::Metrics) -> Option<f64>| {
+    let solve = |f: fn(&crate::metrics::Metrics) -> Option<f64>| {
         Values::Double(
             rows.iter()
                 .map(|r| {
@@ -280,7 +280,7 @@ pub fn timings_parquet(rows: &[RunOutcome]) -> Result<Vec<u8>, CliError> {
 mod tests {
     use super::*;
     use crate::closed_loop::Controller;
-    use crate::demo::metrics::Metrics;
+    use crate::metrics::Metrics;
     use crate::sweep::design::RunSpec;
     use crate::sweep::table::{results_csv, timings_csv};
     use parquet::file::reader::{FileReader, SerializedFileReader};

@@ -2,16 +2,18 @@
 //! error, time at an input limit, slack-cable time, the least clearance of the flown states
 //! (never of the reference), and the MPC's solve times.
 //!
-//! The row convention of the module documentation of [`super`] holds: row `k`'s plant state
+//! The row convention of the module documentation of [`crate::demo`] holds: row `k`'s plant state
 //! is the state at `t_k`, paired with row `k + 1`'s reference (computed at `t_k`).
 
 use quadload_master::SimulationResult;
 use quadload_physics::taut::STATE_NAMES;
 use quadload_planner::scenario::Scenario;
 
-use super::{LIMIT_TOL, STEP};
 use crate::closed_loop::{Controller, Variant, QP_SOLVE_TIME};
 use crate::error::CliError;
+
+/// How far from a limit a thrust still counts as "at the limit" (N).
+pub const LIMIT_TOL: f64 = 1e-6;
 
 /// Metrics of one closed-loop run.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
@@ -101,6 +103,18 @@ pub fn flown_states(r: &SimulationResult) -> Result<Vec<quadload_physics::State>
         .collect())
 }
 
+/// How long `flags` held: the sum of the steps `time[k-1]..time[k]` whose row `k` has the
+/// flag. Row k >= 1 holds the state at `time[k]` and the command applied over the step that
+/// ends there; row 0 is the initial state, whose command output no step applied. Measured
+/// on the result's own times, so any communication step counts right.
+pub fn held_time(time: &[f64], flags: impl Iterator<Item = bool>) -> f64 {
+    time.windows(2)
+        .zip(flags.skip(1))
+        .filter(|(_, held)| *held)
+        .map(|(t, _)| t[1] - t[0])
+        .sum()
+}
+
 /// The metrics of one run.
 pub fn metrics(
     scenario: &Scenario,
@@ -120,19 +134,9 @@ pub fn metrics(
     let f1 = column(r, "controller.F1")?;
     let f2 = column(r, "controller.F2")?;
     let at = |f: f64| (f - f_min).abs() <= LIMIT_TOL || (f - f_max).abs() <= LIMIT_TOL;
-    // Row k >= 1 holds the state at time[k] and the command applied over the step that
-    // ends there; row 0 is the initial state, whose command output no step applied.
-    let limit_rows = f1
-        .iter()
-        .zip(&f2)
-        .skip(1)
-        .filter(|(a, b)| at(**a) || at(**b))
-        .count();
-    let slack_rows = column(r, "plant.cable_slack")?
-        .iter()
-        .skip(1)
-        .filter(|s| **s != 0.0)
-        .count();
+    let time_at_limit = held_time(&time, f1.iter().zip(&f2).map(|(a, b)| at(*a) || at(*b)));
+    let slack = column(r, "plant.cable_slack")?;
+    let slack_time = held_time(&time, slack.iter().map(|s| *s != 0.0));
     let mut best: Option<(f64, f64, String, String)> = None;
     let mut by_body: Option<[f64; 3]> = None;
     let world = scenario.world();
@@ -167,13 +171,13 @@ pub fn metrics(
     Ok(Metrics {
         rms_load_error: rms(&e),
         max_load_error: e.iter().copied().fold(0.0, f64::max),
-        time_at_limit: limit_rows as f64 * STEP,
+        time_at_limit,
         min_clearance: best.as_ref().map(|b| b.0),
         min_clearance_time: best.as_ref().map(|b| b.1),
         min_clearance_body: best.as_ref().map(|b| b.2.clone()),
         min_clearance_obstacle: best.as_ref().map(|b| b.3.clone()),
         clearance_by_body: by_body,
-        slack_time: slack_rows as f64 * STEP,
+        slack_time,
         qp_solve_median: qp.as_deref().and_then(median),
         qp_solve_max: qp
             .as_deref()
@@ -182,4 +186,24 @@ pub fn metrics(
         completed: r.stop_reason == quadload_master::StopReason::Completed,
         final_time: time.last().copied().unwrap_or(0.0),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::held_time;
+
+    #[test]
+    fn held_time_sums_the_steps_that_end_in_a_flagged_row_whatever_the_step() {
+        let t02: Vec<f64> = (0..6).map(|k| 0.02 * k as f64).collect();
+        let flags = [true, true, false, true, true, false];
+        // Row 0's flag counts for nothing; rows 1, 3, 4: three steps of 0.02 s.
+        assert!((held_time(&t02, flags.into_iter()) - 0.06).abs() < 1e-15);
+        let uneven = [0.0, 0.5, 0.75, 2.0];
+        assert_eq!(
+            held_time(&uneven, [false, false, true, true].into_iter()),
+            1.5
+        );
+        assert_eq!(held_time(&[0.0], [true].into_iter()), 0.0);
+        assert_eq!(held_time(&[], std::iter::empty()), 0.0);
+    }
 }

@@ -300,7 +300,12 @@ fn fly(
             "csv": csv,
         }),
     )?;
-    let m = metrics(scenario, &result, closed_loop.f_min, closed_loop.f_max)?;
+    let m = metrics(
+        scenario,
+        &result,
+        (closed_loop.f_min, closed_loop.f_max),
+        STEP,
+    )?;
     let wall = t0.elapsed().as_secs_f64();
     stage(
         &format!(

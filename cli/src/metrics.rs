@@ -103,24 +103,21 @@ pub fn flown_states(r: &SimulationResult) -> Result<Vec<quadload_physics::State>
         .collect())
 }
 
-/// How long `flags` held: the sum of the steps `time[k-1]..time[k]` whose row `k` has the
-/// flag. Row k >= 1 holds the state at `time[k]` and the command applied over the step that
-/// ends there; row 0 is the initial state, whose command output no step applied. Measured
-/// on the result's own times, so any communication step counts right.
-pub fn held_time(time: &[f64], flags: impl Iterator<Item = bool>) -> f64 {
-    time.windows(2)
-        .zip(flags.skip(1))
-        .filter(|(_, held)| *held)
-        .map(|(t, _)| t[1] - t[0])
-        .sum()
+/// How long `flags` held over a run stepped at `step`: the steps whose row has the flag
+/// (row k >= 1 holds the state at the step's end and the command applied over it; row 0 is
+/// the initial state, whose command output no step applied), times `step`. Counted, not
+/// summed from the times: the master's times drift in the last bits, and 20 steps of 0.01 s
+/// are 0.2 s, not 0.20000000000000018 (a limit of 0.2 s must hold for them).
+pub fn held_time(flags: impl Iterator<Item = bool>, step: f64) -> f64 {
+    flags.skip(1).filter(|held| *held).count() as f64 * step
 }
 
-/// The metrics of one run.
+/// The metrics of one run, stepped at `step` (s).
 pub fn metrics(
     scenario: &Scenario,
     r: &SimulationResult,
-    f_min: f64,
-    f_max: f64,
+    (f_min, f_max): (f64, f64),
+    step: f64,
 ) -> Result<Metrics, CliError> {
     let time = r.time();
     let errors = load_errors(
@@ -134,9 +131,9 @@ pub fn metrics(
     let f1 = column(r, "controller.F1")?;
     let f2 = column(r, "controller.F2")?;
     let at = |f: f64| (f - f_min).abs() <= LIMIT_TOL || (f - f_max).abs() <= LIMIT_TOL;
-    let time_at_limit = held_time(&time, f1.iter().zip(&f2).map(|(a, b)| at(*a) || at(*b)));
+    let time_at_limit = held_time(f1.iter().zip(&f2).map(|(a, b)| at(*a) || at(*b)), step);
     let slack = column(r, "plant.cable_slack")?;
-    let slack_time = held_time(&time, slack.iter().map(|s| *s != 0.0));
+    let slack_time = held_time(slack.iter().map(|s| *s != 0.0), step);
     let mut best: Option<(f64, f64, String, String)> = None;
     let mut by_body: Option<[f64; 3]> = None;
     let world = scenario.world();
@@ -193,17 +190,14 @@ mod tests {
     use super::held_time;
 
     #[test]
-    fn held_time_sums_the_steps_that_end_in_a_flagged_row_whatever_the_step() {
-        let t02: Vec<f64> = (0..6).map(|k| 0.02 * k as f64).collect();
+    fn held_time_counts_the_steps_that_end_in_a_flagged_row_at_the_run_s_step() {
         let flags = [true, true, false, true, true, false];
-        // Row 0's flag counts for nothing; rows 1, 3, 4: three steps of 0.02 s.
-        assert!((held_time(&t02, flags.into_iter()) - 0.06).abs() < 1e-15);
-        let uneven = [0.0, 0.5, 0.75, 2.0];
-        assert_eq!(
-            held_time(&uneven, [false, false, true, true].into_iter()),
-            1.5
-        );
-        assert_eq!(held_time(&[0.0], [true].into_iter()), 0.0);
-        assert_eq!(held_time(&[], std::iter::empty()), 0.0);
+        // Row 0's flag counts for nothing; rows 1, 3, 4: three steps.
+        assert_eq!(held_time(flags.into_iter(), 0.02), 0.06);
+        let twenty = std::iter::once(false).chain(std::iter::repeat_n(true, 20));
+        assert_eq!(held_time(twenty, 0.01), 0.2);
+        assert_eq!(held_time([true].into_iter(), 0.01), 0.0);
+        let none = held_time(std::iter::empty(), 0.01);
+        assert!(none == 0.0 && none.is_sign_positive(), "{none}");
     }
 }

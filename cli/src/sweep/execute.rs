@@ -314,7 +314,8 @@ fn fly_one(
             .map_err(|e| e.to_string())?;
         let sc = &prepared.scenario;
         let f_max = sc.bounds.f_max * spec.value(Quantity::RotorLimitFactor);
-        let m = metrics(sc, &result, sc.bounds.f_min, f_max).map_err(|e| e.to_string())?;
+        let m =
+            metrics(sc, &result, (sc.bounds.f_min, f_max), file.step).map_err(|e| e.to_string())?;
         let goal = goal_distance(prepared, &result).map_err(|e| e.to_string())?;
         Ok((m, goal))
     })();

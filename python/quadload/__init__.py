@@ -22,6 +22,7 @@ import csv
 import math
 import os
 import time
+import warnings
 from pathlib import Path
 from typing import Iterable, Mapping, Optional, Sequence, Union
 
@@ -147,7 +148,7 @@ def simulate(
     argument names and defaults), or an SSP system (``.ssp``/``.ssd``: stepped Jacobi as
     fmpy's ``simulate_ssp``, or ``gauss_seidel=True``). Returns a structured array: ``time``
     and one field per recorded variable (float64, int32 or bool by type)."""
-    names, types, data, warnings, discarded = _native.simulate(
+    names, types, data, notes, discarded = _native.simulate(
         os.fspath(path),
         start_time=start_time,
         stop_time=stop_time,
@@ -159,10 +160,8 @@ def simulate(
         interface=fmi_type,
         gauss_seidel=gauss_seidel,
     )
-    for w in warnings:
-        import warnings as _warnings
-
-        _warnings.warn(w)
+    for w in notes:
+        warnings.warn(w)
     flat = np.frombuffer(data, dtype="<f8").reshape(-1, len(names) + 1)
     dtype = np.dtype(
         [("time", np.float64)] + [(n, _DTYPES.get(t, np.float64)) for n, t in zip(names, types)]
@@ -172,9 +171,7 @@ def simulate(
     for k, n in enumerate(names):
         result[n] = flat[:, k + 1]
     if discarded is not None:
-        import warnings as _warnings
-
-        _warnings.warn(f"the FMU returned fmi2Discard: the run ended at t = {discarded}")
+        warnings.warn(f"the FMU returned fmi2Discard: the run ended at t = {discarded}")
     return result
 
 

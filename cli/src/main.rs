@@ -4,6 +4,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod view_cmd;
+
 #[derive(Parser)]
 #[command(
     name = "quadload",
@@ -31,6 +33,8 @@ enum Command {
     /// A robustness campaign: many closed-loop flights with varied load mass, rotor limits and
     /// start offsets on every core (sweep file: scenarios/sweeps/README.md).
     Sweep(quadload_cli::sweep::SweepArgs),
+    /// A flight's result (its CSV, with its reference and scenario) as an interactive page.
+    View(view_cmd::ViewArgs),
     /// Solve one warm start of a plan: a job (JSON) on stdin, the result on stdout. `quadload
     /// plan` and `quadload demo` run it as child processes, two starts at a time.
     #[command(hide = true)]
@@ -42,6 +46,7 @@ fn main() -> ExitCode {
     // Starts of a plan are solved in child processes running this executable.
     let me = std::env::current_exe().ok();
     let result = match cli.command {
+        Command::View(args) => return view_cmd::main(&args),
         Command::Sweep(args) => quadload_cli::sweep::run(&args).map(|r| {
             println!("wrote {}", r.results_csv.display());
             println!(

@@ -13,18 +13,24 @@
   const OUTLINE = { quadrotor: "#0b3d91", load: "#a33a06", link: "#212529" };
   const POINT_RADIUS = 4;
 
-  function decode(text) {
-    if (text === null || text === undefined) return null;
+  // Base64 of little-endian numbers: f32 for the long columns, f64 for the times.
+  function bytesOf(text) {
     const bin = atob(text);
     const bytes = new Uint8Array(bin.length);
     for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
-    return new Float32Array(bytes.buffer);
+    return bytes.buffer;
+  }
+  function decode(text) {
+    return text === null || text === undefined ? null : new Float32Array(bytesOf(text));
+  }
+  function decode64(text) {
+    return new Float64Array(bytesOf(text));
   }
 
   function readFlight(id) {
     const node = document.querySelector('script.quadload-flight[data-id="' + id + '"]');
     const f = JSON.parse(node.textContent);
-    f.time = decode(f.time);
+    f.time = decode64(f.time);
     for (const b of f.bodies) { b.flown = decode(b.flown); b.reference = decode(b.reference); }
     if (f.cable) { f.cable.flown = decode(f.cable.flown); f.cable.slack = decode(f.cable.slack); f.cable.reference = decode(f.cable.reference); }
     for (const p of f.paths) p.points = decode(p.points);
@@ -90,9 +96,10 @@
         b.type = "button";
         b.className = "event " + e.kind;
         b.dataset.start = String(e.start);
+        b.dataset.frame = String(e.frame);
         b.dataset.kind = e.kind;
         b.textContent = e.label;
-        b.addEventListener("click", () => { this.pause(); this.seekTime(e.start); });
+        b.addEventListener("click", () => { this.pause(); this.seek(e.frame); });
         li.appendChild(b);
         ul.appendChild(li);
       }
@@ -292,7 +299,7 @@
         this.drawBody(ctx, b.name, this.quad(b.flown, k), false);
       }
       for (const e of f.events) {
-        if (e.kind !== "closest_approach" || !e.points || frameAt(f.time, e.start) !== k) continue;
+        if (e.kind !== "closest_approach" || !e.points || e.frame !== k) continue;
         const a = this.project(e.points[0][0], e.points[0][1]), b = this.project(e.points[1][0], e.points[1][1]);
         ctx.strokeStyle = "#e03131"; ctx.lineWidth = 2;
         ctx.beginPath(); ctx.moveTo(a[0], a[1]); ctx.lineTo(b[0], b[1]); ctx.stroke();

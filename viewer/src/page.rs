@@ -5,8 +5,10 @@
 //! - the page needs no network and no build step: the script and the style are the files of
 //!   `assets/`, inlined as they are; each flight is a JSON document in its own
 //!   `<script type="application/json" class="quadload-flight">`, parsed only when shown;
-//! - long columns (times, vertices, segments, series) are base64 of little-endian `f32`
-//!   (7 significant digits: 1 µm over a 10 m world), everything else plain JSON;
+//! - long columns (vertices, segments, series) are base64 of little-endian `f32` (7
+//!   significant digits: 1 µm over a 10 m world), the times of little-endian `f64` (exact),
+//!   everything else plain JSON; each event carries its `frame` and `end_frame` (the last
+//!   frame at or before its start and end), so a click lands on the frame Rust found;
 //! - nothing in the data can end its script element or inject markup: `<`, `>` and `&` are
 //!   written as JSON escapes, and the title is HTML-escaped;
 //! - every flight satisfies [`Flight::check`] and the ids are unique, or nothing is written.
@@ -45,6 +47,18 @@ pub fn packed(values: impl IntoIterator<Item = f64>) -> String {
     base64::engine::general_purpose::STANDARD.encode(bytes)
 }
 
+/// Base64 of the values as little-endian `f64` (the times: exact, so a time found in Rust
+/// names the same frame in the page).
+pub fn packed_f64(values: impl IntoIterator<Item = f64>) -> String {
+    let bytes: Vec<u8> = values.into_iter().flat_map(f64::to_le_bytes).collect();
+    base64::engine::general_purpose::STANDARD.encode(bytes)
+}
+
+/// The frame shown at time `t`: the last whose time is at most `t` (the first before it).
+pub fn frame_at(time: &[f64], t: f64) -> usize {
+    time.partition_point(|&tk| tk <= t).saturating_sub(1)
+}
+
 fn packed_quads(quads: &[Quad]) -> String {
     packed(quads.iter().flat_map(|q| q.iter().flat_map(|p| *p)))
 }
@@ -65,7 +79,7 @@ pub fn flight_json(f: &Flight) -> Value {
         "vehicle": f.vehicle,
         "world": f.world,
         "frames": f.frames(),
-        "time": packed(f.time.iter().copied()),
+        "time": packed_f64(f.time.iter().copied()),
         "bodies": f.bodies.iter().map(|b| json!({
             "name": b.name,
             "flown": packed_quads(&b.flown),
@@ -93,7 +107,12 @@ pub fn flight_json(f: &Flight) -> Value {
                 "values": packed(s.values.iter().copied()),
             })).collect::<Vec<_>>(),
         })).collect::<Vec<_>>(),
-        "events": f.events,
+        "events": f.events.iter().map(|e| {
+            let mut v = json!(e);
+            v["frame"] = json!(frame_at(&f.time, e.start));
+            v["end_frame"] = json!(frame_at(&f.time, e.end));
+            v
+        }).collect::<Vec<_>>(),
         "facts": f.facts,
     })
 }

@@ -7,7 +7,8 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 
 need_pkgs=()
-for pkg in cmake g++ pkg-config libclang-dev coinor-libipopt-dev zip unzip fonts-dejavu-core valgrind; do
+# chromium: the browser the viewer's tests (tests/python/test_viewer.py) drive headless.
+for pkg in cmake g++ pkg-config libclang-dev coinor-libipopt-dev zip unzip fonts-dejavu-core valgrind chromium; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || need_pkgs+=("$pkg")
 done
 if [ ${#need_pkgs[@]} -gt 0 ]; then

@@ -106,9 +106,12 @@ def test_every_demo_flight_opens_without_a_console_error(demo, work, figures, br
             record = json.loads(csv_path.with_suffix(".json").read_text())
             assert title.startswith("window: " + record["experiment"] + ", " + record["controller"]), title
         sizes[str(csv_path.relative_to(demo))] = html.stat().st_size
-        loads[str(csv_path.relative_to(demo))] = round(seconds, 3)
+        loads[str(csv_path.relative_to(demo))] = {
+            "in page ms (navigation start to drawn)": round(page.evaluate("quadloadViewer.loadMs"), 1),
+            "goto to ready s": round(seconds, 3),
+        }
     figures["demo page bytes"] = sizes
-    figures["demo page load seconds (goto to ready)"] = loads
+    figures["demo page load"] = loads
 
 
 def world_check(page, csv_path, scenario_path, fractions, tmp_png=None):
@@ -470,6 +473,7 @@ def test_ten_thousand_frames_stay_responsive(demo, work, figures, browser):
             "frames": frames,
             "page bytes": html.stat().st_size,
             "load seconds (goto to ready)": round(seconds, 3),
+            "load ms in page (navigation start to drawn)": round(page.evaluate("quadloadViewer.loadMs"), 1),
             "draw ms median": round(statistics.median(draws), 3),
             "draw ms max": round(max(draws), 3),
             "animation frame ms median": round(statistics.median(ticks), 3),

@@ -422,6 +422,8 @@
       },
       events: () => viewer.flight.events,
       panels: () => viewer.flight.panels.map((p) => ({ id: p.id, title: p.title, series: p.series.map((s) => s.label) })),
+      // Milliseconds from the navigation's start to the viewer drawn (the page's load time).
+      loadMs: performance.now(),
       ready: true,
     };
     document.body.dataset.ready = "true";

@@ -26,7 +26,7 @@ pub enum MasterError {
     #[error("{path} is not a valid FMU: {message}")]
     BadModelDescription { path: PathBuf, message: String },
 
-    #[error("{path} is an FMI {version} FMU; only FMI 2.0 is supported")]
+    #[error("{path} is an FMI {version} FMU; only FMI 2.0 and FMI 3.0 are supported")]
     NotFmi2 { path: PathBuf, version: String },
 
     #[error(

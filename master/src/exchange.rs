@@ -1,7 +1,8 @@
-//! Integrating one FMI 2.0 Model Exchange FMU: the physics core's adaptive Dormand-Prince
-//! 5(4) over the FMU's continuous states, with state events located on its dense output,
-//! step events from `fmi2CompletedIntegratorStep` and time events from `nextEventTime`, each
-//! handled by an event iteration as FMI 2.0 (section 3.2.2) requires.
+//! Integrating one Model Exchange FMU of either version (through [`crate::unit::ModelExchange`]):
+//! the physics core's adaptive Dormand-Prince 5(4) over the FMU's continuous states, with
+//! state events located on its dense output, step events from `CompletedIntegratorStep` and
+//! time events from `nextEventTime`, each handled by an event iteration as FMI 2.0 (section
+//! 3.2.2) and FMI 3.0 (section 3.2) require.
 //!
 //! What must hold:
 //! - the FMU's time and states are set before every evaluation (`fmi2SetTime`,
@@ -18,17 +19,14 @@
 
 use std::cell::RefCell;
 
-use fmi::fmi2::instance::{InstanceME, ModelExchange};
-use fmi::fmi2::Fmi2Error;
-use fmi::EventFlags;
 use nalgebra::DVector;
 use quadload_physics::integrator::{Dopri5Dyn, EventOf, IntegrateError, Settings, StopOf};
 
-use crate::calls::CallError;
+use crate::calls::{CallError, Status};
 use crate::error::MasterError;
-use crate::fmu::Fmu;
+use crate::fmu::{FmiVersion, Fmu};
 use crate::input::isclose;
-use crate::instance::Instance;
+use crate::unit::{EventFlags, ModelExchange};
 
 /// Why an integration of the FMU could not continue.
 #[derive(Debug)]
@@ -57,7 +55,7 @@ pub(crate) enum Reached {
 
 /// A Model Exchange instance and the integrator of its states.
 pub(crate) struct Exchange {
-    pub instance: Instance<InstanceME>,
+    pub instance: Box<dyn ModelExchange>,
     states: DVector<f64>,
     indicators: Vec<f64>,
     solver: Dopri5Dyn,
@@ -79,8 +77,19 @@ impl Exchange {
         debug_logging: bool,
         tolerance: f64,
     ) -> Result<Exchange, MasterError> {
-        let instance = Instance::new_model_exchange(fmu, name, debug_logging)?;
-        let nx = fmu.derivatives.len();
+        let instance: Box<dyn ModelExchange> = match fmu.version() {
+            FmiVersion::Fmi2 => Box::new(crate::fmi2::Instance::new_model_exchange(
+                fmu,
+                name,
+                debug_logging,
+            )?),
+            FmiVersion::Fmi3 => Box::new(fmu.instantiate_fmi3(
+                name,
+                debug_logging,
+                crate::fmi3::Kind::ModelExchange,
+            )?),
+        };
+        let nx = fmu.number_of_states;
         Ok(Exchange {
             instance,
             states: DVector::zeros(nx),
@@ -105,13 +114,10 @@ impl Exchange {
     /// first iteration's start (a host applies inputs of an input event there).
     pub(crate) fn handle_event(
         &mut self,
-        between: &mut dyn FnMut(&mut Instance<InstanceME>) -> Result<(), CallError>,
+        between: &mut dyn FnMut(&mut dyn ModelExchange) -> Result<(), CallError>,
     ) -> Result<(), RunError> {
-        self.instance
-            .fmi()
-            .enter_event_mode()
-            .map_err(|e| ("fmi2EnterEventMode", e))?;
-        between(&mut self.instance)?;
+        self.instance.enter_event_mode()?;
+        between(&mut *self.instance)?;
         self.iterate_events()?;
         self.enter_continuous_time()?;
         self.events += 1;
@@ -123,11 +129,8 @@ impl Exchange {
         // Each iteration is a super-dense time instant; an FMU that never settles is an
         // error, not a hang.
         for _ in 0..10_000 {
-            flags.reset();
-            self.instance
-                .fmi()
-                .new_discrete_states(&mut flags)
-                .map_err(|e| ("fmi2NewDiscreteStates", e))?;
+            flags = EventFlags::default();
+            self.instance.update_discrete_states(&mut flags)?;
             if flags.terminate_simulation {
                 self.terminate = true;
                 break;
@@ -138,8 +141,8 @@ impl Exchange {
         }
         if flags.discrete_states_need_update && !self.terminate {
             return Err(RunError::Call((
-                "fmi2NewDiscreteStates (10000 event iterations without settling)",
-                Fmi2Error::Error,
+                "NewDiscreteStates (10000 event iterations without settling)",
+                Status::Error,
             )));
         }
         self.next_time_event = flags.next_event_time;
@@ -149,15 +152,13 @@ impl Exchange {
     }
 
     fn enter_continuous_time(&mut self) -> Result<(), RunError> {
-        let fmi = self.instance.fmi();
-        fmi.enter_continuous_time_mode()
-            .map_err(|e| ("fmi2EnterContinuousTimeMode", e))?;
+        let fmi = &mut *self.instance;
+        fmi.enter_continuous_time_mode()?;
         if !self.states.is_empty() {
-            fmi.get_continuous_states(self.states.as_mut_slice())
-                .map_err(|e| ("fmi2GetContinuousStates", e))?;
+            fmi.get_continuous_states(self.states.as_mut_slice())?;
         }
         if !self.indicators.is_empty() {
-            read_indicators(fmi, &mut self.indicators)?;
+            fmi.get_event_indicators(&mut self.indicators)?;
         }
         Ok(())
     }
@@ -190,13 +191,11 @@ impl Exchange {
             })
             .collect();
         let failure: RefCell<Option<CallError>> = RefCell::new(None);
-        let instance = RefCell::new(&mut self.instance);
+        let instance = RefCell::new(&mut *self.instance);
         let set = |t: f64, x: &DVector<f64>| -> Result<(), CallError> {
-            let mut inst = instance.borrow_mut();
-            let fmi = inst.fmi();
-            fmi.set_time(t).map_err(|e| ("fmi2SetTime", e))?;
-            fmi.set_continuous_states(x.as_slice())
-                .map_err(|e| ("fmi2SetContinuousStates", e))?;
+            let mut fmi = instance.borrow_mut();
+            fmi.set_time(t)?;
+            fmi.set_continuous_states(x.as_slice())?;
             Ok(())
         };
         let note = |e: CallError| {
@@ -204,14 +203,8 @@ impl Exchange {
         };
         let rhs = |t: f64, x: &DVector<f64>| -> DVector<f64> {
             let mut dx = DVector::from_element(x.len(), f64::NAN);
-            let got = set(t, x).and_then(|_| {
-                instance
-                    .borrow_mut()
-                    .fmi()
-                    .get_derivatives(dx.as_mut_slice())
-                    .map(|_| ())
-                    .map_err(|e| ("fmi2GetDerivatives", e))
-            });
+            let got =
+                set(t, x).and_then(|_| instance.borrow_mut().get_derivatives(dx.as_mut_slice()));
             if let Err(e) = got {
                 note(e);
                 // A non-finite derivative stops the integrator; the call's error is reported.
@@ -221,7 +214,7 @@ impl Exchange {
         };
         let mut z = vec![0.0; nz];
         let mut watch = |t: f64, x: &DVector<f64>| -> f64 {
-            let got = set(t, x).and_then(|_| read_indicators(instance.borrow_mut().fmi(), &mut z));
+            let got = set(t, x).and_then(|_| instance.borrow_mut().get_event_indicators(&mut z));
             if let Err(e) = got {
                 note(e);
                 return f64::NAN;
@@ -240,7 +233,7 @@ impl Exchange {
             if !needed {
                 return false;
             }
-            let got = set(t, x).and_then(|_| completed(instance.borrow_mut().fmi()));
+            let got = set(t, x).and_then(|_| instance.borrow_mut().completed_integrator_step());
             match got {
                 Ok((enter, stop)) => {
                     step_event = enter || stop;
@@ -268,11 +261,9 @@ impl Exchange {
             StopOf::Event { t, y } => (Reached::Event(t), t, y),
         };
         self.states = x;
-        self.set_time(t)?;
+        self.instance.set_time(t)?;
         self.instance
-            .fmi()
-            .set_continuous_states(self.states.as_slice())
-            .map_err(|e| ("fmi2SetContinuousStates", e))?;
+            .set_continuous_states(self.states.as_slice())?;
         let stopped_by_step_event = step_event;
         self.terminate |= terminate;
         let mut enter = false;
@@ -280,7 +271,7 @@ impl Exchange {
             self.completed_step(&mut enter)?;
         }
         if nz > 0 {
-            read_indicators(self.instance.fmi(), &mut self.indicators)?;
+            self.instance.get_event_indicators(&mut self.indicators)?;
         }
         Ok(match reached {
             Reached::End if enter => Reached::Event(t),
@@ -312,40 +303,16 @@ impl Exchange {
     }
 
     fn set_time(&mut self, t: f64) -> Result<(), CallError> {
-        self.instance
-            .fmi()
-            .set_time(t)
-            .map(|_| ())
-            .map_err(|e| ("fmi2SetTime", e))
+        self.instance.set_time(t)
     }
 
     /// `fmi2CompletedIntegratorStep` when the FMU needs it; `enter` tells a step event.
     fn completed_step(&mut self, enter: &mut bool) -> Result<(), CallError> {
         if self.completed_integrator_step_needed {
-            let (event, terminate) = completed(self.instance.fmi())?;
+            let (event, terminate) = self.instance.completed_integrator_step()?;
             *enter = event || terminate;
             self.terminate |= terminate;
         }
         Ok(())
-    }
-}
-
-/// `fmi2CompletedIntegratorStep(noSetFMUStatePriorToCurrentPoint = true)`: whether the FMU
-/// asks for event mode (a step event) and whether it asks to terminate (the run then ends
-/// there, after the event's iteration).
-fn completed(fmi: &mut InstanceME) -> Result<(bool, bool), CallError> {
-    let (mut enter, mut terminate) = (false, false);
-    fmi.completed_integrator_step(true, &mut enter, &mut terminate)
-        .map_err(|e| ("fmi2CompletedIntegratorStep", e))?;
-    Ok((enter, terminate))
-}
-
-/// `fmi2GetEventIndicators`; a discarded evaluation is an error here (the master has no
-/// way to retry it with a smaller step).
-fn read_indicators(fmi: &mut InstanceME, z: &mut [f64]) -> Result<(), CallError> {
-    match fmi.get_event_indicators(z) {
-        Ok(true) => Ok(()),
-        Ok(false) => Err(("fmi2GetEventIndicators", Fmi2Error::Discard)),
-        Err(e) => Err(("fmi2GetEventIndicators", e)),
     }
 }

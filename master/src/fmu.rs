@@ -1,6 +1,7 @@
-//! Opening an FMI 2.0 Co-Simulation FMU: archive checks, a tolerant model-description parse,
-//! a digest of the variables with fmpy's defaults ([`crate::variable`]), and the binary's
-//! exported symbols. Nothing is instantiated here; `instance` does that.
+//! Opening an FMU of either version: archive checks, the `fmiVersion` dispatch (FMI 2.0 here:
+//! a tolerant parse by the `fmi` crate; FMI 3.0 in [`crate::fmi3`]), a digest of the variables
+//! with fmpy's defaults ([`crate::variable`]), and the binary's exported symbols. Nothing is
+//! instantiated here; `fmi2` and `fmi3` do that.
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
@@ -10,10 +11,12 @@ use fmi::fmi2::schema::{Causality, ScalarVariableElement, Variability};
 use fmi::traits::FmiImport;
 
 use crate::archive;
+use crate::description_text::{has_element, root_attribute, tolerate};
 use crate::error::MasterError;
+use crate::fmi3::{Instance3, Kind};
 use crate::variable::{default_initial, VarType, Variable};
 
-/// The FMI 2.0 interface a run uses.
+/// The interface a run uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Interface {
     CoSimulation,
@@ -30,10 +33,25 @@ impl Interface {
     }
 }
 
+/// The FMI version of an FMU.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FmiVersion {
+    Fmi2,
+    Fmi3,
+}
+
+/// What instantiating an FMU of each version needs.
+pub(crate) enum Backend {
+    /// The `fmi` crate's import (it owns the extracted archive); boxed, as it is ten times
+    /// the size of the FMI 3.0 parts.
+    Fmi2(Box<Fmi2Import>),
+    Fmi3(crate::fmi3::Fmi3Parts),
+}
+
 /// An opened FMU: extracted into a temporary folder (removed on drop), description parsed.
 pub struct Fmu {
     pub path: PathBuf,
-    pub import: Fmi2Import,
+    pub(crate) backend: Backend,
     pub model_name: String,
     /// The interface it was opened for; `model_identifier`, `library` and the symbols are
     /// that interface's.
@@ -41,6 +59,14 @@ pub struct Fmu {
     pub model_identifier: String,
     /// Model Exchange: `numberOfEventIndicators` (0 for Co-Simulation runs).
     pub number_of_event_indicators: usize,
+    /// The continuous states (the elements of ModelStructure's derivatives).
+    pub number_of_states: usize,
+    /// FMI 3.0 Co-Simulation: `hasEventMode`.
+    pub has_event_mode: bool,
+    /// FMI 3.0 Co-Simulation: `mightReturnEarlyFromDoStep`.
+    pub might_return_early: bool,
+    /// FMI 3.0 Co-Simulation: `fixedInternalStepSize`.
+    pub fixed_internal_step: Option<f64>,
     /// Model Exchange: the FMU needs no `fmi2CompletedIntegratorStep`.
     pub completed_integrator_step_not_needed: bool,
     pub can_handle_variable_step: bool,
@@ -52,8 +78,10 @@ pub struct Fmu {
     pub default_stop: Option<f64>,
     pub default_tolerance: Option<f64>,
     pub default_step: Option<f64>,
+    /// The binary, relative to the extracted archive.
     pub library: PathBuf,
-    symbols: HashSet<&'static str>,
+    pub(crate) archive_dir: PathBuf,
+    pub(crate) symbols: HashSet<&'static str>,
 }
 
 /// The FMI 2.0 Co-Simulation functions the master may call.
@@ -90,14 +118,6 @@ const FMI2_ME_FUNCTIONS: &[&str] = &[
     "fmi2GetEventIndicators",
     "fmi2GetContinuousStates",
     "fmi2GetNominalsOfContinuousStates",
-];
-
-/// Attributes of FMI 2.0.x descriptions that the `fmi` crate's strict parser rejects although
-/// they are valid (schema namespaces on the root, FMI 2.0.4's ScalarVariable attribute).
-const TOLERATED_ATTRIBUTES: &[&str] = &[
-    "xmlns:xsi",
-    "xsi:noNamespaceSchemaLocation",
-    "canHandleMultipleSetPerTimeInstant",
 ];
 
 /// The largest modelDescription.xml read (large Modelica models reach tens of MB).
@@ -163,11 +183,17 @@ impl Fmu {
         };
         let version = root_attribute(&xml, "fmiVersion")
             .ok_or_else(|| bad("modelDescription.xml has no fmiVersion attribute".into()))?;
-        if !(version == "2.0" || version.starts_with("2.0.")) {
+        let fmi3 = version == "3.0" || version.starts_with("3.0.");
+        if !(fmi3 || version == "2.0" || version.starts_with("2.0.")) {
             return Err(MasterError::NotFmi2 {
                 path: path.to_path_buf(),
                 version,
             });
+        }
+        if fmi3 {
+            let dir = extract_into_temporary(path, &mut archive, limits)?;
+            let unpacked = dir.1;
+            return open_fmi3(path, &xml, dir.0, wanted).map(|fmu| (fmu, unpacked));
         }
         let interface = match wanted {
             Some(i) => i,
@@ -191,15 +217,7 @@ impl Fmu {
         if let Some(e) = missing {
             return Err(e);
         }
-        let dir = tempfile::Builder::new()
-            .prefix("quadload-master")
-            .tempdir()
-            .map_err(|source| MasterError::Io {
-                path: std::env::temp_dir(),
-                source,
-            })?;
-        let unpacked =
-            archive::extract(&mut archive, dir.path(), limits).map_err(|e| corrupt(&e))?;
+        let (dir, unpacked) = extract_into_temporary(path, &mut archive, limits)?;
 
         let patched = tolerate(&xml);
         let import = <Fmi2Import as FmiImport>::new(dir, &patched).map_err(|e| {
@@ -280,6 +298,7 @@ impl Fmu {
                 variability,
                 initial,
                 derivative_of,
+                fmi3: None,
             });
         }
         let derivatives = md
@@ -299,7 +318,8 @@ impl Fmu {
                     library: PathBuf::from("binaries"),
                     message: e.to_string(),
                 })?;
-        let library = import.archive_path().join(&library_rel);
+        let archive_dir = import.archive_path().to_path_buf();
+        let library = archive_dir.join(&library_rel);
         let binary_error = |message: String| MasterError::Binary {
             path: path.to_path_buf(),
             library: library_rel.clone(),
@@ -333,6 +353,10 @@ impl Fmu {
             interface,
             model_identifier,
             number_of_event_indicators,
+            number_of_states: md.model_structure.derivatives.unknowns.len(),
+            has_event_mode: false,
+            might_return_early: false,
+            fixed_internal_step: None,
             completed_integrator_step_not_needed,
             can_handle_variable_step,
             can_get_and_set_fmu_state,
@@ -343,8 +367,9 @@ impl Fmu {
             default_tolerance: de.and_then(|d| d.tolerance),
             default_step: de.and_then(|d| d.step_size),
             library,
+            archive_dir,
             symbols,
-            import,
+            backend: Backend::Fmi2(Box::new(import)),
         };
         let required: &[&str] = match interface {
             Interface::CoSimulation => &["fmi2DoStep"],
@@ -379,11 +404,19 @@ impl Fmu {
                 path: self.path.clone(),
                 library: self
                     .library
-                    .strip_prefix(self.import.archive_path())
+                    .strip_prefix(&self.archive_dir)
                     .unwrap_or(&self.library)
                     .to_path_buf(),
                 message: format!("it does not export {function}"),
             })
+        }
+    }
+
+    /// The FMI version of its model description.
+    pub fn version(&self) -> FmiVersion {
+        match self.backend {
+            Backend::Fmi2(_) => FmiVersion::Fmi2,
+            Backend::Fmi3(_) => FmiVersion::Fmi3,
         }
     }
 
@@ -419,143 +452,188 @@ impl Fmu {
     }
 }
 
-/// The value of `attr` on the root element (`<fmiModelDescription ...>`).
-fn root_attribute(xml: &str, attr: &str) -> Option<String> {
-    let start = xml.find("<fmiModelDescription")?;
-    let end = start + xml[start..].find('>')?;
-    attribute_in(&xml[start..end], attr)
-}
-
-fn attribute_in(tag: &str, attr: &str) -> Option<String> {
-    let mut from = 0;
-    while let Some(pos) = tag[from..].find(attr) {
-        let at = from + pos;
-        let before_ok = at > 0 && tag[..at].ends_with(|c: char| c.is_whitespace());
-        let rest = tag[at + attr.len()..].trim_start();
-        if before_ok {
-            if let Some(rest) = rest.strip_prefix('=') {
-                let rest = rest.trim_start();
-                let quote = rest.chars().next()?;
-                if quote == '"' || quote == '\'' {
-                    let value = &rest[1..];
-                    return value.find(quote).map(|e| value[..e].to_string());
-                }
-            }
-        }
-        from = at + attr.len();
-    }
-    None
-}
-
-/// Whether an element `<name` (followed by whitespace, `>` or `/`) occurs.
-fn has_element(xml: &str, name: &str) -> bool {
-    let pat = format!("<{name}");
-    xml.match_indices(&pat).any(|(i, _)| {
-        xml[i + pat.len()..]
-            .chars()
-            .next()
-            .is_some_and(|c| c.is_whitespace() || c == '>' || c == '/')
-    })
-}
-
-/// Removes what the `fmi` crate's strict parser rejects but FMI 2.0 allows: the tolerated
-/// attributes and `<Annotations>` blocks inside ScalarVariables.
-pub(crate) fn tolerate(xml: &str) -> String {
-    let mut out = xml.to_string();
-    for attr in TOLERATED_ATTRIBUTES {
-        out = remove_attribute(&out, attr);
-    }
-    remove_element(&out, "Annotations")
-}
-
-fn remove_attribute(xml: &str, attr: &str) -> String {
-    let mut out = String::with_capacity(xml.len());
-    let mut rest = xml;
-    while let Some(pos) = rest.find(attr) {
-        let (head, tail) = rest.split_at(pos);
-        let after = &tail[attr.len()..];
-        let preceded = head.ends_with(|c: char| c.is_whitespace());
-        let value = after.trim_start().strip_prefix('=').map(str::trim_start);
-        match (preceded, value) {
-            (true, Some(v)) if v.starts_with('"') || v.starts_with('\'') => {
-                let quote = v.as_bytes()[0] as char;
-                match v[1..].find(quote) {
-                    Some(end) => {
-                        out.push_str(head);
-                        rest = &v[1 + end + 1..];
-                    }
-                    None => {
-                        out.push_str(rest);
-                        rest = "";
-                    }
-                }
-            }
-            _ => {
-                out.push_str(head);
-                out.push_str(attr);
-                rest = after;
-            }
-        }
-    }
-    out.push_str(rest);
-    out
-}
-
-fn remove_element(xml: &str, name: &str) -> String {
-    let open = format!("<{name}");
-    let close = format!("</{name}>");
-    let mut out = String::with_capacity(xml.len());
-    let mut rest = xml;
-    let starts = |rest: &str| {
-        rest.match_indices(&open).map(|(i, _)| i).find(|&i| {
-            rest[i + open.len()..]
-                .chars()
-                .next()
-                .is_some_and(|c| c.is_whitespace() || c == '>' || c == '/')
-        })
+/// Opens an FMI 3.0 FMU whose description is `xml`, its archive extracted into `dir`.
+fn open_fmi3(
+    path: &Path,
+    xml: &str,
+    dir: tempfile::TempDir,
+    wanted: Option<Interface>,
+) -> Result<Fmu, MasterError> {
+    let bad = |message: String| MasterError::BadModelDescription {
+        path: path.to_path_buf(),
+        message,
     };
-    while let Some(pos) = starts(rest) {
-        out.push_str(&rest[..pos]);
-        let tail = &rest[pos..];
-        let Some(gt) = tail.find('>') else {
-            out.push_str(tail);
-            return out;
-        };
-        if tail[..gt].ends_with('/') {
-            rest = &tail[gt + 1..];
-        } else if let Some(end) = tail.find(&close) {
-            rest = &tail[end + close.len()..];
-        } else {
-            out.push_str(tail);
-            return out;
+    let d = crate::fmi3::description::parse(xml).map_err(bad)?;
+    let interface = match wanted {
+        Some(i) => i,
+        None if d.co_simulation.is_some() => Interface::CoSimulation,
+        None if d.model_exchange.is_some() => Interface::ModelExchange,
+        None => Interface::CoSimulation,
+    };
+    let info = match interface {
+        Interface::CoSimulation => {
+            d.co_simulation
+                .clone()
+                .ok_or_else(|| MasterError::NoCoSimulation {
+                    path: path.to_path_buf(),
+                })?
         }
+        Interface::ModelExchange => {
+            d.model_exchange
+                .clone()
+                .ok_or_else(|| MasterError::NoModelExchange {
+                    path: path.to_path_buf(),
+                })?
+        }
+    };
+    let platform = match (std::env::consts::ARCH, std::env::consts::OS) {
+        ("x86_64", "linux") => "x86_64-linux",
+        ("aarch64", "linux") => "aarch64-linux",
+        ("x86_64", "macos") => "x86_64-darwin",
+        ("aarch64", "macos") => "aarch64-darwin",
+        ("x86_64", "windows") => "x86_64-windows",
+        (arch, os) => {
+            return Err(MasterError::Binary {
+                path: path.to_path_buf(),
+                library: PathBuf::from("binaries"),
+                message: format!("no FMI 3.0 platform tuple for {arch}-{os}"),
+            })
+        }
+    };
+    let library_rel = PathBuf::from("binaries").join(platform).join(format!(
+        "{}{}",
+        info.model_identifier,
+        std::env::consts::DLL_SUFFIX
+    ));
+    let binary_error = |message: String| MasterError::Binary {
+        path: path.to_path_buf(),
+        library: library_rel.clone(),
+        message,
+    };
+    // A model identifier is a file name, never a path out of the archive.
+    if info.model_identifier.is_empty()
+        || info.model_identifier.contains(['/', '\\'])
+        || info.model_identifier.contains("..")
+    {
+        return Err(bad(format!(
+            "modelIdentifier \"{}\" is not a file name",
+            info.model_identifier
+        )));
     }
-    out.push_str(rest);
-    out
+    let library_path = dir.path().join(&library_rel);
+    if !library_path.is_file() {
+        return Err(binary_error(
+            "the archive has no binary for this platform".into(),
+        ));
+    }
+    let library = crate::fmi3::library::Library::load(&library_path)
+        .map_err(|e| binary_error(e.to_string()))?;
+    let resources = format!(
+        "{}{}",
+        std::path::absolute(dir.path().join("resources"))
+            .unwrap_or_else(|_| dir.path().join("resources"))
+            .display(),
+        std::path::MAIN_SEPARATOR
+    );
+    let symbols = crate::fmi3::library::Library::NAMES
+        .iter()
+        .copied()
+        .filter(|n| library.exports(n))
+        .collect();
+    let fmu = Fmu {
+        path: path.to_path_buf(),
+        model_name: d.model_name.clone(),
+        interface,
+        model_identifier: info.model_identifier.clone(),
+        number_of_states: d.number_of_states,
+        number_of_event_indicators: match interface {
+            Interface::ModelExchange => d.number_of_event_indicators,
+            Interface::CoSimulation => 0,
+        },
+        completed_integrator_step_not_needed: !info.needs_completed_integrator_step,
+        can_handle_variable_step: info.can_handle_variable_step,
+        can_get_and_set_fmu_state: info.can_get_and_set_fmu_state,
+        has_event_mode: info.has_event_mode,
+        might_return_early: info.might_return_early,
+        fixed_internal_step: info.fixed_internal_step,
+        variables: d.variables,
+        derivatives: d.derivatives,
+        default_start: d.default_start,
+        default_stop: d.default_stop,
+        default_tolerance: d.default_tolerance,
+        default_step: d.default_step,
+        library: library_path.clone(),
+        archive_dir: dir.path().to_path_buf(),
+        symbols,
+        backend: Backend::Fmi3(crate::fmi3::Fmi3Parts {
+            library: std::sync::Arc::new(library),
+            token: d.instantiation_token,
+            resources,
+            _dir: dir,
+        }),
+    };
+    let interface_functions = match interface {
+        Interface::CoSimulation => crate::fmi3::library::CO_SIMULATION,
+        Interface::ModelExchange => crate::fmi3::library::MODEL_EXCHANGE,
+    };
+    for f in crate::fmi3::library::COMMON
+        .iter()
+        .chain(interface_functions)
+    {
+        fmu.require(f)?;
+    }
+    Ok(fmu)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn tolerated_attributes_and_annotations_are_removed() {
-        let xml = r#"<fmiModelDescription xmlns:xsi="http://x" fmiVersion="2.0" xsi:noNamespaceSchemaLocation='a.xsd'>
-<ScalarVariable name="u" canHandleMultipleSetPerTimeInstant="true" causality="input"><Real/><Annotations><Tool name="x"/></Annotations></ScalarVariable>
-<VendorAnnotations><Tool name="y"/></VendorAnnotations><Annotations/></fmiModelDescription>"#;
-        let out = tolerate(xml);
-        assert!(!out.contains("xmlns:xsi"), "{out}");
-        assert!(!out.contains("xsi:noNamespace"), "{out}");
-        assert!(!out.contains("canHandleMultiple"), "{out}");
-        assert!(!out.contains("<Annotations"), "{out}");
-        assert!(out.contains("<VendorAnnotations><Tool name=\"y\"/></VendorAnnotations>"));
-        assert!(out.contains(r#"fmiVersion="2.0""#));
-        assert!(
-            out.contains(r#"name="u" "#) && out.contains(r#" causality="input""#),
-            "{out}"
-        );
-        assert_eq!(root_attribute(xml, "fmiVersion").as_deref(), Some("2.0"));
-        assert!(has_element(xml, "ScalarVariable"));
-        assert!(!has_element(xml, "Scalar"));
+impl Fmu {
+    /// Instantiates this FMI 3.0 FMU as `kind`, named `name`.
+    pub(crate) fn instantiate_fmi3(
+        &self,
+        name: &str,
+        debug_logging: bool,
+        kind: Kind,
+    ) -> Result<Instance3, MasterError> {
+        let fmu = self;
+        let Backend::Fmi3(parts) = &fmu.backend else {
+            unreachable!("an FMI 2.0 FMU is instantiated by crate::fmi2");
+        };
+        let call = match kind {
+            Kind::ModelExchange => "fmi3InstantiateModelExchange",
+            Kind::CoSimulation { .. } => "fmi3InstantiateCoSimulation",
+        };
+        Instance3::new(
+            parts.library.clone(),
+            name,
+            &parts.token,
+            &parts.resources,
+            debug_logging,
+            kind,
+        )
+        .ok_or_else(|| MasterError::Instantiate {
+            component: name.to_string(),
+            call,
+        })
     }
+}
+
+/// A new temporary folder with `archive` extracted into it within `limits`, and the bytes
+/// unpacked.
+fn extract_into_temporary(
+    path: &Path,
+    archive: &mut zip::ZipArchive<std::fs::File>,
+    limits: archive::Limits,
+) -> Result<(tempfile::TempDir, u64), MasterError> {
+    let dir = tempfile::Builder::new()
+        .prefix("quadload-master")
+        .tempdir()
+        .map_err(|source| MasterError::Io {
+            path: std::env::temp_dir(),
+            source,
+        })?;
+    let unpacked =
+        archive::extract(archive, dir.path(), limits).map_err(|e| MasterError::CorruptArchive {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+    Ok((dir, unpacked))
 }

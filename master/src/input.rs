@@ -11,10 +11,8 @@ use fmi::fmi2::schema::{Causality, Variability};
 use crate::calls::CallError;
 use crate::error::MasterError;
 use crate::fmu::Fmu;
-use fmi::fmi2::instance::Common;
-
-use crate::instance::{Boolean, Instance, Integer, Real, ValueRefs};
-use crate::variable::VarType;
+use crate::unit::{Common, Refs};
+use crate::variable::{VarType, Variable, Wire};
 
 /// `math.isclose(a, b)` with Python's defaults (rel_tol = 1e-9, abs_tol = 0).
 pub fn isclose(a: f64, b: f64) -> bool {
@@ -228,29 +226,24 @@ fn pick(t: &[f64], time: f64, discrete: bool, after_event: bool) -> Pick {
     }
 }
 
-/// The inputs of one type (and, for Reals, of one interpolation) with their table columns.
+/// The inputs of one wire type (and, for Reals, of one interpolation) with their table
+/// columns.
 struct Group {
-    ty: VarType,
-    /// Real columns (continuous and discrete Real groups).
-    real: Vec<Vec<f64>>,
-    /// Integer, Enumeration and Boolean columns, converted as numpy converts to C int.
-    int: Vec<Vec<i32>>,
+    wire: Wire,
+    /// One column per input; Integer, Enumeration and Boolean columns converted as numpy
+    /// converts them to C int (FMI 3.0 integer types are truncated when set).
+    columns: Vec<Vec<f64>>,
+    variables: Vec<Variable>,
     /// The inputs' value references and the values to set.
     refs: Refs,
-}
-
-/// Value references of a group by the FMI type they are set through.
-enum Refs {
-    Real(ValueRefs<Real>),
-    Integer(ValueRefs<Integer>),
-    Boolean(ValueRefs<Boolean>),
 }
 
 /// An input table bound to an FMU's variables.
 pub(crate) struct Input {
     t: Vec<f64>,
     events: Vec<f64>,
-    continuous: Option<Group>,
+    /// Continuous Reals by wire type (FMI 3.0: Float64, Float32).
+    continuous: Vec<Group>,
     discrete: Vec<Group>,
     /// Settable-by-table variables the table does not give (fmpy prints a warning for inputs).
     pub missing_inputs: Vec<String>,
@@ -282,7 +275,7 @@ impl Input {
                 fmu.path.display()
             )));
         }
-        let mut continuous: Option<Group> = None;
+        let mut continuous: Vec<Group> = Vec::new();
         let mut discrete: Vec<Group> = Vec::new();
         let mut missing_inputs = Vec::new();
         let mut used = vec![false; table.names.len()];
@@ -303,24 +296,36 @@ impl Input {
                     v.name
                 )));
             }
+            if v.is_array() || v.wire() == Wire::Fmi3(crate::variable::Fmi3Type::Binary) {
+                return Err(err(format!(
+                    "column \"{}\": {} inputs cannot be given by a table",
+                    v.name,
+                    if v.is_array() { "array" } else { "Binary" }
+                )));
+            }
             let column = &table.columns[j];
-            let group = if v.is_continuous_real() {
-                continuous.get_or_insert_with(|| Group::new(VarType::Real))
+            let groups = if v.is_continuous_real() {
+                &mut continuous
             } else {
-                match discrete.iter().position(|g| g.ty == v.ty) {
-                    Some(k) => &mut discrete[k],
-                    None => {
-                        discrete.push(Group::new(v.ty));
-                        discrete.last_mut().unwrap()
-                    }
+                &mut discrete
+            };
+            let k = match groups.iter().position(|g| g.wire == v.wire()) {
+                Some(k) => k,
+                None => {
+                    groups.push(Group::new(v));
+                    groups.len() - 1
                 }
             };
-            group.refs.push(v.vr);
-            if group.ty == VarType::Real {
-                group.real.push(column.clone());
+            let group = &mut groups[k];
+            group.variables.push(v.clone());
+            group.columns.push(if v.ty == VarType::Real {
+                column.clone()
             } else {
-                group.int.push(column.iter().map(|&x| x as i32).collect());
-            }
+                column.iter().map(|&x| x as i32 as f64).collect()
+            });
+        }
+        for g in continuous.iter_mut().chain(discrete.iter_mut()) {
+            g.refs = Refs::new(g.variables.iter());
         }
         if let Some(j) = used.iter().position(|u| !u) {
             let v = fmu.variable(&table.names[j]).unwrap();
@@ -363,12 +368,12 @@ impl Input {
         })
     }
 
-    /// The types whose setters `apply` calls.
-    pub fn setter_types(&self) -> Vec<VarType> {
+    /// One input of each group: the setters `apply` calls are theirs.
+    pub fn setter_variables(&self) -> Vec<&Variable> {
         self.continuous
             .iter()
             .chain(self.discrete.iter())
-            .map(|g| g.ty)
+            .filter_map(|g| g.variables.first())
             .collect()
     }
 
@@ -383,19 +388,32 @@ impl Input {
 
     /// fmpy's `Input.apply(time, after_event=...)`: the continuous Reals, then each discrete
     /// group in the order of its first variable. Returns the failing setter's name.
-    pub fn apply<I: Common>(
+    pub fn apply(
         &mut self,
-        instance: &mut Instance<I>,
+        instance: &mut (impl Common + ?Sized),
         time: f64,
         after_event: bool,
     ) -> Result<(), CallError> {
-        if let Some(g) = &mut self.continuous {
-            let p = pick(&self.t, time, false, after_event);
-            g.fill(p);
-            g.refs.set(instance)?;
-        }
-        for g in &mut self.discrete {
-            let p = pick(&self.t, time, true, after_event);
+        self.apply_part(instance, time, after_event, true)?;
+        self.apply_part(instance, time, after_event, false)
+    }
+
+    /// The continuous Reals only (`continuous`), or the discrete groups only: a Model
+    /// Exchange run sets the latter in event mode only, as fmpy does and FMI 3.0 requires.
+    pub fn apply_part(
+        &mut self,
+        instance: &mut (impl Common + ?Sized),
+        time: f64,
+        after_event: bool,
+        continuous: bool,
+    ) -> Result<(), CallError> {
+        let groups = if continuous {
+            &mut self.continuous
+        } else {
+            &mut self.discrete
+        };
+        for g in groups {
+            let p = pick(&self.t, time, !continuous, after_event);
             g.fill(p);
             g.refs.set(instance)?;
         }
@@ -404,61 +422,30 @@ impl Input {
 }
 
 impl Group {
-    /// String inputs are refused by [`Input::bind`] before a group is made.
-    fn new(ty: VarType) -> Group {
-        let refs = match ty {
-            VarType::Real => Refs::Real(ValueRefs::new(Vec::new())),
-            VarType::Integer | VarType::Enumeration => Refs::Integer(ValueRefs::new(Vec::new())),
-            VarType::Boolean => Refs::Boolean(ValueRefs::new(Vec::new())),
-            VarType::String => unreachable!("String inputs are refused by bind"),
-        };
+    /// The group of `first`'s wire type, empty.
+    fn new(first: &Variable) -> Group {
         Group {
-            ty,
-            real: Vec::new(),
-            int: Vec::new(),
-            refs,
+            wire: first.wire(),
+            columns: Vec::new(),
+            variables: Vec::new(),
+            refs: Refs::default(),
         }
     }
 
     fn fill(&mut self, p: Pick) {
-        let (real_values, int_values): (&mut [f64], &mut [i32]) = match &mut self.refs {
-            Refs::Real(refs) => (&mut refs.values, &mut []),
-            Refs::Integer(refs) => (&mut [], &mut refs.values),
-            Refs::Boolean(refs) => (&mut [], &mut refs.values),
-        };
+        let values = &mut self.refs.values;
         match p {
             Pick::At(i) => {
-                for (b, col) in real_values.iter_mut().zip(&self.real) {
-                    *b = col[i];
-                }
-                for (b, col) in int_values.iter_mut().zip(&self.int) {
+                for (b, col) in values.iter_mut().zip(&self.columns) {
                     *b = col[i];
                 }
             }
             Pick::Lerp { i0, i1, w0, w1 } => {
                 // Only continuous Real groups interpolate.
-                for (b, col) in real_values.iter_mut().zip(&self.real) {
+                for (b, col) in values.iter_mut().zip(&self.columns) {
                     *b = w0 * col[i0] + w1 * col[i1];
                 }
             }
-        }
-    }
-}
-
-impl Refs {
-    fn push(&mut self, vr: u32) {
-        match self {
-            Refs::Real(refs) => refs.push(vr),
-            Refs::Integer(refs) => refs.push(vr),
-            Refs::Boolean(refs) => refs.push(vr),
-        }
-    }
-
-    fn set<I: Common>(&self, instance: &mut Instance<I>) -> Result<(), CallError> {
-        match self {
-            Refs::Real(refs) => refs.set(instance),
-            Refs::Integer(refs) => refs.set(instance),
-            Refs::Boolean(refs) => refs.set(instance),
         }
     }
 }

@@ -41,22 +41,29 @@ pub mod archive;
 mod calls;
 pub mod csv;
 mod csv_format;
+mod description_text;
 pub mod error;
 mod exchange;
+mod fmi2;
+pub mod fmi3;
 pub mod fmu;
 pub mod input;
-mod instance;
 pub mod logger;
 pub mod result;
 pub mod single;
 pub mod ssd;
+pub mod ssd_write;
 pub mod system;
+mod unit;
 pub mod value;
 pub mod variable;
 
 pub use error::MasterError;
-pub use fmu::Interface;
+pub use fmu::{FmiVersion, Interface};
 pub use input::InputTable;
 pub use result::{SimulationResult, StopReason};
-pub use single::{simulate, simulate_with_progress, SimulateOptions, MODEL_EXCHANGE_TOLERANCE};
+pub use single::{
+    simulate, simulate_with, simulate_with_progress, CoSimulationMode, SimulateOptions,
+    MODEL_EXCHANGE_TOLERANCE,
+};
 pub use system::{simulate_system, Stepping, System, SystemOptions, Timing};

@@ -1,12 +1,18 @@
-//! Simulating one FMI 2.0 Co-Simulation FMU the way `fmpy.simulate_fmu` does (its
-//! `simulateCS` for FMI 2.0, with fmpy's `Input`, `Recorder`, `apply_start_values` and default
-//! experiment), so that both give the same trajectories.
+//! Simulating one FMU of either version the way `fmpy.simulate_fmu` does (its `simulateCS`
+//! and `simulateME` for FMI 2.0 and 3.0, with fmpy's `Input`, `Recorder`,
+//! `apply_start_values` and default experiment), so that both give the same trajectories.
+//! The loops are written once over the version-neutral [`crate::unit`] traits; only
+//! instantiation looks at the version.
 //!
-//! Sequence: `fmi2SetupExperiment(tolerance, start, stop)`, start values of variables settable
+//! Sequence (FMI 2.0 names; FMI 3.0 passes the experiment to its EnterInitializationMode):
+//! `fmi2SetupExperiment(tolerance, start, stop)`, start values of variables settable
 //! in Instantiated, `fmi2EnterInitializationMode`, the remaining start values (settable in
 //! Initialization Mode), the inputs at the start time (values before any event there),
 //! `fmi2ExitInitializationMode`, a row at the start time; then per step: the inputs at the
 //! current time (values after an event there), `fmi2DoStep(time, h)`, a row at the new time.
+//! FMI 3.0 Co-Simulation as fmpy runs it: without event mode and early return by default
+//! ([`CoSimulationMode`] asks for them: an early return ends the step where the FMU stopped,
+//! an event is handled in event mode with the inputs after it and a second row).
 //! Communication points are `start + k * output_interval`, plus the input events (repeated
 //! time stamps, changes of discrete inputs) when the FMU can handle a variable step size; the
 //! last step is shortened to the stop time if it can, else the run ends at the last full step.
@@ -17,18 +23,15 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use fmi::fmi2::instance::{CoSimulation, Common};
-use fmi::fmi2::Fmi2Error;
-
-use crate::calls::{accessor_name, CallError};
+use crate::calls::{accessor_name, CallError, Status};
 use crate::error::MasterError;
 use crate::exchange::{Exchange, Reached, RunError};
-use crate::fmu::{Fmu, Interface};
+use crate::fmu::{FmiVersion, Fmu, Interface};
 use crate::input::{isclose, Input, InputTable};
-use crate::instance::{Instance, TypedRefs};
 use crate::result::{SimulationResult, StopReason};
+use crate::unit::{self, CoSimulation, Common, EventFlags, Refs};
 use crate::value::{convert_value, Value};
-use crate::variable::{VarType, Variable};
+use crate::variable::{Fmi3Type, VarType, Variable, Wire};
 
 // Where the `quadload simulate` command finds them; they live with the typed values.
 pub use crate::value::parse_start_value;
@@ -114,15 +117,27 @@ pub fn resolve_experiment(fmu: &Fmu, options: &SimulateOptions) -> Result<Experi
         )));
     }
     let tolerance = options.relative_tolerance.or(fmu.default_tolerance);
+    let doubled = |mut h: f64| {
+        while (stop - start) / h > 1000.0 {
+            h *= 2.0;
+        }
+        h
+    };
+    // fmpy 0.3 for FMI 3.0: Co-Simulation steps at fixedInternalStepSize, else stepSize;
+    // Model Exchange samples at its solver's default step, 10^(round(log10(span)) - 3).
+    let fmi3 = fmu.version() == crate::fmu::FmiVersion::Fmi3;
+    let default_step = match (fmi3, fmu.interface) {
+        (true, Interface::CoSimulation) => fmu.fixed_internal_step.or(fmu.default_step),
+        (true, Interface::ModelExchange) if stop > start => {
+            Some(10f64.powf((stop - start).log10().round_ties_even() - 3.0))
+        }
+        (true, Interface::ModelExchange) => None,
+        (false, _) => fmu.default_step,
+    };
     let output_interval = match options.output_interval {
         Some(h) => h,
-        None => match fmu.default_step {
-            Some(mut h) if h > 0.0 => {
-                while (stop - start) / h > 1000.0 {
-                    h *= 2.0;
-                }
-                h
-            }
+        None => match default_step {
+            Some(h) if h > 0.0 && h.is_finite() => doubled(h),
             _ if stop > start => auto_interval(stop - start),
             _ => 1.0,
         },
@@ -151,12 +166,68 @@ pub fn simulate_with_progress(
     options: &SimulateOptions,
     progress: &mut dyn FnMut(f64, f64),
 ) -> Result<SimulationResult, MasterError> {
+    simulate_with(path, options, CoSimulationMode::default(), progress)
+}
+
+/// How an FMI 3.0 Co-Simulation FMU is stepped (fmpy's `use_event_mode` and
+/// `early_return_allowed`, both off by default as there). FMI 2.0 FMUs have neither: asking
+/// for them is refused naming the FMU.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CoSimulationMode {
+    /// Instantiate with eventModeUsed: the FMU stops at its events and the master handles
+    /// them in event mode (the FMU must declare `hasEventMode`).
+    pub event_mode: bool,
+    /// Instantiate with earlyReturnAllowed: a step may end before its end time.
+    pub early_return: bool,
+}
+
+/// As [`simulate_with_progress`], stepping FMI 3.0 Co-Simulation as `mode` says.
+pub fn simulate_with(
+    path: &Path,
+    options: &SimulateOptions,
+    mode: CoSimulationMode,
+    progress: &mut dyn FnMut(f64, f64),
+) -> Result<SimulationResult, MasterError> {
     let fmu = Fmu::open_as(path, options.interface)?;
+    let refuse = |reason: &str| {
+        Err(MasterError::Experiment(format!(
+            "{}: {reason}",
+            fmu.path.display()
+        )))
+    };
+    if mode != CoSimulationMode::default() {
+        if fmu.version() != FmiVersion::Fmi3 || fmu.interface != Interface::CoSimulation {
+            return refuse("event mode and early return are FMI 3.0 Co-Simulation features");
+        }
+        if mode.event_mode && !fmu.has_event_mode {
+            return refuse("the FMU does not declare hasEventMode=\"true\"");
+        }
+    }
     let prepared = Prepared::new(&fmu, options)?;
     match fmu.interface {
-        Interface::CoSimulation => prepared.run(&fmu, options, progress),
+        Interface::CoSimulation => prepared.run(&fmu, options, mode, progress),
         Interface::ModelExchange => prepared.run_model_exchange(&fmu, options, progress),
     }
+}
+
+/// Instantiates `fmu` for Co-Simulation, whatever its version.
+pub(crate) fn instantiate_co_simulation(
+    fmu: &Fmu,
+    name: &str,
+    debug_logging: bool,
+    mode: CoSimulationMode,
+) -> Result<Box<dyn CoSimulation>, MasterError> {
+    Ok(match fmu.version() {
+        FmiVersion::Fmi2 => Box::new(crate::fmi2::Instance::new(fmu, name, debug_logging)?),
+        FmiVersion::Fmi3 => Box::new(fmu.instantiate_fmi3(
+            name,
+            debug_logging,
+            crate::fmi3::Kind::CoSimulation {
+                event_mode: mode.event_mode,
+                early_return: mode.early_return,
+            },
+        )?),
+    })
 }
 
 /// Everything checked and resolved before the FMU is instantiated.
@@ -252,13 +323,9 @@ impl Prepared {
         };
         let is_wanted = |v: &Variable| v.name != "time" && wanted.iter().any(|w| w.name == v.name);
         let mut recorded = Vec::new();
-        for group in [
-            &[VarType::Real][..],
-            &[VarType::Integer, VarType::Enumeration],
-            &[VarType::Boolean],
-        ] {
+        for group in recorded_order(fmu.version()) {
             for (k, v) in fmu.variables.iter().enumerate() {
-                if group.contains(&v.ty) && is_wanted(v) {
+                if group.contains(&v.wire()) && is_wanted(v) {
                     recorded.push(k);
                 }
             }
@@ -266,24 +333,28 @@ impl Prepared {
         for v in &wanted {
             if v.ty == VarType::String {
                 warnings.push(format!(
-                    "String output \"{}\" is not recorded (as fmpy)",
+                    "{} output \"{}\" is not recorded (as fmpy)",
+                    v.type_name(),
                     v.name
                 ));
             }
         }
 
         // The binary must export what this run calls.
-        let mut needed = vec!["fmi2Terminate"];
-        let mut need_type = |ty: VarType, set: bool| needed.push(accessor_name(ty, set));
+        let mut needed = vec![match fmu.version() {
+            FmiVersion::Fmi2 => "fmi2Terminate",
+            FmiVersion::Fmi3 => "fmi3Terminate",
+        }];
+        let mut need = |v: &Variable, set: bool| needed.push(accessor_name(v, set));
         for &k in &recorded {
-            need_type(fmu.variables[k].ty, false);
+            need(&fmu.variables[k], false);
         }
         for (k, _) in &start_values {
-            need_type(fmu.variables[*k].ty, true);
+            need(&fmu.variables[*k], true);
         }
         if let Some(input) = &input {
-            for ty in input.setter_types() {
-                need_type(ty, true);
+            for v in input.setter_variables() {
+                need(v, true);
             }
         }
         for f in needed {
@@ -302,6 +373,7 @@ impl Prepared {
         mut self,
         fmu: &Fmu,
         options: &SimulateOptions,
+        mode: CoSimulationMode,
         progress: &mut dyn FnMut(f64, f64),
     ) -> Result<SimulationResult, MasterError> {
         crate::logger::install();
@@ -309,20 +381,27 @@ impl Prepared {
             .instance_name
             .clone()
             .unwrap_or_else(|| fmu.model_identifier.clone());
-        let mut instance = Instance::new(fmu, &name, options.debug_logging)?;
+        let mut instance = instantiate_co_simulation(fmu, &name, options.debug_logging, mode)?;
         let mut recorder = self.recorder(fmu, options)?;
         let mut time = self.experiment.start;
-        match self.steps(fmu, &mut instance, &mut recorder, &mut time, progress) {
+        match self.steps(
+            fmu,
+            &mut *instance,
+            mode,
+            &mut recorder,
+            &mut time,
+            progress,
+        ) {
             Ok(reason) => {
                 recorder.result.stop_reason = reason;
                 recorder.result.finish_stream()?;
-                instance.terminate(time, &recorder.result)?;
+                unit::terminate(&mut *instance, time, &recorder.result)?;
                 Ok(recorder.result)
             }
             Err(failed) => {
                 // The rows so far stay in the file; a write error is secondary to the FMU's.
                 let _ = recorder.result.finish_stream();
-                Err(instance.fail(failed, time, recorder.result))
+                Err(unit::fail(&mut *instance, failed, time, recorder.result))
             }
         }
     }
@@ -330,7 +409,8 @@ impl Prepared {
     fn steps(
         &mut self,
         fmu: &Fmu,
-        instance: &mut Instance,
+        instance: &mut dyn CoSimulation,
+        mode: CoSimulationMode,
         recorder: &mut Recorder,
         time: &mut f64,
         progress: &mut dyn FnMut(f64, f64),
@@ -342,10 +422,15 @@ impl Prepared {
             ..
         } = self.experiment;
         self.initialize(fmu, instance)?;
+        if mode.event_mode {
+            // Initialization leaves an FMU in event mode when it uses event mode.
+            settle(instance)?;
+        }
         recorder.sample(instance, start)?;
 
         let variable_step = fmu.can_handle_variable_step;
         let mut n_steps: u64 = 0;
+        let mut input_applied = false;
         loop {
             if *time > stop || isclose(*time, stop) || recorder.result.stream_failed() {
                 break;
@@ -367,17 +452,36 @@ impl Prepared {
                 }
             }
             let h = next - *time;
-            if let Some(input) = &mut self.input {
-                input.apply(instance, *time, true)?;
+            // fmpy with use_event_mode applies the inputs before an event (after one, event
+            // mode applied them already); without it, after.
+            if let (Some(input), false) = (&mut self.input, input_applied) {
+                input.apply(instance, *time, !mode.event_mode)?;
             }
-            match instance.do_step(*time, h) {
-                Ok(()) => *time = next,
-                Err((_, Fmi2Error::Discard)) => {
-                    let last = if fmu.exports("fmi2GetRealStatus") {
-                        instance.fmi().last_successful_time().unwrap_or(*time)
-                    } else {
-                        *time
+            input_applied = false;
+            let input_event = isclose(next, next_event);
+            let event = match instance.do_step(*time, h) {
+                Ok(end) => {
+                    *time = match end.early_return {
+                        Some(t) if mode.early_return && t < next && t >= *time => t,
+                        Some(_) if !mode.early_return => {
+                            return Err(("fmi3DoStep (returned early uninvited)", Status::Error))
+                        }
+                        _ => next,
                     };
+                    if end.terminate {
+                        recorder.sample(instance, *time)?;
+                        progress(*time, stop);
+                        return Ok(StopReason::Completed);
+                    }
+                    mode.event_mode && (end.event || input_event)
+                }
+                Err((_, Status::Discard)) => {
+                    let last =
+                        if fmu.version() == FmiVersion::Fmi3 || fmu.exports("fmi2GetRealStatus") {
+                            instance.last_successful_time().unwrap_or(*time)
+                        } else {
+                            *time
+                        };
                     // fmpy records a row at the last successful time even when it is
                     // the current one; a repeated row is left out here.
                     if !isclose(last, *time) {
@@ -390,8 +494,22 @@ impl Prepared {
                     });
                 }
                 Err(failed) => return Err(failed),
-            }
+            };
             recorder.sample(instance, *time)?;
+            if event {
+                // As fmpy with use_event_mode: the inputs after the event, the event
+                // iteration, step mode, a second row.
+                instance.enter_event_mode()?;
+                if let Some(input) = &mut self.input {
+                    input.apply(instance, *time, true)?;
+                }
+                if settle(instance)? {
+                    progress(*time, stop);
+                    return Ok(StopReason::Completed);
+                }
+                recorder.sample(instance, *time)?;
+                input_applied = true;
+            }
             progress(*time, stop);
             if isclose(*time, next_regular) {
                 n_steps += 1;
@@ -415,10 +533,10 @@ impl Prepared {
     /// Both interfaces: `fmi2SetupExperiment`, the start values around
     /// `fmi2EnterInitializationMode`, the inputs at the start time (before any event there),
     /// `fmi2ExitInitializationMode`.
-    fn initialize<I: Common>(
+    fn initialize(
         &mut self,
         fmu: &Fmu,
-        instance: &mut Instance<I>,
+        instance: &mut (impl Common + ?Sized),
     ) -> Result<(), CallError> {
         let Experiment {
             start,
@@ -426,7 +544,8 @@ impl Prepared {
             tolerance,
             ..
         } = self.experiment;
-        instance.enter_initialization(
+        unit::enter_initialization(
+            instance,
             &fmu.variables,
             tolerance,
             start,
@@ -436,7 +555,7 @@ impl Prepared {
         if let Some(input) = &mut self.input {
             input.apply(instance, start, false)?;
         }
-        instance.exit_initialization()
+        instance.exit_initialization_mode()
     }
 
     fn run_model_exchange(
@@ -466,15 +585,18 @@ impl Prepared {
             Ok(reason) => {
                 recorder.result.stop_reason = reason;
                 recorder.result.finish_stream()?;
-                exchange.instance.terminate(time, &recorder.result)?;
+                unit::terminate(&mut *exchange.instance, time, &recorder.result)?;
                 Ok(recorder.result)
             }
             Err(failed) => {
                 let _ = recorder.result.finish_stream();
                 match failed {
-                    RunError::Call(call) => {
-                        Err(exchange.instance.fail(call, time, recorder.result))
-                    }
+                    RunError::Call(call) => Err(unit::fail(
+                        &mut *exchange.instance,
+                        call,
+                        time,
+                        recorder.result,
+                    )),
                     RunError::Integrate(e) => Err(MasterError::Integrator {
                         component: name,
                         time,
@@ -505,9 +627,9 @@ impl Prepared {
             output_interval,
             ..
         } = self.experiment;
-        self.initialize(fmu, &mut exchange.instance)?;
+        self.initialize(fmu, &mut *exchange.instance)?;
         exchange.start()?;
-        recorder.sample(&mut exchange.instance, start)?;
+        recorder.sample(&mut *exchange.instance, start)?;
 
         let mut n_steps: u64 = 0;
         while !(exchange.terminate
@@ -522,8 +644,9 @@ impl Prepared {
                 .map_or(f64::INFINITY, |i| i.next_event(*time));
             let next_time_event = exchange.next_time_event.unwrap_or(f64::INFINITY);
             let next = next_regular.min(next_input).min(next_time_event).min(stop);
+            // Discrete inputs change at input events only, where event mode sets them.
             if let Some(input) = &mut self.input {
-                input.apply(&mut exchange.instance, *time, true)?;
+                input.apply_part(&mut *exchange.instance, *time, true, true)?;
             }
             let reached = exchange.integrate(*time, next)?;
             let (at, state_or_step_event) = match reached {
@@ -535,15 +658,15 @@ impl Prepared {
             let input_event = isclose(at, next_input);
             let on_grid = isclose(at, next_regular);
             if state_or_step_event || time_event || input_event {
-                recorder.sample(&mut exchange.instance, at)?;
+                recorder.sample(&mut *exchange.instance, at)?;
                 let input = &mut self.input;
                 exchange.handle_event(&mut |instance| match input {
                     Some(input) => input.apply(instance, at, true),
                     None => Ok(()),
                 })?;
-                recorder.sample(&mut exchange.instance, at)?;
+                recorder.sample(&mut *exchange.instance, at)?;
             } else if on_grid || isclose(at, stop) {
-                recorder.sample(&mut exchange.instance, at)?;
+                recorder.sample(&mut *exchange.instance, at)?;
             }
             if on_grid {
                 n_steps += 1;
@@ -554,9 +677,58 @@ impl Prepared {
     }
 }
 
+/// fmpy's Recorder order of types: FMI 2.0 Reals, Integers (and Enumerations), Booleans;
+/// FMI 3.0 Float32, Float64, the integers by width (Enumerations as Int64), Booleans.
+fn recorded_order(version: FmiVersion) -> Vec<Vec<Wire>> {
+    use Fmi3Type as T;
+    match version {
+        FmiVersion::Fmi2 => vec![
+            vec![Wire::Fmi2Real],
+            vec![Wire::Fmi2Integer],
+            vec![Wire::Fmi2Boolean],
+        ],
+        FmiVersion::Fmi3 => [
+            &[T::Float32][..],
+            &[T::Float64],
+            &[T::Int8],
+            &[T::UInt8],
+            &[T::Int16],
+            &[T::UInt16],
+            &[T::Int32],
+            &[T::UInt32],
+            &[T::Int64, T::Enumeration],
+            &[T::UInt64],
+            &[T::Boolean],
+        ]
+        .iter()
+        .map(|types| types.iter().map(|&t| Wire::Fmi3(t)).collect())
+        .collect(),
+    }
+}
+
+/// The event iteration of FMI 3.0 Co-Simulation in event mode, then step mode; whether the
+/// FMU asked to terminate.
+fn settle(instance: &mut dyn CoSimulation) -> Result<bool, CallError> {
+    let mut flags = EventFlags::default();
+    for _ in 0..10_000 {
+        instance.update_discrete_states(&mut flags)?;
+        if flags.terminate_simulation {
+            return Ok(true);
+        }
+        if !flags.discrete_states_need_update {
+            instance.enter_step_mode()?;
+            return Ok(false);
+        }
+    }
+    Err((
+        "fmi3UpdateDiscreteStates (10000 event iterations without settling)",
+        Status::Error,
+    ))
+}
+
 /// The recorded variables' value references and the rows read through them.
 struct Recorder {
-    refs: TypedRefs,
+    refs: Refs,
     result: SimulationResult,
     row: Vec<f64>,
 }
@@ -564,34 +736,32 @@ struct Recorder {
 impl Recorder {
     fn new(fmu: &Fmu, recorded: &[usize]) -> Recorder {
         let vars: Vec<&Variable> = recorded.iter().map(|&k| &fmu.variables[k]).collect();
+        let mut names = Vec::new();
+        let mut types = Vec::new();
+        for v in &vars {
+            for name in v.column_names() {
+                names.push(name);
+                types.push(v.ty);
+            }
+        }
+        let width = names.len();
         Recorder {
-            refs: TypedRefs::new(vars.iter().map(|v| (v.vr, v.ty))),
-            result: SimulationResult::new(
-                vars.iter().map(|v| v.name.clone()).collect(),
-                vars.iter().map(|v| v.ty).collect(),
-            ),
-            row: Vec::with_capacity(1 + vars.len()),
+            refs: Refs::new(vars.iter().copied()),
+            result: SimulationResult::new(names, types),
+            row: Vec::with_capacity(1 + width),
         }
     }
 
-    fn sample<I: Common>(
+    fn sample(
         &mut self,
-        instance: &mut Instance<I>,
+        instance: &mut (impl Common + ?Sized),
         time: f64,
     ) -> Result<(), CallError> {
         self.refs.get(instance)?;
         let row = &mut self.row;
         row.clear();
         row.push(time);
-        row.extend_from_slice(&self.refs.real.values);
-        row.extend(self.refs.integer.values.iter().map(|&i| i as f64));
-        row.extend(
-            self.refs
-                .boolean
-                .values
-                .iter()
-                .map(|&b| if b != 0 { 1.0 } else { 0.0 }),
-        );
+        row.extend_from_slice(&self.refs.values);
         self.result.push_row(row);
         Ok(())
     }

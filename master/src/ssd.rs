@@ -1,4 +1,8 @@
-//! Reading SSP 1.0 system structure descriptions (`SystemStructure.ssd`) with `serde-xml-rs`.
+//! Reading SSP 1.0 and SSP 2.0 system structure descriptions (`SystemStructure.ssd`) with
+//! `serde-xml-rs`. SSP 2.0 keeps SSP 1.0's namespaces and adds the FMI 3.0 types to connectors
+//! and parameter values (`Float64`, `Float32`, `Int8` .. `UInt64`), array connectors
+//! (`<ssc:Dimension>`) and clock connectors; array and clock connectors are refused with a
+//! message (see [`crate::system`]), the types are read.
 //!
 //! serde-xml-rs 0.8 reports element and attribute names with their namespace prefix as written
 //! in the document (`ssd:System`, not the namespace URI), so the element fields below are named
@@ -169,14 +173,64 @@ pub struct ConnectorElement {
     pub enumeration: Option<IgnoredAny>,
     #[serde(rename = "ssc:Binary", alias = "Binary", default)]
     pub binary: Option<IgnoredAny>,
+    /// SSP 2.0: the FMI 3.0 types.
+    #[serde(rename = "ssc:Float64", alias = "Float64", default)]
+    pub float64: Option<IgnoredAny>,
+    #[serde(rename = "ssc:Float32", alias = "Float32", default)]
+    pub float32: Option<IgnoredAny>,
+    #[serde(rename = "ssc:Int8", alias = "Int8", default)]
+    pub int8: Option<IgnoredAny>,
+    #[serde(rename = "ssc:UInt8", alias = "UInt8", default)]
+    pub uint8: Option<IgnoredAny>,
+    #[serde(rename = "ssc:Int16", alias = "Int16", default)]
+    pub int16: Option<IgnoredAny>,
+    #[serde(rename = "ssc:UInt16", alias = "UInt16", default)]
+    pub uint16: Option<IgnoredAny>,
+    #[serde(rename = "ssc:Int32", alias = "Int32", default)]
+    pub int32: Option<IgnoredAny>,
+    #[serde(rename = "ssc:UInt32", alias = "UInt32", default)]
+    pub uint32: Option<IgnoredAny>,
+    #[serde(rename = "ssc:Int64", alias = "Int64", default)]
+    pub int64: Option<IgnoredAny>,
+    #[serde(rename = "ssc:UInt64", alias = "UInt64", default)]
+    pub uint64: Option<IgnoredAny>,
+    /// SSP 2.0 clock connectors (as a type, or the connector's clock association).
+    #[serde(rename = "ssc:Clock", alias = "Clock", default)]
+    pub clock: Option<IgnoredAny>,
+    /// SSP 2.0 array connectors.
+    #[serde(rename = "ssc:Dimension", alias = "Dimension", default)]
+    pub dimensions: Vec<IgnoredAny>,
 }
 
 impl ConnectorElement {
-    /// The declared type, if any (`Binary` is refused as an unsupported type).
+    /// The declared type, if any, as the kind of value the master exchanges (an SSP 2.0
+    /// `Float32` is a Real, `Int8` an Integer); `Binary` and `Clock` are refused as
+    /// unsupported types, as are array connectors.
     pub fn declared_type(&self) -> Result<Option<VarType>, MasterError> {
-        Ok(if self.real.is_some() {
+        let integer = [
+            &self.integer,
+            &self.int8,
+            &self.uint8,
+            &self.int16,
+            &self.uint16,
+            &self.int32,
+            &self.uint32,
+            &self.int64,
+            &self.uint64,
+        ];
+        Ok(if self.binary.is_some() {
+            return Err(MasterError::UnsupportedConnectorType {
+                type_name: "Binary",
+            });
+        } else if self.clock.is_some() {
+            return Err(MasterError::UnsupportedConnectorType { type_name: "Clock" });
+        } else if !self.dimensions.is_empty() {
+            return Err(MasterError::UnsupportedConnectorType {
+                type_name: "array (ssc:Dimension)",
+            });
+        } else if self.real.is_some() || self.float64.is_some() || self.float32.is_some() {
             Some(VarType::Real)
-        } else if self.integer.is_some() {
+        } else if integer.iter().any(|t| t.is_some()) {
             Some(VarType::Integer)
         } else if self.boolean.is_some() {
             Some(VarType::Boolean)
@@ -184,10 +238,6 @@ impl ConnectorElement {
             Some(VarType::String)
         } else if self.enumeration.is_some() {
             Some(VarType::Enumeration)
-        } else if self.binary.is_some() {
-            return Err(MasterError::UnsupportedConnectorType {
-                type_name: "Binary",
-            });
         } else {
             None
         })
@@ -312,6 +362,27 @@ pub struct ParameterElement {
     pub string: Option<ValueElement>,
     #[serde(rename = "ssv:Enumeration", alias = "Enumeration", default)]
     pub enumeration: Option<ValueElement>,
+    /// SSP 2.0: the FMI 3.0 types.
+    #[serde(rename = "ssv:Float64", alias = "Float64", default)]
+    pub float64: Option<ValueElement>,
+    #[serde(rename = "ssv:Float32", alias = "Float32", default)]
+    pub float32: Option<ValueElement>,
+    #[serde(rename = "ssv:Int8", alias = "Int8", default)]
+    pub int8: Option<ValueElement>,
+    #[serde(rename = "ssv:UInt8", alias = "UInt8", default)]
+    pub uint8: Option<ValueElement>,
+    #[serde(rename = "ssv:Int16", alias = "Int16", default)]
+    pub int16: Option<ValueElement>,
+    #[serde(rename = "ssv:UInt16", alias = "UInt16", default)]
+    pub uint16: Option<ValueElement>,
+    #[serde(rename = "ssv:Int32", alias = "Int32", default)]
+    pub int32: Option<ValueElement>,
+    #[serde(rename = "ssv:UInt32", alias = "UInt32", default)]
+    pub uint32: Option<ValueElement>,
+    #[serde(rename = "ssv:Int64", alias = "Int64", default)]
+    pub int64: Option<ValueElement>,
+    #[serde(rename = "ssv:UInt64", alias = "UInt64", default)]
+    pub uint64: Option<ValueElement>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -330,8 +401,22 @@ pub struct ParameterValue {
 
 impl ParameterElement {
     pub fn value(&self) -> Option<ParameterValue> {
-        let (ty, v) = if let Some(v) = &self.real {
+        let integer = [
+            &self.int8,
+            &self.uint8,
+            &self.int16,
+            &self.uint16,
+            &self.int32,
+            &self.uint32,
+            &self.int64,
+            &self.uint64,
+        ];
+        let (ty, v) = if let Some(v) = self.real.as_ref().or(self.float64.as_ref()) {
             (VarType::Real, v)
+        } else if let Some(v) = &self.float32 {
+            (VarType::Real, v)
+        } else if let Some(v) = integer.iter().find_map(|t| t.as_ref()) {
+            (VarType::Integer, v)
         } else if let Some(v) = &self.integer {
             (VarType::Integer, v)
         } else if let Some(v) = &self.boolean {

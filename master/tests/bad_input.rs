@@ -45,13 +45,23 @@ fn missing_corrupt_and_unsupported_fmus() {
     );
     assert!(matches!(e, MasterError::CorruptArchive { .. }));
 
+    // An FMI 2.0 description labelled 3.0 is read as FMI 3.0, and refused as one.
     let fmi3 =
         common::counter_description(true).replace(r#"fmiVersion="2.0""#, r#"fmiVersion="3.0""#);
     let fmi3 = common::counter_fmu_with(d, "fmi3.fmu", &fmi3);
     let e = fails(
         &fmi3,
         &none,
-        "fmi3.fmu is an FMI 3.0 FMU; only FMI 2.0 is supported",
+        "fmi3.fmu is not a valid FMU: modelDescription.xml cannot be read as FMI 3.0",
+    );
+    assert!(e.to_string().contains("instantiationToken"), "{e}");
+    let fmi4 =
+        common::counter_description(true).replace(r#"fmiVersion="2.0""#, r#"fmiVersion="4.0""#);
+    let fmi4 = common::counter_fmu_with(d, "fmi4.fmu", &fmi4);
+    let e = fails(
+        &fmi4,
+        &none,
+        "fmi4.fmu is an FMI 4.0 FMU; only FMI 2.0 and FMI 3.0 are supported",
     );
     assert!(matches!(e, MasterError::NotFmi2 { .. }));
 

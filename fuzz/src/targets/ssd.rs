@@ -119,6 +119,7 @@ fn exercise_parameter_set(set: &ParameterSetElement) {
             variability: Variability::Tunable,
             initial: None,
             derivative_of: None,
+            fmi3: None,
         };
         if let Ok(value) = convert_value(&variable, &parameter.value) {
             let back = convert_value(&variable, &value.to_text())

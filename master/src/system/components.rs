@@ -8,11 +8,11 @@ use std::path::{Path, PathBuf};
 use crate::archive;
 use crate::calls::accessor_name;
 use crate::error::MasterError;
-use crate::fmu::Fmu;
+use crate::fmu::{FmiVersion, Fmu};
 use crate::ssd::{ComponentElement, ElementItem, SystemElement};
 use crate::system::error::ssd_error;
 use crate::system::structure::{Component, Connector, ConnectorKind};
-use crate::variable::VarType;
+use crate::variable::{VarType, Variable};
 
 /// The system's components as written, checked before any FMU is opened: no nested systems
 /// or signal dictionaries, at least one component, unique names, FMU components only.
@@ -160,7 +160,7 @@ fn bind_connectors(
                         t.name(),
                         var.name,
                         c.source,
-                        var.ty.name()
+                        var.type_name()
                     ),
                 ))
             }
@@ -169,7 +169,18 @@ fn bind_connectors(
         if var.ty == VarType::String && kind != ConnectorKind::Parameter {
             return Err(ssd_error(
                 path,
-                format!("{here}: String connectors are not supported"),
+                format!("{here}: {} connectors are not supported", var.type_name()),
+            ));
+        }
+        if var.is_array() && kind != ConnectorKind::Parameter {
+            return Err(ssd_error(
+                path,
+                format!(
+                    "{here}: variable \"{}\" is an array ({} elements): array connectors are \
+                     not supported (connect scalars)",
+                    var.name,
+                    var.count()
+                ),
             ));
         }
         connectors.push(Connector {
@@ -235,27 +246,27 @@ fn resolve_source(
     Ok(resolved)
 }
 
-/// Each binary must export what the run calls: fmi2Terminate, the setters of its inputs and
-/// parameters, the getters of its outputs.
+/// Each binary must export what the run calls: its terminate function, the setters of its
+/// inputs and parameters, the getters of its outputs.
 pub(crate) fn require_functions(components: &[Component]) -> Result<(), MasterError> {
     for comp in components {
-        comp.fmu.require("fmi2Terminate")?;
-        let mut accesses: Vec<(VarType, bool)> = comp
+        comp.fmu.require(match comp.fmu.version() {
+            FmiVersion::Fmi2 => "fmi2Terminate",
+            FmiVersion::Fmi3 => "fmi3Terminate",
+        })?;
+        let variables = &comp.fmu.variables;
+        let mut accesses: Vec<(&Variable, bool)> = comp
             .connectors
             .iter()
             .filter_map(|k| match k.kind {
-                ConnectorKind::Input => Some((k.ty, true)),
-                ConnectorKind::Output => Some((k.ty, false)),
+                ConnectorKind::Input => Some((&variables[k.variable], true)),
+                ConnectorKind::Output => Some((&variables[k.variable], false)),
                 _ => None,
             })
             .collect();
-        accesses.extend(
-            comp.parameters
-                .iter()
-                .map(|(i, _)| (comp.fmu.variables[*i].ty, true)),
-        );
-        for (ty, set) in accesses {
-            comp.fmu.require(accessor_name(ty, set))?;
+        accesses.extend(comp.parameters.iter().map(|(i, _)| (&variables[*i], true)));
+        for (v, set) in accesses {
+            comp.fmu.require(accessor_name(v, set))?;
         }
     }
     Ok(())

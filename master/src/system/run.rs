@@ -10,20 +10,17 @@
 
 use std::time::{Duration, Instant};
 
-use fmi::fmi2::instance::{Common, InstanceME};
-use fmi::fmi2::Fmi2Error;
-
-use crate::calls::CallError;
+use crate::calls::{CallError, Status};
 use crate::error::MasterError;
 use crate::exchange::{Exchange, RunError};
 use crate::fmu::Interface;
-use crate::instance::{Boolean, FmiType, Instance, Integer, Real, ValueRefs};
 use crate::result::{SimulationResult, StopReason};
-use crate::single::MODEL_EXCHANGE_TOLERANCE;
+use crate::single::{instantiate_co_simulation, CoSimulationMode, MODEL_EXCHANGE_TOLERANCE};
 use crate::system::drive::Drive;
 use crate::system::options::{Stepping, SystemOptions, Timing};
 use crate::system::structure::{Component, ConnectorKind, System};
-use crate::variable::VarType;
+use crate::unit::{self, CoSimulation, Common, ModelExchange, Refs};
+use crate::variable::{VarType, Variable};
 
 impl System {
     /// Start, stop and step: the options, else the SSD, else fmpy's defaults (0, 1, stop/100).
@@ -205,7 +202,7 @@ impl System {
         timing.loop_time = t_loop.elapsed();
 
         if let Some((ci, failed)) = failure {
-            if matches!(failed, RunError::Call((_, Fmi2Error::Discard))) {
+            if matches!(failed, RunError::Call((_, Status::Discard))) {
                 result.stop_reason = StopReason::Discarded {
                     last_successful_time: time,
                 };
@@ -281,27 +278,34 @@ impl Frame {
 
 /// How a component advances over a communication step.
 pub(crate) enum Unit {
-    /// `fmi2DoStep`.
-    CoSimulation(Instance),
+    /// The FMU's step (fmi2DoStep, fmi3DoStep).
+    CoSimulation(Box<dyn CoSimulation>),
     /// Integrated by the master.
     ModelExchange(Exchange),
 }
 
 impl Unit {
-    /// `fmi2Reset`: back to the state after instantiation (refused after fmi2Fatal).
+    /// Reset: back to the state after instantiation (refused after Fatal).
     pub(crate) fn reset(&mut self) -> Result<(), CallError> {
+        unit::reset(self.common())
+    }
+
+    fn common(&mut self) -> &mut dyn Common {
         match self {
-            Unit::CoSimulation(instance) => instance.reset(),
-            Unit::ModelExchange(exchange) => exchange.instance.reset(),
+            Unit::CoSimulation(instance) => &mut **instance,
+            Unit::ModelExchange(exchange) => &mut *exchange.instance,
         }
     }
 
-    /// `fmi2Instantiate` for the component's interface.
+    /// Instantiation for the component's interface and version.
     pub(crate) fn instantiate(comp: &Component, debug_logging: bool) -> Result<Unit, MasterError> {
         Ok(match comp.fmu.interface {
-            Interface::CoSimulation => {
-                Unit::CoSimulation(Instance::new(&comp.fmu, &comp.name, debug_logging)?)
-            }
+            Interface::CoSimulation => Unit::CoSimulation(instantiate_co_simulation(
+                &comp.fmu,
+                &comp.name,
+                debug_logging,
+                CoSimulationMode::default(),
+            )?),
             Interface::ModelExchange => Unit::ModelExchange(Exchange::new(
                 &comp.fmu,
                 &comp.name,
@@ -320,37 +324,78 @@ pub(crate) struct Run {
     io: RunIo,
 }
 
-/// A component's connector value references.
+/// A component's connector value references: Real inputs (held over a step), the other
+/// inputs (set in event mode for Model Exchange), outputs.
 struct RunIo {
-    real_in: Io<Real>,
-    int_in: Io<Integer>,
-    bool_in: Io<Boolean>,
-    real_out: Io<Real>,
-    int_out: Io<Integer>,
-    bool_out: Io<Boolean>,
+    real_in: Io,
+    discrete_in: Io,
+    out: Io,
 }
 
-/// Value references of one type with the global connector index (into the connector values)
-/// of each.
-struct Io<T: FmiType> {
-    refs: ValueRefs<T>,
+/// Value references with the global connector index (into the connector values) of each
+/// value in their buffer.
+struct Io {
+    refs: Refs,
     slots: Vec<usize>,
 }
 
-impl<T: FmiType> Io<T> {
-    fn new(comp: &Component, base: usize, kind: ConnectorKind, types: &[VarType]) -> Io<T> {
-        let mut vrs = Vec::new();
-        let mut slots = Vec::new();
-        for (ki, k) in comp.connectors.iter().enumerate() {
-            if k.kind == kind && types.contains(&k.ty) {
-                vrs.push(comp.fmu.variables[k.variable].vr);
-                slots.push(base + ki);
+impl Io {
+    fn new(comp: &Component, base: usize, kind: ConnectorKind, pick: fn(VarType) -> bool) -> Io {
+        let chosen: Vec<(usize, &Variable)> = comp
+            .connectors
+            .iter()
+            .enumerate()
+            .filter(|(_, k)| k.kind == kind && pick(k.ty))
+            .map(|(ki, k)| (base + ki, &comp.fmu.variables[k.variable]))
+            .collect();
+        let refs = Refs::new(chosen.iter().map(|(_, v)| *v));
+        // The buffer holds the values batch by batch (one batch per wire type, in order of
+        // first appearance): the slots in that order. Connectors are scalars (checked when
+        // the system is opened).
+        let mut slots = Vec::with_capacity(chosen.len());
+        for b in &refs.batches {
+            slots.extend(
+                chosen
+                    .iter()
+                    .filter(|(_, v)| v.wire() == b.wire)
+                    .map(|(slot, _)| *slot),
+            );
+        }
+        Io { refs, slots }
+    }
+
+    #[inline]
+    fn set<const TIMED: bool>(
+        &mut self,
+        instance: &mut (impl Common + ?Sized),
+        values: &[f64],
+        fmu_time: &mut Duration,
+    ) -> Result<(), CallError> {
+        if !self.refs.is_empty() {
+            for (b, &s) in self.refs.values.iter_mut().zip(&self.slots) {
+                *b = values[s];
+            }
+            let refs = &self.refs;
+            timed::<TIMED, _>(fmu_time, || refs.set(instance))?;
+        }
+        Ok(())
+    }
+
+    #[inline]
+    fn get<const TIMED: bool>(
+        &mut self,
+        instance: &mut (impl Common + ?Sized),
+        values: &mut [f64],
+        fmu_time: &mut Duration,
+    ) -> Result<(), CallError> {
+        if !self.refs.is_empty() {
+            let refs = &mut self.refs;
+            timed::<TIMED, _>(fmu_time, || refs.get(instance))?;
+            for (b, &s) in self.refs.values.iter().zip(&self.slots) {
+                values[s] = *b;
             }
         }
-        Io {
-            refs: ValueRefs::new(vrs),
-            slots,
-        }
+        Ok(())
     }
 }
 
@@ -374,24 +419,20 @@ impl Run {
 
     pub(crate) fn new(comp: &Component, unit: Unit, base: usize) -> Run {
         use ConnectorKind::{Input, Output};
-        let ints = [VarType::Integer, VarType::Enumeration];
         Run {
             unit,
             io: RunIo {
-                real_in: Io::new(comp, base, Input, &[VarType::Real]),
-                int_in: Io::new(comp, base, Input, &ints),
-                bool_in: Io::new(comp, base, Input, &[VarType::Boolean]),
-                real_out: Io::new(comp, base, Output, &[VarType::Real]),
-                int_out: Io::new(comp, base, Output, &ints),
-                bool_out: Io::new(comp, base, Output, &[VarType::Boolean]),
+                real_in: Io::new(comp, base, Input, |t| t == VarType::Real),
+                discrete_in: Io::new(comp, base, Input, |t| t != VarType::Real),
+                out: Io::new(comp, base, Output, |_| true),
             },
         }
     }
 
-    /// As fmpy: no tolerance and no stop time in fmi2SetupExperiment; `parameters` (index
-    /// into the FMU's variables, value; set in order, so a later one wins) are the start
-    /// values. A Model Exchange component then iterates its first event and enters
-    /// continuous-time mode.
+    /// As fmpy: no tolerance and no stop time in the experiment; `parameters` (index into
+    /// the FMU's variables, value; set in order, so a later one wins) are the start values.
+    /// A Model Exchange component then iterates its first event and enters continuous-time
+    /// mode.
     pub(crate) fn initialize(
         &mut self,
         comp: &Component,
@@ -399,24 +440,18 @@ impl Run {
         parameters: &[(usize, crate::value::Value)],
     ) -> Result<(), RunError> {
         let variables = &comp.fmu.variables;
-        match &mut self.unit {
-            Unit::CoSimulation(instance) => {
-                instance.enter_initialization(variables, None, start, None, parameters)?;
-                instance.exit_initialization()?;
-            }
-            Unit::ModelExchange(exchange) => {
-                let instance = &mut exchange.instance;
-                instance.enter_initialization(variables, None, start, None, parameters)?;
-                instance.exit_initialization()?;
-                exchange.start()?;
-            }
+        let instance = self.unit.common();
+        unit::enter_initialization(instance, variables, None, start, None, parameters)?;
+        instance.exit_initialization_mode()?;
+        if let Unit::ModelExchange(exchange) = &mut self.unit {
+            exchange.start()?;
         }
         Ok(())
     }
 
-    /// The connector inputs, then one communication step `[time, time + h]`: `fmi2DoStep`, or
-    /// the master's integration through the events on the way (discrete inputs set in event
-    /// mode, continuous ones held over the step).
+    /// The connector inputs, then one communication step `[time, time + h]`: the FMU's step,
+    /// or the master's integration through the events on the way (discrete inputs set in
+    /// event mode, continuous ones held over the step).
     #[inline]
     fn step<const TIMED: bool>(
         &mut self,
@@ -428,23 +463,35 @@ impl Run {
         let io = &mut self.io;
         match &mut self.unit {
             Unit::CoSimulation(instance) => {
-                io.set_real_inputs::<TIMED, _>(instance, values, fmu_time)?;
-                io.set_discrete_inputs::<TIMED, _>(instance, values, fmu_time)?;
-                timed::<TIMED, _>(fmu_time, || instance.do_step(time, h))?;
+                io.real_in.set::<TIMED>(&mut **instance, values, fmu_time)?;
+                io.discrete_in
+                    .set::<TIMED>(&mut **instance, values, fmu_time)?;
+                let end = timed::<TIMED, _>(fmu_time, || instance.do_step(time, h))?;
+                if end.early_return.is_some() {
+                    // Instantiated without earlyReturnAllowed: a standard violation.
+                    return Err(RunError::Call((
+                        "fmi3DoStep (returned early uninvited)",
+                        Status::Error,
+                    )));
+                }
+                io.out.get::<TIMED>(&mut **instance, values, fmu_time)?;
             }
             Unit::ModelExchange(exchange) => {
-                io.set_real_inputs::<TIMED, _>(&mut exchange.instance, values, fmu_time)?;
-                if io.has_discrete_inputs() {
+                io.real_in
+                    .set::<TIMED>(&mut *exchange.instance, values, fmu_time)?;
+                if !io.discrete_in.refs.is_empty() {
                     let mut elapsed = Duration::ZERO;
-                    exchange.handle_event(&mut |instance: &mut Instance<InstanceME>| {
-                        io.set_discrete_inputs::<TIMED, _>(instance, values, &mut elapsed)
+                    let discrete = &mut io.discrete_in;
+                    exchange.handle_event(&mut |instance: &mut dyn ModelExchange| {
+                        discrete.set::<TIMED>(instance, values, &mut elapsed)
                     })?;
                     *fmu_time += elapsed;
                 }
                 timed::<TIMED, _>(fmu_time, || exchange.advance(time, time + h))?;
+                io.out
+                    .get::<TIMED>(&mut *exchange.instance, values, fmu_time)?;
             }
         }
-        self.read_outputs::<TIMED>(values, fmu_time)?;
         Ok(())
     }
 
@@ -455,15 +502,9 @@ impl Run {
         values: &mut [f64],
         fmu_time: &mut Duration,
     ) -> Result<(), CallError> {
-        match &mut self.unit {
-            Unit::CoSimulation(instance) => {
-                self.io.read_outputs::<TIMED, _>(instance, values, fmu_time)
-            }
-            Unit::ModelExchange(exchange) => {
-                self.io
-                    .read_outputs::<TIMED, _>(&mut exchange.instance, values, fmu_time)
-            }
-        }
+        self.io
+            .out
+            .get::<TIMED>(self.unit.common(), values, fmu_time)
     }
 
     /// The error of a failed call or integration at `time`, carrying the rows so far.
@@ -474,14 +515,9 @@ impl Run {
         time: f64,
         result: SimulationResult,
     ) -> MasterError {
-        match (&mut self.unit, failed) {
-            (Unit::CoSimulation(instance), RunError::Call(call)) => {
-                instance.fail(call, time, result)
-            }
-            (Unit::ModelExchange(exchange), RunError::Call(call)) => {
-                exchange.instance.fail(call, time, result)
-            }
-            (_, RunError::Integrate(e)) => MasterError::Integrator {
+        match failed {
+            RunError::Call(call) => unit::fail(self.unit.common(), call, time, result),
+            RunError::Integrate(e) => MasterError::Integrator {
                 component: name.to_string(),
                 time,
                 message: e.to_string(),
@@ -491,87 +527,6 @@ impl Run {
     }
 
     fn terminate(&mut self, time: f64, result: &SimulationResult) -> Result<(), MasterError> {
-        match &mut self.unit {
-            Unit::CoSimulation(instance) => instance.terminate(time, result),
-            Unit::ModelExchange(exchange) => exchange.instance.terminate(time, result),
-        }
-    }
-}
-
-impl RunIo {
-    fn has_discrete_inputs(&self) -> bool {
-        !(self.int_in.refs.is_empty() && self.bool_in.refs.is_empty())
-    }
-
-    #[inline]
-    fn set_real_inputs<const TIMED: bool, I: Common>(
-        &mut self,
-        instance: &mut Instance<I>,
-        values: &[f64],
-        fmu_time: &mut Duration,
-    ) -> Result<(), CallError> {
-        if !self.real_in.refs.is_empty() {
-            let io = &mut self.real_in;
-            for (b, &s) in io.refs.values.iter_mut().zip(&io.slots) {
-                *b = values[s];
-            }
-            timed::<TIMED, _>(fmu_time, || io.refs.set(instance))?;
-        }
-        Ok(())
-    }
-
-    #[inline]
-    fn set_discrete_inputs<const TIMED: bool, I: Common>(
-        &mut self,
-        instance: &mut Instance<I>,
-        values: &[f64],
-        fmu_time: &mut Duration,
-    ) -> Result<(), CallError> {
-        if !self.int_in.refs.is_empty() {
-            let io = &mut self.int_in;
-            for (b, &s) in io.refs.values.iter_mut().zip(&io.slots) {
-                *b = values[s] as i32;
-            }
-            timed::<TIMED, _>(fmu_time, || io.refs.set(instance))?;
-        }
-        if !self.bool_in.refs.is_empty() {
-            let io = &mut self.bool_in;
-            for (b, &s) in io.refs.values.iter_mut().zip(&io.slots) {
-                *b = (values[s] != 0.0) as i32;
-            }
-            timed::<TIMED, _>(fmu_time, || io.refs.set(instance))?;
-        }
-        Ok(())
-    }
-
-    #[inline]
-    fn read_outputs<const TIMED: bool, I: Common>(
-        &mut self,
-        instance: &mut Instance<I>,
-        values: &mut [f64],
-        fmu_time: &mut Duration,
-    ) -> Result<(), CallError> {
-        if !self.real_out.refs.is_empty() {
-            let io = &mut self.real_out;
-            timed::<TIMED, _>(fmu_time, || io.refs.get(instance))?;
-            for (b, &s) in io.refs.values.iter().zip(&io.slots) {
-                values[s] = *b;
-            }
-        }
-        if !self.int_out.refs.is_empty() {
-            let io = &mut self.int_out;
-            timed::<TIMED, _>(fmu_time, || io.refs.get(instance))?;
-            for (b, &s) in io.refs.values.iter().zip(&io.slots) {
-                values[s] = *b as f64;
-            }
-        }
-        if !self.bool_out.refs.is_empty() {
-            let io = &mut self.bool_out;
-            timed::<TIMED, _>(fmu_time, || io.refs.get(instance))?;
-            for (b, &s) in io.refs.values.iter().zip(&io.slots) {
-                values[s] = if *b != 0 { 1.0 } else { 0.0 };
-            }
-        }
-        Ok(())
+        unit::terminate(self.unit.common(), time, result)
     }
 }

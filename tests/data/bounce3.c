@@ -423,7 +423,7 @@ UNSUPPORTED(fmi3SetShiftDecimal, const fmi3ValueReference v[], size_t n, const f
 UNSUPPORTED(fmi3SetShiftFraction, const fmi3ValueReference v[], size_t n, const fmi3UInt64 cn[], const fmi3UInt64 r[])
 UNSUPPORTED(fmi3GetOutputDerivatives, const fmi3ValueReference v[], size_t n, const fmi3Int32 o[],
             fmi3Float64 val[], size_t nv)
-UNSUPPORTED(fmi3GetNominalsOfContinuousStates, fmi3Float64 x[], size_t n)
+UNSUPPORTED(fmi3ActivateModelPartition, fmi3ValueReference clock, fmi3Float64 t)
 
 fmi3Status fmi3EnterConfigurationMode(fmi3Instance c) { M *m = c; if (!m) return fmi3Error; FAIL(m, "no structural parameters"); }
 fmi3Status fmi3ExitConfigurationMode(fmi3Instance c) { M *m = c; if (!m) return fmi3Error; FAIL(m, "no structural parameters"); }
@@ -557,6 +557,12 @@ fmi3Status fmi3GetContinuousStates(fmi3Instance c, fmi3Float64 x[], size_t n) {
   M *m = c; NEED(m, m->me && m->mode != INSTANTIATED && m->mode != TERMINATED, "fmi3GetContinuousStates");
   if (n != 2) FAIL(m, "fmi3GetContinuousStates: 2 states, not %zu", n);
   x[0] = m->s.h; x[1] = m->s.v; return fmi3OK;
+}
+
+fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance c, fmi3Float64 x[], size_t n) {
+  M *m = c; NEED(m, m->me && m->mode != INSTANTIATED && m->mode != TERMINATED, "fmi3GetNominalsOfContinuousStates");
+  if (n != 2) FAIL(m, "fmi3GetNominalsOfContinuousStates: 2 states, not %zu", n);
+  x[0] = 1.0; x[1] = 1.0; return fmi3OK;
 }
 
 fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance c, size_t *n) {

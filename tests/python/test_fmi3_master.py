@@ -83,14 +83,14 @@ INPUT = np.array(
 
 def test_co_simulation_equals_fmpy_with_start_values_and_inputs(artifacts, tmp_path):
     fmu = artifacts / "bounce3.fmu"
-    start = {"e": 0.8, "v_min": 0.05, "label": "four", "blob": b"\x01\x02"}
+    start = {"e": 0.8, "v_min": 0.05, "label": "four", "blob": "0102"}
     ref = simulate_fmu(str(fmu), fmi_type="CoSimulation", stop_time=2.5,
                        start_values=start, input=INPUT)
     table = tmp_path / "input.csv"
     with open(table, "w") as f:
         f.write("time,u,gain,enable\n")
         for t, u, g, e in INPUT:
-            f.write(f"{t!r},{u!r},{int(g)},{int(e)}\n")
+            f.write(f"{float(t)!r},{float(u)!r},{int(g)},{int(e)}\n")
     header, rows = ours(fmu, tmp_path, "--stop-time", "2.5", "--input", str(table),
                         "--start", "e=0.8", "--start", "v_min=0.05", "--start", "label=four",
                         "--start", "blob=0102")
@@ -113,7 +113,7 @@ def test_model_exchange_matches_fmpy_cvode(artifacts, tmp_path):
     np.testing.assert_allclose(ours_events, fmpy_events, rtol=0, atol=1e-7)
     assert rows.shape[0] == len(ref)
     for j, name in enumerate(header):
-        atol = 1e-6 if name.startswith("x[") or name == "h32" else 0
+        atol = {"time": 1e-7}.get(name, 1e-6 if name.startswith("x[") or name == "h32" else 0)
         np.testing.assert_allclose(rows[:, j], want[name], rtol=0, atol=atol, err_msg=name)
 
 

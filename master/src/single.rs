@@ -664,7 +664,11 @@ impl Prepared {
                     Some(input) => input.apply(instance, at, true),
                     None => Ok(()),
                 })?;
-                recorder.sample(&mut *exchange.instance, at)?;
+                // An FMU that asks to terminate in the event gets no row after it (fmpy
+                // stops there too).
+                if !exchange.terminate {
+                    recorder.sample(&mut *exchange.instance, at)?;
+                }
             } else if on_grid || isclose(at, stop) {
                 recorder.sample(&mut *exchange.instance, at)?;
             }

@@ -34,6 +34,14 @@ fn height(t: f64) -> f64 {
     0.0
 }
 
+/// Times that occur twice in a row: the rows before and after an event.
+fn event_times(t: &[f64]) -> Vec<f64> {
+    t.windows(2)
+        .filter(|w| w[0] == w[1])
+        .map(|w| w[0])
+        .collect()
+}
+
 fn opts() -> SimulateOptions {
     SimulateOptions::default()
 }
@@ -118,11 +126,7 @@ fn model_exchange_locates_state_and_time_events_where_the_closed_form_puts_them(
     };
     let r = run(Interface::ModelExchange, o).unwrap();
     let t = r.time();
-    let events: Vec<f64> = t
-        .windows(2)
-        .filter(|w| w[0] == w[1])
-        .map(|w| w[0])
-        .collect();
+    let events = event_times(&t);
     let ticks: Vec<f64> = (1..=8).map(|k| k as f64 * 0.25).collect();
     let bounces = bounce_times(1.0, G, E, V_MIN, 2.0);
     let mut expected: Vec<f64> = ticks.iter().chain(&bounces).copied().collect();
@@ -220,11 +224,7 @@ fn early_return_and_event_mode_stop_at_each_bounce() {
     };
     let r = simulate_with(&fmu, &opts(), mode, &mut |_, _| {}).unwrap();
     let t = r.time();
-    let events: Vec<f64> = t
-        .windows(2)
-        .filter(|w| w[0] == w[1])
-        .map(|w| w[0])
-        .collect();
+    let events = event_times(&t);
     let bounces = bounce_times(1.0, G, E, V_MIN, 2.0);
     assert_eq!(events.len(), bounces.len(), "{events:?}");
     for (found, want) in events.iter().zip(&bounces) {

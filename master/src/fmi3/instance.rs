@@ -17,16 +17,11 @@ use std::sync::Arc;
 use fmi_sys::fmi3::*;
 
 use crate::calls::{CallError, Status};
-use crate::fmi3::library::Library;
+use crate::fmi3::library::{check, missing, Handle, Library, DISCARD, OK, WARNING};
 use crate::fmi3::values;
 use crate::unit::{self, Batch, EventFlags, StepEnd};
 use crate::value::Value;
 use crate::variable::Variable;
-
-const OK: fmi3Status = fmi3Status_fmi3OK;
-const WARNING: fmi3Status = fmi3Status_fmi3Warning;
-const DISCARD: fmi3Status = fmi3Status_fmi3Discard;
-const FATAL: fmi3Status = fmi3Status_fmi3Fatal;
 
 /// What the FMU gets as its instance environment: the name its messages are logged under.
 struct Environment {
@@ -75,21 +70,6 @@ unsafe extern "C" fn log_message(
     });
 }
 
-/// A status as the master sees it (a code outside the standard's is an error).
-pub(super) fn check(call: &'static str, status: fmi3Status) -> Result<(), CallError> {
-    match status {
-        OK | WARNING => Ok(()),
-        DISCARD => Err((call, Status::Discard)),
-        FATAL => Err((call, Status::Fatal)),
-        _ => Err((call, Status::Error)),
-    }
-}
-
-/// A missing function, found when it is called (runs check before instantiating).
-pub(super) fn missing(call: &'static str) -> CallError {
-    (call, Status::Error)
-}
-
 /// Calls `$f` (a field of the library) with the instance and the arguments.
 macro_rules! call {
     ($self:ident, $field:ident, $name:literal $(, $arg:expr)*) => {{
@@ -101,8 +81,8 @@ macro_rules! call {
 
 /// An instantiated FMI 3.0 FMU.
 pub(crate) struct Instance3 {
-    pub(super) library: Arc<Library>,
-    pub(super) ptr: fmi3Instance,
+    library: Arc<Library>,
+    ptr: fmi3Instance,
     environment: Box<Environment>,
     fatal: bool,
     experiment: (Option<f64>, f64, Option<f64>),
@@ -127,6 +107,14 @@ pub(crate) enum Kind {
 }
 
 impl Instance3 {
+    /// The library and the instance pointer, for the typed value calls.
+    fn handle(&self) -> Handle<'_> {
+        Handle {
+            library: &self.library,
+            ptr: self.ptr,
+        }
+    }
+
     /// `fmi3InstantiateModelExchange` or `fmi3InstantiateCoSimulation`; `None`: the FMU
     /// returned NULL (or the function is missing).
     pub(crate) fn new(
@@ -309,15 +297,15 @@ impl unit::Common for Instance3 {
     }
 
     fn set_value(&mut self, variable: &Variable, value: &Value) -> Result<(), CallError> {
-        values::set_value(self, variable, value)
+        values::set_value(&self.handle(), variable, value)
     }
 
     fn get_values(&mut self, batch: &Batch, out: &mut [f64]) -> Result<(), CallError> {
-        values::get_values(self, batch, out)
+        values::get_values(&self.handle(), batch, out)
     }
 
     fn set_values(&mut self, batch: &Batch, values: &[f64]) -> Result<(), CallError> {
-        values::set_values(self, batch, values)
+        values::set_values(&self.handle(), batch, values)
     }
 
     fn reset(&mut self) -> Result<(), CallError> {

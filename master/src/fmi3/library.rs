@@ -10,6 +10,8 @@ use std::path::Path;
 
 use fmi_sys::fmi3::*;
 
+use crate::calls::{CallError, Status};
+
 macro_rules! functions {
     ($($field:ident: $ty:ident = $name:literal,)*) => {
         /// The FMI 3.0 functions the binary exports (`None`: missing).
@@ -132,3 +134,29 @@ pub(crate) const MODEL_EXCHANGE: &[&str] = &[
     "fmi3GetEventIndicators",
     "fmi3GetContinuousStates",
 ];
+
+pub(crate) const OK: fmi3Status = fmi3Status_fmi3OK;
+pub(crate) const WARNING: fmi3Status = fmi3Status_fmi3Warning;
+pub(crate) const DISCARD: fmi3Status = fmi3Status_fmi3Discard;
+const FATAL: fmi3Status = fmi3Status_fmi3Fatal;
+
+/// A status as the master sees it (a code outside the standard's is an error).
+pub(crate) fn check(call: &'static str, status: fmi3Status) -> Result<(), CallError> {
+    match status {
+        OK | WARNING => Ok(()),
+        DISCARD => Err((call, Status::Discard)),
+        FATAL => Err((call, Status::Fatal)),
+        _ => Err((call, Status::Error)),
+    }
+}
+
+/// A missing function, found when it is called (runs check before instantiating).
+pub(crate) fn missing(call: &'static str) -> CallError {
+    (call, Status::Error)
+}
+
+/// One instance's library and pointer: what a typed call needs.
+pub(crate) struct Handle<'a> {
+    pub(crate) library: &'a Library,
+    pub(crate) ptr: fmi3Instance,
+}

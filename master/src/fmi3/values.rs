@@ -9,7 +9,7 @@
 use std::ffi::{c_char, CString};
 
 use crate::calls::{CallError, Status};
-use crate::fmi3::instance::{check, missing, Instance3};
+use crate::fmi3::library::{check, missing, Handle};
 use crate::unit::Batch;
 use crate::value::{Fmi3Value, Value};
 use crate::variable::{Fmi3Type, Variable, Wire};
@@ -50,7 +50,7 @@ macro_rules! set_as {
 }
 
 pub(super) fn set_value(
-    this: &mut Instance3,
+    this: &Handle<'_>,
     variable: &Variable,
     value: &Value,
 ) -> Result<(), CallError> {
@@ -165,7 +165,7 @@ pub(super) fn set_value(
 }
 
 pub(super) fn get_values(
-    this: &mut Instance3,
+    this: &Handle<'_>,
     batch: &Batch,
     out: &mut [f64],
 ) -> Result<(), CallError> {
@@ -219,7 +219,7 @@ pub(super) fn get_values(
 }
 
 pub(super) fn set_values(
-    this: &mut Instance3,
+    this: &Handle<'_>,
     batch: &Batch,
     values: &[f64],
 ) -> Result<(), CallError> {

@@ -51,13 +51,14 @@ fn missing_corrupt_and_unsupported_fmus() {
     common::write_zip(&empty, &[("readme.txt", b"hi".to_vec())]);
     cli_fails(&empty, &[], "has no modelDescription.xml");
 
-    let fmi3 =
-        common::counter_description(true).replace(r#"fmiVersion="2.0""#, r#"fmiVersion="3.0""#);
-    let fmi3 = common::counter_fmu_with(d, "fmi3.fmu", &fmi3);
+    // FMI 3.0 runs (master/tests/fmi3.rs); an FMI 2.0 description labelled 4.0 does not.
+    let fmi4 =
+        common::counter_description(true).replace(r#"fmiVersion="2.0""#, r#"fmiVersion="4.0""#);
+    let fmi4 = common::counter_fmu_with(d, "fmi4.fmu", &fmi4);
     cli_fails(
-        &fmi3,
+        &fmi4,
         &[],
-        "fmi3.fmu is an FMI 3.0 FMU; only FMI 2.0 is supported",
+        "fmi4.fmu is an FMI 4.0 FMU; only FMI 2.0 and FMI 3.0 are supported",
     );
 
     let me = common::counter_description(true).replace("<CoSimulation ", "<ModelExchange ");

@@ -30,7 +30,7 @@ use quadload_reference::Reference;
 
 use crate::law::{BooleanRole, IntegerRole, Law, QpSolver, RealRole, StringRole};
 use crate::noise::MeasurementNoise;
-use crate::vehicle::TrackerVehicle;
+use quadload_physics::vehicle::NamedParameters;
 
 fn not_settable(value_type: ValueType, value_reference: u32) -> ModelError {
     ModelError::NotSettable {
@@ -304,7 +304,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
     ) -> Result<(), StateError> {
         let settings = &mut self.settings;
         for &which in L::Vehicle::PARAMETERS {
-            if let Some(value) = settings.params.parameter(which) {
+            if let Some(value) = settings.params.parameter_mut(which) {
                 fields.f64(value)?;
             }
         }
@@ -412,7 +412,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L,
             RealRole::SamplePeriod => settings.dt,
             RealRole::Model(parameter) => *settings
                 .params
-                .parameter(parameter)
+                .parameter_mut(parameter)
                 .ok_or_else(|| unknown(ValueType::Real, vr))?,
             RealRole::PitchBound => self.phi_q_max,
             RealRole::ObserverForgetting => settings.observer_forgetting,
@@ -440,7 +440,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L,
             RealRole::Model(parameter) => {
                 *settings
                     .params
-                    .parameter(parameter)
+                    .parameter_mut(parameter)
                     .ok_or_else(|| unknown(ValueType::Real, vr))? = value
             }
             RealRole::PitchBound => self.phi_q_max = value,
@@ -550,7 +550,9 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L,
             }
         };
         L::configure(&mut self.settings, self.horizon, self.phi_q_max)?;
-        self.noise.validate().map_err(ModelError::Invalid)?;
+        self.noise
+            .validate()
+            .map_err(|e| ModelError::Invalid(e.to_string()))?;
         self.settings
             .validate()
             .map_err(|e| ModelError::Invalid(e.to_string()))?;

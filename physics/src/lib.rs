@@ -17,7 +17,7 @@
 //! - [`vehicle`]: what the planner and the controllers know of a vehicle ([`Vehicle`]),
 //!   implemented by [`Params`] (the quadrotor with a load, 8 states) and by
 //!   [`quadrotor::QuadrotorParams`] (the plain planar quadrotor, 6 states: the paper's first
-//!   vehicle).
+//!   vehicle), and their parameters by the FMUs' names ([`vehicle::NamedParameters`]).
 //!
 //! Equations: `shared/physics.md` (Sreenath et al. 2013, corrected).
 

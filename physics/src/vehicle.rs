@@ -174,3 +174,88 @@ pub fn vertices_jacobian<V: Vehicle<NX, NU>, const NX: usize, const NU: usize>(
     }
     (vertices, jacobian)
 }
+
+/// A parameter of a vehicle's model, as the FMUs name their variables (`m_Q`, `m_L`, `l`,
+/// `J_Q`, `l_Q`, `g`): the plant and tracker FMUs expose a vehicle's parameters through
+/// [`NamedParameters`] and keep them in their FMU states in its order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Parameter {
+    MQ,
+    ML,
+    L,
+    JQ,
+    LQ,
+    G,
+}
+
+impl Parameter {
+    pub const ALL: [Parameter; 6] = [
+        Parameter::MQ,
+        Parameter::ML,
+        Parameter::L,
+        Parameter::JQ,
+        Parameter::LQ,
+        Parameter::G,
+    ];
+
+    /// The name of the parameter's FMU variables (and of [`ParamError::name`]).
+    pub fn name(self) -> &'static str {
+        match self {
+            Parameter::MQ => "m_Q",
+            Parameter::ML => "m_L",
+            Parameter::L => "l",
+            Parameter::JQ => "J_Q",
+            Parameter::LQ => "l_Q",
+            Parameter::G => "g",
+        }
+    }
+}
+
+/// A vehicle's parameters by name.
+///
+/// What must hold: [`NamedParameters::PARAMETERS`] lists every parameter the vehicle has,
+/// each once, and [`NamedParameters::parameter_mut`] reaches each of them and nothing else
+/// (`tests/named_parameters.rs`).
+pub trait NamedParameters {
+    /// Every parameter, in the order the FMU states keep them.
+    const PARAMETERS: &'static [Parameter];
+    /// The value of `which`; `None` for a parameter the vehicle does not have.
+    fn parameter_mut(&mut self, which: Parameter) -> Option<&mut f64>;
+}
+
+impl NamedParameters for crate::Params {
+    const PARAMETERS: &'static [Parameter] = &[
+        Parameter::MQ,
+        Parameter::ML,
+        Parameter::L,
+        Parameter::JQ,
+        Parameter::LQ,
+        Parameter::G,
+    ];
+
+    fn parameter_mut(&mut self, which: Parameter) -> Option<&mut f64> {
+        Some(match which {
+            Parameter::MQ => &mut self.m_q,
+            Parameter::ML => &mut self.m_l,
+            Parameter::L => &mut self.l,
+            Parameter::JQ => &mut self.j_q,
+            Parameter::LQ => &mut self.l_q,
+            Parameter::G => &mut self.g,
+        })
+    }
+}
+
+impl NamedParameters for crate::quadrotor::QuadrotorParams {
+    const PARAMETERS: &'static [Parameter] =
+        &[Parameter::MQ, Parameter::JQ, Parameter::LQ, Parameter::G];
+
+    fn parameter_mut(&mut self, which: Parameter) -> Option<&mut f64> {
+        match which {
+            Parameter::MQ => Some(&mut self.m_q),
+            Parameter::JQ => Some(&mut self.j_q),
+            Parameter::LQ => Some(&mut self.l_q),
+            Parameter::G => Some(&mut self.g),
+            Parameter::ML | Parameter::L => None,
+        }
+    }
+}

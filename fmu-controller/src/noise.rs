@@ -16,6 +16,7 @@
 
 use nalgebra::SVector;
 use quadload_physics::vehicle::{tracked_rates, Vehicle};
+use thiserror::Error;
 
 /// The kinds of measured states, each with its own standard deviation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -53,6 +54,14 @@ impl Kind {
     }
 }
 
+/// A noise parameter that no measurement noise can have.
+#[derive(Clone, Copy, Debug, PartialEq, Error)]
+pub enum NoiseError {
+    /// A standard deviation that is negative or not finite.
+    #[error("{} = {value}: a standard deviation must be a finite number >= 0", .kind.parameter())]
+    Deviation { kind: Kind, value: f64 },
+}
+
 /// The noise parameters of one tracker.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct MeasurementNoise {
@@ -70,15 +79,12 @@ impl MeasurementNoise {
         self.sigma[kind as usize]
     }
 
-    /// The first standard deviation that is negative or not finite, named, as an error message.
-    pub fn validate(&self) -> Result<(), String> {
+    /// The first standard deviation that is negative or not finite.
+    pub fn validate(&self) -> Result<(), NoiseError> {
         for kind in Kind::ALL {
-            let sigma = self.sigma(kind);
-            if !(sigma.is_finite() && sigma >= 0.0) {
-                return Err(format!(
-                    "{} = {sigma}: a standard deviation must be a finite number >= 0",
-                    kind.parameter()
-                ));
+            let value = self.sigma(kind);
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(NoiseError::Deviation { kind, value });
             }
         }
         Ok(())
@@ -241,11 +247,20 @@ mod tests {
         }
         assert!(noisy.validate().is_ok());
         *noisy.sigma_mut(Kind::Rate) = -1.0;
-        assert!(noisy.validate().unwrap_err().starts_with("sigma_rate = -1"));
+        let err = noisy.validate().unwrap_err();
+        assert_eq!(
+            err,
+            NoiseError::Deviation {
+                kind: Kind::Rate,
+                value: -1.0
+            }
+        );
+        assert!(err.to_string().starts_with("sigma_rate = -1"));
         *noisy.sigma_mut(Kind::Rate) = f64::NAN;
         assert!(noisy
             .validate()
             .unwrap_err()
+            .to_string()
             .starts_with("sigma_rate = NaN"));
     }
 }

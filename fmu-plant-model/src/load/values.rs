@@ -1,9 +1,7 @@
 //! The plant's Real variables over the link coordinates (`quadload_physics::link_coordinates`:
 //! `y_L .. dphi_Q`, the distance `r` and its rate `dr`) and their exact directional
-//! derivatives in both interfaces; the Model Exchange flight ([`LinkFlight`]) they are read
-//! from. Pure functions of a point (mode, states, inputs: the thrusts `F1, F2` and the
-//! external forces `F_Ly .. F_Qz`, parameters): the FMU's instance
-//! lives in `plant`, its Model Exchange calls in `exchange`.
+//! derivatives in both interfaces. Pure functions of a point (mode, states, inputs: the
+//! thrusts `F1, F2` and the external forces `F_Ly .. F_Qz`, parameters).
 //!
 //! What must hold: every Real value and every directional derivative comes from one
 //! function over dual numbers, [`real_generic`], so that a derivative is the exact
@@ -16,36 +14,9 @@ use quadload_fmi_export::ModelError;
 use quadload_physics::hybrid::Mode;
 use quadload_physics::link_coordinates::{self as link, lidx, LinkState};
 use quadload_physics::taut::{self, idx};
-use quadload_physics::{Forces, Input, Link, Params};
+use quadload_physics::{Forces, Input, Params};
 
-use crate::model_description::RealVariable;
-
-/// A Model Exchange flight: the host's time, the cable's mode and the continuous states.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LinkFlight {
-    pub time: f64,
-    pub mode: Mode,
-    pub w: LinkState,
-}
-
-impl LinkFlight {
-    /// The flight that starts at rest in the taut state of `w`'s first 8 entries, slack at
-    /// once if the inputs (thrusts `u`, forces `f`) would compress the cable (as the
-    /// Co-Simulation plant starts).
-    pub fn start(p: &Params, w: LinkState, time: f64, (u, f): (&Input, &Forces)) -> Self {
-        let mut flight = Self {
-            time,
-            mode: Mode::Taut,
-            w,
-        };
-        if p.link == Link::Cable {
-            if let Some((mode, w, _)) = link::switch(p, flight.mode, &flight.w, u, f) {
-                (flight.mode, flight.w) = (mode, w);
-            }
-        }
-        flight
-    }
-}
+use crate::load_description::RealVariable;
 
 /// Real variable `v` at the link state `w` in `mode` with thrusts `u` and external forces
 /// `f`, over any number type; `None` for a parameter (a constant here).

@@ -7,35 +7,42 @@
 //! mode where an event indicator falls through zero: `z_0` is the tension (taut to slack),
 //! `z_1` the room `l - r` (slack to taut, with the re-tautening jerk, which changes the
 //! continuous states: `valuesOfContinuousStatesChanged`). Values and derivatives come from
-//! `values`.
+//! `super::values`.
 
 use quadload_fmi_export::{EventUpdate, Logger, ModelError, ModelExchange};
 use quadload_physics::hybrid::Mode;
 use quadload_physics::link_coordinates::{self as link, lidx, LinkState};
+use quadload_physics::Params;
 
+use super::{link_point, split, LinkFlight, LoadFlight};
 use crate::plant::PlantModel;
-use crate::values::LinkFlight;
+
+/// `QuadLoadPlant.fmu`'s model.
+type LoadPlant = PlantModel<Params, 8, 2>;
 
 /// Event iterations in one `fmi2NewDiscreteStates` before the plant reports chattering: a
 /// jerk may leave the cable in compression under the input, which slackens it again at once.
 const MAX_SWITCHES_PER_EVENT: usize = 8;
 
-impl PlantModel {
+impl LoadPlant {
     fn flight_mut(&mut self) -> Result<&mut LinkFlight, ModelError> {
-        self.link_flight_mut().ok_or_else(|| {
-            ModelError::Invalid("the plant is not initialized for Model Exchange".into())
-        })
+        match &mut self.flight {
+            Some(LoadFlight::ModelExchange(f)) => Ok(f),
+            _ => Err(ModelError::Invalid(
+                "the plant is not initialized for Model Exchange".into(),
+            )),
+        }
     }
 }
 
-impl ModelExchange for PlantModel {
+impl ModelExchange for LoadPlant {
     fn set_time(&mut self, time: f64) -> Result<(), ModelError> {
         self.flight_mut()?.time = time;
         Ok(())
     }
 
     fn continuous_states(&mut self, states: &mut [f64]) -> Result<(), ModelError> {
-        let (_, w, _, _) = self.link_point();
+        let (_, w, _, _) = link_point(&self.point());
         states.copy_from_slice(w.as_slice());
         Ok(())
     }
@@ -54,19 +61,20 @@ impl ModelExchange for PlantModel {
     }
 
     fn derivatives(&mut self, derivatives: &mut [f64]) -> Result<(), ModelError> {
-        let (mode, w, u, f) = self.link_point();
+        let (mode, w, u, f) = link_point(&self.point());
         derivatives.copy_from_slice(link::derivative(self.params(), mode, &w, &u, &f).as_slice());
         Ok(())
     }
 
     fn event_indicators(&mut self, indicators: &mut [f64]) -> Result<(), ModelError> {
-        let (mode, w, u, f) = self.link_point();
+        let (mode, w, u, f) = link_point(&self.point());
         indicators.copy_from_slice(&link::event_indicators(self.params(), mode, &w, &u, &f));
         Ok(())
     }
 
     fn update_discrete_states(&mut self, log: &Logger) -> Result<EventUpdate, ModelError> {
-        let (p, u, f) = (*self.params(), self.input(), self.forces());
+        let p = *self.params();
+        let (u, f) = split(self.inputs());
         let flight = self.flight_mut()?;
         let mut update = EventUpdate::default();
         for _ in 0..MAX_SWITCHES_PER_EVENT {

@@ -284,6 +284,26 @@ impl<const NX: usize, const NU: usize> Mpc<NX, NU> {
         }
     }
 
+    /// The horizon `N` (samples).
+    pub fn horizon(&self) -> usize {
+        self.n
+    }
+
+    /// The rows of the QP the next sample starts from: this sample's working set one step
+    /// later (empty after an unconstrained sample, a fallback, or none yet). Beside the
+    /// fallback count it is all a sample leaves for the next one (Clarabel's solver, kept
+    /// between samples, gives the same iterates when set up again), so a controller restored
+    /// with it continues bit for bit.
+    pub fn warm_start(&self) -> &[usize] {
+        &self.hint
+    }
+
+    /// Starts the next sample's QP from `rows` (what [`Mpc::warm_start`] gave).
+    pub fn set_warm_start(&mut self, rows: &[usize]) {
+        self.hint.clear();
+        self.hint.extend_from_slice(rows);
+    }
+
     /// `Gamma_{i,l}` (effect of `du_l` on `e_i`, `1 <= i <= N`, `l < i`), row-major by `i`.
     fn gamma_index(&self, i: usize, l: usize) -> usize {
         (i - 1) * self.n + l

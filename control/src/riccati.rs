@@ -56,6 +56,9 @@ impl<const NX: usize, const NU: usize> Riccati<NX, NU> {
         p_terminal: &SMatrix<f64, NX, NX>,
         e0: &SVector<f64, NX>,
     ) -> Option<()> {
+        // A failed solve leaves no optimum behind: callers read `du` as this sample's.
+        self.du.clear();
+        self.e.clear();
         self.gains.resize(n, SMatrix::zeros());
         self.offsets.resize(n, SVector::zeros());
         let mut p = *p_terminal;

@@ -93,8 +93,10 @@ pub struct TrackerStart<V, const NX: usize, const NU: usize> {
     pub noise: crate::noise::MeasurementNoise,
 }
 
-/// The MPC's QP solver; a clone starts with a fresh Clarabel solver (which is not `Clone`):
-/// with equilibration off, a fresh solver and an updated one give the same iterates.
+/// The MPC's QP solver; a clone keeps the fallback count and the warm start (the rows the
+/// next QP starts from) and starts with a fresh Clarabel solver (which is not `Clone`): with
+/// equilibration off, a fresh solver and an updated one give the same iterates. So a clone
+/// continues bit for bit as the original (`tests/tests/controller_state_abi.rs`).
 pub struct QpSolver<const NX: usize, const NU: usize> {
     pub(crate) mpc: Mpc<NX, NU>,
     horizon: usize,
@@ -113,6 +115,7 @@ impl<const NX: usize, const NU: usize> Clone for QpSolver<NX, NU> {
     fn clone(&self) -> Self {
         let mut solver = Self::new(self.horizon);
         solver.mpc.fallbacks = self.mpc.fallbacks;
+        solver.mpc.set_warm_start(self.mpc.warm_start());
         solver
     }
 }

@@ -15,7 +15,10 @@
 //!   `quadrotor_laws` ([`QuadrotorLqr`], [`QuadrotorMpcLaw`]), each mapping its own
 //!   description's variables onto the tracker's roles;
 //! - `vehicle`: [`TrackerVehicle`], a vehicle's model parameters as FMU variables;
-//! - `tracker`: [`TrackerModel`], the FMI model over a law;
+//! - `tracker`: [`TrackerModel`], the FMI model over a law: what the host configures, the
+//!   samples, initialization (the schedule built from the configuration) and steps;
+//! - `fmu_state`: the tracker's FMU state, its fields listed once; restoring keeps the
+//!   instance's schedule when the state's configuration is the one it was built from;
 //! - [`noise`]: the measurement noise a tracker adds to what it measures (a pure function of
 //!   seed, sample and state).
 
@@ -34,6 +37,7 @@ pub mod quadrotor_mpc_description {
 
 #[macro_use]
 mod law;
+mod fmu_state;
 mod load_laws;
 pub mod noise;
 mod quadrotor_laws;

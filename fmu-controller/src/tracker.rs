@@ -4,8 +4,10 @@
 //!
 //! What must hold: every variable is reached through the law's roles ([`Law`]), never by a
 //! value reference of any description, and nothing here names a vehicle's states or
-//! parameters (the vehicle's parameters come from [`crate::TrackerVehicle`]); the FMU
-//! state's fields are listed once, in `state_fields`, for writing and reading.
+//! parameters (the vehicle's parameters come from [`crate::TrackerVehicle`]); what the host
+//! sets before initialization is one [`Configuration`], from which initialization builds the
+//! schedule; the FMU state's fields are listed once (`crate::fmu_state`), for writing and
+//! reading.
 //!
 //! At each sample the controller takes the measured state with its noise
 //! ([`crate::noise`]: a function of the seed, the sample index and the state) and both the
@@ -19,17 +21,16 @@ use std::sync::Arc;
 
 use nalgebra::SVector;
 use quadload_control::offset_free::LoadForceObserver;
-use quadload_control::schedule::{LqrMode, Saturation, Schedule, TrackerSettings, MAX_HORIZON};
+use quadload_control::schedule::{LqrMode, Saturation, Schedule, TrackerSettings};
 use quadload_fmi_export::uri::file_uri_to_path;
-use quadload_fmi_export::{
-    Environment, Logger, Model, ModelError, Reader, StateError, StateFields, StateWriter, StepError,
-};
+use quadload_fmi_export::{Environment, Logger, Model, ModelError, StepError};
 use quadload_model_description::{ModelInfo, ValueType};
 use quadload_reference::corridor::Corridor;
 use quadload_reference::Reference;
 
 use crate::law::{BooleanRole, IntegerRole, Law, QpSolver, RealRole, StringRole};
 use crate::noise::MeasurementNoise;
+use crate::vehicle::TrackerVehicle;
 use quadload_physics::vehicle::NamedParameters;
 
 fn not_settable(value_type: ValueType, value_reference: u32) -> ModelError {
@@ -57,78 +58,56 @@ fn file_parameter(value: &str) -> Result<PathBuf, ModelError> {
     }
 }
 
+/// What the host sets before initialization, and all that initialization builds the
+/// schedule from: the law's settings, the parameters the law puts into them, the tables'
+/// names and the FMU's resource folder, and the measurement noise.
+#[derive(Clone, Debug)]
+pub(crate) struct Configuration<V, const NX: usize, const NU: usize> {
+    pub settings: TrackerSettings<V, NX, NU>,
+    pub lqr_mode: i32,
+    pub horizon: i32,
+    pub phi_q_max: f64,
+    pub reference: String,
+    /// The corridor table parameter (MPC only; empty: see `corridor_path`).
+    pub corridor: String,
+    pub resource_dir: Option<PathBuf>,
+    pub noise: MeasurementNoise,
+}
+
 /// One controller instance.
 #[derive(Clone)]
 pub struct TrackerModel<L: Law<NX, NU>, const NX: usize = 8, const NU: usize = 2> {
     law: PhantomData<L>,
-    settings: TrackerSettings<L::Vehicle, NX, NU>,
-    lqr_mode: i32,
-    horizon: i32,
-    phi_q_max: f64,
-    reference: String,
-    /// The corridor table parameter (MPC only; empty: see `corridor_path`).
-    corridor: String,
-    resource_dir: Option<PathBuf>,
-    noise: MeasurementNoise,
-    x: SVector<f64, NX>,
-    schedule: Option<Arc<Schedule<L::Vehicle, NX, NU>>>,
-    qp_solver: Option<QpSolver<NX, NU>>,
-    time: f64,
-    start_time: f64,
-    command: SVector<f64, NU>,
-    last_sample: Option<usize>,
-    error: f64,
-    reference_position: [f64; 2],
-    qp_seconds: f64,
-    qp_iterations: i32,
+    pub(crate) config: Configuration<L::Vehicle, NX, NU>,
+    pub(crate) x: SVector<f64, NX>,
+    pub(crate) schedule: Option<Arc<Schedule<L::Vehicle, NX, NU>>>,
+    /// The configuration the schedule was built from, as the FMU state writes it (empty
+    /// before initialization): a restored state with the same one keeps the schedule.
+    pub(crate) built_from: Arc<[u8]>,
+    pub(crate) qp_solver: Option<QpSolver<NX, NU>>,
+    pub(crate) time: f64,
+    pub(crate) start_time: f64,
+    pub(crate) command: SVector<f64, NU>,
+    pub(crate) last_sample: Option<usize>,
+    pub(crate) error: f64,
+    pub(crate) reference_position: [f64; 2],
+    pub(crate) qp_seconds: f64,
+    pub(crate) qp_iterations: i32,
     /// `QpPath as i32` of the last sample (-1 before the first).
-    qp_path: i32,
-    obstacle_slack: f64,
-    warned_multi_sample: bool,
+    pub(crate) qp_path: i32,
+    pub(crate) obstacle_slack: f64,
+    pub(crate) warned_multi_sample: bool,
     /// Inputs set since the last step (a new measurement at this instant).
-    fresh_inputs: bool,
+    pub(crate) fresh_inputs: bool,
     /// The measurement the current command was computed from.
-    computed_with: SVector<f64, NX>,
+    pub(crate) computed_with: SVector<f64, NX>,
     /// The force estimate (offset-free tracking), and as it was before the current sample
     /// (a sample computed again from a new measurement starts from it).
-    observer: LoadForceObserver<NX, NU>,
-    observer_before: LoadForceObserver<NX, NU>,
+    pub(crate) observer: LoadForceObserver<NX, NU>,
+    pub(crate) observer_before: LoadForceObserver<NX, NU>,
 }
 
-impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
-    pub fn with_start_values(resource_dir: Option<PathBuf>) -> Self {
-        let start = L::start();
-        Self {
-            law: PhantomData,
-            settings: start.settings,
-            lqr_mode: start.lqr_mode,
-            horizon: start.horizon,
-            phi_q_max: start.phi_q_max,
-            reference: start.reference.to_string(),
-            corridor: start.corridor.to_string(),
-            resource_dir,
-            noise: start.noise,
-            x: SVector::zeros(),
-            schedule: None,
-            qp_solver: None,
-            time: 0.0,
-            start_time: 0.0,
-            command: SVector::zeros(),
-            last_sample: None,
-            error: 0.0,
-            reference_position: [0.0, 0.0],
-            qp_seconds: 0.0,
-            qp_iterations: 0,
-            qp_path: -1,
-            obstacle_slack: 0.0,
-            warned_multi_sample: false,
-            fresh_inputs: false,
-            computed_with: SVector::zeros(),
-            observer: LoadForceObserver::default(),
-            observer_before: LoadForceObserver::default(),
-        }
-    }
-
+impl<V: TrackerVehicle<NX, NU>, const NX: usize, const NU: usize> Configuration<V, NX, NU> {
     fn reference_path(&self) -> Result<PathBuf, ModelError> {
         if self.reference.is_empty() {
             return match &self.resource_dir {
@@ -155,391 +134,9 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
         file_parameter(&self.corridor).map(Some)
     }
 
-    fn sample_time(&self, s: &Schedule<L::Vehicle, NX, NU>, j: usize) -> f64 {
-        s.t0 + j as f64 * s.settings.dt
-    }
-
-    /// Computes the command of the sample at the current time, if it is a sample instant and
-    /// the command has not yet been computed from the current measurement. A read of the
-    /// outputs (`from_read`) computes only when inputs were set at this instant; otherwise it
-    /// returns the held command.
-    fn sample_if_due(&mut self, from_read: bool) {
-        let Some(s) = self.schedule.clone() else {
-            return;
-        };
-        let t = self.time;
-        let j = s.index(t);
-        let tol = 1e-9 * t.abs().max(1.0) + 1e-6 * s.settings.dt;
-        let at_sample = (t - self.sample_time(&s, j)).abs() <= tol || t < s.t0;
-        if !at_sample
-            || (from_read && !self.fresh_inputs)
-            || (self.last_sample == Some(j) && self.computed_with == self.x)
-        {
-            return;
-        }
-        if self.last_sample == Some(j) {
-            self.observer = self.observer_before;
-        } else {
-            self.observer_before = self.observer;
-        }
-        let measured = self.noise.measured::<L::Vehicle, NX, NU>(j, &self.x);
-        let disturbance = self.observer.disturbance(&s, j, &measured);
-        self.command = match &mut self.qp_solver {
-            Some(solver) => {
-                let out = solver.mpc.command_to(&s, j, &measured, &disturbance);
-                self.qp_seconds = out.solve_seconds;
-                self.qp_iterations = out.iterations as i32;
-                self.qp_path = out.path as i32;
-                self.obstacle_slack = out.obstacle_slack;
-                out.u
-            }
-            None => s.lqr_to(j, &measured, &disturbance.moving_target(&s, j)),
-        };
-        self.observer.applied(j, &measured, &self.command);
-        self.error = s.error(j, &self.x);
-        self.reference_position = s.tracked_reference(j);
-        self.last_sample = Some(j);
-        self.computed_with = self.x;
-    }
-
-    fn fallbacks(&self) -> i32 {
-        self.qp_solver
-            .as_ref()
-            .map_or(0, |c| c.mpc.fallbacks as i32)
-    }
-}
-
-/// What `fmi2ExitInitializationMode` recomputes: an FMU state carries it, and
-/// [`TrackerModel::resume`] puts it back after the restored instance is initialized again.
-#[derive(Clone)]
-struct Progress<const NX: usize, const NU: usize> {
-    initialized: bool,
-    time: f64,
-    start_time: f64,
-    command: SVector<f64, NU>,
-    error: f64,
-    reference_position: [f64; 2],
-    qp_seconds: f64,
-    qp_iterations: i32,
-    qp_path: i32,
-    obstacle_slack: f64,
-    fallbacks: u32,
-    /// `u32::MAX`: no sample yet.
-    last_sample: u32,
-    fresh_inputs: bool,
-    computed_with: SVector<f64, NX>,
-    observer: LoadForceObserver<NX, NU>,
-    observer_before: LoadForceObserver<NX, NU>,
-}
-
-impl<const NX: usize, const NU: usize> Default for Progress<NX, NU> {
-    fn default() -> Self {
-        Self {
-            initialized: false,
-            time: 0.0,
-            start_time: 0.0,
-            command: SVector::zeros(),
-            error: 0.0,
-            reference_position: [0.0; 2],
-            qp_seconds: 0.0,
-            qp_iterations: 0,
-            qp_path: -1,
-            obstacle_slack: 0.0,
-            fallbacks: 0,
-            last_sample: 0,
-            fresh_inputs: false,
-            computed_with: SVector::zeros(),
-            observer: LoadForceObserver::default(),
-            observer_before: LoadForceObserver::default(),
-        }
-    }
-}
-
-impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
-    fn progress(&self) -> Progress<NX, NU> {
-        Progress {
-            initialized: self.schedule.is_some(),
-            time: self.time,
-            start_time: self.start_time,
-            command: self.command,
-            error: self.error,
-            reference_position: self.reference_position,
-            qp_seconds: self.qp_seconds,
-            qp_iterations: self.qp_iterations,
-            qp_path: self.qp_path,
-            obstacle_slack: self.obstacle_slack,
-            fallbacks: self.fallbacks() as u32,
-            last_sample: self.last_sample.map_or(u32::MAX, |j| j as u32),
-            fresh_inputs: self.fresh_inputs,
-            computed_with: self.computed_with,
-            observer: self.observer,
-            observer_before: self.observer_before,
-        }
-    }
-
-    fn resume(&mut self, progress: Progress<NX, NU>) {
-        self.time = progress.time;
-        self.start_time = progress.start_time;
-        self.command = progress.command;
-        self.error = progress.error;
-        self.reference_position = progress.reference_position;
-        self.qp_seconds = progress.qp_seconds;
-        self.qp_iterations = progress.qp_iterations;
-        self.qp_path = progress.qp_path;
-        self.obstacle_slack = progress.obstacle_slack;
-        self.last_sample =
-            (progress.last_sample != u32::MAX).then_some(progress.last_sample as usize);
-        self.fresh_inputs = progress.fresh_inputs;
-        self.computed_with = progress.computed_with;
-        self.observer = progress.observer;
-        self.observer_before = progress.observer_before;
-    }
-
-    /// The FMU state's layout, listed once for writing and reading: the parameters, the
-    /// reference and resource folder, the measurement, then the `progress`.
-    fn state_fields(
-        &mut self,
-        progress: &mut Progress<NX, NU>,
-        fields: &mut impl StateFields,
-    ) -> Result<(), StateError> {
-        let settings = &mut self.settings;
-        for &which in L::Vehicle::PARAMETERS {
-            if let Some(value) = settings.params.parameter_mut(which) {
-                fields.f64(value)?;
-            }
-        }
-        for value in [&mut settings.dt, &mut settings.f_min, &mut settings.f_max] {
-            fields.f64(value)?;
-        }
-        fields.f64s(&mut settings.r)?;
-        fields.f64(&mut self.phi_q_max)?;
-        fields.f64(&mut settings.observer_forgetting)?;
-        fields.f64(&mut settings.obstacle_margin)?;
-        fields.f64(&mut settings.obstacle_penalty)?;
-        fields.bool(&mut settings.obstacle_constraints)?;
-        fields.f64s(&mut settings.q)?;
-        let mut keep_moment = settings.saturation == Saturation::KeepMoment;
-        fields.bool(&mut keep_moment)?;
-        settings.saturation = if keep_moment {
-            Saturation::KeepMoment
-        } else {
-            Saturation::PerRotor
-        };
-        fields.bool(&mut settings.offset_free)?;
-        fields.f64s(&mut self.noise.sigma)?;
-        fields.i32(&mut self.noise.seed)?;
-        fields.i32(&mut self.lqr_mode)?;
-        fields.i32(&mut self.horizon)?;
-        fields.string(&mut self.reference)?;
-        fields.string(&mut self.corridor)?;
-        let mut resource_dir = self
-            .resource_dir
-            .as_ref()
-            .map(|d| d.display().to_string())
-            .unwrap_or_default();
-        fields.string(&mut resource_dir)?;
-        self.resource_dir = (!resource_dir.is_empty()).then(|| PathBuf::from(resource_dir));
-        fields.f64s(self.x.as_mut_slice())?;
-        let Progress {
-            time,
-            start_time,
-            command,
-            error,
-            reference_position: [y_ref, z_ref],
-            qp_seconds,
-            obstacle_slack,
-            ..
-        } = progress;
-        fields.f64(time)?;
-        fields.f64(start_time)?;
-        fields.f64s(command.as_mut_slice())?;
-        for value in [error, y_ref, z_ref, qp_seconds, obstacle_slack] {
-            fields.f64(value)?;
-        }
-        fields.i32(&mut progress.qp_iterations)?;
-        fields.i32(&mut progress.qp_path)?;
-        fields.u32(&mut progress.fallbacks)?;
-        fields.bool(&mut progress.initialized)?;
-        fields.u32(&mut progress.last_sample)?;
-        fields.bool(&mut self.warned_multi_sample)?;
-        fields.bool(&mut progress.fresh_inputs)?;
-        fields.f64s(progress.computed_with.as_mut_slice())?;
-        for observer in [&mut progress.observer, &mut progress.observer_before] {
-            let mut values = observer.to_array();
-            fields.f64s(&mut values)?;
-            *observer = LoadForceObserver::from_array(&values).ok_or_else(|| {
-                StateError::Invalid(
-                    "serialized controller state: the force estimate is not finite".into(),
-                )
-            })?;
-        }
-        Ok(())
-    }
-}
-impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L, NX, NU> {
-    fn info() -> &'static ModelInfo {
-        L::info()
-    }
-
-    fn instantiate(env: &Environment, _log: &Logger) -> Result<Self, ModelError> {
-        Ok(Self::with_start_values(env.resource_dir.clone()))
-    }
-
-    fn get_real(&mut self, vr: u32) -> Result<f64, ModelError> {
-        let role = L::real_role(vr)?;
-        if matches!(
-            role,
-            RealRole::Command(_)
-                | RealRole::TrackingError
-                | RealRole::ReferencePosition(_)
-                | RealRole::Force(_)
-                | RealRole::MassError
-                | RealRole::ObstacleSlack
-        ) {
-            self.sample_if_due(true);
-        }
-        let settings = &mut self.settings;
-        Ok(match role {
-            RealRole::Measured(i) => self.x[i],
-            RealRole::StateWeight(i) => settings.q[i],
-            RealRole::InputWeight(i) => settings.r[i],
-            RealRole::Command(i) => self.command[i],
-            RealRole::TrackingError => self.error,
-            RealRole::ReferencePosition(i) => self.reference_position[i],
-            RealRole::QpSolveTime => self.qp_seconds,
-            RealRole::FMin => settings.f_min,
-            RealRole::FMax => settings.f_max,
-            RealRole::SamplePeriod => settings.dt,
-            RealRole::Model(parameter) => *settings
-                .params
-                .parameter_mut(parameter)
-                .ok_or_else(|| unknown(ValueType::Real, vr))?,
-            RealRole::PitchBound => self.phi_q_max,
-            RealRole::ObserverForgetting => settings.observer_forgetting,
-            RealRole::Force(i) => self.observer.estimate.force[i],
-            RealRole::MassError => self.observer.estimate.mass_error,
-            RealRole::ObstacleMargin => settings.obstacle_margin,
-            RealRole::ObstaclePenalty => settings.obstacle_penalty,
-            RealRole::ObstacleSlack => self.obstacle_slack,
-            RealRole::NoiseSigma(kind) => self.noise.sigma(kind),
-        })
-    }
-
-    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), ModelError> {
-        let settings = &mut self.settings;
-        match L::real_role(vr)? {
-            RealRole::Measured(i) => {
-                self.x[i] = value;
-                self.fresh_inputs = true;
-            }
-            RealRole::StateWeight(i) => settings.q[i] = value,
-            RealRole::InputWeight(i) => settings.r[i] = value,
-            RealRole::FMin => settings.f_min = value,
-            RealRole::FMax => settings.f_max = value,
-            RealRole::SamplePeriod => settings.dt = value,
-            RealRole::Model(parameter) => {
-                *settings
-                    .params
-                    .parameter_mut(parameter)
-                    .ok_or_else(|| unknown(ValueType::Real, vr))? = value
-            }
-            RealRole::PitchBound => self.phi_q_max = value,
-            RealRole::ObserverForgetting => settings.observer_forgetting = value,
-            RealRole::ObstacleMargin => settings.obstacle_margin = value,
-            RealRole::ObstaclePenalty => settings.obstacle_penalty = value,
-            RealRole::NoiseSigma(kind) => *self.noise.sigma_mut(kind) = value,
-            RealRole::Command(_)
-            | RealRole::TrackingError
-            | RealRole::ReferencePosition(_)
-            | RealRole::QpSolveTime
-            | RealRole::Force(_)
-            | RealRole::MassError
-            | RealRole::ObstacleSlack => return Err(not_settable(ValueType::Real, vr)),
-        }
-        Ok(())
-    }
-
-    fn get_integer(&mut self, vr: u32) -> Result<i32, ModelError> {
-        Ok(match L::integer_role(vr)? {
-            IntegerRole::LqrMode => self.lqr_mode,
-            IntegerRole::Horizon => self.horizon,
-            IntegerRole::QpIterations => {
-                self.sample_if_due(true);
-                self.qp_iterations
-            }
-            IntegerRole::FallbackCount => {
-                self.sample_if_due(true);
-                self.fallbacks()
-            }
-            IntegerRole::QpPath => {
-                self.sample_if_due(true);
-                self.qp_path
-            }
-            IntegerRole::NoiseSeed => self.noise.seed,
-        })
-    }
-
-    fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), ModelError> {
-        match L::integer_role(vr)? {
-            IntegerRole::LqrMode => self.lqr_mode = value,
-            IntegerRole::Horizon => self.horizon = value,
-            IntegerRole::NoiseSeed => self.noise.seed = value,
-            IntegerRole::QpIterations | IntegerRole::FallbackCount | IntegerRole::QpPath => {
-                return Err(not_settable(ValueType::Integer, vr))
-            }
-        }
-        Ok(())
-    }
-
-    fn get_boolean(&mut self, vr: u32) -> Result<bool, ModelError> {
-        Ok(match L::boolean_role(vr)? {
-            BooleanRole::KeepMoment => self.settings.saturation == Saturation::KeepMoment,
-            BooleanRole::OffsetFree => self.settings.offset_free,
-            BooleanRole::ObstacleConstraints => self.settings.obstacle_constraints,
-        })
-    }
-
-    fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), ModelError> {
-        match L::boolean_role(vr)? {
-            BooleanRole::KeepMoment => {
-                self.settings.saturation = if value {
-                    Saturation::KeepMoment
-                } else {
-                    Saturation::PerRotor
-                }
-            }
-            BooleanRole::OffsetFree => self.settings.offset_free = value,
-            BooleanRole::ObstacleConstraints => self.settings.obstacle_constraints = value,
-        }
-        Ok(())
-    }
-
-    fn get_string(&mut self, vr: u32) -> Result<String, ModelError> {
-        Ok(match L::string_role(vr)? {
-            StringRole::Reference => self.reference.clone(),
-            StringRole::Corridor => self.corridor.clone(),
-        })
-    }
-
-    fn set_string(&mut self, vr: u32, value: &str) -> Result<(), ModelError> {
-        match L::string_role(vr)? {
-            StringRole::Reference => self.reference = value.to_string(),
-            StringRole::Corridor => self.corridor = value.to_string(),
-        }
-        Ok(())
-    }
-
-    fn setup_experiment(
-        &mut self,
-        _tolerance: Option<f64>,
-        start_time: f64,
-    ) -> Result<(), ModelError> {
-        self.start_time = start_time;
-        self.time = start_time;
-        Ok(())
-    }
-
-    fn exit_initialization(&mut self, log: &Logger) -> Result<(), ModelError> {
+    /// Checks the parameters together and puts the law's into the settings: what
+    /// `fmi2ExitInitializationMode` checks before it reads any file.
+    pub(crate) fn configure<L: Law<NX, NU, Vehicle = V>>(&mut self) -> Result<(), ModelError> {
         self.settings.lqr_mode = match self.lqr_mode {
             1 => LqrMode::PerPoint,
             2 => LqrMode::TimeVarying,
@@ -555,9 +152,14 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L,
             .map_err(|e| ModelError::Invalid(e.to_string()))?;
         self.settings
             .validate()
-            .map_err(|e| ModelError::Invalid(e.to_string()))?;
+            .map_err(|e| ModelError::Invalid(e.to_string()))
+    }
+
+    /// The schedule along the reference (and corridor) the configuration names, the files
+    /// read and checked (after [`Configuration::configure`]).
+    pub(crate) fn build_schedule(&self, log: &Logger) -> Result<Schedule<V, NX, NU>, ModelError> {
         let path = self.reference_path()?;
-        let reference = Reference::<NX, NU>::load_for::<L::Vehicle>(&path)
+        let reference = Reference::<NX, NU>::load_for::<V>(&path)
             .map_err(|e| ModelError::Invalid(e.to_string()))?;
         let corridor = match self.corridor_path()? {
             Some(path) if self.settings.obstacle_constraints => {
@@ -589,8 +191,270 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L,
             schedule.len(),
             self.settings.dt
         ));
+        Ok(schedule)
+    }
+}
+
+impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
+    pub fn with_start_values(resource_dir: Option<PathBuf>) -> Self {
+        let start = L::start();
+        Self {
+            law: PhantomData,
+            config: Configuration {
+                settings: start.settings,
+                lqr_mode: start.lqr_mode,
+                horizon: start.horizon,
+                phi_q_max: start.phi_q_max,
+                reference: start.reference.to_string(),
+                corridor: start.corridor.to_string(),
+                resource_dir,
+                noise: start.noise,
+            },
+            x: SVector::zeros(),
+            schedule: None,
+            built_from: Arc::from(Vec::new()),
+            qp_solver: None,
+            time: 0.0,
+            start_time: 0.0,
+            command: SVector::zeros(),
+            last_sample: None,
+            error: 0.0,
+            reference_position: [0.0, 0.0],
+            qp_seconds: 0.0,
+            qp_iterations: 0,
+            qp_path: -1,
+            obstacle_slack: 0.0,
+            warned_multi_sample: false,
+            fresh_inputs: false,
+            computed_with: SVector::zeros(),
+            observer: LoadForceObserver::default(),
+            observer_before: LoadForceObserver::default(),
+        }
+    }
+
+    fn sample_time(&self, s: &Schedule<L::Vehicle, NX, NU>, j: usize) -> f64 {
+        s.t0 + j as f64 * s.settings.dt
+    }
+
+    /// Computes the command of the sample at the current time, if it is a sample instant and
+    /// the command has not yet been computed from the current measurement. A read of the
+    /// outputs (`from_read`) computes only when inputs were set at this instant; otherwise it
+    /// returns the held command.
+    fn sample_if_due(&mut self, from_read: bool) {
+        let Some(s) = self.schedule.clone() else {
+            return;
+        };
+        let t = self.time;
+        let j = s.index(t);
+        let tol = 1e-9 * t.abs().max(1.0) + 1e-6 * s.settings.dt;
+        let at_sample = (t - self.sample_time(&s, j)).abs() <= tol || t < s.t0;
+        if !at_sample
+            || (from_read && !self.fresh_inputs)
+            || (self.last_sample == Some(j) && self.computed_with == self.x)
+        {
+            return;
+        }
+        if self.last_sample == Some(j) {
+            self.observer = self.observer_before;
+        } else {
+            self.observer_before = self.observer;
+        }
+        let measured = self.config.noise.measured::<L::Vehicle, NX, NU>(j, &self.x);
+        let disturbance = self.observer.disturbance(&s, j, &measured);
+        self.command = match &mut self.qp_solver {
+            Some(solver) => {
+                let out = solver.mpc.command_to(&s, j, &measured, &disturbance);
+                self.qp_seconds = out.solve_seconds;
+                self.qp_iterations = out.iterations as i32;
+                self.qp_path = out.path as i32;
+                self.obstacle_slack = out.obstacle_slack;
+                out.u
+            }
+            None => s.lqr_to(j, &measured, &disturbance.moving_target(&s, j)),
+        };
+        self.observer.applied(j, &measured, &self.command);
+        self.error = s.error(j, &self.x);
+        self.reference_position = s.tracked_reference(j);
+        self.last_sample = Some(j);
+        self.computed_with = self.x;
+    }
+
+    pub(crate) fn fallbacks(&self) -> i32 {
+        self.qp_solver
+            .as_ref()
+            .map_or(0, |c| c.mpc.fallbacks as i32)
+    }
+}
+
+impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L, NX, NU> {
+    fn info() -> &'static ModelInfo {
+        L::info()
+    }
+
+    fn instantiate(env: &Environment, _log: &Logger) -> Result<Self, ModelError> {
+        Ok(Self::with_start_values(env.resource_dir.clone()))
+    }
+
+    fn get_real(&mut self, vr: u32) -> Result<f64, ModelError> {
+        let role = L::real_role(vr)?;
+        if matches!(
+            role,
+            RealRole::Command(_)
+                | RealRole::TrackingError
+                | RealRole::ReferencePosition(_)
+                | RealRole::Force(_)
+                | RealRole::MassError
+                | RealRole::ObstacleSlack
+        ) {
+            self.sample_if_due(true);
+        }
+        let settings = &mut self.config.settings;
+        Ok(match role {
+            RealRole::Measured(i) => self.x[i],
+            RealRole::StateWeight(i) => settings.q[i],
+            RealRole::InputWeight(i) => settings.r[i],
+            RealRole::Command(i) => self.command[i],
+            RealRole::TrackingError => self.error,
+            RealRole::ReferencePosition(i) => self.reference_position[i],
+            RealRole::QpSolveTime => self.qp_seconds,
+            RealRole::FMin => settings.f_min,
+            RealRole::FMax => settings.f_max,
+            RealRole::SamplePeriod => settings.dt,
+            RealRole::Model(parameter) => *settings
+                .params
+                .parameter_mut(parameter)
+                .ok_or_else(|| unknown(ValueType::Real, vr))?,
+            RealRole::PitchBound => self.config.phi_q_max,
+            RealRole::ObserverForgetting => settings.observer_forgetting,
+            RealRole::Force(i) => self.observer.estimate.force[i],
+            RealRole::MassError => self.observer.estimate.mass_error,
+            RealRole::ObstacleMargin => settings.obstacle_margin,
+            RealRole::ObstaclePenalty => settings.obstacle_penalty,
+            RealRole::ObstacleSlack => self.obstacle_slack,
+            RealRole::NoiseSigma(kind) => self.config.noise.sigma(kind),
+        })
+    }
+
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), ModelError> {
+        let settings = &mut self.config.settings;
+        match L::real_role(vr)? {
+            RealRole::Measured(i) => {
+                self.x[i] = value;
+                self.fresh_inputs = true;
+            }
+            RealRole::StateWeight(i) => settings.q[i] = value,
+            RealRole::InputWeight(i) => settings.r[i] = value,
+            RealRole::FMin => settings.f_min = value,
+            RealRole::FMax => settings.f_max = value,
+            RealRole::SamplePeriod => settings.dt = value,
+            RealRole::Model(parameter) => {
+                *settings
+                    .params
+                    .parameter_mut(parameter)
+                    .ok_or_else(|| unknown(ValueType::Real, vr))? = value
+            }
+            RealRole::PitchBound => self.config.phi_q_max = value,
+            RealRole::ObserverForgetting => settings.observer_forgetting = value,
+            RealRole::ObstacleMargin => settings.obstacle_margin = value,
+            RealRole::ObstaclePenalty => settings.obstacle_penalty = value,
+            RealRole::NoiseSigma(kind) => *self.config.noise.sigma_mut(kind) = value,
+            RealRole::Command(_)
+            | RealRole::TrackingError
+            | RealRole::ReferencePosition(_)
+            | RealRole::QpSolveTime
+            | RealRole::Force(_)
+            | RealRole::MassError
+            | RealRole::ObstacleSlack => return Err(not_settable(ValueType::Real, vr)),
+        }
+        Ok(())
+    }
+
+    fn get_integer(&mut self, vr: u32) -> Result<i32, ModelError> {
+        Ok(match L::integer_role(vr)? {
+            IntegerRole::LqrMode => self.config.lqr_mode,
+            IntegerRole::Horizon => self.config.horizon,
+            IntegerRole::QpIterations => {
+                self.sample_if_due(true);
+                self.qp_iterations
+            }
+            IntegerRole::FallbackCount => {
+                self.sample_if_due(true);
+                self.fallbacks()
+            }
+            IntegerRole::QpPath => {
+                self.sample_if_due(true);
+                self.qp_path
+            }
+            IntegerRole::NoiseSeed => self.config.noise.seed,
+        })
+    }
+
+    fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), ModelError> {
+        match L::integer_role(vr)? {
+            IntegerRole::LqrMode => self.config.lqr_mode = value,
+            IntegerRole::Horizon => self.config.horizon = value,
+            IntegerRole::NoiseSeed => self.config.noise.seed = value,
+            IntegerRole::QpIterations | IntegerRole::FallbackCount | IntegerRole::QpPath => {
+                return Err(not_settable(ValueType::Integer, vr))
+            }
+        }
+        Ok(())
+    }
+
+    fn get_boolean(&mut self, vr: u32) -> Result<bool, ModelError> {
+        Ok(match L::boolean_role(vr)? {
+            BooleanRole::KeepMoment => self.config.settings.saturation == Saturation::KeepMoment,
+            BooleanRole::OffsetFree => self.config.settings.offset_free,
+            BooleanRole::ObstacleConstraints => self.config.settings.obstacle_constraints,
+        })
+    }
+
+    fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), ModelError> {
+        match L::boolean_role(vr)? {
+            BooleanRole::KeepMoment => {
+                self.config.settings.saturation = if value {
+                    Saturation::KeepMoment
+                } else {
+                    Saturation::PerRotor
+                }
+            }
+            BooleanRole::OffsetFree => self.config.settings.offset_free = value,
+            BooleanRole::ObstacleConstraints => self.config.settings.obstacle_constraints = value,
+        }
+        Ok(())
+    }
+
+    fn get_string(&mut self, vr: u32) -> Result<String, ModelError> {
+        Ok(match L::string_role(vr)? {
+            StringRole::Reference => self.config.reference.clone(),
+            StringRole::Corridor => self.config.corridor.clone(),
+        })
+    }
+
+    fn set_string(&mut self, vr: u32, value: &str) -> Result<(), ModelError> {
+        match L::string_role(vr)? {
+            StringRole::Reference => self.config.reference = value.to_string(),
+            StringRole::Corridor => self.config.corridor = value.to_string(),
+        }
+        Ok(())
+    }
+
+    fn setup_experiment(
+        &mut self,
+        _tolerance: Option<f64>,
+        start_time: f64,
+    ) -> Result<(), ModelError> {
+        self.start_time = start_time;
+        self.time = start_time;
+        Ok(())
+    }
+
+    fn exit_initialization(&mut self, log: &Logger) -> Result<(), ModelError> {
+        self.config.configure::<L>()?;
+        let schedule = self.config.build_schedule(log)?;
         self.schedule = Some(Arc::new(schedule));
-        self.qp_solver = L::solver(&self.settings);
+        self.built_from = self.config.state_bytes();
+        self.qp_solver = L::solver(&self.config.settings);
         self.time = self.start_time;
         self.last_sample = None;
         self.sample_if_due(false);
@@ -641,43 +505,10 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L,
     }
 
     fn serialize(&self, out: &mut Vec<u8>) {
-        let mut progress = self.progress();
-        // Writing never fails; the copy only lends its fields to the one field list.
-        let _ = self
-            .clone()
-            .state_fields(&mut progress, &mut StateWriter::new(out));
+        self.write_state(out);
     }
 
     fn deserialize(&mut self, bytes: &[u8]) -> Result<(), ModelError> {
-        let mut reader = Reader::new(bytes);
-        let mut m = Self::with_start_values(None);
-        let mut progress = Progress::default();
-        m.state_fields(&mut progress, &mut reader)?;
-        if !reader.is_empty() {
-            return Err(StateError::TrailingBytes("controller").into());
-        }
-        // Checked here for both laws: the LQR keeps an unused horizon that no setter reaches.
-        if !(1..=MAX_HORIZON as i32).contains(&m.horizon) {
-            return Err(ModelError::Invalid(format!(
-                "serialized controller state: N = {}: expected a horizon of 1 to {MAX_HORIZON} samples",
-                m.horizon
-            )));
-        }
-        if !(progress.time.is_finite() && progress.start_time.is_finite()) {
-            return Err(ModelError::Invalid(format!(
-                "serialized controller state: time {} and start time {} must be finite",
-                progress.time, progress.start_time
-            )));
-        }
-        if progress.initialized {
-            m.exit_initialization(&Logger::silent())?;
-            if let Some(solver) = &mut m.qp_solver {
-                solver.mpc.fallbacks = progress.fallbacks as u64;
-            }
-        }
-        // After exit_initialization, which computed a sample (and solved a QP) of its own.
-        m.resume(progress);
-        *self = m;
-        Ok(())
+        self.read_state(bytes)
     }
 }

@@ -1,0 +1,377 @@
+//! The 34 FMI 2.0 co-simulation functions, generic over the model. The
+//! [`export_fmi2_cs!`](crate::export_fmi2_cs) macro gives each one its C name.
+//!
+//! Every function checks its pointers, runs the model behind `catch_unwind` so that no
+//! panic crosses the C boundary, and reports each error through the host's logger.
+//!
+//! This module: the instance's life (instantiation, experiment, initialization, steps,
+//! termination, reset) and what every function shares ([`with_instance`], the checked
+//! slices); `values`: `fmi2Get*`, `fmi2Set*` and directional derivatives; `fmu_state`: FMU
+//! states, their copies and their bytes; `status`: the status queries.
+#![allow(clippy::missing_safety_doc)]
+
+use std::ffi::{c_char, CStr};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::ptr;
+
+use crate::error::CallError;
+use crate::ffi::*;
+use crate::instance::{Instance, Phase};
+use crate::logger::Logger;
+use crate::model::{Environment, Interface, Model, StepError};
+use crate::registry;
+use crate::uri::file_uri_to_path;
+
+mod fmu_state;
+mod status;
+mod values;
+
+pub use fmu_state::{
+    deserialize_fmu_state, free_fmu_state, get_fmu_state, serialize_fmu_state,
+    serialized_fmu_state_size, set_fmu_state,
+};
+pub use status::{
+    get_boolean_status, get_integer_status, get_real_status, get_status, get_string_status,
+};
+pub use values::{
+    get_boolean, get_directional_derivative, get_integer, get_real, get_string, set_boolean,
+    set_integer, set_real, set_string,
+};
+
+/// Tolerance for comparing a communication point with the instance's time.
+fn time_tolerance(time: f64, h: f64) -> f64 {
+    1e-9 * time.abs().max(1.0) + 1e-6 * h.abs()
+}
+
+fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = p.downcast_ref::<&str>() {
+        s.to_string()
+    } else if let Some(s) = p.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".into()
+    }
+}
+
+/// Runs `body` on the instance behind `c`: handles that are no live instance of this FMU
+/// ([`registry`]) and instances busy in another call are refused (there is no logger to
+/// tell), errors are logged, and a panic puts the instance into the error state.
+pub(crate) unsafe fn with_instance<M: Model>(
+    c: fmi2Component,
+    function: &str,
+    body: impl FnOnce(&mut Instance<M>) -> Result<fmi2Status, CallError>,
+) -> fmi2Status {
+    let run = |inst: &mut Instance<M>| match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
+        Ok(Ok(status)) => status,
+        Ok(Err(message)) => {
+            inst.logger.error(&format!("{function}: {message}"));
+            fmi2Status::fmi2Error
+        }
+        Err(panic) => {
+            inst.phase = Phase::Error;
+            inst.logger.error(&format!(
+                "{function}: internal error: {}",
+                panic_message(&*panic)
+            ));
+            fmi2Status::fmi2Error
+        }
+    };
+    registry::with::<Instance<M>, _>(c as usize, run).unwrap_or(fmi2Status::fmi2Error)
+}
+
+pub(crate) unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], CallError> {
+    if n == 0 {
+        Ok(&[])
+    } else if p.is_null() {
+        Err(format!("{what} is NULL but nvr = {n}").into())
+    } else {
+        Ok(std::slice::from_raw_parts(p, n))
+    }
+}
+
+pub(crate) unsafe fn slice_mut<'a, T>(
+    p: *mut T,
+    n: usize,
+    what: &str,
+) -> Result<&'a mut [T], CallError> {
+    if n == 0 {
+        Ok(&mut [])
+    } else if p.is_null() {
+        Err(format!("{what} is NULL but nvr = {n}").into())
+    } else {
+        Ok(std::slice::from_raw_parts_mut(p, n))
+    }
+}
+
+pub(crate) unsafe fn c_str(p: fmi2String) -> Option<String> {
+    (!p.is_null()).then(|| CStr::from_ptr(p).to_string_lossy().into_owned())
+}
+
+pub fn get_types_platform() -> fmi2String {
+    c"default".as_ptr()
+}
+
+pub fn get_version() -> fmi2String {
+    c"2.0".as_ptr()
+}
+
+pub unsafe fn set_debug_logging<M: Model>(
+    c: fmi2Component,
+    logging_on: fmi2Boolean,
+    n: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    with_instance::<M>(c, "fmi2SetDebugLogging", |inst| {
+        let cats = slice(categories, n, "categories")?;
+        let mut names = Vec::with_capacity(n);
+        for &p in cats {
+            names.push(c_str(p).ok_or("a category is NULL")?);
+        }
+        inst.logger
+            .set_debug_logging(logging_on != FMI2_FALSE, &names)?;
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+pub unsafe fn instantiate<M: Model>(
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    guid: fmi2String,
+    resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    if functions.is_null() {
+        return ptr::null_mut();
+    }
+    let callbacks = *functions;
+    let info = M::info();
+    let name = c_str(instance_name);
+    let logger = Logger::new(
+        callbacks.logger,
+        callbacks.component_environment,
+        name.as_deref().unwrap_or("?"),
+        &info.log_categories,
+        logging_on != FMI2_FALSE,
+    );
+    let result = catch_unwind(AssertUnwindSafe(
+        || -> Result<Box<Instance<M>>, CallError> {
+            let name = name
+                .clone()
+                .filter(|n| !n.is_empty())
+                .ok_or("instanceName is NULL or empty")?;
+            let interface = match fmu_type {
+                FMI2_CO_SIMULATION if info.co_simulation => Interface::CoSimulation,
+                FMI2_MODEL_EXCHANGE if info.model_exchange.is_some() => Interface::ModelExchange,
+                _ => {
+                    let offered = match (info.co_simulation, info.model_exchange.is_some()) {
+                        (true, true) => "Co-Simulation and Model Exchange",
+                        (true, false) => "Co-Simulation only",
+                        _ => "Model Exchange only",
+                    };
+                    return Err(format!(
+                        "{} supports {offered} (fmuType = {fmu_type} requested; \
+                         0: Model Exchange, 1: Co-Simulation)",
+                        info.model_identifier
+                    )
+                    .into());
+                }
+            };
+            let given_guid = c_str(guid).ok_or("fmuGUID is NULL")?;
+            if given_guid != info.guid {
+                return Err(format!(
+                    "wrong GUID {given_guid}: this binary implements {} with GUID {}",
+                    info.model_identifier, info.guid
+                )
+                .into());
+            }
+            let resource_dir = match c_str(resource_location) {
+                Some(uri) if !uri.is_empty() => Some(file_uri_to_path(&uri)?),
+                _ => None,
+            };
+            let env = Environment {
+                instance_name: name,
+                resource_dir,
+                interface,
+            };
+            let model = M::instantiate(&env, &logger)?;
+            Ok(Box::new(Instance {
+                logger: Logger::new(
+                    callbacks.logger,
+                    callbacks.component_environment,
+                    &env.instance_name,
+                    &info.log_categories,
+                    logging_on != FMI2_FALSE,
+                ),
+                env,
+                phase: Phase::Instantiated,
+                model,
+                time: 0.0,
+                start_time: 0.0,
+                stop_time: None,
+                strings: Vec::new(),
+            }))
+        },
+    ));
+    match result {
+        Ok(Ok(inst)) => registry::insert(*inst, None) as fmi2Component,
+        Ok(Err(message)) => {
+            logger.error(&format!("fmi2Instantiate: {message}"));
+            ptr::null_mut()
+        }
+        Err(panic) => {
+            logger.error(&format!(
+                "fmi2Instantiate: internal error: {}",
+                panic_message(&*panic)
+            ));
+            ptr::null_mut()
+        }
+    }
+}
+
+pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
+    // Dropping runs the model's destructors: no panic may leave this function.
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        if registry::remove::<Instance<M>>(c as usize, None).is_ok() {
+            registry::remove_owned_by(c as usize);
+        }
+    }));
+}
+
+pub unsafe fn setup_experiment<M: Model>(
+    c: fmi2Component,
+    tolerance_defined: fmi2Boolean,
+    tolerance: fmi2Real,
+    start_time: fmi2Real,
+    stop_time_defined: fmi2Boolean,
+    stop_time: fmi2Real,
+) -> fmi2Status {
+    with_instance::<M>(c, "fmi2SetupExperiment", |inst| {
+        inst.require("fmi2SetupExperiment", &[Phase::Instantiated])?;
+        if !start_time.is_finite() {
+            return Err(format!("startTime {start_time} is not finite").into());
+        }
+        let tol = if tolerance_defined != FMI2_FALSE {
+            if !(tolerance.is_finite() && tolerance > 0.0) {
+                return Err(format!("tolerance {tolerance} must be a finite number > 0").into());
+            }
+            Some(tolerance)
+        } else {
+            None
+        };
+        let stop = if stop_time_defined != FMI2_FALSE {
+            if !(stop_time.is_finite() && stop_time >= start_time) {
+                return Err(format!(
+                    "stopTime {stop_time} must be finite and >= startTime {start_time}"
+                )
+                .into());
+            }
+            Some(stop_time)
+        } else {
+            None
+        };
+        inst.model.setup_experiment(tol, start_time)?;
+        inst.start_time = start_time;
+        inst.time = start_time;
+        inst.stop_time = stop;
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    with_instance::<M>(c, "fmi2EnterInitializationMode", |inst| {
+        inst.require("fmi2EnterInitializationMode", &[Phase::Instantiated])?;
+        inst.phase = Phase::InitializationMode;
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    with_instance::<M>(c, "fmi2ExitInitializationMode", |inst| {
+        inst.require("fmi2ExitInitializationMode", &[Phase::InitializationMode])?;
+        inst.model.exit_initialization(&inst.logger)?;
+        inst.phase = match inst.env.interface {
+            Interface::CoSimulation => Phase::StepComplete,
+            Interface::ModelExchange => Phase::EventMode,
+        };
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
+    with_instance::<M>(c, "fmi2Terminate", |inst| {
+        inst.require(
+            "fmi2Terminate",
+            &[
+                Phase::StepComplete,
+                Phase::StepFailed,
+                Phase::EventMode,
+                Phase::ContinuousTimeMode,
+            ],
+        )?;
+        inst.phase = Phase::Terminated;
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
+    with_instance::<M>(c, "fmi2Reset", |inst| {
+        inst.model = M::instantiate(&inst.env, &inst.logger)?;
+        inst.phase = Phase::Instantiated;
+        inst.time = 0.0;
+        inst.start_time = 0.0;
+        inst.stop_time = None;
+        inst.strings.clear();
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+pub unsafe fn unsupported<M: Model>(c: fmi2Component, function: &str, why: &str) -> fmi2Status {
+    with_instance::<M>(c, function, |_| Err(format!("not supported: {why}").into()))
+}
+
+pub unsafe fn do_step<M: Model>(
+    c: fmi2Component,
+    current_communication_point: fmi2Real,
+    communication_step_size: fmi2Real,
+    _no_set_fmu_state_prior: fmi2Boolean,
+) -> fmi2Status {
+    with_instance::<M>(c, "fmi2DoStep", |inst| {
+        inst.require("fmi2DoStep", &[Phase::StepComplete])?;
+        let (t, h) = (current_communication_point, communication_step_size);
+        if !(h.is_finite() && h > 0.0) {
+            return Err(format!("communicationStepSize {h} must be a finite number > 0").into());
+        }
+        if !t.is_finite() || (t - inst.time).abs() > time_tolerance(inst.time, h) {
+            return Err(format!(
+                "currentCommunicationPoint {t} does not match the FMU's time {}",
+                inst.time
+            )
+            .into());
+        }
+        if let Some(stop) = inst.stop_time {
+            if t + h > stop + time_tolerance(stop, h) {
+                return Err(format!("the step to {} goes past the stop time {stop}", t + h).into());
+            }
+        }
+        match inst.model.do_step(t, h, &inst.logger) {
+            Ok(()) => {
+                inst.time = t + h;
+                Ok(fmi2Status::fmi2OK)
+            }
+            Err(StepError::Discard(message)) => {
+                inst.phase = Phase::StepFailed;
+                inst.logger.warning(&format!("fmi2DoStep: {message}"));
+                Ok(fmi2Status::fmi2Discard)
+            }
+            Err(StepError::Error(message)) => {
+                inst.phase = Phase::Error;
+                Err(CallError::StepFailed(message))
+            }
+        }
+    })
+}
+
+/// Pointer type of `fmi2GetString`'s strings, to keep the macro free of `c_char`.
+pub type CStringPtr = *const c_char;

@@ -247,3 +247,87 @@ fn restored_trackers_continue_bit_for_bit_under_active_constraints() {
         }
     }
 }
+
+/// Where the MPC's warm start sits in serialized bytes (it ends the model's payload, before
+/// the checksum): the position of its count and the count, found as the one count `c` whose
+/// `4 c` bytes of rows end the payload.
+fn warm_start_at(bytes: &[u8]) -> (usize, usize) {
+    let end = bytes.len() - 4;
+    let u32_at = |at: usize| u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()) as usize;
+    (0..64)
+        .filter(|c| end >= 4 + 4 * c && u32_at(end - 4 - 4 * c) == *c)
+        .map(|c| (end - 4 - 4 * c, c))
+        .max_by_key(|&(_, c)| c)
+        .expect("a warm start ends the state")
+}
+
+#[test]
+fn forged_warm_starts_are_refused_with_the_row_named() {
+    let plant_fmu = RawFmu::packaged(LOAD.plant);
+    let fmu = RawFmu::packaged("MpcTracker");
+    let (pm, md) = (plant_fmu.description(), fmu.description());
+    let l = Loop {
+        plant: plant_fmu.instantiate("forged-plant"),
+        tracker: fmu.instantiate("forged-original"),
+        plant_states: vrs(&pm, LOAD.states),
+        tracker_states: vrs(&md, LOAD.states),
+        plant_thrusts: vrs(&pm, &["F1", "F2"]),
+        reals: vrs(&md, &["F1", "F2"]),
+        integers: vrs(&md, &["qp_path"]),
+    };
+    assert_eq!(l.plant.enter_init(), OK);
+    assert_eq!(l.plant.exit_init(), OK);
+    initialize(&l.tracker, &md, &[("F_max", LOAD.tight_f_max)]);
+    assert_eq!(l.tracker.exit_init(), OK);
+    // Fly until a sample leaves a warm start of two rows or more.
+    let mut bytes = Vec::new();
+    for k in 0..300 {
+        l.step_with(&l.tracker, k);
+        let mut s: FmuState = std::ptr::null_mut();
+        assert_eq!(l.tracker.get_state(&mut s), OK);
+        bytes = l.tracker.serialize(s).unwrap();
+        assert_eq!(l.tracker.free_state(&mut s), OK);
+        if warm_start_at(&bytes).1 >= 2 {
+            break;
+        }
+    }
+    let (at, count) = warm_start_at(&bytes);
+    assert!(count >= 2, "no sample left a warm start of two rows");
+    let row = |k: usize| at + 4 + 4 * k;
+    let edit = |at: usize, value: u32| {
+        let mut out = bytes.clone();
+        out[at..at + 4].copy_from_slice(&value.to_le_bytes());
+        quadload_tests::reseal_state(&mut out);
+        out
+    };
+    let first = u32::from_le_bytes(bytes[row(0)..row(0) + 4].try_into().unwrap());
+    let reader = fmu.instantiate("forged-reader");
+    initialize(&reader, &md, &[("F_max", LOAD.tight_f_max)]);
+    assert_eq!(reader.exit_init(), OK);
+    for (what, forged, message) in [
+        (
+            "a row beyond the QP",
+            edit(row(count - 1), 999_999),
+            "names row 999999",
+        ),
+        ("a row twice", edit(row(count - 1), first), "twice"),
+        (
+            "a huge count",
+            edit(at, u32::MAX),
+            "a warm start of 4294967295 QP rows",
+        ),
+    ] {
+        let mut s: FmuState = std::ptr::null_mut();
+        assert_eq!(reader.deserialize(&forged, &mut s), raw::ERROR, "{what}");
+        assert!(s.is_null(), "{what}");
+        assert!(
+            raw::logged_error("forged-reader", message),
+            "{what}: no error containing {message:?} in {:?}",
+            raw::log_of("forged-reader")
+        );
+    }
+    // The state as saved restores.
+    let mut s: FmuState = std::ptr::null_mut();
+    assert_eq!(reader.deserialize(&bytes, &mut s), OK);
+    assert_eq!(reader.free_state(&mut s), OK);
+}

@@ -14,7 +14,7 @@ use num_dual::DualNum;
 
 use crate::bodies::BodyKind;
 use crate::params::{ParamError, Params};
-use crate::vehicle::Vehicle;
+use crate::vehicle::{NamedParameters, Parameter, Vehicle};
 
 /// The plain quadrotor's 6 states.
 pub type QuadrotorState = SVector<f64, 6>;
@@ -168,6 +168,21 @@ impl Vehicle<6, 2> for QuadrotorParams {
                 value: self.g,
                 expected: "a finite number >= 0",
             })
+        }
+    }
+}
+
+impl NamedParameters for QuadrotorParams {
+    const PARAMETERS: &'static [Parameter] =
+        &[Parameter::MQ, Parameter::JQ, Parameter::LQ, Parameter::G];
+
+    fn parameter_mut(&mut self, which: Parameter) -> Option<&mut f64> {
+        match which {
+            Parameter::MQ => Some(&mut self.m_q),
+            Parameter::JQ => Some(&mut self.j_q),
+            Parameter::LQ => Some(&mut self.l_q),
+            Parameter::G => Some(&mut self.g),
+            Parameter::ML | Parameter::L => None,
         }
     }
 }

@@ -19,6 +19,7 @@ use nalgebra::{SMatrix, SVector, Vector2};
 use num_dual::DualNum;
 
 use crate::bodies::BodyKind;
+use crate::vehicle::{NamedParameters, Parameter};
 use crate::Params;
 
 /// The 8-dimensional taut state.
@@ -438,4 +439,20 @@ pub fn body_pose(kind: BodyKind, params: &Params, x: &State) -> ([f64; 2], f64) 
         x[idx::PHI_L]
     };
     (centre, angle)
+}
+
+impl NamedParameters for Params {
+    /// All of them.
+    const PARAMETERS: &'static [Parameter] = &Parameter::ALL;
+
+    fn parameter_mut(&mut self, which: Parameter) -> Option<&mut f64> {
+        Some(match which {
+            Parameter::MQ => &mut self.m_q,
+            Parameter::ML => &mut self.m_l,
+            Parameter::L => &mut self.l,
+            Parameter::JQ => &mut self.j_q,
+            Parameter::LQ => &mut self.l_q,
+            Parameter::G => &mut self.g,
+        })
+    }
 }

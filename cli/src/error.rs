@@ -1,13 +1,21 @@
-//! The CLI library's one error type. Every message names what it is about (the file, the
-//! option or field, and what was expected), because the `quadload` binary prints it as it is
-//! and exits non-zero.
+//! The command's error type: the engine's errors as they are, and what only the command
+//! line can get wrong. Every message names what it is about (the file, the option or field,
+//! and what was expected), because the `quadload` binary prints it as it is and exits
+//! non-zero.
 
 use std::path::{Path, PathBuf};
 
+use quadload_experiment::ExperimentError;
 use thiserror::Error;
 
 #[derive(Debug, Error)]
 pub enum CliError {
+    #[error(transparent)]
+    Experiment(#[from] ExperimentError),
+    #[error(transparent)]
+    Master(#[from] quadload_master::MasterError),
+    #[error(transparent)]
+    Scenario(#[from] quadload_planner::scenario::ScenarioError),
     /// A file or folder could not be read, written or created.
     #[error("{}: {message}", path.display())]
     Io { path: PathBuf, message: String },
@@ -21,43 +29,9 @@ pub enum CliError {
     /// An `--ipopt` option that is not `NAME=VALUE`.
     #[error("--ipopt {0}: expected NAME=VALUE, e.g. --ipopt mu_strategy=monotone")]
     IpoptOption(String),
-    /// A named thing (scenario, controller, variable) that does not exist.
-    #[error("unknown {what} \"{name}\" ({expected})")]
-    Unknown {
-        what: &'static str,
-        name: String,
-        expected: String,
-    },
-    /// A compiled FMU library that cannot be found.
-    #[error("cannot find {library} (searched: {searched}); build it with `cargo build --release --workspace`, or pass --lib-dir")]
-    MissingLibrary { library: String, searched: String },
-    /// A file found where a compiled FMU library was expected that is not one.
-    #[error("{path}: not a shared library for this platform ({why}); build it with `cargo build --release --workspace`")]
-    NotALibrary { path: PathBuf, why: String },
-    /// A model description that the CLI cannot use (a bug of the shipped files).
-    #[error("model description of {model}: {message}")]
-    ModelDescription { model: String, message: String },
-    #[error(transparent)]
-    Reference(#[from] quadload_reference::ReferenceError),
-    #[error(transparent)]
-    Corridor(#[from] quadload_reference::corridor::CorridorError),
-    #[error(transparent)]
-    Scenario(#[from] quadload_planner::scenario::ScenarioError),
-    /// Planning a scenario failed before IPOPT could report a status.
+    /// Planning failed before IPOPT could report a status.
     #[error("{scenario}: {message}")]
     Plan { scenario: String, message: String },
-    /// A plan that was solved but is not accepted as a reference.
-    #[error("{}: no reference written: {reason}{hint}", scenario.display())]
-    Rejected {
-        scenario: PathBuf,
-        reason: String,
-        hint: &'static str,
-    },
-    /// The master refused or failed a run.
-    #[error("{}: {message}", path.display())]
-    Simulation { path: PathBuf, message: String },
-    #[error(transparent)]
-    Master(#[from] quadload_master::MasterError),
     /// An option of `quadload simulate` that applies to single FMUs or systems only.
     #[error("{option} {reason}")]
     NotApplicable {
@@ -70,23 +44,6 @@ pub enum CliError {
         error: quadload_master::MasterError,
         partial: String,
     },
-    /// A run's result lacks a column the command needs.
-    #[error("the run did not record {column}")]
-    MissingColumn { column: String },
-    /// A field of an input file (a sweep file) that is missing, of the wrong kind or out of
-    /// range.
-    #[error("{}: {field}: expected {expected}", path.display())]
-    BadField {
-        path: PathBuf,
-        field: String,
-        expected: String,
-    },
-    /// A table could not be encoded as Parquet (the rows are in memory: a bug, not the input).
-    #[error("{file}: cannot encode as Parquet: {message}")]
-    Parquet { file: &'static str, message: String },
-    /// A figure could not be drawn.
-    #[error("{}: {message}", path.display())]
-    Figure { path: PathBuf, message: String },
 }
 
 impl CliError {

@@ -1,34 +1,25 @@
 //! # quadload-cli
 //!
-//! The library behind the `quadload` command: one module per subcommand (`*_cmd`, holding
-//! its clap arguments and its `run`), over a few library types that other programs can use
-//! without the command line.
+//! The `quadload` command: one module per subcommand (`*_cmd`), each holding its clap
+//! arguments and its `run`, which turns the arguments into the options of the engine
+//! (`quadload-experiment`, `quadload-master`, `quadload-planner`) and prints what came back.
+//! Nothing here plans, packages, flies or judges.
 //!
-//! - [`closed_loop`]: a plant + tracking controller loop as a value (controller, reference,
-//!   parameters, limits, link, recorded outputs) that writes the SSP 1.0 package;
-//! - [`package`]: the `.fmu` archives from the compiled shared libraries and the hand-written
-//!   model descriptions;
-//! - [`metrics`]: what a flight is judged by (load error, time at a limit, slack time, every
-//!   body's least clearance of the flown states, the MPC's solve times), for the demo and
-//!   the sweeps;
-//! - [`error`]: the one error type, whose messages name the file, the option or field and
-//!   what was expected;
-//! - [`fmu_cmd`]: `quadload fmu` builds the FMUs, optionally embedding a reference;
+//! - [`fmu_cmd`]: `quadload fmu` builds the FMUs, optionally embedding references;
 //! - [`plan_cmd`]: `quadload plan` plans a scenario and writes the reference table;
 //! - [`simulate_cmd`]: `quadload simulate` runs one FMU with the project's master, as fmpy's
-//!   `simulate_fmu` does, or an SSP system of FMUs;
+//!   `simulate_fmu` does, or an SSP system of FMUs, with the step count and a progress bar;
 //! - [`ssp_cmd`]: `quadload ssp` writes the closed loop as an SSP package;
-//! - [`demo`]: `quadload demo` runs the paper's experiments: plans, flights, figures, report.
+//! - [`demo_cmd`]: `quadload demo` runs the paper's experiments;
+//! - [`sweep_cmd`]: `quadload sweep` runs a robustness campaign;
+//! - [`error`]: the command's error type, the engine's errors and the command line's own.
 
-pub mod closed_loop;
-pub mod demo;
+pub mod demo_cmd;
 pub mod error;
 pub mod fmu_cmd;
-pub mod metrics;
-pub mod package;
 pub mod plan_cmd;
 pub mod simulate_cmd;
 pub mod ssp_cmd;
-pub mod sweep;
+pub mod sweep_cmd;
 
 pub use error::CliError;

@@ -1,14 +1,12 @@
 //! `quadload plan SCENARIO.toml --out DIR`.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Duration;
 
+use quadload_experiment::planning::ScenarioFile;
 use quadload_planner::ipopt::OptionValue;
-use quadload_planner::output::write_plan;
-use quadload_planner::plan::{plan, PlanOptions, DEFAULT_STARTS};
-use quadload_planner::scenario::{AnyScenario, ForVehicle, Scenario};
-use quadload_planner::vehicle::PlannedVehicle;
-use quadload_planner::worker::WorkerCommand;
+use quadload_planner::plan::{PlanOptions, DEFAULT_STARTS};
+use quadload_planner::scenario::AnyScenario;
 
 use crate::error::CliError;
 
@@ -59,22 +57,6 @@ pub struct PlanArgs {
     pub worker_program: Option<PathBuf>,
 }
 
-/// The worker of `quadload PROGRAM plan-worker` for a scenario file's text.
-pub fn worker_command(program: &Path, scenario_text: &str) -> WorkerCommand {
-    WorkerCommand {
-        program: program.to_path_buf(),
-        args: vec!["plan-worker".into()],
-        scenario_text: scenario_text.to_string(),
-    }
-}
-
-/// Reads a scenario file, keeping its text for the workers.
-pub fn load_scenario(path: &Path) -> Result<(Scenario, String), CliError> {
-    let text = std::fs::read_to_string(path).map_err(|e| CliError::io(path, e))?;
-    let scenario = Scenario::from_str(&text, &path.display().to_string())?;
-    Ok((scenario, text))
-}
-
 /// `quadload plan-worker`: one start from stdin to stdout (see `quadload_planner::worker`).
 pub fn run_worker() -> Result<(), CliError> {
     let stdin = std::io::stdin();
@@ -103,9 +85,7 @@ fn parse_option(text: &str) -> Result<(String, OptionValue), CliError> {
 /// writes; a plan that is not accepted is an error (after plan.json, and with
 /// `--keep-partial` the trajectory, are written).
 pub fn run(args: &PlanArgs) -> Result<(), CliError> {
-    let path = &args.scenario;
-    let text = std::fs::read_to_string(path).map_err(|e| CliError::io(path, e))?;
-    let scenario = AnyScenario::from_str(&text, &path.display().to_string())?;
+    let file = ScenarioFile::read(&args.scenario)?;
     if args.starts == 0 {
         return Err(CliError::BadOption {
             option: "--starts",
@@ -127,10 +107,6 @@ pub fn run(args: &PlanArgs) -> Result<(), CliError> {
             expected: "is not a number of seconds > 0".into(),
         });
     }
-    let plan_error = |e: &dyn std::fmt::Display| CliError::Plan {
-        scenario: args.scenario.display().to_string(),
-        message: e.to_string(),
-    };
     let mut options = PlanOptions {
         midpoints: !args.no_midpoints,
         progress_every: if args.quiet { 0 } else { 10 },
@@ -142,7 +118,7 @@ pub fn run(args: &PlanArgs) -> Result<(), CliError> {
             .worker_program
             .as_deref()
             .filter(|_| args.workers > 1)
-            .map(|program| worker_command(program, &text)),
+            .map(|program| file.worker(program)),
         ..PlanOptions::default()
     };
     if let Some(level) = args.print_level {
@@ -156,7 +132,7 @@ pub fn run(args: &PlanArgs) -> Result<(), CliError> {
         options.ipopt.extra.push((name, value));
     }
     if let Some(path) = &args.export_nlp {
-        let AnyScenario::Load(scenario) = &scenario else {
+        let AnyScenario::Load(scenario) = &file.scenario else {
             return Err(CliError::BadOption {
                 option: "--export-nlp",
                 value: path.display().to_string(),
@@ -164,92 +140,20 @@ pub fn run(args: &PlanArgs) -> Result<(), CliError> {
             });
         };
         let nlp =
-            quadload_planner::plan::export_nlp(scenario, &options).map_err(|e| plan_error(&e))?;
+            quadload_planner::plan::export_nlp(scenario, &options).map_err(|e| CliError::Plan {
+                scenario: args.scenario.display().to_string(),
+                message: e.to_string(),
+            })?;
         std::fs::write(path, nlp.to_string()).map_err(|e| CliError::io(path, e))?;
     }
-    scenario.run(PlanTask { args, options })
-}
-
-/// `quadload plan` after the arguments: one code path for every vehicle.
-struct PlanTask<'a> {
-    args: &'a PlanArgs,
-    options: PlanOptions,
-}
-
-impl ForVehicle for PlanTask<'_> {
-    type Output = Result<(), CliError>;
-    fn run<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
-        self,
-        scenario: Scenario<V, NX, NU>,
-    ) -> Self::Output {
-        plan_and_write(self.args, &scenario, &self.options)
-    }
-}
-
-fn plan_and_write<
-    V: PlannedVehicle<NX, NU, NR>,
-    const NX: usize,
-    const NU: usize,
-    const NR: usize,
->(
-    args: &PlanArgs,
-    scenario: &Scenario<V, NX, NU>,
-    options: &PlanOptions,
-) -> Result<(), CliError> {
-    let plan_error = |e: &dyn std::fmt::Display| CliError::Plan {
-        scenario: args.scenario.display().to_string(),
-        message: e.to_string(),
+    let quiet = args.quiet;
+    let progress = |line: &str| {
+        if !quiet {
+            eprintln!("plan {line}");
+        }
     };
-    if !args.quiet {
-        eprintln!(
-            "plan {}: {} knots, {} obstacles",
-            scenario.name,
-            scenario.problem.n + 1,
-            scenario.obstacles.len()
-        );
-    }
-    let result = plan(scenario, options).map_err(|e| plan_error(&e))?;
-    let summary = &result.summary;
-    let why = summary.rejection_of();
-    let written = write_plan(
-        &args.out,
-        scenario,
-        &result,
-        why.is_none(),
-        args.keep_partial,
-    )
-    .map_err(|e| CliError::Io {
-        path: args.out.clone(),
-        message: e.to_string(),
-    })?;
-    if !args.quiet {
-        let verification = &summary.verification;
-        eprintln!(
-            "plan {}: {} after {} iterations in {:.3} s (warm start {:.3} s); final time {:.3} s, objective {:.6}",
-            scenario.name, summary.status, summary.iterations, summary.solve_seconds, summary.warm_start_seconds, summary.final_time, summary.objective
-        );
-        if let Some(chosen) = summary.starts.iter().find(|s| s.chosen) {
-            eprintln!(
-                "plan {}: start {} of {} chosen ({} {}); {} worker processes, {:.3} s in all",
-                scenario.name,
-                chosen.index,
-                summary.starts.len(),
-                chosen.source,
-                chosen.signature,
-                summary.workers,
-                summary.wall_seconds
-            );
-        }
-        if let (Some(at_knots), Some(between)) = (
-            &verification.clearance_at_knots,
-            &verification.clearance_between_knots,
-        ) {
-            eprintln!(
-                "plan {}: clearance {:.4} m at knots ({} / {}), {:.4} m between knots; max defect {:.2e}",
-                scenario.name, at_knots.distance, at_knots.body, at_knots.obstacle, between.distance, verification.max_defect
-            );
-        }
-    }
+    let planned = file.plan_and_write(&args.out, &options, args.keep_partial, &progress)?;
+    let written = &planned.written;
     println!("wrote {}", written.plan_json.display());
     for path in [
         &written.reference,
@@ -262,16 +166,6 @@ fn plan_and_write<
     {
         println!("wrote {}", path.display());
     }
-    match why {
-        None => Ok(()),
-        Some(reason) => Err(CliError::Rejected {
-            scenario: args.scenario.clone(),
-            reason,
-            hint: if args.keep_partial {
-                " (the trajectory is in reference.partial.csv)"
-            } else {
-                "; --keep-partial writes the trajectory as reference.partial.csv"
-            },
-        }),
-    }
+    planned.accepted(&args.scenario, args.keep_partial)?;
+    Ok(())
 }

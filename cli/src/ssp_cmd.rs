@@ -14,15 +14,19 @@
 //! adds the plant's Boolean `rigid_rod = true` to its binding (rod scenarios),
 //! `--record-qp-time` the MPC's `qp_solve_time` output connector (ignored for the LQR),
 //! `--variant paper|ours` the controller parameters of the paper's controller or ours
-//! ([`crate::closed_loop::Variant`]); without them the SSD is unchanged. The package itself: [`crate::closed_loop`].
+//! ([`Variant`]); without them the SSD is unchanged. The package itself:
+//! [`quadload_experiment::closed_loop`].
 
 use std::path::PathBuf;
 
 use quadload_physics::Link;
 
-use crate::closed_loop::{ClosedLoop, Controller, ReferenceTable, Variant, QP_SOLVE_TIME};
+use quadload_experiment::closed_loop::{
+    ClosedLoop, Controller, ReferenceTable, Variant, QP_SOLVE_TIME,
+};
+use quadload_experiment::package::library_search_dirs;
+
 use crate::error::CliError;
-use crate::package::library_search_dirs;
 
 /// Arguments of `quadload ssp`.
 #[derive(clap::Args, Debug, Clone)]
@@ -91,5 +95,5 @@ pub fn closed_loop(args: &SspArgs) -> Result<ClosedLoop, CliError> {
 /// Runs `quadload ssp`; returns the path written.
 pub fn run(args: &SspArgs) -> Result<PathBuf, CliError> {
     let closed_loop = closed_loop(args)?;
-    closed_loop.write_ssp(&args.out, &library_search_dirs(args.lib_dir.as_deref()))
+    Ok(closed_loop.write_ssp(&args.out, &library_search_dirs(args.lib_dir.as_deref()))?)
 }

@@ -11,7 +11,7 @@
 
 use std::path::{Path, PathBuf};
 
-use quadload_cli::demo::{run, DemoArgs};
+use quadload_experiment::demo::{run, DemoOptions};
 use quadload_physics::taut::STATE_NAMES;
 use quadload_physics::State;
 use quadload_planner::scenario::Scenario;
@@ -78,15 +78,18 @@ fn clearances_from_csv(path: &Path, scenario: &Scenario) -> [f64; 3] {
 fn demo_report_matches_csvs_the_papers_conclusions_hold_and_ours_meet_their_targets() {
     let tmp = tempfile::tempdir().unwrap();
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
-    let report = run(&DemoArgs {
-        out: tmp.path().to_path_buf(),
-        scenario: None,
-        scenarios_dir: root.join("scenarios"),
-        lib_dir: None,
-        no_gif: true,
-        // The starts of the plan solved two at a time in `quadload plan-worker` processes.
-        worker_program: Some(PathBuf::from(env!("CARGO_BIN_EXE_quadload"))),
-    })
+    let report = run(
+        &DemoOptions {
+            out: tmp.path().to_path_buf(),
+            scenario: None,
+            scenarios_dir: root.join("scenarios"),
+            lib_dir: None,
+            no_gif: true,
+            // The starts of the plan solved two at a time in `quadload plan-worker` processes.
+            worker_program: Some(PathBuf::from(env!("CARGO_BIN_EXE_quadload"))),
+        },
+        &|line: &str| eprintln!("demo: {line}"),
+    )
     .expect("demo runs");
     let md = std::fs::read_to_string(tmp.path().join("report.md")).unwrap();
     let html = std::fs::read_to_string(tmp.path().join("report.html")).unwrap();
@@ -144,7 +147,7 @@ fn demo_report_matches_csvs_the_papers_conclusions_hold_and_ours_meet_their_targ
                     "{name} {run_name}: CSV {recomputed} vs report {reported}"
                 );
                 assert!(
-                    md.contains(&quadload_cli::demo::report::fmt_m(recomputed)),
+                    md.contains(&quadload_experiment::demo::report::fmt_m(recomputed)),
                     "report.md lacks {name} {run_name} RMS {recomputed:.4}"
                 );
                 rms.insert(

@@ -6,12 +6,13 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use quadload_cli::closed_loop::Controller;
-use quadload_cli::package::library_search_dirs;
-use quadload_cli::sweep::design::{runs, uniform};
-use quadload_cli::sweep::execute::execute;
-use quadload_cli::sweep::file::{Quantity, SweepFile};
-use quadload_cli::sweep::prepare;
+use quadload_experiment::closed_loop::Controller;
+use quadload_experiment::package::library_search_dirs;
+use quadload_experiment::quiet;
+use quadload_experiment::sweep::design::{runs, uniform};
+use quadload_experiment::sweep::execute::execute;
+use quadload_experiment::sweep::file::{Quantity, SweepFile};
+use quadload_experiment::sweep::prepare;
 use quadload_planner::plan::{plan, PlanOptions};
 use quadload_planner::scenario::Scenario;
 
@@ -189,13 +190,13 @@ fn a_sweep_gives_the_same_table_on_one_thread_and_on_two_and_each_row_as_flown_a
         &sweep,
         &dir.path().join("alone"),
         &library_search_dirs(None),
-        true,
+        &quiet,
     )
     .unwrap();
     let all = runs(&sweep);
     for k in [4usize, 10] {
-        let alone = execute(&sweep, &prepared, &all[k..=k], 1, false).unwrap();
-        let row = quadload_cli::sweep::table::results_csv(&alone);
+        let alone = execute(&sweep, &prepared, &all[k..=k], 1, &quiet).unwrap();
+        let row = quadload_experiment::sweep::table::results_csv(&alone);
         let row = row.lines().nth(1).unwrap();
         assert_eq!(row, lines[1 + k], "run {k}");
     }
@@ -311,7 +312,7 @@ fn gusts_and_sensor_noise_change_the_flight_and_zero_ones_change_nothing() {
     // noise differs from the other's (the seeds of design::noise_seed).
     let sweep = SweepFile::load(&disturbed_file).unwrap();
     let all = runs(&sweep);
-    let seed = |k: usize| quadload_cli::sweep::design::noise_seed(&sweep, &all[k]);
+    let seed = |k: usize| quadload_experiment::sweep::design::noise_seed(&sweep, &all[k]);
     assert_eq!(seed(2), seed(10));
     assert_ne!(seed(2), seed(3));
 }

@@ -15,15 +15,17 @@ use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
-use quadload_cli::fmu_cmd::{self, FmuArgs};
-use quadload_cli::plan_cmd::{self, PlanArgs};
-use quadload_cli::sweep::bundle::{self, Crew as CrewCore};
-use quadload_cli::sweep::Campaign as CampaignCore;
+use quadload_experiment::package::library_search_dirs;
+use quadload_experiment::planning::ScenarioFile;
+use quadload_experiment::references::write_fmus;
+use quadload_experiment::sweep::bundle::{self, Crew as CrewCore};
+use quadload_experiment::sweep::Campaign as CampaignCore;
 use quadload_master::variable::VarType;
 use quadload_master::{
     simulate as simulate_fmu, InputTable, Interface, SimulateOptions, SimulationResult, Stepping,
     System, SystemOptions,
 };
+use quadload_planner::plan::PlanOptions;
 
 create_exception!(
     quadload,
@@ -48,25 +50,25 @@ fn plan(
     quiet: bool,
     starts: Option<usize>,
 ) -> PyResult<PathBuf> {
-    let mut args = PlanArgs {
-        scenario,
-        out: out.clone(),
-        keep_partial: false,
-        quiet,
-        ipopt_log: None,
-        print_level: None,
-        no_midpoints: false,
-        ipopt_options: Vec::new(),
-        export_nlp: None,
-        starts: quadload_planner::plan::DEFAULT_STARTS,
+    // As `quadload plan --workers 1` (every start in this process, one after another).
+    let options = PlanOptions {
+        progress_every: if quiet { 0 } else { 10 },
+        report_starts: !quiet,
+        starts: starts.unwrap_or(quadload_planner::plan::DEFAULT_STARTS),
         workers: 1,
-        start_timeout: 300.0,
-        worker_program: None,
+        ..PlanOptions::default()
     };
-    if let Some(n) = starts {
-        args.starts = n;
-    }
-    py.detach(|| plan_cmd::run(&args)).map_err(error)?;
+    let progress = |line: &str| {
+        if !quiet {
+            eprintln!("plan {line}");
+        }
+    };
+    py.detach(|| {
+        let file = ScenarioFile::read(&scenario)?;
+        file.plan_and_write(&out, &options, false, &progress)?
+            .accepted(&scenario, false)
+    })
+    .map_err(error)?;
     Ok(out.join("reference.csv"))
 }
 
@@ -80,12 +82,8 @@ fn build_fmus(
     lib_dir: Option<PathBuf>,
     references: Vec<PathBuf>,
 ) -> PyResult<Vec<PathBuf>> {
-    let args = FmuArgs {
-        out,
-        lib_dir,
-        reference: references,
-    };
-    py.detach(|| fmu_cmd::run(&args)).map_err(error)
+    py.detach(|| write_fmus(&library_search_dirs(lib_dir.as_deref()), &out, &references))
+        .map_err(error)
 }
 
 fn type_name(t: VarType) -> &'static str {
@@ -241,7 +239,14 @@ impl Campaign {
         quiet: bool,
     ) -> PyResult<Campaign> {
         let core = py
-            .detach(|| CampaignCore::prepare(&sweep, &out, lib_dir.as_deref(), quiet))
+            .detach(|| {
+                let progress = |line: &str| {
+                    if !quiet {
+                        eprintln!("sweep: {line}");
+                    }
+                };
+                CampaignCore::prepare(&sweep, &out, lib_dir.as_deref(), &progress)
+            })
             .map_err(error)?;
         Ok(Campaign { core })
     }
@@ -260,7 +265,12 @@ impl Campaign {
         }
         let bytes = py
             .detach(|| {
-                let rows = self.core.fly_here(threads, progress)?;
+                let report = |line: &str| {
+                    if progress {
+                        eprintln!("sweep: {line}");
+                    }
+                };
+                let rows = self.core.fly_here(threads, &report)?;
                 bundle::encode(&rows)
             })
             .map_err(error)?;

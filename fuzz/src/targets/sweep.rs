@@ -7,8 +7,8 @@
 //! quantity's grid value or a sample inside its range and the nominal value elsewhere, and
 //! the same text gives the same runs twice.
 
-use quadload_cli::sweep::design::runs;
-use quadload_cli::sweep::file::{Quantity, SweepFile, MAX_RUNS};
+use quadload_experiment::sweep::design::runs;
+use quadload_experiment::sweep::file::{Quantity, SweepFile, MAX_RUNS};
 
 use super::{text, Format, Outcome, Target, TIME_LIMIT_SECONDS};
 

@@ -8,17 +8,18 @@
 //! and the sweep's efficiency against cores x the one-by-one rate (target: at least 80 %).
 //! The runs vary the start offset (a 2 x 4 grid) so no two are the same flight.
 //!
-//! `cargo bench -p quadload-cli --bench sweep_throughput [-- RUNS]` (default 24 runs per
+//! `cargo bench -p quadload-experiment --bench sweep_throughput [-- RUNS]` (default 24 runs per
 //! controller). Needs the FMU libraries (`cargo build --release --workspace`).
 
 use std::time::Instant;
 
-use quadload_cli::closed_loop::Controller;
-use quadload_cli::package::library_search_dirs;
-use quadload_cli::sweep::design::runs;
-use quadload_cli::sweep::execute::{execute, run_options};
-use quadload_cli::sweep::file::SweepFile;
-use quadload_cli::sweep::prepare;
+use quadload_experiment::closed_loop::Controller;
+use quadload_experiment::package::library_search_dirs;
+use quadload_experiment::quiet;
+use quadload_experiment::sweep::design::runs;
+use quadload_experiment::sweep::execute::{execute, run_options};
+use quadload_experiment::sweep::file::SweepFile;
+use quadload_experiment::sweep::prepare;
 use quadload_master::system::System;
 
 fn main() {
@@ -37,7 +38,7 @@ fn main() {
     let path = dir.path().join("bench.toml");
     std::fs::write(&path, text).expect("the sweep file");
     let file = SweepFile::load(&path).expect("a valid sweep file");
-    let prepared = prepare(&file, dir.path(), &library_search_dirs(None), true)
+    let prepared = prepare(&file, dir.path(), &library_search_dirs(None), &quiet)
         .expect("the plan and the packages");
     let all = runs(&file);
     let reference = &prepared.table.reference;
@@ -63,7 +64,7 @@ fn main() {
         // instantiated, the run flown and judged).
         let t = Instant::now();
         for spec in &mine {
-            execute(&file, &prepared, std::slice::from_ref(spec), 1, false).expect("the run");
+            execute(&file, &prepared, std::slice::from_ref(spec), 1, &quiet).expect("the run");
         }
         let one_by_one = mine.len() as f64 / t.elapsed().as_secs_f64();
         // Raw flights: instantiated per run, not judged (what the master alone costs).
@@ -76,11 +77,11 @@ fn main() {
         let raw = mine.len() as f64 / t.elapsed().as_secs_f64();
         // One session, one thread.
         let t = Instant::now();
-        let rows = execute(&file, &prepared, &mine, 1, false).expect("the sweep");
+        let rows = execute(&file, &prepared, &mine, 1, &quiet).expect("the sweep");
         let session_rate = rows.len() as f64 / t.elapsed().as_secs_f64();
         // Every core.
         let t = Instant::now();
-        let rows = execute(&file, &prepared, &mine, cores, false).expect("the sweep");
+        let rows = execute(&file, &prepared, &mine, cores, &quiet).expect("the sweep");
         let sweep_rate = rows.len() as f64 / t.elapsed().as_secs_f64();
         let failed = rows.iter().filter(|r| r.flown.is_err()).count();
         println!(

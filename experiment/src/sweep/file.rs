@@ -51,7 +51,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use crate::closed_loop::Controller;
-use crate::error::CliError;
+use crate::error::ExperimentError;
 
 /// The quantities a sweep can vary, in the order of the table's columns.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -348,20 +348,20 @@ pub struct SweepFile {
 pub const MAX_RUNS: usize = 10_000_000;
 
 impl SweepFile {
-    pub fn load(path: &Path) -> Result<SweepFile, CliError> {
-        let text = std::fs::read_to_string(path).map_err(|e| CliError::io(path, e))?;
+    pub fn load(path: &Path) -> Result<SweepFile, ExperimentError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ExperimentError::io(path, e))?;
         SweepFile::parse(&text, path)
     }
 
     /// Parses and checks `text`, the sweep file at `path` (relative paths in it are read
     /// against `path`'s folder).
-    pub fn parse(text: &str, path: &Path) -> Result<SweepFile, CliError> {
-        let bad = |field: &str, expected: String| CliError::BadField {
+    pub fn parse(text: &str, path: &Path) -> Result<SweepFile, ExperimentError> {
+        let bad = |field: &str, expected: String| ExperimentError::BadField {
             path: path.to_path_buf(),
             field: field.to_string(),
             expected,
         };
-        let raw: Raw = toml::from_str(text).map_err(|e| CliError::BadField {
+        let raw: Raw = toml::from_str(text).map_err(|e| ExperimentError::BadField {
             path: path.to_path_buf(),
             field: "(file)".to_string(),
             expected: format!("a sweep file (TOML): {}", e.to_string().trim_end()),

@@ -1,4 +1,4 @@
-//! `quadload sweep SWEEP.toml --out DIR`: a robustness campaign, thousands of closed-loop
+//! Robustness campaigns (`quadload sweep SWEEP.toml --out DIR`): thousands of closed-loop
 //! flights of one plan with varied load mass, rotor limits, start offsets, sensor noise and
 //! gusts, on every core of one machine or on a dask cluster (issue 14).
 //!
@@ -23,46 +23,18 @@ pub mod parquet;
 pub mod table;
 
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 use quadload_physics::Link;
 use quadload_planner::plan::{plan, PlanOptions};
 use quadload_planner::scenario::Scenario;
 
 use crate::closed_loop::{ClosedLoop, Controller, ReferenceTable, Variant, QP_SOLVE_TIME};
-use crate::error::CliError;
+use crate::error::ExperimentError;
 use crate::package;
+use crate::Progress;
 use design::RunSpec;
 use execute::{Prepared, RunOutcome};
 use file::SweepFile;
-
-#[derive(clap::Args, Debug, Clone)]
-pub struct SweepArgs {
-    /// The sweep file (TOML; see `scenarios/sweeps/README.md`).
-    pub sweep: PathBuf,
-    /// Output folder: results.csv and .parquet, timings.csv and .parquet, summary.json,
-    /// summary.md, figures/, the plan and the packages.
-    #[arg(long, default_value = "out/sweep")]
-    pub out: PathBuf,
-    /// Threads (default: every core).
-    #[arg(long)]
-    pub threads: Option<usize>,
-    /// Folder with the compiled FMU libraries (default: target/release next to the binary).
-    #[arg(long)]
-    pub lib_dir: Option<PathBuf>,
-    /// No progress lines.
-    #[arg(long)]
-    pub quiet: bool,
-    /// Fly the runs on the dask.distributed cluster whose scheduler is at ADDRESS
-    /// (`tcp://host:8786`) instead of this machine's cores: the Python package's driver
-    /// (`python -m quadload.dask_sweep`, from `QUADLOAD_PYTHON`, else the `.venv` beside the
-    /// working folder, else `python3`) hands the workers chunks of runs.
-    #[arg(long, value_name = "ADDRESS")]
-    pub dask: Option<String>,
-    /// Runs per dask task (default: about four tasks per worker thread, at most 50 runs).
-    #[arg(long, requires = "dask")]
-    pub chunk: Option<usize>,
-}
 
 /// What a sweep wrote.
 pub struct SweepOutput {
@@ -70,10 +42,12 @@ pub struct SweepOutput {
     pub results_csv: PathBuf,
     pub summary_md: PathBuf,
     pub wall_seconds: f64,
+    /// What the outputs lack (the figures' font).
+    pub warnings: Vec<String>,
 }
 
-fn write(path: &Path, text: &str) -> Result<(), CliError> {
-    std::fs::write(path, text).map_err(|e| CliError::io(path, e))
+fn write(path: &Path, text: &str) -> Result<(), ExperimentError> {
+    std::fs::write(path, text).map_err(|e| ExperimentError::io(path, e))
 }
 
 /// The scenario, its reference table (planned, or read from the file's `reference`) and
@@ -82,37 +56,36 @@ pub fn prepare(
     file: &SweepFile,
     out: &Path,
     lib_dirs: &[PathBuf],
-    quiet: bool,
-) -> Result<Prepared, CliError> {
-    let scenario_text =
-        std::fs::read_to_string(&file.scenario).map_err(|e| CliError::io(&file.scenario, e))?;
+    progress: Progress<'_>,
+) -> Result<Prepared, ExperimentError> {
+    let scenario_text = std::fs::read_to_string(&file.scenario)
+        .map_err(|e| ExperimentError::io(&file.scenario, e))?;
     let scenario = Scenario::from_str(&scenario_text, &file.scenario.display().to_string())?;
     let table = match &file.reference {
         Some(path) => ReferenceTable::load(path)?,
         None => {
-            if !quiet {
-                eprintln!("sweep: planning {}", file.scenario.display());
-            }
-            let planned = plan(&scenario, &PlanOptions::default()).map_err(|e| CliError::Plan {
-                scenario: file.scenario.display().to_string(),
-                message: e.to_string(),
-            })?;
+            progress(&format!("planning {}", file.scenario.display()));
+            let planned =
+                plan(&scenario, &PlanOptions::default()).map_err(|e| ExperimentError::Plan {
+                    scenario: file.scenario.display().to_string(),
+                    message: e.to_string(),
+                })?;
             if let Some(reason) = planned.summary.rejection(Link::Cable) {
-                return Err(CliError::Rejected {
+                return Err(ExperimentError::Rejected {
                     scenario: file.scenario.clone(),
                     reason,
                     hint: "",
                 });
             }
             let corridor = quadload_planner::corridor::corridor(&scenario, &planned.trajectory)
-                .map_err(|e| CliError::Plan {
+                .map_err(|e| ExperimentError::Plan {
                     scenario: file.scenario.display().to_string(),
                     message: e.to_string(),
                 })?
                 .to_csv();
             let mut table = ReferenceTable::from_reference(planned.reference(), &scenario.params);
             let dir = out.join("plan");
-            std::fs::create_dir_all(&dir).map_err(|e| CliError::io(&dir, e))?;
+            std::fs::create_dir_all(&dir).map_err(|e| ExperimentError::io(&dir, e))?;
             write(&dir.join("reference.csv"), &table.csv)?;
             write(&dir.join(crate::closed_loop::CORRIDOR_FILE), &corridor)?;
             table.corridor = Some(corridor);
@@ -120,7 +93,7 @@ pub fn prepare(
         }
     };
     let dir = out.join("packages");
-    std::fs::create_dir_all(&dir).map_err(|e| CliError::io(&dir, e))?;
+    std::fs::create_dir_all(&dir).map_err(|e| ExperimentError::io(&dir, e))?;
     let mut packages = Vec::new();
     for &controller in &file.controllers {
         let closed_loop = ClosedLoop {
@@ -164,12 +137,12 @@ impl Campaign {
         sweep: &Path,
         out: &Path,
         lib_dir: Option<&Path>,
-        quiet: bool,
-    ) -> Result<Campaign, CliError> {
+        progress: Progress<'_>,
+    ) -> Result<Campaign, ExperimentError> {
         let file = SweepFile::load(sweep)?;
-        std::fs::create_dir_all(out).map_err(|e| CliError::io(out, e))?;
+        std::fs::create_dir_all(out).map_err(|e| ExperimentError::io(out, e))?;
         let lib_dirs = package::library_search_dirs(lib_dir);
-        let prepared = prepare(&file, out, &lib_dirs, quiet)?;
+        let prepared = prepare(&file, out, &lib_dirs, progress)?;
         Ok(Campaign {
             runs: design::runs(&file),
             file,
@@ -178,16 +151,30 @@ impl Campaign {
         })
     }
 
-    /// Flies every run on `threads` threads of this process.
-    pub fn fly_here(&self, threads: usize, progress: bool) -> Result<Vec<RunOutcome>, CliError> {
-        if progress {
-            eprintln!("sweep: {} runs on {threads} threads", self.runs.len());
-        }
+    /// Flies every run on `threads` threads of this process (at least 1).
+    pub fn fly_here(
+        &self,
+        threads: usize,
+        progress: Progress<'_>,
+    ) -> Result<Vec<RunOutcome>, ExperimentError> {
+        progress(&format!("{} runs on {threads} threads", self.runs.len()));
         execute::execute(&self.file, &self.prepared, &self.runs, threads, progress)
     }
 
+    /// Flies every run on the dask.distributed cluster whose scheduler is at `address`, in
+    /// chunks of `chunk` runs (default: the driver's choice) (see `cluster`); `quiet`
+    /// silences the driver.
+    pub fn fly_on_dask(
+        &self,
+        address: &str,
+        chunk: Option<usize>,
+        quiet: bool,
+    ) -> Result<Vec<RunOutcome>, ExperimentError> {
+        cluster::fly(self, address, chunk, quiet)
+    }
+
     /// Everything another process needs to fly the runs ([`bundle`]).
-    pub fn bundle(&self) -> Result<Vec<u8>, CliError> {
+    pub fn bundle(&self) -> Result<Vec<u8>, ExperimentError> {
         bundle::write(&self.file, &self.prepared)
     }
 
@@ -196,7 +183,7 @@ impl Campaign {
         &self,
         rows: Vec<RunOutcome>,
         flying_seconds: f64,
-    ) -> Result<SweepOutput, CliError> {
+    ) -> Result<SweepOutput, ExperimentError> {
         let out = &self.out;
         let results_csv = out.join("results.csv");
         write(&results_csv, &table::results_csv(&rows))?;
@@ -206,52 +193,24 @@ impl Campaign {
             ("timings.parquet", parquet::timings_parquet(&rows)?),
         ] {
             let path = out.join(name);
-            std::fs::write(&path, bytes).map_err(|e| CliError::io(&path, e))?;
+            std::fs::write(&path, bytes).map_err(|e| ExperimentError::io(&path, e))?;
         }
         let (json, md) = table::summary(&self.file, &rows, flying_seconds);
         let summary_md = out.join("summary.md");
         write(&summary_md, &md)?;
         let text = serde_json::to_string_pretty(&json).unwrap_or_default();
         write(&out.join("summary.json"), &text)?;
+        let warnings = match crate::font::init_font() {
+            Ok(()) => Vec::new(),
+            Err(warning) => vec![warning.to_string()],
+        };
         figures::write(&self.file, &rows, &out.join("figures"))?;
         Ok(SweepOutput {
             rows,
             results_csv,
             summary_md,
             wall_seconds: flying_seconds,
+            warnings,
         })
     }
-}
-
-/// Runs the sweep of `args` (see the module documentation).
-pub fn run(args: &SweepArgs) -> Result<SweepOutput, CliError> {
-    let t0 = Instant::now();
-    if args.threads == Some(0) {
-        return Err(CliError::BadOption {
-            option: "--threads",
-            value: "0".into(),
-            expected: "must be at least 1".into(),
-        });
-    }
-    if args.chunk == Some(0) {
-        return Err(CliError::BadOption {
-            option: "--chunk",
-            value: "0".into(),
-            expected: "must be at least 1 run".into(),
-        });
-    }
-    let campaign = Campaign::prepare(&args.sweep, &args.out, args.lib_dir.as_deref(), args.quiet)?;
-    let flying = Instant::now();
-    let rows = match &args.dask {
-        None => {
-            let threads = args
-                .threads
-                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-            campaign.fly_here(threads, !args.quiet)?
-        }
-        Some(address) => cluster::fly(&campaign, address, args.chunk, args.quiet)?,
-    };
-    let mut output = campaign.finish(rows, flying.elapsed().as_secs_f64())?;
-    output.wall_seconds = t0.elapsed().as_secs_f64();
-    Ok(output)
 }

@@ -17,7 +17,7 @@ use quadload_physics::{Params, Vehicle};
 use quadload_plant::model_description as plant_description;
 use zip::write::SimpleFileOptions;
 
-use crate::error::CliError;
+use crate::error::ExperimentError;
 
 /// One FMU the project ships: its model description and the cdylib that implements it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -118,7 +118,7 @@ pub fn library_search_dirs(explicit: Option<&Path>) -> Vec<PathBuf> {
     dirs
 }
 
-fn find_library(name: &str, dirs: &[PathBuf]) -> Result<PathBuf, CliError> {
+fn find_library(name: &str, dirs: &[PathBuf]) -> Result<PathBuf, ExperimentError> {
     for dir in dirs {
         let path = dir.join(name);
         if path.is_file() {
@@ -127,7 +127,7 @@ fn find_library(name: &str, dirs: &[PathBuf]) -> Result<PathBuf, CliError> {
         }
     }
     let searched: Vec<String> = dirs.iter().map(|d| d.display().to_string()).collect();
-    Err(CliError::MissingLibrary {
+    Err(ExperimentError::MissingLibrary {
         library: name.to_string(),
         searched: searched.join(", "),
     })
@@ -136,13 +136,13 @@ fn find_library(name: &str, dirs: &[PathBuf]) -> Result<PathBuf, CliError> {
 /// Refuses a file that is not an ELF shared object of this machine's class and byte order
 /// (`quadload fmu --lib-dir` must not package whatever carries the library's name): a host
 /// would only find out when loading the FMU.
-fn check_shared_object(path: &Path) -> Result<(), CliError> {
-    let not = |why: &str| CliError::NotALibrary {
+fn check_shared_object(path: &Path) -> Result<(), ExperimentError> {
+    let not = |why: &str| ExperimentError::NotALibrary {
         path: path.to_path_buf(),
         why: why.to_string(),
     };
     let mut header = [0u8; 20];
-    let mut file = std::fs::File::open(path).map_err(|e| CliError::io(path, e))?;
+    let mut file = std::fs::File::open(path).map_err(|e| ExperimentError::io(path, e))?;
     std::io::Read::read_exact(&mut file, &mut header)
         .map_err(|_| not("shorter than an ELF header"))?;
     if &header[..4] != b"\x7fELF" {
@@ -235,21 +235,21 @@ pub fn write_fmu(
     lib_dirs: &[PathBuf],
     out: &Path,
     resources: &[(String, Vec<u8>)],
-) -> Result<PathBuf, CliError> {
+) -> Result<PathBuf, ExperimentError> {
     let md = spec.model;
     let lib = find_library(spec.library, lib_dirs)?;
-    let binary = std::fs::read(&lib).map_err(|e| CliError::io(&lib, e))?;
-    std::fs::create_dir_all(out).map_err(|e| CliError::io(out, e))?;
+    let binary = std::fs::read(&lib).map_err(|e| ExperimentError::io(&lib, e))?;
+    std::fs::create_dir_all(out).map_err(|e| ExperimentError::io(out, e))?;
     let target = out.join(format!("{}.fmu", md.model_identifier));
     // Write to a temporary name first, so that a failure never leaves a valid-looking FMU.
     let partial = out.join(format!(".{}.fmu.partial", md.model_identifier));
-    let result = (|| -> Result<(), CliError> {
-        let file = File::create(&partial).map_err(|e| CliError::io(&partial, e))?;
+    let result = (|| -> Result<(), ExperimentError> {
+        let file = File::create(&partial).map_err(|e| ExperimentError::io(&partial, e))?;
         let mut zip = zip::ZipWriter::new(file);
         let opts =
             SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-        let err = |e: zip::result::ZipError| CliError::io(&partial, e);
-        let ioerr = |e: std::io::Error| CliError::io(&partial, e);
+        let err = |e: zip::result::ZipError| ExperimentError::io(&partial, e);
+        let ioerr = |e: std::io::Error| ExperimentError::io(&partial, e);
         zip.start_file("modelDescription.xml", opts).map_err(err)?;
         zip.write_all(spec.xml.as_bytes()).map_err(ioerr)?;
         zip.add_directory("binaries/", opts).map_err(err)?;
@@ -280,13 +280,13 @@ pub fn write_fmu(
 /// Renames a file written under a temporary name into place when writing it succeeded, and
 /// removes it otherwise: a failure never leaves a valid-looking archive behind.
 pub(crate) fn commit_partial(
-    written: Result<(), CliError>,
+    written: Result<(), ExperimentError>,
     partial: &Path,
     target: PathBuf,
-) -> Result<PathBuf, CliError> {
+) -> Result<PathBuf, ExperimentError> {
     match written {
         Ok(()) => {
-            std::fs::rename(partial, &target).map_err(|e| CliError::io(&target, e))?;
+            std::fs::rename(partial, &target).map_err(|e| ExperimentError::io(&target, e))?;
             Ok(target)
         }
         Err(e) => {
@@ -303,7 +303,7 @@ pub fn write_all(
     lib_dirs: &[PathBuf],
     out: &Path,
     resources: impl Fn(&FmuSpec) -> Vec<(String, Vec<u8>)>,
-) -> Result<Vec<PathBuf>, CliError> {
+) -> Result<Vec<PathBuf>, ExperimentError> {
     ALL.iter()
         .map(|spec| write_fmu(spec, lib_dirs, out, &resources(spec)))
         .collect()

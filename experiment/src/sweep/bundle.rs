@@ -22,7 +22,7 @@ use quadload_planner::scenario::Scenario;
 use zip::write::SimpleFileOptions;
 
 use crate::closed_loop::{Controller, ReferenceTable, CORRIDOR_FILE};
-use crate::error::CliError;
+use crate::error::ExperimentError;
 use crate::sweep::design::{self, RunSpec};
 use crate::sweep::execute::{Prepared, RunOutcome, Systems};
 use crate::sweep::file::SweepFile;
@@ -36,7 +36,7 @@ fn package_entry(controller: Controller) -> String {
 }
 
 /// The bundle of a prepared sweep (see the module documentation).
-pub fn write(file: &SweepFile, prepared: &Prepared) -> Result<Vec<u8>, CliError> {
+pub fn write(file: &SweepFile, prepared: &Prepared) -> Result<Vec<u8>, ExperimentError> {
     let mut entries: Vec<(String, Vec<u8>)> = vec![
         (SWEEP.into(), file.text.clone().into_bytes()),
         (SCENARIO.into(), prepared.scenario_text.clone().into_bytes()),
@@ -46,7 +46,7 @@ pub fn write(file: &SweepFile, prepared: &Prepared) -> Result<Vec<u8>, CliError>
         entries.push((CORRIDOR_FILE.into(), corridor.clone().into_bytes()));
     }
     for (controller, path) in &prepared.packages {
-        let bytes = std::fs::read(path).map_err(|e| CliError::io(path, e))?;
+        let bytes = std::fs::read(path).map_err(|e| ExperimentError::io(path, e))?;
         entries.push((package_entry(*controller), bytes));
     }
     let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
@@ -54,10 +54,11 @@ pub fn write(file: &SweepFile, prepared: &Prepared) -> Result<Vec<u8>, CliError>
     let here = Path::new("(bundle)");
     for (name, bytes) in entries {
         zip.start_file(name, stored)
-            .map_err(|e| CliError::io(here, e))?;
-        zip.write_all(&bytes).map_err(|e| CliError::io(here, e))?;
+            .map_err(|e| ExperimentError::io(here, e))?;
+        zip.write_all(&bytes)
+            .map_err(|e| ExperimentError::io(here, e))?;
     }
-    let cursor = zip.finish().map_err(|e| CliError::io(here, e))?;
+    let cursor = zip.finish().map_err(|e| ExperimentError::io(here, e))?;
     Ok(cursor.into_inner())
 }
 
@@ -71,8 +72,8 @@ pub struct Crew {
     _dir: tempfile::TempDir,
 }
 
-fn bad_bundle(message: impl std::fmt::Display) -> CliError {
-    CliError::BadField {
+fn bad_bundle(message: impl std::fmt::Display) -> ExperimentError {
+    ExperimentError::BadField {
         path: PathBuf::from("(sweep bundle)"),
         field: "(bundle)".into(),
         expected: format!("a sweep bundle written by quadload: {message}"),
@@ -81,13 +82,13 @@ fn bad_bundle(message: impl std::fmt::Display) -> CliError {
 
 impl Crew {
     /// Unpacks `bundle` into a scratch folder and opens one set of systems.
-    pub fn open(bundle: &[u8]) -> Result<Crew, CliError> {
+    pub fn open(bundle: &[u8]) -> Result<Crew, ExperimentError> {
         let mut zip = zip::ZipArchive::new(std::io::Cursor::new(bundle)).map_err(bad_bundle)?;
         let dir = tempfile::Builder::new()
             .prefix("quadload-crew-")
             .tempdir()
-            .map_err(|e| CliError::io(Path::new("(temporary folder)"), e))?;
-        let mut read = |name: &str| -> Result<Vec<u8>, CliError> {
+            .map_err(|e| ExperimentError::io(Path::new("(temporary folder)"), e))?;
+        let mut read = |name: &str| -> Result<Vec<u8>, ExperimentError> {
             let mut entry = zip
                 .by_name(name)
                 .map_err(|e| bad_bundle(format!("{name}: {e}")))?;
@@ -107,17 +108,18 @@ impl Crew {
         let file = SweepFile::parse(&sweep_text, &dir.path().join(SWEEP))?;
         let scenario = Scenario::from_str(&scenario_text, SCENARIO)?;
         let reference_path = dir.path().join(REFERENCE);
-        std::fs::write(&reference_path, reference).map_err(|e| CliError::io(&reference_path, e))?;
+        std::fs::write(&reference_path, reference)
+            .map_err(|e| ExperimentError::io(&reference_path, e))?;
         if let Some(corridor) = corridor {
             let path = dir.path().join(CORRIDOR_FILE);
-            std::fs::write(&path, corridor).map_err(|e| CliError::io(&path, e))?;
+            std::fs::write(&path, corridor).map_err(|e| ExperimentError::io(&path, e))?;
         }
         let table = ReferenceTable::load(&reference_path)?;
         let mut packages = Vec::new();
         for &controller in &file.controllers {
             let path = dir.path().join(format!("{}.ssp", controller.name()));
             let bytes = read(&package_entry(controller))?;
-            std::fs::write(&path, bytes).map_err(|e| CliError::io(&path, e))?;
+            std::fs::write(&path, bytes).map_err(|e| ExperimentError::io(&path, e))?;
             packages.push((controller, path));
         }
         let prepared = Prepared {
@@ -144,11 +146,11 @@ impl Crew {
     /// Flies the runs `indices` (in that order) and returns their outcomes; an index past
     /// the run list is an error before anything flies. Callers at the same time each get a
     /// set of systems of their own.
-    pub fn fly(&self, indices: &[usize]) -> Result<Vec<RunOutcome>, CliError> {
+    pub fn fly(&self, indices: &[usize]) -> Result<Vec<RunOutcome>, ExperimentError> {
         let specs = indices
             .iter()
             .map(|&i| {
-                self.runs.get(i).ok_or_else(|| CliError::BadOption {
+                self.runs.get(i).ok_or_else(|| ExperimentError::BadOption {
                     option: "run index",
                     value: i.to_string(),
                     expected: format!("below the sweep's {} runs", self.runs.len()),
@@ -176,14 +178,14 @@ impl Crew {
 }
 
 /// Outcomes as bytes for the trip back to the driver.
-pub fn encode(outcomes: &[RunOutcome]) -> Result<Vec<u8>, CliError> {
+pub fn encode(outcomes: &[RunOutcome]) -> Result<Vec<u8>, ExperimentError> {
     postcard::to_allocvec(outcomes).map_err(|e| bad_bundle(format!("encoding outcomes: {e}")))
 }
 
 /// The outcomes of [`encode`]d records, each checked against run list `runs` (a record of
 /// another sweep, or a run twice, is refused); the rows in run order, every run present.
-pub fn collect(runs: &[RunSpec], records: &[&[u8]]) -> Result<Vec<RunOutcome>, CliError> {
-    let bad = |expected: String| CliError::BadField {
+pub fn collect(runs: &[RunSpec], records: &[&[u8]]) -> Result<Vec<RunOutcome>, ExperimentError> {
+    let bad = |expected: String| ExperimentError::BadField {
         path: PathBuf::from("(records of the sweep's runs)"),
         field: "(records)".into(),
         expected,

@@ -1,58 +1,35 @@
-//! The demo's figures (PNG, plotters' bitmap backend) and flight animations (GIF).
+//! The demo's figures (PNG, plotters' bitmap backend); the flights' animations (GIF) are
+//! [`super::animation`]'s, drawn with the helpers here.
 //!
-//! Text is drawn with plotters' `ab_glyph` renderer from DejaVu Sans (Debian's
-//! `fonts-dejavu-core`), registered at run time as "sans-serif"; without the font file the
-//! figures are still drawn, without text, and a warning says so.
+//! Text is drawn in [`FONT`] (registered by [`crate::font::init_font`]); without the font
+//! file the figures are still drawn, without text.
 
 use std::path::Path;
 
 use plotters::prelude::*;
-use quadload_master::SimulationResult;
 use quadload_planner::scenario::Scenario;
 use quadload_planner::trajectory::Trajectory;
 use quadload_reference::Reference;
 
 use super::{column, Flight};
-use crate::closed_loop::Controller;
-use crate::error::CliError;
+use crate::closed_loop::{Controller, Role};
+use crate::error::ExperimentError;
+use crate::font::FONT;
 
-type Res = Result<(), Box<dyn std::error::Error>>;
+pub(super) type Res = Result<(), Box<dyn std::error::Error>>;
 
-const FONT: &str = "sans-serif";
-const FONT_FILES: [&str; 2] = [
-    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
-    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
-];
-const LQR_COLOR: RGBColor = RGBColor(214, 39, 40);
-const MPC_COLOR: RGBColor = RGBColor(31, 119, 180);
+pub(super) const LQR_COLOR: RGBColor = RGBColor(214, 39, 40);
+pub(super) const MPC_COLOR: RGBColor = RGBColor(31, 119, 180);
 const OBSTACLE: RGBColor = RGBColor(150, 150, 150);
 
-/// Registers DejaVu Sans as "sans-serif" (once); warns when no font file is found.
-pub fn init_font() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        for f in FONT_FILES {
-            if let Ok(bytes) = std::fs::read(f) {
-                let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-                if plotters::style::register_font(FONT, FontStyle::Normal, bytes).is_ok() {
-                    return;
-                }
-            }
-        }
-        eprintln!(
-            "demo: warning: no DejaVuSans.ttf found (apt install fonts-dejavu-core): figures without text"
-        );
-    });
-}
-
-fn controller_color(controller: Controller) -> RGBColor {
+pub(super) fn controller_color(controller: Controller) -> RGBColor {
     match controller {
         Controller::Lqr => LQR_COLOR,
         Controller::Mpc => MPC_COLOR,
     }
 }
 
-fn label(controller: Controller) -> String {
+pub(super) fn label(controller: Controller) -> String {
     controller.name().to_uppercase()
 }
 
@@ -84,8 +61,8 @@ where
 }
 
 /// A figure's failure, naming its file.
-fn figure_error(path: &Path, e: impl std::fmt::Display) -> CliError {
-    CliError::Figure {
+pub(super) fn figure_error(path: &Path, e: impl std::fmt::Display) -> ExperimentError {
+    ExperimentError::Figure {
         path: path.to_path_buf(),
         message: e.to_string(),
     }
@@ -96,7 +73,7 @@ fn to_message<E: std::fmt::Display>(e: E) -> String {
 }
 
 /// Pixel size with equal axis scales for the world box.
-fn world_size(scenario: &Scenario, width: u32) -> (u32, u32) {
+pub(super) fn world_size(scenario: &Scenario, width: u32) -> (u32, u32) {
     let [y0, y1] = scenario.bounds.world_y;
     let [z0, z1] = scenario.bounds.world_z;
     let plot_w = width as f64 - 90.0;
@@ -104,7 +81,7 @@ fn world_size(scenario: &Scenario, width: u32) -> (u32, u32) {
     (width, h as u32)
 }
 
-fn draw_obstacles<DB: DrawingBackend>(
+pub(super) fn draw_obstacles<DB: DrawingBackend>(
     chart: &mut ChartContext<
         '_,
         DB,
@@ -139,7 +116,7 @@ where
     Ok(())
 }
 
-fn closed(poly: &quadload_planner::geometry::ConvexPolygon) -> Vec<(f64, f64)> {
+pub(super) fn closed(poly: &quadload_planner::geometry::ConvexPolygon) -> Vec<(f64, f64)> {
     let mut v: Vec<(f64, f64)> = poly.vertices().iter().map(|p| (p[0], p[1])).collect();
     v.push(v[0]);
     v
@@ -178,7 +155,11 @@ fn world_chart<'a, 'b>(
 }
 
 /// Fig. 2: the planned trajectory in the y-z plane.
-pub fn plan_figure(path: &Path, scenario: &Scenario, traj: &Trajectory) -> Result<(), CliError> {
+pub fn plan_figure(
+    path: &Path,
+    scenario: &Scenario,
+    traj: &Trajectory,
+) -> Result<(), ExperimentError> {
     plan_figure_inner(path, scenario, traj).map_err(|e| figure_error(path, e))
 }
 
@@ -262,7 +243,7 @@ pub fn load_paths(
     reference: &Reference,
     flights: &[&Flight],
     f_max: f64,
-) -> Result<(), CliError> {
+) -> Result<(), ExperimentError> {
     load_paths_inner(path, scenario, reference, flights, f_max).map_err(|e| figure_error(path, e))
 }
 
@@ -291,8 +272,8 @@ fn load_paths_inner(
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
     for flight in flights {
         let (r, c) = (&flight.result, flight.controller);
-        let y = column(r, "plant.y_L")?;
-        let z = column(r, "plant.z_L")?;
+        let y = column(r, &Role::Plant.column("y_L"))?;
+        let z = column(r, &Role::Plant.column("z_L"))?;
         let color = controller_color(c);
         chart
             .draw_series(LineSeries::new(y.into_iter().zip(z), color.stroke_width(2)))?
@@ -311,7 +292,7 @@ pub fn thrusts(
     flights: &[&Flight],
     f_min: f64,
     f_max: f64,
-) -> Result<(), CliError> {
+) -> Result<(), ExperimentError> {
     thrusts_inner(path, name, flights, f_min, f_max).map_err(|e| figure_error(path, e))
 }
 
@@ -326,8 +307,8 @@ fn thrusts_inner(path: &Path, name: &str, flights: &[&Flight], f_min: f64, f_max
     for (flight, area) in flights.iter().zip(panels.iter()) {
         let (r, c) = (&flight.result, flight.controller);
         let t = r.time();
-        let f1 = column(r, "controller.F1")?;
-        let f2 = column(r, "controller.F2")?;
+        let f1 = column(r, &Role::Tracker.column("F1"))?;
+        let f2 = column(r, &Role::Tracker.column("F2"))?;
         let t1 = t.last().copied().unwrap_or(1.0);
         let top = f_max * 1.1 + 0.2;
         let mut chart = ChartBuilder::on(area)
@@ -398,7 +379,7 @@ pub fn errors(
     flights: &[&Flight],
     plant_m_l: f64,
     model_m_l: f64,
-) -> Result<(), CliError> {
+) -> Result<(), ExperimentError> {
     errors_inner(path, name, flights, plant_m_l, model_m_l).map_err(|e| figure_error(path, e))
 }
 
@@ -416,10 +397,10 @@ fn errors_inner(
         let (r, c) = (&flight.result, flight.controller);
         let e = super::load_errors(
             &r.time(),
-            &column(r, "plant.y_L")?,
-            &column(r, "plant.z_L")?,
-            &column(r, "controller.y_L_ref")?,
-            &column(r, "controller.z_L_ref")?,
+            &column(r, &Role::Plant.column("y_L"))?,
+            &column(r, &Role::Plant.column("z_L"))?,
+            &column(r, &Role::Tracker.column("y_L_ref"))?,
+            &column(r, &Role::Tracker.column("z_L_ref"))?,
         );
         series.push((e, c));
     }
@@ -469,86 +450,6 @@ fn errors_inner(
     Ok(())
 }
 
-/// An animated GIF of one closed-loop flight (10 frames per second of flight).
-pub fn animation(
-    path: &Path,
-    scenario: &Scenario,
-    reference: &Reference,
-    r: &SimulationResult,
-    controller: Controller,
-    experiment: &str,
-) -> Result<(), CliError> {
-    animation_inner(path, scenario, reference, r, controller, experiment)
-        .map_err(|e| figure_error(path, e))
-}
-
-fn animation_inner(
-    path: &Path,
-    scenario: &Scenario,
-    reference: &Reference,
-    r: &SimulationResult,
-    controller: Controller,
-    experiment: &str,
-) -> Res {
-    let (w, h) = world_size(scenario, 480);
-    let root = BitMapBackend::gif(path, (w, h), 100)?.into_drawing_area();
-    let states = super::flown_states(r)?;
-    let time = r.time();
-    let every = ((0.1 / super::STEP).round() as usize).max(1);
-    let [y0, y1] = scenario.bounds.world_y;
-    let [z0, z1] = scenario.bounds.world_z;
-    let color = controller_color(controller);
-    for k in (0..states.len()).step_by(every) {
-        root.fill(&WHITE)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                format!(
-                    "{} {experiment} {}: t = {:.1} s",
-                    scenario.name,
-                    label(controller),
-                    time[k]
-                ),
-                (FONT, 16),
-            )
-            .margin(6)
-            .x_label_area_size(28)
-            .y_label_area_size(36)
-            .build_cartesian_2d(y0..y1, z0..z1)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc("y (m)")
-            .y_desc("z (m)")
-            .label_style((FONT, 11))
-            .draw()?;
-        draw_obstacles(&mut chart, scenario)?;
-        chart.draw_series(LineSeries::new(
-            reference.states.iter().map(|x| (x[0], x[1])),
-            BLACK.mix(0.5),
-        ))?;
-        chart.draw_series(LineSeries::new(
-            states[..=k].iter().map(|x| (x[0], x[1])),
-            color,
-        ))?;
-        let x = &states[k];
-        let (a, b) = scenario.world().link_segment(x);
-        chart.draw_series(std::iter::once(PathElement::new(
-            vec![(a[0], a[1]), (b[0], b[1])],
-            BLACK,
-        )))?;
-        chart.draw_series(std::iter::once(Polygon::new(
-            closed(&scenario.world().quad_polygon(x)),
-            MPC_COLOR.filled(),
-        )))?;
-        chart.draw_series(std::iter::once(Polygon::new(
-            closed(&scenario.world().load_polygon(x)),
-            LQR_COLOR.filled(),
-        )))?;
-        root.present()?;
-    }
-    Ok(())
-}
-
 /// Colours of the progression's stages, in [`super::progression::STAGES`]' order.
 const STAGE_COLORS: [RGBColor; 3] = [
     RGBColor(44, 160, 44),
@@ -569,7 +470,7 @@ pub struct StagePaths {
 /// The progression: each stage's obstacles (outlined in its colour, filled once: the stages
 /// may narrow the window differently), its planned path of the quadrotor's centre (solid)
 /// and its flown ones (LQR dashed, MPC dotted), in a world box holding every stage's.
-pub fn progression_figure(path: &Path, stages: &[StagePaths]) -> Result<(), CliError> {
+pub fn progression_figure(path: &Path, stages: &[StagePaths]) -> Result<(), ExperimentError> {
     progression_inner(path, stages).map_err(|e| figure_error(path, e))
 }
 

@@ -1,7 +1,8 @@
 //! Flying a sweep's runs: one closed-loop package per controller (written once), and on
 //! every thread one session per controller (the package opened and its FMUs instantiated
 //! once, reset between runs: `quadload_master::system::Session`), the runs handed out one at
-//! a time; a progress line with the time left on stderr.
+//! a time; a progress line with the time left, at most every second, to the caller's
+//! [`Progress`].
 //!
 //! What must hold: the rows come back in run order whatever the threads did; a run whose
 //! FMU fails is a row with its message (never dropped), and the session instantiates that
@@ -18,11 +19,12 @@ use quadload_master::SimulationResult;
 use quadload_physics::taut::idx;
 use quadload_planner::scenario::Scenario;
 
-use crate::closed_loop::{Controller, ReferenceTable};
-use crate::error::CliError;
+use crate::closed_loop::{Controller, ReferenceTable, Role, PLANT_DISTURBANCES};
+use crate::error::ExperimentError;
 use crate::metrics::{column, metrics, Metrics};
 use crate::sweep::design::{self, RunSpec};
 use crate::sweep::file::{Gust, GustBody, Quantity, Success, SweepFile};
+use crate::Progress;
 
 /// What one run gave.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
@@ -66,24 +68,25 @@ fn overrides(
     let sc = &prepared.scenario;
     let x0 = &prepared.table.reference.states[0];
     let real = |v: f64| format!("{v:?}");
+    let (plant, tracker) = (Role::Plant.component(), Role::Tracker.component());
     let mut out = vec![
         system.parameter_override(
-            "plant",
+            plant,
             "m_L",
             &real(sc.params.m_l * spec.value(Quantity::LoadMassFactor)),
         )?,
         system.parameter_override(
-            "controller",
+            tracker,
             "F_max",
             &real(sc.bounds.f_max * spec.value(Quantity::RotorLimitFactor)),
         )?,
         system.parameter_override(
-            "plant",
+            plant,
             "y_L",
             &real(x0[idx::Y_L] + spec.value(Quantity::StartOffsetY)),
         )?,
         system.parameter_override(
-            "plant",
+            plant,
             "z_L",
             &real(x0[idx::Z_L] + spec.value(Quantity::StartOffsetZ)),
         )?,
@@ -98,24 +101,25 @@ fn overrides(
             ("sigma_velocity", n.velocity),
             ("sigma_rate", n.rate),
         ] {
-            out.push(system.parameter_override("controller", name, &real(level * sigma))?);
+            out.push(system.parameter_override(tracker, name, &real(level * sigma))?);
         }
         let seed = design::noise_seed(file, spec).to_string();
-        out.push(system.parameter_override("controller", "noise_seed", &seed)?);
+        out.push(system.parameter_override(tracker, "noise_seed", &seed)?);
     }
     Ok(out)
 }
 
 /// The plant's disturbance inputs of `gust` on its body (y, z).
 pub fn gust_inputs(gust: &Gust) -> [&'static str; 2] {
+    let [load_y, load_z, quadrotor_y, quadrotor_z] = PLANT_DISTURBANCES;
     match gust.body {
-        GustBody::Load => ["F_Ly", "F_Lz"],
-        GustBody::Quadrotor => ["F_Qy", "F_Qz"],
+        GustBody::Load => [load_y, load_z],
+        GustBody::Quadrotor => [quadrotor_y, quadrotor_z],
     }
 }
 
 /// The load's distance from the reference's last point at the end of the run.
-fn goal_distance(prepared: &Prepared, r: &SimulationResult) -> Result<f64, CliError> {
+fn goal_distance(prepared: &Prepared, r: &SimulationResult) -> Result<f64, ExperimentError> {
     let last = prepared
         .table
         .reference
@@ -123,12 +127,12 @@ fn goal_distance(prepared: &Prepared, r: &SimulationResult) -> Result<f64, CliEr
         .last()
         .copied()
         .unwrap_or_default();
-    let y = column(r, "plant.y_L")?;
-    let z = column(r, "plant.z_L")?;
+    let y = column(r, &Role::Plant.column("y_L"))?;
+    let z = column(r, &Role::Plant.column("z_L"))?;
     match (y.last(), z.last()) {
         (Some(y), Some(z)) => Ok((y - last[idx::Y_L]).hypot(z - last[idx::Z_L])),
-        _ => Err(CliError::MissingColumn {
-            column: "plant.y_L".into(),
+        _ => Err(ExperimentError::MissingColumn {
+            column: Role::Plant.column("y_L"),
         }),
     }
 }
@@ -160,14 +164,14 @@ pub fn run_options(file: &SweepFile, prepared: &Prepared) -> SystemOptions {
 pub struct Systems(Vec<(Controller, System)>);
 
 impl Systems {
-    pub fn open(prepared: &Prepared) -> Result<Systems, CliError> {
+    pub fn open(prepared: &Prepared) -> Result<Systems, ExperimentError> {
         prepared
             .packages
             .iter()
             .map(|(c, path)| {
                 System::open(path)
                     .map(|s| (*c, s))
-                    .map_err(|e| CliError::Simulation {
+                    .map_err(|e| ExperimentError::Simulation {
                         path: path.clone(),
                         message: e.to_string(),
                     })
@@ -184,13 +188,13 @@ impl Systems {
         prepared: &Prepared,
         specs: impl Iterator<Item = (usize, &'r RunSpec)>,
         mut done: impl FnMut(usize, RunOutcome),
-    ) -> Result<(), CliError> {
+    ) -> Result<(), ExperimentError> {
         let options = run_options(file, prepared);
         // Each controller's session is made when its first run comes.
         let mut sessions: Vec<Option<Session<'_>>> = self.0.iter().map(|_| None).collect();
         for (slot, spec) in specs {
             let Some(k) = self.0.iter().position(|(c, _)| *c == spec.controller) else {
-                return Err(CliError::Simulation {
+                return Err(ExperimentError::Simulation {
                     path: PathBuf::from(spec.controller.name()),
                     message: format!(
                         "run {} asks for a controller the sweep has no package of",
@@ -201,9 +205,11 @@ impl Systems {
             let (controller, system) = &self.0[k];
             let session = match &mut sessions[k] {
                 Some(session) => session,
-                empty => empty.insert(system.session(false).map_err(|e| CliError::Simulation {
-                    path: prepared.package(*controller).to_path_buf(),
-                    message: e.to_string(),
+                empty => empty.insert(system.session(false).map_err(|e| {
+                    ExperimentError::Simulation {
+                        path: prepared.package(*controller).to_path_buf(),
+                        message: e.to_string(),
+                    }
                 })?),
             };
             done(
@@ -221,14 +227,14 @@ pub fn execute(
     prepared: &Prepared,
     runs: &[RunSpec],
     threads: usize,
-    progress: bool,
-) -> Result<Vec<RunOutcome>, CliError> {
+    progress: Progress<'_>,
+) -> Result<Vec<RunOutcome>, ExperimentError> {
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let rows: Mutex<Vec<Option<RunOutcome>>> = Mutex::new(vec![None; runs.len()]);
     let started = Instant::now();
     let last_report = Mutex::new(Instant::now());
-    let failure: Mutex<Option<CliError>> = Mutex::new(None);
+    let failure: Mutex<Option<ExperimentError>> = Mutex::new(None);
     let threads = threads.clamp(1, runs.len().max(1));
     std::thread::scope(|scope| {
         for _ in 0..threads {
@@ -241,9 +247,7 @@ pub fn execute(
                     systems.fly(file, prepared, handed_out, |i, outcome| {
                         rows.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(outcome);
                         let finished = done.fetch_add(1, Ordering::Relaxed) + 1;
-                        if progress {
-                            report(&last_report, started, finished, runs.len());
-                        }
+                        report(progress, &last_report, started, finished, runs.len());
                     })
                 });
                 if let Err(e) = flown {
@@ -264,7 +268,7 @@ pub fn execute(
     rows.into_iter()
         .enumerate()
         .map(|(i, row)| {
-            row.ok_or_else(|| CliError::Simulation {
+            row.ok_or_else(|| ExperimentError::Simulation {
                 path: PathBuf::from(runs[i].controller.name()),
                 message: format!("run {} was never flown", runs[i].index),
             })
@@ -306,7 +310,7 @@ fn fly_one(
         };
         let drives = forces
             .iter()
-            .map(|(name, f)| system.drive("plant", name, f.as_ref()))
+            .map(|(name, f)| system.drive(Role::Plant.component(), name, f.as_ref()))
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| e.to_string())?;
         let result = session
@@ -332,7 +336,13 @@ fn fly_one(
 }
 
 /// A progress line at most every second: runs done, rate, time left.
-fn report(last: &Mutex<Instant>, started: Instant, done: usize, total: usize) {
+fn report(
+    progress: Progress<'_>,
+    last: &Mutex<Instant>,
+    started: Instant,
+    done: usize,
+    total: usize,
+) {
     let mut last = last.lock().unwrap_or_else(|e| e.into_inner());
     if done < total && last.elapsed().as_secs_f64() < 1.0 {
         return;
@@ -341,8 +351,8 @@ fn report(last: &Mutex<Instant>, started: Instant, done: usize, total: usize) {
     let elapsed = started.elapsed().as_secs_f64();
     let rate = done as f64 / elapsed.max(1e-9);
     let left = (total - done) as f64 / rate.max(1e-9);
-    eprintln!(
-        "sweep: {done}/{total} runs ({:.0} %), {rate:.1} runs/s, about {left:.0} s left",
+    progress(&format!(
+        "{done}/{total} runs ({:.0} %), {rate:.1} runs/s, about {left:.0} s left",
         100.0 * done as f64 / total as f64
-    );
+    ));
 }

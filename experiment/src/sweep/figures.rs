@@ -8,15 +8,15 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 
 use crate::closed_loop::Controller;
-use crate::demo::figures::init_font;
-use crate::error::CliError;
+use crate::error::ExperimentError;
+use crate::font::FONT;
 use crate::sweep::execute::RunOutcome;
 use crate::sweep::file::{Quantity, SweepFile};
 
 type Res = Result<(), Box<dyn std::error::Error>>;
 
-fn figure_error(path: &Path, e: impl std::fmt::Display) -> CliError {
-    CliError::Figure {
+fn figure_error(path: &Path, e: impl std::fmt::Display) -> ExperimentError {
+    ExperimentError::Figure {
         path: path.to_path_buf(),
         message: e.to_string(),
     }
@@ -54,9 +54,14 @@ fn range_of(values: impl Iterator<Item = f64>) -> (f64, f64) {
 }
 
 /// Writes the figures into `dir`; returns their paths.
-pub fn write(file: &SweepFile, rows: &[RunOutcome], dir: &Path) -> Result<Vec<PathBuf>, CliError> {
-    init_font();
-    std::fs::create_dir_all(dir).map_err(|e| CliError::io(dir, e))?;
+pub fn write(
+    file: &SweepFile,
+    rows: &[RunOutcome],
+    dir: &Path,
+) -> Result<Vec<PathBuf>, ExperimentError> {
+    // The font is registered by the caller (`crate::font::init_font`, whose warning it
+    // reports).
+    std::fs::create_dir_all(dir).map_err(|e| ExperimentError::io(dir, e))?;
     let mut written = Vec::new();
     let q = varied(file);
     for (i, &a) in q.iter().enumerate() {
@@ -102,7 +107,7 @@ fn success_map(
         let mut chart = ChartBuilder::on(area)
             .caption(
                 format!("{}: {ok}/{n} succeeded", controller_name(controller)),
-                ("sans-serif", 20),
+                (FONT, 20),
             )
             .margin(12)
             .x_label_area_size(40)
@@ -120,7 +125,7 @@ fn success_map(
         }))?;
         if shared {
             chart.draw_series(cells.iter().map(|&((x, y), ok, n)| {
-                Text::new(format!("{ok}/{n}"), (x, y), ("sans-serif", 13).into_font())
+                Text::new(format!("{ok}/{n}"), (x, y), (FONT, 13).into_font())
             }))?;
         }
     }
@@ -149,7 +154,7 @@ fn clearance_histogram(path: &Path, file: &SweepFile, rows: &[RunOutcome]) -> Re
         root.draw(&Text::new(
             "no clearance (no obstacles, or every run failed)",
             (20, 20),
-            ("sans-serif", 20).into_font(),
+            (FONT, 20).into_font(),
         ))?;
         root.present()?;
         return Ok(());
@@ -177,7 +182,7 @@ fn clearance_histogram(path: &Path, file: &SweepFile, rows: &[RunOutcome]) -> Re
         .unwrap_or(1)
         .max(1);
     let mut chart = ChartBuilder::on(&root)
-        .caption("Least clearance of each run (m)", ("sans-serif", 22))
+        .caption("Least clearance of each run (m)", (FONT, 22))
         .margin(14)
         .x_label_area_size(40)
         .y_label_area_size(50)

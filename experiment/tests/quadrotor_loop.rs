@@ -4,9 +4,9 @@
 //! against the reference as `Reference::at` gives it, independently of the controllers'
 //! own outputs.
 
-use quadload_cli::closed_loop::{ClosedLoop, Controller, ReferenceTable, Variant};
-use quadload_cli::package::library_search_dirs;
 use quadload_control::pilot::pilot_reference;
+use quadload_experiment::closed_loop::{ClosedLoop, Controller, ReferenceTable, Variant};
+use quadload_experiment::package::library_search_dirs;
 use quadload_master::{Stepping, StopReason, System, SystemOptions};
 use quadload_physics::quadrotor::QuadrotorParams;
 use quadload_physics::Vehicle;

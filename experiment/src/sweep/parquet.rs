@@ -25,7 +25,7 @@ use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::parser::parse_message_type;
 
-use crate::error::CliError;
+use crate::error::ExperimentError;
 use crate::sweep::execute::RunOutcome;
 use crate::sweep::file::Quantity;
 
@@ -93,8 +93,8 @@ fn bytes(text: &str) -> ByteArray {
 }
 
 /// `columns` (all of the same length) as a Parquet file.
-fn write(file: &'static str, columns: &[Column], rows: usize) -> Result<Vec<u8>, CliError> {
-    let failed = |e: parquet::errors::ParquetError| CliError::Parquet {
+fn write(file: &'static str, columns: &[Column], rows: usize) -> Result<Vec<u8>, ExperimentError> {
+    let failed = |e: parquet::errors::ParquetError| ExperimentError::Parquet {
         file,
         message: e.to_string(),
     };
@@ -175,7 +175,7 @@ fn controller(rows: &[RunOutcome]) -> Column {
 }
 
 /// `results.parquet`: the columns of [`super::table::results_csv`].
-pub fn results_parquet(rows: &[RunOutcome]) -> Result<Vec<u8>, CliError> {
+pub fn results_parquet(rows: &[RunOutcome]) -> Result<Vec<u8>, ExperimentError> {
     let metric = |name: &str, f: &dyn Fn(&RunOutcome) -> Option<f64>| {
         Column::new(
             name,
@@ -249,7 +249,7 @@ pub fn results_parquet(rows: &[RunOutcome]) -> Result<Vec<u8>, CliError> {
 }
 
 /// `timings.parquet`: the columns of [`super::table::timings_csv`].
-pub fn timings_parquet(rows: &[RunOutcome]) -> Result<Vec<u8>, CliError> {
+pub fn timings_parquet(rows: &[RunOutcome]) -> Result<Vec<u8>, ExperimentError> {
     let solve = |f: fn(&crate::metrics::Metrics) -> Option<f64>| {
         Values::Double(
             rows.iter()

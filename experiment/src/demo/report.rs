@@ -8,7 +8,7 @@ use base64::Engine as _;
 use super::progression::Progression;
 use super::{RunResult, ScenarioResult};
 use crate::closed_loop::Controller;
-use crate::error::CliError;
+use crate::error::ExperimentError;
 
 /// Format of a length in the report (the test compares against this).
 pub fn fmt_m(x: f64) -> String {
@@ -204,7 +204,7 @@ pub fn write(
     out: &Path,
     scenarios: &[ScenarioResult],
     progression: Option<&Progression>,
-) -> Result<(PathBuf, PathBuf), CliError> {
+) -> Result<(PathBuf, PathBuf), ExperimentError> {
     let mut md = String::from("# quadload demo: the paper's experiments\n\n");
     let mut html = String::from(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>quadload demo</title>\n<style>\
@@ -321,7 +321,7 @@ pub fn write(
     let _ = writeln!(html, "</body></html>");
     let md_path = out.join("report.md");
     let html_path = out.join("report.html");
-    std::fs::write(&md_path, md).map_err(|e| CliError::io(&md_path, e))?;
-    std::fs::write(&html_path, html).map_err(|e| CliError::io(&html_path, e))?;
+    std::fs::write(&md_path, md).map_err(|e| ExperimentError::io(&md_path, e))?;
+    std::fs::write(&html_path, html).map_err(|e| ExperimentError::io(&html_path, e))?;
     Ok((md_path, html_path))
 }

@@ -15,7 +15,7 @@
 //!   knots);
 //! - the flights are ours (`Variant::Ours`) with the scenario's thrust limits, Gauss-Seidel
 //!   with the controller first, 10 ms, until `AFTER_REFERENCE` after the plan's end (as
-//!   every flight of the demo: [`super::fly_closed_loop`]);
+//!   every flight of the demo: [`fly_closed_loop`]);
 //! - the flown final position error is the tracked point's distance from the goal's.
 //!
 //! [`Rig`]: crate::closed_loop::Rig
@@ -33,9 +33,11 @@ use quadload_planner::vehicle::PlannedVehicle;
 use quadload_planner::world::World;
 
 use super::figures::{progression_figure, StagePaths};
-use super::{column, fly_closed_loop, mkdir, stage as progress};
-use crate::closed_loop::{ClosedLoop, Controller, ReferenceTable, RigVehicle, Variant};
-use crate::error::CliError;
+use super::{column, mkdir, stage as report, STEP};
+use crate::closed_loop::{ClosedLoop, Controller, ReferenceTable, RigVehicle, Role, Variant};
+use crate::error::ExperimentError;
+use crate::flight::fly_closed_loop;
+use crate::Progress;
 
 /// The stages, in the paper's order: name and scenario file (under the scenarios folder).
 pub const STAGES: [(&str, &str); 3] = [
@@ -97,20 +99,21 @@ pub fn run(
     scenarios_dir: &Path,
     options: &PlanOptions,
     lib_dirs: &[PathBuf],
-) -> Result<Progression, CliError> {
+    progress: Progress<'_>,
+) -> Result<Progression, ExperimentError> {
     let root = out.join("progression");
     mkdir(&root)?;
     let mut stages = Vec::new();
     let mut paths = Vec::new();
     for (name, file) in STAGES {
         let path = scenarios_dir.join(file);
-        let text = std::fs::read_to_string(&path).map_err(|e| CliError::io(&path, e))?;
+        let text = std::fs::read_to_string(&path).map_err(|e| ExperimentError::io(&path, e))?;
         let dir = root.join(name.replace(' ', "_"));
         // The one place a scenario's vehicle becomes a type.
         let (stage_result, stage_paths) =
             match AnyScenario::from_str(&text, &path.display().to_string())? {
-                AnyScenario::Load(s) => stage(name, &s, &dir, options, lib_dirs)?,
-                AnyScenario::Quadrotor(s) => stage(name, &s, &dir, options, lib_dirs)?,
+                AnyScenario::Load(s) => stage(name, &s, &dir, options, lib_dirs, progress)?,
+                AnyScenario::Quadrotor(s) => stage(name, &s, &dir, options, lib_dirs, progress)?,
             };
         stages.push(stage_result);
         paths.push(stage_paths);
@@ -118,17 +121,21 @@ pub fn run(
     let t0 = Instant::now();
     let figure = PathBuf::from("progression").join("progression_paths.png");
     progression_figure(&out.join(&figure), &paths)?;
-    progress(&format!("progression: drew {}", figure.display()), t0);
+    report(
+        progress,
+        &format!("progression: drew {}", figure.display()),
+        t0,
+    );
     Ok(Progression { stages, figure })
 }
 
 /// The states of vehicle `V` in every row of a run (columns `plant.NAME`).
 fn flown_states<V: RigVehicle<NX, NU>, const NX: usize, const NU: usize>(
     result: &quadload_master::SimulationResult,
-) -> Result<Vec<SVector<f64, NX>>, CliError> {
+) -> Result<Vec<SVector<f64, NX>>, ExperimentError> {
     let columns: Vec<Vec<f64>> = V::STATE_NAMES
         .iter()
-        .map(|name| column(result, &format!("plant.{name}")))
+        .map(|name| column(result, &Role::Plant.column(name)))
         .collect::<Result<_, _>>()?;
     Ok((0..result.len())
         .map(|k| SVector::from_fn(|i, _| columns[i][k]))
@@ -191,7 +198,8 @@ fn stage<V, const NX: usize, const NU: usize, const NR: usize>(
     dir: &Path,
     options: &PlanOptions,
     lib_dirs: &[PathBuf],
-) -> Result<(Stage, StagePaths), CliError>
+    progress: Progress<'_>,
+) -> Result<(Stage, StagePaths), ExperimentError>
 where
     V: PlannedVehicle<NX, NU, NR> + RigVehicle<NX, NU>,
 {
@@ -202,7 +210,7 @@ where
         worker: None,
         ..options.clone()
     };
-    let planned = plan(scenario, &options).map_err(|e| CliError::Plan {
+    let planned = plan(scenario, &options).map_err(|e| ExperimentError::Plan {
         scenario: scenario.name.clone(),
         message: e.to_string(),
     })?;
@@ -210,7 +218,7 @@ where
     let why = summary.rejection_of();
     let plan_dir = dir.join("plan");
     let written = write_plan(&plan_dir, scenario, &planned, why.is_none(), false).map_err(|e| {
-        CliError::Io {
+        ExperimentError::Io {
             path: plan_dir.clone(),
             message: e.to_string(),
         }
@@ -233,7 +241,8 @@ where
             reference.at(&scenario.params, t).0
         }),
     );
-    progress(
+    report(
+        progress,
         &format!(
             "progression {name} ({}): planned: {} after {} iterations, final time {:.3} s, least clearance {} (centre {}){}",
             scenario.name,
@@ -302,6 +311,7 @@ where
             &dir.join("ssp").join(controller.name()),
             &csv,
             lib_dirs,
+            STEP,
         )?;
         let states = flown_states::<V, NX, NU>(&run)?;
         let last = states.last().copied().unwrap_or(goal);
@@ -315,7 +325,8 @@ where
             completed: run.stop_reason == quadload_master::StopReason::Completed,
             csv,
         };
-        progress(
+        report(
+            progress,
             &format!(
                 "progression {name}: {controller} (ours): {:.4} m from the goal, least clearance {} (centre {})",
                 flight.final_position_error,

@@ -15,7 +15,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use crate::error::CliError;
+use crate::error::ExperimentError;
 use crate::sweep::bundle;
 use crate::sweep::execute::RunOutcome;
 use crate::sweep::Campaign;
@@ -52,10 +52,11 @@ pub fn fly(
     address: &str,
     chunk: Option<usize>,
     quiet: bool,
-) -> Result<Vec<RunOutcome>, CliError> {
+) -> Result<Vec<RunOutcome>, ExperimentError> {
     let bundle_path = campaign.out.join("bundle.zip");
     let records_path = campaign.out.join("records.bin");
-    std::fs::write(&bundle_path, campaign.bundle()?).map_err(|e| CliError::io(&bundle_path, e))?;
+    std::fs::write(&bundle_path, campaign.bundle()?)
+        .map_err(|e| ExperimentError::io(&bundle_path, e))?;
     let _ = std::fs::remove_file(&records_path);
     let python = python();
     let mut command = Command::new(&python);
@@ -79,7 +80,7 @@ pub fn fly(
     }
     let needed = "the quadload Python package with dask.distributed (installed into .venv by \
                   scripts/setup.sh; QUADLOAD_PYTHON names another Python)";
-    let status = command.status().map_err(|e| CliError::BadOption {
+    let status = command.status().map_err(|e| ExperimentError::BadOption {
         option: "--dask",
         value: address.to_string(),
         expected: format!("needs {needed}: could not start {}: {e}", python.display()),
@@ -91,7 +92,7 @@ pub fn fly(
         } else {
             format!("{needed}, and runs the driver to its end")
         };
-        return Err(CliError::BadOption {
+        return Err(ExperimentError::BadOption {
             option: "--dask",
             value: address.to_string(),
             expected: format!(
@@ -100,8 +101,8 @@ pub fn fly(
             ),
         });
     }
-    let bytes = std::fs::read(&records_path).map_err(|e| CliError::io(&records_path, e))?;
-    let records = split_records(&bytes).ok_or_else(|| CliError::BadField {
+    let bytes = std::fs::read(&records_path).map_err(|e| ExperimentError::io(&records_path, e))?;
+    let records = split_records(&bytes).ok_or_else(|| ExperimentError::BadField {
         path: records_path.clone(),
         field: "(records)".into(),
         expected: "length-prefixed records of runs".into(),

@@ -9,8 +9,8 @@ use quadload_master::SimulationResult;
 use quadload_physics::taut::STATE_NAMES;
 use quadload_planner::scenario::Scenario;
 
-use crate::closed_loop::{Controller, Variant, QP_SOLVE_TIME};
-use crate::error::CliError;
+use crate::closed_loop::{Role, QP_SOLVE_TIME};
+use crate::error::ExperimentError;
 
 /// How far from a limit a thrust still counts as "at the limit" (N).
 pub const LIMIT_TOL: f64 = 1e-6;
@@ -37,18 +37,12 @@ pub struct Metrics {
     pub final_time: f64,
 }
 
-/// A flight as the master recorded it.
-pub struct Flight {
-    pub controller: Controller,
-    pub variant: Variant,
-    pub result: SimulationResult,
-}
-
 /// A recorded column, with the component prefix (`plant.y_L`).
-pub fn column(r: &SimulationResult, name: &str) -> Result<Vec<f64>, CliError> {
-    r.column(name).ok_or_else(|| CliError::MissingColumn {
-        column: name.to_string(),
-    })
+pub fn column(r: &SimulationResult, name: &str) -> Result<Vec<f64>, ExperimentError> {
+    r.column(name)
+        .ok_or_else(|| ExperimentError::MissingColumn {
+            column: name.to_string(),
+        })
 }
 
 /// Load-position errors `(t, |p_L - p_L_ref|)` from columns as recorded (see the module
@@ -93,10 +87,10 @@ fn median(v: &[f64]) -> Option<f64> {
 }
 
 /// The flown states (plant columns) of each row.
-pub fn flown_states(r: &SimulationResult) -> Result<Vec<quadload_physics::State>, CliError> {
+pub fn flown_states(r: &SimulationResult) -> Result<Vec<quadload_physics::State>, ExperimentError> {
     let columns: Vec<Vec<f64>> = STATE_NAMES
         .iter()
-        .map(|name| column(r, &format!("plant.{name}")))
+        .map(|name| column(r, &Role::Plant.column(name)))
         .collect::<Result<_, _>>()?;
     Ok((0..r.len())
         .map(|k| quadload_physics::State::from_fn(|i, _| columns[i][k]))
@@ -118,21 +112,21 @@ pub fn metrics(
     r: &SimulationResult,
     (f_min, f_max): (f64, f64),
     step: f64,
-) -> Result<Metrics, CliError> {
+) -> Result<Metrics, ExperimentError> {
     let time = r.time();
     let errors = load_errors(
         &time,
-        &column(r, "plant.y_L")?,
-        &column(r, "plant.z_L")?,
-        &column(r, "controller.y_L_ref")?,
-        &column(r, "controller.z_L_ref")?,
+        &column(r, &Role::Plant.column("y_L"))?,
+        &column(r, &Role::Plant.column("z_L"))?,
+        &column(r, &Role::Tracker.column("y_L_ref"))?,
+        &column(r, &Role::Tracker.column("z_L_ref"))?,
     );
     let e: Vec<f64> = errors.iter().map(|p| p.1).collect();
-    let f1 = column(r, "controller.F1")?;
-    let f2 = column(r, "controller.F2")?;
+    let f1 = column(r, &Role::Tracker.column("F1"))?;
+    let f2 = column(r, &Role::Tracker.column("F2"))?;
     let at = |f: f64| (f - f_min).abs() <= LIMIT_TOL || (f - f_max).abs() <= LIMIT_TOL;
     let time_at_limit = held_time(f1.iter().zip(&f2).map(|(a, b)| at(*a) || at(*b)), step);
-    let slack = column(r, "plant.cable_slack")?;
+    let slack = column(r, &Role::Plant.column("cable_slack"))?;
     let slack_time = held_time(slack.iter().map(|s| *s != 0.0), step);
     let mut best: Option<(f64, f64, String, String)> = None;
     let mut by_body: Option<[f64; 3]> = None;
@@ -164,7 +158,7 @@ pub fn metrics(
             }
         }
     }
-    let qp = r.column(&format!("controller.{QP_SOLVE_TIME}"));
+    let qp = r.column(&Role::Tracker.column(QP_SOLVE_TIME));
     Ok(Metrics {
         rms_load_error: rms(&e),
         max_load_error: e.iter().copied().fold(0.0, f64::max),

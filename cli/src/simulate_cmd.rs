@@ -12,11 +12,18 @@
 //! instantiated. An FMU returning fmi2Discard ends the run at its last successful time (exit
 //! 0); fmi2Error ends it with an error naming the call and the time, and the rows recorded so
 //! far are still written to `--output`.
+//!
+//! Every run says how many communication steps it takes (on stderr, before the FMU is
+//! instantiated; `--quiet`: not) and a run of more than `--max-steps` (default
+//! [`MAX_STEPS`]) is refused, naming the option; while it runs a progress bar shows on a
+//! terminal, and on a pipe or file a line every `--progress-every` seconds (default
+//! [`PROGRESS_EVERY`]; a shorter run shows none).
 
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
+use std::time::{Duration, Instant};
 
-use quadload_master::single::{parse_start_value, simulate_with_progress, SimulateOptions};
+use quadload_master::single::{parse_start_value, simulate_checked, SimulateOptions};
 use quadload_master::system::{Stepping, System, SystemOptions};
 use quadload_master::{InputTable, Interface, MasterError, SimulationResult, StopReason};
 
@@ -67,6 +74,149 @@ pub struct SimulateArgs {
     /// master). Default: Co-Simulation when the FMU has it, else Model Exchange.
     #[arg(long, value_parser = ["cs", "me"])]
     pub interface: Option<String>,
+    /// Refuse a run of more communication steps than this (10^8 of the plant FMU take some
+    /// 200 s and a CSV of 8 GB).
+    #[arg(long, default_value_t = MAX_STEPS)]
+    pub max_steps: u64,
+    /// Seconds between progress lines when stderr is no terminal (a run shorter than this
+    /// shows none; on a terminal a progress bar shows instead).
+    #[arg(
+        long,
+        default_value_t = PROGRESS_EVERY.as_secs_f64(),
+        value_name = "SECONDS",
+        allow_negative_numbers = true
+    )]
+    pub progress_every: f64,
+}
+
+/// The default of `--max-steps`.
+pub const MAX_STEPS: u64 = 100_000_000;
+
+/// The most steps of a system counted one by one (see [`system_steps`]).
+pub const EXACT_COUNT: f64 = 1e8;
+
+/// How often a run whose stderr is no terminal says how far it got (`--progress-every`).
+pub const PROGRESS_EVERY: Duration = Duration::from_secs(5);
+
+/// The communication steps of `step` from `start` to `stop`: a whole number within 1e-9 of
+/// one counts as that number, a last partial step counts (a float: a run may ask for more
+/// than any integer holds).
+pub fn communication_steps(start: f64, stop: f64, step: f64) -> f64 {
+    let steps = (stop - start) / step;
+    let whole = steps.round();
+    if (steps - whole).abs() <= 1e-9 * whole.max(1.0) {
+        whole
+    } else {
+        steps.ceil()
+    }
+}
+
+/// The communication steps of a system's run, which accumulates its time as fmpy's
+/// `simulate_ssp` does (`time += step` while `time < stop`: ten steps of 0.1 s fall short of
+/// 1 s and take an eleventh), counted the same way up to one past `limit` when they are at
+/// most [`EXACT_COUNT`] (a second at most), else estimated.
+pub fn system_steps(start: f64, stop: f64, step: f64, limit: u64) -> f64 {
+    let estimate = communication_steps(start, stop, step);
+    if estimate > limit as f64 + 1.0 || estimate > EXACT_COUNT {
+        return estimate;
+    }
+    let (mut time, mut steps) = (start, 0u64);
+    while time < stop && steps <= limit {
+        time += step;
+        steps += 1;
+    }
+    steps as f64
+}
+
+/// Says how many steps the run takes, or refuses it when they are more than `--max-steps`.
+fn count_steps(
+    args: &SimulateArgs,
+    steps: f64,
+    start: f64,
+    stop: f64,
+    step: f64,
+) -> Result<(), String> {
+    if steps > args.max_steps as f64 {
+        return Err(format!(
+            "the run takes {steps:.0} communication steps of {step} s from t = {start} to \
+             {stop}, more than --max-steps {}: give a larger --max-steps to run it (or a \
+             longer --step, an earlier --stop-time)",
+            args.max_steps
+        ));
+    }
+    if !args.quiet {
+        eprintln!(
+            "simulate: {steps:.0} communication steps of {step} s from t = {start} to {stop}"
+        );
+    }
+    Ok(())
+}
+
+/// What a run shows of its progress on stderr.
+enum Shown {
+    Nothing,
+    /// On a terminal: the bar.
+    Bar(ProgressBar),
+    /// On a pipe or a file: a line every `every`, the first after as long; the first time
+    /// reported and when.
+    Lines {
+        every: Duration,
+        began: Option<(f64, Instant)>,
+        last: Instant,
+        updates: u32,
+    },
+}
+
+impl Shown {
+    fn for_run(args: &SimulateArgs) -> Shown {
+        if args.quiet {
+            Shown::Nothing
+        } else if std::io::stderr().is_terminal() {
+            Shown::Bar(ProgressBar::default())
+        } else {
+            Shown::Lines {
+                // Checked by `run`: a number >= 0 (one past any duration: never).
+                every: Duration::try_from_secs_f64(args.progress_every).unwrap_or(Duration::MAX),
+                began: None,
+                last: Instant::now(),
+                updates: 0,
+            }
+        }
+    }
+
+    fn update(&mut self, t: f64, stop: f64) {
+        match self {
+            Shown::Nothing => {}
+            Shown::Bar(bar) => bar.update(t, stop),
+            Shown::Lines {
+                every,
+                began,
+                last,
+                updates,
+            } => {
+                let (t0, wall0) = *began.get_or_insert((t, Instant::now()));
+                // The clock is read every 256th step only: a step can take 2 us.
+                *updates = updates.wrapping_add(1);
+                if *updates % 256 != 0 || last.elapsed() < *every {
+                    return;
+                }
+                *last = Instant::now();
+                let frac = fraction(t0, t, stop);
+                let left = time_left(frac, wall0.elapsed().as_secs_f64());
+                eprintln!(
+                    "simulate: t = {t} of {stop} ({:.1} %), {} so far, {left} left",
+                    frac * 100.0,
+                    format_duration(wall0.elapsed().as_secs_f64())
+                );
+            }
+        }
+    }
+
+    fn finish(&mut self) {
+        if let Shown::Bar(bar) = self {
+            bar.finish();
+        }
+    }
 }
 
 fn is_system(path: &std::path::Path) -> bool {
@@ -77,6 +227,20 @@ fn is_system(path: &std::path::Path) -> bool {
 
 /// Runs `quadload simulate`.
 pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
+    if args.max_steps == 0 {
+        return Err(CliError::BadOption {
+            option: "--max-steps",
+            value: "0".into(),
+            expected: "must be at least 1".into(),
+        });
+    }
+    if !(args.progress_every.is_finite() && args.progress_every >= 0.0) {
+        return Err(CliError::BadOption {
+            option: "--progress-every",
+            value: args.progress_every.to_string(),
+            expected: "must be a number of seconds >= 0".into(),
+        });
+    }
     if is_system(&args.fmu) {
         return run_system(args);
     }
@@ -112,17 +276,15 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
             None => None,
         },
     };
-    let show_progress = !args.quiet && std::io::stderr().is_terminal();
-    let mut bar = ProgressBar::default();
-    let mut progress = |t: f64, stop: f64| {
-        if show_progress {
-            bar.update(t, stop);
-        }
+    let mut shown = Shown::for_run(args);
+    let mut check = |e: &quadload_master::single::Experiment| {
+        let steps = communication_steps(e.start, e.stop, e.output_interval);
+        count_steps(args, steps, e.start, e.stop, e.output_interval)
     };
-    let outcome = simulate_with_progress(&args.fmu, &options, &mut progress);
-    if show_progress {
-        bar.finish();
-    }
+    let outcome = simulate_checked(&args.fmu, &options, &mut check, &mut |t, stop| {
+        shown.update(t, stop)
+    });
+    shown.finish();
     finish(outcome, &args.output)
 }
 
@@ -156,17 +318,13 @@ fn run_system(args: &SimulateArgs) -> Result<(), CliError> {
         debug_logging: args.debug_logging,
         stream_to: Some(args.output.clone()),
     };
-    let show_progress = !args.quiet && std::io::stderr().is_terminal();
-    let mut bar = ProgressBar::default();
-    let mut progress = |t: f64, stop: f64| {
-        if show_progress {
-            bar.update(t, stop);
-        }
-    };
-    let outcome = system.simulate(&options, &mut progress);
-    if show_progress {
-        bar.finish();
-    }
+    let (start, stop, step) = system.experiment(&options)?;
+    let steps = system_steps(start, stop, step, args.max_steps);
+    count_steps(args, steps, start, stop, step)
+        .map_err(quadload_master::MasterError::Experiment)?;
+    let mut shown = Shown::for_run(args);
+    let outcome = system.simulate(&options, &mut |t, stop| shown.update(t, stop));
+    shown.finish();
     finish(outcome, &args.output)
 }
 
@@ -233,22 +391,13 @@ impl ProgressBar {
 
     fn update(&mut self, t: f64, stop: f64) {
         let (t0, wall0) = *self.began.get_or_insert((t, std::time::Instant::now()));
-        let frac = if stop > t0 {
-            ((t - t0) / (stop - t0)).clamp(0.0, 1.0)
-        } else {
-            1.0
-        };
+        let frac = fraction(t0, t, stop);
         let permille = (frac * 1000.0) as usize;
         if self.shown == Some(permille) {
             return;
         }
         self.shown = Some(permille);
-        let elapsed = wall0.elapsed().as_secs_f64();
-        let left = if frac > 0.0 && elapsed > 0.5 {
-            format_duration(elapsed * (1.0 - frac) / frac)
-        } else {
-            "?".into()
-        };
+        let left = time_left(frac, wall0.elapsed().as_secs_f64());
         let filled = (frac * Self::WIDTH as f64) as usize;
         let mut err = std::io::stderr().lock();
         let _ = write!(
@@ -268,6 +417,25 @@ impl ProgressBar {
     }
 }
 
+/// The fraction of the simulated interval done at `t` from `t0`, the first time reported.
+fn fraction(t0: f64, t: f64, stop: f64) -> f64 {
+    if stop > t0 {
+        ((t - t0) / (stop - t0)).clamp(0.0, 1.0)
+    } else {
+        1.0
+    }
+}
+
+/// The wall time left with `frac` done in `elapsed` seconds, at the rate so far (`?` at
+/// first).
+fn time_left(frac: f64, elapsed: f64) -> String {
+    if frac > 0.0 && elapsed > 0.5 {
+        format_duration(elapsed * (1.0 - frac) / frac)
+    } else {
+        "?".into()
+    }
+}
+
 /// `1 h 02 min`, `3 min 05 s`, `12 s`.
 fn format_duration(seconds: f64) -> String {
     let s = seconds.max(0.0).round() as u64;
@@ -275,5 +443,29 @@ fn format_duration(seconds: f64) -> String {
         (0, 0, sec) => format!("{sec} s"),
         (0, min, sec) => format!("{min} min {sec:02} s"),
         (h, min, _) => format!("{h} h {min:02} min"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{communication_steps, system_steps};
+
+    #[test]
+    fn steps_are_counted_as_each_runner_steps() {
+        // A single FMU's grid: whole numbers of steps within 1e-9, a last partial step.
+        assert_eq!(communication_steps(0.0, 1.0, 0.1), 10.0);
+        assert_eq!(communication_steps(0.0, 1.05, 0.1), 11.0);
+        assert_eq!(communication_steps(2.0, 2.0, 0.1), 0.0);
+        assert_eq!(communication_steps(0.0, 1e12, 1e-3), 1e15);
+        // A system accumulates its time: 0.1 s ten times is below 1 s.
+        assert_eq!(system_steps(0.0, 1.0, 0.1, 100), 11.0);
+        assert_eq!(system_steps(0.0, 1.0, 0.125, 100), 8.0);
+        // Counted no further than one past the limit (the eleventh step of 0.1 s is past a
+        // limit of 10, the tenth past 9); far past it, estimated.
+        assert_eq!(system_steps(0.0, 1.0, 0.1, 10), 11.0);
+        assert_eq!(system_steps(0.0, 1.0, 0.1, 9), 10.0);
+        assert_eq!(system_steps(0.0, 1.0, 0.125, 5), 8.0);
+        assert_eq!(system_steps(0.0, 1e12, 1e-3, 100), 1e15);
+        assert_eq!(system_steps(0.0, 1e12, 1e-3, u64::MAX), 1e15);
     }
 }

@@ -248,6 +248,8 @@ fn a_run_of_1e12_seconds_streams_its_rows_with_flat_memory() {
         common::quadload_simulate()
             .arg(&fmu)
             .args(["--stop-time", "1e12", "--step", "0.001"])
+            // 10^15 steps: far past the default limit, which this run raises.
+            .args(["--max-steps", "1000000000000000"])
             .arg("--output")
             .arg(&out)
             .stderr(std::process::Stdio::null())

@@ -58,5 +58,7 @@ pub use error::MasterError;
 pub use fmu::Interface;
 pub use input::InputTable;
 pub use result::{SimulationResult, StopReason};
-pub use single::{simulate, simulate_with_progress, SimulateOptions, MODEL_EXCHANGE_TOLERANCE};
+pub use single::{
+    simulate, simulate_checked, simulate_with_progress, SimulateOptions, MODEL_EXCHANGE_TOLERANCE,
+};
 pub use system::{simulate_system, Stepping, System, SystemOptions, Timing};

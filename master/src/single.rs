@@ -151,8 +151,20 @@ pub fn simulate_with_progress(
     options: &SimulateOptions,
     progress: &mut dyn FnMut(f64, f64),
 ) -> Result<SimulationResult, MasterError> {
+    simulate_checked(path, options, &mut |_| Ok(()), progress)
+}
+
+/// As [`simulate_with_progress`], handing the resolved experiment to `check` before the FMU
+/// is instantiated (a caller counts the steps); its message refuses the run.
+pub fn simulate_checked(
+    path: &Path,
+    options: &SimulateOptions,
+    check: &mut dyn FnMut(&Experiment) -> Result<(), String>,
+    progress: &mut dyn FnMut(f64, f64),
+) -> Result<SimulationResult, MasterError> {
     let fmu = Fmu::open_as(path, options.interface)?;
     let prepared = Prepared::new(&fmu, options)?;
+    check(&prepared.experiment).map_err(MasterError::Experiment)?;
     match fmu.interface {
         Interface::CoSimulation => prepared.run(&fmu, options, progress),
         Interface::ModelExchange => prepared.run_model_exchange(&fmu, options, progress),

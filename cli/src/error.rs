@@ -1,9 +1,9 @@
-//! The command's error type: the engine's errors as they are, and what only the command
-//! line can get wrong. Every message names what it is about (the file, the option or field,
+//! The command's error type: the engine's errors as they are (a bad option or file among
+//! them), and what only the command line can get wrong. Every message names what it is about (the file, the option or field,
 //! and what was expected), because the `quadload` binary prints it as it is and exits
 //! non-zero.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use quadload_experiment::ExperimentError;
 use thiserror::Error;
@@ -16,28 +16,9 @@ pub enum CliError {
     Master(#[from] quadload_master::MasterError),
     #[error(transparent)]
     Scenario(#[from] quadload_planner::scenario::ScenarioError),
-    /// A file or folder could not be read, written or created.
-    #[error("{}: {message}", path.display())]
-    Io { path: PathBuf, message: String },
-    /// A command-line value is out of its range.
-    #[error("{option} {value} {expected}")]
-    BadOption {
-        option: &'static str,
-        value: String,
-        expected: String,
-    },
     /// An `--ipopt` option that is not `NAME=VALUE`.
     #[error("--ipopt {0}: expected NAME=VALUE, e.g. --ipopt mu_strategy=monotone")]
     IpoptOption(String),
-    /// Planning failed before IPOPT could report a status.
-    #[error("{scenario}: {message}")]
-    Plan { scenario: String, message: String },
-    /// An option of `quadload simulate` that applies to single FMUs or systems only.
-    #[error("{option} {reason}")]
-    NotApplicable {
-        option: &'static str,
-        reason: &'static str,
-    },
     /// A run that failed after recording rows; `partial` says where they went.
     #[error("{error} ({partial})")]
     RunFailed {
@@ -47,11 +28,32 @@ pub enum CliError {
 }
 
 impl CliError {
+    /// A command-line value out of its range (the engine's kind of error).
+    pub fn bad_option(option: &'static str, value: impl ToString, expected: &str) -> Self {
+        ExperimentError::BadOption {
+            option,
+            value: value.to_string(),
+            expected: expected.to_string(),
+        }
+        .into()
+    }
+
+    /// An option that does not apply to what it was given for.
+    pub fn not_applicable(option: &'static str, reason: &'static str) -> Self {
+        ExperimentError::NotApplicable { option, reason }.into()
+    }
+
+    /// Planning `scenario` failed before IPOPT could report a status.
+    pub fn plan(scenario: impl ToString, message: impl ToString) -> Self {
+        ExperimentError::Plan {
+            scenario: scenario.to_string(),
+            message: message.to_string(),
+        }
+        .into()
+    }
+
     /// An I/O failure on `path`.
     pub fn io(path: &Path, e: impl std::fmt::Display) -> Self {
-        CliError::Io {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        }
+        ExperimentError::io(path, e).into()
     }
 }

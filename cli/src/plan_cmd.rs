@@ -61,10 +61,8 @@ pub struct PlanArgs {
 pub fn run_worker() -> Result<(), CliError> {
     let stdin = std::io::stdin();
     let stdout = std::io::stdout();
-    quadload_planner::worker::run_worker(stdin.lock(), stdout.lock()).map_err(|e| CliError::Plan {
-        scenario: "plan-worker".into(),
-        message: e.to_string(),
-    })
+    quadload_planner::worker::run_worker(stdin.lock(), stdout.lock())
+        .map_err(|e| CliError::plan("plan-worker", e))
 }
 
 fn parse_option(text: &str) -> Result<(String, OptionValue), CliError> {
@@ -87,25 +85,17 @@ fn parse_option(text: &str) -> Result<(String, OptionValue), CliError> {
 pub fn run(args: &PlanArgs) -> Result<(), CliError> {
     let file = ScenarioFile::read(&args.scenario)?;
     if args.starts == 0 {
-        return Err(CliError::BadOption {
-            option: "--starts",
-            value: "0".into(),
-            expected: "is not >= 1".into(),
-        });
+        return Err(CliError::bad_option("--starts", "0", "is not >= 1"));
     }
     if args.workers == 0 {
-        return Err(CliError::BadOption {
-            option: "--workers",
-            value: "0".into(),
-            expected: "is not >= 1".into(),
-        });
+        return Err(CliError::bad_option("--workers", "0", "is not >= 1"));
     }
     if !(args.start_timeout.is_finite() && args.start_timeout > 0.0) {
-        return Err(CliError::BadOption {
-            option: "--start-timeout",
-            value: args.start_timeout.to_string(),
-            expected: "is not a number of seconds > 0".into(),
-        });
+        return Err(CliError::bad_option(
+            "--start-timeout",
+            args.start_timeout.to_string(),
+            "is not a number of seconds > 0",
+        ));
     }
     let mut options = PlanOptions {
         midpoints: !args.no_midpoints,
@@ -133,17 +123,14 @@ pub fn run(args: &PlanArgs) -> Result<(), CliError> {
     }
     if let Some(path) = &args.export_nlp {
         let AnyScenario::Load(scenario) = &file.scenario else {
-            return Err(CliError::BadOption {
-                option: "--export-nlp",
-                value: path.display().to_string(),
-                expected: "is only for the quadrotor with a load (vehicle.kind = \"load\")".into(),
-            });
+            return Err(CliError::bad_option(
+                "--export-nlp",
+                path.display().to_string(),
+                "is only for the quadrotor with a load (vehicle.kind = \"load\")",
+            ));
         };
-        let nlp =
-            quadload_planner::plan::export_nlp(scenario, &options).map_err(|e| CliError::Plan {
-                scenario: args.scenario.display().to_string(),
-                message: e.to_string(),
-            })?;
+        let nlp = quadload_planner::plan::export_nlp(scenario, &options)
+            .map_err(|e| CliError::plan(args.scenario.display(), e))?;
         std::fs::write(path, nlp.to_string()).map_err(|e| CliError::io(path, e))?;
     }
     let quiet = args.quiet;

@@ -228,27 +228,27 @@ fn is_system(path: &std::path::Path) -> bool {
 /// Runs `quadload simulate`.
 pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     if args.max_steps == 0 {
-        return Err(CliError::BadOption {
-            option: "--max-steps",
-            value: "0".into(),
-            expected: "must be at least 1".into(),
-        });
+        return Err(CliError::bad_option(
+            "--max-steps",
+            "0",
+            "must be at least 1",
+        ));
     }
     if !(args.progress_every.is_finite() && args.progress_every >= 0.0) {
-        return Err(CliError::BadOption {
-            option: "--progress-every",
-            value: args.progress_every.to_string(),
-            expected: "must be a number of seconds >= 0".into(),
-        });
+        return Err(CliError::bad_option(
+            "--progress-every",
+            args.progress_every.to_string(),
+            "must be a number of seconds >= 0",
+        ));
     }
     if is_system(&args.fmu) {
         return run_system(args);
     }
     if args.gauss_seidel {
-        return Err(CliError::NotApplicable {
-            option: "--gauss-seidel",
-            reason: "applies to systems (.ssp, .ssd) only",
-        });
+        return Err(CliError::not_applicable(
+            "--gauss-seidel",
+            "applies to systems (.ssp, .ssd) only",
+        ));
     }
     let start_values = args
         .start_values
@@ -298,11 +298,11 @@ fn run_system(args: &SimulateArgs) -> Result<(), CliError> {
         (args.interface.is_some(), "--interface"),
     ] {
         if given {
-            return Err(CliError::NotApplicable {
+            return Err(CliError::not_applicable(
                 option,
-                reason: "is not supported for systems (.ssp, .ssd): set parameter values in \
-                         the SSD's ParameterBindings; every connector is recorded",
-            });
+                "is not supported for systems (.ssp, .ssd): set parameter values in the \
+                 SSD's ParameterBindings; every connector is recorded",
+            ));
         }
     }
     let system = System::open(&args.fmu)?;

@@ -42,18 +42,14 @@ pub struct SweepArgs {
 pub fn run(args: &SweepArgs) -> Result<SweepOutput, CliError> {
     let t0 = Instant::now();
     if args.threads == Some(0) {
-        return Err(CliError::BadOption {
-            option: "--threads",
-            value: "0".into(),
-            expected: "must be at least 1".into(),
-        });
+        return Err(CliError::bad_option("--threads", "0", "must be at least 1"));
     }
     if args.chunk == Some(0) {
-        return Err(CliError::BadOption {
-            option: "--chunk",
-            value: "0".into(),
-            expected: "must be at least 1 run".into(),
-        });
+        return Err(CliError::bad_option(
+            "--chunk",
+            "0",
+            "must be at least 1 run",
+        ));
     }
     let quiet = args.quiet;
     let progress = |line: &str| {

@@ -63,7 +63,7 @@ pub use fmu::{FmiVersion, Interface};
 pub use input::InputTable;
 pub use result::{SimulationResult, StopReason};
 pub use single::{
-    simulate, simulate_with, simulate_with_progress, CoSimulationMode, SimulateOptions,
-    MODEL_EXCHANGE_TOLERANCE,
+    simulate, simulate_checked, simulate_with, simulate_with_progress, CoSimulationMode,
+    SimulateOptions, MODEL_EXCHANGE_TOLERANCE,
 };
 pub use system::{simulate_system, Stepping, System, SystemOptions, Timing};

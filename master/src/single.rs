@@ -166,7 +166,13 @@ pub fn simulate_with_progress(
     options: &SimulateOptions,
     progress: &mut dyn FnMut(f64, f64),
 ) -> Result<SimulationResult, MasterError> {
-    simulate_with(path, options, CoSimulationMode::default(), progress)
+    simulate_checked(
+        path,
+        options,
+        CoSimulationMode::default(),
+        &mut |_| Ok(()),
+        progress,
+    )
 }
 
 /// How an FMI 3.0 Co-Simulation FMU is stepped (fmpy's `use_event_mode` and
@@ -188,6 +194,18 @@ pub fn simulate_with(
     mode: CoSimulationMode,
     progress: &mut dyn FnMut(f64, f64),
 ) -> Result<SimulationResult, MasterError> {
+    simulate_checked(path, options, mode, &mut |_| Ok(()), progress)
+}
+
+/// As [`simulate_with`], handing the resolved experiment to `check` before the FMU is
+/// instantiated (a caller counts the steps); its message refuses the run.
+pub fn simulate_checked(
+    path: &Path,
+    options: &SimulateOptions,
+    mode: CoSimulationMode,
+    check: &mut dyn FnMut(&Experiment) -> Result<(), String>,
+    progress: &mut dyn FnMut(f64, f64),
+) -> Result<SimulationResult, MasterError> {
     let fmu = Fmu::open_as(path, options.interface)?;
     let refuse = |reason: &str| {
         Err(MasterError::Experiment(format!(
@@ -204,6 +222,7 @@ pub fn simulate_with(
         }
     }
     let prepared = Prepared::new(&fmu, options)?;
+    check(&prepared.experiment).map_err(MasterError::Experiment)?;
     match fmu.interface {
         Interface::CoSimulation => prepared.run(&fmu, options, mode, progress),
         Interface::ModelExchange => prepared.run_model_exchange(&fmu, options, progress),

@@ -1,7 +1,16 @@
 //! The hybrid plant: taut and slack cable modes with located switching times.
 //!
 //! Taut to slack when the tension falls below zero; slack to taut when the load-quadrotor
-//! distance reaches `l`, with an inelastic jerk. A rigid rod stays in the taut mode.
+//! distance reaches `l`, with an inelastic jerk, after which the tension decides at once
+//! whether the cable stays taut: the cable's complementarity of [`crate::contact`], the same
+//! rule and indicators as Model Exchange's. A rigid rod stays in the taut mode.
+//!
+//! What must hold (tests): switching times located on the dense output, momentum kept and
+//! energy never gained by a jerk, free fall without a switch; every phase starts with its
+//! indicator positive, so the mode settles at any input a physical cable can meet (an
+//! input whose tension hovers at zero, once refused as Zeno behaviour, settles), and
+//! [`IntegrateError::Zeno`] remains for a pathological input only (one that turns the
+//! tension through zero more than [`MAX_SWITCHES_PER_ADVANCE`] times in one step).
 //!
 //! The external forces ([`Forces`], zero unless [`HybridPlant::set_forces`] says otherwise)
 //! are held over each [`HybridPlant::advance`] as the thrusts are, and the tension that
@@ -9,6 +18,7 @@
 
 use nalgebra::Vector2;
 
+use crate::contact;
 use crate::integrator::{Dopri5, Event, IntegrateError, Settings, Stop};
 use crate::slack::{self, FreeState};
 use crate::taut::{self, Forces, Input, State};
@@ -42,8 +52,10 @@ pub struct Snapshot {
     pub free_step: Option<f64>,
 }
 
-/// Most mode switches in one call of `advance` before the plant reports Zeno behaviour.
-const MAX_SWITCHES_PER_ADVANCE: usize = 1000;
+/// Most mode switches in one call of `advance` before the plant reports Zeno behaviour: every
+/// phase has a positive length, so only an input that turns the tension through zero this
+/// often within one step (a pitch spinning at thousands of revolutions per second) gets here.
+pub const MAX_SWITCHES_PER_ADVANCE: usize = 1000;
 
 /// The nonlinear plant, integrated with Dormand-Prince 5(4).
 #[derive(Clone, Debug)]
@@ -202,21 +214,11 @@ impl HybridPlant {
         self.switches.clear();
     }
 
-    fn tension_trigger(&self) -> f64 {
-        1e-12 * self.params.m_l * self.params.g.max(1.0)
-    }
-
-    fn distance_trigger(&self) -> f64 {
-        1e-12 * self.params.l
-    }
-
     /// With a cable, goes slack at once if input `u` (and the forces held) would put the
-    /// cable in compression.
+    /// cable in compression ([`contact::holds_taut`]).
     pub fn settle_mode(&mut self, u: &Input) {
-        if self.params.link == Link::Cable
-            && self.mode == Mode::Taut
-            && taut::forced_tension(&self.params, &self.taut, u, &self.forces)
-                < -self.tension_trigger()
+        if self.mode == Mode::Taut
+            && !contact::holds_taut(&self.params, &self.taut, u, &self.forces)
         {
             self.go_slack();
         }
@@ -248,6 +250,7 @@ impl HybridPlant {
                     switches: MAX_SWITCHES_PER_ADVANCE,
                     t0: t_start,
                     t1: t_end,
+                    tension: taut::forced_tension(&p, &self.state(), u, &w),
                 });
             }
             let remaining = t_end - self.time;
@@ -255,19 +258,26 @@ impl HybridPlant {
                 self.time = t_end;
                 return Ok(());
             }
+            // Each phase's indicator starts positive (by its trigger) and the integration
+            // stops where it falls through zero.
             match self.mode {
                 Mode::Taut => {
                     let f = |_t: f64, x: &State| taut::forced_derivative(&p, x, u, &w);
                     let stop = if p.link == Link::Cable {
-                        let mut g = |_t: f64, x: &State| taut::forced_tension(&p, x, u, &w);
-                        let trigger = self.tension_trigger();
-                        self.taut_solver.integrate(
-                            f,
-                            self.time,
-                            self.taut,
-                            t_end,
-                            Some(Event { g: &mut g, trigger }),
-                        )?
+                        let mut g = |_t: f64, x: &State| {
+                            contact::tension_indicator::<f64>(
+                                &p,
+                                &(*x).into(),
+                                &(*u).into(),
+                                &w.into(),
+                            )
+                        };
+                        let event = Event {
+                            g: &mut g,
+                            trigger: 0.0,
+                        };
+                        self.taut_solver
+                            .integrate(f, self.time, self.taut, t_end, Some(event))?
                     } else {
                         self.taut_solver
                             .integrate(f, self.time, self.taut, t_end, None)?
@@ -287,15 +297,16 @@ impl HybridPlant {
                 }
                 Mode::Slack => {
                     let f = |_t: f64, s: &FreeState| slack::derivative(&p, s, u, &w);
-                    let mut g = |_t: f64, s: &FreeState| p.l - slack::separation(s).norm();
-                    let trigger = self.distance_trigger();
-                    let stop = self.free_solver.integrate(
-                        f,
-                        self.time,
-                        self.free,
-                        t_end,
-                        Some(Event { g: &mut g, trigger }),
-                    )?;
+                    let mut g = |_t: f64, s: &FreeState| {
+                        contact::slack_indicator(&p, slack::separation(s).norm())
+                    };
+                    let event = Event {
+                        g: &mut g,
+                        trigger: 0.0,
+                    };
+                    let stop =
+                        self.free_solver
+                            .integrate(f, self.time, self.free, t_end, Some(event))?;
                     match stop {
                         Stop::Reached(s) => {
                             self.free = s;
@@ -303,7 +314,7 @@ impl HybridPlant {
                             return Ok(());
                         }
                         Stop::Event { t, y } => {
-                            let jerk = slack::retauten(&p, &y);
+                            let (mode, jerk) = contact::arrive(&p, &y, u, &w);
                             self.taut = jerk.state;
                             self.time = t;
                             self.mode = Mode::Taut;
@@ -313,7 +324,9 @@ impl HybridPlant {
                                 to: Mode::Taut,
                                 impulse: jerk.impulse,
                             });
-                            self.settle_mode(u);
+                            if mode == Mode::Slack {
+                                self.go_slack();
+                            }
                         }
                     }
                 }

@@ -64,9 +64,16 @@ pub enum IntegrateError {
     TooManySteps { t0: f64, t1: f64, max_steps: usize },
     #[error("invalid tolerance or interval: {0}")]
     Invalid(&'static str),
-    /// The hybrid plant's mode switched more often in one step than it allows.
-    #[error("more than {switches} cable switches (slack/taut) between t = {t0} and t = {t1}: Zeno behaviour, refused")]
-    Zeno { switches: usize, t0: f64, t1: f64 },
+    /// The hybrid plant's mode switched more often in one step than it allows: every phase
+    /// of the cable has a positive length, so only an input that turns the tension through
+    /// zero this often gets here.
+    #[error("more than {switches} cable switches (slack/taut) between t = {t0} and t = {t1} (taut-mode tension {tension:e} N at the last one): the input turns the cable's tension through zero faster than any physical flight (Zeno behaviour of a pathological input), refused")]
+    Zeno {
+        switches: usize,
+        t0: f64,
+        t1: f64,
+        tension: f64,
+    },
 }
 
 /// Where an integration stopped.
@@ -414,7 +421,10 @@ where
 }
 
 /// Zero of the event function on the dense output of one step, by the Illinois variant of
-/// regula falsi, given `g(ta) >= -trigger` and `g(tb) < -trigger`.
+/// regula falsi, given `g(ta) >= -trigger` and `g(tb) < -trigger`. A step that starts on or
+/// beyond the boundary (`g(ta) <= 0`) stops at its start only if `g` does not come back above
+/// zero inside it; where it does (a phase that began on its boundary and left it, as a slack
+/// cable whose bodies first come closer), the fall after that is the event.
 fn locate_zero<D: Dim>(
     g: &mut dyn FnMut(f64, &OVector<f64, D>) -> f64,
     dense: &DenseStep<D>,
@@ -427,7 +437,10 @@ where
     DefaultAllocator: Allocator<D>,
 {
     if ga <= 0.0 {
-        return (ta, dense.eval(ta));
+        match excursion_above_zero(g, dense, ta, tb, gb) {
+            Some(bracket) => (ta, ga, tb, gb) = bracket,
+            None => return (ta, dense.eval(ta)),
+        }
     }
     let tol = 4.0 * f64::EPSILON * tb.abs().max(1.0);
     let mut side = 0i8;
@@ -463,4 +476,46 @@ where
     }
     // The point just past the crossing, so that the new mode starts where the old one ended.
     (tb, dense.eval(tb))
+}
+
+/// Samples of the dense output at which [`excursion_above_zero`] looks for `g > 0`: dense
+/// near the step's start (halving down to 2^-40 of the step), then evenly over it.
+const EXCURSION_HALVINGS: i32 = 40;
+const EXCURSION_EVEN_SAMPLES: usize = 32;
+
+/// For a step that starts with `g(ta) <= 0`: the first sample where `g > 0` and the first
+/// later sample (or `tb`) where `g < 0`, as a bracket `(ta', g(ta'), tb', g(tb'))` of a fall
+/// through zero; `None` if no sample is above zero.
+fn excursion_above_zero<D: Dim>(
+    g: &mut dyn FnMut(f64, &OVector<f64, D>) -> f64,
+    dense: &DenseStep<D>,
+    ta: f64,
+    tb: f64,
+    gb: f64,
+) -> Option<(f64, f64, f64, f64)>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    let span = tb - ta;
+    let mut times: Vec<f64> = (1..=EXCURSION_HALVINGS)
+        .rev()
+        .map(|k| ta + span * 0.5f64.powi(k))
+        .chain(
+            (1..EXCURSION_EVEN_SAMPLES)
+                .map(|i| ta + span * i as f64 / EXCURSION_EVEN_SAMPLES as f64),
+        )
+        .filter(|t| *t > ta && *t < tb)
+        .collect();
+    times.sort_by(f64::total_cmp);
+    times.dedup();
+    let mut above: Option<(f64, f64)> = None;
+    for t in times {
+        let value = g(t, &dense.eval(t));
+        match above {
+            None if value > 0.0 => above = Some((t, value)),
+            Some((t_above, g_above)) if value < 0.0 => return Some((t_above, g_above, t, value)),
+            _ => {}
+        }
+    }
+    above.map(|(t_above, g_above)| (t_above, g_above, tb, gb))
 }

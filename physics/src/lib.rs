@@ -10,6 +10,8 @@
 //!   the external forces on the load and the quadrotor ([`Forces`]: disturbances, zero
 //!   giving the undisturbed equations to the bit);
 //! - [`slack`]: slack-cable free flight (under the same forces) and the re-tautening jerk;
+//! - [`contact`]: the cable's complementarity (taut while the tension is non-negative, a
+//!   jerk where a slack cable reaches its length), the one switching rule of both plants;
 //! - [`hybrid`]: the hybrid plant that switches between them at located event times;
 //! - [`integrator`]: adaptive Dormand-Prince 5(4) with dense output and event location;
 //! - [`rk4`]: the classic RK4 step of the taut model and of any vehicle, generic over dual
@@ -22,6 +24,7 @@
 //! Equations: `shared/physics.md` (Sreenath et al. 2013, corrected).
 
 pub mod bodies;
+pub mod contact;
 pub mod hybrid;
 pub mod integrator;
 pub mod link_coordinates;

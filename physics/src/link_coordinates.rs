@@ -16,14 +16,17 @@
 //!   through integration);
 //! - the external forces `f` ([`taut::Forces`]) enter as in the hybrid plant: taut through
 //!   [`taut::forced_derivative_generic`] and the tension under them, slack on each body alone;
-//! - the mode switches where [`crate::hybrid::HybridPlant`] switches: taut to slack when the
-//!   tension falls below `-`[`tension_trigger`], slack to taut when `r` exceeds
-//!   `l +` [`distance_trigger`], with the re-tautening jerk of [`slack::retauten`]; the
-//!   [`event_indicators`] cross zero exactly there.
+//! - the mode switches where [`crate::hybrid::HybridPlant`] switches, by the cable's
+//!   complementarity ([`crate::contact`]): taut to slack when the tension falls below
+//!   `-`[`tension_trigger`], slack to taut when `r` exceeds `l +` [`distance_trigger`], with
+//!   the re-tautening jerk of [`slack::retauten`] and the tension deciding at once whether the
+//!   cable stays taut ([`switch`] resolves an event in one call); the [`event_indicators`]
+//!   cross zero exactly there.
 
 use nalgebra::{SVector, Vector2};
 use num_dual::DualNum;
 
+use crate::contact;
 use crate::hybrid::Mode;
 use crate::slack::{self, fidx, FreeState};
 use crate::taut::{self, add_exact, idx, Forces, Input, State};
@@ -46,16 +49,7 @@ pub const STATE_NAMES: [&str; 10] = [
 /// The number of event indicators: the tension (taut) and the slack (slack).
 pub const EVENT_INDICATORS: usize = 2;
 
-/// The tension below which a taut cable goes slack (its negative): a hair below zero, so a
-/// switch exactly at zero tension does not trigger again at once.
-pub fn tension_trigger(p: &Params) -> f64 {
-    1e-12 * p.m_l * p.g.max(1.0)
-}
-
-/// How far beyond `l` the distance goes before a slack cable is taut again.
-pub fn distance_trigger(p: &Params) -> f64 {
-    1e-12 * p.l
-}
+pub use crate::contact::{distance_trigger, tension_trigger};
 
 /// A taut state in link coordinates (`r = l`, `dr = 0`).
 pub fn from_taut(p: &Params, x: &State) -> LinkState {
@@ -199,12 +193,9 @@ pub fn event_indicators_generic<D: DualNum<Primitive = f64> + Copy>(
         (crate::Link::RigidRod, _) => [one, one],
         (crate::Link::Cable, Mode::Taut) => {
             let x: [D; 8] = std::array::from_fn(|i| w[i]);
-            [
-                taut::forced_tension_generic(p, &x, u, f) + tension_trigger(p),
-                one,
-            ]
+            [contact::tension_indicator(p, &x, u, f), one]
         }
-        (crate::Link::Cable, Mode::Slack) => [one, -w[lidx::R] + p.l + distance_trigger(p)],
+        (crate::Link::Cable, Mode::Slack) => [one, contact::slack_indicator(p, w[lidx::R])],
     }
 }
 
@@ -221,6 +212,9 @@ pub fn event_indicators(
 
 /// What an event does at `w` in `mode`: the new mode and state, and the jerk's impulse
 /// (N s; zero when going slack). `None`: no indicator is at or below zero, nothing happens.
+/// A slack cable arriving at its length jerks and is then taut or, where the tension after
+/// the jerk is negative, slack again at `r = l`, `dr = 0` ([`contact::arrive`]), so one call
+/// settles the mode: the returned state's indicators are positive.
 pub fn switch(
     p: &Params,
     mode: Mode,
@@ -235,8 +229,8 @@ pub fn switch(
             Some((Mode::Slack, from_taut(p, &taut_part(w)), 0.0))
         }
         Mode::Slack if z[1] <= 0.0 => {
-            let jerk = slack::retauten(p, &to_free(w));
-            Some((Mode::Taut, from_taut(p, &jerk.state), jerk.impulse))
+            let (to, jerk) = contact::arrive(p, &to_free(w), u, f);
+            Some((to, from_taut(p, &jerk.state), jerk.impulse))
         }
         _ => None,
     }

@@ -227,3 +227,37 @@ fn the_step_observer_sees_every_inner_step_and_can_stop_after_one() {
     assert_eq!(t, seen[2]);
     assert!((y - Vector2::new(t.cos(), -t.sin())).norm() < 1e-7);
 }
+
+#[test]
+fn a_step_that_starts_on_the_boundary_stops_where_g_falls_after_leaving_it() {
+    // y = 2 t - t^2 starts at zero, is positive until 2 and negative after: a phase that began
+    // on its boundary and left it ends at 2, also when one step covers both (the step forced
+    // to the whole interval; DP5 and its dense output are exact for a quadratic).
+    let parabola = |_t: f64, y: &Vector2<f64>| Vector2::new(y[1], -2.0);
+    let start = Vector2::new(0.0, 2.0);
+    let mut solver = Dopri5::<2>::new(Settings::with_tolerance(1e-9));
+    solver.set_next_step_size(Some(4.0));
+    let mut g = |_t: f64, y: &Vector2<f64>| y[0];
+    let event = Event {
+        g: &mut g,
+        trigger: 0.0,
+    };
+    let stop = solver
+        .integrate(parabola, 0.0, start, 4.0, Some(event))
+        .unwrap();
+    let Stop::Event { t, .. } = stop else {
+        panic!("no event")
+    };
+    assert!((t - 2.0).abs() < 1e-12, "event at {t}");
+    // -y never comes back above zero inside the step to 1.5: the start is the event.
+    solver.set_next_step_size(Some(1.5));
+    let mut g = |_t: f64, y: &Vector2<f64>| -y[0];
+    let event = Event {
+        g: &mut g,
+        trigger: 0.0,
+    };
+    let stop = solver
+        .integrate(parabola, 0.0, start, 1.5, Some(event))
+        .unwrap();
+    assert_eq!(stop, Stop::Event { t: 0.0, y: start });
+}

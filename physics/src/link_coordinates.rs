@@ -100,6 +100,37 @@ pub fn quadrotor(w: &LinkState) -> (Vector2<f64>, Vector2<f64>) {
     (Vector2::new(q[0], q[1]), Vector2::new(q[2], q[3]))
 }
 
+/// The two bodies' Cartesian free state ([`slack::FreeState`]'s order), over any number type.
+pub fn to_free_generic<D: DualNum<Primitive = f64> + Copy>(w: &[D; 10]) -> [D; 10] {
+    let [y_q, z_q, dy_q, dz_q] = quadrotor_generic(w);
+    let mut s = [w[0]; 10];
+    s[fidx::Y_L] = w[idx::Y_L];
+    s[fidx::Z_L] = w[idx::Z_L];
+    s[fidx::Y_Q] = y_q;
+    s[fidx::Z_Q] = z_q;
+    s[fidx::PHI_Q] = w[idx::PHI_Q];
+    s[fidx::DY_L] = w[idx::DY_L];
+    s[fidx::DZ_L] = w[idx::DZ_L];
+    s[fidx::DY_Q] = dy_q;
+    s[fidx::DZ_Q] = dz_q;
+    s[fidx::DPHI_Q] = w[idx::DPHI_Q];
+    s
+}
+
+/// The re-tautening jerk in link coordinates, over any number type: the taut state after it
+/// (`r = l`, `dr = 0`) and the impulse ([`slack::retauten_generic`]).
+pub fn retauten_generic<D: DualNum<Primitive = f64> + Copy>(
+    p: &Params,
+    w: &[D; 10],
+) -> ([D; 10], D) {
+    let (x, impulse) = slack::retauten_generic(p, &to_free_generic(w));
+    let zero = D::from(0.0);
+    let mut after = [zero; 10];
+    after[..8].copy_from_slice(&x);
+    after[lidx::R] = D::from(p.l);
+    (after, impulse)
+}
+
 /// The two bodies' Cartesian free state.
 pub fn to_free(w: &LinkState) -> FreeState {
     let (quad, quad_velocity) = quadrotor(w);

@@ -7,6 +7,7 @@
 //! `F_L / m_L` on the load, `F_Q / m_Q` on the quadrotor; the jerk does not depend on them.
 
 use nalgebra::{SVector, Vector2};
+use num_dual::DualNum;
 
 use crate::taut::{self, add_exact, idx, Forces, Input, State};
 use crate::Params;
@@ -107,25 +108,49 @@ pub struct Jerk {
 /// The cable becomes taut: the relative velocity along the cable is removed by an impulse
 /// `J q` on the load and `-J q` on the quadrotor (inelastic, conserves linear momentum).
 /// The bodies are taken to be at distance `l`; the angle comes from their actual positions.
+/// A jerk found where the bodies separate has `J >= 0`; one from a state beyond the cable's
+/// length with the bodies approaching (set from outside) has `J < 0`: it projects them onto
+/// the cable inelastically all the same (momentum kept, energy lost).
 pub fn retauten(p: &Params, s: &FreeState) -> Jerk {
-    let r = separation(s);
-    let d = r.norm();
-    let q = if d > 0.0 {
-        r / d
-    } else {
-        Vector2::new(0.0, 1.0)
-    };
-    let v_rel = relative_velocity(s);
-    // Called when the distance reaches `l` while growing, so `closing >= 0` up to round-off.
-    let closing = v_rel.dot(&q);
-    let impulse = closing * p.m_q * p.m_l / p.total_mass();
-    let v_l = Vector2::new(s[fidx::DY_L], s[fidx::DZ_L]) + q * (impulse / p.m_l);
-    let phi_l = (-q[0]).atan2(q[1]);
-    let perp = Vector2::new(-phi_l.cos(), -phi_l.sin());
-    let v_q = Vector2::new(s[fidx::DY_Q], s[fidx::DZ_Q]) - q * (impulse / p.m_q);
-    let dphi_l = (v_q - v_l).dot(&perp) / p.l;
+    let s: [f64; 10] = (*s).into();
+    let (state, impulse) = retauten_generic(p, &s);
     Jerk {
-        state: State::from([
+        state: State::from(state),
+        impulse,
+    }
+}
+
+/// [`retauten`] over any number type (the estimator's covariance goes through the jerk by
+/// its exact Jacobian): the taut state after the jerk and the impulse.
+pub fn retauten_generic<D: DualNum<Primitive = f64> + Copy>(
+    p: &Params,
+    s: &[D; 10],
+) -> ([D; 8], D) {
+    let r = [s[fidx::Y_Q] - s[fidx::Y_L], s[fidx::Z_Q] - s[fidx::Z_L]];
+    let d = (r[0] * r[0] + r[1] * r[1]).sqrt();
+    let q = if d.re() > 0.0 {
+        [r[0] / d, r[1] / d]
+    } else {
+        [D::from(0.0), D::from(1.0)]
+    };
+    let v_rel = [s[fidx::DY_Q] - s[fidx::DY_L], s[fidx::DZ_Q] - s[fidx::DZ_L]];
+    let closing = v_rel[0] * q[0] + v_rel[1] * q[1];
+    let impulse = closing * (p.m_q * p.m_l / p.total_mass());
+    let to_load = impulse / p.m_l;
+    let v_l = [
+        s[fidx::DY_L] + q[0] * to_load,
+        s[fidx::DZ_L] + q[1] * to_load,
+    ];
+    let phi_l = (-q[0]).atan2(q[1]);
+    let perp = [-phi_l.cos(), -phi_l.sin()];
+    let to_quad = impulse / p.m_q;
+    let v_q = [
+        s[fidx::DY_Q] - q[0] * to_quad,
+        s[fidx::DZ_Q] - q[1] * to_quad,
+    ];
+    let dphi_l = ((v_q[0] - v_l[0]) * perp[0] + (v_q[1] - v_l[1]) * perp[1]) / p.l;
+    (
+        [
             s[fidx::Y_L],
             s[fidx::Z_L],
             phi_l,
@@ -134,9 +159,9 @@ pub fn retauten(p: &Params, s: &FreeState) -> Jerk {
             v_l[1],
             dphi_l,
             s[fidx::DPHI_Q],
-        ]),
+        ],
         impulse,
-    }
+    )
 }
 
 /// Total linear momentum of the two bodies.

@@ -267,3 +267,42 @@ fn only_a_pathological_input_is_refused_and_the_refusal_says_so() {
     assert!(message.contains("pathological"), "{message}");
     assert!(message.contains("Zeno"), "{message}");
 }
+
+#[test]
+fn the_jerk_in_link_coordinates_has_exact_derivatives_and_is_the_plants_jerk() {
+    use num_dual::Dual64;
+    let p = Params::default();
+    let mut rng = Rng::new(13);
+    for _ in 0..100 {
+        let s = arriving(&mut rng, &p, 0.0);
+        let w = link::from_free(&s);
+        let ws: [f64; 10] = w.into();
+        let (after, impulse) = link::retauten_generic(&p, &ws);
+        let jerk = slack::retauten(&p, &link::to_free(&w));
+        assert_eq!(impulse, jerk.impulse);
+        assert_eq!(&after[..8], jerk.state.as_slice());
+        assert_eq!((after[lidx::R], after[lidx::DR]), (p.l, 0.0));
+        for j in 0..10 {
+            let seeded: [Dual64; 10] =
+                std::array::from_fn(|i| Dual64::new(ws[i], if i == j { 1.0 } else { 0.0 }));
+            let (dual, dual_impulse) = link::retauten_generic(&p, &seeded);
+            let h = 1e-6;
+            let shifted = |d: f64| {
+                let mut v = ws;
+                v[j] += d;
+                link::retauten_generic(&p, &v)
+            };
+            let ((plus, ip), (minus, im)) = (shifted(h), shifted(-h));
+            for i in 0..10 {
+                let fd = (plus[i] - minus[i]) / (2.0 * h);
+                assert!(
+                    (dual[i].eps - fd).abs() < 1e-6 * (1.0 + fd.abs()),
+                    "d after[{i}] / d w[{j}]: {} vs {fd}",
+                    dual[i].eps
+                );
+            }
+            let fd = (ip - im) / (2.0 * h);
+            assert!((dual_impulse.eps - fd).abs() < 1e-6 * (1.0 + fd.abs()));
+        }
+    }
+}

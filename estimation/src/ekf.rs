@@ -20,7 +20,9 @@
 //!   standard deviations is an outlier and skipped, unless it was skipped
 //!   [`FilterSettings::gate_recovery`] samples in a row (then the filter, not the sensor, is
 //!   off, and the channel is taken). The normalized innovation squared of the channels
-//!   taken (NIS) is reported with their number.
+//!   taken (NIS) is reported with their number. The covariance is updated in Joseph's form,
+//!   and a channel whose update would leave it indefinite (round-off, never a consistent
+//!   reading) is not taken.
 //!
 //! What must hold (tests): on a linear model the filter is the textbook linear Kalman
 //! filter to round-off; on the nonlinear plant with the sensor's noise its estimation
@@ -36,9 +38,10 @@ use crate::channels::{Kind, PerKind};
 use crate::model::ProcessModel;
 use crate::sensor::{Reading, SensorError, SensorSettings};
 
-/// The smallest measurement variance the filter assumes (a noiseless channel is taken as one
-/// of a nanometre's deviation, which keeps every innovation's variance positive).
-pub const MIN_VARIANCE: f64 = 1e-18;
+/// The smallest measurement variance the filter assumes: a noiseless channel is taken as one
+/// of a micrometre's (microradian's) deviation, far below any sensor's and far above the
+/// round-off of covariances of order one, so every innovation's variance stays positive.
+pub const MIN_VARIANCE: f64 = 1e-12;
 
 /// A filter parameter out of its range.
 #[derive(Clone, Debug, PartialEq, Error)]
@@ -453,14 +456,42 @@ impl<M: ProcessModel> Ekf<M> {
                 report.gated += 1;
                 continue;
             }
+            if !(s > 0.0 && normalized.is_finite()) {
+                // A covariance that lost its definiteness to round-off: the channel is not
+                // taken rather than the estimate corrupted.
+                report.gated += 1;
+                continue;
+            }
+            let gain = &ph / s;
+            // Joseph's form, (I - k h) P (I - k h)' + r k k', evaluated as two rank-one
+            // corrections: it keeps the covariance positive semi-definite where the short
+            // form P - k h P loses it to cancellation (a near-perfect sensor, readings the
+            // model cannot reconcile).
+            let hp = row * &self.p;
+            let mut p = &self.p - &gain * &hp;
+            let ph_after = &p * row.transpose();
+            p -= &ph_after * gain.transpose();
+            p += &gain * gain.transpose() * r;
+            if p.diagonal().iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
+                report.gated += 1;
+                continue;
+            }
             self.gated_in_a_row[c] = 0;
-            self.x += &ph * (innovation / s);
-            self.p -= &ph * ph.transpose() / s;
+            self.x += &gain * innovation;
+            self.p = p;
             report.nis += normalized;
             report.taken += 1;
         }
         self.p = symmetric(std::mem::take(&mut self.p));
         report
+    }
+
+    /// Whether every number of the estimate and its covariance is finite and no variance
+    /// negative: what a filter that has not diverged keeps.
+    pub fn is_sound(&self) -> bool {
+        self.x.iter().all(|v| v.is_finite())
+            && self.p.iter().all(|v| v.is_finite())
+            && self.p.diagonal().iter().all(|v| *v >= 0.0)
     }
 
     /// The variances of the filter's state (the covariance's diagonal).

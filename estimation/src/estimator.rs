@@ -8,7 +8,9 @@
 //! commands of samples `m .. k - 1` (so the delay costs the estimate the information of the
 //! last `latency` samples, and no bias). Before the first valid reading there is no
 //! estimate (the output is zero, [`Estimate::initialized`] false); the first valid reading
-//! starts the filter from its prior ([`Ekf::prior`]).
+//! starts the filter from its prior ([`Ekf::prior`]). A filter that diverges (readings its
+//! model cannot reconcile, a number no longer finite) starts again from the next valid
+//! reading, counted in [`Estimator::restarts`]: its output stays finite whatever it is fed.
 //!
 //! What must hold (tests): a reading of sample `m` updates the filter at `m` only (with a
 //! latency the estimate equals the one without latency fed the same readings `latency`
@@ -52,6 +54,8 @@ pub struct Estimator<M: ProcessModel> {
     /// The commands applied from the last `latency + 1` samples, oldest first.
     pub commands: VecDeque<Vec<f64>>,
     pub output: Estimate,
+    /// How often the filter diverged and started again.
+    pub restarts: u32,
 }
 
 impl<M: ProcessModel> Estimator<M> {
@@ -65,6 +69,7 @@ impl<M: ProcessModel> Estimator<M> {
             sample: 0,
             commands: VecDeque::new(),
             output,
+            restarts: 0,
         })
     }
 
@@ -87,6 +92,7 @@ impl<M: ProcessModel> Estimator<M> {
         self.sample = 0;
         self.commands.clear();
         self.output = Self::blank(&self.model);
+        self.restarts = 0;
     }
 
     fn latency(&self) -> usize {
@@ -103,7 +109,7 @@ impl<M: ProcessModel> Estimator<M> {
     pub fn sample(&mut self, reading: &Reading) -> &Estimate {
         let dt = self.settings.sensor.sample_period;
         let latency = self.latency();
-        let update = match &mut self.filter {
+        let mut update = match &mut self.filter {
             Some(_) => {
                 // From sample m - 1 (the last reading's) to m, with the command applied then.
                 let command = self
@@ -114,14 +120,17 @@ impl<M: ProcessModel> Estimator<M> {
                 filter.predict(&command, dt);
                 filter.update(reading)
             }
-            None if reading.valid => {
-                let mut filter = Ekf::prior(self.model.clone(), self.settings, reading);
-                let update = filter.update(reading);
-                self.filter = Some(filter);
-                update
-            }
             None => Update::default(),
         };
+        if self.filter.as_ref().is_some_and(|f| !f.is_sound()) {
+            self.filter = None;
+            self.restarts += 1;
+        }
+        if self.filter.is_none() && reading.valid {
+            let mut filter = Ekf::prior(self.model.clone(), self.settings, reading);
+            update = filter.update(reading);
+            self.filter = filter.is_sound().then_some(filter);
+        }
         self.output = match &self.filter {
             None => Self::blank(&self.model),
             Some(filter) => {
@@ -131,6 +140,8 @@ impl<M: ProcessModel> Estimator<M> {
                         ahead.predict(command, dt);
                     }
                 }
+                // A prediction over the delay that diverges gives the filter's own estimate.
+                let ahead = if ahead.is_sound() { &ahead } else { filter };
                 Estimate {
                     initialized: true,
                     state: ahead.dynamic().to_vec(),

@@ -407,3 +407,39 @@ fn filter_parameters_out_of_range_are_named() {
         assert!(err.to_string().starts_with(message), "{err}");
     }
 }
+
+#[test]
+fn readings_the_model_cannot_reconcile_leave_every_output_finite() {
+    // A perfect sensor's model (sigma 0) fed readings of no flight: the quadrotor's position
+    // channels a metre from where the load's put it. The filter cannot reconcile them; it
+    // gates, restarts when it diverges, and never gives a number that is not finite.
+    let mut e = Estimator::new(Params::default(), FilterSettings::default()).unwrap();
+    for k in 0..300 {
+        let values: Vec<f64> = (0..12)
+            .map(|s| 0.01 * (0.3 * k as f64 + 1.7 * s as f64).sin() + 0.002 * s as f64)
+            .collect();
+        if k > 0 {
+            let t = k as f64;
+            e.applied(&[
+                2.8449 + 0.2 * (0.05 * t).sin(),
+                2.8449 + 0.2 * (0.05 * t + 0.5).sin(),
+            ]);
+        }
+        let out = e.sample(&Reading {
+            values,
+            valid: k % 7 != 6,
+        });
+        assert!(
+            out.state
+                .iter()
+                .chain(&out.forces)
+                .chain(&out.variances)
+                .all(|v| v.is_finite()),
+            "sample {k}"
+        );
+        assert!(out.variances.iter().all(|v| *v >= 0.0) && out.update.nis >= 0.0);
+        if let Some(f) = &e.filter {
+            assert!(f.is_sound());
+        }
+    }
+}

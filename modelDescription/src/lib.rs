@@ -17,7 +17,8 @@
 //! need a model's variables (an SSP writer's connectors, typed start values):
 //! `quadload_plant::model_description` (fmu-plant),
 //! `quadload_fmu_quadrotor::model_description` (fmu-quadrotor) and
-//! `quadload_fmu_controller::{lqr_description, mpc_description}` (fmu-controller).
+//! `quadload_fmu_controller::{lqr_description, mpc_description}` (fmu-controller),
+//! `quadload_fmu_estimation::{load_sensor_description, ...}` (fmu-estimation).
 //!
 //! The types here ([`Variable`], [`ModelInfo`], ...) are usable both from the generated
 //! `static` tables (borrowed strings) and from descriptions parsed at run time (owned).
@@ -205,4 +206,12 @@ pub mod files {
     pub const QUADROTOR_LQR: &str = include_str!("../QuadrotorLqr.xml");
     /// `QuadrotorMpc.xml`.
     pub const QUADROTOR_MPC: &str = include_str!("../QuadrotorMpc.xml");
+    /// `QuadLoadSensor.xml`: the load vehicle's sensor suite (issue 26).
+    pub const LOAD_SENSOR: &str = include_str!("../QuadLoadSensor.xml");
+    /// `QuadrotorSensor.xml`: the plain quadrotor's sensor suite.
+    pub const QUADROTOR_SENSOR: &str = include_str!("../QuadrotorSensor.xml");
+    /// `QuadLoadEstimator.xml`: the load vehicle's state estimator.
+    pub const LOAD_ESTIMATOR: &str = include_str!("../QuadLoadEstimator.xml");
+    /// `QuadrotorEstimator.xml`: the plain quadrotor's state estimator.
+    pub const QUADROTOR_ESTIMATOR: &str = include_str!("../QuadrotorEstimator.xml");
 }

@@ -172,3 +172,127 @@ fn a_model_exchange_description_gives_its_states_in_derivative_order() {
         assert!(err.contains(message), "{from} -> {to}: {err}");
     }
 }
+
+#[test]
+fn the_sensor_and_estimator_descriptions_parse_and_name_what_they_connect() {
+    use quadload_model_description::files;
+    let load_channels = [
+        "y_L", "z_L", "phi_L", "phi_Q", "dy_L", "dz_L", "dphi_L", "dphi_Q", "y_Q", "z_Q", "dy_Q",
+        "dz_Q",
+    ];
+    let plain_channels = ["y", "z", "phi", "dy", "dz", "dphi"];
+    for (sensor, estimator, channels) in [
+        (
+            files::LOAD_SENSOR,
+            files::LOAD_ESTIMATOR,
+            &load_channels[..],
+        ),
+        (
+            files::QUADROTOR_SENSOR,
+            files::QUADROTOR_ESTIMATOR,
+            &plain_channels[..],
+        ),
+    ] {
+        let (s, e) = (parse(sensor).unwrap(), parse(estimator).unwrap());
+        for c in channels {
+            // The sensor reads the plant's output of the channel's name and its reading is the
+            // estimator's input of the same name.
+            assert_eq!(
+                s.variable_by_name(c).unwrap().causality,
+                Causality::Input,
+                "{c}"
+            );
+            let measured = format!("{c}_meas");
+            assert_eq!(
+                s.variable_by_name(&measured).unwrap().causality,
+                Causality::Output
+            );
+            assert_eq!(
+                e.variable_by_name(&measured).unwrap().causality,
+                Causality::Input
+            );
+        }
+        assert_eq!(
+            s.variable_by_name("valid").unwrap().causality,
+            Causality::Output
+        );
+        assert_eq!(
+            e.variable_by_name("valid").unwrap().causality,
+            Causality::Input
+        );
+        // The sensor's model parameters are the estimator's, by name, with the same start.
+        for name in [
+            "sample_period",
+            "sigma_position",
+            "sigma_angle",
+            "sigma_velocity",
+            "sigma_rate",
+            "bias_position",
+            "bias_angle",
+            "bias_velocity",
+            "bias_rate",
+            "latency",
+            "measure_position",
+            "measure_angle",
+            "measure_velocity",
+            "measure_rate",
+        ] {
+            let (a, b) = (
+                s.variable_by_name(name).unwrap(),
+                e.variable_by_name(name).unwrap(),
+            );
+            assert_eq!(a.causality, Causality::Parameter, "{name}");
+            assert_eq!(b.causality, Causality::Parameter, "{name}");
+            assert_eq!(a.start, b.start, "{name}");
+            assert_eq!(a.value_type, b.value_type, "{name}");
+        }
+        for name in [
+            "noise_seed",
+            "dropout_rate",
+            "outlier_rate",
+            "outlier_scale",
+        ] {
+            assert!(s.variable_by_name(name).is_some(), "{name}");
+        }
+        for name in ["F1", "F2"] {
+            assert_eq!(
+                e.variable_by_name(name).unwrap().causality,
+                Causality::Input
+            );
+        }
+        for name in [
+            "nis",
+            "nis_channels",
+            "gated_channels",
+            "initialized",
+            "mass_error_est",
+        ] {
+            assert_eq!(
+                e.variable_by_name(name).unwrap().causality,
+                Causality::Output,
+                "{name}"
+            );
+        }
+        // Every output is calculated, every parameter has a start value.
+        for v in s.variables.iter().chain(e.variables.iter()) {
+            match v.causality {
+                Causality::Output => assert_eq!(v.initial, Initial::Calculated, "{}", v.name),
+                Causality::Parameter => assert_ne!(v.start, Start::None, "{}", v.name),
+                _ => {}
+            }
+        }
+    }
+    let load = parse(files::LOAD_ESTIMATOR).unwrap();
+    for name in [
+        "F_Ly_est",
+        "F_Lz_est",
+        "F_Qy_est",
+        "F_Qz_est",
+        "cable_slack_est",
+        "rigid_rod",
+    ] {
+        assert!(load.variable_by_name(name).is_some(), "{name}");
+    }
+    let plain = parse(files::QUADROTOR_ESTIMATOR).unwrap();
+    assert!(plain.variable_by_name("m_L").is_none() && plain.variable_by_name("F_y_est").is_some());
+}

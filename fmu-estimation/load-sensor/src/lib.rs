@@ -1,0 +1,2 @@
+//! `QuadLoadSensor.fmu`: the sensor suite of the quadrotor with a load.
+quadload_fmi_export::export_fmi2_cs!(quadload_fmu_estimation::QuadLoadSensorModel);

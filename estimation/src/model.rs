@@ -43,8 +43,6 @@ pub trait ProcessModel: Clone + Send + Sync + 'static {
     /// The states an unmodelled acceleration drives in `mode`, with the acceleration's
     /// kind (translational: [`Kind::Velocity`], angular: [`Kind::Rate`]).
     fn driven(&self, mode: Mode) -> &'static [(usize, Kind)];
-    /// The tracked point's mass in the model (kg): the scale of the mass error.
-    fn tracked_mass(&self) -> f64;
     /// `ds/dt` in `mode`, over any number type.
     fn derivative<D: DualNum<Primitive = f64> + Copy>(
         &self,
@@ -57,17 +55,24 @@ pub trait ProcessModel: Clone + Send + Sync + 'static {
     );
     /// The channels' true values at `s` (one per [`ProcessModel::channels`]).
     fn measure<D: DualNum<Primitive = f64> + Copy>(&self, s: &[D], out: &mut [D]);
-    /// The indicator of `mode`'s end: the mode switches where it is at or below zero.
-    fn indicator(&self, mode: Mode, s: &[f64], u: &[f64], forces: &[f64]) -> f64;
-    /// The jump at a switch from `mode` (over any number type) into `out`; the new mode.
+    /// The indicator of `mode`'s end: the mode switches where it is at or below zero. By
+    /// default a vehicle of one mode, which never switches.
+    fn indicator(&self, _mode: Mode, _s: &[f64], _u: &[f64], _forces: &[f64]) -> f64 {
+        1.0
+    }
+    /// The jump at a switch from `mode` (over any number type) into `out`; the new mode. By
+    /// default none.
     fn switch<D: DualNum<Primitive = f64> + Copy>(
         &self,
         mode: Mode,
         s: &[D],
-        u: &[f64],
-        forces: &[f64],
+        _u: &[f64],
+        _forces: &[f64],
         out: &mut [D],
-    ) -> Mode;
+    ) -> Mode {
+        out.copy_from_slice(s);
+        mode
+    }
     /// A first guess of the dynamic state from a reading's channels (`usable[c]`: channel
     /// `c` measured): the measured states, zero for the others, in the starting mode.
     fn guess(&self, z: &[f64], usable: &[bool]) -> Vec<f64>;
@@ -155,10 +160,6 @@ impl ProcessModel for Params {
             Mode::Taut => &LOAD_TAUT_DRIVEN,
             Mode::Slack => &LOAD_SLACK_DRIVEN,
         }
-    }
-
-    fn tracked_mass(&self) -> f64 {
-        self.m_l
     }
 
     fn derivative<D: DualNum<Primitive = f64> + Copy>(
@@ -281,10 +282,6 @@ impl ProcessModel for QuadrotorParams {
         ]
     }
 
-    fn tracked_mass(&self) -> f64 {
-        self.m_q
-    }
-
     fn derivative<D: DualNum<Primitive = f64> + Copy>(
         &self,
         _mode: Mode,
@@ -310,22 +307,6 @@ impl ProcessModel for QuadrotorParams {
 
     fn measure<D: DualNum<Primitive = f64> + Copy>(&self, s: &[D], out: &mut [D]) {
         out.copy_from_slice(&s[..6]);
-    }
-
-    fn indicator(&self, _mode: Mode, _s: &[f64], _u: &[f64], _forces: &[f64]) -> f64 {
-        1.0
-    }
-
-    fn switch<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        mode: Mode,
-        s: &[D],
-        _u: &[f64],
-        _forces: &[f64],
-        out: &mut [D],
-    ) -> Mode {
-        out.copy_from_slice(s);
-        mode
     }
 
     fn guess(&self, z: &[f64], usable: &[bool]) -> Vec<f64> {

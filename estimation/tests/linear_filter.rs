@@ -82,10 +82,6 @@ impl ProcessModel for LinearHover {
         &DRIVEN
     }
 
-    fn tracked_mass(&self) -> f64 {
-        0.08
-    }
-
     fn derivative<D: DualNum<Primitive = f64> + Copy>(
         &self,
         _mode: Mode,
@@ -112,22 +108,6 @@ impl ProcessModel for LinearHover {
 
     fn measure<D: DualNum<Primitive = f64> + Copy>(&self, s: &[D], out: &mut [D]) {
         out.copy_from_slice(s);
-    }
-
-    fn indicator(&self, _mode: Mode, _s: &[f64], _u: &[f64], _forces: &[f64]) -> f64 {
-        1.0
-    }
-
-    fn switch<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        mode: Mode,
-        s: &[D],
-        _u: &[f64],
-        _forces: &[f64],
-        out: &mut [D],
-    ) -> Mode {
-        out.copy_from_slice(s);
-        mode
     }
 
     fn guess(&self, z: &[f64], usable: &[bool]) -> Vec<f64> {

@@ -31,22 +31,9 @@ use quadload_physics::hybrid::Mode;
 use crate::clock::Clock;
 use crate::fields;
 use crate::roles::{
-    EstimatorBoolean, EstimatorDescription, EstimatorInteger, EstimatorReal, ModelledVehicle,
+    not_settable, unknown, EstimatorBoolean, EstimatorDescription, EstimatorInteger, EstimatorReal,
+    ModelledVehicle,
 };
-
-fn not_settable(value_type: ValueType, value_reference: u32) -> ModelError {
-    ModelError::NotSettable {
-        value_type,
-        value_reference,
-    }
-}
-
-fn unknown(value_type: ValueType, value_reference: u32) -> ModelError {
-    ModelError::UnknownVariable(quadload_model_description::UnknownValueReference {
-        value_type,
-        value_reference,
-    })
-}
 
 /// The inputs of one sample.
 #[derive(Clone, Debug, PartialEq)]

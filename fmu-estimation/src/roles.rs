@@ -8,9 +8,27 @@
 
 use quadload_estimation::channels::{Channel, Kind};
 use quadload_estimation::{FilterSettings, ProcessModel, SensorSettings};
-use quadload_model_description::{ModelInfo, UnknownValueReference};
+use quadload_fmi_export::ModelError;
+use quadload_model_description::{ModelInfo, UnknownValueReference, ValueType};
 use quadload_physics::quadrotor::QuadrotorParams;
 use quadload_physics::{Link, ParamError, Params, Vehicle};
+
+/// The error of setting an output.
+pub(crate) fn not_settable(value_type: ValueType, value_reference: u32) -> ModelError {
+    ModelError::NotSettable {
+        value_type,
+        value_reference,
+    }
+}
+
+/// A role the description maps but the model lacks (never for the shipped descriptions,
+/// whose tests cover every variable).
+pub(crate) fn unknown(value_type: ValueType, value_reference: u32) -> ModelError {
+    ModelError::UnknownVariable(UnknownValueReference {
+        value_type,
+        value_reference,
+    })
+}
 
 /// A Real parameter of the sensor's model, shared by the sensor and the estimator (the
 /// same names, so a sweep sets both alike).

@@ -20,14 +20,7 @@ use quadload_model_description::{ModelInfo, ValueType};
 
 use crate::clock::Clock;
 use crate::fields;
-use crate::roles::{SensorBoolean, SensorDescription, SensorInteger, SensorReal};
-
-fn not_settable(value_type: ValueType, value_reference: u32) -> ModelError {
-    ModelError::NotSettable {
-        value_type,
-        value_reference,
-    }
-}
+use crate::roles::{not_settable, SensorBoolean, SensorDescription, SensorInteger, SensorReal};
 
 /// What initialization makes and an FMU state carries beyond the parameters.
 #[derive(Clone, Debug, PartialEq)]

@@ -39,7 +39,8 @@ echo "setup: building the quadload Python package (cargo build --release, maturi
 cargo build --release --workspace --quiet
 libs="$root/python/quadload/_fmu_libs"
 rm -rf "$libs" && mkdir -p "$libs"
-for lib in plant quadrotor lqr mpc quadrotor_lqr quadrotor_mpc; do
+for lib in plant quadrotor lqr mpc quadrotor_lqr quadrotor_mpc \
+           load_sensor quadrotor_sensor load_estimator quadrotor_estimator; do
   cp "$target/release/libquadload_$lib.so" "$libs/"
 done
 rm -f "$target"/wheels/quadload-*.whl

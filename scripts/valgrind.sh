@@ -31,7 +31,8 @@ if [ -z "$fmu_dir" ]; then
   bash scripts/package-fmus.sh "$work/fmus" "$work"
   fmu_dir="$work/fmus"
 fi
-fmus=(QuadLoadPlant QuadrotorPlant LqrTracker MpcTracker QuadrotorLqr QuadrotorMpc)
+fmus=(QuadLoadPlant QuadrotorPlant LqrTracker MpcTracker QuadrotorLqr QuadrotorMpc
+      QuadLoadSensor QuadrotorSensor QuadLoadEstimator QuadrotorEstimator)
 for m in "${fmus[@]}"; do
   [ -f "$fmu_dir/$m.fmu" ] || { echo "valgrind.sh: $fmu_dir/$m.fmu is missing" >&2; exit 1; }
 done
@@ -53,6 +54,9 @@ args_of() {
     QuadLoadPlant | QuadrotorPlant) echo "--rounds 3 --steps 300 --threads 8 --thread-steps 300" ;;
     LqrTracker | QuadrotorLqr) echo "--rounds 3 --steps 300 --threads 8 --thread-steps 100" ;;
     MpcTracker | QuadrotorMpc) echo "--rounds 3 --steps 40 --threads 8 --thread-steps 10" ;;
+    QuadLoadSensor | QuadrotorSensor) echo "--rounds 3 --steps 300 --threads 8 --thread-steps 300" ;;
+    # The estimators' filter (a prediction of 15 dual passes and a Joseph update per sample).
+    QuadLoadEstimator | QuadrotorEstimator) echo "--rounds 3 --steps 100 --threads 8 --thread-steps 30" ;;
   esac
 }
 

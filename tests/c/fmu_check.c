@@ -22,9 +22,12 @@
  * every parameter is set to its start value. The plant gets rotor thrusts (a flip that makes
  * the cable go slack, then near-hover); a controller gets measured states near the embedded
  * reference (resources/reference.csv, its columns found by the inputs' names), slightly
- * perturbed. QuadLoadPlant, QuadrotorPlant, LqrTracker, MpcTracker, QuadrotorLqr and
- * QuadrotorMpc are meant, but nothing here knows more of them than their variable names (a
- * controller: an FMU without inputs F1, F2).
+ * perturbed; any other FMU (a sensor, an estimator) gets a smooth signal on every Real input
+ * (near-hover thrusts on F1, F2) and true on every Boolean input but every seventh step.
+ * QuadLoadPlant, QuadrotorPlant, LqrTracker, MpcTracker, QuadrotorLqr, QuadrotorMpc and the
+ * sensor and estimator FMUs are meant, but nothing here knows more of them than their variable
+ * names (a controller: an FMU with a String parameter "reference"; a plant: one whose Real
+ * inputs are F1, F2 and external forces F_*).
  *
  * Declares the FMI 2.0 types itself, as tests/data/counter.c does, so it needs no headers.
  * Any check that fails prints one line naming the call and exits with status 1. */
@@ -127,11 +130,12 @@ typedef struct {
   char model[64];
   Var vars[MAX_VARS];
   int n_vars;
-  /* The measured states (controllers) or rotor thrusts (plant) set before each step. */
-  fmi2ValueReference in[16];
+  /* The measured states (controllers), rotor thrusts (plant) or every Real input (others) set
+   * before each step, and the Boolean inputs (others). */
+  fmi2ValueReference in[16], in_bool[8];
   const char *in_names[16];
-  int n_in;
-  int is_controller;
+  int n_in, n_in_bool;
+  int is_controller, is_signals;
   /* It declares Model Exchange too (then fmi2ModelExchange instances are valid). */
   int has_model_exchange;
   /* Its Co-Simulation interface provides directional derivatives. */
@@ -377,8 +381,16 @@ static void load(Fmu *f, const char *dir) {
   if (strcmp(f->api.GetVersion(), "2.0") || strcmp(f->api.GetTypesPlatform(), "default"))
     die("fmi2GetVersion/fmi2GetTypesPlatform: %s/%s", f->api.GetVersion(), f->api.GetTypesPlatform());
 
-  /* A controller's inputs are measured states; a plant's are the rotor thrusts. */
-  f->is_controller = !(var(f, "F1") && var(f, "F1")->causality == C_INPUT);
+  /* A controller's inputs are measured states; a plant's are the rotor thrusts (its external
+   * forces F_* left at their start); any other FMU's are all driven. */
+  const Var *reference = var(f, "reference");
+  f->is_controller = reference && reference->causality == C_PARAMETER && reference->type == T_STRING;
+  for (int i = 0; i < f->n_vars && !f->is_controller; i++) {
+    const Var *v = &f->vars[i];
+    if (v->causality == C_INPUT && (v->type != T_REAL || (strcmp(v->name, "F1") && strcmp(v->name, "F2") &&
+                                                          strncmp(v->name, "F_", 2))))
+      f->is_signals = 1;
+  }
   for (int i = 0; i < f->n_vars; i++) {
     const Var *v = &f->vars[i];
     if (v->causality != C_OUTPUT || !strcmp(v->name, "qp_solve_time")) continue;
@@ -401,6 +413,21 @@ static void load(Fmu *f, const char *dir) {
     }
     if (!f->n_in) die("a controller without inputs");
     read_reference(f);
+  } else if (f->is_signals) {
+    for (int i = 0; i < f->n_vars; i++) {
+      const Var *v = &f->vars[i];
+      if (v->causality != C_INPUT) continue;
+      if (v->type == T_REAL) {
+        if (f->n_in == 16) die("input %s: expected at most 16 Real inputs", v->name);
+        f->in_names[f->n_in] = v->name;
+        f->in[f->n_in++] = v->vr;
+      } else if (v->type == T_BOOLEAN) {
+        if (f->n_in_bool == 8) die("input %s: expected at most 8 Boolean inputs", v->name);
+        f->in_bool[f->n_in_bool++] = v->vr;
+      } else {
+        die("input %s: expected Real or Boolean inputs", v->name);
+      }
+    }
   } else {
     const Var *a = var(f, "F1"), *b = var(f, "F2");
     if (!a || !b || a->causality != C_INPUT || b->causality != C_INPUT) die("no inputs F1, F2");
@@ -415,6 +442,15 @@ static void load(Fmu *f, const char *dir) {
 /* Inputs before step k. The plant: a flip (the cable goes slack and snaps taut again), then
  * near-hover thrusts. A controller: the reference's states at t = k H, perturbed a little. */
 static void inputs_at(const Fmu *f, int k, double *x) {
+  if (f->is_signals) {
+    for (int s = 0; s < f->n_in; s++) {
+      const char *name = f->in_names[s];
+      x[s] = !strcmp(name, "F1")   ? 2.8449 + 0.2 * sin(0.05 * k)
+             : !strcmp(name, "F2") ? 2.8449 + 0.2 * sin(0.05 * k + 0.5)
+                                   : 0.01 * sin(0.3 * k + 1.7 * s) + 0.002 * s;
+    }
+    return;
+  }
   if (!f->is_controller) {
     if (k < 12) x[0] = 0.0, x[1] = 4.0;
     else if (k < 24) x[0] = 4.0, x[1] = 0.0;
@@ -441,6 +477,11 @@ static void fly(const Fmu *f, Ctx *ctx, fmi2Component c, int k0, int k1, Trace *
   for (int k = k0; k < k1; k++) {
     inputs_at(f, k, x);
     OK(ctx, a->SetReal(c, f->in, f->n_in, x));
+    if (f->n_in_bool) {
+      fmi2Boolean flags[8];
+      for (int i = 0; i < f->n_in_bool; i++) flags[i] = k % 7 != 6;
+      OK(ctx, a->SetBoolean(c, f->in_bool, f->n_in_bool, flags));
+    }
     OK(ctx, a->GetReal(c, f->out_real, f->n_out_real, r));
     for (int i = 0; i < f->n_out_real; i++) push(tr, r[i]);
     if (f->n_out_int) OK(ctx, a->GetInteger(c, f->out_int, f->n_out_int, n));
@@ -505,7 +546,7 @@ static void initialize(const Fmu *f, Ctx *ctx, fmi2Component c, int checks) {
       if (!y || strcmp(x, y)) die("%s: %s set to \"%s\" reads back \"%s\"", ctx->label, v->name, x, y ? y : "NULL");
     }
   }
-  if (f->is_controller) {
+  if (f->is_controller || f->is_signals) {
     double x[16];
     inputs_at(f, 0, x);
     OK(ctx, a->SetReal(c, f->in, f->n_in, x));

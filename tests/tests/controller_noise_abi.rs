@@ -124,8 +124,8 @@ fn fly(
 #[test]
 fn noisy_measurements_change_the_commands_within_bounds_and_reproducibly() {
     // Millimetres, milliradians, millimetres per second: a good sensor's noise. (Ten times as
-    // much makes the LQR's thrusts chatter enough for the plant to refuse a step as Zeno
-    // behaviour of the cable.)
+    // much made the LQR's thrusts chatter until the plant refused a step as Zeno behaviour of
+    // the cable; physics/tests/contact.rs keeps that state, which now settles.)
     let noisy = [0.001, 0.001, 0.003, 0.005];
     for (plant, controllers, states) in FAMILIES {
         let plant = load(plant);

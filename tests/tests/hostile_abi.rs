@@ -1,4 +1,5 @@
-//! The four FMUs as a hostile host uses them (issue 16): another FMU's instances and states,
+//! The FMUs as a hostile host uses them (issue 16; the sensors and estimators of issue 26 in
+//! the changed-byte test, the rest of theirs in `estimation_abi.rs`): another FMU's instances and states,
 //! edited FMU-state bytes, and references or settings whose derived sizes are huge. Each
 //! must give `fmi2Error` with a message, never an abort, a hang, or a silent accept.
 
@@ -183,6 +184,10 @@ fn every_single_changed_byte_of_a_state_is_refused() {
         "QuadrotorPlant",
         "LqrTracker",
         "MpcTracker",
+        "QuadLoadSensor",
+        "QuadrotorSensor",
+        "QuadLoadEstimator",
+        "QuadrotorEstimator",
     ] {
         let fmu = load(name);
         let bytes = state_bytes(&fmu, &format!("{name}-flip"), 0.01, |_| {});

@@ -28,10 +28,16 @@
 
 use num_dual::DualNum;
 
-use crate::hybrid::Mode;
 use crate::slack::{self, FreeState, Jerk};
 use crate::taut::{self, Forces, Input, State};
 use crate::{Link, Params};
+
+/// Which equations hold: the cable's mode (a rigid rod is always taut).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    Taut,
+    Slack,
+}
 
 /// The tension below which a taut cable goes slack (its negative): a hair below zero, so a
 /// switch exactly at zero tension does not trigger again at once.

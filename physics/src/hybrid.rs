@@ -24,12 +24,7 @@ use crate::slack::{self, FreeState};
 use crate::taut::{self, Forces, Input, State};
 use crate::{Link, Params};
 
-/// Which equations hold.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Mode {
-    Taut,
-    Slack,
-}
+pub use crate::contact::Mode;
 
 /// A mode switch located during [`HybridPlant::advance`].
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -29,14 +29,19 @@
 //! errors are consistent with its covariance (NEES and NIS in their chi-square bands over
 //! seeded runs); a gated outlier leaves the estimate as the prediction.
 
-use nalgebra::{DMatrix, DVector};
-use num_dual::Dual64;
+use nalgebra::{Const, DMatrix, DVector, U1};
+use num_dual::{Dual64, DualSVec64};
 use quadload_physics::hybrid::Mode;
 use thiserror::Error;
 
 use crate::channels::{Kind, PerKind};
 use crate::model::ProcessModel;
 use crate::sensor::{Reading, SensorError, SensorSettings};
+
+/// The directions of the dual vectors of the prediction's Jacobian: at least the load
+/// vehicle's 15 (10 link coordinates, 4 forces, the mass error).
+const WIDE: usize = 16;
+type Wide = DualSVec64<WIDE>;
 
 /// The smallest measurement variance the filter assumes: a noiseless channel is taken as one
 /// of a micrometre's (microradian's) deviation, far below any sensor's and far above the
@@ -99,7 +104,7 @@ impl Default for FilterSettings {
             mass_error_sigma: 0.01,
             gate: 5.0,
             gate_recovery: 5,
-            max_substep: 0.0025,
+            max_substep: 0.005,
             prior_sigma: PerKind([1.0, 0.5, 1.0, 2.0]),
         }
     }
@@ -345,26 +350,49 @@ impl<M: ProcessModel> Ekf<M> {
             .collect::<Vec<_>>();
         let f0 = self.forces().to_vec();
         let m0 = self.mass_error();
-        // The mean, deciding where to switch; the dual passes switch at the same substeps.
-        let mut plan: Plan = vec![None; substeps];
-        let (s1, mode1) = self.propagate(self.mode, &s0, (u, &f0, m0), h, &mut plan, true);
-        // The Jacobian of the dynamics, one dual pass per parameter.
+        // The mean and the Jacobian of the dynamics: one pass of dual vectors (all directions
+        // at once, the trigonometry evaluated once; their real parts are the f64 pass's to the
+        // bit), deciding where to switch; or, for a model with more parameters than a dual
+        // vector holds, the f64 pass deciding and one dual pass per parameter after it, the
+        // switches at the same substeps.
         let n = l.len();
         let mut phi = DMatrix::<f64>::identity(n, n);
-        for j in 0..l.propagated() {
-            let seed = |i: usize, v: f64| Dual64::new(v, if i == j { 1.0 } else { 0.0 });
-            let s: Vec<Dual64> = s0.iter().enumerate().map(|(i, v)| seed(i, *v)).collect();
-            let f: Vec<Dual64> = f0
+        let mut plan: Plan = vec![None; substeps];
+        let (s1, mode1) = if l.propagated() <= WIDE {
+            let seed = |j: usize, v: f64| Wide::from_re(v).derivative(j);
+            let s: Vec<Wide> = s0.iter().enumerate().map(|(i, v)| seed(i, *v)).collect();
+            let f: Vec<Wide> = f0
                 .iter()
                 .enumerate()
                 .map(|(i, v)| seed(l.force(i), *v))
                 .collect();
             let m = seed(l.mass_error(), m0);
-            let (column, _) = self.propagate(self.mode, &s, (u, &f, m), h, &mut plan, false);
-            for (i, d) in column.iter().enumerate() {
-                phi[(i, j)] = d.eps;
+            let (end, mode) = self.propagate(self.mode, &s, (u, &f, m), h, &mut plan, true);
+            for (i, d) in end.iter().enumerate() {
+                let eps = d.eps.unwrap_generic(Const::<WIDE>, U1);
+                for j in 0..l.propagated() {
+                    phi[(i, j)] = eps[j];
+                }
             }
-        }
+            (end.iter().map(|d| d.re).collect::<Vec<f64>>(), mode)
+        } else {
+            let mean = self.propagate(self.mode, &s0, (u, &f0, m0), h, &mut plan, true);
+            for j in 0..l.propagated() {
+                let seed = |i: usize, v: f64| Dual64::new(v, if i == j { 1.0 } else { 0.0 });
+                let s: Vec<Dual64> = s0.iter().enumerate().map(|(i, v)| seed(i, *v)).collect();
+                let f: Vec<Dual64> = f0
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| seed(l.force(i), *v))
+                    .collect();
+                let m = seed(l.mass_error(), m0);
+                let (column, _) = self.propagate(self.mode, &s, (u, &f, m), h, &mut plan, false);
+                for (i, d) in column.iter().enumerate() {
+                    phi[(i, j)] = d.eps;
+                }
+            }
+            mean
+        };
         let decay = (-dt / self.settings.force_time_constant).exp();
         for i in 0..l.forces {
             let k = l.force(i);
@@ -392,8 +420,24 @@ impl<M: ProcessModel> Ekf<M> {
                 q[(k, k)] = sensor.bias.get(channel.kind).powi(2) * dt;
             }
         }
-        let p = &phi * &self.p * phi.transpose() + q;
-        self.p = symmetric(p);
+        // Phi P Phi' + Q by blocks: Phi is the identity but for the dynamic rows (dense over
+        // the propagated parameters) and the forces' decay, a fifth of the full products'
+        // work for the load vehicle.
+        let (nd, np) = (l.dynamic, l.propagated());
+        let block = phi.view((0, 0), (nd, np)).into_owned();
+        let mut left = self.p.clone();
+        left.rows_mut(0, nd)
+            .copy_from(&(&block * self.p.rows(0, np)));
+        for i in 0..l.forces {
+            left.row_mut(l.force(i)).scale_mut(decay);
+        }
+        let mut p = left.clone();
+        p.columns_mut(0, nd)
+            .copy_from(&(left.columns(0, np) * block.transpose()));
+        for i in 0..l.forces {
+            p.column_mut(l.force(i)).scale_mut(decay);
+        }
+        self.p = symmetric(p + q);
     }
 
     /// The channels' predicted values (true value plus bias) at the estimate and their
@@ -463,15 +507,15 @@ impl<M: ProcessModel> Ekf<M> {
                 continue;
             }
             let gain = &ph / s;
-            // Joseph's form, (I - k h) P (I - k h)' + r k k', evaluated as two rank-one
-            // corrections: it keeps the covariance positive semi-definite where the short
-            // form P - k h P loses it to cancellation (a near-perfect sensor, readings the
-            // model cannot reconcile).
-            let hp = row * &self.p;
-            let mut p = &self.p - &gain * &hp;
+            // Joseph's form, (I - k h) P (I - k h)' + r k k', evaluated as rank-one
+            // corrections in place: it keeps the covariance positive semi-definite where the
+            // short form P - k h P loses it to cancellation (a near-perfect sensor, readings
+            // the model cannot reconcile). P is symmetric, so h P is (P h')'.
+            let mut p = self.p.clone();
+            p.ger(-1.0, &gain, &ph, 1.0);
             let ph_after = &p * row.transpose();
-            p -= &ph_after * gain.transpose();
-            p += &gain * gain.transpose() * r;
+            p.ger(-1.0, &ph_after, &gain, 1.0);
+            p.ger(r, &gain, &gain, 1.0);
             if p.diagonal().iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
                 report.gated += 1;
                 continue;

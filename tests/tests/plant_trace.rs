@@ -29,9 +29,11 @@ use quadload_tests::raw::{self, FmuState, Instance, RawFmu, Status, OK};
 /// of the plants before they were written once over the vehicle (issue 24); `refusals` is
 /// not: the load plant now refuses `m_Q = 0` with the physics core's message, as the plain
 /// quadrotor did ("parameter m_Q = 0 is invalid: expected a finite number > 0", before
-/// "m_Q = 0 must be > 0").
+/// "m_Q = 0 must be > 0"); nor is `load_cs_cable`: the cable's switching as a complementarity
+/// condition (issue 26) changed its states in the last bits from step 9 on (at most 3.5e-10
+/// relative, the same statuses, events and record lines).
 const RECORDED: &[(&str, u64)] = &[
-    ("load_cs_cable", 0x4f05cebd23ac2ef5),
+    ("load_cs_cable", 0x0e48b42b6709c15c),
     ("load_cs_forces_tolerance_start_time", 0x105cffbe0b59ad7a),
     ("load_cs_rod", 0x2d18a94dfb111032),
     ("load_me_cable", 0xe13d235bcf61bc7d),

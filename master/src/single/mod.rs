@@ -18,23 +18,27 @@
 //! last step is shortened to the stop time if it can, else the run ends at the last full step.
 //!
 //! The calls themselves (instantiation, initialization, typed reads, the fatal-error path) are
-//! those of the crate-private `instance` layer, shared with [`crate::system`].
+//! those of the crate-private `instance` layer, shared with [`crate::system`]. This module
+//! resolves the experiment and prepares a run (start values, inputs, the recorder); the loop
+//! of each interface is its own file: `co_simulation` and `model_exchange`.
 
 use std::collections::HashMap;
 use std::path::Path;
 
-use crate::calls::{accessor_name, CallError, Status};
+use crate::calls::{accessor_name, CallError};
 use crate::error::MasterError;
-use crate::exchange::{Exchange, Reached, RunError};
 use crate::fmu::{FmiVersion, Fmu, Interface};
-use crate::input::{isclose, Input, InputTable};
-use crate::result::{SimulationResult, StopReason};
-use crate::unit::{self, CoSimulation, Common, EventFlags, Refs};
+use crate::input::{Input, InputTable};
+use crate::result::SimulationResult;
+use crate::unit::{self, CoSimulation, Common, Refs};
 use crate::value::{convert_value, Value};
 use crate::variable::{Fmi3Type, VarType, Variable, Wire};
 
 // Where the `quadload simulate` command finds them; they live with the typed values.
 pub use crate::value::parse_start_value;
+
+mod co_simulation;
+mod model_exchange;
 
 /// What to simulate; `None` fields take fmpy's defaults.
 #[derive(Clone, Debug, Default)]
@@ -387,155 +391,6 @@ impl Prepared {
             warnings,
         })
     }
-
-    fn run(
-        mut self,
-        fmu: &Fmu,
-        options: &SimulateOptions,
-        mode: CoSimulationMode,
-        progress: &mut dyn FnMut(f64, f64),
-    ) -> Result<SimulationResult, MasterError> {
-        crate::logger::install();
-        let name = options
-            .instance_name
-            .clone()
-            .unwrap_or_else(|| fmu.model_identifier.clone());
-        let mut instance = instantiate_co_simulation(fmu, &name, options.debug_logging, mode)?;
-        let mut recorder = self.recorder(fmu, options)?;
-        let mut time = self.experiment.start;
-        match self.steps(
-            fmu,
-            &mut *instance,
-            mode,
-            &mut recorder,
-            &mut time,
-            progress,
-        ) {
-            Ok(reason) => {
-                recorder.result.stop_reason = reason;
-                recorder.result.finish_stream()?;
-                unit::terminate(&mut *instance, time, &recorder.result)?;
-                Ok(recorder.result)
-            }
-            Err(failed) => {
-                // The rows so far stay in the file; a write error is secondary to the FMU's.
-                let _ = recorder.result.finish_stream();
-                Err(unit::fail(&mut *instance, failed, time, recorder.result))
-            }
-        }
-    }
-
-    fn steps(
-        &mut self,
-        fmu: &Fmu,
-        instance: &mut dyn CoSimulation,
-        mode: CoSimulationMode,
-        recorder: &mut Recorder,
-        time: &mut f64,
-        progress: &mut dyn FnMut(f64, f64),
-    ) -> Result<StopReason, CallError> {
-        let Experiment {
-            start,
-            stop,
-            output_interval,
-            ..
-        } = self.experiment;
-        self.initialize(fmu, instance)?;
-        if mode.event_mode {
-            // Initialization leaves an FMU in event mode when it uses event mode.
-            settle(instance)?;
-        }
-        recorder.sample(instance, start)?;
-
-        let variable_step = fmu.can_handle_variable_step;
-        let mut n_steps: u64 = 0;
-        let mut input_applied = false;
-        loop {
-            if *time > stop || isclose(*time, stop) || recorder.result.stream_failed() {
-                break;
-            }
-            let next_regular = start + (n_steps + 1) as f64 * output_interval;
-            let mut next = next_regular;
-            let next_event = self
-                .input
-                .as_ref()
-                .map_or(f64::INFINITY, |i| i.next_event(*time));
-            if variable_step && next > next_event && !isclose(next, next_event) {
-                next = next_event;
-            }
-            if next > stop && !isclose(next, stop) {
-                if variable_step {
-                    next = stop;
-                } else {
-                    break;
-                }
-            }
-            let h = next - *time;
-            // fmpy with use_event_mode applies the inputs before an event (after one, event
-            // mode applied them already); without it, after.
-            if let (Some(input), false) = (&mut self.input, input_applied) {
-                input.apply(instance, *time, !mode.event_mode)?;
-            }
-            input_applied = false;
-            let input_event = isclose(next, next_event);
-            let event = match instance.do_step(*time, h) {
-                Ok(end) => {
-                    *time = match end.early_return {
-                        Some(t) if mode.early_return && t < next && t >= *time => t,
-                        Some(_) if !mode.early_return => {
-                            return Err(("fmi3DoStep (returned early uninvited)", Status::Error))
-                        }
-                        _ => next,
-                    };
-                    if end.terminate {
-                        recorder.sample(instance, *time)?;
-                        progress(*time, stop);
-                        return Ok(StopReason::Completed);
-                    }
-                    mode.event_mode && (end.event || input_event)
-                }
-                Err((_, Status::Discard)) => {
-                    let last =
-                        if fmu.version() == FmiVersion::Fmi3 || fmu.exports("fmi2GetRealStatus") {
-                            instance.last_successful_time().unwrap_or(*time)
-                        } else {
-                            *time
-                        };
-                    // fmpy records a row at the last successful time even when it is
-                    // the current one; a repeated row is left out here.
-                    if !isclose(last, *time) {
-                        recorder.sample(instance, last)?;
-                    }
-                    *time = last;
-                    progress(last, stop);
-                    return Ok(StopReason::Discarded {
-                        last_successful_time: last,
-                    });
-                }
-                Err(failed) => return Err(failed),
-            };
-            recorder.sample(instance, *time)?;
-            if event {
-                // As fmpy with use_event_mode: the inputs after the event, the event
-                // iteration, step mode, a second row.
-                instance.enter_event_mode()?;
-                if let Some(input) = &mut self.input {
-                    input.apply(instance, *time, true)?;
-                }
-                if settle(instance)? {
-                    progress(*time, stop);
-                    return Ok(StopReason::Completed);
-                }
-                recorder.sample(instance, *time)?;
-                input_applied = true;
-            }
-            progress(*time, stop);
-            if isclose(*time, next_regular) {
-                n_steps += 1;
-            }
-        }
-        Ok(StopReason::Completed)
-    }
 }
 
 impl Prepared {
@@ -576,128 +431,6 @@ impl Prepared {
         }
         instance.exit_initialization_mode()
     }
-
-    fn run_model_exchange(
-        mut self,
-        fmu: &Fmu,
-        options: &SimulateOptions,
-        progress: &mut dyn FnMut(f64, f64),
-    ) -> Result<SimulationResult, MasterError> {
-        crate::logger::install();
-        let name = options
-            .instance_name
-            .clone()
-            .unwrap_or_else(|| fmu.model_identifier.clone());
-        let tolerance = self
-            .experiment
-            .tolerance
-            .unwrap_or(MODEL_EXCHANGE_TOLERANCE);
-        if !(tolerance > 0.0 && tolerance.is_finite()) {
-            return Err(MasterError::Experiment(format!(
-                "the tolerance {tolerance} must be positive and finite"
-            )));
-        }
-        let mut exchange = Exchange::new(fmu, &name, options.debug_logging, tolerance)?;
-        let mut recorder = self.recorder(fmu, options)?;
-        let mut time = self.experiment.start;
-        match self.steps_model_exchange(fmu, &mut exchange, &mut recorder, &mut time, progress) {
-            Ok(reason) => {
-                recorder.result.stop_reason = reason;
-                recorder.result.finish_stream()?;
-                unit::terminate(&mut *exchange.instance, time, &recorder.result)?;
-                Ok(recorder.result)
-            }
-            Err(failed) => {
-                let _ = recorder.result.finish_stream();
-                match failed {
-                    RunError::Call(call) => Err(unit::fail(
-                        &mut *exchange.instance,
-                        call,
-                        time,
-                        recorder.result,
-                    )),
-                    RunError::Integrate(e) => Err(MasterError::Integrator {
-                        component: name,
-                        time,
-                        message: e.to_string(),
-                        partial: Some(Box::new(recorder.result)),
-                    }),
-                }
-            }
-        }
-    }
-
-    /// The Model Exchange loop: after initialization and the event iteration at the start,
-    /// integrate to the next of (output point, time event, input event, stop), stopping
-    /// early at state and step events; a row at every output point and two at every event
-    /// (before and after it, as fmpy records events). Inputs are applied at the start of
-    /// each interval and held over it, as fmpy's Model Exchange run applies them.
-    fn steps_model_exchange(
-        &mut self,
-        fmu: &Fmu,
-        exchange: &mut Exchange,
-        recorder: &mut Recorder,
-        time: &mut f64,
-        progress: &mut dyn FnMut(f64, f64),
-    ) -> Result<StopReason, RunError> {
-        let Experiment {
-            start,
-            stop,
-            output_interval,
-            ..
-        } = self.experiment;
-        self.initialize(fmu, &mut *exchange.instance)?;
-        exchange.start()?;
-        recorder.sample(&mut *exchange.instance, start)?;
-
-        let mut n_steps: u64 = 0;
-        while !(exchange.terminate
-            || *time > stop
-            || isclose(*time, stop)
-            || recorder.result.stream_failed())
-        {
-            let next_regular = start + (n_steps + 1) as f64 * output_interval;
-            let next_input = self
-                .input
-                .as_ref()
-                .map_or(f64::INFINITY, |i| i.next_event(*time));
-            let next_time_event = exchange.next_time_event.unwrap_or(f64::INFINITY);
-            let next = next_regular.min(next_input).min(next_time_event).min(stop);
-            // Discrete inputs change at input events only, where event mode sets them.
-            if let Some(input) = &mut self.input {
-                input.apply_part(&mut *exchange.instance, *time, true, true)?;
-            }
-            let reached = exchange.integrate(*time, next)?;
-            let (at, state_or_step_event) = match reached {
-                Reached::End => (next, false),
-                Reached::Event(t) => (t, true),
-            };
-            *time = at;
-            let time_event = isclose(at, next_time_event) || at > next_time_event;
-            let input_event = isclose(at, next_input);
-            let on_grid = isclose(at, next_regular);
-            if state_or_step_event || time_event || input_event {
-                recorder.sample(&mut *exchange.instance, at)?;
-                let input = &mut self.input;
-                exchange.handle_event(&mut |instance| match input {
-                    Some(input) => input.apply(instance, at, true),
-                    None => Ok(()),
-                })?;
-                // An FMU that asks to terminate in the event gets no row after it (fmpy
-                // stops there too).
-                if !exchange.terminate {
-                    recorder.sample(&mut *exchange.instance, at)?;
-                }
-            } else if on_grid || isclose(at, stop) {
-                recorder.sample(&mut *exchange.instance, at)?;
-            }
-            if on_grid {
-                n_steps += 1;
-            }
-            progress(at, stop);
-        }
-        Ok(StopReason::Completed)
-    }
 }
 
 /// fmpy's Recorder order of types: FMI 2.0 Reals, Integers (and Enumerations), Booleans;
@@ -727,26 +460,6 @@ fn recorded_order(version: FmiVersion) -> Vec<Vec<Wire>> {
         .map(|types| types.iter().map(|&t| Wire::Fmi3(t)).collect())
         .collect(),
     }
-}
-
-/// The event iteration of FMI 3.0 Co-Simulation in event mode, then step mode; whether the
-/// FMU asked to terminate.
-fn settle(instance: &mut dyn CoSimulation) -> Result<bool, CallError> {
-    let mut flags = EventFlags::default();
-    for _ in 0..10_000 {
-        instance.update_discrete_states(&mut flags)?;
-        if flags.terminate_simulation {
-            return Ok(true);
-        }
-        if !flags.discrete_states_need_update {
-            instance.enter_step_mode()?;
-            return Ok(false);
-        }
-    }
-    Err((
-        "fmi3UpdateDiscreteStates (10000 event iterations without settling)",
-        Status::Error,
-    ))
 }
 
 /// The recorded variables' value references and the rows read through them.

@@ -6,7 +6,8 @@
 //!   generator (SplitMix64's finalizer over the three, then Box-Muller), no generator state,
 //!   so repeated runs, `fmi2Reset` and a restored FMU state (which keeps the sample index)
 //!   give the same noise to the bit, and a sample computed again from a new measurement at
-//!   the same instant gets the same noise too;
+//!   the same instant gets the same noise too (the generator is `quadload-noise`'s, the
+//!   sensors' too);
 //! - each state's standard deviation is its kind's: positions (the tracked point's `y`, `z`),
 //!   angles (the other configuration coordinates), velocities (the tracked point's rates) and
 //!   rates (the others), read from the vehicle's [`Vehicle::TRACKED`] and
@@ -16,6 +17,8 @@
 
 use nalgebra::SVector;
 use quadload_physics::vehicle::{tracked_rates, Vehicle};
+// The trackers' draws are the sensors' generator: one counter-based stream for the project.
+pub use quadload_noise::standard_normal;
 use thiserror::Error;
 
 /// The kinds of measured states, each with its own standard deviation.
@@ -106,31 +109,6 @@ impl MeasurementNoise {
             }
         })
     }
-}
-
-/// SplitMix64's finalizer: a bijective mix of all 64 bits (Steele, Lea & Flood 2014).
-fn mix(z: u64) -> u64 {
-    let z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    let z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
-/// A uniform number in `(0, 1]` from 53 bits of `bits`.
-fn unit_interval(bits: u64) -> f64 {
-    ((bits >> 11) + 1) as f64 * (1.0 / (1u64 << 53) as f64)
-}
-
-/// A standard normal number, a pure function of `(seed, sample, state)`: the three hashed
-/// into two independent uniforms, then Box-Muller.
-pub fn standard_normal(seed: i32, sample: u64, state: u64) -> f64 {
-    // The seed's 32 bits as they are (a negative seed is a seed like any other).
-    let key = mix(mix(mix(u64::from(seed as u32)) ^ sample) ^ state);
-    let (u1, u2) = (
-        unit_interval(mix(key)),
-        unit_interval(mix(key ^ 0xA5A5_A5A5_A5A5_A5A5)),
-    );
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
 #[cfg(test)]

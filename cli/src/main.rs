@@ -22,8 +22,8 @@ struct Cli {
 enum Command {
     /// Build the FMI 2.0 Co-Simulation archives (QuadLoadPlant.fmu, ...) into a folder.
     Fmu(fmu_cmd::FmuArgs),
-    /// Simulate one FMI 2.0 Co-Simulation FMU (as fmpy's simulate) or an SSP system of FMUs
-    /// (.ssp, .ssd) with the project's own master.
+    /// Simulate one FMU, FMI 2.0 or 3.0, Co-Simulation or Model Exchange (as fmpy's simulate),
+    /// or an SSP system of FMUs (.ssp, .ssd; SSP 1.0 or 2.0) with the project's own master.
     Simulate(simulate_cmd::SimulateArgs),
     /// Write the closed loop plant + controller (LQR or MPC) as an SSP 1.0 package.
     Ssp(ssp_cmd::SspArgs),

@@ -1,15 +1,16 @@
-//! `quadload simulate X.fmu`: one FMI 2.0 FMU run by the project's own master
+//! `quadload simulate X.fmu`: one FMI 2.0 or 3.0 FMU run by the project's own master
 //! (`quadload-master`), with options named and behaving like fmpy's `simulate`: as
 //! Co-Simulation when it has that interface, else (or with `--interface me`) as Model
 //! Exchange, integrated by the master (Dormand-Prince 5(4) with event location; tolerance
 //! `--relative-tolerance`, else the DefaultExperiment's, else 1e-5 as fmpy); and
-//! `quadload simulate X.ssp` (or an extracted `X.ssd`): a system of FMUs described by SSP 1.0,
+//! `quadload simulate X.ssp` (or an extracted `X.ssd`): a system of FMUs (FMI 2.0 and 3.0
+//! mixed) described by SSP 1.0 or 2.0,
 //! stepped with a fixed communication step, Jacobi as fmpy's `simulate_ssp` (default) or
 //! Gauss-Seidel (`--gauss-seidel`), results named `component.connector`.
 //!
-//! Bad input (missing FMU, corrupt archive, not FMI 2.0 Co-Simulation, unknown start or output
-//! variable, input table with unknown columns or unsorted time) is reported before the FMU is
-//! instantiated. An FMU returning fmi2Discard ends the run at its last successful time (exit
+//! Bad input (missing FMU, corrupt archive, an FMI version other than 2.0 and 3.0, unknown
+//! start or output variable, input table with unknown columns or unsorted time) is reported
+//! before the FMU is instantiated. An FMU returning fmi2Discard ends the run at its last successful time (exit
 //! 0); fmi2Error ends it with an error naming the call and the time, and the rows recorded so
 //! far are still written to `--output`.
 //!
@@ -34,8 +35,8 @@ use crate::error::CliError;
 /// Arguments of `quadload simulate`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct SimulateArgs {
-    /// The FMU (FMI 2.0 Co-Simulation) to simulate, or an SSP system (.ssp, or .ssd next to
-    /// its files).
+    /// The FMU (FMI 2.0 or 3.0, Co-Simulation or Model Exchange) to simulate, or an SSP
+    /// system (.ssp, or .ssd next to its files; SSP 1.0 or 2.0).
     pub fmu: PathBuf,
     /// Start time (default: the FMU's DefaultExperiment, else 0).
     #[arg(long, allow_negative_numbers = true)]

@@ -4,6 +4,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod worlds_cmd;
+
 #[derive(Parser)]
 #[command(
     name = "quadload",
@@ -31,6 +33,9 @@ enum Command {
     /// A robustness campaign: many closed-loop flights with varied load mass, rotor limits and
     /// start offsets on every core (sweep file: scenarios/sweeps/README.md).
     Sweep(quadload_cli::sweep::SweepArgs),
+    /// Seeded worlds (windows, ceilings, walls, pillars, triangles, staircases, corridors)
+    /// written as scenario files.
+    Worlds(worlds_cmd::WorldsArgs),
     /// Solve one warm start of a plan: a job (JSON) on stdin, the result on stdout. `quadload
     /// plan` and `quadload demo` run it as child processes, two starts at a time.
     #[command(hide = true)]
@@ -72,6 +77,11 @@ fn main() -> ExitCode {
             args.worker_program = me;
             quadload_cli::plan_cmd::run(&args)
         }
+        Command::Worlds(args) => worlds_cmd::run(&args).map(|written| {
+            for path in written {
+                println!("wrote {}", path.display());
+            }
+        }),
         Command::PlanWorker => quadload_cli::plan_cmd::run_worker(),
         Command::Fmu(args) => quadload_cli::fmu_cmd::run(&args).map(|written| {
             for path in written {

@@ -5,7 +5,7 @@ use std::time::Duration;
 
 use quadload_planner::ipopt::OptionValue;
 use quadload_planner::output::write_plan;
-use quadload_planner::plan::{plan, PlanOptions, DEFAULT_STARTS};
+use quadload_planner::plan::{plan, PlanOptions, DEFAULT_STARTS, DEFAULT_TIME_BUDGET};
 use quadload_planner::scenario::{AnyScenario, ForVehicle, Scenario};
 use quadload_planner::vehicle::PlannedVehicle;
 use quadload_planner::worker::WorkerCommand;
@@ -99,9 +99,32 @@ fn parse_option(text: &str) -> Result<(String, OptionValue), CliError> {
     Ok((name.to_string(), value))
 }
 
+/// The environment variable that sets `quadload plan`'s time budget in seconds (0: none;
+/// default [`DEFAULT_TIME_BUDGET`]).
+pub const TIME_BUDGET_VARIABLE: &str = "QUADLOAD_PLAN_BUDGET";
+
+/// The time budget of `quadload plan`: [`TIME_BUDGET_VARIABLE`] if set, else
+/// [`DEFAULT_TIME_BUDGET`].
+pub fn time_budget() -> Result<Option<Duration>, CliError> {
+    match std::env::var(TIME_BUDGET_VARIABLE) {
+        Err(_) => Ok(Some(DEFAULT_TIME_BUDGET)),
+        Ok(text) => match text.trim().parse::<f64>() {
+            Ok(seconds) if seconds == 0.0 => Ok(None),
+            Ok(seconds) if seconds.is_finite() && seconds > 0.0 => {
+                Ok(Some(Duration::from_secs_f64(seconds)))
+            }
+            _ => Err(CliError::BadOption {
+                option: TIME_BUDGET_VARIABLE,
+                value: text,
+                expected: "is not a number of seconds >= 0 (0: no limit)".into(),
+            }),
+        },
+    }
+}
+
 /// Runs `quadload plan` on a scenario of any vehicle (`vehicle.kind`): plans, verifies,
 /// writes; a plan that is not accepted is an error (after plan.json, and with
-/// `--keep-partial` the trajectory, are written).
+/// `--keep-partial` the trajectory, are written). Planning stops after [`time_budget`].
 pub fn run(args: &PlanArgs) -> Result<(), CliError> {
     let path = &args.scenario;
     let text = std::fs::read_to_string(path).map_err(|e| CliError::io(path, e))?;
@@ -138,6 +161,7 @@ pub fn run(args: &PlanArgs) -> Result<(), CliError> {
         starts: args.starts,
         workers: args.workers,
         start_timeout: Duration::from_secs_f64(args.start_timeout),
+        time_budget: time_budget()?,
         worker: args
             .worker_program
             .as_deref()

@@ -26,6 +26,7 @@ use crate::geometry::{closest_points, signed_distance, ConvexPolygon};
 use crate::scenario::Scenario;
 use crate::trajectory::Trajectory;
 use crate::vehicle::PlannedVehicle;
+use crate::world::ObstacleIndex;
 
 /// A body-obstacle pair gets a line at a knot when their distance there is below this (m).
 /// In the shipped plans no body vertex moves more than about 0.75 m over one knot interval
@@ -85,13 +86,24 @@ pub fn corridor<
 ) -> Result<Corridor, CorridorError> {
     let world = scenario.world();
     let half_extents = BodyKind::ALL.map(|body| scenario.body(body).map(|b| b.half_extents()));
+    // An obstacle whose bounding box is farther than NEARBY neither overlaps the body nor
+    // gets a line.
+    let nearby = ObstacleIndex::new(
+        &scenario.obstacles,
+        scenario.bounds.world_y,
+        scenario.bounds.world_z,
+    );
+    let mut candidates = Vec::new();
     let mut knots = Vec::with_capacity(traj.states.len());
     for (k, x) in traj.states.iter().enumerate() {
         let time = traj.time(k);
         let mut lines = Vec::new();
         for &body in V::BODIES {
             let polygon = world.body_polygon(body, x);
-            for (index, obstacle) in scenario.obstacles.iter().enumerate() {
+            let (lo, hi) = polygon.bounding_box();
+            nearby.near(lo, hi, NEARBY, &mut candidates);
+            for &index in &candidates {
+                let obstacle = &scenario.obstacles[index];
                 let Some((normal, offset, distance)) = separating_line(&polygon, &obstacle.polygon)
                 else {
                     return Err(CorridorError::Overlap {

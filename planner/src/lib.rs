@@ -35,10 +35,12 @@
 //! pipeline hands starts to workers or solves them itself.
 
 pub mod corridor;
+pub mod explain;
 pub mod geometry;
 pub mod nlp;
 pub mod output;
 pub mod plan;
+pub mod repair;
 pub mod scenario;
 pub mod search;
 pub mod solve;
@@ -48,6 +50,7 @@ pub mod verify;
 pub mod warm;
 pub mod worker;
 pub mod world;
+pub mod worlds;
 
 /// The IPOPT wrapper the planner solves with; its types appear in the planner's API.
 pub use quadload_ipopt as ipopt;

@@ -39,6 +39,7 @@
 
 mod dynamics;
 mod layout;
+mod margins;
 mod obca;
 mod pattern;
 mod problem;
@@ -54,6 +55,7 @@ use crate::vehicle::{check_layout, PlannedVehicle};
 use dynamics::{interval, with_nonlinear, N_PATH, N_TENSION};
 pub use layout::{Layout, Rows};
 use layout::{ObcaBlock, Site, WorldKnot};
+pub use margins::Margins;
 use obca::ObcaLocal;
 use pattern::Pattern;
 pub use spec::{body_pose, BodyKind, BodySpec, NlpSpec, ObstacleSpec, NU, NX, SUBSTEPS};
@@ -95,6 +97,10 @@ pub struct ObcaNlp<V = Params, const NX: usize = 8, const NU: usize = 2, const N
     /// The knots whose box corners are kept inside the world box, each with its bodies.
     world: Vec<WorldKnot>,
     initial: Vec<f64>,
+    /// Back-offs of the rows beyond the scenario's limits (the repair's).
+    margins: Margins,
+    /// A warm start of the multipliers `(z_lower, z_upper, lambda)`, if any.
+    multipliers: Option<(Vec<f64>, Vec<f64>, Vec<f64>)>,
     jac: Pattern,
     hess: Pattern,
 }
@@ -224,6 +230,8 @@ impl<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: 
             hover,
             world,
             initial: vec![0.0; var],
+            margins: Margins::default(),
+            multipliers: None,
             jac: Pattern::default(),
             hess: Pattern::default(),
         };
@@ -270,6 +278,35 @@ impl<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: 
         &self.initial
     }
 
+    /// Backs the rows off the scenario's limits by `margins` (the bounds IPOPT sees; the
+    /// sparsity patterns do not change).
+    pub fn set_margins(&mut self, margins: Margins) {
+        self.margins = margins;
+    }
+
+    pub fn margins(&self) -> &Margins {
+        &self.margins
+    }
+
+    /// The intervals a site belongs to: both sides of a knot, the one it lies in otherwise.
+    fn site_intervals(&self, site: &Site) -> ([usize; 2], usize) {
+        let [(k, _), (_, w)] = site.knots;
+        if w == 0.0 {
+            ([k.saturating_sub(1), k.min(self.layout.n - 1)], 2)
+        } else {
+            ([k, k], 1)
+        }
+    }
+
+    /// The least clearance block `block` keeps: `d_min` and its margin.
+    fn block_clearance(&self, block: &ObcaBlock) -> f64 {
+        let (intervals, count) = self.site_intervals(&self.sites[block.site]);
+        self.spec.d_min
+            + self
+                .margins
+                .clearance_extra(&intervals[..count], block.body, block.obstacle)
+    }
+
     /// Number of (site, body, obstacle) blocks and their dual offsets, for warm starts and
     /// reports: `(site_state_weights, body, obstacle, lambda_index, mu_index)`.
     pub fn dual_blocks(
@@ -284,6 +321,94 @@ impl<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: 
                 block.mu,
             )
         })
+    }
+
+    /// Every OBCA block by its [`BlockKey`], with its dual offsets `(lambda, mu)` and its
+    /// first row.
+    pub fn keyed_blocks(&self) -> impl Iterator<Item = KeyedBlock> + '_ {
+        self.blocks.iter().map(|block| KeyedBlock {
+            key: block_key(self.sites[block.site].knots, block.body, block.obstacle),
+            lambda: block.lambda,
+            mu: block.mu,
+            row: block.row,
+        })
+    }
+
+    /// The first of the 8 world-box rows of every `(interior knot, body)` that has them.
+    pub fn world_row_starts(&self) -> impl Iterator<Item = ((usize, usize), usize)> + '_ {
+        self.world.iter().flat_map(|wk| {
+            wk.bodies
+                .iter()
+                .enumerate()
+                .map(move |(i, &b)| ((wk.knot, b), wk.row + 8 * i))
+        })
+    }
+
+    /// Starts IPOPT from these multipliers too (bound multipliers of the variables and the
+    /// constraint multipliers, IPOPT's signs), with `warm_start_init_point`.
+    pub fn set_initial_multipliers(
+        &mut self,
+        z_lower: Vec<f64>,
+        z_upper: Vec<f64>,
+        lambda: Vec<f64>,
+    ) {
+        assert_eq!(
+            z_lower.len(),
+            self.layout.n_vars,
+            "z_lower has the wrong length"
+        );
+        assert_eq!(
+            z_upper.len(),
+            self.layout.n_vars,
+            "z_upper has the wrong length"
+        );
+        assert_eq!(lambda.len(), self.rows.m, "lambda has the wrong length");
+        self.multipliers = Some((z_lower, z_upper, lambda));
+    }
+
+    /// What constraint row `row` is.
+    pub fn row_label(&self, row: usize) -> RowLabel {
+        let rows = &self.rows;
+        if row < rows.path {
+            return RowLabel::Dynamics {
+                interval: row / NX,
+                state: row % NX,
+            };
+        }
+        if row < rows.world {
+            let first = path_first(&self.spec);
+            let per = N_PATH - first;
+            let r = row - rows.path;
+            return if first + r % per < N_TENSION {
+                RowLabel::Tension { interval: r / per }
+            } else {
+                RowLabel::Pitch { interval: r / per }
+            };
+        }
+        if row < rows.obca {
+            let knot = self
+                .world
+                .iter()
+                .rev()
+                .find(|wk| wk.row <= row)
+                .map_or(0, |wk| wk.knot);
+            return RowLabel::World { knot };
+        }
+        let i = (row - rows.obca) / 4;
+        let block = &self.blocks[i.min(self.blocks.len().saturating_sub(1))];
+        RowLabel::Obca {
+            knots: self.sites[block.site].knots,
+            body: block.body,
+            obstacle: block.obstacle,
+            row: (row - rows.obca) % 4,
+        }
+    }
+
+    /// The `(interior knot, body)` pairs whose box corners have world-box rows.
+    pub fn world_rows(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        self.world
+            .iter()
+            .flat_map(|wk| wk.bodies.iter().map(move |&b| (wk.knot, b)))
     }
 
     fn site_state(&self, z: &[f64], site: &Site) -> SVector<f64, NX> {
@@ -674,6 +799,47 @@ impl<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: 
         }
         d
     }
+}
+
+/// An OBCA block by its [`BlockKey`]: its `lambda`s from `lambda`, its four `mu`s from `mu`,
+/// its four rows from `row`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KeyedBlock {
+    pub key: BlockKey,
+    pub lambda: usize,
+    pub mu: usize,
+    pub row: usize,
+}
+
+/// What a constraint row of the NLP is (for the explanation of a failed solve).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RowLabel {
+    /// `x_{k+1} - Phi(x_k, u_k, h)`, component `state`.
+    Dynamics { interval: usize, state: usize },
+    /// A tension row of interval `interval`.
+    Tension { interval: usize },
+    /// A pitch row of interval `interval`.
+    Pitch { interval: usize },
+    /// A box-corner row at knot `knot`.
+    World { knot: usize },
+    /// Row `row` (0: the distance, 1-2: the rotation, 3: the dual norm) of the block of
+    /// `body` and `obstacle` at the site of `knots`.
+    Obca {
+        knots: [(usize, f64); 2],
+        body: usize,
+        obstacle: usize,
+        row: usize,
+    },
+}
+
+/// A collision block by what it is, the same in every NLP of a scenario whatever else it
+/// keeps: the site's two knots and the second one's weight (as bits; 0 for a knot site), the
+/// body and the obstacle.
+pub type BlockKey = (usize, usize, u64, usize, usize);
+
+/// The [`BlockKey`] of `(site knots, body, obstacle)`.
+pub fn block_key(knots: [(usize, f64); 2], body: usize, obstacle: usize) -> BlockKey {
+    (knots[0].0, knots[1].0, knots[1].1.to_bits(), body, obstacle)
 }
 
 /// Packed interval variable `i` of `(x, u, h)`.

@@ -22,6 +22,7 @@ pub use crate::solve::{
 };
 use crate::trajectory::Trajectory;
 use crate::vehicle::{search_configuration, PlannedVehicle};
+pub use crate::verify::Acceptance;
 use crate::verify::{verify, Verification};
 use crate::warm::{self, Waypoint};
 use crate::worker::{self, Job, Outcome, WorkerCommand};
@@ -58,6 +59,13 @@ pub struct PlanOptions {
     pub start_timeout: Duration,
     /// One line per start on stderr (default false).
     pub report_starts: bool,
+    /// Wall time for all of planning (`None`, the default: no limit; `quadload plan` gives
+    /// [`DEFAULT_TIME_BUDGET`]): past it IPOPT is stopped, no repair round and no start is
+    /// begun, and the best plan accepted by then is kept (none: the world is refused, naming
+    /// the budget). A plan that meets the budget depends on the machine's speed and load, so
+    /// the library, the demo and the sweeps plan without one (their plans are the same on
+    /// every machine), and a budget is for an interactive user who wants an answer in time.
+    pub time_budget: Option<Duration>,
 }
 
 /// MUMPS's fill-reducing ordering for the planner's KKT systems: SCOTCH (`mumps_pivot_order`
@@ -67,19 +75,24 @@ pub struct PlanOptions {
 /// 118 iterations against 99), the optima agree.
 pub const MUMPS_PIVOT_ORDER: i64 = 3;
 
+/// The time budget of `quadload plan` ([`PlanOptions::time_budget`]): a world is planned or
+/// refused within 10 s, with room left for the check and the output.
+pub const DEFAULT_TIME_BUDGET: Duration = Duration::from_millis(9000);
+
 /// Default [`PlanOptions::starts`].
 pub const DEFAULT_STARTS: usize = 4;
 /// Default [`PlanOptions::start_length_ratio`].
 pub const DEFAULT_START_LENGTH_RATIO: f64 = 1.25;
 
 impl PlanOptions {
-    /// What solving one start needs of these options.
-    pub fn solve_settings(&self) -> SolveSettings<'_> {
+    /// What solving one start needs of these options, to end by `deadline`.
+    pub fn solve_settings(&self, deadline: Option<Instant>) -> SolveSettings<'_> {
         SolveSettings {
             midpoints: self.midpoints,
             ipopt: &self.ipopt,
             progress_every: self.progress_every,
             prune_distance: self.prune_distance,
+            deadline,
         }
     }
 }
@@ -97,6 +110,7 @@ impl Default for PlanOptions {
             worker: None,
             start_timeout: Duration::from_secs(300),
             report_starts: false,
+            time_budget: None,
         }
     }
 }
@@ -123,6 +137,11 @@ pub struct StartReport {
     pub final_time: Option<f64>,
     pub iterations: Option<usize>,
     pub solve_seconds: Option<f64>,
+    /// IPOPT solves of the start: 1, and one more per repair round.
+    pub solves: Option<usize>,
+    /// What each repair round backed off ([`crate::repair`]): the shortfalls found on the
+    /// solve before it, in the world's words.
+    pub repairs: Vec<String>,
     /// The plan written (the accepted start of lowest objective).
     pub chosen: bool,
 }
@@ -144,8 +163,13 @@ pub struct PlanSummary {
     pub constraints: usize,
     /// Integration scheme of the dynamics constraints.
     pub scheme: String,
-    /// IPOPT solves: 1, or 2 when the pruned problem had to be solved again in full.
+    /// IPOPT solves: 1, and one more per repair round ([`crate::repair`]).
     pub solves: usize,
+    /// What each repair round backed off (see [`StartReport::repairs`]).
+    pub repairs: Vec<String>,
+    /// Why IPOPT did not reach an optimal solution, in the world's terms; `None` when it
+    /// did.
+    pub diagnosis: Option<String>,
     /// What the verified plan must show to be accepted ([`PlanSummary::rejection`]).
     pub acceptance: Acceptance,
     pub verification: Verification,
@@ -155,49 +179,6 @@ pub struct PlanSummary {
     pub workers: usize,
     /// Wall time of the whole planning (search, every start, verification) (s).
     pub wall_seconds: f64,
-}
-
-/// The limits an accepted plan keeps, checked on the independent [`Verification`]: at the
-/// knots and along the densely integrated trajectory between them.
-#[derive(Clone, Debug, Serialize, PartialEq)]
-pub struct Acceptance {
-    /// Least clearance of every body (quadrotor, load and link boxes) at the knots (m):
-    /// `d_min`.
-    pub min_clearance_at_knots: f64,
-    /// Least clearance between knots (m): `d_min / 2`
-    /// ([`crate::verify::between_knots_clearance`]).
-    pub min_clearance_between_knots: f64,
-    /// `|phi_Q|` bound, at and between knots (rad).
-    pub phi_q_max: f64,
-    /// `|dphi_Q|` bound, at and between knots (rad/s).
-    pub dphi_q_max: f64,
-    /// Least cable tension at and between knots (N); `None` for a rod and a vehicle without
-    /// a cable.
-    pub t_min: Option<f64>,
-    /// Every box corner inside `world_y x world_z`, at and between knots.
-    pub world_y: [f64; 2],
-    pub world_z: [f64; 2],
-    /// Slack allowed on each of these limits for the solver's tolerance.
-    pub tolerance: f64,
-}
-
-impl Acceptance {
-    /// The limits of a scenario.
-    pub fn of<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
-        scenario: &Scenario<V, NX, NU>,
-    ) -> Self {
-        let d_min = scenario.problem.d_min;
-        Self {
-            min_clearance_at_knots: d_min,
-            min_clearance_between_knots: crate::verify::between_knots_clearance(d_min),
-            phi_q_max: scenario.bounds.phi_q_max,
-            dphi_q_max: scenario.bounds.dphi_q_max,
-            t_min: scenario.params.t_min(scenario.bounds.t_min),
-            world_y: scenario.bounds.world_y,
-            world_z: scenario.bounds.world_z,
-            tolerance: 1e-6,
-        }
-    }
 }
 
 impl PlanSummary {
@@ -217,8 +198,13 @@ impl PlanSummary {
         let verification = &self.verification;
         if !self.optimal {
             return Some(format!(
-                "IPOPT did not reach an optimal solution (status {}, {} iterations)",
-                self.status, self.iterations
+                "IPOPT did not reach an optimal solution (status {}, {} iterations){}",
+                self.status,
+                self.iterations,
+                self.diagnosis
+                    .as_ref()
+                    .map(|why| format!(": {why}"))
+                    .unwrap_or_default()
             ));
         }
         let limits = &self.acceptance;
@@ -269,8 +255,14 @@ impl PlanSummary {
                 .min_tension_at_knots
                 .min(verification.min_tension_between_knots);
             if least < t_min * (1.0 - tol) {
+                let when =
+                    if verification.min_tension_at_knots < verification.min_tension_between_knots {
+                        "at a knot".to_string()
+                    } else {
+                        format!("at t = {:.3} s", verification.min_tension_time)
+                    };
                 return Some(format!(
-                    "the cable tension falls to {least:.4e} N, below T_min = {t_min:.4e} N"
+                    "the cable tension falls to {least:.4e} N {when}, below T_min = {t_min:.4e} N"
                 ));
             }
         }
@@ -402,12 +394,26 @@ pub fn starts_with<
         };
         match search::routes_with(scenario, wanted - offset, &known, &mut on_route) {
             Ok(_) => {}
+            Err(e @ search::SearchError::NoPath(_)) if starts.is_empty() => {
+                return Err(PlanError::NoRoute {
+                    search: e,
+                    why: crate::explain::no_route(scenario),
+                })
+            }
             Err(e) if starts.is_empty() => return Err(e.into()),
             Err(_) => {}
         }
         starts.extend(searched);
     }
     Ok(starts)
+}
+
+/// Why a start was not solved: the time budget was spent before it.
+fn budget_spent(options: &PlanOptions) -> String {
+    format!(
+        "not solved: the planning budget of {:.1} s was spent before this start",
+        options.time_budget.unwrap_or_default().as_secs_f64()
+    )
 }
 
 /// The options a start is solved with: IPOPT's log file of start `i > 0` gets `.start<i>`
@@ -431,6 +437,7 @@ pub fn plan<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, con
     options: &PlanOptions,
 ) -> Result<Plan<NX, NU>, PlanError> {
     let started = Instant::now();
+    let deadline = options.time_budget.map(|budget| started + budget);
     let spec = nlp_spec(scenario, options.midpoints);
     let name = &scenario.name;
     let report = |i: usize, start: &Start, outcome: &Result<Plan<NX, NU>, String>| {
@@ -489,6 +496,7 @@ pub fn plan<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, con
                         prune_distance: options.prune_distance,
                         progress_every: options.progress_every,
                         ipopt: start_ipopt(&options.ipopt, i),
+                        deadline: deadline.map(worker::unix_time),
                     };
                     pool.submit(i, job, &mut collect);
                 }
@@ -528,6 +536,10 @@ pub fn plan<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, con
                 if start.skip.is_some() {
                     continue;
                 }
+                if deadline.is_some_and(|d| Instant::now() >= d) {
+                    outcomes[i] = Some(Err(budget_spent(options)));
+                    continue;
+                }
                 let mut start_options = options.clone();
                 start_options.ipopt = start_ipopt(&options.ipopt, i);
                 let initial = warm::initial_trajectory(&spec, &start.waypoints);
@@ -535,7 +547,7 @@ pub fn plan<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, con
                     scenario,
                     &spec,
                     &initial,
-                    &start_options.solve_settings(),
+                    &start_options.solve_settings(deadline),
                     i,
                 )
                 .map(|solved| summarize(scenario, &solved))
@@ -574,6 +586,8 @@ pub fn plan<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, con
                 final_time: None,
                 iterations: None,
                 solve_seconds: None,
+                solves: None,
+                repairs: Vec::new(),
                 chosen: best == Some(i),
             };
             match &outcomes[i] {
@@ -587,6 +601,8 @@ pub fn plan<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, con
                     r.final_time = Some(s.final_time);
                     r.iterations = Some(s.iterations);
                     r.solve_seconds = Some(s.solve_seconds);
+                    r.solves = Some(s.solves);
+                    r.repairs = s.repairs.clone();
                 }
                 Some(Err(message)) => {
                     r.status = "Failed".into();
@@ -654,6 +670,8 @@ pub fn summarize<
                 crate::nlp::SUBSTEPS
             ),
             solves: solved.solves,
+            repairs: solved.repairs.clone(),
+            diagnosis: solved.diagnosis.clone(),
             acceptance: Acceptance::of(scenario),
             verification,
             starts: Vec::new(),

@@ -16,9 +16,11 @@ use std::collections::BinaryHeap;
 use nalgebra::SVector;
 use quadload_physics::bodies::BodyKind;
 
+use crate::geometry::signed_distance;
 use crate::scenario::Scenario;
 use crate::vehicle::{search_configuration, search_state, PlannedVehicle};
 use crate::warm::Waypoint;
+use crate::world::ObstacleIndex;
 
 /// Grid resolution in position (m) and angle (rad).
 pub const POSITION_STEP: f64 = 0.1;
@@ -114,37 +116,92 @@ impl PartialOrd for Entry {
 /// The scenario of the search, with its vehicle's const parameters.
 type Sc<V, const NX: usize, const NU: usize> = Scenario<V, NX, NU>;
 
-fn free<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
-    scenario: &Sc<V, NX, NU>,
-    q: [f64; 3],
-) -> bool {
-    let x: SVector<f64, NX> = search_state::<V, NX, NU, NR>(q);
-    let margin = scenario.problem.d_min + SEARCH_MARGIN;
-    let world = scenario.world();
-    let inside = |polygon: &crate::geometry::ConvexPolygon| {
-        polygon
-            .vertices()
-            .iter()
-            .all(|vertex| scenario.bounds.world_contains(*vertex))
-    };
-    // The link lies between the other bodies.
-    let all_inside = V::BODIES
-        .iter()
-        .filter(|&&body| body != BodyKind::Link)
-        .all(|&body| inside(&world.body_polygon(body, &x)));
-    if !all_inside {
-        return false;
+/// What a configuration keeps clear of: the obstacles by place, and the distance it keeps
+/// from them (`d_min` and the search's margin).
+struct Clearing<'a, V, const NX: usize, const NU: usize, const NR: usize> {
+    scenario: &'a Sc<V, NX, NU>,
+    index: ObstacleIndex,
+    margin: f64,
+    /// The vehicle's count of nonlinear variables, which its trait needs.
+    _nonlinear: [(); NR],
+}
+
+impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>
+    Clearing<'a, V, NX, NU, NR>
+{
+    fn new(scenario: &'a Sc<V, NX, NU>, extra: f64) -> Self {
+        Self {
+            scenario,
+            index: ObstacleIndex::new(
+                &scenario.obstacles,
+                scenario.bounds.world_y,
+                scenario.bounds.world_z,
+            ),
+            margin: scenario.problem.d_min + extra,
+            _nonlinear: [(); NR],
+        }
     }
-    // A disc holds the whole vehicle: where it keeps the margin from every obstacle's
-    // bounding box, no exact distance is needed.
-    let (center, radius) = scenario.params.search_disc(q, &scenario.bodies);
-    let far = scenario.obstacles.iter().all(|obstacle| {
-        let (lo, hi) = obstacle.polygon.bounding_box();
-        let dy = (lo[0] - center[0]).max(center[0] - hi[0]).max(0.0);
-        let dz = (lo[1] - center[1]).max(center[1] - hi[1]).max(0.0);
-        (dy * dy + dz * dz).sqrt() - radius >= margin
-    });
-    far || world.clearance(&x).is_none_or(|c| c.distance >= margin)
+
+    fn free(&self, q: [f64; 3], near: &mut Vec<usize>) -> bool {
+        let scenario = self.scenario;
+        let x: SVector<f64, NX> = search_state::<V, NX, NU, NR>(q);
+        let world = scenario.world();
+        let inside = |polygon: &crate::geometry::ConvexPolygon| {
+            polygon
+                .vertices()
+                .iter()
+                .all(|vertex| scenario.bounds.world_contains(*vertex))
+        };
+        // The link lies between the other bodies.
+        let all_inside = V::BODIES
+            .iter()
+            .filter(|&&body| body != BodyKind::Link)
+            .all(|&body| inside(&world.body_polygon(body, &x)));
+        if !all_inside {
+            return false;
+        }
+        // A disc holds the whole vehicle: where no obstacle's bounding box comes within the
+        // margin of it, no exact distance is needed.
+        let (center, radius) = scenario.params.search_disc(q, &scenario.bodies);
+        self.index.near(
+            [center[0] - radius, center[1] - radius],
+            [center[0] + radius, center[1] + radius],
+            self.margin,
+            near,
+        );
+        near.retain(|&i| {
+            let (lo, hi) = scenario.obstacles[i].polygon.bounding_box();
+            let dy = (lo[0] - center[0]).max(center[0] - hi[0]).max(0.0);
+            let dz = (lo[1] - center[1]).max(center[1] - hi[1]).max(0.0);
+            (dy * dy + dz * dz).sqrt() - radius < self.margin
+        });
+        if near.is_empty() {
+            return true;
+        }
+        world.body_polygons(&x).iter().all(|(_, polygon)| {
+            near.iter()
+                .all(|&i| signed_distance(polygon, &scenario.obstacles[i].polygon) >= self.margin)
+        })
+    }
+
+    /// Is the straight segment between two configurations collision-free (checked densely)?
+    fn segment_free(&self, a: [f64; 3], b: [f64; 3]) -> bool {
+        let steps = (cost(self.scenario, a, b) / (0.25 * POSITION_STEP))
+            .ceil()
+            .max(1.0) as usize;
+        let mut near = Vec::new();
+        (0..=steps).all(|i| {
+            let t = i as f64 / steps as f64;
+            self.free(
+                [
+                    a[0] + t * (b[0] - a[0]),
+                    a[1] + t * (b[1] - a[1]),
+                    a[2] + t * (b[2] - a[2]),
+                ],
+                &mut near,
+            )
+        })
+    }
 }
 
 /// Metric of the configuration space: the swinging part's far end moves
@@ -159,31 +216,31 @@ fn cost<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const N
     ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + dphi * dphi).sqrt()
 }
 
-/// Is the straight segment between two configurations collision-free (checked densely)?
-fn segment_free<
+/// The swing angles the search explores: [`ANGLE_SLACK`] beyond the start's and the goal's,
+/// within `bounds.phi_L_max`; `(0, 0)` for a vehicle without a swing.
+pub fn swing_range<
     V: PlannedVehicle<NX, NU, NR>,
     const NX: usize,
     const NU: usize,
     const NR: usize,
 >(
     scenario: &Sc<V, NX, NU>,
-    a: [f64; 3],
-    b: [f64; 3],
-) -> bool {
-    let steps = (cost(scenario, a, b) / (0.25 * POSITION_STEP))
-        .ceil()
-        .max(1.0) as usize;
-    (0..=steps).all(|i| {
-        let t = i as f64 / steps as f64;
-        free(
-            scenario,
-            [
-                a[0] + t * (b[0] - a[0]),
-                a[1] + t * (b[1] - a[1]),
-                a[2] + t * (b[2] - a[2]),
-            ],
-        )
-    })
+) -> (f64, f64) {
+    let q_start = search_configuration::<V, NX, NU, NR>(&scenario.start);
+    let q_goal = search_configuration::<V, NX, NU, NR>(&scenario.goal);
+    match V::SWING {
+        Some(_) => {
+            let (lo, hi) = (
+                q_start[2].min(q_goal[2]) - ANGLE_SLACK,
+                q_start[2].max(q_goal[2]) + ANGLE_SLACK,
+            );
+            match scenario.bounds.phi_l_max {
+                Some(m) => (lo.max(-m), hi.min(m)),
+                None => (lo, hi),
+            }
+        }
+        None => (0.0, 0.0),
+    }
 }
 
 /// One warm-start route: waypoints, its length and its homotopy class.
@@ -247,7 +304,11 @@ pub fn routes_with<
     known: &[Vec<[f64; 3]>],
     on_route: &mut dyn FnMut(&Route),
 ) -> Result<Vec<Route>, SearchError> {
-    let mut searcher = Searcher::new(scenario)?;
+    let mut searcher = Searcher::new(scenario, SEARCH_MARGIN)?;
+    // A world the margin closes may still be open at d_min itself.
+    if known.is_empty() && searcher.astar(&[], None).is_none() {
+        searcher = Searcher::new(scenario, 0.0)?;
+    }
     let mut penalized = vec![false; searcher.total];
     let mut seen: Vec<String> = Vec::new();
     for path in known {
@@ -308,6 +369,8 @@ pub fn routes_with<
 
 struct Searcher<'a, V, const NX: usize, const NU: usize, const NR: usize> {
     scenario: &'a Sc<V, NX, NU>,
+    clearing: Clearing<'a, V, NX, NU, NR>,
+    near: Vec<usize>,
     grid: Grid,
     total: usize,
     start: usize,
@@ -321,24 +384,12 @@ struct Searcher<'a, V, const NX: usize, const NU: usize, const NR: usize> {
 impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>
     Searcher<'a, V, NX, NU, NR>
 {
-    fn new(scenario: &'a Sc<V, NX, NU>) -> Result<Self, SearchError> {
+    /// The search of `scenario`, keeping `d_min + margin` from the obstacles.
+    fn new(scenario: &'a Sc<V, NX, NU>, margin: f64) -> Result<Self, SearchError> {
         let b = &scenario.bounds;
         let q_start = search_configuration::<V, NX, NU, NR>(&scenario.start);
         let q_goal = search_configuration::<V, NX, NU, NR>(&scenario.goal);
-        // A vehicle without a swing searches a single angle cell.
-        let (lo, hi) = match V::SWING {
-            Some(_) => {
-                let (lo, hi) = (
-                    q_start[2].min(q_goal[2]) - ANGLE_SLACK,
-                    q_start[2].max(q_goal[2]) + ANGLE_SLACK,
-                );
-                match b.phi_l_max {
-                    Some(m) => (lo.max(-m), hi.min(m)),
-                    None => (lo, hi),
-                }
-            }
-            None => (0.0, 0.0),
-        };
+        let (lo, hi) = swing_range(scenario);
         // Counted in f64 first: a world box of 1e308 m overflows any integer count.
         let cells = ((b.world_y[1] - b.world_y[0]) / POSITION_STEP + 1.0)
             * ((b.world_z[1] - b.world_z[0]) / POSITION_STEP + 1.0)
@@ -363,6 +414,8 @@ impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const 
         let total = grid.ny * grid.nz * grid.nphi;
         Ok(Self {
             scenario,
+            clearing: Clearing::new(scenario, margin),
+            near: Vec::new(),
             grid,
             total,
             start,
@@ -379,7 +432,8 @@ impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const 
 
     fn is_free(&mut self, i: usize) -> bool {
         if self.state[i] == 0 {
-            self.state[i] = if free(self.scenario, self.grid.config(self.grid.coords(i))) {
+            let q = self.grid.config(self.grid.coords(i));
+            self.state[i] = if self.clearing.free(q, &mut self.near) {
                 1
             } else {
                 2
@@ -466,7 +520,6 @@ impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const 
     /// The configurations of a grid path, start and goal exact, with a configuration kept
     /// only where the straight segment past it would collide.
     fn shortcut(&self, nodes: &[usize]) -> Vec<[f64; 3]> {
-        let scenario = self.scenario;
         let mut configs: Vec<[f64; 3]> = nodes
             .iter()
             .map(|&i| self.grid.config(self.grid.coords(i)))
@@ -482,7 +535,7 @@ impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const 
         let mut i = 0;
         while i + 1 < configs.len() {
             let mut j = configs.len() - 1;
-            while j > i + 1 && !segment_free(scenario, configs[i], configs[j]) {
+            while j > i + 1 && !self.clearing.segment_free(configs[i], configs[j]) {
                 j -= 1;
             }
             kept.push(configs[j]);

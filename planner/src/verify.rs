@@ -4,6 +4,14 @@
 //! of the vehicle: for the load vehicle quadrotor, load and link), every box vertex against
 //! the world box, pitch, pitch rate and (for a cable) tension along the way, the
 //! one-interval defects against the exact model, and the goal error.
+//!
+//! [`dense_check`] keeps what it saw per knot and per interval ([`DenseCheck`]), so that the
+//! repair ([`crate::repair`]) knows where a limit was missed and by how much; [`verify`]
+//! sums it up for `plan.json` ([`Verification`]). The limits an accepted plan keeps are
+//! [`Acceptance`]. Nothing here reads the NLP: the integration is the vehicle's own (adaptive
+//! Dormand-Prince at 1e-11 from each knot, a cable free to go slack), the geometry the exact
+//! distances of [`crate::geometry`] (asking only the obstacles an [`ObstacleIndex`] places
+//! near each body, which gives the same minimum as asking all of them).
 
 use serde::Serialize;
 
@@ -13,7 +21,7 @@ use quadload_physics::integrator::Settings;
 use crate::scenario::Scenario;
 use crate::trajectory::Trajectory;
 use crate::vehicle::PlannedVehicle;
-use crate::world::Body;
+use crate::world::{Body, Clearance, ObstacleIndex};
 
 /// Sub-steps per interval for the dense check.
 pub const DENSE_SUBSTEPS: usize = 20;
@@ -50,6 +58,8 @@ pub struct Verification {
     pub min_tension_at_knots: f64,
     /// Minimum tension along the integrated trajectory.
     pub min_tension_between_knots: f64,
+    /// Time of the minimum tension between knots (s).
+    pub min_tension_time: f64,
     /// Did the integrated cable go slack anywhere?
     pub slack_between_knots: bool,
     /// Largest one-interval defect of the plan against the exact model:
@@ -65,8 +75,7 @@ pub struct Verification {
 impl Verification {
     /// Do the knots keep `d_min` (to 1e-6), the trajectory between them at least
     /// `d_min / 2` ([`between_knots_clearance`]), and every box corner at the knots the
-    /// world box (to 1e-6)? (What a plan solved with pruned constraints must show not to be
-    /// solved again with all of them.)
+    /// world box (to 1e-6)?
     pub fn keeps_distance(&self, d_min: f64) -> bool {
         self.world_excess_at_knots <= 1e-6
             && self
@@ -89,116 +98,358 @@ impl Verification {
 
 /// The least clearance accepted between knots: `d_min / 2`. At the knots the OBCA
 /// constraints keep `d_min`; between them the collision sites at 1/3 and 2/3 of each
-/// interval keep the bodies from cutting corners, and a plan closer than this anywhere
-/// between knots is solved again with every constraint, and refused if it still is.
+/// interval keep the bodies from cutting corners, and the repair backs them off where the
+/// integrated trajectory comes closer than this.
 pub fn between_knots_clearance(d_min: f64) -> f64 {
     0.5 * d_min
 }
 
-/// The closest body-obstacle pair at `x` and the link's own least distance.
-fn closest<V: quadload_physics::vehicle::Vehicle<NX, NU>, const NX: usize, const NU: usize>(
-    scenario: &Scenario<V, NX, NU>,
-    x: &SVector<f64, NX>,
-    time: f64,
-) -> (Option<Closest>, f64) {
-    let per_body = scenario.world().body_clearances(x);
-    let link = per_body
-        .iter()
-        .flatten()
-        .filter(|c| c.body == Body::Link)
-        .map(|c| c.distance)
-        .fold(f64::INFINITY, f64::min);
-    let best = per_body
-        .into_iter()
-        .flatten()
-        .min_by(|a, b| a.distance.total_cmp(&b.distance))
-        .map(|c| Closest {
-            distance: c.distance,
-            time,
-            body: c.body.name().to_string(),
-            obstacle: scenario.obstacles[c.obstacle].name.clone(),
-        });
-    (best, link)
+/// The limits an accepted plan keeps, checked on the independent check: at the knots and
+/// along the densely integrated trajectory between them.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Acceptance {
+    /// Least clearance of every body (quadrotor, load and link boxes) at the knots (m):
+    /// `d_min`.
+    pub min_clearance_at_knots: f64,
+    /// Least clearance between knots (m): `d_min / 2` ([`between_knots_clearance`]).
+    pub min_clearance_between_knots: f64,
+    /// `|phi_Q|` bound, at and between knots (rad).
+    pub phi_q_max: f64,
+    /// `|dphi_Q|` bound, at and between knots (rad/s).
+    pub dphi_q_max: f64,
+    /// Least cable tension at and between knots (N); `None` for a rod and a vehicle without
+    /// a cable.
+    pub t_min: Option<f64>,
+    /// Every box corner inside `world_y x world_z`, at and between knots.
+    pub world_y: [f64; 2],
+    pub world_z: [f64; 2],
+    /// Slack allowed on each of these limits for the solver's tolerance.
+    pub tolerance: f64,
 }
 
-fn keep_min(best: &mut Option<Closest>, c: Option<Closest>) {
-    if let Some(c) = c {
-        if best.as_ref().is_none_or(|b| c.distance < b.distance) {
+impl Acceptance {
+    /// The limits of a scenario.
+    pub fn of<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+        scenario: &Scenario<V, NX, NU>,
+    ) -> Self {
+        let d_min = scenario.problem.d_min;
+        Self {
+            min_clearance_at_knots: d_min,
+            min_clearance_between_knots: between_knots_clearance(d_min),
+            phi_q_max: scenario.bounds.phi_q_max,
+            dphi_q_max: scenario.bounds.dphi_q_max,
+            t_min: scenario.params.t_min(scenario.bounds.t_min),
+            world_y: scenario.bounds.world_y,
+            world_z: scenario.bounds.world_z,
+            tolerance: 1e-6,
+        }
+    }
+}
+
+/// A body's closest obstacle (index into the scenario's obstacles) and when.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Near {
+    pub distance: f64,
+    pub obstacle: usize,
+    pub time: f64,
+}
+
+/// What the check saw at one knot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KnotCheck {
+    pub time: f64,
+    /// Per body, in the vehicle's order: its closest obstacle.
+    pub clearance: Vec<Option<Near>>,
+    /// Per body: how far a corner sticks out of the world box (m, `<= 0` inside).
+    pub world_excess: Vec<f64>,
+}
+
+/// What the check saw along the integrated trajectory of one interval, `(t_k, t_{k+1}]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IntervalCheck {
+    /// Per body, in the vehicle's order: its closest obstacle.
+    pub clearance: Vec<Option<Near>>,
+    /// Per body: the largest world-box excess and when.
+    pub world_excess: Vec<(f64, f64)>,
+    /// The least tension along the interval and when; infinite without a cable.
+    pub min_tension: (f64, f64),
+    /// The largest `|phi_Q|` and `|dphi_Q|`, and when.
+    pub max_pitch: (f64, f64),
+    pub max_pitch_rate: (f64, f64),
+    pub slack: bool,
+    /// The defect at the interval's end (see [`Verification::max_defect`]).
+    pub defect: f64,
+}
+
+/// Everything the independent check saw, per knot and per interval.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DenseCheck {
+    /// The bodies, in the vehicle's order.
+    pub bodies: Vec<Body>,
+    pub knots: Vec<KnotCheck>,
+    pub intervals: Vec<IntervalCheck>,
+    /// The tension at each knot with the input of the interval that starts there.
+    pub knot_tension: Vec<f64>,
+    pub goal_error: f64,
+    pub thrust_range: [f64; 2],
+}
+
+fn near(clearances: Vec<Option<Clearance>>, time: f64) -> Vec<Option<Near>> {
+    clearances
+        .into_iter()
+        .map(|c| {
+            c.map(|c| Near {
+                distance: c.distance,
+                obstacle: c.obstacle,
+                time,
+            })
+        })
+        .collect()
+}
+
+fn keep_nearer(best: &mut Option<Near>, candidate: Option<Near>) {
+    if let Some(c) = candidate {
+        if best.is_none_or(|b| c.distance < b.distance) {
             *best = Some(c);
         }
     }
 }
 
-pub fn verify<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+/// The independent check of `traj` (see the module documentation), [`DENSE_SUBSTEPS`] points
+/// per interval.
+pub fn dense_check<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
     scenario: &Scenario<V, NX, NU>,
     traj: &Trajectory<NX, NU>,
-) -> Verification {
+) -> DenseCheck {
+    dense_check_with(scenario, traj, DENSE_SUBSTEPS)
+}
+
+/// [`dense_check`] at `substeps` points per interval (at least 1).
+pub fn dense_check_with<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
+    scenario: &Scenario<V, NX, NU>,
+    traj: &Trajectory<NX, NU>,
+    substeps: usize,
+) -> DenseCheck {
+    let substeps = substeps.max(1);
     let params = &scenario.params;
     let world = scenario.world();
     let (world_y, world_z) = (scenario.bounds.world_y, scenario.bounds.world_z);
-    let n = traj.n();
-    let mut at_knots = None;
-    let mut link = f64::INFINITY;
-    let mut world_at_knots = f64::NEG_INFINITY;
-    for (k, x) in traj.states.iter().enumerate() {
-        let (best, link_here) = closest(scenario, x, traj.time(k));
-        keep_min(&mut at_knots, best);
-        link = link.min(link_here);
-        world_at_knots = world_at_knots.max(world.world_excess(x, world_y, world_z).0);
-    }
+    let index = ObstacleIndex::new(&scenario.obstacles, world_y, world_z);
+    let bodies: Vec<Body> = scenario.bodies.iter().map(|(b, _)| *b).collect();
+    let excess = |x: &SVector<f64, NX>| -> Vec<f64> {
+        world
+            .body_polygons(x)
+            .iter()
+            .map(|(_, polygon)| {
+                polygon
+                    .vertices()
+                    .iter()
+                    .map(|v| {
+                        (world_y[0] - v[0])
+                            .max(v[0] - world_y[1])
+                            .max(world_z[0] - v[1])
+                            .max(v[1] - world_z[1])
+                    })
+                    .fold(f64::NEG_INFINITY, f64::max)
+            })
+            .collect()
+    };
+    let knots = traj
+        .states
+        .iter()
+        .enumerate()
+        .map(|(k, x)| KnotCheck {
+            time: traj.time(k),
+            clearance: near(world.body_clearances_in(x, &index), traj.time(k)),
+            world_excess: excess(x),
+        })
+        .collect();
     let settings = Settings {
         rtol: 1e-11,
         atol: 1e-11,
         ..Settings::default()
     };
-    let mut between = None;
-    let mut world_between = f64::NEG_INFINITY;
-    let mut pitch: f64 = 0.0;
-    let mut pitch_rate: f64 = 0.0;
-    let mut min_t_knots = f64::INFINITY;
-    let mut min_t_dense = f64::INFINITY;
-    let mut slack = false;
-    let mut max_defect: f64 = 0.0;
+    let n = traj.n();
+    let dt = traj.h / substeps as f64;
     let mut thrust = [f64::INFINITY, f64::NEG_INFINITY];
-    let dt = traj.h / DENSE_SUBSTEPS as f64;
+    let mut knot_tension = Vec::with_capacity(n);
+    let mut intervals = Vec::with_capacity(n);
     for k in 0..n {
         let u = traj.inputs[k];
         thrust = [thrust[0].min(u.min()), thrust[1].max(u.max())];
-        let tension = params.cable_tension(&traj.states[k].into(), &u.into());
-        min_t_knots = min_t_knots.min(tension.unwrap_or(f64::INFINITY));
+        let at_knot = params
+            .cable_tension(&traj.states[k].into(), &u.into())
+            .unwrap_or(f64::INFINITY);
+        knot_tension.push(at_knot);
+        let mut check = IntervalCheck {
+            clearance: vec![None; bodies.len()],
+            world_excess: vec![(f64::NEG_INFINITY, traj.time(k)); bodies.len()],
+            min_tension: (f64::INFINITY, traj.time(k)),
+            max_pitch: (0.0, traj.time(k)),
+            max_pitch_rate: (0.0, traj.time(k)),
+            slack: false,
+            defect: 0.0,
+        };
         let mut plant = params.plant(traj.states[k], traj.time(k), settings);
-        for j in 1..=DENSE_SUBSTEPS {
+        for j in 1..=substeps {
             if plant.advance(&u, dt).is_err() {
-                max_defect = f64::INFINITY;
+                check.defect = f64::INFINITY;
                 break;
             }
             let x = plant.state();
             let t = traj.time(k) + j as f64 * dt;
-            let (best, link_here) = closest(scenario, &x, t);
-            keep_min(&mut between, best);
-            link = link.min(link_here);
-            world_between = world_between.max(world.world_excess(&x, world_y, world_z).0);
-            pitch = pitch.max(x[V::PITCH].abs());
-            pitch_rate = pitch_rate.max(x[V::PITCH_RATE].abs());
-            slack |= plant.is_slack();
-            min_t_dense = min_t_dense.min(plant.tension(&u));
+            for (b, c) in near(world.body_clearances_in(&x, &index), t)
+                .into_iter()
+                .enumerate()
+            {
+                keep_nearer(&mut check.clearance[b], c);
+            }
+            for (b, e) in excess(&x).into_iter().enumerate() {
+                if e > check.world_excess[b].0 {
+                    check.world_excess[b] = (e, t);
+                }
+            }
+            let pitch = x[V::PITCH].abs();
+            if pitch > check.max_pitch.0 {
+                check.max_pitch = (pitch, t);
+            }
+            let rate = x[V::PITCH_RATE].abs();
+            if rate > check.max_pitch_rate.0 {
+                check.max_pitch_rate = (rate, t);
+            }
+            check.slack |= plant.is_slack();
+            let tension = plant.tension(&u);
+            if tension < check.min_tension.0 {
+                check.min_tension = (tension, t);
+            }
         }
-        let next = traj.states[k + 1];
-        max_defect = max_defect.max((plant.state() - next).amax() / next.amax().max(1.0));
+        if check.defect.is_finite() {
+            let next = traj.states[k + 1];
+            check.defect = (plant.state() - next).amax() / next.amax().max(1.0);
+        }
+        intervals.push(check);
     }
-    Verification {
-        clearance_at_knots: at_knots,
-        clearance_between_knots: between,
-        link_clearance: (!scenario.obstacles.is_empty()).then_some(link),
-        world_excess_at_knots: world_at_knots,
-        world_excess_between_knots: world_between,
-        max_pitch_between_knots: pitch,
-        max_pitch_rate_between_knots: pitch_rate,
-        min_tension_at_knots: min_t_knots,
-        min_tension_between_knots: min_t_dense,
-        slack_between_knots: slack,
-        max_defect,
+    DenseCheck {
+        bodies,
+        knots,
+        intervals,
+        knot_tension,
         goal_error: (traj.states[n] - scenario.goal).amax(),
         thrust_range: thrust,
     }
+}
+
+impl DenseCheck {
+    /// The summary of `plan.json`; `obstacle_name` names an obstacle by its index.
+    pub fn summary(&self, obstacle_name: impl Fn(usize) -> String) -> Verification {
+        let closest = |best: Option<(Near, Body)>| {
+            best.map(|(near, body)| Closest {
+                distance: near.distance,
+                time: near.time,
+                body: body.name().to_string(),
+                obstacle: obstacle_name(near.obstacle),
+            })
+        };
+        let least = |rows: &mut dyn Iterator<Item = &Vec<Option<Near>>>| {
+            let mut best: Option<(Near, Body)> = None;
+            for row in rows {
+                for (b, c) in row.iter().enumerate() {
+                    if let Some(c) = c {
+                        if best.is_none_or(|(n, _)| c.distance < n.distance) {
+                            best = Some((*c, self.bodies[b]));
+                        }
+                    }
+                }
+            }
+            best
+        };
+        let link = self.bodies.iter().position(|b| *b == Body::Link);
+        let link_clearance = link.and_then(|l| {
+            self.knots
+                .iter()
+                .map(|k| &k.clearance[l])
+                .chain(self.intervals.iter().map(|i| &i.clearance[l]))
+                .flatten()
+                .map(|c| c.distance)
+                .reduce(f64::min)
+        });
+        let any_obstacle = self
+            .knots
+            .iter()
+            .any(|k| k.clearance.iter().any(Option::is_some));
+        let fold = |values: &mut dyn Iterator<Item = f64>, init: f64, f: fn(f64, f64) -> f64| {
+            values.fold(init, f)
+        };
+        let tension = self
+            .intervals
+            .iter()
+            .map(|i| i.min_tension)
+            .fold((f64::INFINITY, 0.0), |a, b| if b.0 < a.0 { b } else { a });
+        Verification {
+            clearance_at_knots: closest(least(&mut self.knots.iter().map(|k| &k.clearance))),
+            clearance_between_knots: closest(least(
+                &mut self.intervals.iter().map(|i| &i.clearance),
+            )),
+            link_clearance: if any_obstacle {
+                Some(link_clearance.unwrap_or(f64::INFINITY))
+            } else {
+                None
+            },
+            world_excess_at_knots: fold(
+                &mut self
+                    .knots
+                    .iter()
+                    .flat_map(|k| k.world_excess.iter().copied()),
+                f64::NEG_INFINITY,
+                f64::max,
+            ),
+            world_excess_between_knots: fold(
+                &mut self
+                    .intervals
+                    .iter()
+                    .flat_map(|i| i.world_excess.iter().map(|e| e.0)),
+                f64::NEG_INFINITY,
+                f64::max,
+            ),
+            max_pitch_between_knots: fold(
+                &mut self.intervals.iter().map(|i| i.max_pitch.0),
+                0.0,
+                f64::max,
+            ),
+            max_pitch_rate_between_knots: fold(
+                &mut self.intervals.iter().map(|i| i.max_pitch_rate.0),
+                0.0,
+                f64::max,
+            ),
+            min_tension_at_knots: fold(
+                &mut self.knot_tension.iter().copied(),
+                f64::INFINITY,
+                f64::min,
+            ),
+            min_tension_between_knots: tension.0,
+            min_tension_time: tension.1,
+            slack_between_knots: self.intervals.iter().any(|i| i.slack),
+            max_defect: fold(&mut self.intervals.iter().map(|i| i.defect), 0.0, f64::max),
+            goal_error: self.goal_error,
+            thrust_range: self.thrust_range,
+        }
+    }
+}
+
+/// The independent check of `traj`, summed up ([`dense_check`], [`DenseCheck::summary`]).
+pub fn verify<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+    scenario: &Scenario<V, NX, NU>,
+    traj: &Trajectory<NX, NU>,
+) -> Verification {
+    dense_check(scenario, traj).summary(|i| scenario.obstacles[i].name.clone())
 }

@@ -8,7 +8,9 @@ use clarabel::solver::{
 };
 use nalgebra::SVector;
 
-use crate::nlp::{NlpSpec, ObcaNlp};
+use std::collections::HashMap;
+
+use crate::nlp::{block_key, BlockKey, NlpSpec, ObcaNlp};
 use crate::trajectory::Trajectory;
 use crate::vehicle::{search_configuration, PlannedVehicle};
 
@@ -240,10 +242,51 @@ pub fn initial_point<
     nlp: &ObcaNlp<V, NX, NU, NR>,
     traj: &Trajectory<NX, NU>,
 ) -> Vec<f64> {
+    initial_point_reusing(nlp, traj, &HashMap::new())
+}
+
+/// The duals `(lambda, mu)` of every block of a solved NLP, by block (for the next solve of
+/// the same start).
+pub fn solved_duals<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
+    nlp: &ObcaNlp<V, NX, NU, NR>,
+    z: &[f64],
+) -> HashMap<BlockKey, Vec<f64>> {
+    nlp.keyed_blocks()
+        .map(|b| (b.key, z[b.lambda..b.mu + 4].to_vec()))
+        .collect()
+}
+
+/// [`initial_point`], taking the duals of the blocks in `known` (a solved NLP's,
+/// [`solved_duals`]) instead of solving for them.
+pub fn initial_point_reusing<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
+    nlp: &ObcaNlp<V, NX, NU, NR>,
+    traj: &Trajectory<NX, NU>,
+    known: &HashMap<BlockKey, Vec<f64>>,
+) -> Vec<f64> {
     let mut z = vec![0.0; nlp.layout.n_vars];
     traj.write_into(&nlp.layout, &mut z);
+    for b in nlp.keyed_blocks() {
+        if let Some(duals) = known.get(&b.key).filter(|d| d.len() == b.mu + 4 - b.lambda) {
+            z[b.lambda..b.mu + 4].copy_from_slice(duals);
+        }
+    }
     let spec = &nlp.spec;
-    let blocks: Vec<_> = nlp.dual_blocks().collect();
+    let blocks: Vec<_> = nlp
+        .dual_blocks()
+        .filter(|(knots, body, obstacle, _, _)| {
+            !known.contains_key(&block_key(*knots, *body, *obstacle))
+        })
+        .collect();
     for (knots, body, obstacle, lambda, mu) in blocks {
         let mut x = SVector::<f64, NX>::zeros();
         for (k, w) in knots {
@@ -265,4 +308,47 @@ pub fn initial_point<
         }
     }
     z
+}
+
+/// The multipliers of a solved NLP `old` (`z_lower`, `z_upper`, `lambda` of its solution)
+/// carried to `new`, another NLP of the same start: the same trajectory variables and the
+/// same dynamics and path rows, the blocks and world rows they share by what they are, zero
+/// for what `new` adds.
+pub fn carried_multipliers<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
+    old: &ObcaNlp<V, NX, NU, NR>,
+    (z_lower, z_upper, lambda): (&[f64], &[f64], &[f64]),
+    new: &ObcaNlp<V, NX, NU, NR>,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let mut zl = vec![0.0; new.layout.n_vars];
+    let mut zu = vec![0.0; new.layout.n_vars];
+    let mut l = vec![0.0; new.rows.m];
+    let shared = old.layout.duals0.min(new.layout.duals0);
+    zl[..shared].copy_from_slice(&z_lower[..shared]);
+    zu[..shared].copy_from_slice(&z_upper[..shared]);
+    let rows = old.rows.world.min(new.rows.world);
+    l[..rows].copy_from_slice(&lambda[..rows]);
+    let old_blocks: HashMap<BlockKey, (usize, usize)> = old
+        .keyed_blocks()
+        .map(|b| (b.key, (b.lambda, b.row)))
+        .collect();
+    for b in new.keyed_blocks() {
+        if let Some(&(lambda0, row0)) = old_blocks.get(&b.key) {
+            let count = b.mu + 4 - b.lambda;
+            zl[b.lambda..b.lambda + count].copy_from_slice(&z_lower[lambda0..lambda0 + count]);
+            zu[b.lambda..b.lambda + count].copy_from_slice(&z_upper[lambda0..lambda0 + count]);
+            l[b.row..b.row + 4].copy_from_slice(&lambda[row0..row0 + 4]);
+        }
+    }
+    let old_world: HashMap<(usize, usize), usize> = old.world_row_starts().collect();
+    for (key, row) in new.world_row_starts() {
+        if let Some(&row0) = old_world.get(&key) {
+            l[row..row + 8].copy_from_slice(&lambda[row0..row0 + 8]);
+        }
+    }
+    (zl, zu, l)
 }

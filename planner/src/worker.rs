@@ -54,6 +54,34 @@ pub struct Job {
     pub progress_every: usize,
     /// IPOPT's options (without the progress callback, which stays in the parent).
     pub ipopt: Options,
+    /// When planning ends ([`crate::plan::PlanOptions::time_budget`]), as seconds since the
+    /// Unix epoch ([`unix_time`]): a clock both processes read.
+    #[serde(default)]
+    pub deadline: Option<f64>,
+}
+
+/// `instant` as seconds since the Unix epoch, by this machine's clock.
+pub fn unix_time(instant: Instant) -> f64 {
+    let now = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64());
+    let now_instant = Instant::now();
+    match instant.checked_duration_since(now_instant) {
+        Some(ahead) => now + ahead.as_secs_f64(),
+        None => now - now_instant.duration_since(instant).as_secs_f64(),
+    }
+}
+
+/// The instant of `unix` seconds since the epoch (see [`unix_time`]).
+pub fn instant_of(unix: f64) -> Instant {
+    let now = Instant::now();
+    let ahead = unix - unix_time(now);
+    if ahead >= 0.0 {
+        now + Duration::from_secs_f64(ahead.min(1e9))
+    } else {
+        now.checked_sub(Duration::from_secs_f64((-ahead).min(1e9)))
+            .unwrap_or(now)
+    }
 }
 
 /// A worker's answer to one job (the trajectory of a vehicle with `NX` states and `NU`
@@ -101,6 +129,7 @@ pub fn solve_job_for<
         ipopt: &job.ipopt,
         progress_every: job.progress_every,
         prune_distance: job.prune_distance,
+        deadline: job.deadline.filter(|t| t.is_finite()).map(instant_of),
     };
     let spec = nlp_spec(scenario, settings.midpoints);
     let initial = warm::initial_trajectory(&spec, &job.waypoints);

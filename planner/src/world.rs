@@ -9,12 +9,15 @@
 //! placed by the vehicle's [`Vehicle::body_vertices`]; distances are the exact ones of
 //! [`crate::geometry`], independent of the OBCA reformulation.
 
+mod index;
+
 use nalgebra::SVector;
 use quadload_physics::vehicle::Vehicle;
 use quadload_physics::{Params, State};
 
 use crate::geometry::{segment_distance, signed_distance, BoxBody, ConvexPolygon, Point};
 use crate::vehicle::PlannedVehicle;
+pub use index::ObstacleIndex;
 
 /// A named convex obstacle.
 #[derive(Clone, Debug, PartialEq)]
@@ -129,6 +132,29 @@ impl<V: Vehicle<NX, NU>, const NX: usize, const NU: usize> World<'_, V, NX, NU> 
             .collect()
     }
 
+    /// [`World::body_clearances`], asking only the obstacles `index` (of this world's
+    /// obstacles) places near each body: the same answer, exact, for a fraction of the cost
+    /// in a world of many obstacles.
+    pub fn body_clearances_in(
+        &self,
+        x: &SVector<f64, NX>,
+        index: &ObstacleIndex,
+    ) -> Vec<Option<Clearance>> {
+        let mut near = Vec::new();
+        self.body_polygons(x)
+            .into_iter()
+            .map(|(body, polygon)| {
+                closest_in(&polygon, self.obstacles, index, &mut near).map(
+                    |(distance, obstacle)| Clearance {
+                        distance,
+                        body,
+                        obstacle,
+                    },
+                )
+            })
+            .collect()
+    }
+
     /// The closest body-obstacle pair at `x` by exact signed distance; `None` without
     /// obstacles.
     pub fn clearance(&self, x: &SVector<f64, NX>) -> Option<Clearance> {
@@ -148,6 +174,46 @@ impl<V: Vehicle<NX, NU>, const NX: usize, const NU: usize> World<'_, V, NX, NU> 
         self.obstacles
             .iter()
             .position(|obstacle| segment_distance(a, b, &obstacle.polygon) <= 0.0)
+    }
+}
+
+/// The obstacle closest to `polygon` (exact signed distance) and that distance, asking
+/// `index` for the obstacles within a growing reach: an obstacle outside the reach is
+/// farther than it, so the first reach that holds a candidate at most that far away holds the
+/// closest one.
+pub fn closest_in(
+    polygon: &ConvexPolygon,
+    obstacles: &[Obstacle],
+    index: &ObstacleIndex,
+    near: &mut Vec<usize>,
+) -> Option<(f64, usize)> {
+    if obstacles.is_empty() {
+        return None;
+    }
+    let (lo, hi) = polygon.bounding_box();
+    let mut reach = 0.5;
+    loop {
+        index.near(lo, hi, reach, near);
+        let mut best: Option<(f64, usize)> = None;
+        for &i in near.iter() {
+            let distance = signed_distance(polygon, &obstacles[i].polygon);
+            if best.is_none_or(|(d, _)| distance < d) {
+                best = Some((distance, i));
+            }
+        }
+        match best {
+            Some((d, _)) if d <= reach || near.len() == obstacles.len() => return best,
+            _ if !reach.is_finite() || reach > 1e300 => {
+                // Nothing in range of any finite reach (coordinates beyond f64's range):
+                // every obstacle.
+                return obstacles
+                    .iter()
+                    .enumerate()
+                    .map(|(i, o)| (signed_distance(polygon, &o.polygon), i))
+                    .min_by(|a, b| a.0.total_cmp(&b.0));
+            }
+            _ => reach *= 8.0,
+        }
     }
 }
 

@@ -219,6 +219,8 @@ fn a_plan_with_the_link_through_the_beam_is_refused() {
         constraints: 0,
         scheme: String::new(),
         solves: 1,
+        repairs: Vec::new(),
+        diagnosis: None,
         acceptance: Acceptance::of(&scenario),
         verification,
         starts: Vec::new(),

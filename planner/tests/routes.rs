@@ -226,6 +226,7 @@ fn job(name: &str, start: usize) -> Job {
         prune_distance: options.prune_distance,
         progress_every: 0,
         ipopt: options.ipopt.clone(),
+        deadline: None,
     }
 }
 

@@ -3,7 +3,7 @@
 
 use quadload_ipopt::Problem;
 
-use super::dynamics::{interval, N_PATH, N_TENSION, TENSION_MARGIN};
+use super::dynamics::{interval, N_PATH, N_TENSION};
 use super::layout::Layout;
 use super::{path_first, ObcaNlp};
 use crate::vehicle::PlannedVehicle;
@@ -63,24 +63,29 @@ impl<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: 
         let per = N_PATH - first;
         for r in 0..self.rows.n_path {
             let row = self.rows.path + r;
+            let k = r / per;
             if first + r % per < N_TENSION {
-                gl[row] = spec.t_min.map_or(f64::NEG_INFINITY, |t| t * TENSION_MARGIN);
+                let factor = self.margins.tension_factor(k);
+                gl[row] = spec.t_min.map_or(f64::NEG_INFINITY, |t| t * factor);
                 gu[row] = f64::INFINITY;
             } else {
-                gl[row] = -spec.phi_q_max;
-                gu[row] = spec.phi_q_max;
+                let limit = spec.phi_q_max - self.margins.pitch_cut(k);
+                gl[row] = -limit;
+                gu[row] = limit;
             }
         }
-        let margin = spec.world_margin;
-        for k in 0..self.rows.n_world / 2 {
-            let r = self.rows.world + 2 * k;
-            gl[r] = spec.world_y[0] + margin;
-            gu[r] = spec.world_y[1] - margin;
-            gl[r + 1] = spec.world_z[0] + margin;
-            gu[r + 1] = spec.world_z[1] - margin;
+        for wk in &self.world {
+            let margin = spec.world_margin + self.margins.world_extra(wk.knot);
+            for c in 0..4 * wk.bodies.len() {
+                let r = wk.row + 2 * c;
+                gl[r] = spec.world_y[0] + margin;
+                gu[r] = spec.world_y[1] - margin;
+                gl[r + 1] = spec.world_z[0] + margin;
+                gu[r + 1] = spec.world_z[1] - margin;
+            }
         }
         for b in &self.blocks {
-            gl[b.row] = spec.d_min;
+            gl[b.row] = self.block_clearance(b);
             gu[b.row] = f64::INFINITY;
             gl[b.row + 3] = f64::NEG_INFINITY;
             gu[b.row + 3] = 1.0;
@@ -89,6 +94,23 @@ impl<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: 
 
     fn initial_point(&self, x: &mut [f64]) {
         x.copy_from_slice(&self.initial);
+    }
+
+    fn initial_multipliers(
+        &self,
+        z_lower: &mut [f64],
+        z_upper: &mut [f64],
+        lambda: &mut [f64],
+    ) -> bool {
+        match &self.multipliers {
+            Some((zl, zu, l)) => {
+                z_lower.copy_from_slice(zl);
+                z_upper.copy_from_slice(zu);
+                lambda.copy_from_slice(l);
+                true
+            }
+            None => false,
+        }
     }
 
     fn objective(&self, z: &[f64]) -> f64 {

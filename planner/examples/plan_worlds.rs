@@ -40,6 +40,9 @@ fn main() {
         let b: f64 = b.parse().expect("seconds");
         options.time_budget = (b > 0.0).then(|| std::time::Duration::from_secs_f64(b));
     }
+    if let Ok(p) = std::env::var("QL_PRUNE") {
+        options.prune_distance = Some(p.parse().expect("m"));
+    }
     if let Ok(n) = std::env::var("QL_STARTS") {
         options.starts = n.parse().expect("starts");
     }

@@ -3,19 +3,23 @@
 //! iterate misses ([`last_iterate`]).
 //!
 //! **Openings.** Between two obstacles (or an obstacle and the world box's floor or ceiling)
-//! the opening is their exact distance, across the direction of their closest points. The
-//! vehicle passes it only if its extent across that direction, plus `d_min` on both sides,
-//! fits: hanging straight and level, or at the best pose over the swing angles the search
-//! explores ([`crate::search::swing_range`]) and pitches within `phi_Q_max` (and, to say
-//! whether the pitch limit is what blocks, any pitch). A chain of obstacles from the floor to
-//! the ceiling, every one lying between the start and the goal, separates them; [`crossing`]
-//! finds the chain whose widest opening leaves the most room (a bottleneck path), so when
-//! even that opening is too narrow no route exists for the vehicle as a rigid shape, and the
-//! message names the opening, its width and what the vehicle needs.
+//! the opening is the segment between their closest points, its width their exact distance.
+//! To get through, every body of the vehicle must cross that segment: translating across it
+//! at a fixed orientation, a convex body meets the segment's line in chords parallel to it,
+//! so its longest chord along the segment, at the best orientation it may take (the
+//! quadrotor pitched within `phi_Q_max`, the load and the link swung within the search's
+//! range, [`crate::search::swing_range`]), plus `d_min` on both sides, must fit the width.
+//! That is necessary, not sufficient (the bodies are tied together by the link, they turn
+//! while they cross, the wall has a thickness). A chain of obstacles from the floor to the ceiling, each lying between start
+//! and goal, separates them; [`crossing`] finds the chain whose most open opening leaves the
+//! most room (a bottleneck path), so when even that opening is too narrow for some body, no
+//! route exists and the message names the opening, its width, the body and what it needs.
+//! The vehicle hanging straight (its extent as one rigid shape) is given too, to say whether
+//! it must swing the load through.
 //!
-//! What must hold: the pre-check never claims a world impassable that the search finds a
-//! route through (it judges the same rigid shape, with a wider choice of poses, and only
-//! chains between start and goal), and every number it prints is measured, not assumed.
+//! What must hold: a world the pre-check calls impassable has no route (the condition is
+//! necessary for every body and every chain it considers separates start from goal), and
+//! every number it prints is measured on the world's geometry, not assumed.
 
 use nalgebra::SVector;
 
@@ -31,17 +35,37 @@ const POSE_STEP: f64 = 0.05;
 /// Directions of the extent table (over half a turn).
 const DIRECTIONS: usize = 180;
 
-/// What the vehicle needs across one direction: its least extent plus `2 d_min`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Need {
-    /// Hanging straight, level.
-    pub hanging: f64,
-    /// At the best pose within the search's swing range and `phi_Q_max`.
-    pub best: f64,
-    /// That pose: `(swing, pitch)`.
-    pub pose: (f64, f64),
-    /// At the best pose with any pitch.
+/// What one body needs to cross an opening along a direction: its least extent along it,
+/// plus `2 d_min`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodyNeed {
+    pub body: &'static str,
+    /// Its longest chord along the direction, plus `2 d_min`, at its best orientation within
+    /// the limits.
+    pub least: f64,
+    /// That orientation (rad: the pitch for the quadrotor, the swing for the others).
+    pub turned: f64,
+    /// At its best orientation with any pitch.
     pub any_pitch: f64,
+}
+
+/// What the vehicle needs across one direction.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Need {
+    /// The whole vehicle hanging straight and level, as one rigid shape: the longest span of
+    /// a line along the direction from its first to its last body point, plus `2 d_min`.
+    pub hanging: f64,
+    /// Each body on its own.
+    pub bodies: Vec<BodyNeed>,
+}
+
+impl Need {
+    /// The most demanding body.
+    pub fn widest(&self) -> Option<&BodyNeed> {
+        self.bodies
+            .iter()
+            .max_by(|a, b| a.least.total_cmp(&b.least))
+    }
 }
 
 /// An opening between two sides, and what the vehicle needs to pass it.
@@ -56,22 +80,41 @@ pub struct Opening {
 }
 
 impl Opening {
-    /// Room left at the vehicle's best pose (m; negative: it does not fit).
+    /// Room left for the most demanding body at its best orientation (m; negative: it does
+    /// not fit).
     pub fn room(&self) -> f64 {
-        self.width - self.need.best
+        self.width - self.need.widest().map_or(0.0, |b| b.least)
     }
 
     /// The opening in words.
     pub fn describe(&self) -> String {
         let need = &self.need;
         let mut text = format!(
-            "the opening between {} and {} (near y = {:.2} m, z = {:.2} m) is {:.3} m wide; the vehicle needs {:.3} m hanging straight (d_min on both sides), {:.3} m at its narrowest pose (swing {:.2} rad, pitch {:.2} rad)",
-            self.sides[0], self.sides[1], self.at[0], self.at[1], self.width, need.hanging, need.best, need.pose.0, need.pose.1
+            "the opening between {} and {} (near y = {:.2} m, z = {:.2} m) is {:.3} m wide; the vehicle hanging straight needs {:.3} m (d_min on both sides)",
+            self.sides[0], self.sides[1], self.at[0], self.at[1], self.width, need.hanging
         );
-        if need.best > self.width && need.any_pitch <= self.width {
+        if let Some(body) = need.widest() {
+            let fits = body.least <= self.width;
             text.push_str(&format!(
-                ", and would fit only pitched beyond phi_Q_max ({:.3} m)",
-                need.any_pitch
+                "{}; the {} alone needs {:.3} m at its narrowest (turned {:.2} rad){}",
+                if need.hanging > self.width && fits {
+                    ", so the bodies must pass one after the other"
+                } else {
+                    ""
+                },
+                body.body,
+                body.least,
+                body.turned,
+                if !fits && body.any_pitch <= self.width {
+                    format!(
+                        ", and would fit only pitched beyond phi_Q_max ({:.3} m)",
+                        body.any_pitch
+                    )
+                } else if !fits {
+                    ", more than the opening".to_string()
+                } else {
+                    String::new()
+                }
             ));
         }
         text
@@ -93,7 +136,7 @@ impl Crossing {
     }
 }
 
-/// The vehicle's least extents across [`DIRECTIONS`] directions.
+/// What the vehicle needs across each of [`DIRECTIONS`] directions.
 struct Extents {
     table: Vec<Need>,
 }
@@ -102,6 +145,7 @@ impl Extents {
     fn new<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
         scenario: &Scenario<V, NX, NU>,
     ) -> Self {
+        use quadload_physics::bodies::BodyKind;
         let world = scenario.world();
         let (lo, hi) = swing_range(scenario);
         let limit = scenario.bounds.phi_q_max.min(std::f64::consts::FRAC_PI_2);
@@ -109,15 +153,16 @@ impl Extents {
             let count = ((to - from) / POSE_STEP).ceil().max(0.0) as usize;
             (0..=count).map(move |i| from + (to - from) * i as f64 / count.max(1) as f64)
         };
-        let place = |swing: f64, pitch: f64| -> Vec<Point> {
+        let place = |swing: f64, pitch: f64| -> Vec<Vec<Point>> {
             let mut x: SVector<f64, NX> = search_state::<V, NX, NU, NR>([0.0, 0.0, swing]);
             x[V::PITCH] = pitch;
             V::BODIES
                 .iter()
-                .flat_map(|&body| world.body_polygon(body, &x).vertices().to_vec())
+                .map(|&body| world.body_polygon(body, &x).vertices().to_vec())
                 .collect()
         };
-        let poses: Vec<(f64, f64, bool, Vec<Point>)> = steps(lo, hi)
+        // (swing, pitch, pitch within the limit, each body's vertices)
+        let poses: Vec<(f64, f64, bool, Vec<Vec<Point>>)> = steps(lo, hi)
             .flat_map(|swing| {
                 steps(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2)
                     .map(move |pitch| (swing, pitch))
@@ -137,21 +182,36 @@ impl Extents {
             .map(|i| {
                 let angle = std::f64::consts::PI * i as f64 / DIRECTIONS as f64;
                 let n = [angle.cos(), angle.sin()];
-                let mut need = Need {
-                    hanging: extent(&hanging, n) + margin,
-                    best: f64::INFINITY,
-                    pose: (0.0, 0.0),
-                    any_pitch: f64::INFINITY,
-                };
-                for (swing, pitch, within, vertices) in &poses {
-                    let e = extent(vertices, n) + margin;
-                    need.any_pitch = need.any_pitch.min(e);
-                    if *within && e < need.best {
-                        need.best = e;
-                        need.pose = (*swing, *pitch);
-                    }
+                let bodies = V::BODIES
+                    .iter()
+                    .enumerate()
+                    .map(|(b, &kind)| {
+                        let mut need = BodyNeed {
+                            body: kind.name(),
+                            least: f64::INFINITY,
+                            turned: 0.0,
+                            any_pitch: f64::INFINITY,
+                        };
+                        for (swing, pitch, within, vertices) in &poses {
+                            let e = span(&[&vertices[b]], n) + margin;
+                            need.any_pitch = need.any_pitch.min(e);
+                            if *within && e < need.least {
+                                need.least = e;
+                                need.turned = if kind == BodyKind::Quadrotor {
+                                    *pitch
+                                } else {
+                                    *swing
+                                };
+                            }
+                        }
+                        need
+                    })
+                    .collect();
+                Need {
+                    hanging: span(&hanging.iter().map(Vec::as_slice).collect::<Vec<_>>(), n)
+                        + margin,
+                    bodies,
                 }
-                need
             })
             .collect();
         Self { table }
@@ -164,19 +224,65 @@ impl Extents {
             angle += std::f64::consts::PI;
         }
         let i = (angle / std::f64::consts::PI * DIRECTIONS as f64).round() as usize % DIRECTIONS;
-        self.table[i]
+        self.table[i].clone()
     }
 }
 
-/// The extent of a point set across the unit direction `n`.
-fn extent(points: &[Point], n: Point) -> f64 {
-    let (lo, hi) = points
-        .iter()
-        .map(|p| p[0] * n[0] + p[1] * n[1])
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        });
-    hi - lo
+/// Where the line `origin + t n` meets the convex polygon `vertices` (counter-clockwise):
+/// `(t_in, t_out)`, or `None` when it misses it. A polygon of no extent (a point body) meets
+/// the line through it at one `t`.
+fn meets(vertices: &[Point], origin: Point, n: Point) -> Option<(f64, f64)> {
+    let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
+    let count = vertices.len();
+    let mut any_edge = false;
+    for i in 0..count {
+        let (a, b) = (vertices[i], vertices[(i + 1) % count]);
+        let edge = [b[0] - a[0], b[1] - a[1]];
+        if edge == [0.0, 0.0] {
+            continue;
+        }
+        any_edge = true;
+        // Inside: left of every edge, cross(edge, p - a) >= 0.
+        let cross = |p: Point| edge[0] * (p[1] - a[1]) - edge[1] * (p[0] - a[0]);
+        let at = cross(origin);
+        let slope = edge[0] * n[1] - edge[1] * n[0];
+        if slope.abs() < 1e-15 {
+            if at < -1e-12 {
+                return None;
+            }
+        } else if slope > 0.0 {
+            t0 = t0.max(-at / slope);
+        } else {
+            t1 = t1.min(-at / slope);
+        }
+    }
+    if !any_edge {
+        let p = vertices.first()?;
+        let t = (p[0] - origin[0]) * n[0] + (p[1] - origin[1]) * n[1];
+        return Some((t, t));
+    }
+    (t0 <= t1 + 1e-12).then_some((t0, t1.max(t0)))
+}
+
+/// How much of a line along the unit direction `n` the bodies (convex polygons) take up at
+/// most, from their first to their last point on it: what a slit across `n` must leave for
+/// them when they cross it together, one rigid shape translating. The longest such span lies
+/// on a line through a vertex.
+fn span(bodies: &[&[Point]], n: Point) -> f64 {
+    let mut longest: f64 = 0.0;
+    for origin in bodies.iter().flat_map(|b| b.iter()) {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for body in bodies {
+            if let Some((t0, t1)) = meets(body, *origin, n) {
+                lo = lo.min(t0);
+                hi = hi.max(t1);
+            }
+        }
+        if hi >= lo {
+            longest = longest.max(hi - lo);
+        }
+    }
+    longest
 }
 
 /// A side of an opening: an obstacle, or the world box's floor or ceiling.
@@ -295,6 +401,8 @@ pub fn crossing<
         scenario.bounds.world_y,
         scenario.bounds.world_z,
     );
+    // An opening wider than the whole vehicle hanging straight in any direction leaves room
+    // for every body: no chain through it is the bottleneck.
     let widest_need = extents.table.iter().map(|n| n.hanging).fold(0.0, f64::max);
     let position: std::collections::HashMap<usize, usize> = between
         .iter()
@@ -380,15 +488,17 @@ pub fn no_route<
 ) -> String {
     match crossing(scenario) {
         Some(c) if c.blocks() => format!(
-            "no route: between start and goal {} leave no opening the vehicle fits through: the widest, {}",
+            "no route: between start and goal {} leave no opening every body fits through: the most open, {}",
             c.chain.join(", "),
             c.widest.describe()
         ),
         Some(c) => format!(
-            "the narrowest crossing between start and goal is {}",
+            "every body fits the openings alone, so a passage may exist that the search's grid ({} m, {} rad) does not resolve (waypoints in [warm_start] can show it); the narrowest crossing between start and goal: {}",
+            crate::search::POSITION_STEP,
+            crate::search::ANGLE_STEP,
             c.widest.describe()
         ),
-        None => "nothing stands between start and goal; the world box may be too tight for the vehicle".to_string(),
+        None => "nothing stands between start and goal: the world box may be too tight for the vehicle".to_string(),
     }
 }
 
@@ -500,7 +610,7 @@ pub fn last_iterate<
     }
     let mut text = format!("at the solver's last iterate {}", parts.join("; "));
     if let Some(c) = crossing(scenario) {
-        if c.widest.room() < 0.2 {
+        if c.widest.room() < 0.2 || c.widest.need.hanging > c.widest.width {
             text.push_str(&format!(
                 "; the narrowest crossing: {}",
                 c.widest.describe()

@@ -257,27 +257,28 @@ pub fn solve_start<
             per_solve.last().copied().unwrap_or(0),
             words.join("; ")
         ));
-        if std::env::var_os("QL_COLD").is_none() {
-            let (zl, zu, l) = warm::carried_multipliers(
-                &nlp,
-                (
-                    &solution.z_lower,
-                    &solution.z_upper,
-                    &solution.constraint_multipliers,
-                ),
-                &next,
-            );
-            next.set_initial_multipliers(zl, zu, l);
-        }
+        // From the last primal-dual point: on the repair cases of the generated worlds the
+        // re-solve takes 40 iterations in all against 63 from the primal point alone.
+        let (zl, zu, l) = warm::carried_multipliers(
+            &nlp,
+            (
+                &solution.z_lower,
+                &solution.z_upper,
+                &solution.constraint_multipliers,
+            ),
+            &next,
+        );
+        next.set_initial_multipliers(zl, zu, l);
         nlp = next;
         nlp.set_margins(margins.clone());
     }
 }
 
-/// IPOPT's options for a re-solve from the last solution's primal-dual point: the point is
-/// pushed only this far inside its bounds, so that the iterates start where the last solve
-/// ended.
-const WARM_PUSH: f64 = 1e-6;
+/// IPOPT's `warm_start_*_push` and `*_frac` for a re-solve from the last solution's
+/// primal-dual point: how far inside its bounds the point is pushed. On the repair cases of
+/// the generated worlds 1e-3 took 6 to 13 iterations, 1e-6 8 to 31 and 1e-8 6 to 46 (the
+/// tightened rows leave the old point a little outside).
+const WARM_PUSH: f64 = 1e-3;
 
 /// One IPOPT solve of `nlp`, stopped at `options.deadline`; `warm`: from the multipliers
 /// `nlp` carries (a repair's re-solve). The solution too.
@@ -289,11 +290,7 @@ fn solve_once<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, c
     warm: bool,
 ) -> Result<(Solved<NX, NU>, ipopt::Solution), PlanError> {
     let mut ipopt_options = options.ipopt.clone();
-    if warm && std::env::var_os("QL_COLD").is_none() {
-        let push = std::env::var("QL_PUSH")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(WARM_PUSH);
+    if warm {
         for name in [
             "warm_start_bound_push",
             "warm_start_mult_bound_push",
@@ -301,7 +298,9 @@ fn solve_once<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, c
             "warm_start_slack_bound_frac",
             "warm_start_bound_frac",
         ] {
-            ipopt_options.extra.insert(0, (name.into(), push.into()));
+            ipopt_options
+                .extra
+                .insert(0, (name.into(), WARM_PUSH.into()));
         }
     }
     ipopt_options.max_iter = scenario.solver.max_iter.max(1) as usize;

@@ -6,13 +6,15 @@
 //! (`quadload_planner::worlds::campaign`).
 //!
 //! 30 worlds of a seed used nowhere else in development (every family at least three times),
-//! planned with the options of `quadload plan` (its time budget included), one after another in this
-//! process (`PlanOptions::worker` unset: the starts of a world are solved one after another,
-//! where `quadload plan` solves two at a time). `QUADLOAD_WORLDS=K` and
+//! planned with the library's default options, one after another in this process
+//! (`PlanOptions::worker` unset: the starts of a world are solved one after another, where
+//! `quadload plan` solves two at a time). No time budget: what is judged is what the planner
+//! finds, the same on every machine; its wall time is measured by the benchmark
+//! (`cargo bench -p quadload-planner --bench worlds`), not asserted here, and printed. `QUADLOAD_WORLDS=K` and
 //! `QUADLOAD_WORLDS_SEED=S` change the batch; the figures are printed and written to
 //! `worlds_property.json` in Cargo's temporary folder for the target.
 
-use quadload_planner::plan::{PlanOptions, DEFAULT_TIME_BUDGET};
+use quadload_planner::plan::PlanOptions;
 use quadload_planner::worlds::{self, campaign};
 
 const SEED: u64 = 25_2025;
@@ -27,10 +29,7 @@ fn plans_written_are_valid_and_solvable_worlds_are_planned() {
     let seed = env("QUADLOAD_WORLDS_SEED").unwrap_or(SEED);
     let count = env("QUADLOAD_WORLDS").map_or(COUNT, |c| c as usize);
     let scratch = tempfile::tempdir().unwrap();
-    let options = PlanOptions {
-        time_budget: Some(DEFAULT_TIME_BUDGET),
-        ..PlanOptions::default()
-    };
+    let options = PlanOptions::default();
     let mut judged = Vec::with_capacity(count);
     for index in 0..count {
         let world = worlds::world(seed, index).unwrap();

@@ -82,8 +82,10 @@
 //!   [`Options::extra`] the overriding values are used). Finite bounds beyond ±1e19 are also
 //!   treated as absent by IPOPT.
 
+mod callbacks;
 mod error;
 mod options;
+mod prepare;
 mod problem;
 mod solution;
 mod solve;

@@ -37,6 +37,8 @@
 // Index loops mirror the formulas, which index several arrays in step.
 #![allow(clippy::needless_range_loop)]
 
+mod blocks;
+mod derivatives;
 mod dynamics;
 mod layout;
 mod margins;
@@ -47,16 +49,16 @@ mod spec;
 
 use std::collections::HashSet;
 
-use nalgebra::{Const, SVector, U1};
-use num_dual::{Derivative, Dual2Vec, DualNum, DualVec};
+use nalgebra::SVector;
+use num_dual::DualNum;
 use quadload_physics::Params;
 
 use crate::vehicle::{check_layout, PlannedVehicle};
-use dynamics::{interval, with_nonlinear, N_PATH, N_TENSION};
+pub use blocks::{block_key, BlockKey, KeyedBlock, RowLabel};
+use dynamics::{N_PATH, N_TENSION};
 pub use layout::{Layout, Rows};
 use layout::{ObcaBlock, Site, WorldKnot};
 pub use margins::Margins;
-use obca::ObcaLocal;
 use pattern::Pattern;
 pub use spec::{body_pose, BodyKind, BodySpec, NlpSpec, ObstacleSpec, NU, NX, SUBSTEPS};
 
@@ -74,16 +76,6 @@ fn path_first<V, const NX: usize, const NU: usize>(spec: &NlpSpec<V, NX, NU>) ->
     } else {
         N_TENSION
     }
-}
-
-/// `R` seeded dual numbers at `values`, direction `i` for variable `i` (as
-/// `num_dual::jacobian` seeds them).
-fn seeded<const R: usize>(values: &[f64; R]) -> [DualVec<f64, Const<R>>; R] {
-    std::array::from_fn(|i| {
-        let mut d = DualVec::from_re(values[i]);
-        d.eps = Derivative::derivative_generic(Const::<R>, U1, i);
-        d
-    })
 }
 
 /// The OBCA NLP of one scenario of vehicle `V` (`NR` its nonlinear interval variables).
@@ -307,43 +299,6 @@ impl<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: 
                 .clearance_extra(&intervals[..count], block.body, block.obstacle)
     }
 
-    /// Number of (site, body, obstacle) blocks and their dual offsets, for warm starts and
-    /// reports: `(site_state_weights, body, obstacle, lambda_index, mu_index)`.
-    pub fn dual_blocks(
-        &self,
-    ) -> impl Iterator<Item = ([(usize, f64); 2], usize, usize, usize, usize)> + '_ {
-        self.blocks.iter().map(|block| {
-            (
-                self.sites[block.site].knots,
-                block.body,
-                block.obstacle,
-                block.lambda,
-                block.mu,
-            )
-        })
-    }
-
-    /// Every OBCA block by its [`BlockKey`], with its dual offsets `(lambda, mu)` and its
-    /// first row.
-    pub fn keyed_blocks(&self) -> impl Iterator<Item = KeyedBlock> + '_ {
-        self.blocks.iter().map(|block| KeyedBlock {
-            key: block_key(self.sites[block.site].knots, block.body, block.obstacle),
-            lambda: block.lambda,
-            mu: block.mu,
-            row: block.row,
-        })
-    }
-
-    /// The first of the 8 world-box rows of every `(interior knot, body)` that has them.
-    pub fn world_row_starts(&self) -> impl Iterator<Item = ((usize, usize), usize)> + '_ {
-        self.world.iter().flat_map(|wk| {
-            wk.bodies
-                .iter()
-                .enumerate()
-                .map(move |(i, &b)| ((wk.knot, b), wk.row + 8 * i))
-        })
-    }
-
     /// Starts IPOPT from these multipliers too (bound multipliers of the variables and the
     /// constraint multipliers, IPOPT's signs), with `warm_start_init_point`.
     pub fn set_initial_multipliers(
@@ -366,51 +321,6 @@ impl<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: 
         self.multipliers = Some((z_lower, z_upper, lambda));
     }
 
-    /// What constraint row `row` is.
-    pub fn row_label(&self, row: usize) -> RowLabel {
-        let rows = &self.rows;
-        if row < rows.path {
-            return RowLabel::Dynamics {
-                interval: row / NX,
-                state: row % NX,
-            };
-        }
-        if row < rows.world {
-            let first = path_first(&self.spec);
-            let per = N_PATH - first;
-            let r = row - rows.path;
-            return if first + r % per < N_TENSION {
-                RowLabel::Tension { interval: r / per }
-            } else {
-                RowLabel::Pitch { interval: r / per }
-            };
-        }
-        if row < rows.obca {
-            let knot = self
-                .world
-                .iter()
-                .rev()
-                .find(|wk| wk.row <= row)
-                .map_or(0, |wk| wk.knot);
-            return RowLabel::World { knot };
-        }
-        let i = (row - rows.obca) / 4;
-        let block = &self.blocks[i.min(self.blocks.len().saturating_sub(1))];
-        RowLabel::Obca {
-            knots: self.sites[block.site].knots,
-            body: block.body,
-            obstacle: block.obstacle,
-            row: (row - rows.obca) % 4,
-        }
-    }
-
-    /// The `(interior knot, body)` pairs whose box corners have world-box rows.
-    pub fn world_rows(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
-        self.world
-            .iter()
-            .flat_map(|wk| wk.bodies.iter().map(move |&b| (wk.knot, b)))
-    }
-
     fn site_state(&self, z: &[f64], site: &Site) -> SVector<f64, NX> {
         let mut x = SVector::<f64, NX>::zeros();
         for &(k, w) in &site.knots {
@@ -419,253 +329,6 @@ impl<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: 
             }
         }
         x
-    }
-
-    /// Emits `(row, col, value)` for every Jacobian entry, in a fixed order.
-    fn visit_jacobian(&self, z: &[f64], sink: &mut dyn FnMut(usize, usize, f64)) {
-        let layout = &self.layout;
-        let vehicle = &self.spec.params;
-        let n = layout.n;
-        let nc = V::CONFIGURATION.len();
-        // Dynamics and path rows.
-        let first = path_first(&self.spec);
-        let per = N_PATH - first;
-        for k in 0..n {
-            let (x, u, h) = self.interval_vars(z, k);
-            let cols = |j: usize| self.interval_col(k, j);
-            // The positions enter Phi linearly and their velocities only through
-            // h * velocity (see the Hessian below), the path rows not at all: the automatic
-            // differentiation runs over the NONLINEAR variables, and those entries are added
-            // by hand.
-            let reduced: [f64; NR] = std::array::from_fn(|i| packed(&x, &u, h, V::NONLINEAR[i]));
-            let (phi, path) = interval(
-                vehicle,
-                with_nonlinear::<V, _, NX, NU, NR>(&x, &u, h, &seeded(&reduced)),
-            );
-            let eps = |d: &DualVec<f64, Const<NR>>| d.eps.unwrap_generic(Const, U1);
-            for i in 0..NX {
-                let row = self.rows.dynamics + NX * k + i;
-                let d = eps(&phi[i]);
-                sink(row, layout.x(k + 1, i), 1.0);
-                for (r, &j) in V::NONLINEAR.iter().enumerate() {
-                    sink(row, cols(j), -d[r]);
-                }
-                if V::POSITION.contains(&i) || V::VELOCITY.contains(&i) {
-                    sink(row, cols(i), -1.0);
-                }
-                if let Some(p) = V::POSITION.iter().position(|&p| p == i) {
-                    sink(row, cols(V::VELOCITY[p]), -h);
-                }
-            }
-            for r in 0..per {
-                let row = self.rows.path + per * k + r;
-                let d = eps(&path[first + r]);
-                for (a, &j) in V::NONLINEAR.iter().enumerate() {
-                    sink(row, cols(j), d[a]);
-                }
-            }
-        }
-        // Box corners inside the world box.
-        for wk in &self.world {
-            let k = wk.knot;
-            let s = self.world_local(z, k);
-            let (_, jac) = num_dual::jacobian(
-                |v: SVector<DualVec<f64, Const<4>>, 4>| {
-                    let arr: [DualVec<f64, Const<4>>; 4] = std::array::from_fn(|i| v[i]);
-                    let values = self.world_values(&wk.bodies, &arr);
-                    SVector::<_, MAX_WORLD_ROWS>::from_fn(|i, _| {
-                        values.get(i).copied().unwrap_or(DualVec::from_re(0.0))
-                    })
-                },
-                &SVector::from(s),
-            );
-            for r in 0..8 * wk.bodies.len() {
-                let row = wk.row + r;
-                for (a, &state) in V::CONFIGURATION.iter().enumerate() {
-                    sink(row, layout.x(k, state), jac[(r, a)]);
-                }
-            }
-        }
-        // OBCA.
-        for block in &self.blocks {
-            let d = self.obca_local(z, block);
-            let site = self.sites[block.site];
-            for r in 0..4 {
-                for &(k, w) in &site.knots {
-                    if w == 0.0 {
-                        continue;
-                    }
-                    for s in 0..nc {
-                        sink(
-                            block.row + r,
-                            layout.x(k, V::CONFIGURATION[s]),
-                            w * d.grad_state[r][s],
-                        );
-                    }
-                }
-                for i in 0..d.n_lambda {
-                    sink(block.row + r, block.lambda + i, d.grad_lambda[r][i]);
-                }
-                for j in 0..4 {
-                    sink(block.row + r, block.mu + j, d.grad_mu[r][j]);
-                }
-            }
-        }
-    }
-
-    /// Emits `(row, col, value)` (either triangle) of `obj_factor * Hess f + sum lambda_i Hess g_i`.
-    fn visit_hessian(
-        &self,
-        z: &[f64],
-        obj_factor: f64,
-        lambda: &[f64],
-        sink: &mut dyn FnMut(usize, usize, f64),
-    ) {
-        let layout = &self.layout;
-        let vehicle = &self.spec.params;
-        let n = layout.n;
-        let spec = &self.spec;
-        let nc = V::CONFIGURATION.len();
-        // Objective: q2 (N h)^2 and the input quadratic form.
-        sink(
-            Layout::H,
-            Layout::H,
-            obj_factor * 2.0 * spec.q2 * (n * n) as f64,
-        );
-        for k in 0..n {
-            for a in 0..NU {
-                for c in 0..=a {
-                    sink(
-                        layout.u(k, a),
-                        layout.u(k, c),
-                        obj_factor * (spec.r[a][c] + spec.r[c][a]),
-                    );
-                }
-            }
-        }
-        // Dynamics and path rows: the Hessian of
-        // `-sum lambda_i Phi_i + sum lambda_r path_r`. The positions enter Phi linearly and
-        // their velocities only through h * velocity (the path rows not at all), so the
-        // automatic differentiation runs over the NONLINEAR variables and those cross terms
-        // are added by hand.
-        let first = path_first(spec);
-        let per = N_PATH - first;
-        for k in 0..n {
-            let (x, u, h) = self.interval_vars(z, k);
-            let cols = |j: usize| self.interval_col(k, j);
-            let weights: [f64; NX] =
-                std::array::from_fn(|i| lambda[self.rows.dynamics + NX * k + i]);
-            let path_weights: [f64; N_PATH] = std::array::from_fn(|i| {
-                if i < first {
-                    0.0
-                } else {
-                    lambda[self.rows.path + per * k + i - first]
-                }
-            });
-            let reduced: [f64; NR] = std::array::from_fn(|i| packed(&x, &u, h, V::NONLINEAR[i]));
-            let (_, _, hess) = num_dual::hessian(
-                |v: SVector<Dual2Vec<f64, Const<NR>>, NR>| {
-                    let v: [Dual2Vec<f64, Const<NR>>; NR] = std::array::from_fn(|i| v[i]);
-                    let (phi, path) =
-                        interval(vehicle, with_nonlinear::<V, _, NX, NU, NR>(&x, &u, h, &v));
-                    let mut s = Dual2Vec::from_re(0.0);
-                    for i in 0..NX {
-                        s -= phi[i] * weights[i];
-                    }
-                    for i in first..N_PATH {
-                        s += path[i] * path_weights[i];
-                    }
-                    s
-                },
-                &SVector::from(reduced),
-            );
-            for a in 0..NR {
-                for c in 0..=a {
-                    sink(cols(V::NONLINEAR[a]), cols(V::NONLINEAR[c]), hess[(a, c)]);
-                }
-            }
-            // d2 Phi_position / dh d(velocity) = 1.
-            for (p, v) in V::POSITION.iter().zip(V::VELOCITY) {
-                sink(cols(v), cols(NX + NU), -weights[*p]);
-            }
-        }
-        // Box corners inside the world box: the Hessian of the weighted corner coordinates
-        // over the knot's configuration.
-        for wk in &self.world {
-            let k = wk.knot;
-            let s = self.world_local(z, k);
-            let (_, _, hess) = num_dual::hessian(
-                |v: SVector<Dual2Vec<f64, Const<4>>, 4>| {
-                    let arr: [Dual2Vec<f64, Const<4>>; 4] = std::array::from_fn(|i| v[i]);
-                    let mut s = Dual2Vec::from_re(0.0);
-                    for (r, value) in self.world_values(&wk.bodies, &arr).into_iter().enumerate() {
-                        s += value * lambda[wk.row + r];
-                    }
-                    s
-                },
-                &SVector::from(s),
-            );
-            for a in 0..nc {
-                for c in 0..nc {
-                    let (ca, cc) = (
-                        layout.x(k, V::CONFIGURATION[a]),
-                        layout.x(k, V::CONFIGURATION[c]),
-                    );
-                    if ca >= cc {
-                        sink(ca, cc, hess[(a, c)]);
-                    }
-                }
-            }
-        }
-        // OBCA.
-        for block in &self.blocks {
-            let d = self.obca_local(z, block);
-            let site = self.sites[block.site];
-            let mult: [f64; 4] = std::array::from_fn(|r| lambda[block.row + r]);
-            // State-state.
-            for &(ka, wa) in &site.knots {
-                for &(kb, wb) in &site.knots {
-                    if wa == 0.0 || wb == 0.0 {
-                        continue;
-                    }
-                    for s in 0..nc {
-                        for t in 0..nc {
-                            let v: f64 = (0..4).map(|r| mult[r] * d.hess_state[r][s][t]).sum();
-                            let (ra, cb) = (
-                                layout.x(ka, V::CONFIGURATION[s]),
-                                layout.x(kb, V::CONFIGURATION[t]),
-                            );
-                            // Each unordered pair once, in the lower triangle.
-                            if ra >= cb {
-                                sink(ra, cb, wa * wb * v);
-                            }
-                        }
-                    }
-                }
-            }
-            // State-lambda.
-            for &(k, w) in &site.knots {
-                if w == 0.0 {
-                    continue;
-                }
-                for s in 0..nc {
-                    for i in 0..d.n_lambda {
-                        let v: f64 = (0..4).map(|r| mult[r] * d.hess_state_lambda[r][s][i]).sum();
-                        sink(block.lambda + i, layout.x(k, V::CONFIGURATION[s]), w * v);
-                    }
-                }
-            }
-            // Lambda-lambda (from ||A' lambda||^2).
-            for i in 0..d.n_lambda {
-                for j in 0..=i {
-                    sink(
-                        block.lambda + i,
-                        block.lambda + j,
-                        mult[3] * d.hess_lambda_c3[i][j],
-                    );
-                }
-            }
-        }
     }
 
     /// `(x_k, u_k, h)`.
@@ -721,134 +384,5 @@ impl<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: 
             }
         }
         values
-    }
-
-    /// The four OBCA rows of a block and their derivatives in the local configuration `s`,
-    /// `lambda`, `mu`.
-    fn obca_local(&self, z: &[f64], block: &ObcaBlock) -> ObcaLocal {
-        let x = self.site_state(z, &self.sites[block.site]);
-        let body = &self.spec.bodies[block.body];
-        let obstacle = &self.spec.obstacles[block.obstacle];
-        let n_lambda = obstacle.b.len();
-        let lam = &z[block.lambda..block.lambda + n_lambda];
-        let mu = &z[block.mu..block.mu + 4];
-        let nc = V::CONFIGURATION.len();
-        let s: [f64; 4] = std::array::from_fn(|a| V::CONFIGURATION.get(a).map_or(0.0, |&i| x[i]));
-        // Translation t(s), its first and second derivatives, and the rotation angle.
-        let pose = self.spec.params.local_pose(body.kind, &s);
-        let t = pose.centre;
-        let dt = pose.d_centre;
-        let theta_local = pose.angle;
-        let theta = s[theta_local];
-        let (st, ct) = theta.sin_cos();
-        let w = obstacle.a.iter().zip(lam).fold([0.0, 0.0], |acc, (a, li)| {
-            [acc[0] + li * a[0], acc[1] + li * a[1]]
-        });
-        let rt = |v: [f64; 2]| [ct * v[0] + st * v[1], -st * v[0] + ct * v[1]];
-        let drt = |v: [f64; 2]| [-st * v[0] + ct * v[1], -ct * v[0] - st * v[1]];
-        let dot = |a: [f64; 2], b: [f64; 2]| a[0] * b[0] + a[1] * b[1];
-        let mut d = ObcaLocal::new(n_lambda);
-        let g = &body.g_matrix;
-        let gv = &body.g_vector;
-        // c1 = -g'mu + (A t - b)'lambda
-        d.value[0] = -(0..4).map(|j| gv[j] * mu[j]).sum::<f64>()
-            + (0..n_lambda)
-                .map(|i| lam[i] * (dot(obstacle.a[i], t) - obstacle.b[i]))
-                .sum::<f64>();
-        for s in 0..4 {
-            d.grad_state[0][s] = dot(w, dt[s]);
-        }
-        for s in 0..nc {
-            for u in 0..nc {
-                if pose.dd_centre[s][u] != [0.0, 0.0] {
-                    d.hess_state[0][s][u] = dot(w, pose.dd_centre[s][u]);
-                }
-            }
-        }
-        for i in 0..n_lambda {
-            d.grad_lambda[0][i] = dot(obstacle.a[i], t) - obstacle.b[i];
-            for s in 0..4 {
-                d.hess_state_lambda[0][s][i] = dot(obstacle.a[i], dt[s]);
-            }
-        }
-        for j in 0..4 {
-            d.grad_mu[0][j] = -gv[j];
-        }
-        // c2 = G'mu + R(theta)' A' lambda
-        let rw = rt(w);
-        let drw = drt(w);
-        for r in 0..2 {
-            d.value[1 + r] = (0..4).map(|j| g[j][r] * mu[j]).sum::<f64>() + rw[r];
-            d.grad_state[1 + r][theta_local] = drw[r];
-            d.hess_state[1 + r][theta_local][theta_local] = -rw[r];
-            for i in 0..n_lambda {
-                d.grad_lambda[1 + r][i] = rt(obstacle.a[i])[r];
-                d.hess_state_lambda[1 + r][theta_local][i] = drt(obstacle.a[i])[r];
-            }
-            for j in 0..4 {
-                d.grad_mu[1 + r][j] = g[j][r];
-            }
-        }
-        // c3 = ||A' lambda||^2
-        d.value[3] = dot(w, w);
-        for i in 0..n_lambda {
-            d.grad_lambda[3][i] = 2.0 * dot(obstacle.a[i], w);
-            for j in 0..n_lambda {
-                d.hess_lambda_c3[i][j] = 2.0 * dot(obstacle.a[i], obstacle.a[j]);
-            }
-        }
-        d
-    }
-}
-
-/// An OBCA block by its [`BlockKey`]: its `lambda`s from `lambda`, its four `mu`s from `mu`,
-/// its four rows from `row`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct KeyedBlock {
-    pub key: BlockKey,
-    pub lambda: usize,
-    pub mu: usize,
-    pub row: usize,
-}
-
-/// What a constraint row of the NLP is (for the explanation of a failed solve).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum RowLabel {
-    /// `x_{k+1} - Phi(x_k, u_k, h)`, component `state`.
-    Dynamics { interval: usize, state: usize },
-    /// A tension row of interval `interval`.
-    Tension { interval: usize },
-    /// A pitch row of interval `interval`.
-    Pitch { interval: usize },
-    /// A box-corner row at knot `knot`.
-    World { knot: usize },
-    /// Row `row` (0: the distance, 1-2: the rotation, 3: the dual norm) of the block of
-    /// `body` and `obstacle` at the site of `knots`.
-    Obca {
-        knots: [(usize, f64); 2],
-        body: usize,
-        obstacle: usize,
-        row: usize,
-    },
-}
-
-/// A collision block by what it is, the same in every NLP of a scenario whatever else it
-/// keeps: the site's two knots and the second one's weight (as bits; 0 for a knot site), the
-/// body and the obstacle.
-pub type BlockKey = (usize, usize, u64, usize, usize);
-
-/// The [`BlockKey`] of `(site knots, body, obstacle)`.
-pub fn block_key(knots: [(usize, f64); 2], body: usize, obstacle: usize) -> BlockKey {
-    (knots[0].0, knots[1].0, knots[1].1.to_bits(), body, obstacle)
-}
-
-/// Packed interval variable `i` of `(x, u, h)`.
-fn packed<const NX: usize, const NU: usize>(x: &[f64; NX], u: &[f64; NU], h: f64, i: usize) -> f64 {
-    if i < NX {
-        x[i]
-    } else if i < NX + NU {
-        u[i - NX]
-    } else {
-        h
     }
 }

@@ -10,23 +10,26 @@
 
 use std::time::{Duration, Instant};
 
-use serde::Serialize;
-
-use quadload_physics::Link;
-
 use crate::scenario::Scenario;
-use crate::search;
+
+mod export;
+mod starts;
+mod summary;
+
 use crate::solve::SolveSettings;
 pub use crate::solve::{
     build_nlp, initial_trajectory, nlp_spec, solve_start, PlanError, Solved, LINK_PRUNE_DISTANCE,
 };
 use crate::trajectory::Trajectory;
-use crate::vehicle::{search_configuration, PlannedVehicle};
+use crate::vehicle::PlannedVehicle;
+use crate::verify::verify;
 pub use crate::verify::Acceptance;
-use crate::verify::{verify, Verification};
-use crate::warm::{self, Waypoint};
+use crate::warm::{self};
 use crate::worker::{self, Job, Outcome, WorkerCommand};
-use quadload_ipopt::{OptionValue, Options, SolveStatus};
+pub use export::export_nlp;
+use quadload_ipopt::{Options, SolveStatus};
+pub use starts::{starts, starts_with, Start};
+pub use summary::{PlanSummary, StartReport};
 
 /// How to plan.
 #[derive(Clone, Debug)]
@@ -115,175 +118,6 @@ impl Default for PlanOptions {
     }
 }
 
-/// One warm start and how it ended, as `plan.json` lists it.
-#[derive(Clone, Debug, Serialize, PartialEq)]
-pub struct StartReport {
-    /// 0-based; the order in which starts are tried.
-    pub index: usize,
-    /// `"waypoints"` (the scenario's) or `"search"`.
-    pub source: String,
-    /// The homotopy class of the route ([`search::Route::signature`]).
-    pub signature: String,
-    /// Length of the route (m, configuration metric of the search; positions only for
-    /// the scenario's waypoints).
-    pub route_length: f64,
-    /// IPOPT's status, `"Skipped"` (route too long) or `"Failed"` (see `message`).
-    pub status: String,
-    /// Optimal and verified (no [`PlanSummary::rejection`]).
-    pub accepted: bool,
-    /// Why the start was skipped, failed or rejected.
-    pub message: Option<String>,
-    pub objective: Option<f64>,
-    pub final_time: Option<f64>,
-    pub iterations: Option<usize>,
-    pub solve_seconds: Option<f64>,
-    /// IPOPT solves of the start: 1, and one more per repair round.
-    pub solves: Option<usize>,
-    /// What each repair round backed off ([`crate::repair`]): the shortfalls found on the
-    /// solve before it, in the world's words.
-    pub repairs: Vec<String>,
-    /// The plan written (the accepted start of lowest objective).
-    pub chosen: bool,
-}
-
-/// A solved (or failed) plan with everything the report needs.
-#[derive(Clone, Debug, Serialize)]
-pub struct PlanSummary {
-    pub scenario: String,
-    pub scenario_hash: String,
-    pub status: String,
-    pub optimal: bool,
-    pub iterations: usize,
-    pub solve_seconds: f64,
-    pub warm_start_seconds: f64,
-    pub objective: f64,
-    pub final_time: f64,
-    pub knots: usize,
-    pub variables: usize,
-    pub constraints: usize,
-    /// Integration scheme of the dynamics constraints.
-    pub scheme: String,
-    /// IPOPT solves: 1, and one more per repair round ([`crate::repair`]).
-    pub solves: usize,
-    /// What each repair round backed off (see [`StartReport::repairs`]).
-    pub repairs: Vec<String>,
-    /// Why IPOPT did not reach an optimal solution, in the world's terms; `None` when it
-    /// did.
-    pub diagnosis: Option<String>,
-    /// What the verified plan must show to be accepted ([`PlanSummary::rejection`]).
-    pub acceptance: Acceptance,
-    pub verification: Verification,
-    /// Every warm start tried, in order; the fields above are those of the chosen one.
-    pub starts: Vec<StartReport>,
-    /// Child processes used at a time (0: solved in-process).
-    pub workers: usize,
-    /// Wall time of the whole planning (search, every start, verification) (s).
-    pub wall_seconds: f64,
-}
-
-impl PlanSummary {
-    /// Why a solved plan of the quadrotor with a load is not accepted as a reference, if it
-    /// is not.
-    pub fn rejection(&self, link: Link) -> Option<String> {
-        self.rejection_with(link == Link::Cable)
-    }
-
-    /// Why a solved plan is not accepted as a reference, if it is not: the
-    /// [`Acceptance`] limits (a cable has a minimum tension there) and no slack cable.
-    pub fn rejection_of(&self) -> Option<String> {
-        self.rejection_with(self.acceptance.t_min.is_some())
-    }
-
-    fn rejection_with(&self, cable: bool) -> Option<String> {
-        let verification = &self.verification;
-        if !self.optimal {
-            return Some(format!(
-                "IPOPT did not reach an optimal solution (status {}, {} iterations){}",
-                self.status,
-                self.iterations,
-                self.diagnosis
-                    .as_ref()
-                    .map(|why| format!(": {why}"))
-                    .unwrap_or_default()
-            ));
-        }
-        let limits = &self.acceptance;
-        let tol = limits.tolerance;
-        if let Some(closest) = &verification.clearance_at_knots {
-            if closest.distance < limits.min_clearance_at_knots - tol {
-                return Some(format!(
-                    "at a knot the {} is {:.4} m from \"{}\" (t = {:.3} s), less than d_min = {} m",
-                    closest.body,
-                    closest.distance,
-                    closest.obstacle,
-                    closest.time,
-                    limits.min_clearance_at_knots
-                ));
-            }
-        }
-        if let Some(closest) = &verification.clearance_between_knots {
-            if closest.distance < limits.min_clearance_between_knots - tol {
-                return Some(format!(
-                    "between knots the {} comes {:.4} m from \"{}\" (t = {:.3} s), less than d_min / 2 = {} m",
-                    closest.body, closest.distance, closest.obstacle, closest.time,
-                    limits.min_clearance_between_knots
-                ));
-            }
-        }
-        let excess = verification
-            .world_excess_at_knots
-            .max(verification.world_excess_between_knots);
-        if excess > tol {
-            return Some(format!(
-                "a body sticks {excess:.4} m out of the world box (bounds.world)"
-            ));
-        }
-        if verification.max_pitch_between_knots > limits.phi_q_max * (1.0 + tol) {
-            return Some(format!(
-                "the pitch reaches {:.4} rad between knots, beyond phi_Q_max = {} rad",
-                verification.max_pitch_between_knots, limits.phi_q_max
-            ));
-        }
-        if verification.max_pitch_rate_between_knots > limits.dphi_q_max * (1.0 + tol) {
-            return Some(format!(
-                "the pitch rate reaches {:.4} rad/s between knots, beyond dphi_Q_max = {} rad/s",
-                verification.max_pitch_rate_between_knots, limits.dphi_q_max
-            ));
-        }
-        if let Some(t_min) = limits.t_min {
-            let least = verification
-                .min_tension_at_knots
-                .min(verification.min_tension_between_knots);
-            if least < t_min * (1.0 - tol) {
-                let when =
-                    if verification.min_tension_at_knots < verification.min_tension_between_knots {
-                        "at a knot".to_string()
-                    } else {
-                        format!("at t = {:.3} s", verification.min_tension_time)
-                    };
-                return Some(format!(
-                    "the cable tension falls to {least:.4e} N {when}, below T_min = {t_min:.4e} N"
-                ));
-            }
-        }
-        if verification.goal_error > 1e-6 {
-            return Some(format!(
-                "the goal is missed by {:.3e}",
-                verification.goal_error
-            ));
-        }
-        if cable
-            && (verification.slack_between_knots || verification.min_tension_between_knots <= 0.0)
-        {
-            return Some(format!(
-                "the cable would go slack between knots (minimum tension {:.3e} N)",
-                verification.min_tension_between_knots
-            ));
-        }
-        None
-    }
-}
-
 pub struct Plan<const NX: usize = 8, const NU: usize = 2> {
     pub summary: PlanSummary,
     pub trajectory: Trajectory<NX, NU>,
@@ -295,117 +129,6 @@ impl<const NX: usize, const NU: usize> Plan<NX, NU> {
     pub fn reference(&self) -> quadload_reference::Reference<NX, NU> {
         self.trajectory.reference()
     }
-}
-
-/// A warm start: where it comes from and its path.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Start {
-    pub source: String,
-    pub signature: String,
-    pub length: f64,
-    pub waypoints: Vec<Waypoint>,
-    /// Why it is not solved (too long a route), if it is not.
-    pub skip: Option<String>,
-}
-
-/// The warm starts of a scenario, in order: its waypoints if it has any, then the routes of
-/// the search (a failed search is an error only without waypoints), at most
-/// `options.starts`; a searched route longer than `start_length_ratio` times the shortest
-/// one found before it is marked skipped.
-pub fn starts<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
-    scenario: &Scenario<V, NX, NU>,
-    options: &PlanOptions,
-) -> Result<Vec<Start>, PlanError> {
-    starts_with(scenario, options, &mut |_, _| {})
-}
-
-/// As [`starts`], calling `on_start(index, start)` as soon as each start is known.
-pub fn starts_with<
-    V: PlannedVehicle<NX, NU, NR>,
-    const NX: usize,
-    const NU: usize,
-    const NR: usize,
->(
-    scenario: &Scenario<V, NX, NU>,
-    options: &PlanOptions,
-    on_start: &mut dyn FnMut(usize, &Start),
-) -> Result<Vec<Start>, PlanError> {
-    let wanted = options.starts.max(1);
-    let mut starts = Vec::new();
-    let mut known: Vec<Vec<[f64; 3]>> = Vec::new();
-    if let Some(points) = &scenario.waypoints {
-        let waypoints: Vec<Waypoint> = points
-            .iter()
-            .map(|point| Waypoint {
-                y: point[0],
-                z: point[1],
-                phi_l: None,
-            })
-            .collect();
-        let [py, pz] = V::POSITION;
-        let mut path = vec![[scenario.start[py], scenario.start[pz]]];
-        path.extend(points.iter().copied());
-        path.push([scenario.goal[py], scenario.goal[pz]]);
-        let length = path
-            .windows(2)
-            .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
-            .sum();
-        // The path as configurations, the cable angle as the warm start sets it.
-        let spec = nlp_spec(scenario, false);
-        let initial = warm::initial_trajectory(&spec, &waypoints);
-        let configs: Vec<[f64; 3]> = initial
-            .states
-            .iter()
-            .map(search_configuration::<V, NX, NU, NR>)
-            .collect();
-        let start = Start {
-            source: "waypoints".into(),
-            signature: search::signature(scenario, &configs),
-            length,
-            waypoints,
-            skip: None,
-        };
-        on_start(0, &start);
-        starts.push(start);
-        known.push(configs);
-    }
-    if starts.len() < wanted {
-        let offset = starts.len();
-        let mut shortest = f64::INFINITY;
-        let mut searched: Vec<Start> = Vec::new();
-        let mut on_route = |route: &search::Route| {
-            shortest = shortest.min(route.length);
-            let ratio = route.length / shortest;
-            let skip = (ratio > options.start_length_ratio).then(|| {
-                format!(
-                    "route {:.2} times as long as the shortest (limit {:.2})",
-                    ratio, options.start_length_ratio
-                )
-            });
-            let start = Start {
-                source: "search".into(),
-                signature: route.signature.clone(),
-                length: route.length,
-                waypoints: route.waypoints.clone(),
-                skip,
-            };
-            on_start(offset + searched.len(), &start);
-            searched.push(start);
-        };
-        match search::routes_with(scenario, wanted - offset, &known, &mut on_route) {
-            Ok(_) => {}
-            Err(e @ search::SearchError::NoPath(_)) if starts.is_empty() => {
-                return Err(PlanError::NoRoute {
-                    search: e,
-                    why: crate::explain::no_route(scenario),
-                })
-            }
-            Err(e) if starts.is_empty() => return Err(e.into()),
-            Err(_) => {}
-        }
-        starts.extend(searched);
-    }
-    Ok(starts)
 }
 
 /// Why a start was not solved: the time budget was spent before it.
@@ -681,71 +404,4 @@ pub fn summarize<
         trajectory: solved.trajectory.clone(),
         status: solved.status,
     }
-}
-
-/// Everything needed to rebuild the first NLP `plan` solves in another tool (the CasADi
-/// comparison under `bench/`): layout, data, bounds and the warm start.
-pub fn export_nlp(
-    scenario: &Scenario,
-    options: &PlanOptions,
-) -> Result<serde_json::Value, PlanError> {
-    use quadload_ipopt::Problem;
-    let spec = nlp_spec(scenario, options.midpoints);
-    let initial = initial_trajectory(scenario, &spec)?;
-    let nlp = build_nlp(scenario, &spec, &initial, options.prune_distance);
-    let (n, m) = (nlp.num_variables(), nlp.num_constraints());
-    let (mut xl, mut xu, mut gl, mut gu) = (
-        vec![f64::NEG_INFINITY; n],
-        vec![f64::INFINITY; n],
-        vec![0.0; m],
-        vec![0.0; m],
-    );
-    nlp.bounds(&mut xl, &mut xu, &mut gl, &mut gu);
-    let finite =
-        |v: Vec<f64>| -> Vec<f64> { v.into_iter().map(|x| x.clamp(-1e20, 1e20)).collect() };
-    let params = &spec.params;
-    // The options the planner adds to IPOPT's defaults (the MUMPS ordering), so that the other
-    // tool can be given the same.
-    let extra: serde_json::Map<String, serde_json::Value> = options
-        .ipopt
-        .extra
-        .iter()
-        .map(|(name, value)| {
-            let value = match value {
-                OptionValue::Int(i) => serde_json::json!(i),
-                OptionValue::Num(x) => serde_json::json!(x),
-                OptionValue::Str(s) => serde_json::json!(s),
-            };
-            (name.clone(), value)
-        })
-        .collect();
-    let blocks: Vec<serde_json::Value> = nlp
-        .dual_blocks()
-        .map(|(knots, body, obstacle, lambda, mu)| {
-            let body_spec = &spec.bodies[body];
-            let obstacle_spec = &spec.obstacles[obstacle];
-            serde_json::json!({
-                "knots": knots,
-                "body": body_spec.kind.name(),
-                "G": body_spec.g_matrix, "g": body_spec.g_vector, "A": obstacle_spec.a, "b": obstacle_spec.b,
-                "lambda": lambda, "mu": mu,
-            })
-        })
-        .collect();
-    Ok(serde_json::json!({
-        "scenario": scenario.name,
-        "n": spec.n,
-        "layout": { "x0": nlp.layout.x0, "u0": nlp.layout.u0, "duals0": nlp.layout.duals0, "n_vars": n },
-        "rows": { "dynamics": nlp.rows.dynamics, "path": nlp.rows.path, "n_path": nlp.rows.n_path,
-                  "world": nlp.rows.world, "n_world": nlp.rows.n_world, "obca": nlp.rows.obca, "m": m },
-        "params": { "m_Q": params.m_q, "m_L": params.m_l, "l": params.l, "J_Q": params.j_q, "l_Q": params.l_q, "g": params.g },
-        "q1": spec.q1, "q2": spec.q2, "R": spec.r,
-        "hover": quadload_physics::taut::hover_input(params).as_slice(),
-        "substeps": crate::nlp::SUBSTEPS,
-        "blocks": blocks,
-        "z0": nlp.initial(),
-        "xl": finite(xl), "xu": finite(xu), "gl": finite(gl), "gu": finite(gu),
-        "ipopt": { "tol": scenario.solver.tol, "max_iter": scenario.solver.max_iter, "mu_strategy": "adaptive", "linear_solver": "mumps",
-                   "extra": extra },
-    }))
 }

@@ -13,14 +13,9 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
-use nalgebra::SVector;
-use quadload_physics::bodies::BodyKind;
-
-use crate::geometry::signed_distance;
 use crate::scenario::Scenario;
-use crate::vehicle::{search_configuration, search_state, PlannedVehicle};
+use crate::vehicle::{search_configuration, PlannedVehicle};
 use crate::warm::Waypoint;
-use crate::world::ObstacleIndex;
 
 /// Grid resolution in position (m) and angle (rad).
 pub const POSITION_STEP: f64 = 0.1;
@@ -116,93 +111,12 @@ impl PartialOrd for Entry {
 /// The scenario of the search, with its vehicle's const parameters.
 type Sc<V, const NX: usize, const NU: usize> = Scenario<V, NX, NU>;
 
-/// What a configuration keeps clear of: the obstacles by place, and the distance it keeps
-/// from them (`d_min` and the search's margin).
-struct Clearing<'a, V, const NX: usize, const NU: usize, const NR: usize> {
-    scenario: &'a Sc<V, NX, NU>,
-    index: ObstacleIndex,
-    margin: f64,
-    /// The vehicle's count of nonlinear variables, which its trait needs.
-    _nonlinear: [(); NR],
-}
+mod clearing;
+mod signature;
 
-impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>
-    Clearing<'a, V, NX, NU, NR>
-{
-    fn new(scenario: &'a Sc<V, NX, NU>, extra: f64) -> Self {
-        Self {
-            scenario,
-            index: ObstacleIndex::new(
-                &scenario.obstacles,
-                scenario.bounds.world_y,
-                scenario.bounds.world_z,
-            ),
-            margin: scenario.problem.d_min + extra,
-            _nonlinear: [(); NR],
-        }
-    }
-
-    fn free(&self, q: [f64; 3], near: &mut Vec<usize>) -> bool {
-        let scenario = self.scenario;
-        let x: SVector<f64, NX> = search_state::<V, NX, NU, NR>(q);
-        let world = scenario.world();
-        let inside = |polygon: &crate::geometry::ConvexPolygon| {
-            polygon
-                .vertices()
-                .iter()
-                .all(|vertex| scenario.bounds.world_contains(*vertex))
-        };
-        // The link lies between the other bodies.
-        let all_inside = V::BODIES
-            .iter()
-            .filter(|&&body| body != BodyKind::Link)
-            .all(|&body| inside(&world.body_polygon(body, &x)));
-        if !all_inside {
-            return false;
-        }
-        // A disc holds the whole vehicle: where no obstacle's bounding box comes within the
-        // margin of it, no exact distance is needed.
-        let (center, radius) = scenario.params.search_disc(q, &scenario.bodies);
-        self.index.near(
-            [center[0] - radius, center[1] - radius],
-            [center[0] + radius, center[1] + radius],
-            self.margin,
-            near,
-        );
-        near.retain(|&i| {
-            let (lo, hi) = scenario.obstacles[i].polygon.bounding_box();
-            let dy = (lo[0] - center[0]).max(center[0] - hi[0]).max(0.0);
-            let dz = (lo[1] - center[1]).max(center[1] - hi[1]).max(0.0);
-            (dy * dy + dz * dz).sqrt() - radius < self.margin
-        });
-        if near.is_empty() {
-            return true;
-        }
-        world.body_polygons(&x).iter().all(|(_, polygon)| {
-            near.iter()
-                .all(|&i| signed_distance(polygon, &scenario.obstacles[i].polygon) >= self.margin)
-        })
-    }
-
-    /// Is the straight segment between two configurations collision-free (checked densely)?
-    fn segment_free(&self, a: [f64; 3], b: [f64; 3]) -> bool {
-        let steps = (cost(self.scenario, a, b) / (0.25 * POSITION_STEP))
-            .ceil()
-            .max(1.0) as usize;
-        let mut near = Vec::new();
-        (0..=steps).all(|i| {
-            let t = i as f64 / steps as f64;
-            self.free(
-                [
-                    a[0] + t * (b[0] - a[0]),
-                    a[1] + t * (b[1] - a[1]),
-                    a[2] + t * (b[2] - a[2]),
-                ],
-                &mut near,
-            )
-        })
-    }
-}
+use clearing::Clearing;
+use signature::dense;
+pub use signature::signature;
 
 /// Metric of the configuration space: the swinging part's far end moves
 /// [`PlannedVehicle::swing_arm`] per radian of the swing (the quadrotor `l` per radian of
@@ -591,87 +505,4 @@ impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const 
             signature: signature(self.scenario, configs),
         }
     }
-}
-
-/// Points along the polyline through `configs`, at most `step` (configuration metric) apart,
-/// the vertices included.
-fn dense<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
-    scenario: &Sc<V, NX, NU>,
-    configs: &[[f64; 3]],
-    step: f64,
-) -> Vec<[f64; 3]> {
-    let mut points = vec![configs[0]];
-    for w in configs.windows(2) {
-        let (a, b) = (w[0], w[1]);
-        let steps = (cost(scenario, a, b) / step).ceil().max(1.0) as usize;
-        for i in 1..=steps {
-            let t = i as f64 / steps as f64;
-            points.push([
-                a[0] + t * (b[0] - a[0]),
-                a[1] + t * (b[1] - a[1]),
-                a[2] + t * (b[2] - a[2]),
-            ]);
-        }
-    }
-    points
-}
-
-/// The homotopy signature of the path through `configs` (see [`Route::signature`]).
-pub fn signature<
-    V: PlannedVehicle<NX, NU, NR>,
-    const NX: usize,
-    const NU: usize,
-    const NR: usize,
->(
-    scenario: &Sc<V, NX, NU>,
-    configs: &[[f64; 3]],
-) -> String {
-    let points = dense(scenario, configs, 0.25 * POSITION_STEP);
-    let placed: Vec<Vec<(char, [f64; 2])>> = points
-        .iter()
-        .map(|q| scenario.params.route_points(*q))
-        .collect();
-    let labels: Vec<char> = placed
-        .first()
-        .map(|p| p.iter().map(|(label, _)| *label).collect())
-        .unwrap_or_default();
-    // (position along the path, body, obstacle, direction)
-    let mut events: Vec<(f64, usize, usize, bool)> = Vec::new();
-    for (o, obstacle) in scenario.obstacles.iter().enumerate() {
-        let top = obstacle.polygon.vertices().iter().copied().fold(
-            [0.0, f64::NEG_INFINITY],
-            |best, v| if v[1] > best[1] { v } else { best },
-        );
-        for body in 0..labels.len() {
-            // Crossings of this body with this ray, each cancelled by an immediate return.
-            let mut crossings: Vec<(f64, bool)> = Vec::new();
-            for (i, pair) in placed.windows(2).enumerate() {
-                let (a, b) = (pair[0][body].1, pair[1][body].1);
-                let (sa, sb) = (a[0] >= top[0], b[0] >= top[0]);
-                if sa == sb {
-                    continue;
-                }
-                let t = (top[0] - a[0]) / (b[0] - a[0]);
-                if a[1] + t * (b[1] - a[1]) <= top[1] {
-                    continue;
-                }
-                let forward = sb;
-                match crossings.last() {
-                    Some(&(_, last)) if last != forward => {
-                        crossings.pop();
-                    }
-                    _ => crossings.push((i as f64 + t, forward)),
-                }
-            }
-            events.extend(crossings.into_iter().map(|(s, f)| (s, body, o, f)));
-        }
-    }
-    events.sort_by(|a, b| a.0.total_cmp(&b.0));
-    events
-        .iter()
-        .map(|&(_, body, o, forward)| {
-            format!("{}{}{}", labels[body], o, if forward { '+' } else { '-' })
-        })
-        .collect::<Vec<_>>()
-        .join(" ")
 }

@@ -109,7 +109,7 @@ pub fn time_budget() -> Result<Option<Duration>, CliError> {
     match std::env::var(TIME_BUDGET_VARIABLE) {
         Err(_) => Ok(Some(DEFAULT_TIME_BUDGET)),
         Ok(text) => match text.trim().parse::<f64>() {
-            Ok(seconds) if seconds == 0.0 => Ok(None),
+            Ok(0.0) => Ok(None),
             Ok(seconds) if seconds.is_finite() && seconds > 0.0 => {
                 Ok(Some(Duration::from_secs_f64(seconds)))
             }

@@ -10,7 +10,7 @@
 //! (`PlanOptions::worker` unset: the starts of a world are solved one after another, where
 //! `quadload plan` solves two at a time). No time budget: what is judged is what the planner
 //! finds, the same on every machine; its wall time is measured by the benchmark
-//! (`cargo bench -p quadload-planner --bench worlds`), not asserted here, and printed. `QUADLOAD_WORLDS=K` and
+//! (`cargo run --release -p quadload-planner --example campaign`), not asserted here, and printed. `QUADLOAD_WORLDS=K` and
 //! `QUADLOAD_WORLDS_SEED=S` change the batch; the figures are printed and written to
 //! `worlds_property.json` in Cargo's temporary folder for the target.
 
@@ -34,26 +34,7 @@ fn plans_written_are_valid_and_solvable_worlds_are_planned() {
     for index in 0..count {
         let world = worlds::world(seed, index).unwrap();
         let j = campaign::judge(&world, &options, &scratch.path().join(&world.name));
-        eprintln!(
-            "{:<40} {:<8} {:6.2} s{}{}{}",
-            j.name,
-            if j.planned { "planned" } else { "refused" },
-            j.seconds,
-            j.refusal
-                .as_ref()
-                .map(|r| format!("  refusal: {r}"))
-                .unwrap_or_default(),
-            match (&j.second, j.second_tried) {
-                (Some((how, objective)), _) =>
-                    format!("  second formulation ({how}): {objective:.4}"),
-                (None, true) => "  second formulation: no valid plan".into(),
-                _ => String::new(),
-            },
-            j.written_invalid
-                .as_ref()
-                .map(|w| format!("  INVALID: {w}"))
-                .unwrap_or_default()
-        );
+        eprintln!("{j}");
         judged.push(j);
     }
     let tally = campaign::Tally::of(&judged);

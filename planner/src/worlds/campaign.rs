@@ -55,6 +55,29 @@ impl Judged {
     }
 }
 
+impl std::fmt::Display for Judged {
+    /// One line: planned or refused and why, the wall time, the second formulation's verdict
+    /// where the planner refused, what a written plan misses.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let verdict = if self.planned { "planned" } else { "refused" };
+        write!(f, "{:<40} {verdict:<8} {:6.2} s", self.name, self.seconds)?;
+        if let Some(refusal) = &self.refusal {
+            write!(f, "  refusal: {refusal}")?;
+        }
+        match (&self.second, self.second_tried) {
+            (Some((how, objective)), _) => {
+                write!(f, "  second formulation ({how}): {objective:.4}")?
+            }
+            (None, true) => write!(f, "  second formulation: no valid plan")?,
+            _ => {}
+        }
+        if let Some(missed) = &self.written_invalid {
+            write!(f, "  INVALID: {missed}")?;
+        }
+        Ok(())
+    }
+}
+
 /// A batch's figures.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Tally {

@@ -145,7 +145,9 @@ pub struct Solved<const NX: usize = 8, const NU: usize = 2> {
     #[serde(default)]
     pub repairs: Vec<String>,
     /// Why IPOPT did not reach an optimal solution, from its last iterate in the world's
-    /// terms ([`crate::explain::last_iterate`]); `None` when it did.
+    /// terms ([`crate::explain::last_iterate`]); for an optimal solve the independent check
+    /// still finds short, why the repair stopped (budget, rounds, nothing left to back off);
+    /// `None` otherwise.
     #[serde(default)]
     pub diagnosis: Option<String>,
     /// The verification of `trajectory` (the repair needs it), so that the plan is not
@@ -224,6 +226,14 @@ pub fn solve_start<
                 < REPAIR_TIME_FRACTION * spent
         });
         if found.is_empty() || solves > REPAIR_ROUNDS || out_of_time {
+            if !found.is_empty() {
+                // A refusal for want of time must say so: the world may have a plan.
+                solved.diagnosis = Some(if out_of_time {
+                    format!("the planning budget left no time for repair round {solves}")
+                } else {
+                    format!("still missed after {REPAIR_ROUNDS} repair rounds")
+                });
+            }
             return Ok(done(solved, repairs));
         }
         let grew = back_off(&mut margins, &found, n);
@@ -240,6 +250,7 @@ pub fn solve_start<
         );
         let after = Kept::of(&next);
         if !grew && (after.blocks.len(), after.world.len()) == before {
+            solved.diagnosis = Some("the repair found nothing more to back off".into());
             return Ok(done(solved, repairs));
         }
         let names = |i: usize| scenario.obstacles[i].name.clone();

@@ -60,8 +60,9 @@ pub struct PlanSummary {
     pub solves: usize,
     /// What each repair round backed off (see [`StartReport::repairs`]).
     pub repairs: Vec<String>,
-    /// Why IPOPT did not reach an optimal solution, in the world's terms; `None` when it
-    /// did.
+    /// Why IPOPT did not reach an optimal solution, in the world's terms; for an optimal plan
+    /// the independent check finds short, why the repair stopped (see
+    /// [`crate::solve::Solved::diagnosis`]); `None` otherwise.
     pub diagnosis: Option<String>,
     /// What the verified plan must show to be accepted ([`PlanSummary::rejection`]).
     pub acceptance: Acceptance,
@@ -88,6 +89,15 @@ impl PlanSummary {
     }
 
     fn rejection_with(&self, cable: bool) -> Option<String> {
+        let why = self.limit_missed(cable)?;
+        Some(match (&self.diagnosis, self.optimal) {
+            // An optimal plan's diagnosis says why the repair stopped short of the limit.
+            (Some(stopped), true) => format!("{why} ({stopped})"),
+            _ => why,
+        })
+    }
+
+    fn limit_missed(&self, cable: bool) -> Option<String> {
         let verification = &self.verification;
         if !self.optimal {
             return Some(format!(

@@ -207,7 +207,7 @@ pub fn solve_start<
         if solved.status != SolveStatus::SolveSucceeded {
             let stopped = solved.status == SolveStatus::UserRequestedStop
                 && options.deadline.is_some_and(|d| Instant::now() >= d);
-            let why = crate::explain::last_iterate(scenario, &nlp, z);
+            let why = crate::explain::last_iterate(scenario, &nlp, z, !stopped);
             solved.diagnosis = Some(if stopped {
                 format!("stopped when the planning budget ran out; {why}")
             } else {

@@ -245,6 +245,9 @@ fn finish<const NX: usize, const NU: usize>(
     }
 }
 
+/// Why a start is not solved when the planning budget ran out before it began.
+pub const BUDGET_SPENT: &str = "not solved: the planning budget was spent before this start";
+
 /// Child processes solving jobs, at most `workers` at a time, each killed after `timeout`.
 /// Jobs submitted while every worker is busy wait their turn.
 pub struct Pool<'a, const NX: usize = 8, const NU: usize = 2> {
@@ -289,6 +292,11 @@ impl<'a, const NX: usize, const NU: usize> Pool<'a, NX, NU> {
             let Some((index, job)) = self.queue.pop_front() else {
                 break;
             };
+            // Past the deadline a worker would only stop at its first iteration: begin none.
+            if job.deadline.is_some_and(|d| unix_time(Instant::now()) >= d) {
+                done(index, Outcome::Failed(BUDGET_SPENT.into()));
+                continue;
+            }
             match spawn(self.command, &job) {
                 Ok((child, reader)) => self.running.push(Running {
                     index,

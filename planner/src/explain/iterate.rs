@@ -10,8 +10,9 @@ use crate::world::ObstacleIndex;
 
 /// What the solver's last iterate `z` of `nlp` misses, the worst of each kind, in the
 /// world's terms (exact geometry at the iterate's knots; the NLP's own rows for the
-/// dynamics, the tension and the pitch), and the world's narrowest crossing when it is
-/// tight.
+/// dynamics, the tension and the pitch), and, with `crossing_too`, the world's narrowest
+/// crossing when it is tight (pairwise over the obstacles between start and goal: 0.3 s on a
+/// map of 2000, too long once the planning budget has run out).
 pub fn last_iterate<
     V: PlannedVehicle<NX, NU, NR>,
     const NX: usize,
@@ -21,6 +22,7 @@ pub fn last_iterate<
     scenario: &Scenario<V, NX, NU>,
     nlp: &ObcaNlp<V, NX, NU, NR>,
     z: &[f64],
+    crossing_too: bool,
 ) -> String {
     use quadload_ipopt::Problem;
     let m = nlp.num_constraints();
@@ -115,7 +117,7 @@ pub fn last_iterate<
         parts.push("it meets every constraint to 1e-6, but is not optimal".to_string());
     }
     let mut text = format!("at the solver's last iterate {}", parts.join("; "));
-    if let Some(c) = crossing(scenario) {
+    if let Some(c) = crossing_too.then(|| crossing(scenario)).flatten() {
         if c.widest.room() < 0.2 || c.widest.need.hanging > c.widest.width {
             text.push_str(&format!(
                 "; the narrowest crossing: {}",

@@ -156,11 +156,6 @@ pub struct Solved<const NX: usize = 8, const NU: usize = 2> {
     pub verification: Option<Verification>,
 }
 
-/// How much of the planning time a repair round must still have: a round is not started
-/// when less than this fraction of the time spent on the start so far is left before the
-/// deadline (a re-solve from the last solution takes a fraction of the first solve).
-const REPAIR_TIME_FRACTION: f64 = 0.5;
-
 /// Solves one start from `initial`: with the collision constraints pruned to
 /// `options.prune_distance` around it, then, while the independent check finds a limit
 /// missed between knots and the repair budget lasts ([`crate::repair`]), again from the last
@@ -188,6 +183,8 @@ pub fn solve_start<
     let mut repairs = Vec::new();
     let (mut iterations, mut solve_seconds, mut solves) = (0, 0.0, 0);
     let mut per_solve = Vec::new();
+    // The last solve the check found short, for a repair round the budget stops.
+    let mut last_checked: Option<Solved<NX, NU>> = None;
     loop {
         let (mut solved, solution) = solve_once(scenario, &nlp, options, start, solves > 0)?;
         let z = &solution.x;
@@ -207,6 +204,15 @@ pub fn solve_start<
         if solved.status != SolveStatus::SolveSucceeded {
             let stopped = solved.status == SolveStatus::UserRequestedStop
                 && options.deadline.is_some_and(|d| Instant::now() >= d);
+            if let (true, Some(mut checked)) = (stopped, last_checked.take()) {
+                // A repair round the budget stopped: its last iterate says less than the
+                // shortfall the round set out to fix.
+                checked.diagnosis = Some(format!(
+                    "the planning budget ran out during repair round {}",
+                    solves - 1
+                ));
+                return Ok(done(checked, repairs));
+            }
             let why = crate::explain::last_iterate(scenario, &nlp, z, !stopped);
             solved.diagnosis = Some(if stopped {
                 format!("stopped when the planning budget ran out; {why}")
@@ -218,13 +224,12 @@ pub fn solve_start<
         let check = dense_check(scenario, &solved.trajectory);
         solved.verification = Some(check.summary(|i| scenario.obstacles[i].name.clone()));
         let found = shortfalls(&check, &limits);
-        let spent = started.elapsed().as_secs_f64();
-        let out_of_time = options.deadline.is_some_and(|deadline| {
-            deadline
-                .saturating_duration_since(Instant::now())
-                .as_secs_f64()
-                < REPAIR_TIME_FRACTION * spent
-        });
+        // A round is begun whenever time is left: its IPOPT stops at the deadline, and a
+        // round stopped there gives back this solve's shortfall (above). (A rule keeping
+        // half the time spent on the start in hand refused, under load, plans that one
+        // round of 10 iterations would have repaired: the time spent is mostly the first
+        // solve and its warm start, which a round does not repeat.)
+        let out_of_time = options.deadline.is_some_and(|d| Instant::now() >= d);
         if found.is_empty() || solves > REPAIR_ROUNDS || out_of_time {
             if !found.is_empty() {
                 // A refusal for want of time must say so: the world may have a plan.
@@ -282,6 +287,7 @@ pub fn solve_start<
         next.set_initial_multipliers(zl, zu, l);
         nlp = next;
         nlp.set_margins(margins.clone());
+        last_checked = Some(solved);
     }
 }
 

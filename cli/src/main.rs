@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 use quadload_cli::*;
 
 mod view_cmd;
+mod worlds_cmd;
 
 #[derive(Parser)]
 #[command(
@@ -36,6 +37,9 @@ enum Command {
     Sweep(sweep_cmd::SweepArgs),
     /// A flight's result (its CSV, with its reference and scenario) as an interactive page.
     View(view_cmd::ViewArgs),
+    /// Seeded worlds (windows, ceilings, walls, pillars, triangles, staircases, corridors)
+    /// written as scenario files.
+    Worlds(worlds_cmd::WorldsArgs),
     /// Solve one warm start of a plan: a job (JSON) on stdin, the result on stdout. `quadload
     /// plan` and `quadload demo` run it as child processes, two starts at a time.
     #[command(hide = true)]
@@ -48,6 +52,11 @@ fn main() -> ExitCode {
     let me = std::env::current_exe().ok();
     let result = match cli.command {
         Command::View(args) => return view_cmd::main(&args),
+        Command::Worlds(args) => worlds_cmd::run(&args).map(|written| {
+            for path in written {
+                println!("wrote {}", path.display());
+            }
+        }),
         Command::Fmu(args) => fmu_cmd::run(&args).map(|written| {
             for path in written {
                 println!("wrote {}", path.display());

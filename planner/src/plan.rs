@@ -10,22 +10,26 @@
 
 use std::time::{Duration, Instant};
 
-use serde::Serialize;
-
-use quadload_physics::Link;
-
 use crate::scenario::Scenario;
-use crate::search;
+
+mod export;
+mod starts;
+mod summary;
+
 use crate::solve::SolveSettings;
 pub use crate::solve::{
     build_nlp, initial_trajectory, nlp_spec, solve_start, PlanError, Solved, LINK_PRUNE_DISTANCE,
 };
 use crate::trajectory::Trajectory;
-use crate::vehicle::{search_configuration, PlannedVehicle};
-use crate::verify::{verify, Verification};
-use crate::warm::{self, Waypoint};
+use crate::vehicle::PlannedVehicle;
+use crate::verify::verify;
+pub use crate::verify::Acceptance;
+use crate::warm::{self};
 use crate::worker::{self, Job, Outcome, WorkerCommand};
-use quadload_ipopt::{OptionValue, Options, SolveStatus};
+pub use export::export_nlp;
+use quadload_ipopt::{Options, SolveStatus};
+pub use starts::{starts, starts_with, Start};
+pub use summary::{PlanSummary, StartReport};
 
 /// How to plan.
 #[derive(Clone, Debug)]
@@ -58,6 +62,13 @@ pub struct PlanOptions {
     pub start_timeout: Duration,
     /// One line per start on stderr (default false).
     pub report_starts: bool,
+    /// Wall time for all of planning (`None`, the default: no limit; `quadload plan` gives
+    /// [`DEFAULT_TIME_BUDGET`]): past it IPOPT is stopped, no repair round and no start is
+    /// begun, and the best plan accepted by then is kept (none: the world is refused, naming
+    /// the budget). A plan that meets the budget depends on the machine's speed and load, so
+    /// the library, the demo and the sweeps plan without one (their plans are the same on
+    /// every machine), and a budget is for an interactive user who wants an answer in time.
+    pub time_budget: Option<Duration>,
 }
 
 /// MUMPS's fill-reducing ordering for the planner's KKT systems: SCOTCH (`mumps_pivot_order`
@@ -67,19 +78,24 @@ pub struct PlanOptions {
 /// 118 iterations against 99), the optima agree.
 pub const MUMPS_PIVOT_ORDER: i64 = 3;
 
+/// The time budget of `quadload plan` ([`PlanOptions::time_budget`]): a world is planned or
+/// refused within 10 s, with room left for the check and the output.
+pub const DEFAULT_TIME_BUDGET: Duration = Duration::from_millis(9000);
+
 /// Default [`PlanOptions::starts`].
 pub const DEFAULT_STARTS: usize = 4;
 /// Default [`PlanOptions::start_length_ratio`].
 pub const DEFAULT_START_LENGTH_RATIO: f64 = 1.25;
 
 impl PlanOptions {
-    /// What solving one start needs of these options.
-    pub fn solve_settings(&self) -> SolveSettings<'_> {
+    /// What solving one start needs of these options, to end by `deadline`.
+    pub fn solve_settings(&self, deadline: Option<Instant>) -> SolveSettings<'_> {
         SolveSettings {
             midpoints: self.midpoints,
             ipopt: &self.ipopt,
             progress_every: self.progress_every,
             prune_distance: self.prune_distance,
+            deadline,
         }
     }
 }
@@ -97,198 +113,8 @@ impl Default for PlanOptions {
             worker: None,
             start_timeout: Duration::from_secs(300),
             report_starts: false,
+            time_budget: None,
         }
-    }
-}
-
-/// One warm start and how it ended, as `plan.json` lists it.
-#[derive(Clone, Debug, Serialize, PartialEq)]
-pub struct StartReport {
-    /// 0-based; the order in which starts are tried.
-    pub index: usize,
-    /// `"waypoints"` (the scenario's) or `"search"`.
-    pub source: String,
-    /// The homotopy class of the route ([`search::Route::signature`]).
-    pub signature: String,
-    /// Length of the route (m, configuration metric of the search; positions only for
-    /// the scenario's waypoints).
-    pub route_length: f64,
-    /// IPOPT's status, `"Skipped"` (route too long) or `"Failed"` (see `message`).
-    pub status: String,
-    /// Optimal and verified (no [`PlanSummary::rejection`]).
-    pub accepted: bool,
-    /// Why the start was skipped, failed or rejected.
-    pub message: Option<String>,
-    pub objective: Option<f64>,
-    pub final_time: Option<f64>,
-    pub iterations: Option<usize>,
-    pub solve_seconds: Option<f64>,
-    /// The plan written (the accepted start of lowest objective).
-    pub chosen: bool,
-}
-
-/// A solved (or failed) plan with everything the report needs.
-#[derive(Clone, Debug, Serialize)]
-pub struct PlanSummary {
-    pub scenario: String,
-    pub scenario_hash: String,
-    pub status: String,
-    pub optimal: bool,
-    pub iterations: usize,
-    pub solve_seconds: f64,
-    pub warm_start_seconds: f64,
-    pub objective: f64,
-    pub final_time: f64,
-    pub knots: usize,
-    pub variables: usize,
-    pub constraints: usize,
-    /// Integration scheme of the dynamics constraints.
-    pub scheme: String,
-    /// IPOPT solves: 1, or 2 when the pruned problem had to be solved again in full.
-    pub solves: usize,
-    /// What the verified plan must show to be accepted ([`PlanSummary::rejection`]).
-    pub acceptance: Acceptance,
-    pub verification: Verification,
-    /// Every warm start tried, in order; the fields above are those of the chosen one.
-    pub starts: Vec<StartReport>,
-    /// Child processes used at a time (0: solved in-process).
-    pub workers: usize,
-    /// Wall time of the whole planning (search, every start, verification) (s).
-    pub wall_seconds: f64,
-}
-
-/// The limits an accepted plan keeps, checked on the independent [`Verification`]: at the
-/// knots and along the densely integrated trajectory between them.
-#[derive(Clone, Debug, Serialize, PartialEq)]
-pub struct Acceptance {
-    /// Least clearance of every body (quadrotor, load and link boxes) at the knots (m):
-    /// `d_min`.
-    pub min_clearance_at_knots: f64,
-    /// Least clearance between knots (m): `d_min / 2`
-    /// ([`crate::verify::between_knots_clearance`]).
-    pub min_clearance_between_knots: f64,
-    /// `|phi_Q|` bound, at and between knots (rad).
-    pub phi_q_max: f64,
-    /// `|dphi_Q|` bound, at and between knots (rad/s).
-    pub dphi_q_max: f64,
-    /// Least cable tension at and between knots (N); `None` for a rod and a vehicle without
-    /// a cable.
-    pub t_min: Option<f64>,
-    /// Every box corner inside `world_y x world_z`, at and between knots.
-    pub world_y: [f64; 2],
-    pub world_z: [f64; 2],
-    /// Slack allowed on each of these limits for the solver's tolerance.
-    pub tolerance: f64,
-}
-
-impl Acceptance {
-    /// The limits of a scenario.
-    pub fn of<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
-        scenario: &Scenario<V, NX, NU>,
-    ) -> Self {
-        let d_min = scenario.problem.d_min;
-        Self {
-            min_clearance_at_knots: d_min,
-            min_clearance_between_knots: crate::verify::between_knots_clearance(d_min),
-            phi_q_max: scenario.bounds.phi_q_max,
-            dphi_q_max: scenario.bounds.dphi_q_max,
-            t_min: scenario.params.t_min(scenario.bounds.t_min),
-            world_y: scenario.bounds.world_y,
-            world_z: scenario.bounds.world_z,
-            tolerance: 1e-6,
-        }
-    }
-}
-
-impl PlanSummary {
-    /// Why a solved plan of the quadrotor with a load is not accepted as a reference, if it
-    /// is not.
-    pub fn rejection(&self, link: Link) -> Option<String> {
-        self.rejection_with(link == Link::Cable)
-    }
-
-    /// Why a solved plan is not accepted as a reference, if it is not: the
-    /// [`Acceptance`] limits (a cable has a minimum tension there) and no slack cable.
-    pub fn rejection_of(&self) -> Option<String> {
-        self.rejection_with(self.acceptance.t_min.is_some())
-    }
-
-    fn rejection_with(&self, cable: bool) -> Option<String> {
-        let verification = &self.verification;
-        if !self.optimal {
-            return Some(format!(
-                "IPOPT did not reach an optimal solution (status {}, {} iterations)",
-                self.status, self.iterations
-            ));
-        }
-        let limits = &self.acceptance;
-        let tol = limits.tolerance;
-        if let Some(closest) = &verification.clearance_at_knots {
-            if closest.distance < limits.min_clearance_at_knots - tol {
-                return Some(format!(
-                    "at a knot the {} is {:.4} m from \"{}\" (t = {:.3} s), less than d_min = {} m",
-                    closest.body,
-                    closest.distance,
-                    closest.obstacle,
-                    closest.time,
-                    limits.min_clearance_at_knots
-                ));
-            }
-        }
-        if let Some(closest) = &verification.clearance_between_knots {
-            if closest.distance < limits.min_clearance_between_knots - tol {
-                return Some(format!(
-                    "between knots the {} comes {:.4} m from \"{}\" (t = {:.3} s), less than d_min / 2 = {} m",
-                    closest.body, closest.distance, closest.obstacle, closest.time,
-                    limits.min_clearance_between_knots
-                ));
-            }
-        }
-        let excess = verification
-            .world_excess_at_knots
-            .max(verification.world_excess_between_knots);
-        if excess > tol {
-            return Some(format!(
-                "a body sticks {excess:.4} m out of the world box (bounds.world)"
-            ));
-        }
-        if verification.max_pitch_between_knots > limits.phi_q_max * (1.0 + tol) {
-            return Some(format!(
-                "the pitch reaches {:.4} rad between knots, beyond phi_Q_max = {} rad",
-                verification.max_pitch_between_knots, limits.phi_q_max
-            ));
-        }
-        if verification.max_pitch_rate_between_knots > limits.dphi_q_max * (1.0 + tol) {
-            return Some(format!(
-                "the pitch rate reaches {:.4} rad/s between knots, beyond dphi_Q_max = {} rad/s",
-                verification.max_pitch_rate_between_knots, limits.dphi_q_max
-            ));
-        }
-        if let Some(t_min) = limits.t_min {
-            let least = verification
-                .min_tension_at_knots
-                .min(verification.min_tension_between_knots);
-            if least < t_min * (1.0 - tol) {
-                return Some(format!(
-                    "the cable tension falls to {least:.4e} N, below T_min = {t_min:.4e} N"
-                ));
-            }
-        }
-        if verification.goal_error > 1e-6 {
-            return Some(format!(
-                "the goal is missed by {:.3e}",
-                verification.goal_error
-            ));
-        }
-        if cable
-            && (verification.slack_between_knots || verification.min_tension_between_knots <= 0.0)
-        {
-            return Some(format!(
-                "the cable would go slack between knots (minimum tension {:.3e} N)",
-                verification.min_tension_between_knots
-            ));
-        }
-        None
     }
 }
 
@@ -305,109 +131,12 @@ impl<const NX: usize, const NU: usize> Plan<NX, NU> {
     }
 }
 
-/// A warm start: where it comes from and its path.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Start {
-    pub source: String,
-    pub signature: String,
-    pub length: f64,
-    pub waypoints: Vec<Waypoint>,
-    /// Why it is not solved (too long a route), if it is not.
-    pub skip: Option<String>,
-}
-
-/// The warm starts of a scenario, in order: its waypoints if it has any, then the routes of
-/// the search (a failed search is an error only without waypoints), at most
-/// `options.starts`; a searched route longer than `start_length_ratio` times the shortest
-/// one found before it is marked skipped.
-pub fn starts<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
-    scenario: &Scenario<V, NX, NU>,
-    options: &PlanOptions,
-) -> Result<Vec<Start>, PlanError> {
-    starts_with(scenario, options, &mut |_, _| {})
-}
-
-/// As [`starts`], calling `on_start(index, start)` as soon as each start is known.
-pub fn starts_with<
-    V: PlannedVehicle<NX, NU, NR>,
-    const NX: usize,
-    const NU: usize,
-    const NR: usize,
->(
-    scenario: &Scenario<V, NX, NU>,
-    options: &PlanOptions,
-    on_start: &mut dyn FnMut(usize, &Start),
-) -> Result<Vec<Start>, PlanError> {
-    let wanted = options.starts.max(1);
-    let mut starts = Vec::new();
-    let mut known: Vec<Vec<[f64; 3]>> = Vec::new();
-    if let Some(points) = &scenario.waypoints {
-        let waypoints: Vec<Waypoint> = points
-            .iter()
-            .map(|point| Waypoint {
-                y: point[0],
-                z: point[1],
-                phi_l: None,
-            })
-            .collect();
-        let [py, pz] = V::POSITION;
-        let mut path = vec![[scenario.start[py], scenario.start[pz]]];
-        path.extend(points.iter().copied());
-        path.push([scenario.goal[py], scenario.goal[pz]]);
-        let length = path
-            .windows(2)
-            .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
-            .sum();
-        // The path as configurations, the cable angle as the warm start sets it.
-        let spec = nlp_spec(scenario, false);
-        let initial = warm::initial_trajectory(&spec, &waypoints);
-        let configs: Vec<[f64; 3]> = initial
-            .states
-            .iter()
-            .map(search_configuration::<V, NX, NU, NR>)
-            .collect();
-        let start = Start {
-            source: "waypoints".into(),
-            signature: search::signature(scenario, &configs),
-            length,
-            waypoints,
-            skip: None,
-        };
-        on_start(0, &start);
-        starts.push(start);
-        known.push(configs);
-    }
-    if starts.len() < wanted {
-        let offset = starts.len();
-        let mut shortest = f64::INFINITY;
-        let mut searched: Vec<Start> = Vec::new();
-        let mut on_route = |route: &search::Route| {
-            shortest = shortest.min(route.length);
-            let ratio = route.length / shortest;
-            let skip = (ratio > options.start_length_ratio).then(|| {
-                format!(
-                    "route {:.2} times as long as the shortest (limit {:.2})",
-                    ratio, options.start_length_ratio
-                )
-            });
-            let start = Start {
-                source: "search".into(),
-                signature: route.signature.clone(),
-                length: route.length,
-                waypoints: route.waypoints.clone(),
-                skip,
-            };
-            on_start(offset + searched.len(), &start);
-            searched.push(start);
-        };
-        match search::routes_with(scenario, wanted - offset, &known, &mut on_route) {
-            Ok(_) => {}
-            Err(e) if starts.is_empty() => return Err(e.into()),
-            Err(_) => {}
-        }
-        starts.extend(searched);
-    }
-    Ok(starts)
+/// Why a start was not solved: the time budget was spent before it.
+fn budget_spent(options: &PlanOptions) -> String {
+    format!(
+        "not solved: the planning budget of {:.1} s was spent before this start",
+        options.time_budget.unwrap_or_default().as_secs_f64()
+    )
 }
 
 /// The options a start is solved with: IPOPT's log file of start `i > 0` gets `.start<i>`
@@ -431,6 +160,7 @@ pub fn plan<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, con
     options: &PlanOptions,
 ) -> Result<Plan<NX, NU>, PlanError> {
     let started = Instant::now();
+    let deadline = options.time_budget.map(|budget| started + budget);
     let spec = nlp_spec(scenario, options.midpoints);
     let name = &scenario.name;
     let report = |i: usize, start: &Start, outcome: &Result<Plan<NX, NU>, String>| {
@@ -489,6 +219,7 @@ pub fn plan<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, con
                         prune_distance: options.prune_distance,
                         progress_every: options.progress_every,
                         ipopt: start_ipopt(&options.ipopt, i),
+                        deadline: deadline.map(worker::unix_time),
                     };
                     pool.submit(i, job, &mut collect);
                 }
@@ -528,6 +259,10 @@ pub fn plan<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, con
                 if start.skip.is_some() {
                     continue;
                 }
+                if deadline.is_some_and(|d| Instant::now() >= d) {
+                    outcomes[i] = Some(Err(budget_spent(options)));
+                    continue;
+                }
                 let mut start_options = options.clone();
                 start_options.ipopt = start_ipopt(&options.ipopt, i);
                 let initial = warm::initial_trajectory(&spec, &start.waypoints);
@@ -535,7 +270,7 @@ pub fn plan<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, con
                     scenario,
                     &spec,
                     &initial,
-                    &start_options.solve_settings(),
+                    &start_options.solve_settings(deadline),
                     i,
                 )
                 .map(|solved| summarize(scenario, &solved))
@@ -574,6 +309,8 @@ pub fn plan<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, con
                 final_time: None,
                 iterations: None,
                 solve_seconds: None,
+                solves: None,
+                repairs: Vec::new(),
                 chosen: best == Some(i),
             };
             match &outcomes[i] {
@@ -587,6 +324,8 @@ pub fn plan<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, con
                     r.final_time = Some(s.final_time);
                     r.iterations = Some(s.iterations);
                     r.solve_seconds = Some(s.solve_seconds);
+                    r.solves = Some(s.solves);
+                    r.repairs = s.repairs.clone();
                 }
                 Some(Err(message)) => {
                     r.status = "Failed".into();
@@ -654,6 +393,8 @@ pub fn summarize<
                 crate::nlp::SUBSTEPS
             ),
             solves: solved.solves,
+            repairs: solved.repairs.clone(),
+            diagnosis: solved.diagnosis.clone(),
             acceptance: Acceptance::of(scenario),
             verification,
             starts: Vec::new(),
@@ -663,71 +404,4 @@ pub fn summarize<
         trajectory: solved.trajectory.clone(),
         status: solved.status,
     }
-}
-
-/// Everything needed to rebuild the first NLP `plan` solves in another tool (the CasADi
-/// comparison under `bench/`): layout, data, bounds and the warm start.
-pub fn export_nlp(
-    scenario: &Scenario,
-    options: &PlanOptions,
-) -> Result<serde_json::Value, PlanError> {
-    use quadload_ipopt::Problem;
-    let spec = nlp_spec(scenario, options.midpoints);
-    let initial = initial_trajectory(scenario, &spec)?;
-    let nlp = build_nlp(scenario, &spec, &initial, options.prune_distance);
-    let (n, m) = (nlp.num_variables(), nlp.num_constraints());
-    let (mut xl, mut xu, mut gl, mut gu) = (
-        vec![f64::NEG_INFINITY; n],
-        vec![f64::INFINITY; n],
-        vec![0.0; m],
-        vec![0.0; m],
-    );
-    nlp.bounds(&mut xl, &mut xu, &mut gl, &mut gu);
-    let finite =
-        |v: Vec<f64>| -> Vec<f64> { v.into_iter().map(|x| x.clamp(-1e20, 1e20)).collect() };
-    let params = &spec.params;
-    // The options the planner adds to IPOPT's defaults (the MUMPS ordering), so that the other
-    // tool can be given the same.
-    let extra: serde_json::Map<String, serde_json::Value> = options
-        .ipopt
-        .extra
-        .iter()
-        .map(|(name, value)| {
-            let value = match value {
-                OptionValue::Int(i) => serde_json::json!(i),
-                OptionValue::Num(x) => serde_json::json!(x),
-                OptionValue::Str(s) => serde_json::json!(s),
-            };
-            (name.clone(), value)
-        })
-        .collect();
-    let blocks: Vec<serde_json::Value> = nlp
-        .dual_blocks()
-        .map(|(knots, body, obstacle, lambda, mu)| {
-            let body_spec = &spec.bodies[body];
-            let obstacle_spec = &spec.obstacles[obstacle];
-            serde_json::json!({
-                "knots": knots,
-                "body": body_spec.kind.name(),
-                "G": body_spec.g_matrix, "g": body_spec.g_vector, "A": obstacle_spec.a, "b": obstacle_spec.b,
-                "lambda": lambda, "mu": mu,
-            })
-        })
-        .collect();
-    Ok(serde_json::json!({
-        "scenario": scenario.name,
-        "n": spec.n,
-        "layout": { "x0": nlp.layout.x0, "u0": nlp.layout.u0, "duals0": nlp.layout.duals0, "n_vars": n },
-        "rows": { "dynamics": nlp.rows.dynamics, "path": nlp.rows.path, "n_path": nlp.rows.n_path,
-                  "world": nlp.rows.world, "n_world": nlp.rows.n_world, "obca": nlp.rows.obca, "m": m },
-        "params": { "m_Q": params.m_q, "m_L": params.m_l, "l": params.l, "J_Q": params.j_q, "l_Q": params.l_q, "g": params.g },
-        "q1": spec.q1, "q2": spec.q2, "R": spec.r,
-        "hover": quadload_physics::taut::hover_input(params).as_slice(),
-        "substeps": crate::nlp::SUBSTEPS,
-        "blocks": blocks,
-        "z0": nlp.initial(),
-        "xl": finite(xl), "xu": finite(xu), "gl": finite(gl), "gu": finite(gu),
-        "ipopt": { "tol": scenario.solver.tol, "max_iter": scenario.solver.max_iter, "mu_strategy": "adaptive", "linear_solver": "mumps",
-                   "extra": extra },
-    }))
 }

@@ -13,11 +13,8 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
-use nalgebra::SVector;
-use quadload_physics::bodies::BodyKind;
-
 use crate::scenario::Scenario;
-use crate::vehicle::{search_configuration, search_state, PlannedVehicle};
+use crate::vehicle::{search_configuration, PlannedVehicle};
 use crate::warm::Waypoint;
 
 /// Grid resolution in position (m) and angle (rad).
@@ -114,38 +111,12 @@ impl PartialOrd for Entry {
 /// The scenario of the search, with its vehicle's const parameters.
 type Sc<V, const NX: usize, const NU: usize> = Scenario<V, NX, NU>;
 
-fn free<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
-    scenario: &Sc<V, NX, NU>,
-    q: [f64; 3],
-) -> bool {
-    let x: SVector<f64, NX> = search_state::<V, NX, NU, NR>(q);
-    let margin = scenario.problem.d_min + SEARCH_MARGIN;
-    let world = scenario.world();
-    let inside = |polygon: &crate::geometry::ConvexPolygon| {
-        polygon
-            .vertices()
-            .iter()
-            .all(|vertex| scenario.bounds.world_contains(*vertex))
-    };
-    // The link lies between the other bodies.
-    let all_inside = V::BODIES
-        .iter()
-        .filter(|&&body| body != BodyKind::Link)
-        .all(|&body| inside(&world.body_polygon(body, &x)));
-    if !all_inside {
-        return false;
-    }
-    // A disc holds the whole vehicle: where it keeps the margin from every obstacle's
-    // bounding box, no exact distance is needed.
-    let (center, radius) = scenario.params.search_disc(q, &scenario.bodies);
-    let far = scenario.obstacles.iter().all(|obstacle| {
-        let (lo, hi) = obstacle.polygon.bounding_box();
-        let dy = (lo[0] - center[0]).max(center[0] - hi[0]).max(0.0);
-        let dz = (lo[1] - center[1]).max(center[1] - hi[1]).max(0.0);
-        (dy * dy + dz * dz).sqrt() - radius >= margin
-    });
-    far || world.clearance(&x).is_none_or(|c| c.distance >= margin)
-}
+mod clearing;
+mod signature;
+
+use clearing::Clearing;
+use signature::dense;
+pub use signature::signature;
 
 /// Metric of the configuration space: the swinging part's far end moves
 /// [`PlannedVehicle::swing_arm`] per radian of the swing (the quadrotor `l` per radian of
@@ -159,31 +130,31 @@ fn cost<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const N
     ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + dphi * dphi).sqrt()
 }
 
-/// Is the straight segment between two configurations collision-free (checked densely)?
-fn segment_free<
+/// The swing angles the search explores: [`ANGLE_SLACK`] beyond the start's and the goal's,
+/// within `bounds.phi_L_max`; `(0, 0)` for a vehicle without a swing.
+pub fn swing_range<
     V: PlannedVehicle<NX, NU, NR>,
     const NX: usize,
     const NU: usize,
     const NR: usize,
 >(
     scenario: &Sc<V, NX, NU>,
-    a: [f64; 3],
-    b: [f64; 3],
-) -> bool {
-    let steps = (cost(scenario, a, b) / (0.25 * POSITION_STEP))
-        .ceil()
-        .max(1.0) as usize;
-    (0..=steps).all(|i| {
-        let t = i as f64 / steps as f64;
-        free(
-            scenario,
-            [
-                a[0] + t * (b[0] - a[0]),
-                a[1] + t * (b[1] - a[1]),
-                a[2] + t * (b[2] - a[2]),
-            ],
-        )
-    })
+) -> (f64, f64) {
+    let q_start = search_configuration::<V, NX, NU, NR>(&scenario.start);
+    let q_goal = search_configuration::<V, NX, NU, NR>(&scenario.goal);
+    match V::SWING {
+        Some(_) => {
+            let (lo, hi) = (
+                q_start[2].min(q_goal[2]) - ANGLE_SLACK,
+                q_start[2].max(q_goal[2]) + ANGLE_SLACK,
+            );
+            match scenario.bounds.phi_l_max {
+                Some(m) => (lo.max(-m), hi.min(m)),
+                None => (lo, hi),
+            }
+        }
+        None => (0.0, 0.0),
+    }
 }
 
 /// One warm-start route: waypoints, its length and its homotopy class.
@@ -247,7 +218,11 @@ pub fn routes_with<
     known: &[Vec<[f64; 3]>],
     on_route: &mut dyn FnMut(&Route),
 ) -> Result<Vec<Route>, SearchError> {
-    let mut searcher = Searcher::new(scenario)?;
+    let mut searcher = Searcher::new(scenario, SEARCH_MARGIN)?;
+    // A world the margin closes may still be open at d_min itself.
+    if known.is_empty() && searcher.astar(&[], None).is_none() {
+        searcher = Searcher::new(scenario, 0.0)?;
+    }
     let mut penalized = vec![false; searcher.total];
     let mut seen: Vec<String> = Vec::new();
     for path in known {
@@ -308,6 +283,8 @@ pub fn routes_with<
 
 struct Searcher<'a, V, const NX: usize, const NU: usize, const NR: usize> {
     scenario: &'a Sc<V, NX, NU>,
+    clearing: Clearing<'a, V, NX, NU, NR>,
+    near: Vec<usize>,
     grid: Grid,
     total: usize,
     start: usize,
@@ -321,24 +298,12 @@ struct Searcher<'a, V, const NX: usize, const NU: usize, const NR: usize> {
 impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>
     Searcher<'a, V, NX, NU, NR>
 {
-    fn new(scenario: &'a Sc<V, NX, NU>) -> Result<Self, SearchError> {
+    /// The search of `scenario`, keeping `d_min + margin` from the obstacles.
+    fn new(scenario: &'a Sc<V, NX, NU>, margin: f64) -> Result<Self, SearchError> {
         let b = &scenario.bounds;
         let q_start = search_configuration::<V, NX, NU, NR>(&scenario.start);
         let q_goal = search_configuration::<V, NX, NU, NR>(&scenario.goal);
-        // A vehicle without a swing searches a single angle cell.
-        let (lo, hi) = match V::SWING {
-            Some(_) => {
-                let (lo, hi) = (
-                    q_start[2].min(q_goal[2]) - ANGLE_SLACK,
-                    q_start[2].max(q_goal[2]) + ANGLE_SLACK,
-                );
-                match b.phi_l_max {
-                    Some(m) => (lo.max(-m), hi.min(m)),
-                    None => (lo, hi),
-                }
-            }
-            None => (0.0, 0.0),
-        };
+        let (lo, hi) = swing_range(scenario);
         // Counted in f64 first: a world box of 1e308 m overflows any integer count.
         let cells = ((b.world_y[1] - b.world_y[0]) / POSITION_STEP + 1.0)
             * ((b.world_z[1] - b.world_z[0]) / POSITION_STEP + 1.0)
@@ -363,6 +328,8 @@ impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const 
         let total = grid.ny * grid.nz * grid.nphi;
         Ok(Self {
             scenario,
+            clearing: Clearing::new(scenario, margin),
+            near: Vec::new(),
             grid,
             total,
             start,
@@ -379,7 +346,8 @@ impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const 
 
     fn is_free(&mut self, i: usize) -> bool {
         if self.state[i] == 0 {
-            self.state[i] = if free(self.scenario, self.grid.config(self.grid.coords(i))) {
+            let q = self.grid.config(self.grid.coords(i));
+            self.state[i] = if self.clearing.free(q, &mut self.near) {
                 1
             } else {
                 2
@@ -466,7 +434,6 @@ impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const 
     /// The configurations of a grid path, start and goal exact, with a configuration kept
     /// only where the straight segment past it would collide.
     fn shortcut(&self, nodes: &[usize]) -> Vec<[f64; 3]> {
-        let scenario = self.scenario;
         let mut configs: Vec<[f64; 3]> = nodes
             .iter()
             .map(|&i| self.grid.config(self.grid.coords(i)))
@@ -482,7 +449,7 @@ impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const 
         let mut i = 0;
         while i + 1 < configs.len() {
             let mut j = configs.len() - 1;
-            while j > i + 1 && !segment_free(scenario, configs[i], configs[j]) {
+            while j > i + 1 && !self.clearing.segment_free(configs[i], configs[j]) {
                 j -= 1;
             }
             kept.push(configs[j]);
@@ -538,87 +505,4 @@ impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const 
             signature: signature(self.scenario, configs),
         }
     }
-}
-
-/// Points along the polyline through `configs`, at most `step` (configuration metric) apart,
-/// the vertices included.
-fn dense<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
-    scenario: &Sc<V, NX, NU>,
-    configs: &[[f64; 3]],
-    step: f64,
-) -> Vec<[f64; 3]> {
-    let mut points = vec![configs[0]];
-    for w in configs.windows(2) {
-        let (a, b) = (w[0], w[1]);
-        let steps = (cost(scenario, a, b) / step).ceil().max(1.0) as usize;
-        for i in 1..=steps {
-            let t = i as f64 / steps as f64;
-            points.push([
-                a[0] + t * (b[0] - a[0]),
-                a[1] + t * (b[1] - a[1]),
-                a[2] + t * (b[2] - a[2]),
-            ]);
-        }
-    }
-    points
-}
-
-/// The homotopy signature of the path through `configs` (see [`Route::signature`]).
-pub fn signature<
-    V: PlannedVehicle<NX, NU, NR>,
-    const NX: usize,
-    const NU: usize,
-    const NR: usize,
->(
-    scenario: &Sc<V, NX, NU>,
-    configs: &[[f64; 3]],
-) -> String {
-    let points = dense(scenario, configs, 0.25 * POSITION_STEP);
-    let placed: Vec<Vec<(char, [f64; 2])>> = points
-        .iter()
-        .map(|q| scenario.params.route_points(*q))
-        .collect();
-    let labels: Vec<char> = placed
-        .first()
-        .map(|p| p.iter().map(|(label, _)| *label).collect())
-        .unwrap_or_default();
-    // (position along the path, body, obstacle, direction)
-    let mut events: Vec<(f64, usize, usize, bool)> = Vec::new();
-    for (o, obstacle) in scenario.obstacles.iter().enumerate() {
-        let top = obstacle.polygon.vertices().iter().copied().fold(
-            [0.0, f64::NEG_INFINITY],
-            |best, v| if v[1] > best[1] { v } else { best },
-        );
-        for body in 0..labels.len() {
-            // Crossings of this body with this ray, each cancelled by an immediate return.
-            let mut crossings: Vec<(f64, bool)> = Vec::new();
-            for (i, pair) in placed.windows(2).enumerate() {
-                let (a, b) = (pair[0][body].1, pair[1][body].1);
-                let (sa, sb) = (a[0] >= top[0], b[0] >= top[0]);
-                if sa == sb {
-                    continue;
-                }
-                let t = (top[0] - a[0]) / (b[0] - a[0]);
-                if a[1] + t * (b[1] - a[1]) <= top[1] {
-                    continue;
-                }
-                let forward = sb;
-                match crossings.last() {
-                    Some(&(_, last)) if last != forward => {
-                        crossings.pop();
-                    }
-                    _ => crossings.push((i as f64 + t, forward)),
-                }
-            }
-            events.extend(crossings.into_iter().map(|(s, f)| (s, body, o, f)));
-        }
-    }
-    events.sort_by(|a, b| a.0.total_cmp(&b.0));
-    events
-        .iter()
-        .map(|&(_, body, o, forward)| {
-            format!("{}{}{}", labels[body], o, if forward { '+' } else { '-' })
-        })
-        .collect::<Vec<_>>()
-        .join(" ")
 }

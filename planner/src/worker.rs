@@ -54,6 +54,34 @@ pub struct Job {
     pub progress_every: usize,
     /// IPOPT's options (without the progress callback, which stays in the parent).
     pub ipopt: Options,
+    /// When planning ends ([`crate::plan::PlanOptions::time_budget`]), as seconds since the
+    /// Unix epoch ([`unix_time`]): a clock both processes read.
+    #[serde(default)]
+    pub deadline: Option<f64>,
+}
+
+/// `instant` as seconds since the Unix epoch, by this machine's clock.
+pub fn unix_time(instant: Instant) -> f64 {
+    let now = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64());
+    let now_instant = Instant::now();
+    match instant.checked_duration_since(now_instant) {
+        Some(ahead) => now + ahead.as_secs_f64(),
+        None => now - now_instant.duration_since(instant).as_secs_f64(),
+    }
+}
+
+/// The instant of `unix` seconds since the epoch (see [`unix_time`]).
+pub fn instant_of(unix: f64) -> Instant {
+    let now = Instant::now();
+    let ahead = unix - unix_time(now);
+    if ahead >= 0.0 {
+        now + Duration::from_secs_f64(ahead.min(1e9))
+    } else {
+        now.checked_sub(Duration::from_secs_f64((-ahead).min(1e9)))
+            .unwrap_or(now)
+    }
 }
 
 /// A worker's answer to one job (the trajectory of a vehicle with `NX` states and `NU`
@@ -101,6 +129,7 @@ pub fn solve_job_for<
         ipopt: &job.ipopt,
         progress_every: job.progress_every,
         prune_distance: job.prune_distance,
+        deadline: job.deadline.filter(|t| t.is_finite()).map(instant_of),
     };
     let spec = nlp_spec(scenario, settings.midpoints);
     let initial = warm::initial_trajectory(&spec, &job.waypoints);
@@ -216,6 +245,9 @@ fn finish<const NX: usize, const NU: usize>(
     }
 }
 
+/// Why a start is not solved when the planning budget ran out before it began.
+pub const BUDGET_SPENT: &str = "not solved: the planning budget was spent before this start";
+
 /// Child processes solving jobs, at most `workers` at a time, each killed after `timeout`.
 /// Jobs submitted while every worker is busy wait their turn.
 pub struct Pool<'a, const NX: usize = 8, const NU: usize = 2> {
@@ -260,6 +292,11 @@ impl<'a, const NX: usize, const NU: usize> Pool<'a, NX, NU> {
             let Some((index, job)) = self.queue.pop_front() else {
                 break;
             };
+            // Past the deadline a worker would only stop at its first iteration: begin none.
+            if job.deadline.is_some_and(|d| unix_time(Instant::now()) >= d) {
+                done(index, Outcome::Failed(BUDGET_SPENT.into()));
+                continue;
+            }
             match spawn(self.command, &job) {
                 Ok((child, reader)) => self.running.push(Running {
                     index,

@@ -43,6 +43,11 @@ pub enum CodegenError {
     },
     #[error("{}: {source}", path.display())]
     Parse { path: PathBuf, source: ParseError },
+    #[error("{}: no FMI 3.0 description: {source}", path.display())]
+    Fmi3 {
+        path: PathBuf,
+        source: crate::fmi3::Fmi3Error,
+    },
     #[error("OUT_DIR: {0}")]
     OutDir(std::env::VarError),
     #[error("{0}")]
@@ -475,7 +480,21 @@ pub fn generate_for_build(file: &str, out_name: &str) -> Result<(), CodegenError
         path: path.clone(),
         source,
     })?;
-    let code = rust_module(&md, &path.display().to_string())?;
-    let out_dir = std::env::var("OUT_DIR").map_err(CodegenError::OutDir)?;
-    std::fs::write(std::path::Path::new(&out_dir).join(out_name), code).map_err(CodegenError::Write)
+    let mut code = rust_module(&md, &path.display().to_string())?;
+    let out_dir = std::path::PathBuf::from(std::env::var("OUT_DIR").map_err(CodegenError::OutDir)?);
+    // The FMI 3.0 description, derived from the same text (`crate::fmi3`).
+    let xml3 = crate::fmi3::fmi3_xml(&xml).map_err(|source| CodegenError::Fmi3 {
+        path: path.clone(),
+        source,
+    })?;
+    let xml3_path = out_dir.join(format!("{out_name}.fmi3.xml"));
+    std::fs::write(&xml3_path, xml3).map_err(CodegenError::Write)?;
+    writeln!(
+        code,
+        "/// The FMI 3.0 model description derived from `XML` (`quadload_model_description::fmi3`).\n\
+         #[allow(dead_code)]\npub const XML3: &str = include_str!({:?});",
+        xml3_path.display().to_string()
+    )
+    .unwrap();
+    std::fs::write(out_dir.join(out_name), code).map_err(CodegenError::Write)
 }

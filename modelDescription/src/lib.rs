@@ -11,7 +11,9 @@
 //!   references compiled into the library are those of the XML, and an FMU that matches on the
 //!   enums without a catch-all stops compiling when a variable is added and not handled;
 //! - the packaging command ships the same XML file, byte for byte, and writes the FMU's
-//!   `documentation/index.html` from it.
+//!   `documentation/index.html` from it;
+//! - the FMI 3.0 description of each FMU is derived from the same XML ([`fmi3`]), written by
+//!   the build script beside the tables (the generated module's `XML3`), never by hand.
 //!
 //! The generated modules are reachable from the FMU crates' libraries, for other crates that
 //! need a model's variables (an SSP writer's connectors, typed start values):
@@ -23,6 +25,7 @@
 //! `static` tables (borrowed strings) and from descriptions parsed at run time (owned).
 
 pub mod codegen;
+pub mod fmi3;
 mod parse;
 
 use std::borrow::Cow;

@@ -4,6 +4,8 @@
 //! Modelica Reference-FMUs' `fmi2Functions.c`: a model implements [`Model`] (values,
 //! initialization, one step, state serialization) and
 //! [`export_fmi2_cs!`] emits the 34 C functions that fmpy and other hosts load by name.
+//! [`export_fmi3!`] emits the 75 functions of FMI 3.0 in the same library, over the same model
+//! and the same instance machinery ([`fmi3`]): one library serves both archives.
 //!
 //! The layer owns everything that is not the model's physics: the state machine, checks of
 //! value references and of when a variable may be set (from the model description), finite
@@ -16,6 +18,7 @@
 pub mod api;
 pub mod error;
 pub mod ffi;
+pub mod fmi3;
 pub mod instance;
 pub mod logger;
 pub mod me_api;
@@ -26,6 +29,7 @@ pub mod tolerance;
 pub mod uri;
 
 pub use error::{CallError, LogCategoryError, ModelError, StateError, UriError};
+pub use fmi3::FMI3_FUNCTIONS;
 pub use logger::Logger;
 pub use me_api::FMI2_ME_FUNCTIONS;
 pub use model::{Environment, EventUpdate, Interface, Model, ModelExchange, StepError};
@@ -130,19 +134,19 @@ macro_rules! export_fmi2_cs {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-                api::enter_initialization_mode::<M>(c)
+                api::enter_initialization_mode::<M>(c, "fmi2EnterInitializationMode")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-                api::exit_initialization_mode::<M>(c)
+                api::exit_initialization_mode::<M>(c, "fmi2ExitInitializationMode")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
-                api::terminate::<M>(c)
+                api::terminate::<M>(c, "fmi2Terminate")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
-                api::reset::<M>(c)
+                api::reset::<M>(c, "fmi2Reset")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetReal(
@@ -221,21 +225,21 @@ macro_rules! export_fmi2_cs {
                 c: fmi2Component,
                 s: *mut fmi2FMUstate,
             ) -> fmi2Status {
-                api::get_fmu_state::<M>(c, s)
+                api::get_fmu_state::<M>(c, s, "fmi2GetFMUstate")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetFMUstate(
                 c: fmi2Component,
                 s: fmi2FMUstate,
             ) -> fmi2Status {
-                api::set_fmu_state::<M>(c, s)
+                api::set_fmu_state::<M>(c, s, "fmi2SetFMUstate")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2FreeFMUstate(
                 c: fmi2Component,
                 s: *mut fmi2FMUstate,
             ) -> fmi2Status {
-                api::free_fmu_state::<M>(c, s)
+                api::free_fmu_state::<M>(c, s, "fmi2FreeFMUstate")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
@@ -243,7 +247,7 @@ macro_rules! export_fmi2_cs {
                 s: fmi2FMUstate,
                 size: *mut usize,
             ) -> fmi2Status {
-                api::serialized_fmu_state_size::<M>(c, s, size)
+                api::serialized_fmu_state_size::<M>(c, s, size, "fmi2SerializedFMUstateSize")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SerializeFMUstate(
@@ -252,7 +256,7 @@ macro_rules! export_fmi2_cs {
                 bytes: *mut fmi2Byte,
                 size: usize,
             ) -> fmi2Status {
-                api::serialize_fmu_state::<M>(c, s, bytes, size)
+                api::serialize_fmu_state::<M>(c, s, bytes, size, "fmi2SerializeFMUstate")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
@@ -261,7 +265,7 @@ macro_rules! export_fmi2_cs {
                 size: usize,
                 s: *mut fmi2FMUstate,
             ) -> fmi2Status {
-                api::deserialize_fmu_state::<M>(c, bytes, size, s)
+                api::deserialize_fmu_state::<M>(c, bytes, size, s, "fmi2DeSerializeFMUstate")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
@@ -376,18 +380,18 @@ macro_rules! export_fmi2_me {
 
             #[no_mangle]
             pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
-                me_api::enter_event_mode::<M>(c)
+                me_api::enter_event_mode::<M>(c, "fmi2EnterEventMode")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2NewDiscreteStates(
                 c: fmi2Component,
                 info: *mut fmi2EventInfo,
             ) -> fmi2Status {
-                me_api::new_discrete_states::<M>(c, info)
+                me_api::new_discrete_states::<M>(c, info, "fmi2NewDiscreteStates")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
-                me_api::enter_continuous_time_mode::<M>(c)
+                me_api::enter_continuous_time_mode::<M>(c, "fmi2EnterContinuousTimeMode")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
@@ -396,11 +400,17 @@ macro_rules! export_fmi2_me {
                 enter_event_mode: *mut fmi2Boolean,
                 terminate: *mut fmi2Boolean,
             ) -> fmi2Status {
-                me_api::completed_integrator_step::<M>(c, no_prior, enter_event_mode, terminate)
+                me_api::completed_integrator_step::<M>(
+                    c,
+                    no_prior,
+                    enter_event_mode,
+                    terminate,
+                    "fmi2CompletedIntegratorStep",
+                )
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
-                me_api::set_time::<M>(c, time)
+                me_api::set_time::<M>(c, time, "fmi2SetTime")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetContinuousStates(
@@ -408,7 +418,7 @@ macro_rules! export_fmi2_me {
                 x: *const fmi2Real,
                 nx: usize,
             ) -> fmi2Status {
-                me_api::set_continuous_states::<M>(c, x, nx)
+                me_api::set_continuous_states::<M>(c, x, nx, "fmi2SetContinuousStates")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetDerivatives(
@@ -416,7 +426,7 @@ macro_rules! export_fmi2_me {
                 dx: *mut fmi2Real,
                 nx: usize,
             ) -> fmi2Status {
-                me_api::get_derivatives::<M>(c, dx, nx)
+                me_api::get_derivatives::<M>(c, dx, nx, "fmi2GetDerivatives")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetEventIndicators(
@@ -424,7 +434,7 @@ macro_rules! export_fmi2_me {
                 z: *mut fmi2Real,
                 nz: usize,
             ) -> fmi2Status {
-                me_api::get_event_indicators::<M>(c, z, nz)
+                me_api::get_event_indicators::<M>(c, z, nz, "fmi2GetEventIndicators")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetContinuousStates(
@@ -432,7 +442,7 @@ macro_rules! export_fmi2_me {
                 x: *mut fmi2Real,
                 nx: usize,
             ) -> fmi2Status {
-                me_api::get_continuous_states::<M>(c, x, nx)
+                me_api::get_continuous_states::<M>(c, x, nx, "fmi2GetContinuousStates")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
@@ -440,7 +450,12 @@ macro_rules! export_fmi2_me {
                 x: *mut fmi2Real,
                 nx: usize,
             ) -> fmi2Status {
-                me_api::get_nominals_of_continuous_states::<M>(c, x, nx)
+                me_api::get_nominals_of_continuous_states::<M>(
+                    c,
+                    x,
+                    nx,
+                    "fmi2GetNominalsOfContinuousStates",
+                )
             }
         }
     };

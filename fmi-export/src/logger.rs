@@ -11,9 +11,18 @@ pub const CATEGORY_EVENTS: &str = "logEvents";
 pub const CATEGORY_WARNING: &str = "logStatusWarning";
 pub const CATEGORY_ERROR: &str = "logStatusError";
 
+/// The host's callback, of the FMI version it instantiated.
+#[derive(Clone, Copy)]
+enum Sink {
+    /// A printf-style logger with the instance name.
+    Fmi2(fmi2CallbackLogger),
+    /// `fmi3LogMessageCallback`: the message as it is.
+    Fmi3(fmi_sys::fmi3::fmi3LogMessageCallback),
+}
+
 /// The host's logger and what the host asked to see.
 pub struct Logger {
-    callback: fmi2CallbackLogger,
+    callback: Sink,
     environment: fmi2ComponentEnvironment,
     instance_name: CString,
     /// Debug logging per category, in the order of the model's `LogCategories`.
@@ -33,7 +42,7 @@ impl Logger {
         logging_on: bool,
     ) -> Self {
         Self {
-            callback,
+            callback: Sink::Fmi2(callback),
             environment,
             instance_name: c_string(instance_name),
             enabled: categories
@@ -43,18 +52,32 @@ impl Logger {
         }
     }
 
+    /// The logger of an FMI 3.0 instance (`logMessage` of `fmi3Instantiate*`, and its
+    /// `instanceEnvironment`).
+    pub fn new_fmi3(
+        callback: fmi_sys::fmi3::fmi3LogMessageCallback,
+        environment: fmi_sys::fmi3::fmi3InstanceEnvironment,
+        instance_name: &str,
+        categories: &[impl AsRef<str>],
+        logging_on: bool,
+    ) -> Self {
+        let mut logger = Self::new(None, environment, instance_name, categories, logging_on);
+        logger.callback = Sink::Fmi3(callback);
+        logger
+    }
+
     /// A logger that drops everything (for tests of models without a host).
     pub fn silent() -> Self {
         Self::new(None, std::ptr::null_mut(), "", &[] as &[&str], false)
     }
 
     fn emit(&self, status: fmi2Status, category: &str, message: &str) {
-        if let Some(cb) = self.callback {
-            let category = c_string(category);
-            let message = c_string(message);
+        let category = c_string(category);
+        let message = c_string(message);
+        match self.callback {
             // SAFETY: the host's logger takes a printf format; "%s" with one C string
             // argument keeps any '%' in the message from being interpreted.
-            unsafe {
+            Sink::Fmi2(Some(cb)) => unsafe {
                 cb(
                     self.environment,
                     self.instance_name.as_ptr(),
@@ -63,7 +86,17 @@ impl Logger {
                     c"%s".as_ptr(),
                     message.as_ptr(),
                 )
-            }
+            },
+            // SAFETY: FMI 3.0 passes the message as it is; the statuses share their numbers.
+            Sink::Fmi3(Some(cb)) => unsafe {
+                cb(
+                    self.environment,
+                    status as fmi_sys::fmi3::fmi3Status,
+                    category.as_ptr(),
+                    message.as_ptr(),
+                )
+            },
+            Sink::Fmi2(None) | Sink::Fmi3(None) => {}
         }
     }
 

@@ -71,12 +71,11 @@ fn boolean(b: bool) -> fmi2Boolean {
     }
 }
 
-pub unsafe fn enter_event_mode<M: ModelExchange>(c: fmi2Component) -> fmi2Status {
-    const FUNCTION: &str = "fmi2EnterEventMode";
-    with_instance::<M>(c, FUNCTION, |inst| {
+pub unsafe fn enter_event_mode<M: ModelExchange>(c: fmi2Component, function: &str) -> fmi2Status {
+    with_instance::<M>(c, function, |inst| {
         require_me(
             inst,
-            FUNCTION,
+            function,
             &[Phase::EventMode, Phase::ContinuousTimeMode],
         )?;
         inst.phase = Phase::EventMode;
@@ -87,10 +86,10 @@ pub unsafe fn enter_event_mode<M: ModelExchange>(c: fmi2Component) -> fmi2Status
 pub unsafe fn new_discrete_states<M: ModelExchange>(
     c: fmi2Component,
     event_info: *mut fmi2EventInfo,
+    function: &str,
 ) -> fmi2Status {
-    const FUNCTION: &str = "fmi2NewDiscreteStates";
-    with_instance::<M>(c, FUNCTION, |inst| {
-        require_me(inst, FUNCTION, &[Phase::EventMode])?;
+    with_instance::<M>(c, function, |inst| {
+        require_me(inst, function, &[Phase::EventMode])?;
         if event_info.is_null() {
             return Err("fmi2EventInfo pointer is NULL".into());
         }
@@ -114,10 +113,12 @@ pub unsafe fn new_discrete_states<M: ModelExchange>(
     })
 }
 
-pub unsafe fn enter_continuous_time_mode<M: ModelExchange>(c: fmi2Component) -> fmi2Status {
-    const FUNCTION: &str = "fmi2EnterContinuousTimeMode";
-    with_instance::<M>(c, FUNCTION, |inst| {
-        require_me(inst, FUNCTION, &[Phase::EventMode])?;
+pub unsafe fn enter_continuous_time_mode<M: ModelExchange>(
+    c: fmi2Component,
+    function: &str,
+) -> fmi2Status {
+    with_instance::<M>(c, function, |inst| {
+        require_me(inst, function, &[Phase::EventMode])?;
         inst.phase = Phase::ContinuousTimeMode;
         Ok(fmi2Status::fmi2OK)
     })
@@ -128,10 +129,10 @@ pub unsafe fn completed_integrator_step<M: ModelExchange>(
     _no_set_fmu_state_prior: fmi2Boolean,
     enter_event_mode: *mut fmi2Boolean,
     terminate_simulation: *mut fmi2Boolean,
+    function: &str,
 ) -> fmi2Status {
-    const FUNCTION: &str = "fmi2CompletedIntegratorStep";
-    with_instance::<M>(c, FUNCTION, |inst| {
-        require_me(inst, FUNCTION, &[Phase::ContinuousTimeMode])?;
+    with_instance::<M>(c, function, |inst| {
+        require_me(inst, function, &[Phase::ContinuousTimeMode])?;
         if enter_event_mode.is_null() || terminate_simulation.is_null() {
             return Err("enterEventMode or terminateSimulation pointer is NULL".into());
         }
@@ -141,12 +142,15 @@ pub unsafe fn completed_integrator_step<M: ModelExchange>(
     })
 }
 
-pub unsafe fn set_time<M: ModelExchange>(c: fmi2Component, time: fmi2Real) -> fmi2Status {
-    const FUNCTION: &str = "fmi2SetTime";
-    with_instance::<M>(c, FUNCTION, |inst| {
+pub unsafe fn set_time<M: ModelExchange>(
+    c: fmi2Component,
+    time: fmi2Real,
+    function: &str,
+) -> fmi2Status {
+    with_instance::<M>(c, function, |inst| {
         require_me(
             inst,
-            FUNCTION,
+            function,
             &[Phase::EventMode, Phase::ContinuousTimeMode],
         )?;
         if !time.is_finite() {
@@ -162,10 +166,10 @@ pub unsafe fn set_continuous_states<M: ModelExchange>(
     c: fmi2Component,
     x: *const fmi2Real,
     nx: usize,
+    function: &str,
 ) -> fmi2Status {
-    const FUNCTION: &str = "fmi2SetContinuousStates";
-    with_instance::<M>(c, FUNCTION, |inst| {
-        require_me(inst, FUNCTION, &[Phase::ContinuousTimeMode])?;
+    with_instance::<M>(c, function, |inst| {
+        require_me(inst, function, &[Phase::ContinuousTimeMode])?;
         check_length("nx", nx, continuous_state_count::<M>())?;
         let states = slice(x, nx, "x")?;
         let info = M::info();
@@ -208,54 +212,43 @@ pub unsafe fn get_derivatives<M: ModelExchange>(
     c: fmi2Component,
     dx: *mut fmi2Real,
     nx: usize,
+    function: &str,
 ) -> fmi2Status {
     let n = continuous_state_count::<M>();
-    get_vector::<M>(
-        c,
-        "fmi2GetDerivatives",
-        EVALUATION,
-        dx,
-        ("nx", nx, n),
-        |m, v| m.derivatives(v),
-    )
+    get_vector::<M>(c, function, EVALUATION, dx, ("nx", nx, n), |m, v| {
+        m.derivatives(v)
+    })
 }
 
 pub unsafe fn get_event_indicators<M: ModelExchange>(
     c: fmi2Component,
     z: *mut fmi2Real,
     nz: usize,
+    function: &str,
 ) -> fmi2Status {
     let n = M::info().number_of_event_indicators;
-    get_vector::<M>(
-        c,
-        "fmi2GetEventIndicators",
-        EVALUATION,
-        z,
-        ("ni", nz, n),
-        |m, v| m.event_indicators(v),
-    )
+    get_vector::<M>(c, function, EVALUATION, z, ("ni", nz, n), |m, v| {
+        m.event_indicators(v)
+    })
 }
 
 pub unsafe fn get_continuous_states<M: ModelExchange>(
     c: fmi2Component,
     x: *mut fmi2Real,
     nx: usize,
+    function: &str,
 ) -> fmi2Status {
     let n = continuous_state_count::<M>();
-    get_vector::<M>(
-        c,
-        "fmi2GetContinuousStates",
-        EVALUATION,
-        x,
-        ("nx", nx, n),
-        |m, v| m.continuous_states(v),
-    )
+    get_vector::<M>(c, function, EVALUATION, x, ("nx", nx, n), |m, v| {
+        m.continuous_states(v)
+    })
 }
 
 pub unsafe fn get_nominals_of_continuous_states<M: ModelExchange>(
     c: fmi2Component,
     x_nominal: *mut fmi2Real,
     nx: usize,
+    function: &str,
 ) -> fmi2Status {
     let n = continuous_state_count::<M>();
     let allowed = &[
@@ -266,12 +259,7 @@ pub unsafe fn get_nominals_of_continuous_states<M: ModelExchange>(
         Phase::Terminated,
         Phase::Error,
     ];
-    get_vector::<M>(
-        c,
-        "fmi2GetNominalsOfContinuousStates",
-        allowed,
-        x_nominal,
-        ("nx", nx, n),
-        |m, v| m.nominals(v),
-    )
+    get_vector::<M>(c, function, allowed, x_nominal, ("nx", nx, n), |m, v| {
+        m.nominals(v)
+    })
 }

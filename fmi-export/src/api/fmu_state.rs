@@ -46,9 +46,13 @@ fn with_state<M: Model, R>(
     registry::with::<SavedState<M>, _>(s as usize, f).map_err(state_refused)
 }
 
-pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    with_instance::<M>(c, "fmi2GetFMUstate", |inst| {
-        inst.require("fmi2GetFMUstate", STATE_PHASES)?;
+pub unsafe fn get_fmu_state<M: Model>(
+    c: fmi2Component,
+    state: *mut fmi2FMUstate,
+    function: &str,
+) -> fmi2Status {
+    with_instance::<M>(c, function, |inst| {
+        inst.require(function, STATE_PHASES)?;
         if state.is_null() {
             return Err("FMUstate pointer is NULL".into());
         }
@@ -86,9 +90,13 @@ fn check_interface(interface: Interface, phase: Phase) -> Result<(), CallError> 
     .into())
 }
 
-pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    with_instance::<M>(c, "fmi2SetFMUstate", |inst| {
-        inst.require("fmi2SetFMUstate", STATE_PHASES)?;
+pub unsafe fn set_fmu_state<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    function: &str,
+) -> fmi2Status {
+    with_instance::<M>(c, function, |inst| {
+        inst.require(function, STATE_PHASES)?;
         let interface = inst.env.interface;
         with_state::<M, _>(state, |s| {
             check_interface(interface, s.phase)?;
@@ -99,8 +107,12 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
     })
 }
 
-pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    with_instance::<M>(c, "fmi2FreeFMUstate", |_inst| {
+pub unsafe fn free_fmu_state<M: Model>(
+    c: fmi2Component,
+    state: *mut fmi2FMUstate,
+    function: &str,
+) -> fmi2Status {
+    with_instance::<M>(c, function, |_inst| {
         if state.is_null() || (*state).is_null() {
             return Ok(fmi2Status::fmi2OK);
         }
@@ -115,8 +127,9 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     c: fmi2Component,
     state: fmi2FMUstate,
     size: *mut usize,
+    function: &str,
 ) -> fmi2Status {
-    with_instance::<M>(c, "fmi2SerializedFMUstateSize", |_inst| {
+    with_instance::<M>(c, function, |_inst| {
         let n = with_state::<M, _>(state, |s| s.to_bytes().len())?;
         if size.is_null() {
             return Err("size pointer is NULL".into());
@@ -131,8 +144,9 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     state: fmi2FMUstate,
     bytes: *mut fmi2Byte,
     size: usize,
+    function: &str,
 ) -> fmi2Status {
-    with_instance::<M>(c, "fmi2SerializeFMUstate", |_inst| {
+    with_instance::<M>(c, function, |_inst| {
         let data = with_state::<M, _>(state, |s| s.to_bytes())?;
         if data.len() > size {
             return Err(
@@ -150,8 +164,9 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     bytes: *const fmi2Byte,
     size: usize,
     state: *mut fmi2FMUstate,
+    function: &str,
 ) -> fmi2Status {
-    with_instance::<M>(c, "fmi2DeSerializeFMUstate", |inst| {
+    with_instance::<M>(c, function, |inst| {
         if state.is_null() {
             return Err("FMUstate pointer is NULL".into());
         }

@@ -146,24 +146,74 @@ pub unsafe fn instantiate<M: Model>(
         return ptr::null_mut();
     }
     let callbacks = *functions;
+    let request = Request {
+        function: "fmi2Instantiate",
+        name: c_str(instance_name),
+        interface: match fmu_type {
+            FMI2_CO_SIMULATION => Some(Interface::CoSimulation),
+            FMI2_MODEL_EXCHANGE => Some(Interface::ModelExchange),
+            _ => None,
+        },
+        requested: format!("fmuType = {fmu_type} requested; 0: Model Exchange, 1: Co-Simulation"),
+        token: c_str(guid),
+        token_name: "fmuGUID",
+        resource_location: c_str(resource_location),
+    };
+    let logger = |name: &str| {
+        Logger::new(
+            callbacks.logger,
+            callbacks.component_environment,
+            name,
+            &M::info().log_categories,
+            logging_on != FMI2_FALSE,
+        )
+    };
+    create_instance::<M>(request, logger, |uri| {
+        file_uri_to_path(uri).map_err(Into::into)
+    })
+    .map_or(ptr::null_mut(), |handle| handle as fmi2Component)
+}
+
+/// What a host asked to instantiate, in either FMI version.
+pub(crate) struct Request {
+    /// The function called, for messages.
+    pub function: &'static str,
+    pub name: Option<String>,
+    /// The interface asked for, `None` when the host named none the standard knows.
+    pub interface: Option<Interface>,
+    /// What the host asked for, as the message on a refusal shows it.
+    pub requested: String,
+    /// The GUID (FMI 3.0: the instantiation token) the host read in the description.
+    pub token: Option<String>,
+    /// The argument's name in the standard, for messages.
+    pub token_name: &'static str,
+    /// The resource location as given (FMI 2.0: a URI, FMI 3.0: a path).
+    pub resource_location: Option<String>,
+}
+
+/// A new instance for `request`, checked in order: a name, an interface the model offers,
+/// its GUID, the resource location (`resource_dir` turns it into the folder); every refusal
+/// is logged through `logger(name)`, and a panic of the model is caught.
+pub(crate) fn create_instance<M: Model>(
+    request: Request,
+    logger: impl Fn(&str) -> Logger,
+    resource_dir: impl FnOnce(&str) -> Result<std::path::PathBuf, CallError>,
+) -> Option<registry::Handle> {
     let info = M::info();
-    let name = c_str(instance_name);
-    let logger = Logger::new(
-        callbacks.logger,
-        callbacks.component_environment,
-        name.as_deref().unwrap_or("?"),
-        &info.log_categories,
-        logging_on != FMI2_FALSE,
-    );
+    let early = logger(request.name.as_deref().unwrap_or("?"));
+    let function = request.function;
     let result = catch_unwind(AssertUnwindSafe(
         || -> Result<Box<Instance<M>>, CallError> {
-            let name = name
+            let name = request
+                .name
                 .clone()
                 .filter(|n| !n.is_empty())
                 .ok_or("instanceName is NULL or empty")?;
-            let interface = match fmu_type {
-                FMI2_CO_SIMULATION if info.co_simulation => Interface::CoSimulation,
-                FMI2_MODEL_EXCHANGE if info.model_exchange.is_some() => Interface::ModelExchange,
+            let interface = match request.interface {
+                Some(Interface::CoSimulation) if info.co_simulation => Interface::CoSimulation,
+                Some(Interface::ModelExchange) if info.model_exchange.is_some() => {
+                    Interface::ModelExchange
+                }
                 _ => {
                     let offered = match (info.co_simulation, info.model_exchange.is_some()) {
                         (true, true) => "Co-Simulation and Model Exchange",
@@ -171,14 +221,16 @@ pub unsafe fn instantiate<M: Model>(
                         _ => "Model Exchange only",
                     };
                     return Err(format!(
-                        "{} supports {offered} (fmuType = {fmu_type} requested; \
-                         0: Model Exchange, 1: Co-Simulation)",
-                        info.model_identifier
+                        "{} supports {offered} ({})",
+                        info.model_identifier, request.requested
                     )
                     .into());
                 }
             };
-            let given_guid = c_str(guid).ok_or("fmuGUID is NULL")?;
+            let given_guid = request
+                .token
+                .clone()
+                .ok_or_else(|| format!("{} is NULL", request.token_name))?;
             if given_guid != info.guid {
                 return Err(format!(
                     "wrong GUID {given_guid}: this binary implements {} with GUID {}",
@@ -186,8 +238,8 @@ pub unsafe fn instantiate<M: Model>(
                 )
                 .into());
             }
-            let resource_dir = match c_str(resource_location) {
-                Some(uri) if !uri.is_empty() => Some(file_uri_to_path(&uri)?),
+            let resource_dir = match request.resource_location.as_deref() {
+                Some(location) if !location.is_empty() => Some(resource_dir(location)?),
                 _ => None,
             };
             let env = Environment {
@@ -195,15 +247,9 @@ pub unsafe fn instantiate<M: Model>(
                 resource_dir,
                 interface,
             };
-            let model = M::instantiate(&env, &logger)?;
+            let model = M::instantiate(&env, &early)?;
             Ok(Box::new(Instance {
-                logger: Logger::new(
-                    callbacks.logger,
-                    callbacks.component_environment,
-                    &env.instance_name,
-                    &info.log_categories,
-                    logging_on != FMI2_FALSE,
-                ),
+                logger: logger(&env.instance_name),
                 env,
                 phase: Phase::Instantiated,
                 model,
@@ -215,17 +261,17 @@ pub unsafe fn instantiate<M: Model>(
         },
     ));
     match result {
-        Ok(Ok(inst)) => registry::insert(*inst, None) as fmi2Component,
+        Ok(Ok(inst)) => Some(registry::insert(*inst, None)),
         Ok(Err(message)) => {
-            logger.error(&format!("fmi2Instantiate: {message}"));
-            ptr::null_mut()
+            early.error(&format!("{function}: {message}"));
+            None
         }
         Err(panic) => {
-            logger.error(&format!(
-                "fmi2Instantiate: internal error: {}",
+            early.error(&format!(
+                "{function}: internal error: {}",
                 panic_message(&*panic)
             ));
-            ptr::null_mut()
+            None
         }
     }
 }
@@ -249,47 +295,51 @@ pub unsafe fn setup_experiment<M: Model>(
 ) -> fmi2Status {
     with_instance::<M>(c, "fmi2SetupExperiment", |inst| {
         inst.require("fmi2SetupExperiment", &[Phase::Instantiated])?;
-        if !start_time.is_finite() {
-            return Err(format!("startTime {start_time} is not finite").into());
-        }
-        let tol = if tolerance_defined != FMI2_FALSE {
-            if !(tolerance.is_finite() && tolerance > 0.0) {
-                return Err(format!("tolerance {tolerance} must be a finite number > 0").into());
-            }
-            Some(tolerance)
-        } else {
-            None
-        };
-        let stop = if stop_time_defined != FMI2_FALSE {
-            if !(stop_time.is_finite() && stop_time >= start_time) {
-                return Err(format!(
-                    "stopTime {stop_time} must be finite and >= startTime {start_time}"
-                )
-                .into());
-            }
-            Some(stop_time)
-        } else {
-            None
-        };
-        inst.model.setup_experiment(tol, start_time)?;
-        inst.start_time = start_time;
-        inst.time = start_time;
-        inst.stop_time = stop;
+        let tolerance = (tolerance_defined != FMI2_FALSE).then_some(tolerance);
+        let stop_time = (stop_time_defined != FMI2_FALSE).then_some(stop_time);
+        apply_experiment(inst, tolerance, start_time, stop_time)?;
         Ok(fmi2Status::fmi2OK)
     })
 }
 
-pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    with_instance::<M>(c, "fmi2EnterInitializationMode", |inst| {
-        inst.require("fmi2EnterInitializationMode", &[Phase::Instantiated])?;
+/// The experiment of `fmi2SetupExperiment` (FMI 3.0: of `fmi3EnterInitializationMode`),
+/// each value checked: a finite start, a tolerance > 0 and a stop time not before the start
+/// where defined.
+pub(crate) fn apply_experiment<M: Model>(
+    inst: &mut Instance<M>,
+    tolerance: Option<f64>,
+    start_time: f64,
+    stop_time: Option<f64>,
+) -> Result<(), CallError> {
+    if !start_time.is_finite() {
+        return Err(format!("startTime {start_time} is not finite").into());
+    }
+    if let Some(tolerance) = tolerance.filter(|t| !(t.is_finite() && *t > 0.0)) {
+        return Err(format!("tolerance {tolerance} must be a finite number > 0").into());
+    }
+    if let Some(stop) = stop_time.filter(|&s| !(s.is_finite() && s >= start_time)) {
+        return Err(format!("stopTime {stop} must be finite and >= startTime {start_time}").into());
+    }
+    inst.model.setup_experiment(tolerance, start_time)?;
+    inst.start_time = start_time;
+    inst.time = start_time;
+    inst.stop_time = stop_time;
+    Ok(())
+}
+
+/// `fmi2EnterInitializationMode` (`function`: the name the host called, for messages; FMI 3.0 shares it).
+pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component, function: &str) -> fmi2Status {
+    with_instance::<M>(c, function, |inst| {
+        inst.require(function, &[Phase::Instantiated])?;
         inst.phase = Phase::InitializationMode;
         Ok(fmi2Status::fmi2OK)
     })
 }
 
-pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    with_instance::<M>(c, "fmi2ExitInitializationMode", |inst| {
-        inst.require("fmi2ExitInitializationMode", &[Phase::InitializationMode])?;
+/// `fmi2ExitInitializationMode` (`function`: the name the host called, for messages; FMI 3.0 shares it).
+pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component, function: &str) -> fmi2Status {
+    with_instance::<M>(c, function, |inst| {
+        inst.require(function, &[Phase::InitializationMode])?;
         inst.model.exit_initialization(&inst.logger)?;
         inst.phase = match inst.env.interface {
             Interface::CoSimulation => Phase::StepComplete,
@@ -299,10 +349,11 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status
     })
 }
 
-pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
-    with_instance::<M>(c, "fmi2Terminate", |inst| {
+/// `fmi2Terminate` (`function`: the name the host called, for messages; FMI 3.0 shares it).
+pub unsafe fn terminate<M: Model>(c: fmi2Component, function: &str) -> fmi2Status {
+    with_instance::<M>(c, function, |inst| {
         inst.require(
-            "fmi2Terminate",
+            function,
             &[
                 Phase::StepComplete,
                 Phase::StepFailed,
@@ -315,8 +366,9 @@ pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
     })
 }
 
-pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
-    with_instance::<M>(c, "fmi2Reset", |inst| {
+/// `fmi2Reset` (`function`: the name the host called, for messages; FMI 3.0 shares it).
+pub unsafe fn reset<M: Model>(c: fmi2Component, function: &str) -> fmi2Status {
+    with_instance::<M>(c, function, |inst| {
         inst.model = M::instantiate(&inst.env, &inst.logger)?;
         inst.phase = Phase::Instantiated;
         inst.time = 0.0;
@@ -338,39 +390,55 @@ pub unsafe fn do_step<M: Model>(
     _no_set_fmu_state_prior: fmi2Boolean,
 ) -> fmi2Status {
     with_instance::<M>(c, "fmi2DoStep", |inst| {
-        inst.require("fmi2DoStep", &[Phase::StepComplete])?;
-        let (t, h) = (current_communication_point, communication_step_size);
-        if !(h.is_finite() && h > 0.0) {
-            return Err(format!("communicationStepSize {h} must be a finite number > 0").into());
-        }
-        if !t.is_finite() || (t - inst.time).abs() > time_tolerance(inst.time, h) {
-            return Err(format!(
-                "currentCommunicationPoint {t} does not match the FMU's time {}",
-                inst.time
-            )
-            .into());
-        }
-        if let Some(stop) = inst.stop_time {
-            if t + h > stop + time_tolerance(stop, h) {
-                return Err(format!("the step to {} goes past the stop time {stop}", t + h).into());
-            }
-        }
-        match inst.model.do_step(t, h, &inst.logger) {
-            Ok(()) => {
-                inst.time = t + h;
-                Ok(fmi2Status::fmi2OK)
-            }
-            Err(StepError::Discard(message)) => {
-                inst.phase = Phase::StepFailed;
-                inst.logger.warning(&format!("fmi2DoStep: {message}"));
-                Ok(fmi2Status::fmi2Discard)
-            }
-            Err(StepError::Error(message)) => {
-                inst.phase = Phase::Error;
-                Err(CallError::StepFailed(message))
-            }
-        }
+        step(
+            inst,
+            "fmi2DoStep",
+            current_communication_point,
+            communication_step_size,
+        )
     })
+}
+
+/// One communication step from `t` by `h` (`fmi2DoStep`, `fmi3DoStep`): the step checked
+/// against the instance's time and stop time; a discarded step leaves the instance in
+/// `StepFailed`, a failed one in `Error`.
+pub(crate) fn step<M: Model>(
+    inst: &mut Instance<M>,
+    function: &str,
+    t: f64,
+    h: f64,
+) -> Result<fmi2Status, CallError> {
+    inst.require(function, &[Phase::StepComplete])?;
+    if !(h.is_finite() && h > 0.0) {
+        return Err(format!("communicationStepSize {h} must be a finite number > 0").into());
+    }
+    if !t.is_finite() || (t - inst.time).abs() > time_tolerance(inst.time, h) {
+        return Err(format!(
+            "currentCommunicationPoint {t} does not match the FMU's time {}",
+            inst.time
+        )
+        .into());
+    }
+    if let Some(stop) = inst.stop_time {
+        if t + h > stop + time_tolerance(stop, h) {
+            return Err(format!("the step to {} goes past the stop time {stop}", t + h).into());
+        }
+    }
+    match inst.model.do_step(t, h, &inst.logger) {
+        Ok(()) => {
+            inst.time = t + h;
+            Ok(fmi2Status::fmi2OK)
+        }
+        Err(StepError::Discard(message)) => {
+            inst.phase = Phase::StepFailed;
+            inst.logger.warning(&format!("{function}: {message}"));
+            Ok(fmi2Status::fmi2Discard)
+        }
+        Err(StepError::Error(message)) => {
+            inst.phase = Phase::Error;
+            Err(CallError::StepFailed(message))
+        }
+    }
 }
 
 /// Pointer type of `fmi2GetString`'s strings, to keep the macro free of `c_char`.

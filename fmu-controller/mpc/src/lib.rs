@@ -2,3 +2,7 @@
 quadload_fmi_export::export_fmi2_cs!(
     quadload_fmu_controller::TrackerModel<quadload_fmu_controller::MpcLaw>
 );
+// The same model behind the FMI 3.0 functions (the FMI 3.0 archive ships this library too).
+quadload_fmi_export::export_fmi3!(
+    quadload_fmu_controller::TrackerModel<quadload_fmu_controller::MpcLaw>
+);

@@ -1,2 +1,4 @@
 //! `QuadrotorLqr.fmu`: the shared tracker model with the LQR law over the plain quadrotor.
 quadload_fmi_export::export_fmi2_cs!(quadload_fmu_controller::QuadrotorLqrModel);
+// The same model behind the FMI 3.0 functions (the FMI 3.0 archive ships this library too).
+quadload_fmi_export::export_fmi3!(quadload_fmu_controller::QuadrotorLqrModel);

@@ -5,13 +5,17 @@
 use quadload_model_description::fmi3::{self, decode, fmi3_xml, Reference};
 use quadload_model_description::{files, parse, Causality, ValueType};
 
-const ALL: [(&str, &str); 6] = [
+const ALL: [(&str, &str); 10] = [
     ("QuadLoadPlant", files::PLANT),
     ("QuadrotorPlant", files::QUADROTOR),
     ("LqrTracker", files::LQR),
     ("MpcTracker", files::MPC),
     ("QuadrotorLqr", files::QUADROTOR_LQR),
     ("QuadrotorMpc", files::QUADROTOR_MPC),
+    ("QuadLoadSensor", files::LOAD_SENSOR),
+    ("QuadrotorSensor", files::QUADROTOR_SENSOR),
+    ("QuadLoadEstimator", files::LOAD_ESTIMATOR),
+    ("QuadrotorEstimator", files::QUADROTOR_ESTIMATOR),
 ];
 
 /// Every `valueReference="N"` in the text between `<ModelVariables>` and its end tag.

@@ -1,2 +1,4 @@
 //! `QuadrotorEstimator.fmu`: the state estimator of the plain quadrotor.
 quadload_fmi_export::export_fmi2_cs!(quadload_fmu_estimation::QuadrotorEstimatorModel);
+// The same model behind the FMI 3.0 functions (the FMI 3.0 archive ships this library too).
+quadload_fmi_export::export_fmi3!(quadload_fmu_estimation::QuadrotorEstimatorModel);

@@ -1,11 +1,12 @@
 //! `quadload fmu --out DIR [--reference reference.csv]... [--lib-dir DIR]`: every FMU of the
-//! project as an FMI 2.0 archive, each reference embedded in the controllers of its vehicle
-//! ([`quadload_experiment::references`]).
+//! project as an FMI 2.0 archive (`DIR/<id>.fmu`) and as an FMI 3.0 one (`DIR/fmi3/<id>.fmu`:
+//! one archive holds one description), each reference embedded in the controllers of its
+//! vehicle ([`quadload_experiment::references`]).
 
 use std::path::PathBuf;
 
 use quadload_experiment::package::library_search_dirs;
-use quadload_experiment::references::write_fmus;
+use quadload_experiment::references::{write_fmus, write_fmus_fmi3};
 
 use crate::error::CliError;
 
@@ -30,5 +31,7 @@ pub struct FmuArgs {
 /// Runs `quadload fmu`; returns the archives written.
 pub fn run(args: &FmuArgs) -> Result<Vec<PathBuf>, CliError> {
     let dirs = library_search_dirs(args.lib_dir.as_deref());
-    Ok(write_fmus(&dirs, &args.out, &args.reference)?)
+    let mut written = write_fmus(&dirs, &args.out, &args.reference)?;
+    written.extend(write_fmus_fmi3(&dirs, &args.out, &args.reference)?);
+    Ok(written)
 }

@@ -20,7 +20,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Build the FMI 2.0 Co-Simulation archives (QuadLoadPlant.fmu, ...) into a folder.
+    /// Build the FMI 2.0 archives (QuadLoadPlant.fmu, ...) into a folder, and the FMI 3.0 ones into its fmi3/.
     Fmu(fmu_cmd::FmuArgs),
     /// Simulate one FMI 2.0 Co-Simulation FMU (as fmpy's simulate) or an SSP system of FMUs
     /// (.ssp, .ssd) with the project's own master.

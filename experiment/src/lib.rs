@@ -29,6 +29,7 @@ pub mod flight;
 pub mod font;
 pub mod metrics;
 pub mod package;
+pub mod package_fmi3;
 pub mod planning;
 pub mod references;
 pub mod sweep;

@@ -118,7 +118,7 @@ pub fn library_search_dirs(explicit: Option<&Path>) -> Vec<PathBuf> {
     dirs
 }
 
-fn find_library(name: &str, dirs: &[PathBuf]) -> Result<PathBuf, ExperimentError> {
+pub(crate) fn find_library(name: &str, dirs: &[PathBuf]) -> Result<PathBuf, ExperimentError> {
     for dir in dirs {
         let path = dir.join(name);
         if path.is_file() {

@@ -16,6 +16,7 @@ use quadload_physics::{Params, Vehicle};
 use crate::closed_loop::ReferenceTable;
 use crate::error::ExperimentError;
 use crate::package::{self, FmuSpec};
+use crate::package_fmi3;
 
 /// The files a table gives an FMU to embed under `resources/` (name, bytes).
 type FilesFor = Box<dyn Fn(&FmuSpec) -> Vec<(String, Vec<u8>)>>;
@@ -93,13 +94,8 @@ fn embedded(path: &Path) -> Result<Embedded, ExperimentError> {
     Ok(Embedded { vehicle, files })
 }
 
-/// Writes every FMU into `out`, each table of `references` embedded in the controllers of
-/// its vehicle (at most one per vehicle); returns the archives written.
-pub fn write_fmus(
-    lib_dirs: &[PathBuf],
-    out: &Path,
-    references: &[PathBuf],
-) -> Result<Vec<PathBuf>, ExperimentError> {
+/// The tables of `references`, at most one per vehicle (a second one is refused, naming it).
+fn embedded_tables(references: &[PathBuf]) -> Result<Vec<Embedded>, ExperimentError> {
     let mut tables: Vec<Embedded> = Vec::new();
     for path in references {
         let table = embedded(path)?;
@@ -115,9 +111,35 @@ pub fn write_fmus(
         }
         tables.push(table);
     }
-    package::write_all(lib_dirs, out, |spec| {
-        // Each table gives files only to its own vehicle's FMUs.
-        tables.iter().flat_map(|t| (t.files)(spec)).collect()
+    Ok(tables)
+}
+
+/// The files each table gives its own vehicle's FMUs.
+fn resources_of(tables: &[Embedded], spec: &FmuSpec) -> Vec<(String, Vec<u8>)> {
+    tables.iter().flat_map(|t| (t.files)(spec)).collect()
+}
+
+/// Writes every FMU into `out`, each table of `references` embedded in the controllers of
+/// its vehicle (at most one per vehicle); returns the archives written.
+pub fn write_fmus(
+    lib_dirs: &[PathBuf],
+    out: &Path,
+    references: &[PathBuf],
+) -> Result<Vec<PathBuf>, ExperimentError> {
+    let tables = embedded_tables(references)?;
+    package::write_all(lib_dirs, out, |spec| resources_of(&tables, spec))
+}
+
+/// Writes every FMU as FMI 3.0 into `out/fmi3` ([`package_fmi3::FOLDER`]), with the same
+/// embedded tables as [`write_fmus`]; returns the archives written.
+pub fn write_fmus_fmi3(
+    lib_dirs: &[PathBuf],
+    out: &Path,
+    references: &[PathBuf],
+) -> Result<Vec<PathBuf>, ExperimentError> {
+    let tables = embedded_tables(references)?;
+    package_fmi3::write_all3(lib_dirs, &out.join(package_fmi3::FOLDER), |spec| {
+        resources_of(&tables, spec)
     })
 }
 

@@ -3,12 +3,13 @@
 //! Support for the cross-crate tests: finding (or building) the packaged FMUs; [`raw`],
 //! a minimal FMI 2.0 host over `libloading` that can also make the calls a conforming host
 //! never would (NULL instances, wrong states, bad values), to test the FMUs' defences; and
-//! [`counter`], an independent C FMU for the master's tests, and [`fmi3`], an independent C FMI 3.0 FMU.
+//! [`raw3`], the same for the FMI 3.0 archives; [`counter`], an independent C FMU for the master's tests, and [`fmi3`], an independent C FMI 3.0 FMU.
 
 pub mod counter;
 pub mod exchange;
 pub mod fmi3;
 pub mod raw;
+pub mod raw3;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

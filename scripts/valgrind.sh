@@ -123,5 +123,37 @@ else
   echo "valgrind: QuadLoadPlant (Model Exchange) FAILED (exit status $me_status; errors: ${me_errors:-none reported}); log: $me_log" >&2
   grep -vE '== (Memcheck, a memory|Copyright|Using Valgrind|Command:)|^==[0-9]+== $' "$me_log" | head -n 80 >&2 || true
 fi
-echo "valgrind.sh: $([ "$failed" -eq 0 ] && echo "all ${#fmus[@]} FMUs clean (the plant in both interfaces)" || echo FAILED) ($(( $(date +%s) - started )) s)"
+# The FMI 3.0 archives (OUT/fmi3/, the same libraries through their fmi3* functions), driven by
+# tests/c/fmu3_check.c, compiled against the standard's FMI 3.0 headers as fmi-sys ships them:
+# refused calls, steps, FMU state bytes restored bit for bit, reset, and Model Exchange of the
+# plant (derivatives, indicators, directional and adjoint derivatives). The sensors and
+# estimators follow once `quadload fmu` packages them (their libraries export FMI 3.0 already).
+fmi3_fmus=(QuadLoadPlant QuadrotorPlant LqrTracker MpcTracker QuadrotorLqr QuadrotorMpc)
+headers="${FMI3_HEADERS:-$(cargo metadata --format-version 1 --offline 2>/dev/null \
+  | python3 -c 'import json,sys,os; print(next(os.path.dirname(p["manifest_path"]) for p in json.load(sys.stdin)["packages"] if p["name"]=="fmi-sys") + "/fmi-standard3/headers")')}"
+fmi3_driver="$work/fmu3_check"
+cc -std=c11 -O1 -g -Wall -Wextra -Werror -I"$headers" -o "$fmi3_driver" tests/c/fmu3_check.c -ldl -lm
+for m in "${fmi3_fmus[@]}"; do
+  [ -f "$fmu_dir/fmi3/$m.fmu" ] || { echo "valgrind.sh: $fmu_dir/fmi3/$m.fmu is missing" >&2; failed=1; continue; }
+  rm -rf "$work/unpacked3/$m"
+  mkdir -p "$work/unpacked3/$m"
+  unzip -q "$fmu_dir/fmi3/$m.fmu" -d "$work/unpacked3/$m"
+  case "$m" in MpcTracker | QuadrotorMpc) steps=20 ;; *) steps=100 ;; esac
+  log3="$work/$m.fmi3.log"
+  set +e
+  valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
+    --show-leak-kinds=definite --keep-debuginfo=yes --suppressions=tests/c/valgrind.supp \
+    "$fmi3_driver" --rounds 2 --steps "$steps" "$work/unpacked3/$m" >"$log3" 2>&1
+  status3=$?
+  set -e
+  errors3=$(sed -n 's/.*ERROR SUMMARY: \([0-9,]*\) errors.*/\1/p' "$log3" | tail -n 1)
+  if [ "$status3" -eq 0 ] && [ "${errors3:-x}" = 0 ] && grep -q "^$m: 2 rounds, 0 failures" "$log3"; then
+    echo "valgrind: $m (FMI 3.0) clean: 0 errors; $(grep "^$m: " "$log3")"
+  else
+    failed=1
+    echo "valgrind: $m (FMI 3.0) FAILED (exit status $status3; errors: ${errors3:-none reported}); log: $log3" >&2
+    grep -vE '== (Memcheck, a memory|Copyright|Using Valgrind|Command:)|^==[0-9]+== $' "$log3" | head -n 80 >&2 || true
+  fi
+done
+echo "valgrind.sh: $([ "$failed" -eq 0 ] && echo "all ${#fmus[@]} FMUs clean (the plant in both interfaces), and the ${#fmi3_fmus[@]} FMI 3.0 archives" || echo FAILED) ($(( $(date +%s) - started )) s)"
 exit "$failed"

@@ -15,6 +15,7 @@ from fmpy import read_model_description, simulate_fmu, extract
 from fmpy.validation import validate_fmu
 
 from conftest import fmu_dir
+from fmu_checks import run_fmutool_check
 
 UNITS = {
     "QuadLoadPlant": ["CoSimulation", "ModelExchange"],
@@ -46,6 +47,16 @@ def fmi2_fmu(name):
 @pytest.mark.parametrize("name", sorted(UNITS))
 def test_fmpy_validate_finds_no_problem(name):
     assert validate_fmu(str(fmi3_fmu(name))) == []
+
+
+@pytest.mark.parametrize("name", sorted(UNITS))
+def test_fmutool_check_finds_an_fmi3_unit_without_errors(fmutool_exe, name, tmp_path):
+    rc, records, unparsed, text = run_fmutool_check(fmutool_exe, fmi3_fmu(name), tmp_path)
+    errors = [msg for level, msg in records if level in ("ERROR", "CRITICAL")]
+    assert not errors and not unparsed and rc == 0, text
+    messages = [msg for _, msg in records]
+    assert any("seems to be compliant with FMI-3.0" in m for m in messages), text
+    assert any("No semantic error against the FMI-3 standard" in m for m in messages), text
 
 
 @pytest.mark.parametrize("name", sorted(UNITS))

@@ -37,7 +37,9 @@ const EVALUATION: &[Phase] = &[
     Phase::Error,
 ];
 
-fn require_me<M: ModelExchange>(
+/// Refuses a call on an instance that is not a Model Exchange one, or in a state that does
+/// not allow it (FMI 3.0's Model Exchange shares it).
+pub(crate) fn require_me<M: ModelExchange>(
     inst: &Instance<M>,
     function: &str,
     allowed: &[Phase],

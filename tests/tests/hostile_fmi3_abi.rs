@@ -333,3 +333,35 @@ fn adjoint_derivatives_refuse_mismatched_lengths_and_foreign_references() {
         calls.free.unwrap()(c);
     }
 }
+
+#[test]
+fn every_unit_exports_every_function_of_the_standards_header() {
+    // The names from the standard's own header (as fmi-sys ships it), not from the export
+    // layer: fmpy loads each function of its FMI 3.0 classes by name.
+    let header = quadload_tests::fmi3::fmi3_headers().join("fmi3FunctionTypes.h");
+    let text = std::fs::read_to_string(&header).unwrap();
+    let names: Vec<String> = text
+        .split("typedef ")
+        .filter_map(|t| {
+            let end = t.find("TYPE")?;
+            let name = t[..end]
+                .rsplit(|c: char| !c.is_ascii_alphanumeric())
+                .next()?;
+            name.starts_with("fmi3").then(|| name.to_string())
+        })
+        .collect();
+    assert!(
+        names.len() >= 74,
+        "{} names read from {}",
+        names.len(),
+        header.display()
+    );
+    for id in UNITS {
+        let fmu = RawFmu3::packaged(id);
+        let missing: Vec<&String> = names
+            .iter()
+            .filter(|n| unsafe { fmu.lib.get::<*const ()>(format!("{n}\0").as_bytes()) }.is_err())
+            .collect();
+        assert!(missing.is_empty(), "{id} lacks {missing:?}");
+    }
+}

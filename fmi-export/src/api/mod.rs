@@ -24,7 +24,7 @@ use crate::uri::file_uri_to_path;
 
 mod fmu_state;
 mod status;
-mod values;
+pub(crate) mod values;
 
 pub use fmu_state::{
     deserialize_fmu_state, free_fmu_state, get_fmu_state, serialize_fmu_state,

@@ -14,7 +14,8 @@ use crate::instance::{Instance, Phase};
 use crate::model::{Interface, Model};
 use crate::registry;
 
-const READABLE: &[Phase] = &[
+/// Where a variable may be read (FMI 3.0's getters share it).
+pub(crate) const READABLE: &[Phase] = &[
     Phase::Instantiated,
     Phase::InitializationMode,
     Phase::StepComplete,
@@ -25,7 +26,8 @@ const READABLE: &[Phase] = &[
     Phase::ContinuousTimeMode,
 ];
 
-const WRITABLE: &[Phase] = &[
+/// Where a variable may be written (FMI 3.0's setters share it).
+pub(crate) const WRITABLE: &[Phase] = &[
     Phase::Instantiated,
     Phase::InitializationMode,
     Phase::StepComplete,

@@ -10,23 +10,9 @@ use super::status;
 use crate::api::with_instance;
 use crate::error::CallError;
 use crate::ffi::fmi2Status;
-use crate::instance::{Instance, Phase};
-use crate::me_api;
-use crate::model::{Interface, ModelExchange};
-
-fn require_me<M: ModelExchange>(
-    inst: &Instance<M>,
-    function: &str,
-    allowed: &[Phase],
-) -> Result<(), CallError> {
-    if inst.env.interface != Interface::ModelExchange {
-        return Err(format!(
-            "{function} is a Model Exchange function; this instance was instantiated for Co-Simulation"
-        )
-        .into());
-    }
-    inst.require(function, allowed)
-}
+use crate::instance::Phase;
+use crate::me_api::{self, require_me};
+use crate::model::ModelExchange;
 
 /// Every out-pointer of a call, refused together before anything is computed.
 fn check_out_pointers(pointers: &[(bool, &str)]) -> Result<(), CallError> {

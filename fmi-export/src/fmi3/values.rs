@@ -16,6 +16,7 @@ use quadload_model_description::fmi3::{decode, Reference};
 use quadload_model_description::{ValueType, Variable};
 
 use super::status;
+use crate::api::values::{READABLE, WRITABLE};
 use crate::api::{c_str, slice, slice_mut, with_instance};
 use crate::error::{CallError, ModelError};
 use crate::ffi::fmi2Status;
@@ -26,25 +27,6 @@ use crate::registry;
 /// How an FMU computes its event indicators for `fmi3GetFloat64` of one (a Model Exchange
 /// model's `event_indicators`), or `None` for an FMU without them.
 pub type Indicators<M> = Option<fn(&mut M, &mut [f64]) -> Result<(), ModelError>>;
-
-const READABLE: &[Phase] = &[
-    Phase::Instantiated,
-    Phase::InitializationMode,
-    Phase::StepComplete,
-    Phase::StepFailed,
-    Phase::Terminated,
-    Phase::Error,
-    Phase::EventMode,
-    Phase::ContinuousTimeMode,
-];
-
-const WRITABLE: &[Phase] = &[
-    Phase::Instantiated,
-    Phase::InitializationMode,
-    Phase::StepComplete,
-    Phase::EventMode,
-    Phase::ContinuousTimeMode,
-];
 
 fn type_name(value_type: ValueType) -> &'static str {
     match value_type {
@@ -378,6 +360,53 @@ fn check_finite(seed: &[f64]) -> Result<(), CallError> {
     }
 }
 
+/// The arguments of a derivative call: the references and their count, the seed and the
+/// sensitivity with their counts.
+type DerivativeArgs = (
+    (*const fmi3ValueReference, usize),
+    (*const fmi3ValueReference, usize),
+    (*const fmi3Float64, usize),
+    (*mut fmi3Float64, usize),
+);
+
+/// The shared body of the directional and adjoint derivatives: checks the declaration, the
+/// phase, the counts (`seed` as long as `seed_over`'s references, `sensitivity` as the
+/// other's: `"nKnowns"` or `"nUnknowns"`), the references and the seed, then `compute`s.
+unsafe fn derivative<M: Model>(
+    c: fmi3Instance,
+    function: &str,
+    adjoint: bool,
+    (unknowns, knowns, seed, sensitivity): DerivativeArgs,
+    compute: impl FnOnce(&mut M, &[u32], &[u32], &[f64], &mut [f64]) -> Result<(), CallError>,
+) -> fmi3Status {
+    status(with_instance::<M>(c, function, |inst| {
+        check_derivatives_provided(inst, function)?;
+        let ((seed_over, n_seed_over), (sens_over, n_sens_over)) = if adjoint {
+            (("nUnknowns", unknowns.1), ("nKnowns", knowns.1))
+        } else {
+            (("nKnowns", knowns.1), ("nUnknowns", unknowns.1))
+        };
+        if seed.1 != n_seed_over {
+            return Err(format!("nSeed = {} but {seed_over} = {n_seed_over}", seed.1).into());
+        }
+        if sensitivity.1 != n_sens_over {
+            return Err(format!(
+                "nSensitivity = {} but {sens_over} = {n_sens_over}",
+                sensitivity.1
+            )
+            .into());
+        }
+        let unknown_refs =
+            real_references::<M>(slice(unknowns.0, unknowns.1, "unknowns")?, "unknowns")?;
+        let known_refs = real_references::<M>(slice(knowns.0, knowns.1, "knowns")?, "knowns")?;
+        let seed = slice(seed.0, seed.1, "seed")?;
+        let out = slice_mut(sensitivity.0, sensitivity.1, "sensitivity")?;
+        check_finite(seed)?;
+        compute(&mut inst.model, &unknown_refs, &known_refs, seed, out)?;
+        Ok(fmi2Status::fmi2OK)
+    }))
+}
+
 /// `fmi3GetDirectionalDerivative`: `sensitivity = J seed`, `J = d unknowns / d knowns`.
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn get_directional_derivative<M: Model>(
@@ -391,25 +420,20 @@ pub unsafe fn get_directional_derivative<M: Model>(
     sensitivity: *mut fmi3Float64,
     n_sensitivity: usize,
 ) -> fmi3Status {
-    const FUNCTION: &str = "fmi3GetDirectionalDerivative";
-    status(with_instance::<M>(c, FUNCTION, |inst| {
-        check_derivatives_provided(inst, FUNCTION)?;
-        check_counts(n_knowns, n_seed)
-            .map_err(|_| CallError::from(format!("nSeed = {n_seed} but nKnowns = {n_knowns}")))?;
-        check_counts(n_unknowns, n_sensitivity).map_err(|_| {
-            CallError::from(format!(
-                "nSensitivity = {n_sensitivity} but nUnknowns = {n_unknowns}"
-            ))
-        })?;
-        let unknowns = real_references::<M>(slice(unknowns, n_unknowns, "unknowns")?, "unknowns")?;
-        let knowns = real_references::<M>(slice(knowns, n_knowns, "knowns")?, "knowns")?;
-        let seed = slice(seed, n_seed, "seed")?;
-        let out = slice_mut(sensitivity, n_sensitivity, "sensitivity")?;
-        check_finite(seed)?;
-        inst.model
-            .directional_derivative(&unknowns, &knowns, seed, out)?;
-        Ok(fmi2Status::fmi2OK)
-    }))
+    derivative::<M>(
+        c,
+        "fmi3GetDirectionalDerivative",
+        false,
+        (
+            (unknowns, n_unknowns),
+            (knowns, n_knowns),
+            (seed, n_seed),
+            (sensitivity, n_sensitivity),
+        ),
+        |model, unknowns, knowns, seed, out| {
+            Ok(model.directional_derivative(unknowns, knowns, seed, out)?)
+        },
+    )
 }
 
 /// `fmi3GetAdjointDerivative`: `sensitivity = Jᵀ seed` (`seed` over the unknowns,
@@ -427,26 +451,23 @@ pub unsafe fn get_adjoint_derivative<M: Model>(
     sensitivity: *mut fmi3Float64,
     n_sensitivity: usize,
 ) -> fmi3Status {
-    const FUNCTION: &str = "fmi3GetAdjointDerivative";
-    status(with_instance::<M>(c, FUNCTION, |inst| {
-        check_derivatives_provided(inst, FUNCTION)?;
-        if n_seed != n_unknowns {
-            return Err(format!("nSeed = {n_seed} but nUnknowns = {n_unknowns}").into());
-        }
-        if n_sensitivity != n_knowns {
-            return Err(format!("nSensitivity = {n_sensitivity} but nKnowns = {n_knowns}").into());
-        }
-        let unknowns = real_references::<M>(slice(unknowns, n_unknowns, "unknowns")?, "unknowns")?;
-        let knowns = real_references::<M>(slice(knowns, n_knowns, "knowns")?, "knowns")?;
-        let seed = slice(seed, n_seed, "seed")?;
-        let out = slice_mut(sensitivity, n_sensitivity, "sensitivity")?;
-        check_finite(seed)?;
-        let mut column = vec![0.0; unknowns.len()];
-        for (o, &known) in out.iter_mut().zip(&knowns) {
-            inst.model
-                .directional_derivative(&unknowns, &[known], &[1.0], &mut column)?;
-            *o = seed.iter().zip(&column).map(|(s, d)| s * d).sum();
-        }
-        Ok(fmi2Status::fmi2OK)
-    }))
+    derivative::<M>(
+        c,
+        "fmi3GetAdjointDerivative",
+        true,
+        (
+            (unknowns, n_unknowns),
+            (knowns, n_knowns),
+            (seed, n_seed),
+            (sensitivity, n_sensitivity),
+        ),
+        |model, unknowns, knowns, seed, out| {
+            let mut column = vec![0.0; unknowns.len()];
+            for (o, &known) in out.iter_mut().zip(knowns) {
+                model.directional_derivative(unknowns, &[known], &[1.0], &mut column)?;
+                *o = seed.iter().zip(&column).map(|(s, d)| s * d).sum();
+            }
+            Ok(())
+        },
+    )
 }

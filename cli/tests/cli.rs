@@ -126,9 +126,25 @@ fn fmu_packaging_writes_complete_archives_and_embeds_each_vehicle_its_reference(
     }
     assert_eq!(
         std::fs::read_dir(&out).unwrap().count(),
-        6,
-        "six FMUs and nothing else"
+        7,
+        "six FMUs, the fmi3 folder and nothing else"
     );
+    // The FMI 3.0 archives: the same six, each with one FMI 3.0 description and the library.
+    let fmi3 = out.join("fmi3");
+    assert_eq!(std::fs::read_dir(&fmi3).unwrap().count(), 6);
+    for id in ["QuadLoadPlant", "LqrTracker", "QuadrotorMpc"] {
+        let file = std::fs::File::open(fmi3.join(format!("{id}.fmu"))).unwrap();
+        let mut zip = zip::ZipArchive::new(file).unwrap();
+        let mut xml = String::new();
+        zip.by_name("modelDescription.xml")
+            .unwrap()
+            .read_to_string(&mut xml)
+            .unwrap();
+        assert!(xml.contains("fmiVersion=\"3.0\""), "{id}");
+        assert!(zip
+            .by_name(&format!("binaries/x86_64-linux/{id}.so"))
+            .is_ok());
+    }
     let file = std::fs::File::open(out.join("QuadLoadPlant.fmu")).unwrap();
     let mut zip = zip::ZipArchive::new(file).unwrap();
     let mut doc = String::new();

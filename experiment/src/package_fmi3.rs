@@ -102,3 +102,24 @@ pub fn write_all3(
         .map(|spec| write_fmu3(spec, lib_dirs, out, &resources(spec)))
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The archive's description is the one the library was built with (the build script's
+    /// `XML3`): one derivation, from one source.
+    #[test]
+    fn the_packaged_description_is_the_one_compiled_into_the_library() {
+        use quadload_fmu_controller::{lqr_description, quadrotor_mpc_description};
+        use quadload_plant::model_description as plant;
+        for (spec, built) in [
+            (&package::PLANT, plant::XML3),
+            (&package::LQR, lqr_description::XML3),
+            (&package::QUADROTOR_MPC, quadrotor_mpc_description::XML3),
+        ] {
+            assert_eq!(model_description(spec).unwrap(), built);
+        }
+        assert!(plant::XML3.contains("<ModelExchange") && plant::XML3.contains("<CoSimulation"));
+    }
+}

@@ -21,7 +21,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Build the FMI 2.0 Co-Simulation archives (QuadLoadPlant.fmu, ...) into a folder.
+    /// Build the FMI 2.0 archives (QuadLoadPlant.fmu, ...) into a folder, and the FMI 3.0
+    /// ones into its fmi3/.
     Fmu(fmu_cmd::FmuArgs),
     /// Simulate one FMU, FMI 2.0 or 3.0, Co-Simulation or Model Exchange (as fmpy's simulate),
     /// or an SSP system of FMUs (.ssp, .ssd; SSP 1.0 or 2.0) with the project's own master.

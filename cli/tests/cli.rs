@@ -29,6 +29,10 @@ fn fmu_packaging_writes_complete_archives_and_embeds_each_vehicle_its_reference(
         "libquadload_mpc.so",
         "libquadload_quadrotor_lqr.so",
         "libquadload_quadrotor_mpc.so",
+        "libquadload_load_sensor.so",
+        "libquadload_quadrotor_sensor.so",
+        "libquadload_load_estimator.so",
+        "libquadload_quadrotor_estimator.so",
     ] {
         std::fs::write(libs.join(lib), stand_in(lib)).unwrap();
     }
@@ -93,6 +97,30 @@ fn fmu_packaging_writes_complete_archives_and_embeds_each_vehicle_its_reference(
             files::QUADROTOR_MPC,
             Some(plain_table),
         ),
+        (
+            "QuadLoadSensor",
+            "libquadload_load_sensor.so",
+            files::LOAD_SENSOR,
+            None,
+        ),
+        (
+            "QuadrotorSensor",
+            "libquadload_quadrotor_sensor.so",
+            files::QUADROTOR_SENSOR,
+            None,
+        ),
+        (
+            "QuadLoadEstimator",
+            "libquadload_load_estimator.so",
+            files::LOAD_ESTIMATOR,
+            None,
+        ),
+        (
+            "QuadrotorEstimator",
+            "libquadload_quadrotor_estimator.so",
+            files::QUADROTOR_ESTIMATOR,
+            None,
+        ),
     ] {
         let file = std::fs::File::open(out.join(format!("{id}.fmu"))).unwrap();
         let mut zip = zip::ZipArchive::new(file).unwrap();
@@ -126,8 +154,8 @@ fn fmu_packaging_writes_complete_archives_and_embeds_each_vehicle_its_reference(
     }
     assert_eq!(
         std::fs::read_dir(&out).unwrap().count(),
-        6,
-        "six FMUs and nothing else"
+        10,
+        "ten FMUs and nothing else"
     );
     let file = std::fs::File::open(out.join("QuadLoadPlant.fmu")).unwrap();
     let mut zip = zip::ZipArchive::new(file).unwrap();

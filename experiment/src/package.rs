@@ -10,6 +10,10 @@ use std::path::{Path, PathBuf};
 use quadload_fmu_controller::{
     lqr_description, mpc_description, quadrotor_lqr_description, quadrotor_mpc_description,
 };
+use quadload_fmu_estimation::{
+    load_estimator_description, load_sensor_description, quadrotor_estimator_description,
+    quadrotor_sensor_description,
+};
 use quadload_fmu_quadrotor::model_description as quadrotor_description;
 use quadload_model_description::{files, ModelInfo, Start};
 use quadload_physics::quadrotor::QuadrotorParams;
@@ -92,8 +96,56 @@ pub const QUADROTOR_MPC: FmuSpec = FmuSpec {
     vehicle: QuadrotorParams::NAME,
 };
 
+/// `QuadLoadSensor.fmu`: the load vehicle's sensor suite.
+pub const LOAD_SENSOR: FmuSpec = FmuSpec {
+    xml: files::LOAD_SENSOR,
+    model: &load_sensor_description::MODEL,
+    library: "libquadload_load_sensor.so",
+    takes_reference: false,
+    takes_corridor: false,
+    vehicle: Params::NAME,
+};
+/// `QuadrotorSensor.fmu`: the plain quadrotor's sensor suite.
+pub const QUADROTOR_SENSOR: FmuSpec = FmuSpec {
+    xml: files::QUADROTOR_SENSOR,
+    model: &quadrotor_sensor_description::MODEL,
+    library: "libquadload_quadrotor_sensor.so",
+    takes_reference: false,
+    takes_corridor: false,
+    vehicle: QuadrotorParams::NAME,
+};
+/// `QuadLoadEstimator.fmu`: the load vehicle's state estimator.
+pub const LOAD_ESTIMATOR: FmuSpec = FmuSpec {
+    xml: files::LOAD_ESTIMATOR,
+    model: &load_estimator_description::MODEL,
+    library: "libquadload_load_estimator.so",
+    takes_reference: false,
+    takes_corridor: false,
+    vehicle: Params::NAME,
+};
+/// `QuadrotorEstimator.fmu`: the plain quadrotor's state estimator.
+pub const QUADROTOR_ESTIMATOR: FmuSpec = FmuSpec {
+    xml: files::QUADROTOR_ESTIMATOR,
+    model: &quadrotor_estimator_description::MODEL,
+    library: "libquadload_quadrotor_estimator.so",
+    takes_reference: false,
+    takes_corridor: false,
+    vehicle: QuadrotorParams::NAME,
+};
+
 /// Every FMU of the project.
-pub const ALL: [FmuSpec; 6] = [PLANT, QUADROTOR, LQR, MPC, QUADROTOR_LQR, QUADROTOR_MPC];
+pub const ALL: [FmuSpec; 10] = [
+    PLANT,
+    QUADROTOR,
+    LQR,
+    MPC,
+    QUADROTOR_LQR,
+    QUADROTOR_MPC,
+    LOAD_SENSOR,
+    QUADROTOR_SENSOR,
+    LOAD_ESTIMATOR,
+    QUADROTOR_ESTIMATOR,
+];
 
 /// Where to look for the compiled libraries: `--lib-dir`, `QUADLOAD_LIB_DIR`, then the folder
 /// of the running executable (cargo puts the workspace's cdylibs next to its binaries).

@@ -2,7 +2,7 @@
 # The main job, from a fresh clone: set-up, build, package the FMUs, an open-loop
 # hover-and-tilt run of the plant FMU under fmpy, and `quadload demo`: the paper's experiments
 # (plans, FMUs, SSP packages, closed-loop flights with LQR and MPC under our master, figures,
-# report.md / report.html), then a robustness campaign (`quadload sweep`, 120 flights under
+# report.md / report.html), then a robustness campaign (`quadload sweep`, 240 flights under
 # gusts and sensor noise: summary, success maps, results.csv / results.parquet).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

@@ -1,14 +1,20 @@
 //! `quadload ssp`: the closed loop plant + controller as an SSP 1.0 package.
 //!
 //! `quadload ssp --controller lqr|mpc --reference reference.csv --out DIR [--plant-m-L M]
-//! [--f-min F] [--f-max F] [--rigid-rod] [--record-qp-time]` writes `DIR/QuadLoadLqr.ssp` (or
-//! `QuadLoadMpc.ssp`): `SystemStructure.ssd` and, under `resources/`, `QuadLoadPlant.fmu` and
-//! the controller FMU with the reference embedded in its resources. Components `plant` and
-//! `controller`; connections controller `F1`, `F2` -> plant inputs (first, so that
-//! Gauss-Seidel steps the controller first: no delay) and plant `y_L .. dphi_Q` -> controller
-//! inputs of the same names; the plant also exposes `y_Q z_Q T cable_slack`, the controller
-//! `y_L_ref z_L_ref tracking_error` as (unconnected) output connectors, so that they are
-//! recorded. Parameter values (inline ParameterBindings): the plant's load mass `m_L` and its
+//! [--f-min F] [--f-max F] [--rigid-rod] [--record-qp-time] [--estimation estimate|readings|truth]
+//! [--sensor-period S]` writes `DIR/QuadLoadLqr.ssp` (or `QuadLoadMpc.ssp`):
+//! `SystemStructure.ssd` and, under `resources/`, every part's FMU, the controller's with the
+//! reference embedded in its resources. By default the loop is plant -> `sensor`
+//! (QuadLoadSensor) -> `estimator` (QuadLoadEstimator) -> `controller` -> plant, wired by
+//! name (`experiment/src/closed_loop/`): the sensor reads the plant's outputs, the estimator
+//! the readings and the controller's `F1`, `F2`, the controller the estimate `*_est` under
+//! its inputs' names; connections listed sensor's, estimator's, controller's, plant's, so
+//! that Gauss-Seidel steps them in that order (no delay). `--estimation truth` gives the
+//! loop plant + controller of before (connections controller `F1`, `F2` -> plant inputs
+//! first, plant `y_L .. dphi_Q` -> controller inputs of the same names). The plant also
+//! exposes `y_Q z_Q T cable_slack`, the controller `y_L_ref z_L_ref tracking_error`, the
+//! estimator `nis` as (unconnected) output connectors, so that they are recorded. Parameter
+//! values (inline ParameterBindings): the plant's load mass `m_L` and its
 //! initial state (the reference's first row), the controller's `F_min` and `F_max`.
 //! DefaultExperiment: start at the reference's start, stop 2 s after its end. `--rigid-rod`
 //! adds the plant's Boolean `rigid_rod = true` to its binding (rod scenarios),
@@ -22,7 +28,7 @@ use std::path::PathBuf;
 use quadload_physics::Link;
 
 use quadload_experiment::closed_loop::{
-    ClosedLoop, Controller, ReferenceTable, Variant, QP_SOLVE_TIME,
+    ClosedLoop, Controller, Estimation, ReferenceTable, Variant, QP_SOLVE_TIME,
 };
 use quadload_experiment::package::library_search_dirs;
 
@@ -66,6 +72,14 @@ pub struct SspArgs {
     /// bound.
     #[arg(long, value_enum)]
     pub variant: Option<Variant>,
+    /// What the tracker flies on: the estimator's estimate (plant -> sensor -> estimator ->
+    /// tracker), the sensor's readings (plant -> sensor -> tracker) or the plant's true state
+    /// (plant -> tracker, the loop before the sensor and the estimator).
+    #[arg(long, value_enum, default_value_t = Estimation::Estimate)]
+    pub estimation: Estimation,
+    /// The sensor's and the estimator's sample period in s (default: the tracker's).
+    #[arg(long)]
+    pub sensor_period: Option<f64>,
 }
 
 /// The closed loop the arguments describe.
@@ -85,6 +99,8 @@ pub fn closed_loop(args: &SspArgs) -> Result<ClosedLoop, CliError> {
         closed_loop.link = Link::RigidRod;
     }
     closed_loop.variant = args.variant;
+    closed_loop.estimation = args.estimation;
+    closed_loop.sensor_period = args.sensor_period;
     if args.record_qp_time && args.controller == Controller::Mpc {
         closed_loop.extra_outputs.push(QP_SOLVE_TIME.to_string());
     }

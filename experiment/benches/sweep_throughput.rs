@@ -51,7 +51,7 @@ fn main() {
         let package = &prepared
             .packages
             .iter()
-            .find(|(c, _)| *c == controller)
+            .find(|((c, _), _)| *c == controller)
             .expect("packaged")
             .1;
         let _ = package;

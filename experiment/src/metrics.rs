@@ -1,6 +1,7 @@
 //! What a flight is judged by, computed from the master's recorded columns: load-position
 //! error, time at an input limit, slack-cable time, the least clearance of the flown states
-//! (never of the reference), and the MPC's solve times.
+//! (never of the reference), the error of what the tracker flew on (the estimate or the
+//! readings) against the plant's state, and the MPC's solve times.
 //!
 //! The row convention of the module documentation of [`crate::demo`] holds: row `k`'s plant state
 //! is the state at `t_k`, paired with row `k + 1`'s reference (computed at `t_k`).
@@ -20,6 +21,10 @@ pub const LIMIT_TOL: f64 = 1e-6;
 pub struct Metrics {
     pub rms_load_error: f64,
     pub max_load_error: f64,
+    /// RMS distance of the load position the tracker was given (the estimator's estimate,
+    /// or the sensor's reading) from the plant's (m); `None` when it flew on the truth.
+    #[serde(default)]
+    pub rms_estimate_error: Option<f64>,
     pub time_at_limit: f64,
     /// Minimum signed distance body-obstacle along the flown trajectory (None: no obstacles).
     pub min_clearance: Option<f64>,
@@ -62,6 +67,45 @@ pub fn load_errors(
             )
         })
         .collect()
+}
+
+/// The columns of the tracked point's position the tracker was given, the estimator's or
+/// else the sensor's (`estimator.y_L_est`, `sensor.y_L_meas`), if the loop has either.
+fn given_position(r: &SimulationResult, y: &str, z: &str) -> Option<(Vec<f64>, Vec<f64>)> {
+    [(Role::Estimator, "_est"), (Role::Sensor, "_meas")]
+        .into_iter()
+        .find_map(|(role, suffix)| {
+            let yc = r.column(&role.column(&format!("{y}{suffix}")))?;
+            let zc = r.column(&role.column(&format!("{z}{suffix}")))?;
+            Some((yc, zc))
+        })
+}
+
+/// Errors `(t_k, |p_given - p|)` of the position the tracker was given (the estimate or the
+/// reading) against the plant's, for the point whose coordinates the plant outputs as `y`,
+/// `z` (`y_L`, `z_L`; the plain quadrotor's `y`, `z`). Row `k + 1` holds what the sensor and
+/// the estimator gave at `t_k` (they step before the tracker and the plant, so their outputs
+/// recorded after the step are those of its start), paired with row `k`'s plant state.
+/// `None` when the loop has neither (the tracker on the truth).
+pub fn estimate_errors(
+    r: &SimulationResult,
+    y: &str,
+    z: &str,
+) -> Result<Option<Vec<(f64, f64)>>, ExperimentError> {
+    let Some((y_given, z_given)) = given_position(r, y, z) else {
+        return Ok(None);
+    };
+    let time = r.time();
+    let y_true = column(r, &Role::Plant.column(y))?;
+    let z_true = column(r, &Role::Plant.column(z))?;
+    Ok(Some(
+        (0..time.len().saturating_sub(1))
+            .map(|k| {
+                let e = (y_given[k + 1] - y_true[k]).hypot(z_given[k + 1] - z_true[k]);
+                (time[k], e)
+            })
+            .collect(),
+    ))
 }
 
 /// Root mean square of `e`.
@@ -159,9 +203,11 @@ pub fn metrics(
         }
     }
     let qp = r.column(&Role::Tracker.column(QP_SOLVE_TIME));
+    let estimate = estimate_errors(r, "y_L", "z_L")?;
     Ok(Metrics {
         rms_load_error: rms(&e),
         max_load_error: e.iter().copied().fold(0.0, f64::max),
+        rms_estimate_error: estimate.map(|e| rms(&e.iter().map(|p| p.1).collect::<Vec<_>>())),
         time_at_limit,
         min_clearance: best.as_ref().map(|b| b.0),
         min_clearance_time: best.as_ref().map(|b| b.1),

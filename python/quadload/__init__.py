@@ -177,13 +177,14 @@ def simulate(
 
 _RESULT_INTS = {"run", "sample"}
 _RESULT_BOOLS = {"success", "completed"}
-_RESULT_TEXT = {"controller": "U8", "error": "O"}
+_RESULT_TEXT = {"controller": "U8", "estimation": "U8", "error": "O"}
 
 
 def read_results(path: PathLike) -> np.ndarray:
     """A sweep's ``results.csv`` as a structured array: integers (``sample`` -1 without
     random samples), booleans, floats (NaN where the CSV is empty: a failed run's metrics,
-    a clearance without obstacles), the controller's name and the error message."""
+    a clearance without obstacles), the controller's name, what it flew on (``estimation``:
+    estimate, readings or truth) and the error message."""
     with open(path, newline="") as f:
         rows = list(csv.reader(f))
     names = rows[0]

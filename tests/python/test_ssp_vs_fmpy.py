@@ -49,13 +49,17 @@ def reference_csv():
 def packages(tmp_path_factory):
     out = tmp_path_factory.mktemp("ssp")
     paths = {}
-    for controller in ("lqr", "mpc"):
-        run = subprocess.run([quadload_exe(), "ssp", "--controller", controller, "--reference",
-                              reference_csv(), "--out", str(out), "--plant-m-L", "0.088",
-                              "--f-max", "3.8"], capture_output=True, text=True)
-        assert run.returncode == 0, run.stderr
-        paths[controller] = out / f"QuadLoad{controller.capitalize()}.ssp"
-        assert paths[controller].is_file()
+    for estimation in ("truth", "estimate"):
+        for controller in ("lqr", "mpc"):
+            folder = out / estimation
+            run = subprocess.run([quadload_exe(), "ssp", "--controller", controller,
+                                  "--reference", reference_csv(), "--out", str(folder),
+                                  "--plant-m-L", "0.088", "--f-max", "3.8",
+                                  "--estimation", estimation], capture_output=True, text=True)
+            assert run.returncode == 0, run.stderr
+            path = folder / f"QuadLoad{controller.capitalize()}.ssp"
+            assert path.is_file()
+            paths[controller, estimation] = path
     return paths
 
 
@@ -87,12 +91,18 @@ def ours(ssp, tmp_path, *extra):
     return read_csv(out)
 
 
+@pytest.mark.parametrize("estimation", ["truth", "estimate"])
 @pytest.mark.parametrize("controller", ["lqr", "mpc"])
-def test_master_jacobi_matches_fmpy_simulate_ssp(packages, controller, tmp_path):
-    ssp = packages[controller]
+def test_master_jacobi_matches_fmpy_simulate_ssp(packages, controller, estimation, tmp_path):
+    """The loop on the truth (plant + tracker, as before the estimator) and the default loop
+    plant -> sensor -> estimator -> tracker alike."""
+    ssp = packages[controller, estimation]
     ssd = read_ssd(str(ssp))  # validates against the SSP 1.0 schema
     names = {c.name for c in ssd.system.elements}
-    assert names == {"plant", "controller"}
+    if estimation == "truth":
+        assert names == {"plant", "controller"}
+    else:
+        assert names == {"plant", "sensor", "estimator", "controller"}
     ps = parameter_set_of(ssd)
     assert {p.name: float(p.value) for p in ps.parameters}["plant.m_L"] == 0.088
     assert {p.name: float(p.value) for p in ps.parameters}["controller.F_max"] == 3.8
@@ -121,7 +131,7 @@ def test_master_jacobi_matches_fmpy_simulate_ssp(packages, controller, tmp_path)
 
 def test_parameter_values_are_applied(packages, tmp_path):
     """Without the parameter_set fmpy flies the FMUs' defaults, which differ from our run."""
-    ssp = packages["lqr"]
+    ssp = packages["lqr", "truth"]
     ref = simulate_ssp(str(ssp), stop_time=1.0, step_size=STEP)
     header, data = ours(ssp, tmp_path)
     j = header.index("plant.z_L")
@@ -131,10 +141,12 @@ def test_parameter_values_are_applied(packages, tmp_path):
 def test_gauss_seidel_differs_from_jacobi_and_both_track(tmp_path):
     """At the FMUs' own limits (F_max 5.7 N) both modes fly the window plan to its goal; the
     SSD lists the controller's connections first, so Gauss-Seidel steps the controller first
-    (no command delay) and differs from Jacobi. (At F_max 3.8 N with the heavier load, as
+    (no command delay) and differs from Jacobi; on the truth, as the loop of the two parts, since
+Jacobi delays each part of the loop on the estimate by a step. (At F_max 3.8 N with the heavier load, as
     above, the loop loses height in both modes: that is the physics, not the master.)"""
     run = subprocess.run([quadload_exe(), "ssp", "--controller", "lqr", "--reference",
-                          reference_csv(), "--out", str(tmp_path)], capture_output=True, text=True)
+                          reference_csv(), "--out", str(tmp_path), "--estimation", "truth"],
+                         capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     ssp = tmp_path / "QuadLoadLqr.ssp"
     header, jac = ours(ssp, tmp_path)

@@ -36,10 +36,11 @@ use quadload_physics::Link;
 use crate::error::ExperimentError;
 use crate::package::{self, FmuSpec};
 pub use reference_table::{ReferenceTable, CORRIDOR_FILE};
-use rig::{real_start, LIMIT_NAMES};
+use rig::{real_start, LIMIT_NAMES, SAMPLE_PERIOD};
 pub use rig::{
-    Controller, Rig, RigVehicle, LOAD_RIG, PLANT_DISTURBANCES, PLANT_RECORDED, QP_SOLVE_TIME,
-    QUADROTOR_RIG,
+    Controller, Estimation, Rig, RigVehicle, ESTIMATOR_RECORDED, LOAD_ESTIMATES, LOAD_READINGS,
+    LOAD_RIG, PLANT_DISTURBANCES, PLANT_RECORDED, QP_SOLVE_TIME, QUADROTOR_ESTIMATES,
+    QUADROTOR_READINGS, QUADROTOR_RIG,
 };
 pub use variant::{Bound, Variant};
 pub use wiring::{LoopSpec, Part, Role, Wiring};
@@ -68,6 +69,10 @@ pub struct ClosedLoop<const NX: usize = 8, const NU: usize = 2> {
     /// The paper's controller or ours (their parameters bound); `None`: the FMU's own start
     /// values, and nothing bound.
     pub variant: Option<Variant>,
+    /// What the tracker flies on (by default the estimator's estimate).
+    pub estimation: Estimation,
+    /// The sensor's (and the estimator's) sample period (s); `None`: the tracker's.
+    pub sensor_period: Option<f64>,
 }
 
 /// Start time of the closed loop's DefaultExperiment, and the time flown past the
@@ -94,6 +99,8 @@ impl<const NX: usize, const NU: usize> ClosedLoop<NX, NU> {
             extra_outputs: Vec::new(),
             free_inputs: Vec::new(),
             variant: None,
+            estimation: Estimation::default(),
+            sensor_period: None,
         }
     }
 
@@ -145,6 +152,20 @@ impl<const NX: usize, const NU: usize> ClosedLoop<NX, NU> {
                 return Err(bad(option, value, "must be finite"));
             }
         }
+        if let Some(period) = self.sensor_period {
+            if !period.is_finite() || period <= 0.0 {
+                return Err(bad(
+                    "--sensor-period",
+                    period,
+                    "must be positive and finite",
+                ));
+            }
+            if self.estimation.has_sensor() {
+                for part in rig.between.iter().chain(rig.readings) {
+                    bound.push(("--sensor-period", part.fmu.model, SAMPLE_PERIOD, period));
+                }
+            }
+        }
         // The values bound in the package must lie in the ranges the FMUs declare, or the
         // package fails at t = 0 when the FMU refuses them.
         for (option, model, name, value) in bound {
@@ -187,7 +208,7 @@ impl<const NX: usize, const NU: usize> ClosedLoop<NX, NU> {
     /// The loop's parts and what this loop adds to them (see [`wiring`]).
     pub fn loop_spec(&self) -> LoopSpec {
         LoopSpec {
-            parts: self.rig().parts(self.controller),
+            parts: self.rig().parts(self.controller, self.estimation),
             extra_recorded: self
                 .extra_outputs
                 .iter()
@@ -202,8 +223,12 @@ impl<const NX: usize, const NU: usize> ClosedLoop<NX, NU> {
     }
 
     /// Each part's parameter values, in the parts' order: the plant's load mass (when
-    /// given), its initial state (the reference's first knot) and its link; the tracker's
-    /// thrust limits and its variant's parameters.
+    /// given), its initial state (the reference's first knot) and its link; the sensor's and
+    /// the estimator's sample period (the tracker's unless set: one sample a communication
+    /// step), the estimator's link as the plant's; the tracker's thrust limits and its
+    /// variant's parameters. The sensor's noise stays at its FMU's start values (none) unless
+    /// a flight overrides it, on the sensor and the estimator alike (the estimator's noise
+    /// model takes the sensor's parameter names and start values).
     pub fn bindings(&self, spec: &LoopSpec) -> Result<Vec<Vec<(String, Bound)>>, ExperimentError> {
         let rig = self.rig();
         let x0 = &self.reference.reference.states[0];
@@ -229,6 +254,22 @@ impl<const NX: usize, const NU: usize> ClosedLoop<NX, NU> {
                         values.push((f_max.to_string(), Bound::Real(self.f_max)));
                         if let Some(variant) = self.variant {
                             values.extend(variant.bindings(self.controller));
+                        }
+                    }
+                    // A part between that samples (the project's sensors and estimators
+                    // do) samples at the tracker's period unless set.
+                    Role::Sensor | Role::Estimator
+                        if part.fmu.model.variable_by_name(SAMPLE_PERIOD).is_some() =>
+                    {
+                        let period = match self.sensor_period {
+                            Some(period) => period,
+                            None => real_start(self.controller_fmu().model, SAMPLE_PERIOD)?,
+                        };
+                        values.push((SAMPLE_PERIOD.to_string(), Bound::Real(period)));
+                        if let (Role::Estimator, Link::RigidRod, Some(name)) =
+                            (part.role, self.link, rig.rigid_rod)
+                        {
+                            values.push((name.to_string(), Bound::Boolean(true)));
                         }
                     }
                     Role::Sensor | Role::Estimator => {}

@@ -2,8 +2,10 @@
 //! and the tracker, its two tracker FMUs, what is recorded and which parameters hold the
 //! load mass and the link. Everything else about a closed loop (connections by name,
 //! bindings, the experiment) is written once for all rigs in [`super::wiring`] and
-//! [`super::ClosedLoop`]; a third vehicle adds a rig, a component in every loop (a sensor,
-//! an estimator) adds an entry to each rig's [`Rig::between`].
+//! [`super::ClosedLoop`]; a third vehicle adds a rig, a component in every loop adds an
+//! entry to each rig's [`Rig::between`]. Every loop flies plant -> sensor -> estimator ->
+//! tracker by default ([`Estimation::Estimate`]); for comparison a loop may feed the tracker
+//! the sensor's readings ([`Rig::readings`]) or the plant's true state (no part between).
 
 use quadload_fmu_controller::{lqr_description, mpc_description, quadrotor_lqr_description};
 use quadload_fmu_quadrotor::model_description as quadrotor_description;
@@ -47,6 +49,52 @@ impl Controller {
     }
 }
 
+/// What the tracker flies on: the estimator's estimate (every loop by default), the
+/// sensor's raw readings, or the plant's true state (the loop before the sensor and the
+/// estimator existed).
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum Estimation {
+    /// plant -> sensor -> estimator -> tracker.
+    #[default]
+    Estimate,
+    /// plant -> sensor -> tracker: the tracker on the noisy readings.
+    Readings,
+    /// plant -> tracker: the tracker on the truth (noise has nowhere to enter).
+    Truth,
+}
+
+impl Estimation {
+    pub const ALL: [Estimation; 3] = [
+        Estimation::Estimate,
+        Estimation::Readings,
+        Estimation::Truth,
+    ];
+
+    /// The name in sweep files, tables and file names (`estimate`, `readings`, `truth`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Estimation::Estimate => "estimate",
+            Estimation::Readings => "readings",
+            Estimation::Truth => "truth",
+        }
+    }
+
+    /// Whether the loop has a sensor (noise is the sensor's).
+    pub fn has_sensor(self) -> bool {
+        self != Estimation::Truth
+    }
+}
+
+impl std::fmt::Display for Estimation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 impl std::fmt::Display for Controller {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())
@@ -68,9 +116,12 @@ pub struct Rig {
     /// Plant inputs that no part feeds, left at their start values unless driven (the
     /// disturbance forces).
     pub plant_open_inputs: &'static [&'static str],
-    /// The parts between the plant and the tracker, in signal order (none yet: every loop
-    /// feeds the tracker the plant's state).
+    /// The parts between the plant and the tracker, in signal order: the sensor and the
+    /// estimator, whose estimate the tracker reads under its inputs' names.
     pub between: &'static [Part],
+    /// The parts between when the tracker flies on the sensor's readings: the sensor alone,
+    /// offering its readings under the tracker's inputs' names.
+    pub readings: &'static [Part],
     /// The LQR's and the MPC's FMU, in [`Controller::ALL`]'s order.
     pub controllers: [FmuSpec; 2],
     /// The closed loops' system names, the `.ssp` files' stems, in the same order.
@@ -103,6 +154,60 @@ pub const PLANT_DISTURBANCES: [&str; 4] = [
 /// The MPC's solve-time output, recorded on request.
 pub const QP_SOLVE_TIME: &str = mpc_description::RealVariable::QP_SOLVE_TIME.name();
 
+/// The estimator's outputs recorded beyond the estimate the tracker reads: the normalized
+/// innovation (both estimators name it alike).
+pub const ESTIMATOR_RECORDED: [&str; 1] = ["nis"];
+
+const QUADROTOR_STATES: [&str; 6] = <QuadrotorParams as Vehicle<6, 2>>::STATE_NAMES;
+
+/// The estimator's and the sensor's outputs of each state, in the vehicle's state order:
+/// the state's name with `_est` and with `_meas` (their descriptions name them so; a test
+/// checks each against them).
+pub const LOAD_ESTIMATES: [&str; 8] = [
+    "y_L_est",
+    "z_L_est",
+    "phi_L_est",
+    "phi_Q_est",
+    "dy_L_est",
+    "dz_L_est",
+    "dphi_L_est",
+    "dphi_Q_est",
+];
+pub const LOAD_READINGS: [&str; 8] = [
+    "y_L_meas",
+    "z_L_meas",
+    "phi_L_meas",
+    "phi_Q_meas",
+    "dy_L_meas",
+    "dz_L_meas",
+    "dphi_L_meas",
+    "dphi_Q_meas",
+];
+pub const QUADROTOR_ESTIMATES: [&str; 6] =
+    ["y_est", "z_est", "phi_est", "dy_est", "dz_est", "dphi_est"];
+pub const QUADROTOR_READINGS: [&str; 6] = [
+    "y_meas",
+    "z_meas",
+    "phi_meas",
+    "dy_meas",
+    "dz_meas",
+    "dphi_meas",
+];
+
+/// `(output, state)` pairs: each output offered downstream under its state's name.
+const fn offers<const N: usize>(
+    states: &[&'static str; N],
+    outputs: &[&'static str; N],
+) -> [(&'static str, &'static str); N] {
+    let mut pairs = [("", ""); N];
+    let mut i = 0;
+    while i < N {
+        pairs[i] = (outputs[i], states[i]);
+        i += 1;
+    }
+    pairs
+}
+
 /// The quadrotor with a load: QuadLoadPlant with LqrTracker or MpcTracker.
 pub static LOAD_RIG: Rig = Rig {
     vehicle: <Params as Vehicle<8, 2>>::NAME,
@@ -110,7 +215,18 @@ pub static LOAD_RIG: Rig = Rig {
     plant: package::PLANT,
     plant_recorded: &PLANT_RECORDED,
     plant_open_inputs: &PLANT_DISTURBANCES,
-    between: &[],
+    between: &[
+        Part::new(Role::Sensor, &package::LOAD_SENSOR),
+        Part {
+            recorded: &ESTIMATOR_RECORDED,
+            offers: &offers::<8>(&STATE_NAMES, &LOAD_ESTIMATES),
+            ..Part::new(Role::Estimator, &package::LOAD_ESTIMATOR)
+        },
+    ],
+    readings: &[Part {
+        offers: &offers::<8>(&STATE_NAMES, &LOAD_READINGS),
+        ..Part::new(Role::Sensor, &package::LOAD_SENSOR)
+    }],
     controllers: [package::LQR, package::MPC],
     system_names: ["QuadLoadLqr", "QuadLoadMpc"],
     controller_recorded: {
@@ -128,14 +244,25 @@ pub static LOAD_RIG: Rig = Rig {
 /// The plain quadrotor: QuadrotorPlant with QuadrotorLqr or QuadrotorMpc.
 pub static QUADROTOR_RIG: Rig = Rig {
     vehicle: <QuadrotorParams as Vehicle<6, 2>>::NAME,
-    states: &<QuadrotorParams as Vehicle<6, 2>>::STATE_NAMES,
+    states: &QUADROTOR_STATES,
     plant: package::QUADROTOR,
     plant_recorded: &[
         quadrotor_description::RealVariable::F.name(),
         quadrotor_description::RealVariable::M.name(),
     ],
     plant_open_inputs: &[],
-    between: &[],
+    between: &[
+        Part::new(Role::Sensor, &package::QUADROTOR_SENSOR),
+        Part {
+            recorded: &ESTIMATOR_RECORDED,
+            offers: &offers::<6>(&QUADROTOR_STATES, &QUADROTOR_ESTIMATES),
+            ..Part::new(Role::Estimator, &package::QUADROTOR_ESTIMATOR)
+        },
+    ],
+    readings: &[Part {
+        offers: &offers::<6>(&QUADROTOR_STATES, &QUADROTOR_READINGS),
+        ..Part::new(Role::Sensor, &package::QUADROTOR_SENSOR)
+    }],
     controllers: [package::QUADROTOR_LQR, package::QUADROTOR_MPC],
     system_names: ["QuadrotorLqr", "QuadrotorMpc"],
     controller_recorded: {
@@ -174,9 +301,15 @@ impl Rig {
         self.system_names[controller.index()]
     }
 
-    /// The parts of the loop tracked by `controller`, in signal order: the plant, the parts
-    /// [`Rig::between`], the tracker.
-    pub fn parts(&'static self, controller: Controller) -> Vec<Part> {
+    /// The parts of the loop tracked by `controller` flying on `estimation`, in signal
+    /// order: the plant, the parts [`Rig::between`] (or [`Rig::readings`], or none), the
+    /// tracker.
+    pub fn parts(&'static self, controller: Controller, estimation: Estimation) -> Vec<Part> {
+        let between = match estimation {
+            Estimation::Estimate => self.between,
+            Estimation::Readings => self.readings,
+            Estimation::Truth => &[],
+        };
         let plant = Part {
             recorded: self.plant_recorded,
             open_inputs: self.plant_open_inputs,
@@ -187,7 +320,7 @@ impl Rig {
             ..Part::new(Role::Tracker, self.controller(controller))
         };
         std::iter::once(plant)
-            .chain(self.between.iter().copied())
+            .chain(between.iter().copied())
             .chain(std::iter::once(tracker))
             .collect()
     }
@@ -203,6 +336,10 @@ pub(crate) fn real_start(model: &ModelInfo, name: &str) -> Result<f64, Experimen
         }),
     }
 }
+
+/// The sample period of the trackers (both vehicles' name it alike), the sensor's and the
+/// estimator's unless set.
+pub const SAMPLE_PERIOD: &str = lqr_description::RealVariable::SAMPLE_PERIOD.name();
 
 /// The controllers' parameters holding the thrust limits (both vehicles' controllers name
 /// them alike).

@@ -1,5 +1,6 @@
 //! The closed loops as the rigs describe them: connections, connectors and bindings of
-//! the SSD, the options refused, and a loop with a part between plant and tracker.
+//! the SSD, the options refused, a loop with a part between plant and tracker, and the
+//! loops of every rig with its sensor and estimator.
 
 use super::*;
 use quadload_model_description::ModelInfo;
@@ -8,7 +9,17 @@ use quadload_physics::taut::STATE_NAMES;
 use quadload_physics::{Params, State, Vehicle};
 use quadload_reference::Reference;
 
+/// The load vehicle's loop on the truth (plant and tracker alone: the loop before the
+/// sensor and the estimator, whose SSD these tests pin down).
 fn loop_of(controller: Controller) -> ClosedLoop {
+    ClosedLoop {
+        estimation: Estimation::Truth,
+        ..estimated_loop_of(controller)
+    }
+}
+
+/// The load vehicle's loop as every command flies it: on the estimate.
+fn estimated_loop_of(controller: Controller) -> ClosedLoop {
     let reference = Reference {
         times: vec![0.0, 3.0],
         states: vec![State::zeros(), State::zeros()],
@@ -71,10 +82,13 @@ fn quadrotor_loop_of(controller: Controller) -> ClosedLoop<6, 2> {
         states: vec![x, x],
         inputs: vec![u, u],
     };
-    ClosedLoop::new(
-        controller,
-        ReferenceTable::from_reference(reference, &vehicle),
-    )
+    ClosedLoop {
+        estimation: Estimation::Truth,
+        ..ClosedLoop::new(
+            controller,
+            ReferenceTable::from_reference(reference, &vehicle),
+        )
+    }
 }
 
 #[test]
@@ -215,7 +229,7 @@ fn named<'a>(
 #[test]
 fn a_part_between_plant_and_tracker_is_one_entry_of_the_rig() {
     let relay = relay();
-    let mut closed_loop = loop_of(Controller::Mpc);
+    let mut closed_loop = estimated_loop_of(Controller::Mpc);
     closed_loop.reference.rig = rig_with(std::slice::from_ref(relay));
     closed_loop.free_inputs.push("F_Ly".into());
     closed_loop.extra_outputs.push(QP_SOLVE_TIME.into());
@@ -225,18 +239,18 @@ fn a_part_between_plant_and_tracker_is_one_entry_of_the_rig() {
     assert_eq!(roles, [Role::Plant, Role::Sensor, Role::Tracker]);
     let wiring = spec.wire().unwrap();
     let connections: Vec<_> = wiring.connections.iter().map(|w| named(&spec, w)).collect();
-    // Stepping order: the tracker's commands, the plant's state into the relay, the relayed
-    // state into the tracker; the tracker reads the relay, never the plant.
-    let mut expected = vec![
-        ("controller", "F1", "plant", "F1"),
-        ("controller", "F2", "plant", "F2"),
-    ];
+    // Stepping order: the relayed state into the tracker, the tracker's commands, the
+    // plant's state into the relay (the relay steps first, on the plant's state of the
+    // step's start); the tracker reads the relay, never the plant.
+    let relayed: Vec<String> = STATE_NAMES.iter().map(|n| format!("{n}_relayed")).collect();
+    let mut expected = Vec::new();
+    for (name, out) in STATE_NAMES.iter().zip(&relayed) {
+        expected.push(("sensor", out.as_str(), "controller", *name));
+    }
+    expected.push(("controller", "F1", "plant", "F1"));
+    expected.push(("controller", "F2", "plant", "F2"));
     for name in STATE_NAMES {
         expected.push(("plant", name, "sensor", name));
-    }
-    let relayed: Vec<String> = STATE_NAMES.iter().map(|n| format!("{n}_relayed")).collect();
-    for (name, out) in STATE_NAMES.iter().zip(&relayed) {
-        expected.push(("sensor", out.as_str(), "controller", name));
     }
     assert_eq!(connections, expected);
     // The relay's connectors: its inputs, its outputs, what it records.
@@ -286,7 +300,7 @@ fn an_input_no_part_feeds_is_refused_naming_it_and_the_order_is_the_loop_s() {
         offers: &[],
         ..*relay()
     }));
-    let mut closed_loop = loop_of(Controller::Lqr);
+    let mut closed_loop = estimated_loop_of(Controller::Lqr);
     closed_loop.reference.rig = rig_with(std::slice::from_ref(deaf));
     let wiring = closed_loop.loop_spec().wire().unwrap();
     assert!(wiring
@@ -294,7 +308,7 @@ fn an_input_no_part_feeds_is_refused_naming_it_and_the_order_is_the_loop_s() {
         .iter()
         .any(|w| w.from == (0, "y_L".to_string()) && w.to == (2, "y_L".to_string())));
     // A relay whose inputs no part outputs is refused, naming the input and the part.
-    let mut closed_loop = loop_of(Controller::Lqr);
+    let mut closed_loop = estimated_loop_of(Controller::Lqr);
     closed_loop.reference.rig = rig_with(std::slice::from_ref(relay_of("_raw")));
     let e = closed_loop.system_structure().unwrap_err().to_string();
     assert!(
@@ -313,4 +327,108 @@ fn an_input_no_part_feeds_is_refused_naming_it_and_the_order_is_the_loop_s() {
     spec.parts.swap(0, 1);
     let e = spec.wire().unwrap_err().to_string();
     assert!(e.contains("plant to the tracker"), "{e}");
+}
+
+#[test]
+fn every_loop_flies_plant_sensor_estimator_tracker_wired_by_name() {
+    let load: (&[&str], &[&str], &[&str]) = (&STATE_NAMES, &LOAD_ESTIMATES, &LOAD_READINGS);
+    let plain_states = <QuadrotorParams as Vehicle<6, 2>>::STATE_NAMES;
+    let plain: (&[&str], &[&str], &[&str]) =
+        (&plain_states, &QUADROTOR_ESTIMATES, &QUADROTOR_READINGS);
+    for controller in Controller::ALL {
+        let loops = [
+            (estimated_loop_of(controller).loop_spec(), load),
+            (
+                ClosedLoop {
+                    estimation: Estimation::Estimate,
+                    ..quadrotor_loop_of(controller)
+                }
+                .loop_spec(),
+                plain,
+            ),
+        ];
+        for (spec, (states, estimates, readings)) in loops {
+            let roles: Vec<Role> = spec.parts.iter().map(|p| p.role).collect();
+            assert_eq!(
+                roles,
+                [Role::Plant, Role::Sensor, Role::Estimator, Role::Tracker]
+            );
+            let wiring = spec.wire().unwrap();
+            let connections: Vec<_> = wiring.connections.iter().map(|w| named(&spec, w)).collect();
+            for ((state, estimate), reading) in states.iter().zip(estimates).zip(readings) {
+                // The tracker reads the estimate, never the plant or the readings; the
+                // estimator every reading; the sensor the plant.
+                assert!(connections.contains(&("estimator", *estimate, "controller", *state)));
+                assert!(connections.contains(&("sensor", *reading, "estimator", *reading)));
+                assert!(connections.contains(&("plant", *state, "sensor", *state)));
+                assert!(!connections
+                    .iter()
+                    .any(|c| c.2 == "controller" && c.0 != "estimator" && c.3 == *state));
+            }
+            for f in ["F1", "F2"] {
+                assert!(connections.contains(&("controller", f, "plant", f)));
+                assert!(connections.contains(&("controller", f, "estimator", f)));
+            }
+            assert!(connections.contains(&("sensor", "valid", "estimator", "valid")));
+            // Stepping order (the order components first appear): sensor, estimator,
+            // tracker, plant, so each reads the outputs of the same instant.
+            let mut order: Vec<&str> = Vec::new();
+            for c in &connections {
+                for name in [c.0, c.2] {
+                    if !order.contains(&name) {
+                        order.push(name);
+                    }
+                }
+            }
+            assert_eq!(order, ["sensor", "estimator", "controller", "plant"]);
+        }
+    }
+}
+
+#[test]
+fn the_sensor_and_estimator_sample_at_the_tracker_s_period_unless_set_and_share_the_link() {
+    let mut closed_loop = estimated_loop_of(Controller::Lqr);
+    let spec = closed_loop.loop_spec();
+    let period = real_start(closed_loop.controller_fmu().model, SAMPLE_PERIOD).unwrap();
+    let bindings = closed_loop.bindings(&spec).unwrap();
+    for (part, values) in spec.parts.iter().zip(&bindings) {
+        if matches!(part.role, Role::Sensor | Role::Estimator) {
+            assert_eq!(
+                values,
+                &vec![(SAMPLE_PERIOD.to_string(), Bound::Real(period))]
+            );
+        }
+    }
+    closed_loop.sensor_period = Some(0.02);
+    closed_loop.link = Link::RigidRod;
+    let bindings = closed_loop.bindings(&spec).unwrap();
+    assert_eq!(
+        bindings[1],
+        vec![(SAMPLE_PERIOD.to_string(), Bound::Real(0.02))]
+    );
+    assert_eq!(
+        bindings[2],
+        vec![
+            (SAMPLE_PERIOD.to_string(), Bound::Real(0.02)),
+            ("rigid_rod".to_string(), Bound::Boolean(true)),
+        ]
+    );
+    closed_loop.validate().unwrap();
+    closed_loop.sensor_period = Some(-1.0);
+    let e = closed_loop.validate().unwrap_err().to_string();
+    assert!(e.contains("--sensor-period"), "{e}");
+    // Every estimate and reading the rigs name is an output of their FMUs.
+    for (fmu, names) in [
+        (&package::LOAD_ESTIMATOR, &LOAD_ESTIMATES[..]),
+        (&package::LOAD_SENSOR, &LOAD_READINGS[..]),
+        (&package::QUADROTOR_ESTIMATOR, &QUADROTOR_ESTIMATES[..]),
+        (&package::QUADROTOR_SENSOR, &QUADROTOR_READINGS[..]),
+    ] {
+        for name in names {
+            assert!(
+                wiring::connector(fmu.model, name).is_ok_and(|c| c.kind == "output"),
+                "{name}"
+            );
+        }
+    }
 }

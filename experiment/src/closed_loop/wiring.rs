@@ -14,10 +14,13 @@
 //!   feeds is an error naming it, unless the part lists it as open ([`Part::open_inputs`]:
 //!   the plant's disturbance forces), when it stays at its start value or, declared free,
 //!   is driven by the master;
-//! - connections are listed source by source in stepping order, the tracker's first, then
-//!   the plant's and those of each part after it: the master's Gauss-Seidel steps the parts
-//!   in that order, so the tracker's command reaches the plant within the step and each
-//!   part sees the new outputs of the part before it;
+//! - connections are listed source by source in stepping order: those of the parts between
+//!   plant and tracker first (in signal order), then the tracker's, then the plant's (with
+//!   no part between: the tracker's, then the plant's). The master's Gauss-Seidel steps the
+//!   parts in that order, so at each communication point the sensor reads the plant's state
+//!   of that instant, the estimator that reading (and the thrusts of the last period), the
+//!   tracker the estimate of the same instant, and its command reaches the plant within the
+//!   step;
 //! - a part's connectors follow the loop from the plant: for each source in signal order,
 //!   the inputs it feeds to the part, or, for the part itself, its outputs (each once)
 //!   followed by its recorded outputs; the free inputs last. Kinds and types come from the
@@ -285,9 +288,10 @@ impl LoopSpec {
             }
             connectors.push(list);
         }
-        // Stepping order: the tracker's wires first, then the plant's and the others'.
+        // Stepping order: the parts between first, then the tracker's wires, then the
+        // plant's (parts 1.., then 0).
         let mut connections = wires;
-        connections.sort_by_key(|w| (w.from.0 + 1) % n);
+        connections.sort_by_key(|w| (w.from.0 + n - 1) % n);
         Ok(Wiring {
             connections,
             connectors,

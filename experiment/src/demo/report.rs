@@ -36,9 +36,10 @@ fn clearance_text(r: &RunResult) -> String {
     }
 }
 
-const HEADER: [&str; 9] = [
+const HEADER: [&str; 10] = [
     "controller",
     "RMS load error (m)",
+    "RMS estimate error (m)",
     "max load error (m)",
     "time at input limit (s)",
     "min clearance flown (m)",
@@ -58,6 +59,7 @@ fn cells(r: &RunResult) -> Vec<String> {
             if m.completed { "" } else { " (ended early)" }
         ),
         fmt_m(m.rms_load_error),
+        m.rms_estimate_error.map_or_else(|| "-".into(), fmt_m),
         fmt_m(m.max_load_error),
         format!("{:.2}", m.time_at_limit),
         clearance_text(r),
@@ -213,8 +215,11 @@ pub fn write(
          th{background:#eee}td:first-child{text-align:left}.touch{color:#fff;background:#c00;font-weight:bold}\
          img{max-width:100%;border:1px solid #ccc}</style></head><body>\n<h1>quadload demo: the paper's experiments</h1>\n",
     );
-    let intro = "Closed loop under the project's master: Gauss-Seidel (controller first), 10 ms \
-                 communication step, from the reference's start to its final time + 2 s. Load error: \
+    let intro = "Closed loop under the project's master: plant -> sensor -> estimator -> \
+                 controller -> plant, Gauss-Seidel (sensor, estimator, controller, plant: no delay), \
+                 10 ms communication step, from the reference's start to its final time + 2 s. The \
+                 demo's sensor is noise-free (its defaults); the estimate error is the estimator's \
+                 load position against the plant's at the same instant (RMS). Load error: \
                  the plant's load position against the controller's y_L_ref, z_L_ref at the same \
                  instant. Time at an input limit: either rotor within 1e-6 N of F_min or F_max. \
                  Clearance: the smallest signed distance between a body (the quadrotor box, the \

@@ -21,18 +21,18 @@ use std::sync::Mutex;
 use quadload_planner::scenario::Scenario;
 use zip::write::SimpleFileOptions;
 
-use crate::closed_loop::{Controller, ReferenceTable, CORRIDOR_FILE};
+use crate::closed_loop::{ReferenceTable, CORRIDOR_FILE};
 use crate::error::ExperimentError;
 use crate::sweep::design::{self, RunSpec};
-use crate::sweep::execute::{Prepared, RunOutcome, Systems};
+use crate::sweep::execute::{LoopKey, Prepared, RunOutcome, Systems};
 use crate::sweep::file::SweepFile;
 
 const SWEEP: &str = "sweep.toml";
 const SCENARIO: &str = "scenario.toml";
 const REFERENCE: &str = "reference.csv";
 
-fn package_entry(controller: Controller) -> String {
-    format!("packages/{}.ssp", controller.name())
+fn package_entry((controller, estimation): LoopKey) -> String {
+    format!("packages/{}-{}.ssp", controller.name(), estimation.name())
 }
 
 /// The bundle of a prepared sweep (see the module documentation).
@@ -45,9 +45,9 @@ pub fn write(file: &SweepFile, prepared: &Prepared) -> Result<Vec<u8>, Experimen
     if let Some(corridor) = &prepared.table.corridor {
         entries.push((CORRIDOR_FILE.into(), corridor.clone().into_bytes()));
     }
-    for (controller, path) in &prepared.packages {
+    for (key, path) in &prepared.packages {
         let bytes = std::fs::read(path).map_err(|e| ExperimentError::io(path, e))?;
-        entries.push((package_entry(*controller), bytes));
+        entries.push((package_entry(*key), bytes));
     }
     let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
     let stored = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
@@ -116,11 +116,12 @@ impl Crew {
         }
         let table = ReferenceTable::load(&reference_path)?;
         let mut packages = Vec::new();
-        for &controller in &file.controllers {
-            let path = dir.path().join(format!("{}.ssp", controller.name()));
-            let bytes = read(&package_entry(controller))?;
+        for key in file.loops() {
+            let entry = package_entry(key);
+            let path = dir.path().join(entry.trim_start_matches("packages/"));
+            let bytes = read(&entry)?;
             std::fs::write(&path, bytes).map_err(|e| ExperimentError::io(&path, e))?;
-            packages.push((controller, path));
+            packages.push((key, path));
         }
         let prepared = Prepared {
             scenario,
@@ -234,6 +235,7 @@ mod tests {
             spec: RunSpec {
                 index,
                 controller: Controller::Lqr,
+                estimation: Default::default(),
                 sample: Some(index),
                 values: [1.0, 1.0, 0.01 * index as f64, 0.0, 0.0, 0.0, 0.0],
             },

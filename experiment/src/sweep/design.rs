@@ -6,7 +6,7 @@
 //! quantity only (a counter-based generator, SplitMix64), so adding a controller or a grid
 //! value does not move the samples; every sample lies in its range.
 
-use crate::closed_loop::Controller;
+use crate::closed_loop::{Controller, Estimation};
 use crate::sweep::file::{Quantity, SweepFile, QUANTITIES};
 
 /// One run of a sweep.
@@ -15,6 +15,9 @@ pub struct RunSpec {
     /// Its row in the table (0-based, the order of [`runs`]).
     pub index: usize,
     pub controller: Controller,
+    /// What the tracker flies on.
+    #[serde(default)]
+    pub estimation: Estimation,
     /// The random sample it takes (None without `[random]`).
     pub sample: Option<usize>,
     /// The value of each quantity, in [`Quantity::ALL`]'s order.
@@ -51,8 +54,8 @@ pub fn noise_seed(file: &SweepFile, spec: &RunSpec) -> i32 {
     (key >> 33) as i32
 }
 
-/// Every run of `file`, in table order: controllers outermost, then the grid (the first
-/// quantity slowest), then the random samples.
+/// Every run of `file`, in table order: controllers outermost, then what they fly on, then
+/// the grid (the first quantity slowest), then the random samples.
 pub fn runs(file: &SweepFile) -> Vec<RunSpec> {
     let mut points: Vec<[f64; QUANTITIES]> = vec![Quantity::ALL.map(Quantity::nominal)];
     for (q, values) in &file.grid {
@@ -73,20 +76,23 @@ pub fn runs(file: &SweepFile) -> Vec<RunSpec> {
     };
     let mut out = Vec::with_capacity(file.controllers.len() * points.len() * samples.len());
     for &controller in &file.controllers {
-        for point in &points {
-            for &sample in &samples {
-                let mut values = *point;
-                if let (Some(k), Some(r)) = (sample, &file.random) {
-                    for (q, [low, high]) in &r.ranges {
-                        values[*q as usize] = low + (high - low) * uniform(r.seed, k, *q);
+        for &estimation in &file.estimation {
+            for point in &points {
+                for &sample in &samples {
+                    let mut values = *point;
+                    if let (Some(k), Some(r)) = (sample, &file.random) {
+                        for (q, [low, high]) in &r.ranges {
+                            values[*q as usize] = low + (high - low) * uniform(r.seed, k, *q);
+                        }
                     }
+                    out.push(RunSpec {
+                        index: out.len(),
+                        controller,
+                        estimation,
+                        sample,
+                        values,
+                    });
                 }
-                out.push(RunSpec {
-                    index: out.len(),
-                    controller,
-                    sample,
-                    values,
-                });
             }
         }
     }

@@ -19,7 +19,7 @@ use quadload_master::SimulationResult;
 use quadload_physics::taut::idx;
 use quadload_planner::scenario::Scenario;
 
-use crate::closed_loop::{Controller, ReferenceTable, Role, PLANT_DISTURBANCES};
+use crate::closed_loop::{Controller, Estimation, ReferenceTable, Role, PLANT_DISTURBANCES};
 use crate::error::ExperimentError;
 use crate::metrics::{column, metrics, Metrics};
 use crate::sweep::design::{self, RunSpec};
@@ -38,21 +38,24 @@ pub struct RunOutcome {
     pub seconds: f64,
 }
 
+/// A sweep's closed loop: its controller and what the controller flies on.
+pub type LoopKey = (Controller, Estimation);
+
 /// The closed loops a sweep flies: the scenario (obstacles, limits, model), the reference
-/// table and each controller's package.
+/// table and each loop's package.
 pub struct Prepared {
     pub scenario: Scenario,
     /// The scenario file's text as it was read (what a bundle carries).
     pub scenario_text: String,
     pub table: ReferenceTable,
-    pub packages: Vec<(Controller, PathBuf)>,
+    pub packages: Vec<(LoopKey, PathBuf)>,
 }
 
 impl Prepared {
-    fn package(&self, controller: Controller) -> &Path {
+    fn package(&self, key: LoopKey) -> &Path {
         self.packages
             .iter()
-            .find(|(c, _)| *c == controller)
+            .find(|(c, _)| *c == key)
             .map(|(_, p)| p.as_path())
             .unwrap_or(Path::new(""))
     }
@@ -91,20 +94,38 @@ fn overrides(
             &real(x0[idx::Z_L] + spec.value(Quantity::StartOffsetZ)),
         )?,
     ];
-    // Without noise the controllers' own defaults (no noise) stand.
+    if !spec.estimation.has_sensor() {
+        // On the truth noise has nowhere to enter: the trackers' own (deprecated) noise
+        // stays at 0, and their observer as the package binds it.
+        return Ok(out);
+    }
+    let observer = if file.tracker_observer {
+        "true"
+    } else {
+        "false"
+    };
+    out.push(system.parameter_override(tracker, "offset_free", observer)?);
+    // The sensor's noise, and the estimator's noise model alike; without noise the FMUs'
+    // own defaults (none) stand.
     let level = spec.value(Quantity::NoiseLevel);
     if level > 0.0 {
         let n = &file.noise;
+        let mut noisy = vec![Role::Sensor.component()];
+        if spec.estimation == Estimation::Estimate {
+            noisy.push(Role::Estimator.component());
+        }
         for (name, sigma) in [
             ("sigma_position", n.position),
             ("sigma_angle", n.angle),
             ("sigma_velocity", n.velocity),
             ("sigma_rate", n.rate),
         ] {
-            out.push(system.parameter_override(tracker, name, &real(level * sigma))?);
+            for part in &noisy {
+                out.push(system.parameter_override(part, name, &real(level * sigma))?);
+            }
         }
         let seed = design::noise_seed(file, spec).to_string();
-        out.push(system.parameter_override(tracker, "noise_seed", &seed)?);
+        out.push(system.parameter_override(Role::Sensor.component(), "noise_seed", &seed)?);
     }
     Ok(out)
 }
@@ -159,9 +180,9 @@ pub fn run_options(file: &SweepFile, prepared: &Prepared) -> SystemOptions {
     }
 }
 
-/// Every controller's closed-loop package of a sweep opened once (unpacked, its libraries
-/// loaded): what one thread flies its runs with.
-pub struct Systems(Vec<(Controller, System)>);
+/// Every closed-loop package of a sweep opened once (unpacked, its libraries loaded): what
+/// one thread flies its runs with.
+pub struct Systems(Vec<(LoopKey, System)>);
 
 impl Systems {
     pub fn open(prepared: &Prepared) -> Result<Systems, ExperimentError> {
@@ -193,7 +214,8 @@ impl Systems {
         // Each controller's session is made when its first run comes.
         let mut sessions: Vec<Option<Session<'_>>> = self.0.iter().map(|_| None).collect();
         for (slot, spec) in specs {
-            let Some(k) = self.0.iter().position(|(c, _)| *c == spec.controller) else {
+            let key = (spec.controller, spec.estimation);
+            let Some(k) = self.0.iter().position(|(c, _)| *c == key) else {
                 return Err(ExperimentError::Simulation {
                     path: PathBuf::from(spec.controller.name()),
                     message: format!(
@@ -202,12 +224,12 @@ impl Systems {
                     ),
                 });
             };
-            let (controller, system) = &self.0[k];
+            let (key, system) = &self.0[k];
             let session = match &mut sessions[k] {
                 Some(session) => session,
                 empty => empty.insert(system.session(false).map_err(|e| {
                     ExperimentError::Simulation {
-                        path: prepared.package(*controller).to_path_buf(),
+                        path: prepared.package(*key).to_path_buf(),
                         message: e.to_string(),
                     }
                 })?),

@@ -4,6 +4,12 @@
 //! scenario = "../window.toml"        # planned first, relative to this file
 //! # reference = "out/window/reference.csv"   # or fly this table (its corridor.csv beside)
 //! controllers = ["lqr", "mpc"]       # default: both
+//! estimation = ["estimate", "readings"]  # what the trackers fly on (default: ["estimate"]):
+//!                                    # the estimator's estimate, the sensor's readings, or
+//!                                    # "truth" (no sensor: noise has nowhere to enter)
+//! tracker_observer = false           # the trackers' own force observer (offset_free) on the
+//!                                    # estimate or readings (default false; on the truth it
+//!                                    # stays on, as before the estimator)
 //! after_reference = 2.0              # s flown past the reference's end (default 2)
 //! step = 0.01                        # communication step, s (default 0.01)
 //!
@@ -19,7 +25,8 @@
 //!
 //! # noise_level, gust_amplitude (N), gust_time (s) may be varied too
 //!
-//! [noise]                            # the controllers' sensor noise at noise_level = 1
+//! [noise]                            # the sensor's noise at noise_level = 1 (the estimator's
+//!                                    # noise model takes the same values)
 //! position = 0.01                    # m, standard deviations (these are the defaults)
 //! angle = 0.01                       # rad
 //! velocity = 0.05                    # m/s
@@ -38,7 +45,7 @@
 //! ```
 //!
 //! Every quantity may appear in `[grid]` or in `[random]` (not both). Runs are every
-//! controller x every grid point x every random sample; the samples are the same for every
+//! controller x every estimation x every grid point x every random sample; the samples are the same for every
 //! controller and grid point (common random numbers), and sample `k` depends on the seed and
 //! `k` only, so a table is the same whatever the number of threads.
 //!
@@ -50,7 +57,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::closed_loop::Controller;
+use crate::closed_loop::{Controller, Estimation};
 use crate::error::ExperimentError;
 
 /// The quantities a sweep can vary, in the order of the table's columns.
@@ -137,6 +144,8 @@ struct Raw {
     scenario: PathBuf,
     reference: Option<PathBuf>,
     controllers: Option<Vec<String>>,
+    estimation: Option<Vec<String>>,
+    tracker_observer: Option<bool>,
     after_reference: Option<f64>,
     step: Option<f64>,
     grid: Option<RawQuantities<Vec<f64>>>,
@@ -323,6 +332,16 @@ pub struct Random {
     pub ranges: Vec<(Quantity, [f64; 2])>,
 }
 
+impl SweepFile {
+    /// Every closed loop the sweep flies: each controller on each estimation.
+    pub fn loops(&self) -> Vec<(Controller, Estimation)> {
+        self.controllers
+            .iter()
+            .flat_map(|&c| self.estimation.iter().map(move |&e| (c, e)))
+            .collect()
+    }
+}
+
 /// A checked sweep file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SweepFile {
@@ -333,6 +352,10 @@ pub struct SweepFile {
     pub scenario: PathBuf,
     pub reference: Option<PathBuf>,
     pub controllers: Vec<Controller>,
+    /// What the trackers fly on, each a closed loop of its own (default: the estimate).
+    pub estimation: Vec<Estimation>,
+    /// The trackers' own force observer (`offset_free`) in loops with a sensor.
+    pub tracker_observer: bool,
     pub after_reference: f64,
     pub step: f64,
     pub grid: Vec<(Quantity, Vec<f64>)>,
@@ -386,6 +409,31 @@ impl SweepFile {
                     )),
                 })
                 .collect::<Result<_, _>>()?,
+        };
+        let estimation = match raw.estimation {
+            None => vec![Estimation::Estimate],
+            Some(names) if names.is_empty() => {
+                return Err(bad(
+                    "estimation",
+                    "at least one of \"estimate\", \"readings\", \"truth\"".into(),
+                ))
+            }
+            Some(names) => {
+                let mut list: Vec<Estimation> = Vec::new();
+                for n in &names {
+                    let Some(e) = Estimation::ALL.into_iter().find(|e| e.name() == n) else {
+                        return Err(bad(
+                            "estimation",
+                            format!("\"estimate\", \"readings\" or \"truth\", not \"{n}\""),
+                        ));
+                    };
+                    if list.contains(&e) {
+                        return Err(bad("estimation", format!("\"{n}\" once, not twice")));
+                    }
+                    list.push(e);
+                }
+                list
+            }
         };
         let after_reference = raw.after_reference.unwrap_or(2.0);
         if !(after_reference.is_finite() && after_reference >= 0.0) {
@@ -464,7 +512,9 @@ impl SweepFile {
         let runs = grid
             .iter()
             .map(|(_, v)| v.len())
-            .try_fold(controllers.len(), |acc: usize, n| acc.checked_mul(n))
+            .try_fold(controllers.len() * estimation.len(), |acc: usize, n| {
+                acc.checked_mul(n)
+            })
             .and_then(|n| n.checked_mul(random.as_ref().map_or(1, |r| r.runs)));
         if runs.is_none_or(|n| n > MAX_RUNS) {
             return Err(bad("grid", format!("at most {MAX_RUNS} runs in all")));
@@ -581,6 +631,8 @@ impl SweepFile {
             scenario: dir.join(raw.scenario),
             reference: raw.reference.map(|r| dir.join(r)),
             controllers,
+            estimation,
+            tracker_observer: raw.tracker_observer.unwrap_or(false),
             after_reference,
             step,
             grid,

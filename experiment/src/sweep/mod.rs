@@ -28,7 +28,9 @@ use quadload_physics::Link;
 use quadload_planner::plan::{plan, PlanOptions};
 use quadload_planner::scenario::Scenario;
 
-use crate::closed_loop::{ClosedLoop, Controller, ReferenceTable, Variant, QP_SOLVE_TIME};
+use crate::closed_loop::{
+    ClosedLoop, Controller, Estimation, ReferenceTable, Variant, QP_SOLVE_TIME,
+};
 use crate::error::ExperimentError;
 use crate::package;
 use crate::Progress;
@@ -95,8 +97,14 @@ pub fn prepare(
     let dir = out.join("packages");
     std::fs::create_dir_all(&dir).map_err(|e| ExperimentError::io(&dir, e))?;
     let mut packages = Vec::new();
-    for &controller in &file.controllers {
+    for (controller, estimation) in file.loops() {
+        // The estimate's loops in packages/, the others each in a folder of their own.
+        let dir = match estimation {
+            Estimation::Estimate => dir.clone(),
+            other => dir.join(other.name()),
+        };
         let closed_loop = ClosedLoop {
+            estimation,
             plant_m_l: Some(scenario.params.m_l),
             f_min: scenario.bounds.f_min,
             f_max: scenario.bounds.f_max,
@@ -111,7 +119,10 @@ pub fn prepare(
             variant: Some(Variant::Ours),
             ..ClosedLoop::new(controller, table.clone())
         };
-        packages.push((controller, closed_loop.write_ssp(&dir, lib_dirs)?));
+        packages.push((
+            (controller, estimation),
+            closed_loop.write_ssp(&dir, lib_dirs)?,
+        ));
     }
     Ok(Prepared {
         scenario,

@@ -193,6 +193,14 @@ pub fn results_parquet(rows: &[RunOutcome]) -> Result<Vec<u8>, ExperimentError> 
         run_index(rows),
         controller(rows),
         Column::new(
+            "estimation",
+            Values::Text(
+                rows.iter()
+                    .map(|r| r.spec.estimation.name().to_string())
+                    .collect(),
+            ),
+        ),
+        Column::new(
             "sample",
             Values::Int(
                 rows.iter()
@@ -223,6 +231,12 @@ pub fn results_parquet(rows: &[RunOutcome]) -> Result<Vec<u8>, ExperimentError> 
         }),
         metric("max_load_error", &|r| {
             r.flown.as_ref().ok().map(|(m, _)| m.max_load_error)
+        }),
+        metric("rms_estimate_error", &|r| {
+            r.flown
+                .as_ref()
+                .ok()
+                .and_then(|(m, _)| m.rms_estimate_error)
         }),
         metric("min_clearance", &|r| {
             r.flown.as_ref().ok().and_then(|(m, _)| m.min_clearance)
@@ -290,6 +304,7 @@ mod tests {
         Metrics {
             rms_load_error: 0.012_5,
             max_load_error: 0.1 + 0.2,
+            rms_estimate_error: Some(0.002_5),
             time_at_limit: 0.0,
             min_clearance: clearance.map(|c| c[0].min(c[1]).min(c[2])),
             min_clearance_time: None,
@@ -310,6 +325,7 @@ mod tests {
         let spec = |index, controller, sample| RunSpec {
             index,
             controller,
+            estimation: Default::default(),
             sample,
             values: [1.1, 0.9, -0.031_25, 1.0 / 3.0, 2.0, 0.25, 1.5],
         };
@@ -389,6 +405,8 @@ mod tests {
         assert_eq!(ok[col("completed")], Field::Bool(true));
         assert_eq!(lqr[col("completed")], Field::Bool(false));
         assert_eq!(ok[col("max_load_error")], Field::Double(0.1 + 0.2));
+        assert_eq!(ok[col("rms_estimate_error")], Field::Double(0.002_5));
+        assert_eq!(ok[col("estimation")], Field::Str("estimate".into()));
         assert_eq!(ok[col("min_clearance")], Field::Double(0.05));
         assert_eq!(ok[col("clearance_link")], Field::Double(0.125));
         assert_eq!(ok[col("error")], Field::Null);

@@ -9,6 +9,8 @@
 
 use std::fmt::Write as _;
 
+use crate::closed_loop::{Controller, Estimation};
+use crate::metrics::Metrics;
 use crate::sweep::execute::RunOutcome;
 use crate::sweep::file::{Quantity, SweepFile};
 
@@ -35,21 +37,22 @@ fn field(text: &str) -> String {
 
 /// `results.csv`.
 pub fn results_csv(rows: &[RunOutcome]) -> String {
-    let mut s = String::from("run,controller,sample");
+    let mut s = String::from("run,controller,estimation,sample");
     for q in Quantity::ALL {
         let _ = write!(s, ",{}", q.name());
     }
     s.push_str(
-        ",success,completed,goal_distance,rms_load_error,max_load_error,min_clearance,\
+        ",success,completed,goal_distance,rms_load_error,max_load_error,rms_estimate_error,min_clearance,\
          clearance_quadrotor,clearance_load,clearance_link,slack_time,time_at_limit,error\n",
     );
     for row in rows {
         let spec = &row.spec;
         let _ = write!(
             s,
-            "{},{},{}",
+            "{},{},{},{}",
             spec.index,
             spec.controller.name(),
+            spec.estimation.name(),
             spec.sample.map(|k| k.to_string()).unwrap_or_default()
         );
         for v in spec.values {
@@ -64,11 +67,12 @@ pub fn results_csv(rows: &[RunOutcome]) -> String {
                     .unwrap_or([None; 3]);
                 let _ = writeln!(
                     s,
-                    ",{},{},{},{},{},{},{},{},{},{},",
+                    ",{},{},{},{},{},{},{},{},{},{},{},",
                     m.completed,
                     number(*goal),
                     number(m.rms_load_error),
                     number(m.max_load_error),
+                    optional(m.rms_estimate_error),
                     optional(m.min_clearance),
                     optional(by_body[0]),
                     optional(by_body[1]),
@@ -78,7 +82,7 @@ pub fn results_csv(rows: &[RunOutcome]) -> String {
                 );
             }
             Err(message) => {
-                let _ = writeln!(s, ",false,,,,,,,,,,{}", field(message));
+                let _ = writeln!(s, ",false,,,,,,,,,,,{}", field(message));
             }
         }
     }
@@ -115,7 +119,24 @@ fn rate(rows: &[RunOutcome], keep: impl Fn(&RunOutcome) -> bool) -> (usize, usiz
     )
 }
 
-/// `summary.json` (as a value) and `summary.md`.
+/// The median of `v` (None when empty).
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    Some(if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    })
+}
+
+/// `summary.json` (as a value) and `summary.md`: per closed loop (controller and what it
+/// flies on) the success rate, the failed runs (a plant refusal among them), the largest
+/// final distance from the reference's end, the median RMS tracking and estimation errors
+/// and the least clearance; the success rate per grid value.
 pub fn summary(
     file: &SweepFile,
     rows: &[RunOutcome],
@@ -132,24 +153,51 @@ pub fn summary(
         file.success.min_clearance,
         file.success.max_slack_time
     );
-    md.push_str("| controller | runs | successes | rate | failed runs | least clearance (m) |\n|---|---|---|---|---|---|\n");
+    md.push_str(
+        "| controller | flies on | runs | successes | rate | failed runs | largest goal distance (m) \
+         | median RMS tracking (mm) | median RMS estimate (mm) | least clearance (m) |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let loops = file.loops();
+    let in_loop = |(c, e): (Controller, Estimation), r: &RunOutcome| {
+        r.spec.controller == c && r.spec.estimation == e
+    };
+    let mm = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.2}", 1e3 * v));
     let mut per_controller = Vec::new();
-    for &c in &file.controllers {
-        let (ok, n) = rate(rows, |r| r.spec.controller == c);
-        let failed = rows
+    for &key in &loops {
+        let (c, e) = key;
+        let (ok, n) = rate(rows, |r| in_loop(key, r));
+        let flown: Vec<(&Metrics, f64)> = rows
             .iter()
-            .filter(|r| r.spec.controller == c && r.flown.is_err())
-            .count();
-        let least = rows
+            .filter(|r| in_loop(key, r))
+            .filter_map(|r| r.flown.as_ref().ok().map(|(m, g)| (m, *g)))
+            .collect();
+        let failed = n - flown.len();
+        let least = flown
             .iter()
-            .filter(|r| r.spec.controller == c)
-            .filter_map(|r| r.flown.as_ref().ok().and_then(|(m, _)| m.min_clearance))
+            .filter_map(|(m, _)| m.min_clearance)
             .fold(f64::INFINITY, f64::min);
+        let farthest = flown.iter().map(|(_, g)| *g).fold(f64::NAN, f64::max);
+        let tracking = median(flown.iter().map(|(m, _)| m.rms_load_error).collect());
+        let estimate = median(
+            flown
+                .iter()
+                .filter_map(|(m, _)| m.rms_estimate_error)
+                .collect(),
+        );
         let _ = writeln!(
             md,
-            "| {} | {n} | {ok} | {:.1} % | {failed} | {} |",
+            "| {} | {} | {n} | {ok} | {:.1} % | {failed} | {} | {} | {} | {} |",
             c.name(),
+            e.name(),
             100.0 * ok as f64 / n.max(1) as f64,
+            if farthest.is_finite() {
+                format!("{farthest:.4}")
+            } else {
+                "-".into()
+            },
+            mm(tracking),
+            mm(estimate),
             if least.is_finite() {
                 format!("{least:.4}")
             } else {
@@ -158,34 +206,45 @@ pub fn summary(
         );
         per_controller.push(serde_json::json!({
             "controller": c.name(),
+            "estimation": e.name(),
             "runs": n,
             "successes": ok,
             "failed_runs": failed,
+            "largest_goal_distance": farthest.is_finite().then_some(farthest),
+            "median_rms_load_error": tracking,
+            "median_rms_estimate_error": estimate,
             "least_clearance": least.is_finite().then_some(least),
         }));
     }
+    let label = |(c, e): (Controller, Estimation)| {
+        if file.estimation.len() > 1 {
+            format!("{} on the {}", c.name(), e.name())
+        } else {
+            c.name().to_string()
+        }
+    };
     let mut per_value = Vec::new();
     for (q, values) in &file.grid {
         let _ = writeln!(md, "\n## Success rate by {}\n", q.name());
         md.push_str("| value |");
-        for c in &file.controllers {
-            let _ = write!(md, " {} |", c.name());
+        for &key in &loops {
+            let _ = write!(md, " {} |", label(key));
         }
         md.push_str("\n|---|");
-        md.push_str(&"---|".repeat(file.controllers.len()));
+        md.push_str(&"---|".repeat(loops.len()));
         md.push('\n');
         for &v in values {
             let _ = write!(md, "| {v} |");
-            for &c in &file.controllers {
-                let (ok, n) = rate(rows, |r| r.spec.controller == c && r.spec.value(*q) == v);
+            for &key in &loops {
+                let (ok, n) = rate(rows, |r| in_loop(key, r) && r.spec.value(*q) == v);
                 let _ = write!(
                     md,
                     " {:.1} % ({ok}/{n}) |",
                     100.0 * ok as f64 / n.max(1) as f64
                 );
                 per_value.push(serde_json::json!({
-                    "quantity": q.name(), "value": v, "controller": c.name(),
-                    "runs": n, "successes": ok,
+                    "quantity": q.name(), "value": v, "controller": key.0.name(),
+                    "estimation": key.1.name(), "runs": n, "successes": ok,
                 }));
             }
             md.push('\n');

@@ -39,6 +39,10 @@ fn a_bad_sweep_file_is_refused_naming_the_field() {
             "not both",
         ),
         ("controllers = [\"pid\"]\n", "controllers", "\"pid\""),
+        ("estimation = [\"kalman\"]\n", "estimation", "\"kalman\""),
+        ("estimation = []\n", "estimation", "at least one"),
+        ("estimation = [\"truth\", \"truth\"]\n", "estimation", "once"),
+        ("tracker_observer = 1\n", "(file)", "tracker_observer"),
         ("step = 0\n", "step", "(0, 1]"),
         ("[success]\ngoal_tolerance = -1\n", "success.goal_tolerance", ">= 0"),
         ("[grid]\nwind = [1.0]\n", "(file)", "wind"),
@@ -315,4 +319,69 @@ fn gusts_and_sensor_noise_change_the_flight_and_zero_ones_change_nothing() {
     let seed = |k: usize| quadload_experiment::sweep::design::noise_seed(&sweep, &all[k]);
     assert_eq!(seed(2), seed(10));
     assert_ne!(seed(2), seed(3));
+}
+
+/// One sweep flies each controller on the estimate, on the raw readings and on the truth:
+/// three loops per controller, told apart by the table's `estimation`; the noise is the
+/// sensor's, so it moves the loops with a sensor and not the one on the truth, and the
+/// estimate is nearer the plant's state than the readings.
+#[test]
+fn the_loops_on_the_estimate_the_readings_and_the_truth_are_flown_side_by_side() {
+    let dir = tempfile::tempdir().unwrap();
+    let reference = plan_into(dir.path());
+    let file = sweep_file(
+        dir.path(),
+        "loops.toml",
+        &reference,
+        "controllers = [\"lqr\"]\nestimation = [\"estimate\", \"readings\", \"truth\"]\n\
+         [grid]\nnoise_level = [0.0, 1.0]\n",
+    );
+    let table = quadload_sweep(&file, &dir.path().join("out"), 2);
+    let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|c| *c == name).unwrap();
+    let rows: Vec<Vec<&str>> = table
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 6, "{table}");
+    let (estimation, noise) = (col("estimation"), col("noise_level"));
+    let (rms, estimate) = (col("rms_load_error"), col("rms_estimate_error"));
+    let at = |loop_name: &str, level: &str| {
+        rows.iter()
+            .find(|r| r[estimation] == loop_name && r[noise] == level)
+            .unwrap_or_else(|| panic!("{loop_name} {level}: {table}"))
+    };
+    let value = |r: &[&str], k: usize| r[k].parse::<f64>().unwrap();
+    for level in ["0.0", "1.0"] {
+        assert_eq!(
+            at("truth", level)[estimate],
+            "",
+            "the truth has no estimate"
+        );
+    }
+    // Noise-free: every loop flies the same flight to a few nanometres; the estimate and the
+    // readings are the plant's state.
+    let calm = value(at("truth", "0.0"), rms);
+    for name in ["estimate", "readings"] {
+        let r = at(name, "0.0");
+        assert!((value(r, rms) - calm).abs() < 1e-6, "{name}: {r:?}");
+        assert!(value(r, estimate) < 1e-6, "{name}: {r:?}");
+    }
+    // Noise enters through the sensor only.
+    assert_eq!(at("truth", "1.0")[rms..], at("truth", "0.0")[rms..]);
+    let (on_estimate, on_readings) = (at("estimate", "1.0"), at("readings", "1.0"));
+    assert_ne!(value(on_estimate, rms), calm);
+    assert!(
+        value(on_estimate, estimate) < value(on_readings, estimate) / 3.0,
+        "{on_estimate:?} vs {on_readings:?}"
+    );
+    let summary = std::fs::read_to_string(dir.path().join("out/summary.md")).unwrap();
+    for name in [
+        "| lqr | estimate |",
+        "| lqr | readings |",
+        "| lqr | truth |",
+    ] {
+        assert!(summary.contains(name), "{summary}");
+    }
 }

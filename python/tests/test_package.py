@@ -41,7 +41,9 @@ def test_build_fmus_packages_every_fmu_with_the_bundled_libraries(tmp_path):
     paths = quadload.build_fmus(tmp_path, reference=reference_csv())
     names = sorted(p.rsplit("/", 1)[-1] for p in paths)
     assert names == sorted(["QuadLoadPlant.fmu", "QuadrotorPlant.fmu", "LqrTracker.fmu",
-                            "MpcTracker.fmu", "QuadrotorLqr.fmu", "QuadrotorMpc.fmu"])
+                            "MpcTracker.fmu", "QuadrotorLqr.fmu", "QuadrotorMpc.fmu",
+                            "QuadLoadSensor.fmu", "QuadrotorSensor.fmu",
+                            "QuadLoadEstimator.fmu", "QuadrotorEstimator.fmu"])
     run_cli("fmu", "--out", tmp_path / "cli", "--reference", reference_csv())
     for name in names:
         with zipfile.ZipFile(tmp_path / name) as ours, \

@@ -165,7 +165,7 @@ def test_the_package_carries_its_step_and_row_times_are_state_times(packages, tm
     """Without --step the master takes the communication step from the package (the
     controller's sample period, in a DefaultExperiment annotation), and a row's time is the
     time of the state it holds."""
-    ssp = packages["mpc"]
+    ssp = packages["mpc", "estimate"]
     out = tmp_path / "default-step.csv"
     run = subprocess.run([quadload_exe(), "simulate", str(ssp), "--stop-time", "0.5",
                           "--output", str(out)], capture_output=True, text=True)

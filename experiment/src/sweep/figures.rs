@@ -1,7 +1,7 @@
 //! A sweep's figures (PNG): the success rate over each pair of varied quantities, one panel
-//! per controller (every distinct pair of values a dot, coloured from red, no run succeeded,
+//! per closed loop: controller and what it flies on (every distinct pair of values a dot, coloured from red, no run succeeded,
 //! to green, all did, labelled successes/runs where several runs share it), and the
-//! histogram of each run's least clearance per controller.
+//! histogram of each run's least clearance per closed loop.
 
 use std::path::{Path, PathBuf};
 
@@ -10,7 +10,7 @@ use plotters::prelude::*;
 use crate::closed_loop::Controller;
 use crate::error::ExperimentError;
 use crate::font::FONT;
-use crate::sweep::execute::RunOutcome;
+use crate::sweep::execute::{LoopKey, RunOutcome};
 use crate::sweep::file::{Quantity, SweepFile};
 
 type Res = Result<(), Box<dyn std::error::Error>>;
@@ -84,15 +84,16 @@ fn success_map(
     a: Quantity,
     b: Quantity,
 ) -> Res {
-    let panels = file.controllers.len();
+    let loops = file.loops();
+    let panels = loops.len();
     let root = BitMapBackend::new(path, (520 * panels as u32, 480)).into_drawing_area();
     root.fill(&WHITE)?;
     let x_range = range_of(rows.iter().map(|r| r.spec.value(a)));
     let y_range = range_of(rows.iter().map(|r| r.spec.value(b)));
-    for (area, &controller) in root.split_evenly((1, panels)).iter().zip(&file.controllers) {
+    for (area, &key) in root.split_evenly((1, panels)).iter().zip(&loops) {
         // Success count and runs of every distinct value pair.
         let mut cells: Vec<((f64, f64), usize, usize)> = Vec::new();
-        for r in rows.iter().filter(|r| r.spec.controller == controller) {
+        for r in rows.iter().filter(|r| in_loop(key, r)) {
             let key = (r.spec.value(a), r.spec.value(b));
             match cells.iter_mut().find(|(k, _, _)| *k == key) {
                 Some(cell) => {
@@ -106,7 +107,7 @@ fn success_map(
         let n: usize = cells.iter().map(|c| c.2).sum();
         let mut chart = ChartBuilder::on(area)
             .caption(
-                format!("{}: {ok}/{n} succeeded", controller_name(controller)),
+                format!("{}: {ok}/{n} succeeded", loop_name(file, key)),
                 (FONT, 20),
             )
             .margin(12)
@@ -140,16 +141,32 @@ fn controller_name(c: Controller) -> &'static str {
     }
 }
 
+/// Whether `r` is a run of the loop `key`.
+fn in_loop(key: LoopKey, r: &RunOutcome) -> bool {
+    (r.spec.controller, r.spec.estimation) == key
+}
+
+/// The loop's name in the figures: the controller's, with what it flies on when the sweep
+/// flies more than one loop per controller.
+fn loop_name(file: &SweepFile, (c, e): LoopKey) -> String {
+    if file.estimation.len() > 1 {
+        format!("{} on the {}", controller_name(c), e.name())
+    } else {
+        controller_name(c).to_string()
+    }
+}
+
 fn clearance_histogram(path: &Path, file: &SweepFile, rows: &[RunOutcome]) -> Res {
     let root = BitMapBackend::new(path, (900, 480)).into_drawing_area();
     root.fill(&WHITE)?;
-    let least = |c: Controller| -> Vec<f64> {
+    let loops = file.loops();
+    let least = |key: LoopKey| -> Vec<f64> {
         rows.iter()
-            .filter(|r| r.spec.controller == c)
+            .filter(|r| in_loop(key, r))
             .filter_map(|r| r.flown.as_ref().ok().and_then(|(m, _)| m.min_clearance))
             .collect()
     };
-    let all: Vec<f64> = file.controllers.iter().flat_map(|&c| least(c)).collect();
+    let all: Vec<f64> = loops.iter().flat_map(|&key| least(key)).collect();
     if all.is_empty() {
         root.draw(&Text::new(
             "no clearance (no obstacles, or every run failed)",
@@ -170,10 +187,9 @@ fn clearance_histogram(path: &Path, file: &SweepFile, rows: &[RunOutcome]) -> Re
         }
         c
     };
-    let per: Vec<(Controller, Vec<usize>)> = file
-        .controllers
+    let per: Vec<(LoopKey, Vec<usize>)> = loops
         .iter()
-        .map(|&c| (c, counts(&least(c))))
+        .map(|&key| (key, counts(&least(key))))
         .collect();
     let top = per
         .iter()
@@ -192,8 +208,15 @@ fn clearance_histogram(path: &Path, file: &SweepFile, rows: &[RunOutcome]) -> Re
         .x_desc("least clearance over the flight (m)")
         .y_desc("runs")
         .draw()?;
-    let colors = [RGBColor(214, 39, 40), RGBColor(31, 119, 180)];
-    for (k, (controller, counts)) in per.iter().enumerate() {
+    let colors = [
+        RGBColor(214, 39, 40),
+        RGBColor(31, 119, 180),
+        RGBColor(44, 160, 44),
+        RGBColor(255, 127, 14),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+    ];
+    for (k, (key, counts)) in per.iter().enumerate() {
         let color = colors[k % colors.len()];
         let shift = width * 0.5 * k as f64 / per.len().max(1) as f64;
         chart
@@ -210,7 +233,7 @@ fn clearance_histogram(path: &Path, file: &SweepFile, rows: &[RunOutcome]) -> Re
                         )
                     }),
             )?
-            .label(controller_name(*controller))
+            .label(loop_name(file, *key))
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], color.filled()));
     }
     chart

@@ -94,6 +94,26 @@ fn demo_report_matches_csvs_the_papers_conclusions_hold_and_ours_meet_their_targ
     let md = std::fs::read_to_string(tmp.path().join("report.md")).unwrap();
     let html = std::fs::read_to_string(tmp.path().join("report.html")).unwrap();
     assert!(html.contains("data:image/png;base64,"));
+    // A run that touches an obstacle is marked in its clearance column, by the table's own
+    // header, and that clearance is negative.
+    let mut marked = 0;
+    let mut column = None;
+    for line in md.lines().filter(|l| l.starts_with("| ")) {
+        let cells: Vec<&str> = line.trim_matches('|').split(" | ").map(str::trim).collect();
+        if cells[0] == "controller" {
+            column = cells.iter().position(|c| *c == "min clearance flown (m)");
+            continue;
+        }
+        for (i, cell) in cells.iter().enumerate() {
+            if let Some(rest) = cell.strip_prefix("**TOUCHES OBSTACLE** ") {
+                assert_eq!(Some(i), column, "{line}");
+                let value: f64 = rest.split(' ').next().unwrap().parse().unwrap();
+                assert!(value < 0.0, "{line}");
+                marked += 1;
+            }
+        }
+    }
+    assert!(marked > 0, "the paper's LQR touches in the tight limits");
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(tmp.path().join("report.json")).unwrap())
             .unwrap();

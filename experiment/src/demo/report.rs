@@ -36,13 +36,17 @@ fn clearance_text(r: &RunResult) -> String {
     }
 }
 
+/// The column a run that touches an obstacle is marked in ([`HEADER`]'s, by name: a column
+/// added before it must not move the mark onto another figure).
+const CLEARANCE_HEADER: &str = "min clearance flown (m)";
+
 const HEADER: [&str; 10] = [
     "controller",
     "RMS load error (m)",
     "RMS estimate error (m)",
     "max load error (m)",
     "time at input limit (s)",
-    "min clearance flown (m)",
+    CLEARANCE_HEADER,
     "least clearance quadrotor / load / link (m)",
     "slack-cable time (s)",
     "MPC QP median (ms)",
@@ -303,9 +307,13 @@ pub fn write(
                     .iter()
                     .map(|x| format!("<td>{}</td>", esc(x)))
                     .collect();
-                if touches(run) {
-                    md_cells[4] = format!("**TOUCHES OBSTACLE** {}", md_cells[4]);
-                    html_cells[4] = format!(
+                if let Some(column) = HEADER
+                    .iter()
+                    .position(|h| *h == CLEARANCE_HEADER)
+                    .filter(|_| touches(run))
+                {
+                    md_cells[column] = format!("**TOUCHES OBSTACLE** {}", md_cells[column]);
+                    html_cells[column] = format!(
                         "<td class=\"touch\">TOUCHES OBSTACLE {}</td>",
                         esc(&clearance_text(run))
                     );

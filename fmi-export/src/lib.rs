@@ -33,7 +33,7 @@ pub use fmi3::FMI3_FUNCTIONS;
 pub use logger::Logger;
 pub use me_api::FMI2_ME_FUNCTIONS;
 pub use model::{Environment, EventUpdate, Interface, Model, ModelExchange, StepError};
-pub use state::{Reader, StateFields, StateWriter};
+pub use state::{FieldListed, Reader, StateFields, StateWriter};
 pub use tolerance::{first_non_finite, Tolerance};
 
 /// The number of FMI 2.0 Co-Simulation functions [`export_fmi2_cs!`] exports.

@@ -45,6 +45,44 @@ pub trait StateFields {
     }
 }
 
+/// A model whose whole FMU state is one field list: [`FieldListed::write_state`] and
+/// [`FieldListed::read_state`] are its `Model::serialize` and `Model::deserialize`.
+///
+/// What must hold: a state is read into a fresh model (never into the running one), every
+/// byte is consumed, and the model's own [`FieldListed::check_restored`] accepts it before it
+/// replaces the running model, so a corrupt state leaves the instance as it was.
+pub trait FieldListed: Clone {
+    /// What the messages call the model (`sensor`, `estimator`).
+    const NOUN: &'static str;
+
+    /// The model as instantiation makes it: the one a state is read into.
+    fn fresh() -> Self;
+
+    /// The fields, in the one order of writing and reading.
+    fn state_fields(&mut self, fields: &mut impl StateFields) -> Result<(), StateError>;
+
+    /// Whether a read state is one the model's setters and initialization would have made.
+    fn check_restored(&self) -> Result<(), crate::ModelError>;
+
+    fn write_state(&self, out: &mut Vec<u8>) {
+        // Writing never fails; the copy only lends its fields to the one field list (a
+        // writer over `&self` would be a second list that could drift from the reader's).
+        let _ = self.clone().state_fields(&mut StateWriter::new(out));
+    }
+
+    fn read_state(&mut self, bytes: &[u8]) -> Result<(), crate::ModelError> {
+        let mut reader = Reader::new(bytes);
+        let mut restored = Self::fresh();
+        restored.state_fields(&mut reader)?;
+        if !reader.is_empty() {
+            return Err(StateError::TrailingBytes(Self::NOUN).into());
+        }
+        restored.check_restored()?;
+        *self = restored;
+        Ok(())
+    }
+}
+
 /// Appends each field to a byte buffer.
 pub struct StateWriter<'a> {
     out: &'a mut Vec<u8>,
@@ -195,5 +233,49 @@ mod tests {
         assert_eq!(read, written);
         let mut short = Reader::new(&bytes[..bytes.len() - 1]);
         assert!(read.fields(&mut short).is_err());
+    }
+
+    /// A model that refuses negative values when restored.
+    #[derive(Clone, Debug, PartialEq)]
+    struct Positive(f64);
+
+    impl super::FieldListed for Positive {
+        const NOUN: &'static str = "positive";
+
+        fn fresh() -> Self {
+            Positive(1.0)
+        }
+
+        fn state_fields(&mut self, f: &mut impl StateFields) -> Result<(), crate::StateError> {
+            f.f64(&mut self.0)
+        }
+
+        fn check_restored(&self) -> Result<(), crate::ModelError> {
+            if self.0 < 0.0 {
+                return Err(crate::ModelError::Invalid("negative".into()));
+            }
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_field_listed_state_is_restored_whole_or_not_at_all() {
+        use super::FieldListed;
+        let mut bytes = Vec::new();
+        Positive(2.5).write_state(&mut bytes);
+        let mut running = Positive(7.0);
+        running.read_state(&bytes).unwrap();
+        assert_eq!(running, Positive(2.5));
+
+        let mut trailing = bytes.clone();
+        trailing.push(0);
+        let err = running.read_state(&trailing).unwrap_err();
+        assert!(err.to_string().contains("positive"), "{err}");
+        assert!(running.read_state(&bytes[..4]).is_err());
+        let mut negative = Vec::new();
+        Positive(-1.0).write_state(&mut negative);
+        assert!(running.read_state(&negative).is_err());
+        // Each refusal left the running model as it was.
+        assert_eq!(running, Positive(2.5));
     }
 }

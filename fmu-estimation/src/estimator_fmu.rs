@@ -23,7 +23,7 @@ use quadload_estimation::ekf::Layout;
 use quadload_estimation::sensor::MAX_LATENCY;
 use quadload_estimation::{Estimator, FilterSettings, ProcessModel, Reading};
 use quadload_fmi_export::{
-    Environment, Logger, Model, ModelError, Reader, StateError, StateFields, StateWriter, StepError,
+    Environment, FieldListed, Logger, Model, ModelError, StateError, StateFields, StepError,
 };
 use quadload_model_description::{ModelInfo, ValueType};
 use quadload_physics::hybrid::Mode;
@@ -164,67 +164,6 @@ impl<D: EstimatorDescription> EstimatorModel<D> {
             .check()
             .map_err(|e| ModelError::Invalid(e.to_string()))?;
         Ok(s)
-    }
-
-    /// The FMU state's layout, listed once for writing and reading: the parameters, the
-    /// start time and inputs, then what runs.
-    fn state_fields(&mut self, f: &mut impl StateFields) -> Result<(), StateError> {
-        fields::filter_settings(&mut self.settings, f)?;
-        for &which in <D::Vehicle as ModelledVehicle>::PARAMETERS {
-            if let Some(value) = self.vehicle.parameter(which) {
-                f.f64(value)?;
-            }
-        }
-        if let Some(mut rod) = self.vehicle.rigid_rod() {
-            f.bool(&mut rod)?;
-            self.vehicle.set_rigid_rod(rod);
-        }
-        f.i32(&mut self.latency)?;
-        f.i32(&mut self.gate_recovery)?;
-        f.f64(&mut self.start_time)?;
-        inputs(&mut self.inputs, f)?;
-        f.bool(&mut self.fresh_inputs)?;
-        let mut running = self.running.is_some();
-        f.bool(&mut running)?;
-        if !running {
-            self.running = None;
-            return Ok(());
-        }
-        let (vehicle, settings) = (self.vehicle.clone(), self.settings);
-        let fresh = || Estimator {
-            model: vehicle.clone(),
-            settings,
-            filter: None,
-            sample: 0,
-            commands: Default::default(),
-            restarts: 0,
-            output: Estimator::new(vehicle.clone(), FilterSettings::default())
-                .map(|e| e.output)
-                .unwrap_or_else(|_| unreachable_output(&vehicle)),
-        };
-        let inputs_now = self.inputs.clone();
-        let r = self.running.get_or_insert_with(|| Running {
-            estimator: fresh(),
-            time: 0.0,
-            last: None,
-            computed_with: inputs_now,
-        });
-        r.estimator.model = self.vehicle.clone();
-        r.estimator.settings = self.settings;
-        f.f64(&mut r.time)?;
-        fields::estimator(&mut r.estimator, f)?;
-        let mut has_last = r.last.is_some();
-        f.bool(&mut has_last)?;
-        if has_last {
-            let (k, before) = r.last.get_or_insert_with(|| (0, fresh()));
-            before.model = self.vehicle.clone();
-            before.settings = self.settings;
-            fields::sample_number(k, f)?;
-            fields::estimator(before, f)?;
-        } else {
-            r.last = None;
-        }
-        inputs(&mut r.computed_with, f)
     }
 }
 
@@ -440,25 +379,91 @@ impl<D: EstimatorDescription> Model for EstimatorModel<D> {
     }
 
     fn serialize(&self, out: &mut Vec<u8>) {
-        // Writing never fails; the copy only lends its fields to the one field list.
-        let _ = self.clone().state_fields(&mut StateWriter::new(out));
+        self.write_state(out);
     }
 
     fn deserialize(&mut self, bytes: &[u8]) -> Result<(), ModelError> {
-        let mut reader = Reader::new(bytes);
-        let mut m = Self::with_start_values();
-        m.state_fields(&mut reader)?;
-        if !reader.is_empty() {
-            return Err(StateError::TrailingBytes("estimator").into());
+        self.read_state(bytes)
+    }
+}
+
+impl<D: EstimatorDescription> FieldListed for EstimatorModel<D> {
+    const NOUN: &'static str = "estimator";
+
+    fn fresh() -> Self {
+        Self::with_start_values()
+    }
+
+    /// The FMU state's layout, listed once for writing and reading: the parameters, the
+    /// start time and inputs, then what runs.
+    fn state_fields(&mut self, f: &mut impl StateFields) -> Result<(), StateError> {
+        fields::filter_settings(&mut self.settings, f)?;
+        for &which in <D::Vehicle as ModelledVehicle>::PARAMETERS {
+            if let Some(value) = self.vehicle.parameter(which) {
+                f.f64(value)?;
+            }
         }
-        fields::all_finite(&m.inputs.reading.values, "the readings")?;
-        fields::all_finite(&m.inputs.commands, "the thrusts")?;
-        if let Some(r) = &m.running {
+        if let Some(mut rod) = self.vehicle.rigid_rod() {
+            f.bool(&mut rod)?;
+            self.vehicle.set_rigid_rod(rod);
+        }
+        f.i32(&mut self.latency)?;
+        f.i32(&mut self.gate_recovery)?;
+        f.f64(&mut self.start_time)?;
+        inputs(&mut self.inputs, f)?;
+        f.bool(&mut self.fresh_inputs)?;
+        let mut running = self.running.is_some();
+        f.bool(&mut running)?;
+        if !running {
+            self.running = None;
+            return Ok(());
+        }
+        let (vehicle, settings) = (self.vehicle.clone(), self.settings);
+        let fresh = || Estimator {
+            model: vehicle.clone(),
+            settings,
+            filter: None,
+            sample: 0,
+            commands: Default::default(),
+            restarts: 0,
+            output: Estimator::new(vehicle.clone(), FilterSettings::default())
+                .map(|e| e.output)
+                .unwrap_or_else(|_| unreachable_output(&vehicle)),
+        };
+        let inputs_now = self.inputs.clone();
+        let r = self.running.get_or_insert_with(|| Running {
+            estimator: fresh(),
+            time: 0.0,
+            last: None,
+            computed_with: inputs_now,
+        });
+        r.estimator.model = self.vehicle.clone();
+        r.estimator.settings = self.settings;
+        f.f64(&mut r.time)?;
+        fields::estimator(&mut r.estimator, f)?;
+        let mut has_last = r.last.is_some();
+        f.bool(&mut has_last)?;
+        if has_last {
+            let (k, before) = r.last.get_or_insert_with(|| (0, fresh()));
+            before.model = self.vehicle.clone();
+            before.settings = self.settings;
+            fields::sample_number(k, f)?;
+            fields::estimator(before, f)?;
+        } else {
+            r.last = None;
+        }
+        inputs(&mut r.computed_with, f)
+    }
+
+    fn check_restored(&self) -> Result<(), ModelError> {
+        fields::all_finite(&self.inputs.reading.values, "the readings")?;
+        fields::all_finite(&self.inputs.commands, "the thrusts")?;
+        if let Some(r) = &self.running {
             // A restored running estimator must be one that initialization would have made.
-            let checked = m
+            let checked = self
                 .checked()
                 .map_err(|e| ModelError::Invalid(format!("serialized estimator state: {e}")))?;
-            if checked != m.settings || !r.time.is_finite() {
+            if checked != self.settings || !r.time.is_finite() {
                 return Err(ModelError::Invalid(
                     "serialized estimator state: the parameters or the time do not hold".into(),
                 ));
@@ -468,7 +473,6 @@ impl<D: EstimatorDescription> Model for EstimatorModel<D> {
                 fields::check_estimator(before)?;
             }
         }
-        *self = m;
         Ok(())
     }
 }

@@ -14,7 +14,7 @@ use std::marker::PhantomData;
 use quadload_estimation::sensor::{SensorState, MAX_LATENCY};
 use quadload_estimation::{Sensor, SensorSettings};
 use quadload_fmi_export::{
-    Environment, Logger, Model, ModelError, Reader, StateError, StateFields, StateWriter, StepError,
+    Environment, FieldListed, Logger, Model, ModelError, StateError, StateFields, StepError,
 };
 use quadload_model_description::{ModelInfo, ValueType};
 
@@ -107,50 +107,6 @@ impl<D: SensorDescription> SensorModel<D> {
     fn output(&mut self) -> Option<&quadload_estimation::Reading> {
         self.sample_if_due(true);
         self.running.as_ref().map(|r| &r.sensor.state.output)
-    }
-
-    /// The FMU state's layout, listed once for writing and reading: the parameters, the
-    /// start time and inputs, then what runs.
-    fn state_fields(&mut self, fields: &mut impl StateFields) -> Result<(), StateError> {
-        fields::sensor_settings(&mut self.settings, fields)?;
-        fields.i32(&mut self.latency)?;
-        fields.f64(&mut self.start_time)?;
-        fields.f64s(&mut self.truth)?;
-        fields.bool(&mut self.fresh_inputs)?;
-        let mut running = self.running.is_some();
-        fields.bool(&mut running)?;
-        if !running {
-            self.running = None;
-            return Ok(());
-        }
-        let channels = D::channels();
-        let r = self.running.get_or_insert_with(|| Running {
-            sensor: Sensor::new(self.settings, channels),
-            time: 0.0,
-            last: None,
-            computed_with: vec![0.0; channels.len()],
-        });
-        r.sensor.settings = self.settings;
-        fields.f64(&mut r.time)?;
-        fields::sensor_state(
-            &mut r.sensor.state,
-            channels.len(),
-            self.settings.latency,
-            fields,
-        )?;
-        let mut has_last = r.last.is_some();
-        fields.bool(&mut has_last)?;
-        if has_last {
-            let (k, before) = r
-                .last
-                .get_or_insert_with(|| (0, Sensor::new(self.settings, channels).state));
-            fields::sample_number(k, fields)?;
-            fields::sensor_state(before, channels.len(), self.settings.latency, fields)?;
-        } else {
-            r.last = None;
-        }
-        fields.f64s(&mut r.computed_with)?;
-        Ok(())
     }
 
     fn check_settings(&self) -> Result<(), ModelError> {
@@ -287,29 +243,76 @@ impl<D: SensorDescription> Model for SensorModel<D> {
     }
 
     fn serialize(&self, out: &mut Vec<u8>) {
-        // Writing never fails; the copy only lends its fields to the one field list.
-        let _ = self.clone().state_fields(&mut StateWriter::new(out));
+        self.write_state(out);
     }
 
     fn deserialize(&mut self, bytes: &[u8]) -> Result<(), ModelError> {
-        let mut reader = Reader::new(bytes);
-        let mut m = Self::with_start_values();
-        m.state_fields(&mut reader)?;
-        if !reader.is_empty() {
-            return Err(StateError::TrailingBytes("sensor").into());
+        self.read_state(bytes)
+    }
+}
+
+impl<D: SensorDescription> FieldListed for SensorModel<D> {
+    const NOUN: &'static str = "sensor";
+
+    fn fresh() -> Self {
+        Self::with_start_values()
+    }
+
+    /// The FMU state's layout, listed once for writing and reading: the parameters, the
+    /// start time and inputs, then what runs.
+    fn state_fields(&mut self, fields: &mut impl StateFields) -> Result<(), StateError> {
+        fields::sensor_settings(&mut self.settings, fields)?;
+        fields.i32(&mut self.latency)?;
+        fields.f64(&mut self.start_time)?;
+        fields.f64s(&mut self.truth)?;
+        fields.bool(&mut self.fresh_inputs)?;
+        let mut running = self.running.is_some();
+        fields.bool(&mut running)?;
+        if !running {
+            self.running = None;
+            return Ok(());
         }
+        let channels = D::channels();
+        let r = self.running.get_or_insert_with(|| Running {
+            sensor: Sensor::new(self.settings, channels),
+            time: 0.0,
+            last: None,
+            computed_with: vec![0.0; channels.len()],
+        });
+        r.sensor.settings = self.settings;
+        fields.f64(&mut r.time)?;
+        fields::sensor_state(
+            &mut r.sensor.state,
+            channels.len(),
+            self.settings.latency,
+            fields,
+        )?;
+        let mut has_last = r.last.is_some();
+        fields.bool(&mut has_last)?;
+        if has_last {
+            let (k, before) = r
+                .last
+                .get_or_insert_with(|| (0, Sensor::new(self.settings, channels).state));
+            fields::sample_number(k, fields)?;
+            fields::sensor_state(before, channels.len(), self.settings.latency, fields)?;
+        } else {
+            r.last = None;
+        }
+        fields.f64s(&mut r.computed_with)?;
+        Ok(())
+    }
+
+    fn check_restored(&self) -> Result<(), ModelError> {
         // A restored sensor must be one that initialization would have accepted.
-        m.check_settings()
+        self.check_settings()
             .map_err(|e| ModelError::Invalid(format!("serialized sensor state: {e}")))?;
-        if let Some(r) = &m.running {
-            if m.settings.latency as i32 != m.latency || !r.time.is_finite() {
+        if let Some(r) = &self.running {
+            if self.settings.latency as i32 != self.latency || !r.time.is_finite() {
                 return Err(ModelError::Invalid(
                     "serialized sensor state: the latency or the time does not hold".into(),
                 ));
             }
         }
-        fields::all_finite(&m.truth, "the true values")?;
-        *self = m;
-        Ok(())
+        fields::all_finite(&self.truth, "the true values")
     }
 }

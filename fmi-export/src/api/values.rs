@@ -256,6 +256,47 @@ pub unsafe fn set_string<M: Model>(
     )
 }
 
+/// The phases and the interface's declaration (`attribute`, as the standard in use spells it)
+/// that allow a directional derivative: shared by FMI 2.0 and FMI 3.0 so both refuse alike.
+pub(crate) fn require_derivatives<M: Model>(
+    inst: &Instance<M>,
+    function: &str,
+    attribute: &str,
+) -> Result<(), CallError> {
+    inst.require(
+        function,
+        &[
+            Phase::InitializationMode,
+            Phase::StepComplete,
+            Phase::StepFailed,
+            Phase::EventMode,
+            Phase::ContinuousTimeMode,
+            Phase::Terminated,
+        ],
+    )?;
+    let info = M::info();
+    let provided = match inst.env.interface {
+        Interface::CoSimulation => info.provides_directional_derivative,
+        Interface::ModelExchange => info
+            .model_exchange
+            .as_ref()
+            .is_some_and(|me| me.provides_directional_derivative),
+    };
+    if provided {
+        Ok(())
+    } else {
+        Err(format!("not supported: {attribute} is false").into())
+    }
+}
+
+/// A seed with a NaN or an infinity is refused, naming the argument and the index.
+pub(crate) fn check_finite_seed(seed: &[f64], name: &str) -> Result<(), CallError> {
+    match seed.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        Some((i, v)) => Err(format!("{name}[{i}] = {v} is not a finite number").into()),
+        None => Ok(()),
+    }
+}
+
 /// `fmi2GetDirectionalDerivative`, when the interface in use declares
 /// `providesDirectionalDerivative`: every reference must name a Real variable, the seed
 /// finite; the model computes.
@@ -270,36 +311,13 @@ pub unsafe fn get_directional_derivative<M: Model>(
 ) -> fmi2Status {
     const FUNCTION: &str = "fmi2GetDirectionalDerivative";
     with_instance::<M>(c, FUNCTION, |inst| {
-        inst.require(
-            FUNCTION,
-            &[
-                Phase::InitializationMode,
-                Phase::StepComplete,
-                Phase::StepFailed,
-                Phase::EventMode,
-                Phase::ContinuousTimeMode,
-                Phase::Terminated,
-            ],
-        )?;
-        let info = M::info();
-        let provided = match inst.env.interface {
-            Interface::CoSimulation => info.provides_directional_derivative,
-            Interface::ModelExchange => info
-                .model_exchange
-                .as_ref()
-                .is_some_and(|me| me.provides_directional_derivative),
-        };
-        if !provided {
-            return Err("not supported: providesDirectionalDerivative is false".into());
-        }
+        require_derivatives(inst, FUNCTION, "providesDirectionalDerivative")?;
         let unknowns = slice(unknown, n_unknown, "vUnknown_ref")?;
         let knowns = slice(known, n_known, "vKnown_ref")?;
         let seed = slice(seed, n_known, "dvKnown")?;
         let out = slice_mut(sensitivity, n_unknown, "dvUnknown")?;
         // The value references are the model's to check (see Model::directional_derivative).
-        if let Some((i, v)) = seed.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(format!("dvKnown[{i}] = {v} is not a finite number").into());
-        }
+        check_finite_seed(seed, "dvKnown")?;
         inst.model
             .directional_derivative(unknowns, knowns, seed, out)?;
         Ok(fmi2Status::fmi2OK)

@@ -16,12 +16,12 @@ use quadload_model_description::fmi3::{decode, Reference};
 use quadload_model_description::{ValueType, Variable};
 
 use super::status;
-use crate::api::values::{READABLE, WRITABLE};
+use crate::api::values::{check_finite_seed, require_derivatives, READABLE, WRITABLE};
 use crate::api::{c_str, slice, slice_mut, with_instance};
 use crate::error::{CallError, ModelError};
 use crate::ffi::fmi2Status;
-use crate::instance::{range_violation, Instance, Phase};
-use crate::model::{Interface, Model};
+use crate::instance::{range_violation, Instance};
+use crate::model::Model;
 use crate::registry;
 
 /// How an FMU computes its event indicators for `fmi3GetFloat64` of one (a Model Exchange
@@ -322,44 +322,6 @@ fn real_references<M: Model>(vrs: &[u32], what: &str) -> Result<Vec<u32>, CallEr
         .collect()
 }
 
-/// The phases and the declaration that allow a derivative, as for FMI 2.0.
-fn check_derivatives_provided<M: Model>(
-    inst: &Instance<M>,
-    function: &str,
-) -> Result<(), CallError> {
-    inst.require(
-        function,
-        &[
-            Phase::InitializationMode,
-            Phase::StepComplete,
-            Phase::StepFailed,
-            Phase::EventMode,
-            Phase::ContinuousTimeMode,
-            Phase::Terminated,
-        ],
-    )?;
-    let info = M::info();
-    let provided = match inst.env.interface {
-        Interface::CoSimulation => info.provides_directional_derivative,
-        Interface::ModelExchange => info
-            .model_exchange
-            .as_ref()
-            .is_some_and(|me| me.provides_directional_derivative),
-    };
-    if provided {
-        Ok(())
-    } else {
-        Err("not supported: providesDirectionalDerivatives is false".into())
-    }
-}
-
-fn check_finite(seed: &[f64]) -> Result<(), CallError> {
-    match seed.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        Some((i, v)) => Err(format!("seed[{i}] = {v} is not a finite number").into()),
-        None => Ok(()),
-    }
-}
-
 /// The arguments of a derivative call: the references and their count, the seed and the
 /// sensitivity with their counts.
 type DerivativeArgs = (
@@ -380,7 +342,7 @@ unsafe fn derivative<M: Model>(
     compute: impl FnOnce(&mut M, &[u32], &[u32], &[f64], &mut [f64]) -> Result<(), CallError>,
 ) -> fmi3Status {
     status(with_instance::<M>(c, function, |inst| {
-        check_derivatives_provided(inst, function)?;
+        require_derivatives(inst, function, "providesDirectionalDerivatives")?;
         let ((seed_over, n_seed_over), (sens_over, n_sens_over)) = if adjoint {
             (("nUnknowns", unknowns.1), ("nKnowns", knowns.1))
         } else {
@@ -401,7 +363,7 @@ unsafe fn derivative<M: Model>(
         let known_refs = real_references::<M>(slice(knowns.0, knowns.1, "knowns")?, "knowns")?;
         let seed = slice(seed.0, seed.1, "seed")?;
         let out = slice_mut(sensitivity.0, sensitivity.1, "sensitivity")?;
-        check_finite(seed)?;
+        check_finite_seed(seed, "seed")?;
         compute(&mut inst.model, &unknown_refs, &known_refs, seed, out)?;
         Ok(fmi2Status::fmi2OK)
     }))

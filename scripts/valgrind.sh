@@ -126,9 +126,9 @@ fi
 # The FMI 3.0 archives (OUT/fmi3/, the same libraries through their fmi3* functions), driven by
 # tests/c/fmu3_check.c, compiled against the standard's FMI 3.0 headers as fmi-sys ships them:
 # refused calls, steps, FMU state bytes restored bit for bit, reset, and Model Exchange of the
-# plant (derivatives, indicators, directional and adjoint derivatives). The sensors and
-# estimators follow once `quadload fmu` packages them (their libraries export FMI 3.0 already).
-fmi3_fmus=(QuadLoadPlant QuadrotorPlant LqrTracker MpcTracker QuadrotorLqr QuadrotorMpc)
+# plant (derivatives, indicators, directional and adjoint derivatives).
+fmi3_fmus=(QuadLoadPlant QuadrotorPlant LqrTracker MpcTracker QuadrotorLqr QuadrotorMpc
+  QuadLoadSensor QuadrotorSensor QuadLoadEstimator QuadrotorEstimator)
 headers="${FMI3_HEADERS:-$(cargo metadata --format-version 1 --offline 2>/dev/null \
   | python3 -c 'import json,sys,os; print(next(os.path.dirname(p["manifest_path"]) for p in json.load(sys.stdin)["packages"] if p["name"]=="fmi-sys") + "/fmi-standard3/headers")')}"
 fmi3_driver="$work/fmu3_check"

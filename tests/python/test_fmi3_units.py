@@ -1,6 +1,7 @@
 """The FMI 3.0 archives of every FMU (`quadload fmu` writes them into OUT/fmi3/, beside the
 FMI 2.0 ones), through fmpy's FMI 3.0 host: `fmpy validate` finds no problem, fmpy simulates
-each (the plant in Co-Simulation and Model Exchange, the trackers in Co-Simulation) and the
+each (the plant in Co-Simulation and Model Exchange, the trackers, sensors and estimators in
+Co-Simulation) and the
 flights equal the FMI 2.0 archives' to 1e-9, the FMU state serializes and restores bit for
 bit, the adjoint derivatives are the transposed directional ones, and misuse is refused.
 
@@ -24,6 +25,10 @@ UNITS = {
     "MpcTracker": ["CoSimulation"],
     "QuadrotorLqr": ["CoSimulation"],
     "QuadrotorMpc": ["CoSimulation"],
+    "QuadLoadSensor": ["CoSimulation"],
+    "QuadrotorSensor": ["CoSimulation"],
+    "QuadLoadEstimator": ["CoSimulation"],
+    "QuadrotorEstimator": ["CoSimulation"],
 }
 STOP = 2.0
 # Outputs that measure the host's wall clock (the MPC's QP solve time): not a function of the

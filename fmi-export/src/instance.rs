@@ -68,6 +68,17 @@ pub struct Instance<M: Model> {
     pub stop_time: Option<f64>,
     /// Strings handed out by `fmi2GetString`, alive until the next call.
     pub strings: Vec<CString>,
+    /// What an FMI 3.0 Co-Simulation host allowed at instantiation (an FMI 2.0 host: neither).
+    pub step_events: StepEvents,
+}
+
+/// `fmi3InstantiateCoSimulation`'s `earlyReturnAllowed` and `eventModeUsed`: whether
+/// `fmi3DoStep` may stop at the model's own events (the cable's switches) and then ask for
+/// event mode. Instantiation properties: FMU states and `fmi3Reset` keep them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct StepEvents {
+    pub early_return_allowed: bool,
+    pub event_mode_used: bool,
 }
 
 /// A saved FMU state (`fmi2GetFMUstate`).

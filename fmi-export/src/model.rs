@@ -141,6 +141,19 @@ pub trait Model: Sized + Clone + 'static {
     /// Advance from `t` by `h > 0` with the current inputs held.
     fn do_step(&mut self, t: f64, h: f64, log: &Logger) -> Result<(), StepError>;
 
+    /// As [`Model::do_step`], but a model with events of its own (the cable's switches) stops
+    /// at the first one strictly inside the step and returns its time (FMI 3.0's early
+    /// return, for a host that allows it). Stepping on from there must fly as one step over
+    /// the event would. The default has no events: the whole step.
+    fn do_step_until_event(
+        &mut self,
+        t: f64,
+        h: f64,
+        log: &Logger,
+    ) -> Result<Option<f64>, StepError> {
+        self.do_step(t, h, log).map(|()| None)
+    }
+
     /// Appends the complete instance state (for FMU-state serialization); a model lists
     /// its fields once, over [`StateFields`](crate::StateFields), for this and
     /// [`Model::deserialize`].

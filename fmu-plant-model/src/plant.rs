@@ -157,6 +157,27 @@ impl<V: PlantVehicle<NX, NU>, const NX: usize, const NU: usize> PlantModel<V, NX
         }
         V::Flight::restored_error(saved?, self.interface)
     }
+
+    /// One Co-Simulation step, or with `stop_at_event` one up to the vehicle's first event
+    /// inside it (its time returned).
+    fn step(
+        &mut self,
+        t: f64,
+        h: f64,
+        log: &Logger,
+        stop_at_event: bool,
+    ) -> Result<Option<f64>, StepError> {
+        let flight = self
+            .flight
+            .as_mut()
+            .ok_or_else(|| StepError::Error(format!("the {} is not initialized", V::NOUN)))?;
+        let (params, inputs) = (&self.setup.params, &self.inputs);
+        if stop_at_event {
+            flight.advance_until_event(params, t, h, inputs, log)
+        } else {
+            flight.advance(params, t, h, inputs, log).map(|()| None)
+        }
+    }
 }
 
 impl<V: PlantVehicle<NX, NU>, const NX: usize, const NU: usize> Model for PlantModel<V, NX, NU> {
@@ -271,11 +292,16 @@ impl<V: PlantVehicle<NX, NU>, const NX: usize, const NU: usize> Model for PlantM
     }
 
     fn do_step(&mut self, t: f64, h: f64, log: &Logger) -> Result<(), StepError> {
-        let flight = self
-            .flight
-            .as_mut()
-            .ok_or_else(|| StepError::Error(format!("the {} is not initialized", V::NOUN)))?;
-        flight.advance(&self.setup.params, t, h, &self.inputs, log)
+        self.step(t, h, log, false).map(|_| ())
+    }
+
+    fn do_step_until_event(
+        &mut self,
+        t: f64,
+        h: f64,
+        log: &Logger,
+    ) -> Result<Option<f64>, StepError> {
+        self.step(t, h, log, true)
     }
 
     fn serialize(&self, out: &mut Vec<u8>) {

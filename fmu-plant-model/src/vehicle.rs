@@ -126,6 +126,19 @@ pub trait Flight<V: PlantVehicle<NX, NU>, const NX: usize, const NU: usize>:
         log: &Logger,
     ) -> Result<(), StepError>;
 
+    /// As [`Flight::advance`], but stops at the first event of the vehicle's own strictly
+    /// inside the step (the cable's switches) and returns its time; the default has none.
+    fn advance_until_event(
+        &mut self,
+        params: &V,
+        t: f64,
+        h: f64,
+        inputs: &V::Inputs,
+        log: &Logger,
+    ) -> Result<Option<f64>, StepError> {
+        self.advance(params, t, h, inputs, log).map(|()| None)
+    }
+
     /// The host set an input (the inputs are `inputs` now).
     fn inputs_changed(&mut self, _inputs: &V::Inputs) {}
 

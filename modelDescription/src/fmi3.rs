@@ -369,14 +369,19 @@ pub fn fmi3_xml(fmi2_xml: &str) -> Result<String, Fmi3Error> {
         .unwrap();
     }
     if md.co_simulation {
+        // Stops its step at its own events for a host that allows early return, and then asks
+        // for event mode where the host uses it (`fmi_export::fmi3::do_step`).
+        let own_events = md.co_simulation_has_events();
         writeln!(
             w,
-            "  <CoSimulation{}\n    needsExecutionTool=\"false\"\n    canBeInstantiatedOnlyOncePerProcess=\"false\"\n    canGetAndSetFMUState=\"{}\"\n    canSerializeFMUState=\"{}\"\n    providesDirectionalDerivatives=\"{}\"\n    providesAdjointDerivatives=\"{}\"\n    canHandleVariableCommunicationStepSize=\"true\"\n    maxOutputDerivativeOrder=\"0\"\n    providesIntermediateUpdate=\"false\"\n    mightReturnEarlyFromDoStep=\"false\"\n    canReturnEarlyAfterIntermediateUpdate=\"false\"\n    hasEventMode=\"false\"\n    providesEvaluateDiscreteStates=\"false\"/>\n",
+            "  <CoSimulation{}\n    needsExecutionTool=\"false\"\n    canBeInstantiatedOnlyOncePerProcess=\"false\"\n    canGetAndSetFMUState=\"{}\"\n    canSerializeFMUState=\"{}\"\n    providesDirectionalDerivatives=\"{}\"\n    providesAdjointDerivatives=\"{}\"\n    canHandleVariableCommunicationStepSize=\"true\"\n    maxOutputDerivativeOrder=\"0\"\n    providesIntermediateUpdate=\"false\"\n    mightReturnEarlyFromDoStep=\"{}\"\n    canReturnEarlyAfterIntermediateUpdate=\"false\"\n    hasEventMode=\"{}\"\n    providesEvaluateDiscreteStates=\"false\"/>\n",
             attr("modelIdentifier", &md.model_identifier),
             md.can_get_and_set_fmu_state,
             md.can_serialize_fmu_state,
             md.provides_directional_derivative,
             adjoint(md.provides_directional_derivative),
+            own_events,
+            own_events,
         )
         .unwrap();
     }

@@ -190,6 +190,13 @@ impl ModelInfo {
             .find(|v| v.value_type == value_type && v.value_reference == vr)
     }
 
+    /// Whether the FMU's FMI 3.0 Co-Simulation stops at events of its own (early return and
+    /// event mode: `mightReturnEarlyFromDoStep`, `hasEventMode`): those with event indicators,
+    /// whose Model Exchange locates the same events (the load plant: the cable's switches).
+    pub fn co_simulation_has_events(&self) -> bool {
+        self.co_simulation && self.model_exchange.is_some() && self.number_of_event_indicators > 0
+    }
+
     pub fn variable_by_name(&self, name: &str) -> Option<&Variable> {
         self.variables.iter().find(|v| v.name == name)
     }

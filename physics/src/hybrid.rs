@@ -233,11 +233,30 @@ impl HybridPlant {
     /// Advances by `h` with the input `u` and the forces held constant, locating every mode
     /// switch.
     pub fn advance(&mut self, u: &Input, h: f64) -> Result<(), IntegrateError> {
+        self.advance_to(u, h, false).map(|_| ())
+    }
+
+    /// Advances by at most `h` as [`Plant::advance`] does, but stops at the first mode switch
+    /// (a host that steps to the cable's events: FMI 3.0's early return); returns whether it
+    /// stopped there. Stepping on from the switch to the same end gives the state
+    /// [`Plant::advance`] gives over the whole step, since both restart the phase's
+    /// integration at the switch.
+    pub fn advance_until_switch(&mut self, u: &Input, h: f64) -> Result<bool, IntegrateError> {
+        self.advance_to(u, h, true)
+    }
+
+    fn advance_to(
+        &mut self,
+        u: &Input,
+        h: f64,
+        stop_at_switch: bool,
+    ) -> Result<bool, IntegrateError> {
         self.switches.clear();
         let p = self.params;
         let w = self.forces;
         let t_start = self.time;
         let t_end = self.time + h;
+        let end_tolerance = 1e-13 * t_end.abs().max(1.0);
         self.settle_mode(u);
         loop {
             if self.switches.len() > MAX_SWITCHES_PER_ADVANCE {
@@ -248,10 +267,9 @@ impl HybridPlant {
                     tension: taut::forced_tension(&p, &self.state(), u, &w),
                 });
             }
-            let remaining = t_end - self.time;
-            if remaining <= 1e-13 * t_end.abs().max(1.0) {
+            if t_end - self.time <= end_tolerance {
                 self.time = t_end;
-                return Ok(());
+                return Ok(false);
             }
             // Each phase's indicator starts positive (by its trigger) and the integration
             // stops where it falls through zero.
@@ -281,12 +299,16 @@ impl HybridPlant {
                         Stop::Reached(x) => {
                             self.taut = x;
                             self.time = t_end;
-                            return Ok(());
+                            return Ok(false);
                         }
                         Stop::Event { t, y } => {
                             self.taut = y;
                             self.time = t;
                             self.go_slack();
+                            // A switch at the step's end is no early return.
+                            if stop_at_switch && t_end - self.time > end_tolerance {
+                                return Ok(true);
+                            }
                         }
                     }
                 }
@@ -306,7 +328,7 @@ impl HybridPlant {
                         Stop::Reached(s) => {
                             self.free = s;
                             self.time = t_end;
-                            return Ok(());
+                            return Ok(false);
                         }
                         Stop::Event { t, y } => {
                             let (mode, jerk) = contact::arrive(&p, &y, u, &w);
@@ -321,6 +343,10 @@ impl HybridPlant {
                             });
                             if mode == Mode::Slack {
                                 self.go_slack();
+                            }
+                            // A switch at the step's end is no early return.
+                            if stop_at_switch && t_end - self.time > end_tolerance {
+                                return Ok(true);
                             }
                         }
                     }

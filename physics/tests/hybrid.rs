@@ -223,3 +223,94 @@ fn taut_flight_matches_a_fixed_step_rk4() {
         "the maneuver should swing the load"
     );
 }
+
+/// Random flips of the quadrotor (seeded): each phase of thrusts held for a random time, so
+/// the cable goes slack and taut at times no test chose.
+fn random_flip(rng: &mut Rng) -> Vec<(f64, Input)> {
+    let mut t = 0.0;
+    let mut phases = Vec::new();
+    while t < 1.5 {
+        let hold = rng.uniform(0.05, 0.2);
+        let input = if phases.len() % 2 == 0 {
+            // A strong moment one way or the other, as in `flip_inputs`.
+            let (weak, strong) = (rng.uniform(0.0, 0.5), rng.uniform(3.5, 4.5));
+            if rng.next_f64() < 0.5 {
+                Input::new(weak, strong)
+            } else {
+                Input::new(strong, weak)
+            }
+        } else {
+            Input::new(rng.uniform(1.5, 2.5), rng.uniform(1.5, 2.5))
+        };
+        phases.push((t, input));
+        t += hold;
+    }
+    phases
+}
+
+fn input_at(phases: &[(f64, Input)], t: f64) -> Input {
+    phases
+        .iter()
+        .rev()
+        .find(|(start, _)| *start <= t + 1e-12)
+        .map_or_else(Input::zeros, |(_, u)| *u)
+}
+
+/// A host stepping to the cable's events (FMI 3.0's early return) flies the flight a host
+/// stepping over them flies: the same switching times, and the same state at every step's
+/// end, since both restart the phase's integration at each switch.
+#[test]
+fn stopping_at_each_switch_flies_the_same_flight() {
+    let p = Params::default();
+    let h = 0.01;
+    let mut switches_seen = 0;
+    for seed in [11_u64, 2903, 777_001] {
+        let mut rng = Rng::new(seed);
+        let phases = random_flip(&mut rng);
+        let mut whole = HybridPlant::new(p, State::zeros(), 0.0, tight());
+        let mut early = HybridPlant::new(p, State::zeros(), 0.0, tight());
+        for k in 0..150 {
+            let t = k as f64 * h;
+            let u = input_at(&phases, t);
+            whole.advance(&u, h).unwrap();
+            let expected: Vec<f64> = whole.last_switches().iter().map(|s| s.time).collect();
+            let mut stops = Vec::new();
+            let mut now = t;
+            while early.advance_until_switch(&u, t + h - now).unwrap() {
+                now = early.time();
+                stops.push(now);
+                assert!(
+                    stops.len() <= expected.len(),
+                    "seed {seed}: more stops than switches"
+                );
+            }
+            switches_seen += expected.len();
+            // Every switch strictly inside the step was a stop, at its time (a re-tautening
+            // that bounces slack at once is two switches at one time, one stop).
+            let mut inside: Vec<f64> = expected
+                .iter()
+                .copied()
+                .filter(|&s| t + h - s > 1e-12)
+                .collect();
+            inside.dedup_by(|a, b| (*a - *b).abs() <= 1e-12);
+            assert_eq!(stops.len(), inside.len(), "seed {seed}, step {k}");
+            for (a, b) in stops.iter().zip(&inside) {
+                assert!(
+                    (a - b).abs() <= 1e-12,
+                    "seed {seed}: stop {a} vs switch {b}"
+                );
+            }
+            assert_eq!(whole.is_slack(), early.is_slack(), "seed {seed}, step {k}");
+            let (a, b) = (whole.free_state(), early.free_state());
+            let gap = (a - b).amax();
+            assert!(
+                gap <= 1e-9,
+                "seed {seed}, step {k}: states differ by {gap:e}"
+            );
+        }
+    }
+    assert!(
+        switches_seen >= 6,
+        "the flips switched the cable only {switches_seen} times"
+    );
+}

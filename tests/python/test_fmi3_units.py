@@ -243,3 +243,84 @@ def test_misuse_is_refused_with_a_message(tmp_path):
         assert "fmi3Error" in str(e.value) or getattr(e.value, "status", None) == fmi3Error, what
         assert len(u.messages) > before, f"{what}: no message through the logger"
     u.free()
+
+
+PLANT_STATES = ["y_L", "z_L", "phi_L", "phi_Q", "dy_L", "dz_L", "dphi_L", "dphi_Q"]
+
+
+def flip_thrusts(rng, stop, h):
+    """Rotor thrusts in random flips on the step grid: a strong moment one way, then as long the
+    other way (the quadrotor pitches past the cable and it goes slack), then near hover until it
+    is taut again. Each switch is given twice, so that fmpy holds the thrusts constant between
+    the grid's points."""
+    rows, t = [], 0.0
+    while t < stop:
+        flip = rng.integers(8, 15) * h
+        weak, strong = rng.uniform(0.0, 0.5), rng.uniform(3.5, 4.5)
+        one_way = (weak, strong) if rng.uniform() < 0.5 else (strong, weak)
+        hover = tuple(rng.uniform(1.8, 2.2, 2))
+        for f, d in ((one_way, flip), (one_way[::-1], flip), (hover, rng.integers(30, 50) * h)):
+            end = min(round(t + d, 10), stop)
+            rows += [(t, *f), (end, *f)]
+            t = end
+    return np.array(rows, dtype=[("time", np.float64), ("F1", np.float64), ("F2", np.float64)])
+
+
+@pytest.mark.parametrize("seed", [SEED + 1, 71_117])
+def test_the_plant_returns_early_at_the_cables_switches_and_flies_the_same_flight(seed):
+    """fmpy's FMI 3.0 Co-Simulation with early return and event mode: the plant stops its step
+    at each switch of the cable (slack or taut), asks for event mode, and the flight at every
+    communication point equals the flight of a host that steps over the switches."""
+    h, stop = 0.01, 1.5
+    signal = flip_thrusts(np.random.default_rng(seed), stop, h)
+    outputs = PLANT_STATES + ["T", "cable_slack"]
+    kwargs = dict(fmi_type="CoSimulation", stop_time=stop, output_interval=h, input=signal,
+                  output=outputs)
+    plain = simulate_fmu(str(fmi3_fmu("QuadLoadPlant")), **kwargs)
+    early = simulate_fmu(str(fmi3_fmu("QuadLoadPlant")), early_return_allowed=True,
+                         use_event_mode=True, **kwargs)
+    on_grid = np.abs(early["time"] / h - np.round(early["time"] / h)) < 1e-7
+    assert np.all(np.abs(plain["time"] / h - np.round(plain["time"] / h)) < 1e-7)
+    stops = np.unique(early["time"][~on_grid])
+    assert len(stops) >= 2, f"seed {seed}: the plant returned early {len(stops)} times"
+    # Each stop is a switch: the cable's mode there differs from the communication point before.
+    slack = np.asarray(early["cable_slack"], dtype=bool)
+    for t in stops:
+        i = np.flatnonzero(early["time"] == t)[-1]
+        before = np.flatnonzero(on_grid & (early["time"] < t))[-1]
+        assert slack[i] != slack[before], f"seed {seed}: a stop at t = {t} without a switch"
+    # At the communication points, the same flight. At a point where the thrusts switch, fmpy's
+    # event mode records a second row after setting the new thrusts (the tension depends on
+    # them); the plain run records the point before: compare the first row of each time.
+    grid_rows = {}
+    for i in np.flatnonzero(on_grid):
+        grid_rows.setdefault(round(early["time"][i] / h), i)
+    plain_rows = {round(t / h): i for i, t in enumerate(plain["time"])}
+    assert set(grid_rows) == set(plain_rows)
+    for name in PLANT_STATES + ["T"]:
+        a = np.array([plain[name][plain_rows[k]] for k in sorted(plain_rows)])
+        b = np.array([early[name][grid_rows[k]] for k in sorted(plain_rows)])
+        np.testing.assert_allclose(b, a, rtol=0, atol=1e-9, err_msg=f"seed {seed}: {name}")
+    assert slack.any() and not slack.all()
+
+
+def test_event_mode_is_refused_to_a_host_that_did_not_ask_for_it(tmp_path):
+    from fmpy.fmi3 import FMU3Slave
+
+    md = read_model_description(str(fmi3_fmu("QuadLoadPlant")))
+    assert md.coSimulation.hasEventMode and md.coSimulation.mightReturnEarlyFromDoStep
+    for name in ("LqrTracker", "QuadLoadSensor"):
+        other = read_model_description(str(fmi3_fmu(name))).coSimulation
+        assert not other.hasEventMode and not other.mightReturnEarlyFromDoStep, name
+    unzipdir = extract(str(fmi3_fmu("QuadLoadPlant")), unzipdir=str(tmp_path / "plant"))
+    messages = []
+    fmu = FMU3Slave(guid=md.guid, unzipDirectory=unzipdir,
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="plain")
+    fmu.instantiate(logMessage=lambda env, status, category, message: messages.append(message.decode()))
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    with pytest.raises(Exception):
+        fmu.enterEventMode()
+    assert any("eventModeUsed = false" in m for m in messages), messages
+    fmu.terminate()
+    fmu.freeInstance()

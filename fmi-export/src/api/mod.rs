@@ -257,6 +257,7 @@ pub(crate) fn create_instance<M: Model>(
                 start_time: 0.0,
                 stop_time: None,
                 strings: Vec::new(),
+                step_events: Default::default(),
             }))
         },
     ));
@@ -341,7 +342,9 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component, function: &st
     with_instance::<M>(c, function, |inst| {
         inst.require(function, &[Phase::InitializationMode])?;
         inst.model.exit_initialization(&inst.logger)?;
+        // FMI 3.0 Co-Simulation with event mode starts in event mode, as Model Exchange does.
         inst.phase = match inst.env.interface {
+            Interface::CoSimulation if inst.step_events.event_mode_used => Phase::EventMode,
             Interface::CoSimulation => Phase::StepComplete,
             Interface::ModelExchange => Phase::EventMode,
         };
@@ -408,6 +411,18 @@ pub(crate) fn step<M: Model>(
     t: f64,
     h: f64,
 ) -> Result<fmi2Status, CallError> {
+    step_until_event(inst, function, t, h, false).map(|(status, _)| status)
+}
+
+/// A step from `t` by `h`, checked as every step is; with `stop_at_event` the model may end
+/// it early at an event of its own, whose time comes back (the instance's time is then that).
+pub(crate) fn step_until_event<M: Model>(
+    inst: &mut Instance<M>,
+    function: &str,
+    t: f64,
+    h: f64,
+    stop_at_event: bool,
+) -> Result<(fmi2Status, Option<f64>), CallError> {
     inst.require(function, &[Phase::StepComplete])?;
     if !(h.is_finite() && h > 0.0) {
         return Err(format!("communicationStepSize {h} must be a finite number > 0").into());
@@ -424,15 +439,31 @@ pub(crate) fn step<M: Model>(
             return Err(format!("the step to {} goes past the stop time {stop}", t + h).into());
         }
     }
-    match inst.model.do_step(t, h, &inst.logger) {
-        Ok(()) => {
+    let stepped = if stop_at_event {
+        inst.model.do_step_until_event(t, h, &inst.logger)
+    } else {
+        inst.model.do_step(t, h, &inst.logger).map(|()| None)
+    };
+    match stepped {
+        Ok(None) => {
             inst.time = t + h;
-            Ok(fmi2Status::fmi2OK)
+            Ok((fmi2Status::fmi2OK, None))
+        }
+        Ok(Some(event)) if event > t && event < t + h => {
+            inst.time = event;
+            Ok((fmi2Status::fmi2OK, Some(event)))
+        }
+        Ok(Some(event)) => {
+            inst.phase = Phase::Error;
+            Err(CallError::StepFailed(format!(
+                "the model stopped at t = {event}, outside the step from {t} to {}",
+                t + h
+            )))
         }
         Err(StepError::Discard(message)) => {
             inst.phase = Phase::StepFailed;
             inst.logger.warning(&format!("{function}: {message}"));
-            Ok(fmi2Status::fmi2Discard)
+            Ok((fmi2Status::fmi2Discard, None))
         }
         Err(StepError::Error(message)) => {
             inst.phase = Phase::Error;

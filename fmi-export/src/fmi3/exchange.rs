@@ -22,9 +22,34 @@ fn check_out_pointers(pointers: &[(bool, &str)]) -> Result<(), CallError> {
     }
 }
 
-/// `fmi3EnterEventMode`: Model Exchange only (no Co-Simulation unit here has event mode).
+/// `fmi3EnterEventMode`: Model Exchange, and Co-Simulation of a host that said
+/// `eventModeUsed` (from step mode, after `fmi3DoStep` returned early at an event or at a
+/// time the host chose).
 pub unsafe fn enter_event_mode<M: ModelExchange>(c: fmi3Instance) -> fmi3Status {
-    status(me_api::enter_event_mode::<M>(c, "fmi3EnterEventMode"))
+    const FUNCTION: &str = "fmi3EnterEventMode";
+    if !is_co_simulation::<M>(c) {
+        return status(me_api::enter_event_mode::<M>(c, FUNCTION));
+    }
+    status(with_instance::<M>(c, FUNCTION, |inst| {
+        if !inst.step_events.event_mode_used {
+            return Err(format!(
+                "{FUNCTION}: the host instantiated this Co-Simulation unit with eventModeUsed = false"
+            )
+            .into());
+        }
+        inst.require(FUNCTION, &[Phase::StepComplete])?;
+        inst.phase = Phase::EventMode;
+        Ok(fmi2Status::fmi2OK)
+    }))
+}
+
+/// Whether `c` is a live instance instantiated for Co-Simulation (anything else is left to
+/// the Model Exchange body, which refuses a handle that is no live instance).
+unsafe fn is_co_simulation<M: ModelExchange>(c: fmi3Instance) -> bool {
+    crate::registry::with::<crate::instance::Instance<M>, _>(c as usize, |inst| {
+        inst.env.interface == crate::model::Interface::CoSimulation
+    })
+    .unwrap_or(false)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -39,7 +64,12 @@ pub unsafe fn update_discrete_states<M: ModelExchange>(
 ) -> fmi3Status {
     const FUNCTION: &str = "fmi3UpdateDiscreteStates";
     status(with_instance::<M>(c, FUNCTION, |inst| {
-        require_me(inst, FUNCTION, &[Phase::EventMode])?;
+        let co_simulation = inst.env.interface == crate::model::Interface::CoSimulation;
+        if co_simulation {
+            inst.require(FUNCTION, &[Phase::EventMode])?;
+        } else {
+            require_me(inst, FUNCTION, &[Phase::EventMode])?;
+        }
         check_out_pointers(&[
             (
                 discrete_states_need_update.is_null(),
@@ -54,7 +84,13 @@ pub unsafe fn update_discrete_states<M: ModelExchange>(
             (next_event_time_defined.is_null(), "nextEventTimeDefined"),
             (next_event_time.is_null(), "nextEventTime"),
         ])?;
-        let update = inst.model.update_discrete_states(&inst.logger)?;
+        // In Co-Simulation the step that stopped at the cable's switch has already switched
+        // it: nothing is left to update, and the next event is not known in advance.
+        let update = if co_simulation {
+            crate::model::EventUpdate::default()
+        } else {
+            inst.model.update_discrete_states(&inst.logger)?
+        };
         if let Some(t) = update.next_event_time.filter(|t| !t.is_finite()) {
             return Err(format!("the model's next event time {t} is not finite").into());
         }

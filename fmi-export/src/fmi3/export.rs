@@ -172,8 +172,8 @@ macro_rules! export_fmi3 {
             }
             const _: fmi3SetDebugLoggingTYPE = Some(fmi3SetDebugLogging);
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3InstantiateCoSimulation(name: fmi3String, token: fmi3String, resources: fmi3String, _visible: fmi3Boolean, logging_on: fmi3Boolean, _event_mode_used: fmi3Boolean, _early_return_allowed: fmi3Boolean, _required: *const fmi3ValueReference, _n_required: usize, env: fmi3InstanceEnvironment, log: fmi3LogMessageCallback, _intermediate: fmi3IntermediateUpdateCallback) -> fmi3Instance {
-                fmi3::instantiate::<M>("fmi3InstantiateCoSimulation", $crate::Interface::CoSimulation, name, token, resources, logging_on, env, log)
+            pub unsafe extern "C" fn fmi3InstantiateCoSimulation(name: fmi3String, token: fmi3String, resources: fmi3String, _visible: fmi3Boolean, logging_on: fmi3Boolean, event_mode_used: fmi3Boolean, early_return_allowed: fmi3Boolean, _required: *const fmi3ValueReference, _n_required: usize, env: fmi3InstanceEnvironment, log: fmi3LogMessageCallback, _intermediate: fmi3IntermediateUpdateCallback) -> fmi3Instance {
+                fmi3::instantiate_co_simulation::<M>(name, token, resources, logging_on, event_mode_used, early_return_allowed, env, log)
             }
             const _: fmi3InstantiateCoSimulationTYPE = Some(fmi3InstantiateCoSimulation);
             #[no_mangle]

@@ -9,7 +9,9 @@
 //! own lives here:
 //!
 //! - this module: instantiation (a resource *path*, not a URI; the FMI 3.0 logger), the
-//!   experiment given to `fmi3EnterInitializationMode`, `fmi3DoStep`'s out-arguments, the
+//!   experiment given to `fmi3EnterInitializationMode`, `fmi3DoStep`'s out-arguments (early
+//!   return at the model's own events, `Model::do_step_until_event`, for a host that allows
+//!   it, and then Co-Simulation event mode where the host uses it), the
 //!   functions of what the FMUs do not offer (clocks, configuration mode, scheduled
 //!   execution), each refused with a message;
 //! - `values`: the value references of `quadload_model_description::fmi3` (one range per
@@ -194,6 +196,44 @@ pub unsafe fn instantiate<M: Model>(
         .map_or(ptr::null_mut(), |handle| handle as fmi3Instance)
 }
 
+/// `fmi3InstantiateCoSimulation`: as [`instantiate`], keeping whether the host allows early
+/// return and uses event mode.
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn instantiate_co_simulation<M: Model>(
+    instance_name: fmi3String,
+    token: fmi3String,
+    resource_path: fmi3String,
+    logging_on: fmi3Boolean,
+    event_mode_used: fmi3Boolean,
+    early_return_allowed: fmi3Boolean,
+    environment: fmi3InstanceEnvironment,
+    log_message: fmi3LogMessageCallback,
+) -> fmi3Instance {
+    let c = instantiate::<M>(
+        "fmi3InstantiateCoSimulation",
+        Interface::CoSimulation,
+        instance_name,
+        token,
+        resource_path,
+        logging_on,
+        environment,
+        log_message,
+    );
+    if !c.is_null() {
+        // A unit without events of its own (`hasEventMode` false) has nothing to stop at and
+        // no event mode: it steps as for a host that asked for neither.
+        let has_events = M::info().co_simulation_has_events();
+        let events = crate::instance::StepEvents {
+            early_return_allowed: early_return_allowed && has_events,
+            event_mode_used: event_mode_used && has_events,
+        };
+        let _ = crate::registry::with::<crate::instance::Instance<M>, _>(c as usize, |inst| {
+            inst.step_events = events;
+        });
+    }
+    c
+}
+
 /// `fmi3InstantiateScheduledExecution`: no FMU here has that interface; the refusal is
 /// logged through the logger the host gave.
 pub unsafe fn instantiate_scheduled_execution<M: Model>(
@@ -229,8 +269,9 @@ pub unsafe fn enter_initialization_mode<M: Model>(
     }))
 }
 
-/// `fmi3EnterStepMode`: Co-Simulation without event mode is in step mode from
-/// `fmi3ExitInitializationMode` on, where this call is accepted and changes nothing.
+/// `fmi3EnterStepMode`: from event mode back to step mode; Co-Simulation without event mode
+/// is in step mode from `fmi3ExitInitializationMode` on, where this call is accepted and
+/// changes nothing.
 pub unsafe fn enter_step_mode<M: Model>(c: fmi3Instance) -> fmi3Status {
     const FUNCTION: &str = "fmi3EnterStepMode";
     status(with_instance::<M>(c, FUNCTION, |inst| {
@@ -241,7 +282,8 @@ pub unsafe fn enter_step_mode<M: Model>(c: fmi3Instance) -> fmi3Status {
             )
             .into());
         }
-        inst.require(FUNCTION, &[Phase::StepComplete])?;
+        inst.require(FUNCTION, &[Phase::StepComplete, Phase::EventMode])?;
+        inst.phase = Phase::StepComplete;
         Ok(fmi2Status::fmi2OK)
     }))
 }
@@ -282,17 +324,30 @@ pub unsafe fn do_step<M: Model>(
         if last_successful_time.is_null() {
             return Err("lastSuccessfulTime is NULL".into());
         }
-        let result = api::step(
+        let events = inst.step_events;
+        let result = api::step_until_event(
             inst,
             FUNCTION,
             current_communication_point,
             communication_step_size,
+            events.early_return_allowed,
         );
-        put(event_handling_needed.cast::<u8>(), 0, "eventHandlingNeeded")?;
+        let returned_early = matches!(result, Ok((_, Some(_))));
+        // An early return at an event asks for event mode where the host uses it.
+        let handle_event = returned_early && events.event_mode_used;
+        put(
+            event_handling_needed.cast::<u8>(),
+            u8::from(handle_event),
+            "eventHandlingNeeded",
+        )?;
         put(terminate_simulation.cast::<u8>(), 0, "terminateSimulation")?;
-        put(early_return.cast::<u8>(), 0, "earlyReturn")?;
+        put(
+            early_return.cast::<u8>(),
+            u8::from(returned_early),
+            "earlyReturn",
+        )?;
         put(last_successful_time, inst.time, "lastSuccessfulTime")?;
-        result
+        result.map(|(status, _)| status)
     }))
 }
 

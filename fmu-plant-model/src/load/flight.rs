@@ -107,31 +107,25 @@ impl Flight<Params, 8, 2> for LoadFlight {
 
     fn advance(
         &mut self,
-        _params: &Params,
+        params: &Params,
         t: f64,
         h: f64,
         inputs: &[f64; 6],
         log: &Logger,
     ) -> Result<(), StepError> {
-        let Self::CoSimulation(plant) = self else {
-            return Err(StepError::Error("the plant is not initialized".into()));
-        };
-        let (u, _) = split(inputs);
-        plant
-            .advance(&u, h)
-            .map_err(|e| StepError::Error(format!("integration from t = {t} failed: {e}")))?;
-        if log.events_enabled() {
-            for s in plant.last_switches() {
-                match s.to {
-                    Mode::Slack => log.event(&format!("t = {:.9}: the cable goes slack", s.time)),
-                    Mode::Taut => log.event(&format!(
-                        "t = {:.9}: the cable becomes taut again, jerk impulse {:.6e} N s",
-                        s.time, s.impulse
-                    )),
-                }
-            }
-        }
-        Ok(())
+        self.advance_to(params, t, h, inputs, log, false)
+            .map(|_| ())
+    }
+
+    fn advance_until_event(
+        &mut self,
+        params: &Params,
+        t: f64,
+        h: f64,
+        inputs: &[f64; 6],
+        log: &Logger,
+    ) -> Result<Option<f64>, StepError> {
+        self.advance_to(params, t, h, inputs, log, true)
     }
 
     /// The mode follows the inputs at once, so that `T` and `cable_slack` are consistent
@@ -262,5 +256,41 @@ impl Flight<Params, 8, 2> for LoadFlight {
             }
             Running::ModelExchange(flight) => Self::ModelExchange(flight),
         }
+    }
+}
+
+impl LoadFlight {
+    /// One step, or with `stop_at_switch` up to the cable's first switch inside it (its time).
+    fn advance_to(
+        &mut self,
+        _params: &Params,
+        t: f64,
+        h: f64,
+        inputs: &[f64; 6],
+        log: &Logger,
+        stop_at_switch: bool,
+    ) -> Result<Option<f64>, StepError> {
+        let Self::CoSimulation(plant) = self else {
+            return Err(StepError::Error("the plant is not initialized".into()));
+        };
+        let (u, _) = split(inputs);
+        let stopped = if stop_at_switch {
+            plant.advance_until_switch(&u, h)
+        } else {
+            plant.advance(&u, h).map(|()| false)
+        }
+        .map_err(|e| StepError::Error(format!("integration from t = {t} failed: {e}")))?;
+        if log.events_enabled() {
+            for s in plant.last_switches() {
+                match s.to {
+                    Mode::Slack => log.event(&format!("t = {:.9}: the cable goes slack", s.time)),
+                    Mode::Taut => log.event(&format!(
+                        "t = {:.9}: the cable becomes taut again, jerk impulse {:.6e} N s",
+                        s.time, s.impulse
+                    )),
+                }
+            }
+        }
+        Ok(stopped.then(|| plant.time()))
     }
 }

@@ -2,7 +2,7 @@
 //!
 //! `quadload ssp --controller lqr|mpc --reference reference.csv --out DIR [--plant-m-L M]
 //! [--f-min F] [--f-max F] [--rigid-rod] [--record-qp-time] [--estimation estimate|readings|truth]
-//! [--sensor-period S]` writes `DIR/QuadLoadLqr.ssp` (or `QuadLoadMpc.ssp`):
+//! [--sensor-period S] [--ssp-version 1|2]` writes `DIR/QuadLoadLqr.ssp` (or `QuadLoadMpc.ssp`):
 //! `SystemStructure.ssd` and, under `resources/`, every part's FMU, the controller's with the
 //! reference embedded in its resources. By default the loop is plant -> `sensor`
 //! (QuadLoadSensor) -> `estimator` (QuadLoadEstimator) -> `controller` -> plant, wired by
@@ -20,11 +20,14 @@
 //! adds the plant's Boolean `rigid_rod = true` to its binding (rod scenarios),
 //! `--record-qp-time` the MPC's `qp_solve_time` output connector (ignored for the LQR),
 //! `--variant paper|ours` the controller parameters of the paper's controller or ours
-//! ([`Variant`]); without them the SSD is unchanged. The package itself:
+//! ([`Variant`]); without them the SSD is unchanged. `--ssp-version 2` writes SSP 2.0 over
+//! the parts' FMI 3.0 archives (the same libraries; our master runs it, fmpy's
+//! `simulate_ssp` only SSP 1.0). The package itself:
 //! [`quadload_experiment::closed_loop`].
 
 use std::path::PathBuf;
 
+use quadload_master::ssd_write::SspVersion;
 use quadload_physics::Link;
 
 use quadload_experiment::closed_loop::{
@@ -80,6 +83,10 @@ pub struct SspArgs {
     /// The sensor's and the estimator's sample period in s (default: the tracker's).
     #[arg(long)]
     pub sensor_period: Option<f64>,
+    /// The package's SSP version: 1 (SSP 1.0 over the FMI 2.0 archives, what fmpy's
+    /// `simulate_ssp` runs) or 2 (SSP 2.0 over the FMI 3.0 archives of the same libraries).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=2))]
+    pub ssp_version: u8,
 }
 
 /// The closed loop the arguments describe.
@@ -101,6 +108,10 @@ pub fn closed_loop(args: &SspArgs) -> Result<ClosedLoop, CliError> {
     closed_loop.variant = args.variant;
     closed_loop.estimation = args.estimation;
     closed_loop.sensor_period = args.sensor_period;
+    closed_loop.ssp_version = match args.ssp_version {
+        2 => SspVersion::V2,
+        _ => SspVersion::V1,
+    };
     if args.record_qp_time && args.controller == Controller::Mpc {
         closed_loop.extra_outputs.push(QP_SOLVE_TIME.to_string());
     }

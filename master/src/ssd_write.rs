@@ -26,7 +26,8 @@ pub enum SspVersion {
 }
 
 impl SspVersion {
-    fn text(self) -> &'static str {
+    /// The `version` attribute's text: `1.0`, `2.0`.
+    pub fn text(self) -> &'static str {
         match self {
             SspVersion::V1 => "1.0",
             SspVersion::V2 => "2.0",

@@ -31,6 +31,7 @@ pub mod wiring;
 
 use std::path::{Path, PathBuf};
 
+use quadload_master::ssd_write::SspVersion;
 use quadload_physics::Link;
 
 use crate::error::ExperimentError;
@@ -73,6 +74,9 @@ pub struct ClosedLoop<const NX: usize = 8, const NU: usize = 2> {
     pub estimation: Estimation,
     /// The sensor's (and the estimator's) sample period (s); `None`: the tracker's.
     pub sensor_period: Option<f64>,
+    /// The package's SSP version: 1.0 with the FMI 2.0 archives (the default, what fmpy's
+    /// `simulate_ssp` runs), or 2.0 with the FMI 3.0 archives of the same libraries.
+    pub ssp_version: SspVersion,
 }
 
 /// Start time of the closed loop's DefaultExperiment, and the time flown past the
@@ -101,6 +105,7 @@ impl<const NX: usize, const NU: usize> ClosedLoop<NX, NU> {
             variant: None,
             estimation: Estimation::default(),
             sensor_period: None,
+            ssp_version: SspVersion::V1,
         }
     }
 
@@ -309,6 +314,7 @@ impl<const NX: usize, const NU: usize> ClosedLoop<NX, NU> {
             stop: reference.end_time() + AFTER_REFERENCE,
             // The communication step is the tracker's sample period.
             step: real_start(tracker, "sample_period")?,
+            version: self.ssp_version,
         };
         Ok(ssd::system_structure(&spec, &wiring, &bindings, &info))
     }
@@ -330,7 +336,17 @@ impl<const NX: usize, const NU: usize> ClosedLoop<NX, NU> {
             .iter()
             .map(|part| {
                 let embedded = self.reference.resources(part.fmu);
-                package::write_fmu(part.fmu, lib_dirs, scratch.path(), &embedded)
+                match self.ssp_version {
+                    SspVersion::V1 => {
+                        package::write_fmu(part.fmu, lib_dirs, scratch.path(), &embedded)
+                    }
+                    SspVersion::V2 => crate::package_fmi3::write_fmu3(
+                        part.fmu,
+                        lib_dirs,
+                        scratch.path(),
+                        &embedded,
+                    ),
+                }
             })
             .collect::<Result<Vec<_>, _>>()?;
         std::fs::create_dir_all(out).map_err(|e| ExperimentError::io(out, e))?;

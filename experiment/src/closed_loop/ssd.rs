@@ -1,9 +1,12 @@
-//! Writing a wired loop as SSP 1.0: `SystemStructure.ssd` (one component per part, its
-//! connectors and inline parameter values, the connections in stepping order, the
-//! DefaultExperiment) and the `.ssp` archive holding it with the parts' FMUs.
+//! Writing a wired loop as SSP 1.0 (or 2.0, over the FMI 3.0 archives): `SystemStructure.ssd`
+//! (one component per part, its connectors and inline parameter values, the connections in
+//! stepping order, the DefaultExperiment) and the `.ssp` archive holding it with the parts'
+//! FMUs.
 //!
-//! What must hold: the SSD validates against the SSP 1.0 schema that fmpy ships, and
-//! `fmpy.ssp.simulation.simulate_ssp` runs the package unchanged; the communication step is
+//! What must hold: the SSP 1.0 SSD validates against the SSP 1.0 schema that fmpy ships, and
+//! `fmpy.ssp.simulation.simulate_ssp` runs the package unchanged; an SSP 2.0 one differs only
+//! in its version and its FMI 3.0 type names (`Float64`, `Int32`), and our master flies it
+//! as the SSP 1.0 one (`cli/tests/ssp_versions.rs`); the communication step is
 //! recorded where SSP 1.0 allows it, an annotation of the DefaultExperiment that the master
 //! reads (`quadload_master::ssd::EXPERIMENT_ANNOTATION`).
 
@@ -12,6 +15,8 @@ use std::io::Write;
 use std::path::Path;
 
 use quadload_master::ssd::EXPERIMENT_ANNOTATION;
+use quadload_master::ssd_write::SspVersion;
+use quadload_model_description::ValueType;
 use zip::write::SimpleFileOptions;
 
 use super::variant::Bound;
@@ -28,6 +33,19 @@ pub struct SystemInfo<'a> {
     pub stop: f64,
     /// The communication step (s).
     pub step: f64,
+    pub version: SspVersion,
+}
+
+/// The connector's and the parameter value's type element of `value_type` in `version`.
+fn type_name(value_type: ValueType, version: SspVersion) -> &'static str {
+    match (version, value_type) {
+        (SspVersion::V1, ValueType::Real) => "Real",
+        (SspVersion::V1, ValueType::Integer) => "Integer",
+        (SspVersion::V2, ValueType::Real) => "Float64",
+        (SspVersion::V2, ValueType::Integer) => "Int32",
+        (_, ValueType::Boolean) => "Boolean",
+        (_, ValueType::String) => "String",
+    }
 }
 
 /// The text of `SystemStructure.ssd` of `spec` wired as `wiring`, each part's parameter
@@ -45,7 +63,8 @@ pub fn system_structure(
         "<ssd:SystemStructureDescription xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" \
          xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\" \
          xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" \
-         version=\"1.0\" name=\"{}\" generationTool=\"quadload ssp\">",
+         version=\"{}\" name=\"{}\" generationTool=\"quadload ssp\">",
+        info.version.text(),
         info.name
     );
     let _ = writeln!(
@@ -60,9 +79,9 @@ pub fn system_structure(
             part.role.component(),
             part.fmu.model.model_identifier
         );
-        s.push_str(&connectors_xml(&wiring.connectors[p]));
+        s.push_str(&connectors_xml(&wiring.connectors[p], info.version));
         if let Some(values) = bindings.get(p).filter(|v| !v.is_empty()) {
-            s.push_str(&binding_xml(part.role.component(), values));
+            s.push_str(&binding_xml(part.role.component(), values, info.version));
         }
         s.push_str("    </ssd:Component>\n");
     }
@@ -90,13 +109,15 @@ pub fn system_structure(
     s
 }
 
-fn connectors_xml(list: &[Connector]) -> String {
+fn connectors_xml(list: &[Connector], version: SspVersion) -> String {
     let mut s = String::from("      <ssd:Connectors>\n");
     for c in list {
         let _ = writeln!(
             s,
-            "        <ssd:Connector name=\"{}\" kind=\"{}\"><ssc:{:?}/></ssd:Connector>",
-            c.name, c.kind, c.value_type
+            "        <ssd:Connector name=\"{}\" kind=\"{}\"><ssc:{}/></ssd:Connector>",
+            c.name,
+            c.kind,
+            type_name(c.value_type, version)
         );
     }
     s.push_str("      </ssd:Connectors>\n");
@@ -104,7 +125,7 @@ fn connectors_xml(list: &[Connector]) -> String {
 }
 
 /// One `ssd:ParameterBinding` with inline values.
-fn binding_xml(set_name: &str, values: &[(String, Bound)]) -> String {
+fn binding_xml(set_name: &str, values: &[(String, Bound)], version: SspVersion) -> String {
     let mut s = String::new();
     s.push_str("      <ssd:ParameterBindings>\n        <ssd:ParameterBinding>\n          <ssd:ParameterValues>\n");
     let _ = writeln!(
@@ -112,11 +133,12 @@ fn binding_xml(set_name: &str, values: &[(String, Bound)]) -> String {
         "            <ssv:ParameterSet version=\"1.0\" name=\"{set_name}\">\n              <ssv:Parameters>"
     );
     for (name, value) in values {
-        let (kind, text) = match value {
-            Bound::Real(v) => ("Real", format!("{v:?}")),
-            Bound::Integer(v) => ("Integer", v.to_string()),
-            Bound::Boolean(v) => ("Boolean", v.to_string()),
+        let (value_type, text) = match value {
+            Bound::Real(v) => (ValueType::Real, format!("{v:?}")),
+            Bound::Integer(v) => (ValueType::Integer, v.to_string()),
+            Bound::Boolean(v) => (ValueType::Boolean, v.to_string()),
         };
+        let kind = type_name(value_type, version);
         let _ = writeln!(
             s,
             "                <ssv:Parameter name=\"{name}\"><ssv:{kind} value=\"{text}\"/></ssv:Parameter>"

@@ -98,7 +98,7 @@ impl<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: 
                     }
                 }
                 for i in 0..d.n_lambda {
-                    sink(block.row + r, block.lambda + i, d.grad_lambda[r][i]);
+                    sink(block.row + r, block.lambda + i, d.grad_lambda(r, i));
                 }
                 for j in 0..4 {
                     sink(block.row + r, block.mu + j, d.grad_mu[r][j]);
@@ -244,7 +244,7 @@ impl<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: 
                 }
                 for s in 0..nc {
                     for i in 0..d.n_lambda {
-                        let v: f64 = (0..4).map(|r| mult[r] * d.hess_state_lambda[r][s][i]).sum();
+                        let v: f64 = (0..4).map(|r| mult[r] * d.hess_state_lambda(r, s, i)).sum();
                         sink(block.lambda + i, layout.x(k, V::CONFIGURATION[s]), w * v);
                     }
                 }
@@ -255,7 +255,7 @@ impl<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: 
                     sink(
                         block.lambda + i,
                         block.lambda + j,
-                        mult[3] * d.hess_lambda_c3[i][j],
+                        mult[3] * d.hess_lambda_c3(i, j),
                     );
                 }
             }

@@ -11,11 +11,13 @@ pub(super) struct ObcaLocal {
     pub(super) n_lambda: usize,
     pub(super) value: [f64; 4],
     pub(super) grad_state: [[f64; 4]; 4],
-    pub(super) grad_lambda: [Vec<f64>; 4],
     pub(super) grad_mu: [[f64; 4]; 4],
     pub(super) hess_state: [[[f64; 4]; 4]; 4],
-    pub(super) hess_state_lambda: [[Vec<f64>; 4]; 4],
-    pub(super) hess_lambda_c3: Vec<Vec<f64>>,
+    /// Everything indexed by `lambda`, in one allocation (the callbacks build one
+    /// `ObcaLocal` per block per evaluation; a vector per row cost 25 allocations each):
+    /// the gradient in `lambda` (4 rows), the state-`lambda` Hessian (4 rows, 4 states) and
+    /// the `lambda`-`lambda` Hessian of row 3.
+    by_lambda: Vec<f64>,
 }
 
 impl ObcaLocal {
@@ -24,14 +26,52 @@ impl ObcaLocal {
             n_lambda,
             value: [0.0; 4],
             grad_state: [[0.0; 4]; 4],
-            grad_lambda: std::array::from_fn(|_| vec![0.0; n_lambda]),
             grad_mu: [[0.0; 4]; 4],
             hess_state: [[[0.0; 4]; 4]; 4],
-            hess_state_lambda: std::array::from_fn(|_| {
-                std::array::from_fn(|_| vec![0.0; n_lambda])
-            }),
-            hess_lambda_c3: vec![vec![0.0; n_lambda]; n_lambda],
+            by_lambda: vec![0.0; (4 + 16 + n_lambda) * n_lambda],
         }
+    }
+
+    fn grad_lambda_at(&self, r: usize, i: usize) -> usize {
+        r * self.n_lambda + i
+    }
+
+    fn hess_state_lambda_at(&self, r: usize, s: usize, i: usize) -> usize {
+        (4 + 4 * r + s) * self.n_lambda + i
+    }
+
+    fn hess_lambda_c3_at(&self, i: usize, j: usize) -> usize {
+        (20 + i) * self.n_lambda + j
+    }
+
+    /// `d row r / d lambda_i`.
+    pub(super) fn grad_lambda(&self, r: usize, i: usize) -> f64 {
+        self.by_lambda[self.grad_lambda_at(r, i)]
+    }
+
+    /// `d2 row r / d s d lambda_i`.
+    pub(super) fn hess_state_lambda(&self, r: usize, s: usize, i: usize) -> f64 {
+        self.by_lambda[self.hess_state_lambda_at(r, s, i)]
+    }
+
+    /// `d2 row 3 / d lambda_i d lambda_j` (`||A' lambda||^2`).
+    pub(super) fn hess_lambda_c3(&self, i: usize, j: usize) -> f64 {
+        self.by_lambda[self.hess_lambda_c3_at(i, j)]
+    }
+
+    fn set_grad_lambda(&mut self, r: usize, i: usize, v: f64) {
+        let at = self.grad_lambda_at(r, i);
+        self.by_lambda[at] = v;
+    }
+
+    fn set_hess_state_lambda(&mut self, r: usize, s: usize, i: usize, v: f64) {
+        let at = self.hess_state_lambda_at(r, s, i);
+        self.by_lambda[at] = v;
+    }
+
+    fn set_hess_lambda_c3(&mut self, i: usize, j: usize, v: f64) {
+        let at = self.hess_lambda_c3_at(i, j);
+        self.by_lambda[at] = v;
     }
 }
 
@@ -81,9 +121,9 @@ impl<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: 
             }
         }
         for i in 0..n_lambda {
-            d.grad_lambda[0][i] = dot(obstacle.a[i], t) - obstacle.b[i];
+            d.set_grad_lambda(0, i, dot(obstacle.a[i], t) - obstacle.b[i]);
             for s in 0..4 {
-                d.hess_state_lambda[0][s][i] = dot(obstacle.a[i], dt[s]);
+                d.set_hess_state_lambda(0, s, i, dot(obstacle.a[i], dt[s]));
             }
         }
         for j in 0..4 {
@@ -97,8 +137,8 @@ impl<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: 
             d.grad_state[1 + r][theta_local] = drw[r];
             d.hess_state[1 + r][theta_local][theta_local] = -rw[r];
             for i in 0..n_lambda {
-                d.grad_lambda[1 + r][i] = rt(obstacle.a[i])[r];
-                d.hess_state_lambda[1 + r][theta_local][i] = drt(obstacle.a[i])[r];
+                d.set_grad_lambda(1 + r, i, rt(obstacle.a[i])[r]);
+                d.set_hess_state_lambda(1 + r, theta_local, i, drt(obstacle.a[i])[r]);
             }
             for j in 0..4 {
                 d.grad_mu[1 + r][j] = g[j][r];
@@ -107,9 +147,9 @@ impl<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: 
         // c3 = ||A' lambda||^2
         d.value[3] = dot(w, w);
         for i in 0..n_lambda {
-            d.grad_lambda[3][i] = 2.0 * dot(obstacle.a[i], w);
+            d.set_grad_lambda(3, i, 2.0 * dot(obstacle.a[i], w));
             for j in 0..n_lambda {
-                d.hess_lambda_c3[i][j] = 2.0 * dot(obstacle.a[i], obstacle.a[j]);
+                d.set_hess_lambda_c3(i, j, 2.0 * dot(obstacle.a[i], obstacle.a[j]));
             }
         }
         d

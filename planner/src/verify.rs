@@ -281,6 +281,7 @@ pub fn dense_check_with<
     };
     let n = traj.n();
     let dt = traj.h / substeps as f64;
+    let t_min = params.t_min(scenario.bounds.t_min);
     let mut thrust = [f64::INFINITY, f64::NEG_INFINITY];
     let mut knot_tension = Vec::with_capacity(n);
     let mut intervals = Vec::with_capacity(n);
@@ -301,12 +302,17 @@ pub fn dense_check_with<
             defect: 0.0,
         };
         let mut plant = params.plant(traj.states[k], traj.time(k), settings);
+        // The state at every sample, for the refinement of the least tension below.
+        let mut samples = Vec::with_capacity(substeps + 1);
+        samples.push(traj.states[k]);
+        let mut least_at = 0;
         for j in 1..=substeps {
             if plant.advance(&u, dt).is_err() {
                 check.defect = f64::INFINITY;
                 break;
             }
             let x = plant.state();
+            samples.push(x);
             let t = traj.time(k) + j as f64 * dt;
             for (b, c) in near(world.body_clearances_in(&x, &index), t)
                 .into_iter()
@@ -331,6 +337,22 @@ pub fn dense_check_with<
             let tension = plant.tension(&u);
             if tension < check.min_tension.0 {
                 check.min_tension = (tension, t);
+                least_at = j;
+            }
+        }
+        if let Some(t_min) = t_min.filter(|_| check.defect.is_finite() && least_at > 0) {
+            if check.min_tension.0 < REFINE_TENSION_BELOW * t_min {
+                let from = least_at - 1;
+                let t0 = traj.time(k) + from as f64 * dt;
+                let span = (least_at + 1).min(substeps) - from;
+                check.min_tension = finer_least_tension(
+                    params,
+                    (samples[from], t0),
+                    &u,
+                    dt * span as f64,
+                    settings,
+                    check.min_tension,
+                );
             }
         }
         if check.defect.is_finite() {
@@ -347,6 +369,46 @@ pub fn dense_check_with<
         goal_error: (traj.states[n] - scenario.goal).amax(),
         thrust_range: thrust,
     }
+}
+
+/// The least tension of an interval is looked at more closely ([`finer_least_tension`]) when
+/// its samples come within this factor of `T_min`: a dip between two samples escaped the
+/// check at 20 points per interval (3.9229e-2 N against T_min = 3.9240e-2 N, found at 60
+/// points per interval by the campaign's check of a written plan).
+pub const REFINE_TENSION_BELOW: f64 = 1.05;
+
+/// Points of the finer look at the least tension, over the two sample spans around it.
+const REFINE_POINTS: usize = 40;
+
+/// The least tension over `span` seconds from `(x0, t0)` with input `u`, at
+/// [`REFINE_POINTS`] points, or `least` (a tension and its time) if that is lower; integrated
+/// afresh from the sample's state, as the check integrates from each knot.
+fn finer_least_tension<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
+    params: &V,
+    (x0, t0): (SVector<f64, NX>, f64),
+    u: &SVector<f64, NU>,
+    span: f64,
+    settings: Settings,
+    least: (f64, f64),
+) -> (f64, f64) {
+    let mut plant = params.plant(x0, t0, settings);
+    let step = span / REFINE_POINTS as f64;
+    let mut least = least;
+    for j in 1..REFINE_POINTS {
+        if plant.advance(u, step).is_err() {
+            break;
+        }
+        let tension = plant.tension(u);
+        if tension < least.0 {
+            least = (tension, t0 + j as f64 * step);
+        }
+    }
+    least
 }
 
 impl DenseCheck {

@@ -1,7 +1,7 @@
 //! `quadload plan SCENARIO.toml --out DIR`.
 
 use std::path::PathBuf;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use quadload_experiment::planning::ScenarioFile;
 use quadload_planner::ipopt::OptionValue;
@@ -106,6 +106,9 @@ pub fn time_budget() -> Result<Option<Duration>, CliError> {
 /// writes; a plan that is not accepted is an error (after plan.json, and with
 /// `--keep-partial` the trajectory, are written). Planning stops after [`time_budget`].
 pub fn run(args: &PlanArgs) -> Result<(), CliError> {
+    // The budget counts from here: reading a map of thousands of obstacles is part of the
+    // wait for an answer.
+    let started = Instant::now();
     let file = ScenarioFile::read(&args.scenario)?;
     if args.starts == 0 {
         return Err(CliError::bad_option("--starts", "0", "is not >= 1"));
@@ -127,7 +130,7 @@ pub fn run(args: &PlanArgs) -> Result<(), CliError> {
         starts: args.starts,
         workers: args.workers,
         start_timeout: Duration::from_secs_f64(args.start_timeout),
-        time_budget: time_budget()?,
+        time_budget: time_budget()?.map(|budget| budget.saturating_sub(started.elapsed())),
         worker: args
             .worker_program
             .as_deref()

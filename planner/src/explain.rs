@@ -309,9 +309,10 @@ pub fn no_route<
             c.widest.describe()
         ),
         Some(c) => format!(
-            "every body fits the openings alone, so a passage may exist that the search's grid ({} m, {} rad) does not resolve (waypoints in [warm_start] can show it); the narrowest crossing between start and goal: {}",
+            "every body fits the openings alone, so a passage may exist that the search's grids ({} m, {} rad, and {} times finer) do not resolve (waypoints in [warm_start] can show it); the narrowest crossing between start and goal: {}",
             crate::search::POSITION_STEP,
             crate::search::ANGLE_STEP,
+            crate::search::FINER_GRID,
             c.widest.describe()
         ),
         None => "nothing stands between start and goal: the world box may be too tight for the vehicle".to_string(),

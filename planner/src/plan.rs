@@ -78,9 +78,17 @@ pub struct PlanOptions {
 /// 118 iterations against 99), the optima agree.
 pub const MUMPS_PIVOT_ORDER: i64 = 3;
 
-/// The time budget of `quadload plan` ([`PlanOptions::time_budget`]): a world is planned or
-/// refused within 10 s, with room left for the check and the output.
+/// The time budget of `quadload plan` ([`PlanOptions::time_budget`], counted by the CLI
+/// from its start, the reading of the scenario included): a world is planned or refused
+/// within 10 s, with room left for the workers' answers ([`WORKER_GRACE`]), the check and
+/// the output.
 pub const DEFAULT_TIME_BUDGET: Duration = Duration::from_millis(9000);
+
+/// How long past the planning deadline a worker may still take to answer before it is
+/// stopped and its start reported failed ([`worker::Pool::stop_at`]). A worker stopped by the
+/// deadline answers within about 0.1 s on an idle machine; under a load of 8 on 2 cores the
+/// whole tail after the deadline took up to 1.2 s on a map of 2000 obstacles.
+pub const WORKER_GRACE: Duration = Duration::from_millis(400);
 
 /// Default [`PlanOptions::starts`].
 pub const DEFAULT_STARTS: usize = 4;
@@ -204,10 +212,14 @@ pub fn plan<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, con
             // the search has a core of its own until it ends.
             let searching = options.workers.saturating_sub(1).max(1);
             let mut pool = worker::Pool::new(command, searching, options.start_timeout);
+            // A worker still busy this long past the deadline (an iteration, the explanation
+            // of a stopped start, its answer, all slowed by a loaded machine) is stopped, so
+            // that the answer keeps its bound.
+            pool.stop_at(deadline.map(|d| d + WORKER_GRACE));
             let mut known: Vec<Start> = Vec::new();
             let mut finished: Vec<(usize, Outcome<NX, NU>)> = Vec::new();
             let mut collect = |i: usize, outcome: Outcome<NX, NU>| finished.push((i, outcome));
-            let starts = starts_with(scenario, options, &mut |i, start| {
+            let starts = starts_with(scenario, options, deadline, &mut |i, start| {
                 known.push(start.clone());
                 if start.skip.is_none() {
                     let job = Job {
@@ -252,7 +264,7 @@ pub fn plan<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, con
             (starts, search_seconds, used)
         }
         None => {
-            let starts = starts(scenario, options)?;
+            let starts = starts_with(scenario, options, deadline, &mut |_, _| {})?;
             let search_seconds = started.elapsed().as_secs_f64();
             outcomes.resize_with(starts.len(), || None);
             for (i, start) in starts.iter().enumerate() {

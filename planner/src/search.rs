@@ -59,6 +59,10 @@ struct Grid {
     ny: usize,
     nz: usize,
     nphi: usize,
+    /// Cell sizes in position (m) and angle (rad): [`POSITION_STEP`] and [`ANGLE_STEP`]
+    /// divided by the refinement.
+    step: f64,
+    angle_step: f64,
 }
 
 impl Grid {
@@ -74,9 +78,9 @@ impl Grid {
     }
     fn config(&self, c: [usize; 3]) -> [f64; 3] {
         [
-            self.y0 + c[0] as f64 * POSITION_STEP,
-            self.z0 + c[1] as f64 * POSITION_STEP,
-            self.phi0 + c[2] as f64 * ANGLE_STEP,
+            self.y0 + c[0] as f64 * self.step,
+            self.z0 + c[1] as f64 * self.step,
+            self.phi0 + c[2] as f64 * self.angle_step,
         ]
     }
     fn nearest(&self, q: [f64; 3]) -> [usize; 3] {
@@ -84,9 +88,9 @@ impl Grid {
             (((value - origin) / step).round().max(0.0) as usize).min(count - 1)
         };
         [
-            cell(q[0], self.y0, POSITION_STEP, self.ny),
-            cell(q[1], self.z0, POSITION_STEP, self.nz),
-            cell(q[2], self.phi0, ANGLE_STEP, self.nphi),
+            cell(q[0], self.y0, self.step, self.ny),
+            cell(q[1], self.z0, self.step, self.nz),
+            cell(q[2], self.phi0, self.angle_step, self.nphi),
         ]
     }
 }
@@ -202,11 +206,12 @@ pub fn routes_besides<
     count: usize,
     known: &[Vec<[f64; 3]>],
 ) -> Result<Vec<Route>, SearchError> {
-    routes_with(scenario, count, known, &mut |_| {})
+    routes_with(scenario, count, known, &mut |_| true)
 }
 
 /// As [`routes_besides`], calling `on_route` with each route as soon as it is found (so that
-/// it can be solved while the search goes on).
+/// it can be solved while the search goes on); the search ends when `on_route` returns
+/// `false` (a planning budget spent: a route found later could not be solved).
 pub fn routes_with<
     V: PlannedVehicle<NX, NU, NR>,
     const NX: usize,
@@ -216,12 +221,40 @@ pub fn routes_with<
     scenario: &Sc<V, NX, NU>,
     count: usize,
     known: &[Vec<[f64; 3]>],
-    on_route: &mut dyn FnMut(&Route),
+    on_route: &mut dyn FnMut(&Route) -> bool,
 ) -> Result<Vec<Route>, SearchError> {
-    let mut searcher = Searcher::new(scenario, SEARCH_MARGIN)?;
-    // A world the margin closes may still be open at d_min itself.
-    if known.is_empty() && searcher.astar(&[], None).is_none() {
-        searcher = Searcher::new(scenario, 0.0)?;
+    routes_refined(scenario, count, known, 1, on_route)
+}
+
+/// Refinement of the search grid tried when the grid of [`POSITION_STEP`] and [`ANGLE_STEP`]
+/// finds no route though every body fits the openings alone (the caller's decision,
+/// [`crate::plan::starts`]): cells of half the size, eight times as many.
+pub const FINER_GRID: usize = 2;
+
+/// As [`routes_with`], on a grid `refine` times finer in each coordinate (at least 1).
+pub fn routes_refined<
+    V: PlannedVehicle<NX, NU, NR>,
+    const NX: usize,
+    const NU: usize,
+    const NR: usize,
+>(
+    scenario: &Sc<V, NX, NU>,
+    count: usize,
+    known: &[Vec<[f64; 3]>],
+    refine: usize,
+    on_route: &mut dyn FnMut(&Route) -> bool,
+) -> Result<Vec<Route>, SearchError> {
+    let refine = refine.max(1);
+    let mut searcher = Searcher::new(scenario, SEARCH_MARGIN, refine)?;
+    // A world the margin closes may still be open at d_min itself. Nothing is penalized yet,
+    // so the path of this first run is the first attempt's (kept: A* is most of the time to
+    // the first route, which a worker waits for).
+    let mut first = None;
+    if known.is_empty() {
+        first = searcher.astar(&[], None);
+        if first.is_none() {
+            searcher = Searcher::new(scenario, 0.0, refine)?;
+        }
     }
     let mut penalized = vec![false; searcher.total];
     let mut seen: Vec<String> = Vec::new();
@@ -233,7 +266,11 @@ pub fn routes_with<
     let attempts = count.max(1) * ATTEMPTS_PER_ROUTE;
     let mut repeated = 0;
     for attempt in 0..attempts {
-        let Some(nodes) = searcher.astar(&penalized, None) else {
+        let path = match first.take() {
+            Some(nodes) => Some(nodes),
+            None => searcher.astar(&penalized, None),
+        };
+        let Some(nodes) = path else {
             if attempt == 0 && known.is_empty() {
                 return Err(SearchError::NoPath(searcher.describe()));
             }
@@ -266,9 +303,9 @@ pub fn routes_with<
             repeated = 0;
             seen.push(class);
             let route = searcher.route(&configs);
-            on_route(&route);
+            let go_on = on_route(&route);
             found.push(route);
-            if found.len() >= count.max(1) {
+            if found.len() >= count.max(1) || !go_on {
                 break;
             }
         } else {
@@ -299,15 +336,16 @@ impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const 
     Searcher<'a, V, NX, NU, NR>
 {
     /// The search of `scenario`, keeping `d_min + margin` from the obstacles.
-    fn new(scenario: &'a Sc<V, NX, NU>, margin: f64) -> Result<Self, SearchError> {
+    fn new(scenario: &'a Sc<V, NX, NU>, margin: f64, refine: usize) -> Result<Self, SearchError> {
         let b = &scenario.bounds;
+        let (step, angle_step) = (POSITION_STEP / refine as f64, ANGLE_STEP / refine as f64);
         let q_start = search_configuration::<V, NX, NU, NR>(&scenario.start);
         let q_goal = search_configuration::<V, NX, NU, NR>(&scenario.goal);
         let (lo, hi) = swing_range(scenario);
         // Counted in f64 first: a world box of 1e308 m overflows any integer count.
-        let cells = ((b.world_y[1] - b.world_y[0]) / POSITION_STEP + 1.0)
-            * ((b.world_z[1] - b.world_z[0]) / POSITION_STEP + 1.0)
-            * (((hi - lo) / ANGLE_STEP).max(0.0) + 1.0);
+        let cells = ((b.world_y[1] - b.world_y[0]) / step + 1.0)
+            * ((b.world_z[1] - b.world_z[0]) / step + 1.0)
+            * (((hi - lo) / angle_step).max(0.0) + 1.0);
         if cells.is_nan() || cells > MAX_GRID_CELLS as f64 {
             return Err(SearchError::GridTooLarge {
                 world_y: b.world_y,
@@ -319,9 +357,11 @@ impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const 
             y0: b.world_y[0],
             z0: b.world_z[0],
             phi0: lo,
-            ny: ((b.world_y[1] - b.world_y[0]) / POSITION_STEP) as usize + 1,
-            nz: ((b.world_z[1] - b.world_z[0]) / POSITION_STEP) as usize + 1,
-            nphi: ((hi - lo) / ANGLE_STEP).max(0.0) as usize + 1,
+            ny: ((b.world_y[1] - b.world_y[0]) / step) as usize + 1,
+            nz: ((b.world_z[1] - b.world_z[0]) / step) as usize + 1,
+            nphi: ((hi - lo) / angle_step).max(0.0) as usize + 1,
+            step,
+            angle_step,
         };
         let start = grid.index(grid.nearest(q_start));
         let goal = grid.index(grid.nearest(q_goal));
@@ -462,12 +502,12 @@ impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const 
     fn mark(&self, configs: &[[f64; 3]], penalized: &mut [bool]) {
         let l = self.scenario.params.swing_arm().max(1e-9);
         let reach = [
-            (CORRIDOR / POSITION_STEP).ceil() as i64,
-            (CORRIDOR / POSITION_STEP).ceil() as i64,
-            (CORRIDOR / (l * ANGLE_STEP)).ceil() as i64,
+            (CORRIDOR / self.grid.step).ceil() as i64,
+            (CORRIDOR / self.grid.step).ceil() as i64,
+            (CORRIDOR / (l * self.grid.angle_step)).ceil() as i64,
         ];
         let size = [self.grid.ny, self.grid.nz, self.grid.nphi];
-        for q in dense(self.scenario, configs, 0.5 * POSITION_STEP) {
+        for q in dense(self.scenario, configs, 0.5 * self.grid.step) {
             let c = self.grid.nearest(q);
             let range = |axis: usize| {
                 let lo = (c[axis] as i64 - reach[axis]).max(0) as usize;

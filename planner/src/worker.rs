@@ -216,15 +216,20 @@ fn spawn(
     Ok((child, reader))
 }
 
+/// Kills a worker and collects it.
+fn kill(mut running: Running) {
+    let _ = running.child.kill();
+    let _ = running.child.wait();
+    let _ = running.reader.join();
+}
+
 fn finish<const NX: usize, const NU: usize>(
     mut running: Running,
     timed_out: bool,
     timeout: Duration,
 ) -> Outcome<NX, NU> {
     if timed_out {
-        let _ = running.child.kill();
-        let _ = running.child.wait();
-        let _ = running.reader.join();
+        kill(running);
         return Outcome::Failed(format!(
             "worker timed out after {:.1} s (killed)",
             timeout.as_secs_f64()
@@ -248,6 +253,10 @@ fn finish<const NX: usize, const NU: usize>(
 /// Why a start is not solved when the planning budget ran out before it began.
 pub const BUDGET_SPENT: &str = "not solved: the planning budget was spent before this start";
 
+/// Why a start has no result when its worker was still busy well past the planning deadline.
+pub const BUDGET_STOPPED: &str =
+    "stopped: its worker was still busy after the planning budget ran out (killed)";
+
 /// Child processes solving jobs, at most `workers` at a time, each killed after `timeout`.
 /// Jobs submitted while every worker is busy wait their turn.
 pub struct Pool<'a, const NX: usize = 8, const NU: usize = 2> {
@@ -256,6 +265,8 @@ pub struct Pool<'a, const NX: usize = 8, const NU: usize = 2> {
     timeout: Duration,
     running: Vec<Running>,
     queue: std::collections::VecDeque<(usize, Job)>,
+    /// Workers still running at this instant are stopped ([`Pool::stop_at`]).
+    stop_at: Option<Instant>,
 }
 
 impl<'a, const NX: usize, const NU: usize> Pool<'a, NX, NU> {
@@ -266,7 +277,14 @@ impl<'a, const NX: usize, const NU: usize> Pool<'a, NX, NU> {
             timeout,
             running: Vec::new(),
             queue: Default::default(),
+            stop_at: None,
         }
+    }
+
+    /// Stops (kills) every worker still running at `instant`, its start reported failed
+    /// ([`BUDGET_STOPPED`]); `None`: none is stopped before its timeout.
+    pub fn stop_at(&mut self, instant: Option<Instant>) {
+        self.stop_at = instant;
     }
 
     /// Runs at most `workers` (at least 1) jobs at a time from now on (running ones are not
@@ -317,10 +335,17 @@ impl<'a, const NX: usize, const NU: usize> Pool<'a, NX, NU> {
         while i < self.running.len() {
             let exited = matches!(self.running[i].child.try_wait(), Ok(Some(_)) | Err(_));
             let timed_out = !exited && self.running[i].started.elapsed() > self.timeout;
-            if exited || timed_out {
+            let stopped = !exited && self.stop_at.is_some_and(|t| Instant::now() >= t);
+            if exited || timed_out || stopped {
                 let job = self.running.swap_remove(i);
                 let index = job.index;
-                done(index, finish(job, timed_out, self.timeout));
+                let outcome = if stopped && !timed_out {
+                    kill(job);
+                    Outcome::Failed(BUDGET_STOPPED.into())
+                } else {
+                    finish(job, timed_out, self.timeout)
+                };
+                done(index, outcome);
                 finished_any = true;
             } else {
                 i += 1;

@@ -2,6 +2,8 @@
 //! homotopy classes, each with its signature and length, a route much longer than the
 //! shortest marked skipped; a search that finds no route is explained in the world's terms.
 
+use std::time::Instant;
+
 use crate::plan::{nlp_spec, PlanError, PlanOptions};
 use crate::scenario::Scenario;
 use crate::search;
@@ -27,10 +29,11 @@ pub fn starts<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, c
     scenario: &Scenario<V, NX, NU>,
     options: &PlanOptions,
 ) -> Result<Vec<Start>, PlanError> {
-    starts_with(scenario, options, &mut |_, _| {})
+    starts_with(scenario, options, None, &mut |_, _| {})
 }
 
-/// As [`starts`], calling `on_start(index, start)` as soon as each start is known.
+/// As [`starts`], calling `on_start(index, start)` as soon as each start is known; past
+/// `deadline` the search looks for no further route (none could be solved in time).
 pub fn starts_with<
     V: PlannedVehicle<NX, NU, NR>,
     const NX: usize,
@@ -39,6 +42,7 @@ pub fn starts_with<
 >(
     scenario: &Scenario<V, NX, NU>,
     options: &PlanOptions,
+    deadline: Option<Instant>,
     on_start: &mut dyn FnMut(usize, &Start),
 ) -> Result<Vec<Start>, PlanError> {
     let wanted = options.starts.max(1);
@@ -102,8 +106,27 @@ pub fn starts_with<
             };
             on_start(offset + searched.len(), &start);
             searched.push(start);
+            deadline.is_none_or(|d| Instant::now() < d)
         };
-        match search::routes_with(scenario, wanted - offset, &known, &mut on_route) {
+        let mut found = search::routes_with(scenario, wanted - offset, &known, &mut on_route);
+        // No route on the grid though every body fits every opening alone: the passage may
+        // be narrower than the grid resolves (offset triangles whose opening leaves a few
+        // centimetres), so the search looks again on a finer grid.
+        if matches!(found, Err(search::SearchError::NoPath(_)))
+            && crate::explain::crossing(scenario).is_some_and(|c| !c.blocks())
+        {
+            let finer = search::routes_refined(
+                scenario,
+                wanted - offset,
+                &known,
+                search::FINER_GRID,
+                &mut on_route,
+            );
+            if finer.is_ok() {
+                found = finer;
+            }
+        }
+        match found {
             Ok(_) => {}
             Err(e @ search::SearchError::NoPath(_)) if starts.is_empty() => {
                 return Err(PlanError::NoRoute {

@@ -12,6 +12,7 @@
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
+use std::time::Instant;
 
 use crate::scenario::Scenario;
 use crate::vehicle::{search_configuration, PlannedVehicle};
@@ -223,7 +224,7 @@ pub fn routes_with<
     known: &[Vec<[f64; 3]>],
     on_route: &mut dyn FnMut(&Route) -> bool,
 ) -> Result<Vec<Route>, SearchError> {
-    routes_refined(scenario, count, known, 1, on_route)
+    routes_refined(scenario, count, known, 1, None, on_route)
 }
 
 /// Refinement of the search grid tried when the grid of [`POSITION_STEP`] and [`ANGLE_STEP`]
@@ -231,7 +232,9 @@ pub fn routes_with<
 /// [`crate::plan::starts`]): cells of half the size, eight times as many.
 pub const FINER_GRID: usize = 2;
 
-/// As [`routes_with`], on a grid `refine` times finer in each coordinate (at least 1).
+/// As [`routes_with`], on a grid `refine` times finer in each coordinate (at least 1); past
+/// `deadline` every A* run gives up (a finer grid of a world with no passage is eight times
+/// the cells to exhaust, seconds on a loaded machine).
 pub fn routes_refined<
     V: PlannedVehicle<NX, NU, NR>,
     const NX: usize,
@@ -242,10 +245,12 @@ pub fn routes_refined<
     count: usize,
     known: &[Vec<[f64; 3]>],
     refine: usize,
+    deadline: Option<Instant>,
     on_route: &mut dyn FnMut(&Route) -> bool,
 ) -> Result<Vec<Route>, SearchError> {
     let refine = refine.max(1);
     let mut searcher = Searcher::new(scenario, SEARCH_MARGIN, refine)?;
+    searcher.deadline = deadline;
     // A world the margin closes may still be open at d_min itself. Nothing is penalized yet,
     // so the path of this first run is the first attempt's (kept: A* is most of the time to
     // the first route, which a worker waits for).
@@ -254,6 +259,7 @@ pub fn routes_refined<
         first = searcher.astar(&[], None);
         if first.is_none() {
             searcher = Searcher::new(scenario, 0.0, refine)?;
+            searcher.deadline = deadline;
         }
     }
     let mut penalized = vec![false; searcher.total];
@@ -330,6 +336,8 @@ struct Searcher<'a, V, const NX: usize, const NU: usize, const NR: usize> {
     q_goal: [f64; 3],
     /// 0 unknown, 1 free, 2 blocked (shared by every A* run).
     state: Vec<u8>,
+    /// A* gives up past this instant.
+    deadline: Option<Instant>,
 }
 
 impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>
@@ -377,6 +385,7 @@ impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const 
             q_start,
             q_goal,
             state: vec![0u8; total],
+            deadline: None,
         })
     }
 
@@ -412,10 +421,15 @@ impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const 
             node: start,
         });
         let mut found = false;
+        let mut expanded = 0usize;
         while let Some(Entry { f: _, node }) = heap.pop() {
             if node == goal {
                 found = true;
                 break;
+            }
+            expanded += 1;
+            if expanded.is_multiple_of(4096) && self.deadline.is_some_and(|d| Instant::now() >= d) {
+                return None;
             }
             let c = self.grid.coords(node);
             let qc = self.grid.config(c);

@@ -109,6 +109,7 @@ pub fn starts_with<
             deadline.is_none_or(|d| Instant::now() < d)
         };
         let mut found = search::routes_with(scenario, wanted - offset, &known, &mut on_route);
+        let mut finer_stopped = false;
         // No route on the grid though every body fits every opening alone: the passage may
         // be narrower than the grid resolves (offset triangles whose opening leaves a few
         // centimetres), so the search looks again on a finer grid.
@@ -120,19 +121,24 @@ pub fn starts_with<
                 wanted - offset,
                 &known,
                 search::FINER_GRID,
+                deadline,
                 &mut on_route,
             );
             if finer.is_ok() {
                 found = finer;
             }
+            finer_stopped = deadline.is_some_and(|d| Instant::now() >= d);
         }
         match found {
             Ok(_) => {}
             Err(e @ search::SearchError::NoPath(_)) if starts.is_empty() => {
-                return Err(PlanError::NoRoute {
-                    search: e,
-                    why: crate::explain::no_route(scenario),
-                })
+                let mut why = crate::explain::no_route(scenario);
+                if finer_stopped {
+                    why.push_str(
+                        " (the search on the finer grid was stopped by the planning budget)",
+                    );
+                }
+                return Err(PlanError::NoRoute { search: e, why });
             }
             Err(e) if starts.is_empty() => return Err(e.into()),
             Err(_) => {}

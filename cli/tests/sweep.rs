@@ -43,6 +43,7 @@ fn a_bad_sweep_file_is_refused_naming_the_field() {
         ("estimation = []\n", "estimation", "at least one"),
         ("estimation = [\"truth\", \"truth\"]\n", "estimation", "once"),
         ("tracker_observer = 1\n", "(file)", "tracker_observer"),
+        ("estimated_forces = \"yes\"\n", "(file)", "estimated_forces"),
         ("step = 0\n", "step", "(0, 1]"),
         ("[success]\ngoal_tolerance = -1\n", "success.goal_tolerance", ">= 0"),
         ("[grid]\nwind = [1.0]\n", "(file)", "wind"),

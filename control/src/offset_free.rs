@@ -180,6 +180,21 @@ impl Disturbance {
         target
     }
 
+    /// The disturbance kept within [`MAX_FORCE_SHARE`] of the weight of a tracked mass
+    /// `mass` (gravity `g`) and its mass error within [`MAX_MASS_SHARE`] of `mass`: what a
+    /// slack cable, a collision or a reset cannot push an estimate beyond.
+    pub fn within_limits(mut self, mass: f64, g: f64) -> Self {
+        let limit = MAX_FORCE_SHARE * mass * g;
+        let norm = self.force.norm();
+        if norm > limit {
+            self.force *= limit / norm;
+        }
+        self.mass_error = self
+            .mass_error
+            .clamp(-MAX_MASS_SHARE * mass, MAX_MASS_SHARE * mass);
+        self
+    }
+
     fn as_vector(&self) -> Vector3<f64> {
         Vector3::new(self.force[0], self.force[1], self.mass_error)
     }
@@ -260,17 +275,8 @@ impl<const NX: usize, const NU: usize> LoadForceObserver<NX, NU> {
             return;
         }
         self.information = information;
-        let mut estimate = Disturbance::from_vector(&updated);
-        let mass = p.tracked_mass();
-        let limit = MAX_FORCE_SHARE * mass * p.gravity();
-        let norm = estimate.force.norm();
-        if norm > limit {
-            estimate.force *= limit / norm;
-        }
-        estimate.mass_error = estimate
-            .mass_error
-            .clamp(-MAX_MASS_SHARE * mass, MAX_MASS_SHARE * mass);
-        self.estimate = estimate;
+        self.estimate =
+            Disturbance::from_vector(&updated).within_limits(p.tracked_mass(), p.gravity());
     }
 
     /// The disturbance to compensate at sample `j` for measured state `x`: the estimate

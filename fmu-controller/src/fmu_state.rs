@@ -56,6 +56,7 @@ impl<V: TrackerVehicle<NX, NU>, const NX: usize, const NU: usize> Configuration<
             Saturation::PerRotor
         };
         fields.bool(&mut settings.offset_free)?;
+        fields.bool(&mut self.use_estimated_forces)?;
         fields.f64s(&mut self.noise.sigma)?;
         fields.i32(&mut self.noise.seed)?;
         fields.i32(&mut self.lqr_mode)?;
@@ -106,6 +107,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
     ) -> Result<(), StateError> {
         self.config.fields(fields)?;
         fields.f64s(self.x.as_mut_slice())?;
+        fields.f64s(&mut self.estimated)?;
         fields.f64(&mut self.time)?;
         fields.f64(&mut self.start_time)?;
         fields.f64s(self.command.as_mut_slice())?;
@@ -130,6 +132,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
         fields.bool(&mut self.warned_multi_sample)?;
         fields.bool(&mut self.fresh_inputs)?;
         fields.f64s(self.computed_with.as_mut_slice())?;
+        fields.f64s(&mut self.computed_with_estimated)?;
         for observer in [&mut self.observer, &mut self.observer_before] {
             let mut values = observer.to_array();
             fields.f64s(&mut values)?;

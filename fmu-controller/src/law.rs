@@ -50,6 +50,10 @@ pub enum RealRole {
     ObstacleSlack,
     /// The standard deviation of the measurement noise on the states of a kind.
     NoiseSigma(crate::noise::Kind),
+    /// An estimator's force on the tracked point, `y` (0) or `z` (1) (an input).
+    EstimatedForce(usize),
+    /// An estimator's mass error at the tracked point (an input).
+    EstimatedMassError,
 }
 
 /// What an Integer variable of a tracker description stands for.
@@ -78,6 +82,7 @@ pub enum BooleanRole {
     KeepMoment,
     OffsetFree,
     ObstacleConstraints,
+    UseEstimatedForces,
 }
 
 /// A law's start values, as the tracker's types.
@@ -91,6 +96,7 @@ pub struct TrackerStart<V, const NX: usize, const NU: usize> {
     /// The corridor table's start value (the LQR has none: empty).
     pub corridor: &'static str,
     pub noise: crate::noise::MeasurementNoise,
+    pub use_estimated_forces: bool,
 }
 
 /// The MPC's QP solver; a clone keeps the fallback count and the warm start (the rows the
@@ -216,6 +222,7 @@ macro_rules! tracker_start {
                 ],
                 seed: s.noise_seed,
             },
+            use_estimated_forces: s.use_estimated_forces,
         }
     }};
 }
@@ -242,6 +249,7 @@ macro_rules! real_roles {
             $V::SIGMA_ANGLE => RealRole::NoiseSigma($crate::noise::Kind::Angle),
             $V::SIGMA_VELOCITY => RealRole::NoiseSigma($crate::noise::Kind::Velocity),
             $V::SIGMA_RATE => RealRole::NoiseSigma($crate::noise::Kind::Rate),
+            $V::MASS_ERROR_EST => RealRole::EstimatedMassError,
             $($own)*
         }
     };
@@ -293,6 +301,7 @@ macro_rules! vehicle_laws {
                 Ok(match V::try_from(vr)? {
                     V::KEEP_MOMENT => BooleanRole::KeepMoment,
                     V::OFFSET_FREE => BooleanRole::OffsetFree,
+                    V::USE_ESTIMATED_FORCES => BooleanRole::UseEstimatedForces,
                 })
             }
 
@@ -366,6 +375,7 @@ macro_rules! vehicle_laws {
                     V::KEEP_MOMENT => BooleanRole::KeepMoment,
                     V::OFFSET_FREE => BooleanRole::OffsetFree,
                     V::OBSTACLE_CONSTRAINTS => BooleanRole::ObstacleConstraints,
+                    V::USE_ESTIMATED_FORCES => BooleanRole::UseEstimatedForces,
                 })
             }
 

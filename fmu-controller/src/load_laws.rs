@@ -46,6 +46,8 @@ macro_rules! load_real_roles {
             $V::LOAD_FORCE_Y => RealRole::Force(0),
             $V::LOAD_FORCE_Z => RealRole::Force(1),
             $V::LOAD_MASS_ERROR => RealRole::MassError,
+            $V::F_LY_EST => RealRole::EstimatedForce(0),
+            $V::F_LZ_EST => RealRole::EstimatedForce(1),
             $($own)*
         })
     };

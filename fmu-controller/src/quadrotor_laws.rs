@@ -39,6 +39,8 @@ macro_rules! quadrotor_real_roles {
             $V::FORCE_Y => RealRole::Force(0),
             $V::FORCE_Z => RealRole::Force(1),
             $V::MASS_ERROR => RealRole::MassError,
+            $V::F_Y_EST => RealRole::EstimatedForce(0),
+            $V::F_Z_EST => RealRole::EstimatedForce(1),
             $($own)*
         })
     };

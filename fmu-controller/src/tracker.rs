@@ -13,14 +13,16 @@
 //! ([`crate::noise`]: a function of the seed, the sample index and the state) and both the
 //! observer and the control law see that; the `tracking_error` output is of the state as
 //! given (the true one: sweeps read it as a metric), and a new measurement is recognized by
-//! the state as given too.
+//! the state as given too, and by the estimator's force inputs. The disturbance a law
+//! predicts with is its own observer's estimate plus, with `use_estimated_forces`, those
+//! inputs; at 0 (unwired) they add nothing, to the bit.
 
 use std::marker::PhantomData;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use nalgebra::SVector;
-use quadload_control::offset_free::LoadForceObserver;
+use nalgebra::{SVector, Vector2};
+use quadload_control::offset_free::{Disturbance, LoadForceObserver};
 use quadload_control::schedule::{LqrMode, Saturation, Schedule, TrackerSettings};
 use quadload_fmi_export::uri::file_uri_to_path;
 use quadload_fmi_export::{Environment, Logger, Model, ModelError, StepError};
@@ -32,6 +34,7 @@ use crate::law::{BooleanRole, IntegerRole, Law, QpSolver, RealRole, StringRole};
 use crate::noise::MeasurementNoise;
 use crate::vehicle::TrackerVehicle;
 use quadload_physics::vehicle::NamedParameters;
+use quadload_physics::Vehicle;
 
 fn not_settable(value_type: ValueType, value_reference: u32) -> ModelError {
     ModelError::NotSettable {
@@ -72,6 +75,8 @@ pub(crate) struct Configuration<V, const NX: usize, const NU: usize> {
     pub corridor: String,
     pub resource_dir: Option<PathBuf>,
     pub noise: MeasurementNoise,
+    /// Whether the estimator's force inputs are the disturbance the law predicts with.
+    pub use_estimated_forces: bool,
 }
 
 /// One controller instance.
@@ -80,6 +85,8 @@ pub struct TrackerModel<L: Law<NX, NU>, const NX: usize = 8, const NU: usize = 2
     law: PhantomData<L>,
     pub(crate) config: Configuration<L::Vehicle, NX, NU>,
     pub(crate) x: SVector<f64, NX>,
+    /// The estimator's inputs: the force on the tracked point (`y`, `z`) and its mass error.
+    pub(crate) estimated: [f64; 3],
     pub(crate) schedule: Option<Arc<Schedule<L::Vehicle, NX, NU>>>,
     /// The configuration the schedule was built from, as the FMU state writes it (empty
     /// before initialization): a restored state with the same one keeps the schedule.
@@ -101,6 +108,8 @@ pub struct TrackerModel<L: Law<NX, NU>, const NX: usize = 8, const NU: usize = 2
     pub(crate) fresh_inputs: bool,
     /// The measurement the current command was computed from.
     pub(crate) computed_with: SVector<f64, NX>,
+    /// The estimator's inputs the current command was computed from.
+    pub(crate) computed_with_estimated: [f64; 3],
     /// The force estimate (offset-free tracking), and as it was before the current sample
     /// (a sample computed again from a new measurement starts from it).
     pub(crate) observer: LoadForceObserver<NX, NU>,
@@ -209,8 +218,10 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
                 corridor: start.corridor.to_string(),
                 resource_dir,
                 noise: start.noise,
+                use_estimated_forces: start.use_estimated_forces,
             },
             x: SVector::zeros(),
+            estimated: [0.0; 3],
             schedule: None,
             built_from: Arc::from(Vec::new()),
             qp_solver: None,
@@ -227,6 +238,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
             warned_multi_sample: false,
             fresh_inputs: false,
             computed_with: SVector::zeros(),
+            computed_with_estimated: [0.0; 3],
             observer: LoadForceObserver::default(),
             observer_before: LoadForceObserver::default(),
         }
@@ -250,7 +262,9 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
         let at_sample = (t - self.sample_time(&s, j)).abs() <= tol || t < s.t0;
         if !at_sample
             || (from_read && !self.fresh_inputs)
-            || (self.last_sample == Some(j) && self.computed_with == self.x)
+            || (self.last_sample == Some(j)
+                && self.computed_with == self.x
+                && self.computed_with_estimated == self.estimated)
         {
             return;
         }
@@ -260,7 +274,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
             self.observer_before = self.observer;
         }
         let measured = self.config.noise.measured::<L::Vehicle, NX, NU>(j, &self.x);
-        let disturbance = self.observer.disturbance(&s, j, &measured);
+        let disturbance = self.disturbance(&s, j, &measured);
         self.command = match &mut self.qp_solver {
             Some(solver) => {
                 let out = solver.mpc.command_to(&s, j, &measured, &disturbance);
@@ -277,6 +291,29 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
         self.reference_position = s.tracked_reference(j);
         self.last_sample = Some(j);
         self.computed_with = self.x;
+        self.computed_with_estimated = self.estimated;
+    }
+
+    /// The disturbance the law predicts with at sample `j`: the own observer's estimate
+    /// (none unless `offset_free`) plus, with `use_estimated_forces`, the estimator's inputs,
+    /// kept within the observer's limits. Unwired inputs are 0 and add nothing, to the bit.
+    fn disturbance(
+        &mut self,
+        s: &Schedule<L::Vehicle, NX, NU>,
+        j: usize,
+        measured: &SVector<f64, NX>,
+    ) -> Disturbance {
+        let own = self.observer.disturbance(s, j, measured);
+        if !self.config.use_estimated_forces || self.estimated == [0.0; 3] {
+            return own;
+        }
+        let [f_y, f_z, mass_error] = self.estimated;
+        let p = &s.settings.params;
+        Disturbance {
+            force: own.force + Vector2::new(f_y, f_z),
+            mass_error: own.mass_error + mass_error,
+        }
+        .within_limits(p.tracked_mass(), p.gravity())
     }
 
     pub(crate) fn fallbacks(&self) -> i32 {
@@ -332,6 +369,8 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L,
             RealRole::ObstaclePenalty => settings.obstacle_penalty,
             RealRole::ObstacleSlack => self.obstacle_slack,
             RealRole::NoiseSigma(kind) => self.config.noise.sigma(kind),
+            RealRole::EstimatedForce(i) => self.estimated[i],
+            RealRole::EstimatedMassError => self.estimated[2],
         })
     }
 
@@ -340,6 +379,14 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L,
         match L::real_role(vr)? {
             RealRole::Measured(i) => {
                 self.x[i] = value;
+                self.fresh_inputs = true;
+            }
+            RealRole::EstimatedForce(i) => {
+                self.estimated[i] = value;
+                self.fresh_inputs = true;
+            }
+            RealRole::EstimatedMassError => {
+                self.estimated[2] = value;
                 self.fresh_inputs = true;
             }
             RealRole::StateWeight(i) => settings.q[i] = value,
@@ -406,6 +453,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L,
             BooleanRole::KeepMoment => self.config.settings.saturation == Saturation::KeepMoment,
             BooleanRole::OffsetFree => self.config.settings.offset_free,
             BooleanRole::ObstacleConstraints => self.config.settings.obstacle_constraints,
+            BooleanRole::UseEstimatedForces => self.config.use_estimated_forces,
         })
     }
 
@@ -420,6 +468,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L,
             }
             BooleanRole::OffsetFree => self.config.settings.offset_free = value,
             BooleanRole::ObstacleConstraints => self.config.settings.obstacle_constraints = value,
+            BooleanRole::UseEstimatedForces => self.config.use_estimated_forces = value,
         }
         Ok(())
     }

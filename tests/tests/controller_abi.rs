@@ -26,6 +26,9 @@ struct Family {
     plant_xml: &'static str,
     lqr_xml: &'static str,
     mpc_xml: &'static str,
+    estimator_xml: &'static str,
+    /// The inputs of the estimator's force and mass error, named as its outputs.
+    estimated: &'static [&'static str],
     /// The measured states, named as the plant's outputs; the first two are the tracked
     /// position.
     states: &'static [&'static str],
@@ -46,6 +49,8 @@ const LOAD: Family = Family {
     plant_xml: files::PLANT,
     lqr_xml: files::LQR,
     mpc_xml: files::MPC,
+    estimator_xml: files::LOAD_ESTIMATOR,
+    estimated: &["F_Ly_est", "F_Lz_est", "mass_error_est"],
     states: &[
         "y_L", "z_L", "phi_L", "phi_Q", "dy_L", "dz_L", "dphi_L", "dphi_Q",
     ],
@@ -63,6 +68,8 @@ const QUADROTOR: Family = Family {
     plant_xml: files::QUADROTOR,
     lqr_xml: files::QUADROTOR_LQR,
     mpc_xml: files::QUADROTOR_MPC,
+    estimator_xml: files::QUADROTOR_ESTIMATOR,
+    estimated: &["F_y_est", "F_z_est", "mass_error_est"],
     states: &["y", "z", "phi", "dy", "dz", "dphi"],
     position_ref: ["y_ref", "z_ref"],
     header: "time,y,z,phi,dy,dz,dphi,F1,F2",
@@ -104,8 +111,10 @@ fn every_controller_exports_everything_and_its_pair_shares_value_references() {
                 );
             }
         }
-        // Inputs named as the plant's outputs, and nothing else measured.
+        // Inputs named as the plant's outputs, then the estimator's force and mass error
+        // named as its outputs (so a loop wires them by name), and nothing else.
         let plant = parse(family.plant_xml).unwrap();
+        let estimator = parse(family.estimator_xml).unwrap();
         for m in [&a, &b] {
             let inputs: Vec<&str> = m
                 .variables
@@ -113,7 +122,20 @@ fn every_controller_exports_everything_and_its_pair_shares_value_references() {
                 .filter(|v| v.causality == quadload_model_description::Causality::Input)
                 .map(|v| &*v.name)
                 .collect();
-            assert_eq!(inputs, family.states, "{}", m.model_identifier);
+            let expected: Vec<&str> = family
+                .states
+                .iter()
+                .chain(family.estimated)
+                .copied()
+                .collect();
+            assert_eq!(inputs, expected, "{}", m.model_identifier);
+            for e in family.estimated {
+                let output = estimator.variable_by_name(e).unwrap();
+                assert_eq!(
+                    output.causality,
+                    quadload_model_description::Causality::Output
+                );
+            }
             for s in family.states {
                 let output = plant.variable_by_name(s).unwrap();
                 assert_eq!(

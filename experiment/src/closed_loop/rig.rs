@@ -129,6 +129,10 @@ pub struct Rig {
     /// Controller outputs recorded beyond the commands: the reference's tracked position
     /// (`y`, `z`) and the tracking error; both controllers of a rig name them alike.
     pub controller_recorded: [&'static str; 3],
+    /// Controller inputs the loop may leave unfed, at their start values (0: no effect):
+    /// the estimator's force on the tracked point and mass error, which only a loop with
+    /// the estimator feeds (by name: the estimator's outputs are named alike).
+    pub controller_open_inputs: &'static [&'static str],
     /// The plant's load-mass parameter, when it has a load.
     pub load_mass: Option<&'static str>,
     /// The plant's Boolean choosing a rigid rod over a cable, when it has a link.
@@ -150,6 +154,27 @@ pub const PLANT_DISTURBANCES: [&str; 4] = [
     plant_description::RealVariable::F_QY.name(),
     plant_description::RealVariable::F_QZ.name(),
 ];
+
+/// The load trackers' inputs of the estimator's force on the load and its mass error (both
+/// trackers name them alike, as the estimator's outputs).
+pub const LOAD_FORCE_INPUTS: [&str; 3] = {
+    use lqr_description::RealVariable as V;
+    [
+        V::F_LY_EST.name(),
+        V::F_LZ_EST.name(),
+        V::MASS_ERROR_EST.name(),
+    ]
+};
+
+/// The plain quadrotor trackers' inputs of the estimator's force and mass error.
+pub const QUADROTOR_FORCE_INPUTS: [&str; 3] = {
+    use quadrotor_lqr_description::RealVariable as V;
+    [
+        V::F_Y_EST.name(),
+        V::F_Z_EST.name(),
+        V::MASS_ERROR_EST.name(),
+    ]
+};
 
 /// The MPC's solve-time output, recorded on request.
 pub const QP_SOLVE_TIME: &str = mpc_description::RealVariable::QP_SOLVE_TIME.name();
@@ -237,6 +262,7 @@ pub static LOAD_RIG: Rig = Rig {
             V::TRACKING_ERROR.name(),
         ]
     },
+    controller_open_inputs: &LOAD_FORCE_INPUTS,
     load_mass: Some(plant_description::RealVariable::M_L.name()),
     rigid_rod: Some(plant_description::BooleanVariable::RIGID_ROD.name()),
 };
@@ -269,6 +295,7 @@ pub static QUADROTOR_RIG: Rig = Rig {
         use quadrotor_lqr_description::RealVariable as V;
         [V::Y_REF.name(), V::Z_REF.name(), V::TRACKING_ERROR.name()]
     },
+    controller_open_inputs: &QUADROTOR_FORCE_INPUTS,
     load_mass: None,
     rigid_rod: None,
 };
@@ -317,6 +344,7 @@ impl Rig {
         };
         let tracker = Part {
             recorded: &self.controller_recorded,
+            open_inputs: self.controller_open_inputs,
             ..Part::new(Role::Tracker, self.controller(controller))
         };
         std::iter::once(plant)

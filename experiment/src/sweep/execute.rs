@@ -105,6 +105,10 @@ fn overrides(
         "false"
     };
     out.push(system.parameter_override(tracker, "offset_free", observer)?);
+    if let (Some(fed), Estimation::Estimate) = (file.estimated_forces, spec.estimation) {
+        let fed = if fed { "true" } else { "false" };
+        out.push(system.parameter_override(tracker, "use_estimated_forces", fed)?);
+    }
     // The sensor's noise, and the estimator's noise model alike; without noise the FMUs'
     // own defaults (none) stand.
     let level = spec.value(Quantity::NoiseLevel);

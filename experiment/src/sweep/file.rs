@@ -10,6 +10,9 @@
 //! tracker_observer = false           # the trackers' own force observer (offset_free) on the
 //!                                    # estimate or readings (default false; on the truth it
 //!                                    # stays on, as before the estimator)
+//! estimated_forces = true            # the estimator's force estimate to the trackers on the
+//!                                    # estimate (their use_estimated_forces; default: the
+//!                                    # FMUs' own default)
 //! after_reference = 2.0              # s flown past the reference's end (default 2)
 //! step = 0.01                        # communication step, s (default 0.01)
 //!
@@ -146,6 +149,7 @@ struct Raw {
     controllers: Option<Vec<String>>,
     estimation: Option<Vec<String>>,
     tracker_observer: Option<bool>,
+    estimated_forces: Option<bool>,
     after_reference: Option<f64>,
     step: Option<f64>,
     grid: Option<RawQuantities<Vec<f64>>>,
@@ -356,6 +360,9 @@ pub struct SweepFile {
     pub estimation: Vec<Estimation>,
     /// The trackers' own force observer (`offset_free`) in loops with a sensor.
     pub tracker_observer: bool,
+    /// The trackers' `use_estimated_forces` in the loops on the estimate (`None`: their
+    /// FMUs' default).
+    pub estimated_forces: Option<bool>,
     pub after_reference: f64,
     pub step: f64,
     pub grid: Vec<(Quantity, Vec<f64>)>,
@@ -633,6 +640,7 @@ impl SweepFile {
             controllers,
             estimation,
             tracker_observer: raw.tracker_observer.unwrap_or(false),
+            estimated_forces: raw.estimated_forces,
             after_reference,
             step,
             grid,

@@ -131,6 +131,12 @@ fn demo_report_matches_csvs_the_papers_conclusions_hold_and_ours_meet_their_targ
             "fig5_error_heavy.png",
             "fig3_load_tight_ours.png",
             "fig5_error_heavy_ours.png",
+            "fig6_estimate_nominal.png",
+            "fig6_estimate_tight.png",
+            "fig6_estimate_heavy.png",
+            "fig6_estimate_nominal_ours.png",
+            "fig6_estimate_tight_ours.png",
+            "fig6_estimate_heavy_ours.png",
         ] {
             let p = tmp.path().join(name).join("figures").join(f);
             assert!(

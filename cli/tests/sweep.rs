@@ -382,7 +382,104 @@ fn the_loops_on_the_estimate_the_readings_and_the_truth_are_flown_side_by_side()
         "| lqr | estimate |",
         "| lqr | readings |",
         "| lqr | truth |",
+        "(figures/estimate_error.png)",
     ] {
         assert!(summary.contains(name), "{summary}");
     }
+    estimate_band_holds(&dir.path().join("out"), &table);
+}
+
+/// The sweep's figure of the estimate's error over time exists and is drawn, and the numbers
+/// behind it are the runs' own: each run's series has the RMS `results.csv` gives, and with
+/// one run per loop and noise level the band's median is that run's series (its RMS again).
+fn estimate_band_holds(out: &Path, table: &str) {
+    let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|c| *c == name).unwrap();
+    let rows: Vec<Vec<&str>> = table
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    let expected: Vec<(usize, f64)> = rows
+        .iter()
+        .filter(|r| !r[col("rms_estimate_error")].is_empty())
+        .map(|r| {
+            (
+                r[col("run")].parse().unwrap(),
+                r[col("rms_estimate_error")].parse().unwrap(),
+            )
+        })
+        .collect();
+    assert!(!expected.is_empty());
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs()) + 1e-18;
+    let runs = std::fs::read_to_string(out.join("figures/estimate_error_runs.csv")).unwrap();
+    let listed: Vec<(usize, f64)> = runs
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[0].parse().unwrap(), f[2].parse().unwrap())
+        })
+        .collect();
+    assert_eq!(listed.len(), expected.len(), "{runs}");
+    for ((run, rms), (want_run, want)) in listed.iter().zip(&expected) {
+        assert_eq!(run, want_run);
+        assert!(
+            close(*rms, *want),
+            "run {run}: {rms} against results.csv's {want}"
+        );
+    }
+    let bands = std::fs::read_to_string(out.join("figures/estimate_error.csv")).unwrap();
+    let mut by_band: std::collections::BTreeMap<(String, String, String), Vec<f64>> =
+        Default::default();
+    for line in bands.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let (n, median, p05, p95): (usize, f64, f64, f64) = (
+            f[4].parse().unwrap(),
+            f[5].parse().unwrap(),
+            f[6].parse().unwrap(),
+            f[7].parse().unwrap(),
+        );
+        assert!(p05 <= median && median <= p95, "{line}");
+        assert_eq!(n, 1, "one run per loop and noise level: {line}");
+        by_band
+            .entry((f[0].into(), f[1].into(), f[2].into()))
+            .or_default()
+            .push(median);
+    }
+    // The loops on a sensor at noise levels 0 and 1: the estimate and the readings.
+    assert_eq!(by_band.len(), 4, "{:?}", by_band.keys());
+    for ((controller, estimation, level), medians) in &by_band {
+        let row = rows
+            .iter()
+            .find(|r| {
+                r[col("controller")] == controller
+                    && r[col("estimation")] == estimation
+                    && r[col("noise_level")].parse::<f64>().unwrap()
+                        == level.parse::<f64>().unwrap()
+            })
+            .unwrap();
+        let want: f64 = row[col("rms_estimate_error")].parse().unwrap();
+        let got = (medians.iter().map(|v| v * v).sum::<f64>() / medians.len() as f64).sqrt();
+        assert!(
+            close(got, want),
+            "{controller} {estimation} {level}: {got} vs {want}"
+        );
+    }
+    // Drawn: the noise-level-1 band's line colour is there, and much of the figure is not
+    // the white background.
+    let png = image::open(out.join("figures/estimate_error.png"))
+        .unwrap()
+        .to_rgb8();
+    let level_one = png.pixels().filter(|p| p.0 == [31, 119, 180]).count();
+    let inked = png.pixels().filter(|p| p.0 != [255, 255, 255]).count();
+    assert!(
+        level_one > 200,
+        "the noise level 1 line: {level_one} pixels"
+    );
+    assert!(
+        inked > png.len() / 3 / 50,
+        "{inked} of {} pixels drawn",
+        png.len() / 3
+    );
 }

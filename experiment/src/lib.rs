@@ -31,6 +31,7 @@ pub mod metrics;
 pub mod package;
 pub mod package_fmi3;
 pub mod planning;
+pub(crate) mod plots;
 pub mod references;
 pub mod sweep;
 

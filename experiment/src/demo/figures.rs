@@ -16,7 +16,8 @@ use crate::closed_loop::{Controller, Role};
 use crate::error::ExperimentError;
 use crate::font::FONT;
 
-pub(super) type Res = Result<(), Box<dyn std::error::Error>>;
+use crate::plots::{draw_legend, line_legend, time_chart, time_extent};
+pub(super) use crate::plots::{figure_error, Res};
 
 pub(super) const LQR_COLOR: RGBColor = RGBColor(214, 39, 40);
 pub(super) const MPC_COLOR: RGBColor = RGBColor(31, 119, 180);
@@ -31,41 +32,6 @@ pub(super) fn controller_color(controller: Controller) -> RGBColor {
 
 pub(super) fn label(controller: Controller) -> String {
     controller.name().to_uppercase()
-}
-
-/// A legend entry for a line series of `color`.
-fn line_legend(x: i32, y: i32, color: RGBColor) -> PathElement<(i32, i32)> {
-    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-}
-
-/// The charts' legend box at `position`.
-fn draw_legend<'a, DB: DrawingBackend + 'a>(
-    chart: &mut ChartContext<
-        'a,
-        DB,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
-    position: SeriesLabelPosition,
-) -> Res
-where
-    DB::ErrorType: 'static,
-{
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 16))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(position)
-        .draw()?;
-    Ok(())
-}
-
-/// A figure's failure, naming its file.
-pub(super) fn figure_error(path: &Path, e: impl std::fmt::Display) -> ExperimentError {
-    ExperimentError::Figure {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    }
 }
 
 fn to_message<E: std::fmt::Display>(e: E) -> String {
@@ -404,39 +370,11 @@ fn errors_inner(
         );
         series.push((e, c));
     }
-    let t0 = series
-        .iter()
-        .flat_map(|(e, _)| e.first().map(|p| p.0))
-        .fold(f64::MAX, f64::min)
-        .min(0.0);
-    let t1 = series
-        .iter()
-        .flat_map(|(e, _)| e.last().map(|p| p.0))
-        .fold(0.0, f64::max)
-        .max(t0 + 0.1);
-    let top = series
-        .iter()
-        .flat_map(|(e, _)| e.iter().map(|p| p.1))
-        .fold(0.0, f64::max)
-        * 1.1
-        + 1e-3;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            format!(
-                "{name}: load position error, plant m_L = {plant_m_l:.3} kg, model m_L = {model_m_l:.3} kg"
-            ),
-            (FONT, 22),
-        )
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(65)
-        .build_cartesian_2d(t0..t1, 0.0..top)?;
-    chart
-        .configure_mesh()
-        .x_desc("time (s)")
-        .y_desc("|p_L - p_L,ref| (m)")
-        .label_style((FONT, 16))
-        .draw()?;
+    let caption = format!(
+        "{name}: load position error, plant m_L = {plant_m_l:.3} kg, model m_L = {model_m_l:.3} kg"
+    );
+    let extent = time_extent(series.iter().map(|(e, _)| e.as_slice()));
+    let mut chart = time_chart(&root, &caption, "|p_L - p_L,ref| (m)", extent)?;
     for (e, c) in &series {
         let color = controller_color(*c);
         let rms = super::rms(&e.iter().map(|p| p.1).collect::<Vec<_>>());

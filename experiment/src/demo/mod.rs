@@ -26,6 +26,7 @@
 //! row `k`'s plant state with row `k + 1`'s reference ([`load_errors`]).
 
 pub mod animation;
+pub mod estimation_figure;
 pub mod experiments;
 pub mod figures;
 pub mod progression;

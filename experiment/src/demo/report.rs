@@ -223,7 +223,8 @@ pub fn write(
                  controller -> plant, Gauss-Seidel (sensor, estimator, controller, plant: no delay), \
                  10 ms communication step, from the reference's start to its final time + 2 s. The \
                  demo's sensor is noise-free (its defaults); the estimate error is the estimator's \
-                 load position against the plant's at the same instant (RMS). Load error: \
+                 load position against the plant's at the same instant (RMS; Fig. 6 draws it over time \
+                 beside the load's tracking error). Load error: \
                  the plant's load position against the controller's y_L_ref, z_L_ref at the same \
                  instant. Time at an input limit: either rotor within 1e-6 N of F_min or F_max. \
                  Clearance: the smallest signed distance between a body (the quadrotor box, the \

@@ -11,8 +11,9 @@ use quadload_planner::scenario::Scenario;
 use serde_json::json;
 
 use super::{
-    experiments, figures, metrics, mkdir, stage, tight_limit, write_json, DemoOptions, Experiment,
-    ExperimentKind, ExperimentSpec, Flight, Replan, RunResult, ScenarioResult, HEAVY_FACTOR, STEP,
+    estimation_figure, experiments, figures, metrics, mkdir, stage, tight_limit, write_json,
+    DemoOptions, Experiment, ExperimentKind, ExperimentSpec, Flight, Replan, RunResult,
+    ScenarioResult, HEAVY_FACTOR, STEP,
 };
 use crate::closed_loop::{ClosedLoop, Controller, ReferenceTable, Variant, QP_SOLVE_TIME};
 use crate::error::ExperimentError;
@@ -409,10 +410,25 @@ pub(super) fn run(
             format!("Fig. 5: load tracking error with the heavier load, {whose}"),
             rel(&file),
         ));
+        for kind in ExperimentKind::ALL {
+            let file = format!("fig6_estimate_{}{suffix}.png", kind.name());
+            estimation_figure::estimation_errors(
+                &fig_dir.join(&file),
+                &format!("{name}, {}", kind.name()),
+                &flights_of(kind, variant),
+            )?;
+            figs.push((
+                format!(
+                    "Fig. 6 ({}): load tracking error beside the error of the estimate the trackers flew on, {whose}",
+                    kind.name()
+                ),
+                rel(&file),
+            ));
+        }
     }
     stage(
         progress,
-        &format!("{name}: drew Fig. 3-5 into {}", fig_dir.display()),
+        &format!("{name}: drew Fig. 3-6 into {}", fig_dir.display()),
         t0,
     );
     if !args.no_gif {

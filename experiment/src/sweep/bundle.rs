@@ -242,6 +242,7 @@ mod tests {
             flown: Err(format!("run {index} refused")),
             success: false,
             seconds: f64::NAN,
+            estimate_error: None,
         }
     }
 

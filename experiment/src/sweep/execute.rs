@@ -21,7 +21,7 @@ use quadload_planner::scenario::Scenario;
 
 use crate::closed_loop::{Controller, Estimation, ReferenceTable, Role, PLANT_DISTURBANCES};
 use crate::error::ExperimentError;
-use crate::metrics::{column, metrics, Metrics};
+use crate::metrics::{column, estimate_errors, metrics, Metrics};
 use crate::sweep::design::{self, RunSpec};
 use crate::sweep::file::{Gust, GustBody, Quantity, Success, SweepFile};
 use crate::Progress;
@@ -36,6 +36,11 @@ pub struct RunOutcome {
     pub success: bool,
     /// Wall time of the run (s).
     pub seconds: f64,
+    /// The error of the load position the tracker was given against the plant's over time,
+    /// `(t, m)` (`crate::metrics::estimate_errors`; `None` on the truth or when the run
+    /// failed): what `crate::sweep::estimate_band` draws.
+    #[serde(default)]
+    pub estimate_error: Option<Vec<(f64, f64)>>,
 }
 
 /// A sweep's closed loop: its controller and what the controller flies on.
@@ -347,8 +352,13 @@ fn fly_one(
         let m =
             metrics(sc, &result, (sc.bounds.f_min, f_max), file.step).map_err(|e| e.to_string())?;
         let goal = goal_distance(prepared, &result).map_err(|e| e.to_string())?;
-        Ok((m, goal))
+        let trace = estimate_errors(&result, "y_L", "z_L").map_err(|e| e.to_string())?;
+        Ok(((m, goal), trace))
     })();
+    let (flown, estimate_error) = match flown {
+        Ok((flown, trace)) => (Ok(flown), trace),
+        Err(e) => (Err(e), None),
+    };
     let success = match &flown {
         Ok((m, goal)) => succeeded(&file.success, m, *goal),
         Err(_) => false,
@@ -358,6 +368,7 @@ fn fly_one(
         flown,
         success,
         seconds: t0.elapsed().as_secs_f64(),
+        estimate_error,
     }
 }
 

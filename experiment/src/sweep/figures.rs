@@ -13,14 +13,7 @@ use crate::font::FONT;
 use crate::sweep::execute::{LoopKey, RunOutcome};
 use crate::sweep::file::{Quantity, SweepFile};
 
-type Res = Result<(), Box<dyn std::error::Error>>;
-
-fn figure_error(path: &Path, e: impl std::fmt::Display) -> ExperimentError {
-    ExperimentError::Figure {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    }
-}
+use crate::plots::{figure_error, Res};
 
 /// The quantities the sweep varies, in table order.
 fn varied(file: &SweepFile) -> Vec<Quantity> {
@@ -74,6 +67,7 @@ pub fn write(
     let path = dir.join("clearance.png");
     clearance_histogram(&path, file, rows).map_err(|e| figure_error(&path, e))?;
     written.push(path);
+    written.extend(super::estimate_band::write(file, rows, dir)?);
     Ok(written)
 }
 

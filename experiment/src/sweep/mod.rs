@@ -16,6 +16,7 @@
 pub mod bundle;
 mod cluster;
 pub mod design;
+pub mod estimate_band;
 pub mod execute;
 pub mod figures;
 pub mod file;

@@ -335,18 +335,21 @@ mod tests {
                 flown: Ok((metrics(true, Some([0.25, 0.05, 0.125])), 0.003)),
                 success: true,
                 seconds: 0.5,
+                estimate_error: None,
             },
             RunOutcome {
                 spec: spec(1, Controller::Mpc, Some(5)),
                 flown: Err("plant: F_max 0.57 is below \"F_min\", refused".into()),
                 success: false,
                 seconds: 0.01,
+                estimate_error: None,
             },
             RunOutcome {
                 spec: spec(2, Controller::Lqr, None),
                 flown: Ok((metrics(false, None), f64::INFINITY)),
                 success: false,
                 seconds: 0.25,
+                estimate_error: None,
             },
         ]
     }

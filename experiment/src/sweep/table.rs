@@ -250,6 +250,7 @@ pub fn summary(
             md.push('\n');
         }
     }
+    estimate_section(&mut md, file, rows);
     let json = serde_json::json!({
         "sweep": file.path,
         "runs": rows.len(),
@@ -259,4 +260,47 @@ pub fn summary(
         "by_grid_value": per_value,
     });
     (json, md)
+}
+
+/// `summary.md`'s section on the error of the estimate over time: the figure's link
+/// (`crate::sweep::estimate_band`) and, per loop on a sensor and noise level, the runs'
+/// median and 90 % quantile of the RMS estimate error; nothing when no loop has a sensor.
+fn estimate_section(md: &mut String, file: &SweepFile, rows: &[RunOutcome]) {
+    let bands = crate::sweep::estimate_band::bands(file, rows);
+    if bands.is_empty() {
+        return;
+    }
+    md.push_str(
+        "\n## Error of the estimate over time\n\n\
+         ![error of the estimate over time](figures/estimate_error.png)\n\n\
+         Median and 90 % band over runs at every time: `figures/estimate_error.csv`; each \
+         run's series and its RMS: `figures/estimate_error_runs.csv`.\n\n\
+         | controller | flies on | noise level | runs | median RMS estimate (mm) | 90 % of runs below (mm) |\n\
+         |---|---|---|---|---|---|\n",
+    );
+    for band in &bands {
+        let mut values: Vec<f64> = rows
+            .iter()
+            .filter(|r| (r.spec.controller, r.spec.estimation) == band.key)
+            .filter(|r| r.spec.value(crate::sweep::file::Quantity::NoiseLevel) == band.noise_level)
+            .filter_map(|r| {
+                r.flown
+                    .as_ref()
+                    .ok()
+                    .and_then(|(m, _)| m.rms_estimate_error)
+            })
+            .collect();
+        values.sort_by(f64::total_cmp);
+        let n = values.len();
+        let p90 = (n > 0).then(|| values[((0.9 * (n - 1) as f64).ceil() as usize).min(n - 1)]);
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {n} | {} | {} |",
+            band.key.0.name(),
+            band.key.1.name(),
+            band.noise_level,
+            median(values.clone()).map_or("-".into(), |v| format!("{:.3}", 1e3 * v)),
+            p90.map_or("-".into(), |v| format!("{:.3}", 1e3 * v)),
+        );
+    }
 }

@@ -308,7 +308,9 @@ static const Var *var(const Fmu *f, const char *name) {
 #define MAX_COLUMNS 32
 
 /* resources/reference.csv: for each row, the time (column "time") and the column of each
- * measured state, found by the input's name in the header. */
+ * measured state, found by the input's name in the header. An input named as an estimator's
+ * output (`*_est`: its force and mass error) has no column: it reads 0 there (then the
+ * perturbation of inputs_at). */
 static void read_reference(Fmu *f) {
   char path[PATH_MAX + 64];
   snprintf(path, sizeof path, "%s/resources/reference.csv", f->dir);
@@ -328,8 +330,12 @@ static void read_reference(Fmu *f) {
       if (!strcmp(name, f->in_names[s])) column[1 + s] = n_columns;
   }
   if (n_columns > MAX_COLUMNS) die("%s: more than %d columns", path, MAX_COLUMNS);
-  for (int s = 0; s <= f->n_in; s++)
-    if (column[s] < 0) die("%s: no column %s", path, s ? f->in_names[s - 1] : "time");
+  for (int s = 0; s <= f->n_in; s++) {
+    const char *name = s ? f->in_names[s - 1] : "time";
+    size_t n = strlen(name);
+    int estimated = s && n > 4 && !strcmp(name + n - 4, "_est");
+    if (column[s] < 0 && !estimated) die("%s: no column %s", path, name);
+  }
   int cap = 0;
   while (line && *++line) {
     if (f->ref_rows == cap) {
@@ -344,7 +350,7 @@ static void read_reference(Fmu *f) {
       if (c + 1 < n_columns && *p != ',') die("%s: row %d has fewer than %d columns", path, f->ref_rows + 1, n_columns);
       p++;
     }
-    for (int s = 0; s <= f->n_in; s++) f->ref[f->ref_rows][s] = row[column[s]];
+    for (int s = 0; s <= f->n_in; s++) f->ref[f->ref_rows][s] = column[s] < 0 ? 0.0 : row[column[s]];
     f->ref_rows++;
     line = strchr(line, '\n');
   }

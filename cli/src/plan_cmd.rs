@@ -5,8 +5,10 @@ use std::time::Duration;
 
 use quadload_experiment::planning::ScenarioFile;
 use quadload_planner::ipopt::OptionValue;
+use quadload_planner::nlp::BodyKind;
 use quadload_planner::plan::{PlanOptions, DEFAULT_STARTS, DEFAULT_TIME_BUDGET};
-use quadload_planner::scenario::AnyScenario;
+use quadload_planner::robust::Envelope;
+use quadload_planner::scenario::{AnyScenario, MarginField};
 
 use crate::error::CliError;
 
@@ -51,6 +53,43 @@ pub struct PlanArgs {
     /// A start still solving after this many seconds is stopped and reported failed.
     #[arg(long, default_value_t = 300.0)]
     pub start_timeout: f64,
+    /// Keep every body this much farther from every obstacle than d_min (m; at and between
+    /// knots). Replaces the scenario's [margins] or [envelope].
+    #[arg(
+        long,
+        value_name = "M",
+        conflicts_with = "envelope",
+        allow_negative_numbers = true
+    )]
+    pub clearance_margin: Option<f64>,
+    /// One body's own clearance margin, BODY=M (quadrotor, load, link; repeatable), over
+    /// --clearance-margin for that body.
+    #[arg(long, value_name = "BODY=M", conflicts_with = "envelope")]
+    pub body_margin: Vec<String>,
+    /// Keep the cable tension this much above T_min (N). Replaces the scenario's [margins]
+    /// or [envelope].
+    #[arg(
+        long,
+        value_name = "T",
+        conflicts_with = "envelope",
+        allow_negative_numbers = true
+    )]
+    pub tension_margin: Option<f64>,
+    /// Pick both margins by the rule (quadload_planner::robust, scenarios/README.md) from a
+    /// disturbance envelope: gust=N (peak on the load), noise=LEVEL, and optionally
+    /// duration=S (the gust's, default 0.5) and sigma_position=M (at noise level 1, default
+    /// 0.01). Replaces the scenario's [margins] or [envelope].
+    #[arg(long, value_name = "gust=N,noise=L")]
+    pub envelope: Option<String>,
+    /// Multiply the envelope rule's margins by this factor (the Pareto figure's 0.5, 1,
+    /// 1.5; default 1).
+    #[arg(
+        long,
+        value_name = "F",
+        requires = "envelope",
+        allow_negative_numbers = true
+    )]
+    pub margin_scale: Option<f64>,
     /// The program that solves one start (`PROGRAM plan-worker`); `quadload` sets it to
     /// itself. `None`: starts are solved in this process, one after another.
     #[arg(skip)]
@@ -102,11 +141,90 @@ pub fn time_budget() -> Result<Option<Duration>, CliError> {
     }
 }
 
+/// `--clearance-margin`, `--tension-margin` and `--envelope` over the scenario's margins
+/// (an option not given keeps the file's value of that margin); each refusal names the
+/// option, the value and what was expected.
+fn apply_margins(file: &mut ScenarioFile, args: &PlanArgs) -> Result<(), CliError> {
+    let (margins, envelope) = if let Some(text) = &args.envelope {
+        let envelope = Envelope::parse(text).map_err(|why| {
+            CliError::bad_option("--envelope", text, &format!("is refused: {why}"))
+        })?;
+        let pendulum = file.scenario.pendulum().ok_or_else(|| {
+            CliError::bad_option(
+                "--envelope",
+                text,
+                "is for the quadrotor with a load (the rule sizes the load's swing); give \
+                 --clearance-margin instead",
+            )
+        })?;
+        let scale = args.margin_scale.unwrap_or(1.0);
+        if !(scale.is_finite() && scale >= 0.0) {
+            return Err(CliError::bad_option(
+                "--margin-scale",
+                scale,
+                "is not a finite number >= 0",
+            ));
+        }
+        (
+            envelope.margins(pendulum).margins.scaled(scale),
+            Some(envelope),
+        )
+    } else if args.clearance_margin.is_some()
+        || args.tension_margin.is_some()
+        || !args.body_margin.is_empty()
+    {
+        let mut margins = file.scenario.margins();
+        if let Some(clearance) = args.clearance_margin {
+            margins.clearance = clearance;
+        }
+        if let Some(tension) = args.tension_margin {
+            margins.tension = tension;
+        }
+        for item in &args.body_margin {
+            let parsed = item.split_once('=').and_then(|(name, value)| {
+                Some((
+                    BodyKind::from_name(name.trim())?,
+                    value.trim().parse::<f64>().ok()?,
+                ))
+            });
+            let Some((body, value)) = parsed else {
+                return Err(CliError::bad_option(
+                    "--body-margin",
+                    item,
+                    "is not BODY=M with BODY quadrotor, load or link and M a number of metres",
+                ));
+            };
+            margins.set_body(body, value);
+        }
+        (margins, None)
+    } else {
+        return Ok(());
+    };
+    file.scenario
+        .set_margins(margins, envelope)
+        .map_err(|problem| {
+            let option = match (&args.envelope, problem.field) {
+                (Some(_), _) => "--envelope",
+                (None, MarginField::Tension) => "--tension-margin",
+                (None, MarginField::Clearance(None)) => "--clearance-margin",
+                (None, MarginField::Clearance(Some(_))) => "--body-margin",
+            };
+            let shown = match (&args.envelope, problem.field) {
+                (Some(text), _) => format!("{text} (its rule's margin {})", problem.value),
+                (None, MarginField::Clearance(Some(body))) => {
+                    format!("{}={}", body.name(), problem.value)
+                }
+                _ => problem.value.to_string(),
+            };
+            CliError::bad_option(option, shown, &format!("is not {}", problem.expected))
+        })
+}
+
 /// Runs `quadload plan` on a scenario of any vehicle (`vehicle.kind`): plans, verifies,
 /// writes; a plan that is not accepted is an error (after plan.json, and with
 /// `--keep-partial` the trajectory, are written). Planning stops after [`time_budget`].
 pub fn run(args: &PlanArgs) -> Result<(), CliError> {
-    let file = ScenarioFile::read(&args.scenario)?;
+    let mut file = ScenarioFile::read(&args.scenario)?;
     if args.starts == 0 {
         return Err(CliError::bad_option("--starts", "0", "is not >= 1"));
     }
@@ -120,6 +238,7 @@ pub fn run(args: &PlanArgs) -> Result<(), CliError> {
             "is not a number of seconds > 0",
         ));
     }
+    apply_margins(&mut file, args)?;
     let mut options = PlanOptions {
         midpoints: !args.no_midpoints,
         progress_every: if args.quiet { 0 } else { 10 },

@@ -25,7 +25,9 @@
 //!   [`verify`]: the independent check; [`trajectory`]: the result;
 //! - [`corridor`]: the separating lines between bodies and nearby obstacles at the knots of
 //!   a plan (the file's reader is `quadload_reference::corridor`);
-//! - [`output`]: `reference.csv`, `reference.txt`, `corridor.csv` and `plan.json`.
+//! - [`output`]: `reference.csv`, `reference.txt`, `corridor.csv` and `plan.json`;
+//! - [`robust`]: margins beyond `d_min` and `T_min`, and the rule that picks them from a
+//!   disturbance envelope (depends on nothing else here).
 //!
 //! Modules import each other in one direction only (`a <- b`: `b` imports `a`):
 //! `geometry` <- `vehicle` <- `world` <- `scenario`; `vehicle` <- `nlp` <- `trajectory` <-
@@ -41,6 +43,7 @@ pub mod nlp;
 pub mod output;
 pub mod plan;
 pub mod repair;
+pub mod robust;
 pub mod scenario;
 pub mod search;
 pub mod solve;

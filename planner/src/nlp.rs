@@ -294,6 +294,7 @@ impl<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: 
     fn block_clearance(&self, block: &ObcaBlock) -> f64 {
         let (intervals, count) = self.site_intervals(&self.sites[block.site]);
         self.spec.d_min
+            + self.spec.bodies[block.body].clearance_margin
             + self
                 .margins
                 .clearance_extra(&intervals[..count], block.body, block.obstacle)

@@ -220,6 +220,7 @@ pub fn plan<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, con
                         progress_every: options.progress_every,
                         ipopt: start_ipopt(&options.ipopt, i),
                         deadline: deadline.map(worker::unix_time),
+                        margins: Some(scenario.margins),
                     };
                     pool.submit(i, job, &mut collect);
                 }
@@ -396,6 +397,8 @@ pub fn summarize<
             repairs: solved.repairs.clone(),
             diagnosis: solved.diagnosis.clone(),
             acceptance: Acceptance::of(scenario),
+            margins: scenario.margins,
+            envelope: scenario.envelope,
             verification,
             starts: Vec::new(),
             workers: 0,

@@ -126,7 +126,8 @@ pub fn shortfalls(check: &DenseCheck, limits: &Acceptance) -> Vec<Shortfall> {
     for (k, knot) in check.knots.iter().enumerate() {
         for (body, near) in knot.clearance.iter().enumerate() {
             if let Some(near) = near {
-                if near.distance < limits.min_clearance_at_knots - tol {
+                let bound = limits.min_clearance_at_knots + limits.margin(body);
+                if near.distance < bound - tol {
                     found.push(Shortfall {
                         limit: Limit::Clearance {
                             body,
@@ -136,7 +137,7 @@ pub fn shortfalls(check: &DenseCheck, limits: &Acceptance) -> Vec<Shortfall> {
                         interval: k,
                         time: knot.time,
                         value: near.distance,
-                        bound: limits.min_clearance_at_knots,
+                        bound,
                     });
                 }
             }
@@ -145,7 +146,8 @@ pub fn shortfalls(check: &DenseCheck, limits: &Acceptance) -> Vec<Shortfall> {
     for (k, interval) in check.intervals.iter().enumerate() {
         for (body, near) in interval.clearance.iter().enumerate() {
             if let Some(near) = near {
-                if near.distance < limits.min_clearance_between_knots - tol {
+                let bound = limits.min_clearance_between_knots + limits.margin(body);
+                if near.distance < bound - tol {
                     found.push(Shortfall {
                         limit: Limit::Clearance {
                             body,
@@ -155,7 +157,7 @@ pub fn shortfalls(check: &DenseCheck, limits: &Acceptance) -> Vec<Shortfall> {
                         interval: k,
                         time: near.time,
                         value: near.distance,
-                        bound: limits.min_clearance_between_knots,
+                        bound,
                     });
                 }
             }

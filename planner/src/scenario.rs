@@ -22,11 +22,13 @@
 
 mod error;
 mod file;
+mod margins;
 mod model;
 mod read;
 mod validate;
 
 pub use error::ScenarioError;
+pub use margins::{check_margins, MarginField, MarginProblem};
 pub use model::{
     AnyScenario, Bounds, ForVehicle, ProblemSettings, Scenario, SolverSettings,
     DEFAULT_LINK_DIAMETER, DEFAULT_MAX_ITER, DEFAULT_PHI_Q_MAX, DEFAULT_PRINT_LEVEL, DEFAULT_TOL,

@@ -70,10 +70,14 @@ pub fn nlp_spec<
 ) -> NlpSpec<V, NX, NU> {
     let body = |kind, box_body: &crate::geometry::BoxBody| {
         let (g_matrix, g_vector) = box_body.g_h_representation();
+        // The margins enter as the limits themselves: the rows (each body's margin on its
+        // blocks), the repair and the acceptance ([`crate::verify::Acceptance::of`]) all
+        // hold d_min + margin.
         BodySpec {
             kind,
             g_matrix,
             g_vector,
+            clearance_margin: scenario.margins.of(kind),
         }
     };
     // R is written for two inputs (problem.R); a vehicle with more gets its diagonal.
@@ -99,7 +103,10 @@ pub fn nlp_spec<
         phi_q_max: scenario.bounds.phi_q_max,
         dphi_q_max: scenario.bounds.dphi_q_max,
         phi_l_max: scenario.bounds.phi_l_max,
-        t_min: scenario.params.t_min(scenario.bounds.t_min),
+        t_min: scenario
+            .params
+            .t_min(scenario.bounds.t_min)
+            .map(|t_min| t_min + scenario.margins.tension),
         world_y: scenario.bounds.world_y,
         world_z: scenario.bounds.world_z,
         world_margin: crate::verify::between_knots_clearance(scenario.problem.d_min),

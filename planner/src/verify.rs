@@ -38,7 +38,9 @@ pub struct Closest {
 
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Verification {
-    /// Minimum body-obstacle distance over the knots (quadrotor, load and link boxes).
+    /// Minimum body-obstacle distance over the knots (quadrotor, load and link boxes); with
+    /// clearance margins that differ between bodies, the approach nearest its own body's
+    /// limit (least distance minus margin).
     pub clearance_at_knots: Option<Closest>,
     /// Minimum body-obstacle distance along the integrated trajectory between knots.
     pub clearance_between_knots: Option<Closest>,
@@ -109,16 +111,20 @@ pub fn between_knots_clearance(d_min: f64) -> f64 {
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Acceptance {
     /// Least clearance of every body (quadrotor, load and link boxes) at the knots (m):
-    /// `d_min`.
+    /// `d_min`; each body keeps its margin more ([`Acceptance::clearance_margins`]).
     pub min_clearance_at_knots: f64,
-    /// Least clearance between knots (m): `d_min / 2` ([`between_knots_clearance`]).
+    /// Least clearance between knots (m): `d_min / 2` ([`between_knots_clearance`]); each
+    /// body keeps its margin more.
     pub min_clearance_between_knots: f64,
+    /// Per body, in the vehicle's order: the clearance it keeps beyond the two limits above
+    /// ([`crate::robust::PlanMargins::of`]; all 0 for the plain problem).
+    pub clearance_margins: Vec<BodyMargin>,
     /// `|phi_Q|` bound, at and between knots (rad).
     pub phi_q_max: f64,
     /// `|dphi_Q|` bound, at and between knots (rad/s).
     pub dphi_q_max: f64,
-    /// Least cable tension at and between knots (N); `None` for a rod and a vehicle without
-    /// a cable.
+    /// Least cable tension at and between knots (N): `T_min` plus the tension margin; `None`
+    /// for a rod and a vehicle without a cable.
     pub t_min: Option<f64>,
     /// Every box corner inside `world_y x world_z`, at and between knots.
     pub world_y: [f64; 2],
@@ -127,7 +133,27 @@ pub struct Acceptance {
     pub tolerance: f64,
 }
 
+/// A body's clearance margin (m), as `plan.json` lists it.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct BodyMargin {
+    pub body: String,
+    pub margin: f64,
+}
+
 impl Acceptance {
+    /// The margin of body `index` (vehicle order; 0 past the list).
+    pub fn margin(&self, index: usize) -> f64 {
+        self.clearance_margins.get(index).map_or(0.0, |m| m.margin)
+    }
+
+    /// The margin of the body named `name` (0 for an unknown name).
+    pub fn margin_named(&self, name: &str) -> f64 {
+        self.clearance_margins
+            .iter()
+            .find(|m| m.body == name)
+            .map_or(0.0, |m| m.margin)
+    }
+
     /// The limits of a scenario.
     pub fn of<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
         scenario: &Scenario<V, NX, NU>,
@@ -136,9 +162,20 @@ impl Acceptance {
         Self {
             min_clearance_at_knots: d_min,
             min_clearance_between_knots: between_knots_clearance(d_min),
+            clearance_margins: scenario
+                .bodies
+                .iter()
+                .map(|(body, _)| BodyMargin {
+                    body: body.name().to_string(),
+                    margin: scenario.margins.of(*body),
+                })
+                .collect(),
             phi_q_max: scenario.bounds.phi_q_max,
             dphi_q_max: scenario.bounds.dphi_q_max,
-            t_min: scenario.params.t_min(scenario.bounds.t_min),
+            t_min: scenario
+                .params
+                .t_min(scenario.bounds.t_min)
+                .map(|t_min| t_min + scenario.margins.tension),
             world_y: scenario.bounds.world_y,
             world_z: scenario.bounds.world_z,
             tolerance: 1e-6,
@@ -186,6 +223,9 @@ pub struct IntervalCheck {
 pub struct DenseCheck {
     /// The bodies, in the vehicle's order.
     pub bodies: Vec<Body>,
+    /// Their clearance margins, in the same order (the summary's closest approach is the
+    /// one nearest its own body's limit).
+    pub margins: Vec<f64>,
     pub knots: Vec<KnotCheck>,
     pub intervals: Vec<IntervalCheck>,
     /// The tension at each knot with the input of the interval that starts there.
@@ -340,6 +380,7 @@ pub fn dense_check_with<
         intervals.push(check);
     }
     DenseCheck {
+        margins: bodies.iter().map(|b| scenario.margins.of(*b)).collect(),
         bodies,
         knots,
         intervals,
@@ -361,17 +402,20 @@ impl DenseCheck {
             })
         };
         let least = |rows: &mut dyn Iterator<Item = &Vec<Option<Near>>>| {
-            let mut best: Option<(Near, Body)> = None;
+            let mut best: Option<(Near, usize)> = None;
             for row in rows {
                 for (b, c) in row.iter().enumerate() {
                     if let Some(c) = c {
-                        if best.is_none_or(|(n, _)| c.distance < n.distance) {
-                            best = Some((*c, self.bodies[b]));
+                        // Nearest its own limit: with equal margins, the least distance.
+                        let margin = |b: usize| self.margins.get(b).copied().unwrap_or(0.0);
+                        let short = c.distance - margin(b);
+                        if best.is_none_or(|(n, nb)| short < n.distance - margin(nb)) {
+                            best = Some((*c, b));
                         }
                     }
                 }
             }
-            best
+            best.map(|(near, b)| (near, self.bodies[b]))
         };
         let link = self.bodies.iter().position(|b| *b == Body::Link);
         let link_clearance = link.and_then(|l| {

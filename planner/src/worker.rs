@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use quadload_ipopt::Options;
 
+use crate::robust::PlanMargins;
 use crate::scenario::{fnv1a64, AnyScenario, ForVehicle, Scenario};
 use crate::solve::{nlp_spec, solve_start, SolveSettings, Solved};
 use crate::vehicle::PlannedVehicle;
@@ -58,6 +59,10 @@ pub struct Job {
     /// Unix epoch ([`unix_time`]): a clock both processes read.
     #[serde(default)]
     pub deadline: Option<f64>,
+    /// The parent's margins ([`Scenario::margins`]): the file's, or the ones `quadload plan`'s
+    /// options set, which the text does not hold. Absent: the text's own.
+    #[serde(default)]
+    pub margins: Option<PlanMargins>,
 }
 
 /// `instant` as seconds since the Unix epoch, by this machine's clock.
@@ -109,7 +114,12 @@ pub enum WorkerError {
 /// Solves a job of the quadrotor with a load in this process.
 pub fn solve_job(job: &Job) -> JobResult {
     match Scenario::from_str(&job.scenario_text, &job.origin) {
-        Ok(scenario) => solve_job_for(&scenario, job),
+        Ok(mut scenario) => {
+            if let Some(margins) = job.margins {
+                scenario.margins = margins;
+            }
+            solve_job_for(&scenario, job)
+        }
         Err(e) => JobResult::Failed(e.to_string()),
     }
 }
@@ -146,8 +156,11 @@ impl ForVehicle for Answer<'_> {
     type Output = Result<String, serde_json::Error>;
     fn run<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
         self,
-        scenario: Scenario<V, NX, NU>,
+        mut scenario: Scenario<V, NX, NU>,
     ) -> Self::Output {
+        if let Some(margins) = self.0.margins {
+            scenario.margins = margins;
+        }
         serde_json::to_string(&solve_job_for(&scenario, self.0))
     }
 }

@@ -14,6 +14,7 @@ fn box_body(kind: BodyKind, w: f64, h: f64) -> BodySpec {
         kind,
         g_matrix: [[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]],
         g_vector: [w / 2.0, h / 2.0, w / 2.0, h / 2.0],
+        clearance_margin: 0.0,
     }
 }
 

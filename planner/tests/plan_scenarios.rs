@@ -222,6 +222,8 @@ fn a_plan_with_the_link_through_the_beam_is_refused() {
         repairs: Vec::new(),
         diagnosis: None,
         acceptance: Acceptance::of(&scenario),
+        margins: scenario.margins,
+        envelope: scenario.envelope,
         verification,
         starts: Vec::new(),
         workers: 0,

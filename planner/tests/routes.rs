@@ -227,6 +227,7 @@ fn job(name: &str, start: usize) -> Job {
         progress_every: 0,
         ipopt: options.ipopt.clone(),
         deadline: None,
+        margins: None,
     }
 }
 

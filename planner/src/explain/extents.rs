@@ -94,7 +94,11 @@ impl Extents {
             })
             .collect();
         let hanging = place(0.0, 0.0);
-        let margin = 2.0 * scenario.problem.d_min;
+        let margin = 2.0
+            * (scenario.problem.d_min
+                + scenario
+                    .margins
+                    .least(scenario.bodies.iter().map(|(b, _)| *b)));
         let table = (0..DIRECTIONS)
             .map(|i| {
                 let angle = std::f64::consts::PI * i as f64 / DIRECTIONS as f64;

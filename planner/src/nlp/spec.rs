@@ -20,6 +20,9 @@ pub struct BodySpec {
     pub kind: BodyKind,
     pub g_matrix: [[f64; 2]; 4],
     pub g_vector: [f64; 4],
+    /// The clearance this body keeps beyond `d_min` ([`crate::robust::PlanMargins::of`];
+    /// 0 for the plain problem).
+    pub clearance_margin: f64,
 }
 
 impl BodySpec {

@@ -66,6 +66,10 @@ pub struct PlanSummary {
     pub diagnosis: Option<String>,
     /// What the verified plan must show to be accepted ([`PlanSummary::rejection`]).
     pub acceptance: Acceptance,
+    /// The margins beyond `d_min` and `T_min` the plan keeps (in `acceptance` already).
+    pub margins: crate::robust::PlanMargins,
+    /// The disturbance envelope the margins were picked for, when they were.
+    pub envelope: Option<crate::robust::Envelope>,
     pub verification: Verification,
     /// Every warm start tried, in order; the fields above are those of the chosen one.
     pub starts: Vec<StartReport>,
@@ -113,23 +117,20 @@ impl PlanSummary {
         let limits = &self.acceptance;
         let tol = limits.tolerance;
         if let Some(closest) = &verification.clearance_at_knots {
-            if closest.distance < limits.min_clearance_at_knots - tol {
+            let bound = limits.min_clearance_at_knots + limits.margin_named(&closest.body);
+            if closest.distance < bound - tol {
                 return Some(format!(
-                    "at a knot the {} is {:.4} m from \"{}\" (t = {:.3} s), less than d_min = {} m",
-                    closest.body,
-                    closest.distance,
-                    closest.obstacle,
-                    closest.time,
-                    limits.min_clearance_at_knots
+                    "at a knot the {} is {:.4} m from \"{}\" (t = {:.3} s), less than d_min + margin = {} m",
+                    closest.body, closest.distance, closest.obstacle, closest.time, bound
                 ));
             }
         }
         if let Some(closest) = &verification.clearance_between_knots {
-            if closest.distance < limits.min_clearance_between_knots - tol {
+            let bound = limits.min_clearance_between_knots + limits.margin_named(&closest.body);
+            if closest.distance < bound - tol {
                 return Some(format!(
-                    "between knots the {} comes {:.4} m from \"{}\" (t = {:.3} s), less than d_min / 2 = {} m",
-                    closest.body, closest.distance, closest.obstacle, closest.time,
-                    limits.min_clearance_between_knots
+                    "between knots the {} comes {:.4} m from \"{}\" (t = {:.3} s), less than d_min / 2 + margin = {} m",
+                    closest.body, closest.distance, closest.obstacle, closest.time, bound
                 ));
             }
         }

@@ -26,6 +26,8 @@ pub(super) struct ScenarioFile {
     pub problem: Option<ProblemFile>,
     pub warm_start: Option<WarmStartFile>,
     pub solver: Option<SolverFile>,
+    pub margins: Option<MarginsFile>,
+    pub envelope: Option<EnvelopeFile>,
 }
 
 /// `[vehicle]`: which vehicle and its physical parameters.
@@ -149,4 +151,25 @@ pub(super) struct SolverFile {
     pub max_iter: Option<Value>,
     pub tol: Option<Value>,
     pub print_level: Option<Value>,
+}
+
+/// `[margins]`: beyond `d_min` and `T_min` (`crate::robust::PlanMargins`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct MarginsFile {
+    pub clearance: Option<Value>,
+    pub quadrotor: Option<Value>,
+    pub load: Option<Value>,
+    pub link: Option<Value>,
+    pub tension: Option<Value>,
+}
+
+/// `[envelope]`: the disturbances the margins are picked for (`crate::robust::Envelope`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct EnvelopeFile {
+    pub gust: Option<Value>,
+    pub noise: Option<Value>,
+    pub duration: Option<Value>,
+    pub sigma_position: Option<Value>,
 }

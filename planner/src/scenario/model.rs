@@ -8,6 +8,7 @@ use quadload_physics::vehicle::Vehicle;
 use quadload_physics::{Link, Params};
 
 use crate::geometry::{BoxBody, Point};
+use crate::robust::{Envelope, PlanMargins};
 use crate::vehicle::PlannedVehicle;
 use crate::world::{Obstacle, World};
 
@@ -58,6 +59,12 @@ pub struct Scenario<V = Params, const NX: usize = 8, const NU: usize = 2> {
     pub solver: SolverSettings,
     /// FNV-1a 64-bit hash of the file's bytes, 16 lowercase hex digits.
     pub hash: String,
+    /// Margins beyond `d_min` and `T_min` (`[margins]`, or picked by the rule from
+    /// `[envelope]`, or set by `quadload plan --clearance-margin/--tension-margin/--envelope`;
+    /// zero when the file has neither table): [`crate::robust`].
+    pub margins: PlanMargins,
+    /// The disturbance envelope the margins were picked for, when they were.
+    pub envelope: Option<Envelope>,
 }
 
 /// Bounds on the inputs and the state.
@@ -172,6 +179,49 @@ impl AnyScenario {
         match self {
             AnyScenario::Load(scenario) => task.run(scenario),
             AnyScenario::Quadrotor(scenario) => task.run(scenario),
+        }
+    }
+
+    /// Sets the margins the plan keeps (replacing the file's), after
+    /// [`crate::scenario::check_margins`]; `envelope` is what they were picked for, if
+    /// anything.
+    pub fn set_margins(
+        &mut self,
+        margins: PlanMargins,
+        envelope: Option<Envelope>,
+    ) -> Result<(), crate::scenario::MarginProblem> {
+        match self {
+            AnyScenario::Load(scenario) => {
+                crate::scenario::check_margins(scenario, margins)?;
+                scenario.margins = margins;
+                scenario.envelope = envelope;
+            }
+            AnyScenario::Quadrotor(scenario) => {
+                crate::scenario::check_margins(scenario, margins)?;
+                scenario.margins = margins;
+                scenario.envelope = envelope;
+            }
+        }
+        Ok(())
+    }
+
+    /// The load on its cable, for [`Envelope::margins`]; `None` for a vehicle without one.
+    pub fn pendulum(&self) -> Option<crate::robust::Pendulum> {
+        match self {
+            AnyScenario::Load(scenario) => Some(crate::robust::Pendulum {
+                l: scenario.params.l,
+                m_l: scenario.params.m_l,
+                g: scenario.params.g,
+            }),
+            AnyScenario::Quadrotor(_) => None,
+        }
+    }
+
+    /// The margins the plan keeps.
+    pub fn margins(&self) -> PlanMargins {
+        match self {
+            AnyScenario::Load(scenario) => scenario.margins,
+            AnyScenario::Quadrotor(scenario) => scenario.margins,
         }
     }
 

@@ -20,6 +20,8 @@ use super::error::ScenarioError;
 use super::file::ScenarioFile;
 use super::model::{AnyScenario, Scenario, SolverSettings, DEFAULT_T_MIN_FRACTION};
 use crate::geometry::signed_distance;
+use crate::robust::{Envelope, Pendulum, PlanMargins};
+use crate::scenario::MarginField;
 use crate::vehicle::PlannedVehicle;
 use crate::world::Body;
 
@@ -35,6 +37,8 @@ type Result<T> = std::result::Result<T, ScenarioError>;
 /// messages, and the default `T_min`.
 struct VehicleFacts {
     link_length: f64,
+    /// The load on its cable, for the envelope's rule (`None`: no load).
+    pendulum: Option<Pendulum>,
     hover_formula: &'static str,
     t_min_default: f64,
 }
@@ -68,6 +72,11 @@ pub(super) fn scenario(file: &ScenarioFile, origin: &str, hash: String) -> Resul
             };
             let facts = VehicleFacts {
                 link_length: params.l,
+                pendulum: Some(Pendulum {
+                    l: params.l,
+                    m_l: params.m_l,
+                    g: params.g,
+                }),
                 hover_formula: "(m_Q + m_L) g / 2",
                 t_min_default: DEFAULT_T_MIN_FRACTION * params.m_l * params.g,
             };
@@ -77,6 +86,7 @@ pub(super) fn scenario(file: &ScenarioFile, origin: &str, hash: String) -> Resul
             let params = check.quadrotor(file)?;
             let facts = VehicleFacts {
                 link_length: 0.0,
+                pendulum: None,
                 hover_formula: "m_Q g / 2",
                 t_min_default: 0.0,
             };
@@ -124,7 +134,7 @@ impl Checker<'_> {
             Some(solver) => self.solver(solver)?,
             None => SolverSettings::default(),
         };
-        let scenario = Scenario {
+        let mut scenario = Scenario {
             name,
             description,
             params,
@@ -137,11 +147,87 @@ impl Checker<'_> {
             waypoints,
             solver,
             hash,
+            margins: PlanMargins::default(),
+            envelope: None,
         };
         for (which, x) in [("start", &scenario.start), ("goal", &scenario.goal)] {
             self.endpoint(&scenario, which, x)?;
         }
+        self.margins(file, &mut scenario, facts)?;
         Ok(scenario)
+    }
+
+    /// `[margins]` or `[envelope]` (not both), checked against the scenario.
+    fn margins<V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const NR: usize>(
+        &self,
+        file: &ScenarioFile,
+        scenario: &mut Scenario<V, NX, NU>,
+        facts: &VehicleFacts,
+    ) -> Result<()> {
+        let number = |path: &str, value: &Option<toml::Value>, positive: bool| {
+            let (expected, ok): (&str, fn(f64) -> bool) = if positive {
+                ("a finite number > 0", |x| x.is_finite() && x > 0.0)
+            } else {
+                ("a finite number >= 0", |x| x.is_finite() && x >= 0.0)
+            };
+            self.number_where(path, value.as_ref(), expected, ok)
+        };
+        let (margins, from_envelope) = match (&file.margins, &file.envelope) {
+            (Some(_), Some(_)) => return Err(self.rejected(
+                "envelope",
+                "give [margins] or [envelope], not both (the envelope's rule picks the margins)",
+            )),
+            (Some(m), None) => (
+                PlanMargins {
+                    clearance: number("margins.clearance", &m.clearance, false)?.unwrap_or(0.0),
+                    quadrotor: number("margins.quadrotor", &m.quadrotor, false)?,
+                    load: number("margins.load", &m.load, false)?,
+                    link: number("margins.link", &m.link, false)?,
+                    tension: number("margins.tension", &m.tension, false)?.unwrap_or(0.0),
+                },
+                false,
+            ),
+            (None, Some(e)) => {
+                let defaults = Envelope::default();
+                let envelope = Envelope {
+                    gust: number("envelope.gust", &e.gust, false)?.unwrap_or(0.0),
+                    noise: number("envelope.noise", &e.noise, false)?.unwrap_or(0.0),
+                    gust_duration: number("envelope.duration", &e.duration, true)?
+                        .unwrap_or(defaults.gust_duration),
+                    sigma_position: number("envelope.sigma_position", &e.sigma_position, true)?
+                        .unwrap_or(defaults.sigma_position),
+                };
+                let Some(pendulum) = facts.pendulum else {
+                    return Err(self.rejected(
+                        "envelope",
+                        "the envelope's rule is for the quadrotor with a load (it sizes the \
+                         load's swing); give [margins] instead",
+                    ));
+                };
+                scenario.envelope = Some(envelope);
+                (envelope.margins(pendulum).margins, true)
+            }
+            (None, None) => return Ok(()),
+        };
+        if let Err(problem) = crate::scenario::check_margins::<V, NX, NU, NR>(scenario, margins) {
+            let path = match (from_envelope, problem.field) {
+                (true, _) => "envelope".to_string(),
+                (false, MarginField::Tension) => "margins.tension".to_string(),
+                (false, MarginField::Clearance(None)) => "margins.clearance".to_string(),
+                (false, MarginField::Clearance(Some(body))) => format!("margins.{}", body.name()),
+            };
+            return Err(self.invalid(
+                &path,
+                if from_envelope {
+                    format!("(its rule's margin {})", problem.value)
+                } else {
+                    problem.value.to_string()
+                },
+                problem.expected,
+            ));
+        }
+        scenario.margins = margins;
+        Ok(())
     }
 
     /// The start or the goal: within the bounds, in tension at rest (for a cable), bodies

@@ -33,7 +33,11 @@ impl<'a, V: PlannedVehicle<NX, NU, NR>, const NX: usize, const NU: usize, const 
                 scenario.bounds.world_y,
                 scenario.bounds.world_z,
             ),
-            margin: scenario.problem.d_min + extra,
+            margin: scenario.problem.d_min
+                + scenario
+                    .margins
+                    .least(scenario.bodies.iter().map(|(b, _)| *b))
+                + extra,
             _nonlinear: [(); NR],
         }
     }

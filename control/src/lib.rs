@@ -22,6 +22,8 @@
 //!   (the obstacle-aware MPC, softened with slacks under an exact penalty);
 //! - [`pilot`]: a reference for any vehicle without a planner (its model flown by a
 //!   hover-LQR pilot along a smooth path), for tests and the quadrotor trackers' FMUs;
+//! - [`guard`]: the LQR kept bounded beyond its linearization's reach (hover-and-hold
+//!   fallback, a documented reach criterion, hysteresis);
 //! - [`offset_free`]: the estimate of a force on the tracked point (the load; the plain
 //!   quadrotor's centre) and the shifted reference that cancels it (offset-free tracking
 //!   under model error).
@@ -59,6 +61,7 @@
 pub mod active_set;
 pub mod bounded;
 pub mod error;
+pub mod guard;
 pub mod linearize;
 pub mod lqr;
 pub mod mpc;

@@ -5,7 +5,8 @@
 //! - the layout: the [`Configuration`] (the vehicle's parameters in its order, the law's
 //!   settings, the noise, `lqr_mode`, `N`, the tables' names and the resource folder), the
 //!   measurement, what the samples so far left (time, command, held outputs, the sample index,
-//!   the force estimate before and after the current sample), and the MPC's warm start (the
+//!   the force estimate before and after the current sample, the LQR guard's fallback flag
+//!   and episode count), and the MPC's warm start (the
 //!   rows its next QP starts from: empty for the LQR);
 //! - a restored tracker continues bit for bit as the one that saved the state: everything a
 //!   sample leaves for the next is in the state (the MPC's Clarabel solver, rebuilt, gives
@@ -130,6 +131,9 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
         fields.bool(&mut self.warned_multi_sample)?;
         fields.bool(&mut self.fresh_inputs)?;
         fields.f64s(self.computed_with.as_mut_slice())?;
+        // The LQR guard's fallback flying and its episodes (the guard is rebuilt).
+        fields.bool(&mut self.guard_state.0)?;
+        fields.u32(&mut self.guard_state.1)?;
         for observer in [&mut self.observer, &mut self.observer_before] {
             let mut values = observer.to_array();
             fields.f64s(&mut values)?;
@@ -205,6 +209,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
             m.schedule = Some(schedule);
             m.built_from = built_from;
             m.qp_solver = L::solver(&m.config.settings);
+            m.build_guard()?;
         }
         match &mut m.qp_solver {
             Some(qp) => {

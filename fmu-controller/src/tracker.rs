@@ -20,6 +20,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use nalgebra::SVector;
+use quadload_control::guard::{Guard, Reach};
 use quadload_control::offset_free::LoadForceObserver;
 use quadload_control::schedule::{LqrMode, Saturation, Schedule, TrackerSettings};
 use quadload_fmi_export::uri::file_uri_to_path;
@@ -105,6 +106,14 @@ pub struct TrackerModel<L: Law<NX, NU>, const NX: usize = 8, const NU: usize = 2
     /// (a sample computed again from a new measurement starts from it).
     pub(crate) observer: LoadForceObserver<NX, NU>,
     pub(crate) observer_before: LoadForceObserver<NX, NU>,
+    /// The LQR's guard (`quadload_control::guard`: beyond its linearization's reach it
+    /// flies a hover-and-hold fallback); `None` for the MPC and before initialization.
+    pub(crate) guard: Option<Guard<NX, NU>>,
+    /// The guard's state, as the FMU state keeps it: the fallback flying, and the episodes
+    /// so far (the guard itself is rebuilt from the configuration).
+    pub(crate) guard_state: (bool, u32),
+    /// A fallback episode the last sample began, not yet logged: each is logged once.
+    pub(crate) guard_began: Option<String>,
 }
 
 impl<V: TrackerVehicle<NX, NU>, const NX: usize, const NU: usize> Configuration<V, NX, NU> {
@@ -229,6 +238,32 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
             computed_with: SVector::zeros(),
             observer: LoadForceObserver::default(),
             observer_before: LoadForceObserver::default(),
+            guard: None,
+            guard_state: (false, 0),
+            guard_began: None,
+        }
+    }
+
+    /// The LQR law's guard for the configured settings (`None` for a law that solves a QP).
+    pub(crate) fn build_guard(&mut self) -> Result<(), ModelError> {
+        self.guard = match self.qp_solver {
+            Some(_) => None,
+            None => {
+                let mut guard =
+                    Guard::new(&self.config.settings, Reach::default()).map_err(|e| {
+                        ModelError::Invalid(format!("the LQR's hover fallback has no gain: {e}"))
+                    })?;
+                (guard.active, guard.episodes) = self.guard_state;
+                Some(guard)
+            }
+        };
+        Ok(())
+    }
+
+    /// Logs the fallback episode the last sample began, if it did (once per episode).
+    fn log_guard(&mut self, log: &Logger) {
+        if let Some(message) = self.guard_began.take() {
+            log.warning(&message);
         }
     }
 
@@ -270,7 +305,25 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> TrackerModel<L, NX, NU> {
                 self.obstacle_slack = out.obstacle_slack;
                 out.u
             }
-            None => s.lqr_to(j, &measured, &disturbance.moving_target(&s, j)),
+            None => {
+                let target = disturbance.moving_target(&s, j);
+                match &mut self.guard {
+                    Some(guard) => {
+                        let out = guard.command(&s, j, &measured, &target);
+                        self.guard_state = (guard.active, guard.episodes);
+                        if let Some(why) = out.began {
+                            self.guard_began = Some(format!(
+                                "t = {t}: beyond the LQR's reach ({why}): the hover-and-hold \
+                                 fallback flies until the state is well within reach again \
+                                 (episode {})",
+                                guard.episodes
+                            ));
+                        }
+                        out.u
+                    }
+                    None => s.lqr_to(j, &measured, &target),
+                }
+            }
         };
         self.observer.applied(j, &measured, &self.command);
         self.error = s.error(j, &self.x);
@@ -455,9 +508,12 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L,
         self.schedule = Some(Arc::new(schedule));
         self.built_from = self.config.state_bytes();
         self.qp_solver = L::solver(&self.config.settings);
+        self.guard_state = (false, 0);
+        self.build_guard()?;
         self.time = self.start_time;
         self.last_sample = None;
         self.sample_if_due(false);
+        self.log_guard(log);
         Ok(())
     }
 
@@ -494,6 +550,7 @@ impl<L: Law<NX, NU>, const NX: usize, const NU: usize> Model for TrackerModel<L,
         }
         let fallbacks_before = self.fallbacks();
         self.sample_if_due(false);
+        self.log_guard(log);
         self.time = t + h;
         self.fresh_inputs = false;
         if self.fallbacks() > fallbacks_before {

@@ -209,3 +209,51 @@ fn an_infeasible_problem_gives_no_reference() {
     let err = refused(&text, &[]);
     assert!(err.contains("no reference written"), "{err}");
 }
+
+#[test]
+fn bad_margins_and_envelopes_are_refused_naming_the_option() {
+    let window = scenario_text("window");
+    for (extra, needle) in [
+        (
+            &["--clearance-margin", "-0.1"][..],
+            "--clearance-margin -0.1 is not a clearance margin in [0, 0.5] m",
+        ),
+        (
+            &["--clearance-margin", "0.8"][..],
+            "--clearance-margin 0.8 is not a clearance margin in [0, 0.5] m",
+        ),
+        (
+            &["--body-margin", "load=x"][..],
+            "--body-margin load=x is not BODY=M",
+        ),
+        (
+            &["--body-margin", "wing=0.1"][..],
+            "--body-margin wing=0.1 is not BODY=M",
+        ),
+        (
+            &["--tension-margin", "1"][..],
+            "--tension-margin 1 is not at most 0.7456 N",
+        ),
+        (
+            &["--envelope", "gust=-1"][..],
+            "--envelope gust=-1 is refused: gust = -1 is not a finite number >= 0",
+        ),
+        (&["--envelope", "wind=1"][..], "unknown item \"wind\""),
+        (
+            &["--envelope", "gust=0.2", "--margin-scale", "-1"][..],
+            "--margin-scale -1 is not a finite number >= 0",
+        ),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let file = write(dir.path(), "window.toml", &window);
+        let out = dir.path().join("out");
+        let result = plan(&file, &out, extra);
+        let err = String::from_utf8_lossy(&result.stderr).into_owned();
+        assert!(!result.status.success(), "{extra:?} accepted: {err}");
+        assert!(
+            !out.join("reference.csv").exists(),
+            "{extra:?} wrote a reference"
+        );
+        assert!(err.contains(needle), "{extra:?}: {err}");
+    }
+}

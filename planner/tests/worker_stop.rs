@@ -19,6 +19,7 @@ fn job() -> Job {
         progress_every: 0,
         ipopt: Options::default(),
         deadline: None,
+        margins: None,
     }
 }
 

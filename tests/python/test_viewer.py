@@ -522,3 +522,31 @@ def test_bad_input_is_refused_naming_the_file_and_what_was_expected(demo, work, 
     other.write_text((vb.REPO / "scenarios" / "window.toml").read_text() + "\n# edited\n")
     p = vb.run("view", csv_path, "--scenario", other, "--out", work / "other.html")
     assert "warning" in p.stderr and str(other) in p.stderr and "plan.json" in p.stderr
+
+
+def test_the_reports_viewer_page_holds_every_flight_of_the_scenario(demo, work, figures, browser):
+    """The page the demo's report links (`window/viewer.html`): one page, the twelve flights of
+    the window's experiments listed, each selected in turn drawn without a console error, with
+    as many frames as its CSV has rows and its bodies where the CSV puts them."""
+    load, _ = flights_of(demo)
+    html = demo / "window" / "viewer.html"
+    assert html.is_file()
+    report = (demo / "report.html").read_text()
+    assert 'href="window/viewer.html"' in report
+    assert "window/viewer.html" in (demo / "report.md").read_text()
+    page, console = browser
+    seconds = vb.open_page(page, html)
+    assert vb.errors(console) == [], console
+    ids = page.evaluate("quadloadViewer.flights")
+    assert len(ids) == len(load) == page.locator("#flight-list a").count(), ids
+    by_stem = {p.stem: p for p in load}
+    for flight_id in ids:
+        assert page.evaluate(f"quadloadViewer.select({json.dumps(flight_id)})") == flight_id
+        csv_path = by_stem[flight_id]
+        assert page.evaluate("quadloadViewer.frames()") == len(vb.read_csv(csv_path)["time"]), flight_id
+        assert vb.errors(console) == [], (flight_id, console)
+    # One flight checked pixel by pixel after the others were shown: selecting redraws it.
+    chosen = demo / "window" / "runs" / "heavy_mpc_paper.csv"
+    page.evaluate('quadloadViewer.select("heavy_mpc_paper")')
+    world_check(page, chosen, vb.REPO / "scenarios" / "window.toml", [0.2, 0.6])
+    figures["report viewer page"] = {"bytes": html.stat().st_size, "flights": len(ids), "goto to ready s": round(seconds, 3)}

@@ -32,6 +32,7 @@ pub mod figures;
 pub mod progression;
 pub mod report;
 mod scenario;
+mod viewer_page;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -122,6 +123,9 @@ pub struct ScenarioResult {
     pub experiments: Vec<Experiment>,
     /// Figures, relative to the demo's folder.
     pub figures: Vec<(String, PathBuf)>,
+    /// The interactive viewer of its flights (`<scenario>/viewer.html`, relative to the
+    /// demo's folder) and its size in bytes; none without flights.
+    pub viewer: Option<(PathBuf, u64)>,
 }
 
 /// Everything the demo did.

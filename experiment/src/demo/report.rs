@@ -267,6 +267,25 @@ pub fn write(
                 .map(|w| format!(" <span class=\"touch\">Plan rejected: {}; no flights.</span>", esc(w)))
                 .unwrap_or_default()
         );
+        if let Some((page, bytes)) = &scenario.viewer {
+            let flights: usize = scenario.experiments.iter().map(|e| e.runs.len()).sum();
+            let link = page.display().to_string();
+            let text = format!(
+                "one self-contained page ({:.1} MB, no network): play, pause and scrub the bodies, the cable and the reference's ghost, with the plots of tracking error, clearance per body, tension and thrusts following the time; the closest approach and every slack interval one click away",
+                *bytes as f64 / 1e6
+            );
+            let _ = writeln!(
+                md,
+                "**Interactive viewer of its {flights} flights:** [{link}]({link}), {text}.\n"
+            );
+            let _ = writeln!(
+                html,
+                "<p><b>Interactive viewer of its {flights} flights:</b> <a href=\"{}\">{}</a>, {}.</p>",
+                esc(&link),
+                esc(&link),
+                esc(&text)
+            );
+        }
         for experiment in &scenario.experiments {
             let _ = writeln!(
                 md,

@@ -267,6 +267,7 @@ pub(super) fn run(
                 peak_thrust: f64::NAN,
                 experiments: Vec::new(),
                 figures: figs,
+                viewer: None,
             })
         }
     };
@@ -462,6 +463,31 @@ pub(super) fn run(
         }
         stage(progress, &format!("{name}: drew the flight GIFs"), t0);
     }
+    let t0 = Instant::now();
+    let results: Vec<PathBuf> = experiment_results
+        .iter()
+        .flat_map(|e| e.runs.iter().map(|r| r.csv.clone()))
+        .collect();
+    let (page, bytes) = super::viewer_page::write(
+        &dirs.root,
+        name,
+        &scenario_path,
+        &args.scenarios_dir,
+        &results,
+    )?;
+    stage(
+        progress,
+        &format!(
+            "{name}: wrote the viewer of its {} flights ({:.1} MB)",
+            results.len(),
+            bytes as f64 / 1e6
+        ),
+        t0,
+    );
+    let viewer = page
+        .strip_prefix(&args.out)
+        .map(Path::to_path_buf)
+        .unwrap_or(page);
     Ok(ScenarioResult {
         name: name.to_string(),
         rigid_rod: link == Link::RigidRod,
@@ -470,5 +496,6 @@ pub(super) fn run(
         peak_thrust: peak,
         experiments: experiment_results,
         figures: figs,
+        viewer: Some((viewer, bytes)),
     })
 }

@@ -8,12 +8,14 @@
 //!
 //! - the tracked point (the load; the plain quadrotor's centre) within `position` of the
 //!   reference's (default 1 m);
-//! - the pitch within `pitch` of the reference's (default 0.6 rad: there `sin` departs from
-//!   its linearization by 6 %, and the gain's pitch commands reach the rotor limits);
-//! - the unsaturated LQR command within the rotor range widened by `command` times that
-//!   range on each side (default 1: a command that far out is no longer the linear law's
-//!   answer but the saturation's);
 //! - a state that is not finite is out of reach.
+//!
+//! Pitch and command excursions alone are not departures: an aggressive maneuver (a load
+//! at 4 m/s with the cable swung 0.8 rad, the unsaturated command 11 N outside the rotor
+//! range, `tests/tests/controller_forces_abi.rs`) reaches both and the saturated reference
+//! LQR recovers it, where the hover-and-hold fallback, which does not follow a moving
+//! reference, would lose it. (Tried and dropped: a pitch reach of 0.6 rad and a command
+//! reach of one rotor range, which tripped on that flight and sent it 70 m off.)
 //!
 //! The guard goes back to the reference's LQR when every measure is within half its bound
 //! (hysteresis, so a state on the edge does not chatter between the laws).
@@ -45,10 +47,6 @@ use crate::schedule::{Schedule, TrackerSettings};
 pub struct Reach {
     /// Distance of the tracked point from the reference's (m).
     pub position: f64,
-    /// Pitch error from the reference's (rad).
-    pub pitch: f64,
-    /// How far the unsaturated command may leave the rotor range, in ranges.
-    pub command: f64,
     /// The fallback's largest step of its hold point towards the reference (m).
     pub hold_step: f64,
 }
@@ -57,8 +55,6 @@ impl Default for Reach {
     fn default() -> Self {
         Self {
             position: 1.0,
-            pitch: 0.6,
-            command: 1.0,
             hold_step: 0.5,
         }
     }
@@ -69,10 +65,6 @@ impl Default for Reach {
 pub enum Departure {
     /// The tracked point this far from the reference's (m).
     Position(f64),
-    /// The pitch this far from the reference's (rad).
-    Pitch(f64),
-    /// The unsaturated command this far outside the rotor range (N).
-    Command(f64),
     NotFinite,
 }
 
@@ -81,10 +73,6 @@ impl std::fmt::Display for Departure {
         match self {
             Departure::Position(d) => {
                 write!(f, "the tracked point is {d:.3} m from the reference's")
-            }
-            Departure::Pitch(d) => write!(f, "the pitch is {d:.3} rad from the reference's"),
-            Departure::Command(d) => {
-                write!(f, "the LQR command is {d:.3} N outside the rotor range")
             }
             Departure::NotFinite => write!(f, "the state is not finite"),
         }
@@ -135,7 +123,6 @@ impl<const NX: usize, const NU: usize> Guard<NX, NU> {
         s: &Schedule<V, NX, NU>,
         j: usize,
         x: &SVector<f64, NX>,
-        target: &Target<NX, NU>,
         scale: f64,
     ) -> Option<Departure> {
         if !x.iter().all(|v| v.is_finite()) {
@@ -148,19 +135,6 @@ impl<const NX: usize, const NU: usize> Guard<NX, NU> {
         let distance = (y - yr).hypot(z - zr);
         if distance > scale * self.reach.position {
             return Some(Departure::Position(distance));
-        }
-        let pitch = (x[V::PITCH] - s.x[jj][V::PITCH]).abs();
-        if pitch > scale * self.reach.pitch {
-            return Some(Departure::Pitch(pitch));
-        }
-        let raw = s.u[jj] + target.du - s.k[jj] * (x - s.x[jj] - target.dx);
-        let (lo, hi) = (s.settings.f_min, s.settings.f_max);
-        let outside = raw
-            .iter()
-            .map(|&f| (lo - f).max(f - hi).max(0.0))
-            .fold(0.0, f64::max);
-        if outside > scale * self.reach.command * (hi - lo) {
-            return Some(Departure::Command(outside));
         }
         None
     }
@@ -176,28 +150,31 @@ impl<const NX: usize, const NU: usize> Guard<NX, NU> {
     ) -> Guarded<NU> {
         let mut began = None;
         if self.active {
-            if self.departure(s, j, x, target, 0.5).is_none() {
+            if self.departure(s, j, x, 0.5).is_none() {
                 self.active = false;
             }
-        } else if let Some(why) = self.departure(s, j, x, target, 1.0) {
+        } else if let Some(why) = self.departure(s, j, x, 1.0) {
             self.active = true;
             self.episodes += 1;
             began = Some(why);
         }
         let u = if self.active {
-            self.hold(s, j, x)
+            self.hold(s, j, x, target)
         } else {
             s.lqr_to(j, x, target)
         };
         Guarded { u, began }
     }
 
-    /// The fallback: hover LQR towards the hold point (module documentation).
+    /// The fallback: hover LQR towards the hold point (module documentation), shifted by
+    /// `target` as the reference's LQR is: a known steady force is held against in the
+    /// fallback too, or the hold point, which moves with the vehicle, drifts with the force.
     fn hold<V: Vehicle<NX, NU>>(
         &self,
         s: &Schedule<V, NX, NU>,
         j: usize,
         x: &SVector<f64, NX>,
+        target: &Target<NX, NU>,
     ) -> SVector<f64, NU> {
         let p = &s.settings.params;
         let hover = p.hover_input();
@@ -214,7 +191,7 @@ impl<const NX: usize, const NU: usize> Guard<NX, NU> {
             1.0
         };
         let hold = p.hover_state(y + step * dy, z + step * dz);
-        let mut error = x - hold;
+        let mut error = x - hold - target.dx;
         // Angles (every configuration that is not the tracked position) wrapped to a half
         // turn: a whirl is an error of less than half a turn, not of many turns.
         for &(q, _) in V::KINEMATIC {
@@ -222,7 +199,8 @@ impl<const NX: usize, const NU: usize> Guard<NX, NU> {
                 error[q] = wrap_angle(error[q]);
             }
         }
-        s.settings.saturate(hover - self.hover_gain * error)
+        s.settings
+            .saturate(hover + target.du - self.hover_gain * error)
     }
 }
 

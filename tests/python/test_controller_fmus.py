@@ -39,6 +39,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy.logging import addLoggerProxy
 from fmpy.validation import validate_fmu
+from conftest import built_fmu, model_description_of
 
 # --------------------------------------------------------------------------------------------
 # Constants
@@ -813,6 +814,7 @@ def test_step_not_whole_samples_fails(units, name):
 # They embed a plain quadrotor's reference (scripts/package-fmus.sh): the centre of mass from
 # hover at (0, 1) to hover at (1.5, 2) in 3 s, then 3 s at rest.
 QUADROTOR_STATES = ["y", "z", "phi", "dy", "dz", "dphi"]
+QUADROTOR_ESTIMATES = ["F_y_est", "F_z_est", "mass_error_est"]
 QUADROTOR_PARAMS = dict(m_Q=0.5, J_Q=2.32e-3, l_Q=0.2, g=9.81)
 QUADROTOR_FLIGHT = 7.0
 
@@ -876,9 +878,15 @@ def test_quadrotor_controller_interface(quadrotor_controller_model_descriptions,
     vars_ = {v.name: v for v in md.modelVariables}
     plant_vars = {v.name: v for v in quadrotor_model_description.modelVariables}
     inputs = [v.name for v in md.modelVariables if v.causality == "input"]
-    assert inputs == QUADROTOR_STATES  # connect by name: controller inputs = plant outputs
+    # Connect by name: the measured states are the plant's outputs, then the estimator's force
+    # and mass error (`use_estimated_forces`), each an output of QuadrotorEstimator.
+    assert inputs == QUADROTOR_STATES + QUADROTOR_ESTIMATES, inputs
     for s in QUADROTOR_STATES:
         assert vars_[s].type == "Real" and plant_vars[s].causality == "output", s
+    estimator = {v.name: v for v in model_description_of(built_fmu("QuadrotorEstimator.fmu")).modelVariables}
+    for s in QUADROTOR_ESTIMATES:
+        assert vars_[s].type == "Real" and float(vars_[s].start) == 0.0, s
+        assert estimator[s].causality == "output", s
     outputs = {"F1", "F2", "tracking_error", "y_ref", "z_ref", "force_y", "force_z", "mass_error"}
     if name == "QuadrotorMpc":
         outputs |= {"qp_solve_time", "qp_iterations", "fallback_count", "obstacle_slack", "qp_path"}

@@ -2,11 +2,12 @@
 //! repackaged as a Model Exchange FMU only (its description without `<CoSimulation>`, as a
 //! Modelica tool's export may be) flies as the Co-Simulation plant flies it.
 
+mod common;
+
 use std::io::{Read, Write};
-use std::path::Path;
 use std::process::Command;
 
-use quadload_master::system::{Stepping, System, SystemOptions};
+use common::simulate_ssp;
 use quadload_physics::{taut, Params, State};
 
 /// `archive` with the entry `name` replaced by `edit(bytes)`.
@@ -34,19 +35,6 @@ fn without_co_simulation(xml: Vec<u8>) -> Vec<u8> {
     let start = text.find("<CoSimulation").unwrap();
     let end = start + text[start..].find("/>").unwrap() + 2;
     format!("{}{}", &text[..start], &text[end..]).into_bytes()
-}
-
-fn simulate(ssp: &Path) -> quadload_master::SimulationResult {
-    System::open(ssp)
-        .unwrap()
-        .simulate(
-            &SystemOptions {
-                stepping: Stepping::GaussSeidel,
-                ..Default::default()
-            },
-            &mut |_, _| {},
-        )
-        .unwrap()
 }
 
 #[test]
@@ -100,8 +88,8 @@ fn a_model_exchange_plant_in_a_system_flies_as_the_co_simulation_plant() {
         .unwrap();
     assert!(!xml.contains("<CoSimulation") && xml.contains("<ModelExchange"));
 
-    let cs = simulate(&cs_ssp);
-    let me = simulate(&me_ssp);
+    let cs = simulate_ssp(&cs_ssp);
+    let me = simulate_ssp(&me_ssp);
     assert_eq!(cs.names, me.names);
     assert_eq!(cs.len(), me.len());
     let y = me.column("plant.y_L").unwrap();

@@ -3,25 +3,14 @@
 //! (every recorded column to 1e-9), for both controllers on the estimate (plant, sensor,
 //! estimator and tracker all FMI 3.0), and the SSD says what it is.
 
+mod common;
+
 use std::io::Read;
 use std::path::Path;
 use std::process::Command;
 
-use quadload_master::system::{Stepping, System, SystemOptions};
+use common::simulate_ssp;
 use quadload_physics::{taut, Params, State};
-
-fn simulate(ssp: &Path) -> quadload_master::SimulationResult {
-    System::open(ssp)
-        .unwrap()
-        .simulate(
-            &SystemOptions {
-                stepping: Stepping::GaussSeidel,
-                ..Default::default()
-            },
-            &mut |_, _| {},
-        )
-        .unwrap()
-}
 
 fn entry(archive: &Path, name: &str) -> Vec<u8> {
     let mut zip = zip::ZipArchive::new(std::fs::File::open(archive).unwrap()).unwrap();
@@ -79,7 +68,7 @@ fn the_ssp_2_package_flies_as_the_ssp_1_package() {
             if version == "2" {
                 assert!(ssd.contains("<ssc:Float64/>") && !ssd.contains("<ssc:Real/>"));
             }
-            results.push(simulate(&ssp));
+            results.push(simulate_ssp(&ssp));
         }
         let (v1, v2) = (&results[0], &results[1]);
         assert_eq!(v1.names, v2.names);
